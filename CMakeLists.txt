@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+project(sideslip VERSION 0.1.0 LANGUAGES CXX)
+
+# Why: the estimator must give byte-identical results on every target, so the
+# floating-point model is fixed here for every project target.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SIDESLIP_WERROR "Treat warnings as errors in project code" ON)
+option(SIDESLIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SIDESLIP_BUILD_TOOLS "Build host tools (CLI11, toml++, fmt)" ON)
+option(SIDESLIP_BUILD_TESTS "Build GoogleTest unit tests" ON)
+set(SIDESLIP_STANFORD_DIR "${CMAKE_SOURCE_DIR}/../shared/datasets/stanford-250lm"
+    CACHE PATH "Folder of the Stanford 250 LM lap (t.txt, vx.txt, ...)")
+
+include(cmake/ProjectOptions.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(core)
+if(SIDESLIP_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
+  add_subdirectory(tools)
+endif()
+if(SIDESLIP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

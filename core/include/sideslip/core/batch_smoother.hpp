@@ -1,0 +1,162 @@
+// Batch least squares over a whole log: the same block-tridiagonal Cholesky
+// streamed over all N samples through caller-provided storage (O(N) time and
+// memory, no heap). Samples that cannot be fused (low speed) split the log
+// into independent segments; each segment starts from the initial prior.
+#pragma once
+
+#include <cstddef>
+
+#include "sideslip/core/block_tridiagonal.hpp"
+#include "sideslip/core/normal_equations.hpp"
+
+namespace sideslip::core {
+
+template <typename Scalar>
+struct BatchResult {
+  Status status{kStatusOk};     // union of the per-sample bits, plus failures
+  std::size_t failed_sample{0};  // first sample of a failed segment (if any)
+};
+
+// Storage the caller provides: one cell per sample.
+template <typename Scalar>
+using BatchCell = BlockCholeskyCell<Scalar>;
+
+template <typename Scalar>
+class BatchSmoother {
+ public:
+  Status configure(const EstimatorConfig<Scalar>& cfg) {
+    check_ = validate(cfg);
+    configured_ = check_.ok();
+    if (!configured_) return kStatusInvalidConfig;
+    cfg_ = cfg;
+    model_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
+    dyn_info_next_ = dynamics_info_next(cfg.noise);
+    return kStatusOk;
+  }
+
+  ParamCheck check() const { return check_; }
+
+  // Solves samples[0..n). cells must hold at least n cells. Writes estimates[k]
+  // (beta_sigma_rad from the marginal covariance when want_sigma) and, when
+  // sample_status is non-null, the status bits of each sample.
+  BatchResult<Scalar> solve(const Sample<Scalar>* samples, std::size_t n, BatchCell<Scalar>* cells,
+                            std::size_t cell_capacity, Estimate<Scalar>* estimates,
+                            Status* sample_status, bool want_sigma = true) const {
+    BatchResult<Scalar> res;
+    if (!configured_) {
+      res.status = kStatusInvalidConfig | kStatusNoEstimate;
+      return res;
+    }
+    if (cell_capacity < n) {
+      res.status = kStatusCapacityExceeded | kStatusNoEstimate;
+      return res;
+    }
+    InputGate<Scalar> gate;
+    std::size_t k = 0;
+    while (k < n) {
+      GatedSample<Scalar> gs = gate.gate(cfg_.limits, samples[k]);
+      if (!gs.fuse) {
+        write_kinematic(gs, &estimates[k]);
+        if (sample_status != nullptr) sample_status[k] = gs.status;
+        res.status |= gs.status;
+        ++k;
+        continue;
+      }
+      // A fused segment [begin, end): stream blocks through the cells.
+      const std::size_t begin = k;
+      SampleTerms<Scalar> prev_terms{};
+      bool ok = true;
+      InputGate<Scalar> lookahead = gate;
+      while (true) {
+        const SampleTerms<Scalar> t = sample_terms(model_, cfg_.noise, gs);
+        if (sample_status != nullptr) sample_status[k] = gs.status;
+        res.status |= gs.status;
+        // Does the segment continue past k?
+        GatedSample<Scalar> next{};
+        bool has_next = false;
+        if (k + 1 < n) {
+          lookahead = gate;
+          next = lookahead.gate(cfg_.limits, samples[k + 1]);
+          has_next = next.fuse;
+        }
+        Mat2<Scalar> d = t.meas_info;
+        Vec2<Scalar> g = t.meas_rhs;
+        if (has_next) {
+          d = d + t.dyn_info_prev;
+          g = g + t.dyn_rhs_prev;
+        }
+        if (k == begin) {
+          const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
+          d(0, 0) += w;
+          d(1, 1) += w;
+          d(0, 1) = d(1, 0);
+          ok = block_forward_first(d, g, &cells[k]);
+        } else {
+          d = d + dyn_info_next_;
+          g = g + prev_terms.dyn_rhs_next;
+          d(0, 1) = d(1, 0);
+          ok = block_forward_next(&cells[k - 1], d, prev_terms.dyn_cross, g, &cells[k]);
+        }
+        if (!ok) break;
+        prev_terms = t;
+        if (!has_next) break;
+        gate = lookahead;
+        gs = next;
+        ++k;
+      }
+      if (!ok) {
+        // Report and leave the segment as no-estimate rather than garbage.
+        res.status |= kStatusNotPositiveDefinite | kStatusNoEstimate;
+        if (res.failed_sample == 0 && begin > 0) res.failed_sample = begin;
+        // Skip to the end of this segment.
+        while (k + 1 < n) {
+          GatedSample<Scalar> nx = gate.gate(cfg_.limits, samples[k + 1]);
+          if (!nx.fuse) break;
+          ++k;
+        }
+        for (std::size_t j = begin; j <= k; ++j) {
+          estimates[j] = Estimate<Scalar>{};
+          if (sample_status != nullptr) sample_status[j] |= kStatusNoEstimate;
+        }
+        ++k;
+        continue;
+      }
+      const std::size_t len = k - begin + 1;
+      block_back_substitute(cells + begin, len);
+      for (std::size_t j = begin; j <= k; ++j) {
+        estimates[j].state.beta_rad = cells[j].y(0);
+        estimates[j].state.yaw_rate_radps = cells[j].y(1);
+        estimates[j].beta_sigma_rad = Scalar(0);
+      }
+      if (want_sigma) sigmas(cells + begin, len, estimates + begin);
+      ++k;
+    }
+    return res;
+  }
+
+ private:
+  // Marginal variances by the backward recursion, streamed so that no extra
+  // storage is needed (see block_marginal_covariances).
+  static void sigmas(const BatchCell<Scalar>* cells, std::size_t n, Estimate<Scalar>* est) {
+    Mat2<Scalar> sigma = inverse_from_chol(cells[n - 1].diag);
+    est[n - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
+    for (std::size_t k = n - 1; k > 0; --k) {
+      sigma = block_covariance_step(cells[k - 1], sigma);
+      est[k - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
+    }
+  }
+
+  void write_kinematic(const GatedSample<Scalar>& gs, Estimate<Scalar>* e) const {
+    e->state.beta_rad = kinematic_beta(model_, gs.sample.steering_angle_rad);
+    e->state.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : Scalar(0);
+    e->beta_sigma_rad = Scalar(0);
+  }
+
+  EstimatorConfig<Scalar> cfg_{};
+  ModelConstants<Scalar> model_{};
+  Mat2<Scalar> dyn_info_next_{};
+  ParamCheck check_{};
+  bool configured_{false};
+};
+
+}  // namespace sideslip::core

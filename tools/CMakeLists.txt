@@ -1,0 +1,30 @@
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(fmt REQUIRED)
+
+# Host-only library: file formats, configuration, evaluation (exceptions allowed here).
+add_library(sideslip_host STATIC
+  host/dataset.cpp
+  host/vehicle_file.cpp
+  host/run_estimators.cpp
+  host/metrics.cpp
+  host/csv_output.cpp)
+target_include_directories(sideslip_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sideslip_host PUBLIC sideslip_core tomlplusplus::tomlplusplus fmt::fmt)
+sideslip_project_options(sideslip_host)
+
+# The `sideslip` CLI: one file per subcommand, registered in main.cpp.
+add_executable(sideslip
+  sideslip/main.cpp
+  sideslip/cmd_estimate.cpp
+  sideslip/cmd_eval.cpp)
+target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)
+sideslip_project_options(sideslip)
+
+# Host libraries of other areas (dbc/ parser, candump logs, ...) live in
+# tools/<area>/ with their own CMakeLists.txt.
+foreach(_area dbc canlog)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_area}/CMakeLists.txt")
+    add_subdirectory(${_area})
+  endif()
+endforeach()

@@ -2,6 +2,7 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
 
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/host/dataset.cpp")  # removed once tools/host lands
 # Host-only library: file formats, configuration, evaluation (exceptions allowed here).
 add_library(sideslip_host STATIC
   host/dataset.cpp
@@ -20,6 +21,8 @@ add_executable(sideslip
   sideslip/cmd_eval.cpp)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)
 sideslip_project_options(sideslip)
+
+endif()
 
 # Host libraries of other areas (dbc/ parser, candump logs, ...) live in
 # tools/<area>/ with their own CMakeLists.txt.

@@ -2,7 +2,6 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
 
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/host/dataset.cpp")  # removed once tools/host lands
 # Host-only library: file formats, configuration, evaluation (exceptions allowed here).
 add_library(sideslip_host STATIC
   host/dataset.cpp
@@ -18,11 +17,11 @@ sideslip_project_options(sideslip_host)
 add_executable(sideslip
   sideslip/main.cpp
   sideslip/cmd_estimate.cpp
-  sideslip/cmd_eval.cpp)
+  sideslip/cmd_eval.cpp
+  sideslip/noise_overrides.cpp)
+target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)
 sideslip_project_options(sideslip)
-
-endif()
 
 # Host libraries of other areas (dbc/ parser, candump logs, ...) live in
 # tools/<area>/ with their own CMakeLists.txt.

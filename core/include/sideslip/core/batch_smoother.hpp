@@ -13,7 +13,7 @@ namespace sideslip::core {
 
 template <typename Scalar>
 struct BatchResult {
-  Status status{kStatusOk};     // union of the per-sample bits, plus failures
+  Status status{kStatusOk};      // union of the per-sample bits, plus failures
   std::size_t failed_sample{0};  // first sample of a failed segment (if any)
 };
 

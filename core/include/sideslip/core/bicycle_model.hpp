@@ -13,13 +13,13 @@ namespace sideslip::core {
 // Speed-independent model coefficients, computed once from the parameters.
 template <typename Scalar>
 struct ModelConstants {
-  Scalar stiffness_sum_over_mass{0};        // (Cf + Cr) / m
-  Scalar stiffness_moment_over_mass{0};     // (Cf lf - Cr lr) / m
-  Scalar stiffness_moment_over_inertia{0};  // (Cf lf - Cr lr) / Jz
-  Scalar stiffness_inertia_over_inertia{0}; // (Cf lf^2 + Cr lr^2) / Jz
-  Scalar front_stiffness_over_mass{0};      // Cf / m
-  Scalar front_moment_over_inertia{0};      // Cf lf / Jz
-  Scalar rear_to_wheelbase{0};              // lr / (lf + lr), for the kinematic beta
+  Scalar stiffness_sum_over_mass{0};         // (Cf + Cr) / m
+  Scalar stiffness_moment_over_mass{0};      // (Cf lf - Cr lr) / m
+  Scalar stiffness_moment_over_inertia{0};   // (Cf lf - Cr lr) / Jz
+  Scalar stiffness_inertia_over_inertia{0};  // (Cf lf^2 + Cr lr^2) / Jz
+  Scalar front_stiffness_over_mass{0};       // Cf / m
+  Scalar front_moment_over_inertia{0};       // Cf lf / Jz
+  Scalar rear_to_wheelbase{0};               // lr / (lf + lr), for the kinematic beta
   Scalar sample_period_s{0};
 
   static ModelConstants make(const VehicleParams<Scalar>& p, Scalar dt_s) {
@@ -82,8 +82,8 @@ Scalar kinematic_beta(const ModelConstants<Scalar>& c, Scalar steering_angle_rad
 template <typename Scalar>
 void dynamics_factor(const ModelConstants<Scalar>& c, const Vec2<Scalar>& x_prev,
                      const Vec2<Scalar>& x_next, Scalar speed_prev_mps, Scalar steering_prev_rad,
-                     Scalar sigma_beta_rad, Scalar sigma_yaw_rate_radps,
-                     Vec2<Scalar>* residual, Mat2<Scalar>* jac_prev, Mat2<Scalar>* jac_next) {
+                     Scalar sigma_beta_rad, Scalar sigma_yaw_rate_radps, Vec2<Scalar>* residual,
+                     Mat2<Scalar>* jac_prev, Mat2<Scalar>* jac_next) {
   const Transition<Scalar> t = discrete_transition(c, speed_prev_mps);
   const Scalar w0 = Scalar(1) / sigma_beta_rad;
   const Scalar w1 = Scalar(1) / sigma_yaw_rate_radps;

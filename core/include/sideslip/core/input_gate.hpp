@@ -51,8 +51,8 @@ class InputGate {
       out.status |= kStatusSteeringRejected;
       out.sample.steering_angle_rad = steering_rad_;
     }
-    out.use_yaw_rate = std::isfinite(in.yaw_rate_radps) &&
-                       std::fabs(in.yaw_rate_radps) <= lim.max_yaw_rate_radps;
+    out.use_yaw_rate =
+        std::isfinite(in.yaw_rate_radps) && std::fabs(in.yaw_rate_radps) <= lim.max_yaw_rate_radps;
     if (!out.use_yaw_rate) {
       out.status |= kStatusYawRateRejected;
       out.sample.yaw_rate_radps = Scalar(0);

@@ -144,7 +144,8 @@ class LinearKalmanFilter {
     const Sample<Scalar>& s = gs.sample;
     if (gs.use_lateral_accel) {
       const RowVec2<Scalar> h = lateral_accel_row(model_, s.speed_mps);
-      const Scalar z = s.lateral_accel_mps2 - model_.front_stiffness_over_mass * s.steering_angle_rad;
+      const Scalar z =
+          s.lateral_accel_mps2 - model_.front_stiffness_over_mass * s.steering_angle_rad;
       const Scalar r = kcfg_.lateral_accel_meas_mps2 * kcfg_.lateral_accel_meas_mps2;
       if (!scalar_update(h(0), h(1), z, r)) return false;
     }

@@ -12,7 +12,7 @@ namespace sideslip::core {
 
 template <typename Scalar>
 struct SampleTerms {
-  Mat2<Scalar> meas_info;      // yaw-rate + lateral-acceleration factors on x_k
+  Mat2<Scalar> meas_info;  // yaw-rate + lateral-acceleration factors on x_k
   Vec2<Scalar> meas_rhs;
   Mat2<Scalar> dyn_info_prev;  // dynamics k -> k+1, block (k, k)
   Mat2<Scalar> dyn_cross;      // dynamics k -> k+1, block (k+1, k)

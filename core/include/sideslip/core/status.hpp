@@ -8,17 +8,17 @@ namespace sideslip::core {
 // Each step returns a bitfield; zero means a fused, healthy estimate.
 enum StatusBit : std::uint32_t {
   kStatusOk = 0U,
-  kStatusLowSpeed = 1U << 0U,             // u below min speed: kinematic beta, not fused
-  kStatusSpeedRejected = 1U << 1U,        // u non-finite/out of range: previous value held
-  kStatusSteeringRejected = 1U << 2U,     // delta non-finite/out of range: previous value held
-  kStatusYawRateRejected = 1U << 3U,      // yaw-rate factor dropped this sample
-  kStatusLateralAccelRejected = 1U << 4U, // lateral-acceleration factor dropped this sample
-  kStatusNotPositiveDefinite = 1U << 5U,  // a non-positive pivot was met; estimator restarted
-  kStatusRestarted = 1U << 6U,            // window restarted from the initial prior
-  kStatusWarmingUp = 1U << 7U,            // fewer samples than the window holds
-  kStatusNoEstimate = 1U << 8U,           // nothing valid to report (output is zero)
-  kStatusInvalidConfig = 1U << 9U,        // configuration failed validation
-  kStatusCapacityExceeded = 1U << 10U,    // caller storage too small
+  kStatusLowSpeed = 1U << 0U,              // u below min speed: kinematic beta, not fused
+  kStatusSpeedRejected = 1U << 1U,         // u non-finite/out of range: previous value held
+  kStatusSteeringRejected = 1U << 2U,      // delta non-finite/out of range: previous value held
+  kStatusYawRateRejected = 1U << 3U,       // yaw-rate factor dropped this sample
+  kStatusLateralAccelRejected = 1U << 4U,  // lateral-acceleration factor dropped this sample
+  kStatusNotPositiveDefinite = 1U << 5U,   // a non-positive pivot was met; estimator restarted
+  kStatusRestarted = 1U << 6U,             // window restarted from the initial prior
+  kStatusWarmingUp = 1U << 7U,             // fewer samples than the window holds
+  kStatusNoEstimate = 1U << 8U,            // nothing valid to report (output is zero)
+  kStatusInvalidConfig = 1U << 9U,         // configuration failed validation
+  kStatusCapacityExceeded = 1U << 10U,     // caller storage too small
 };
 
 using Status = std::uint32_t;
@@ -27,6 +27,8 @@ using Status = std::uint32_t;
 constexpr Status kStatusInvalidMask =
     kStatusNotPositiveDefinite | kStatusNoEstimate | kStatusInvalidConfig | kStatusCapacityExceeded;
 
-constexpr bool is_valid(Status s) { return (s & kStatusInvalidMask) == 0U; }
+constexpr bool is_valid(Status s) {
+  return (s & kStatusInvalidMask) == 0U;
+}
 
 }  // namespace sideslip::core

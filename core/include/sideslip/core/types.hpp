@@ -22,10 +22,10 @@ struct State {
 // One synchronous input sample as the ESC delivers it (road-wheel steering angle).
 template <typename Scalar>
 struct Sample {
-  Scalar speed_mps{0};             // u, longitudinal speed at the CoG
-  Scalar steering_angle_rad{0};    // delta, road-wheel angle (hand-wheel / steering ratio)
-  Scalar lateral_accel_mps2{0};    // a_y at the CoG
-  Scalar yaw_rate_radps{0};        // r, gyro
+  Scalar speed_mps{0};           // u, longitudinal speed at the CoG
+  Scalar steering_angle_rad{0};  // delta, road-wheel angle (hand-wheel / steering ratio)
+  Scalar lateral_accel_mps2{0};  // a_y at the CoG
+  Scalar yaw_rate_radps{0};      // r, gyro
 };
 
 template <typename Scalar>

@@ -8,12 +8,12 @@ namespace sideslip::core {
 template <typename Scalar>
 struct VehicleParams {
   Scalar mass_kg{0};
-  Scalar yaw_inertia_kgm2{0};            // J_z
-  Scalar cog_to_front_axle_m{0};         // l_f
-  Scalar cog_to_rear_axle_m{0};          // l_r
+  Scalar yaw_inertia_kgm2{0};               // J_z
+  Scalar cog_to_front_axle_m{0};            // l_f
+  Scalar cog_to_rear_axle_m{0};             // l_r
   Scalar cornering_stiffness_front_npr{0};  // C_f, N/rad, whole axle
   Scalar cornering_stiffness_rear_npr{0};   // C_r, N/rad, whole axle
-  Scalar steering_ratio{1};              // hand-wheel angle / road-wheel angle
+  Scalar steering_ratio{1};                 // hand-wheel angle / road-wheel angle
 
   Scalar wheelbase_m() const { return cog_to_front_axle_m + cog_to_rear_axle_m; }
 };

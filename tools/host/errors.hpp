@@ -1,0 +1,15 @@
+// Errors raised by host tools for bad input: each names what and where.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace sideslip::host {
+
+// A problem with an input file: message is "FILE:LINE: what" (LINE 0 = whole file).
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace sideslip::host

@@ -1,0 +1,148 @@
+#include "host/run_estimators.hpp"
+
+#include <memory>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "sideslip/core/sideslip.hpp"
+
+namespace sideslip::host {
+
+namespace {
+
+template <typename Scalar>
+std::vector<core::Sample<Scalar>> convert(const std::vector<core::Sample<double>>& in) {
+  std::vector<core::Sample<Scalar>> out(in.size());
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    out[k].speed_mps = static_cast<Scalar>(in[k].speed_mps);
+    out[k].steering_angle_rad = static_cast<Scalar>(in[k].steering_angle_rad);
+    out[k].lateral_accel_mps2 = static_cast<Scalar>(in[k].lateral_accel_mps2);
+    out[k].yaw_rate_radps = static_cast<Scalar>(in[k].yaw_rate_radps);
+  }
+  return out;
+}
+
+template <typename Scalar>
+EstimateRow row_of(const core::Estimate<Scalar>& e, core::Status status) {
+  EstimateRow r;
+  r.beta_rad = static_cast<double>(e.state.beta_rad);
+  r.yaw_rate_radps = static_cast<double>(e.state.yaw_rate_radps);
+  r.beta_sigma_rad = static_cast<double>(e.beta_sigma_rad);
+  r.status = status;
+  return r;
+}
+
+void throw_config(const core::ParamCheck& c) {
+  throw InputError(fmt::format("configuration: '{}' {}", c.bad_field ? c.bad_field : "?",
+                               c.reason ? c.reason : "is invalid"));
+}
+
+template <typename Scalar, std::size_t M>
+void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
+                   const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+                   std::vector<EstimateRow>* rows) {
+  // The smoother is small; heap-allocate it only to keep host stacks modest
+  // for long windows.
+  auto s = std::make_unique<core::FixedLagSmoother<Scalar, M>>();
+  if (s->configure(cfg) != core::kStatusOk) throw_config(s->check());
+  for (std::size_t n = 0; n < samples.size(); ++n) {
+    const core::SmootherOutput<Scalar> out = s->step(samples[n]);
+    if (out.window_samples == 0) {
+      (*rows)[n] = row_of(out.newest, out.status);
+      continue;
+    }
+    const std::size_t deepest = std::min(lag, out.window_samples - 1);
+    for (std::size_t l = 0; l <= deepest; ++l) {
+      core::Estimate<Scalar> e;
+      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(e, out.status);
+    }
+  }
+}
+
+template <typename Scalar, std::size_t M = 1>
+void dispatch_window(std::size_t window, const core::EstimatorConfig<Scalar>& cfg,
+                     const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+                     std::vector<EstimateRow>* rows) {
+  if constexpr (M <= kMaxWindow) {
+    if (window == M) {
+      run_fixed_lag<Scalar, M>(cfg, samples, lag, rows);
+    } else {
+      dispatch_window<Scalar, M + 1>(window, cfg, samples, lag, rows);
+    }
+  }
+}
+
+template <typename Scalar>
+std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
+                                   const std::vector<core::Sample<double>>& samples_d,
+                                   const RunOptions& opt) {
+  core::EstimatorConfig<Scalar> cfg = estimator_config_as<Scalar>(vehicle.estimator);
+  cfg.prior_mode = opt.prior_mode;
+  const std::vector<core::Sample<Scalar>> samples = convert<Scalar>(samples_d);
+  std::vector<EstimateRow> rows(samples.size());
+  switch (opt.kind) {
+    case EstimatorKind::kFixedLag: {
+      const std::size_t lag = opt.lag.value_or(opt.window - 1);
+      dispatch_window<Scalar>(opt.window, cfg, samples, lag, &rows);
+      break;
+    }
+    case EstimatorKind::kKalman: {
+      core::LinearKalmanFilter<Scalar> kf;
+      if (kf.configure(cfg, kalman_config_as<Scalar>(vehicle.kalman)) != core::kStatusOk) {
+        throw_config(kf.check());
+      }
+      for (std::size_t n = 0; n < samples.size(); ++n) {
+        const core::KalmanOutput<Scalar> out = kf.step(samples[n]);
+        rows[n] = row_of(out.estimate, out.status);
+      }
+      break;
+    }
+    case EstimatorKind::kBatch: {
+      core::BatchSmoother<Scalar> batch;
+      if (batch.configure(cfg) != core::kStatusOk) throw_config(batch.check());
+      std::vector<core::BatchCell<Scalar>> cells(samples.size());
+      std::vector<core::Estimate<Scalar>> est(samples.size());
+      std::vector<core::Status> status(samples.size());
+      batch.solve(samples.data(), samples.size(), cells.data(), cells.size(), est.data(),
+                  status.data());
+      for (std::size_t n = 0; n < samples.size(); ++n) rows[n] = row_of(est[n], status[n]);
+      break;
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
+                                       const std::vector<core::Sample<double>>& samples,
+                                       const RunOptions& opt) {
+  if (opt.kind == EstimatorKind::kFixedLag) {
+    if (opt.window < 1 || opt.window > kMaxWindow) {
+      throw InputError(fmt::format("option --window: {} is outside 1..{}", opt.window, kMaxWindow));
+    }
+    if (opt.lag && *opt.lag >= opt.window) {
+      throw InputError(
+          fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
+    }
+  }
+  return opt.use_float ? run_typed<float>(vehicle, samples, opt)
+                       : run_typed<double>(vehicle, samples, opt);
+}
+
+std::string describe(const RunOptions& o) {
+  switch (o.kind) {
+    case EstimatorKind::kKalman:
+      return "kf";
+    case EstimatorKind::kBatch:
+      return "batch";
+    case EstimatorKind::kFixedLag:
+      break;
+  }
+  return fmt::format("fgls-{} M={} lag={}",
+                     o.prior_mode == core::PriorMode::kPaper ? "paper" : "marginal", o.window,
+                     o.lag.value_or(o.window - 1));
+}
+
+}  // namespace sideslip::host

@@ -1,0 +1,104 @@
+// sideslip eval: the RMSE table of every estimator on a drive with beta_true.
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "host/csv_output.hpp"
+#include "host/dataset.hpp"
+#include "host/metrics.hpp"
+#include "host/run_estimators.hpp"
+#include "sideslip/commands.hpp"
+
+namespace sideslip::cli {
+
+namespace {
+struct EvalArgs {
+  std::string dataset;
+  std::string vehicle;
+  std::string json;
+  std::size_t window = 5;
+  NoiseOverrides noise;
+};
+
+std::vector<host::RunOptions> standard_runs(std::size_t window) {
+  std::vector<host::RunOptions> runs;
+  host::RunOptions kf;
+  kf.kind = host::EstimatorKind::kKalman;
+  runs.push_back(kf);
+  host::RunOptions paper;
+  paper.window = window;
+  runs.push_back(paper);
+  host::RunOptions m0;
+  m0.prior_mode = core::PriorMode::kMarginal;
+  m0.window = window;
+  m0.lag = 0;
+  runs.push_back(m0);
+  host::RunOptions mw = m0;
+  mw.lag = window - 1;
+  runs.push_back(mw);
+  host::RunOptions batch;
+  batch.kind = host::EstimatorKind::kBatch;
+  runs.push_back(batch);
+  return runs;
+}
+
+void run(const EvalArgs& a) {
+  host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
+  apply_noise_overrides(a.noise, &vehicle);
+  const host::Dataset data = host::load_dataset(a.dataset);
+  if (!data.has_beta_true()) {
+    throw host::InputError(
+        fmt::format("{}/beta_true.txt:0: eval needs the measured sideslip", a.dataset));
+  }
+  const auto samples = data.samples<double>();
+  const auto spans = host::evaluation_spans(data.size());
+  std::vector<host::Scores> all;
+  for (const host::RunOptions& opt : standard_runs(a.window)) {
+    const auto rows = host::run_estimator(vehicle, samples, opt);
+    all.push_back(host::score(host::describe(opt), rows, data.beta_true_rad, data.yaw_rate_radps));
+  }
+  std::printf("%zu samples; halves: first [0, %zu), held-out second [%zu, %zu)\n", data.size(),
+              spans[0].end, spans[1].begin, spans[1].end);
+  std::printf("%-26s %28s   %28s\n", "", "beta RMSE (deg)", "yaw-rate RMSE (deg/s)");
+  std::printf("%-26s %9s %9s %9s   %9s %9s %9s\n", "estimator", "first", "second", "whole", "first",
+              "second", "whole");
+  for (const host::Scores& s : all) {
+    std::printf("%-26s %9.4f %9.4f %9.4f   %9.4f %9.4f %9.4f\n", s.estimator.c_str(),
+                s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2], s.yaw_rate_rmse_dps[0],
+                s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2]);
+  }
+  if (!a.json.empty()) {
+    std::string j = "{\n  \"samples\": " + std::to_string(data.size()) + ",\n  \"estimators\": [\n";
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const host::Scores& s = all[i];
+      j += fmt::format(
+          "    {{\"name\": \"{}\", \"beta_rmse_deg\": {{\"first_half\": {:.6f}, \"second_half\": "
+          "{:.6f}, \"whole\": {:.6f}}}, \"yaw_rate_rmse_dps\": {{\"first_half\": {:.6f}, "
+          "\"second_half\": {:.6f}, \"whole\": {:.6f}}}}}{}\n",
+          s.estimator, s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2],
+          s.yaw_rate_rmse_dps[0], s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2],
+          i + 1 < all.size() ? "," : "");
+    }
+    j += "  ]\n}\n";
+    host::write_text_file(a.json, j);
+  }
+}
+}  // namespace
+
+void register_eval_command(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand("eval", "RMSE of every estimator on a drive with beta_true");
+  cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
+  cmd->add_option("--json", args->json, "also write the table as JSON");
+  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
+  add_noise_overrides(cmd, &args->noise);
+  cmd->callback([args]() { run(*args); });
+}
+
+}  // namespace sideslip::cli

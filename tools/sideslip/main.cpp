@@ -1,0 +1,27 @@
+// sideslip: host command-line tool (see README "Commands").
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "host/errors.hpp"
+#include "sideslip/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"sideslip: vehicle sideslip-angle estimation with a factor-graph smoother"};
+  app.require_subcommand(1);
+  sideslip::cli::register_estimate_command(app);
+  sideslip::cli::register_eval_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const sideslip::host::InputError& e) {
+    std::fprintf(stderr, "sideslip: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sideslip: error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

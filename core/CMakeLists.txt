@@ -2,12 +2,18 @@
 add_library(sideslip_core INTERFACE)
 target_include_directories(sideslip_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(sideslip_core SYSTEM INTERFACE ${EIGEN3_INCLUDE_DIR})
-# Eigen must never allocate in core/; EIGEN_NO_MALLOC turns any attempt into an assert.
-target_compile_definitions(sideslip_core INTERFACE EIGEN_NO_MALLOC EIGEN_MPL2_ONLY)
+target_compile_definitions(sideslip_core INTERFACE EIGEN_MPL2_ONLY)
 add_library(sideslip::core ALIAS sideslip_core)
+
+# For code that must never allocate (firmware, the zero-allocation test):
+# EIGEN_NO_MALLOC turns any Eigen heap allocation into an assert. Host tests
+# that build dense references link plain sideslip_core instead.
+add_library(sideslip_core_strict INTERFACE)
+target_link_libraries(sideslip_core_strict INTERFACE sideslip_core)
+target_compile_definitions(sideslip_core_strict INTERFACE EIGEN_NO_MALLOC)
 
 # Proves core/ compiles without exceptions and RTTI (as on the ECU).
 add_library(sideslip_core_noexcept STATIC core_noexcept_check.cpp)
-target_link_libraries(sideslip_core_noexcept PRIVATE sideslip_core)
+target_link_libraries(sideslip_core_noexcept PRIVATE sideslip_core_strict)
 target_compile_options(sideslip_core_noexcept PRIVATE -fno-exceptions -fno-rtti)
 sideslip_project_options(sideslip_core_noexcept)

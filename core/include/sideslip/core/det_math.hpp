@@ -10,13 +10,10 @@
 
 namespace sideslip::core {
 
-// tan(x) for |x| <= 1.2 rad (inputs are clamped to that range; a road-wheel
-// angle beyond it is rejected long before). Taylor series of sin and cos.
+namespace detail {
+// sin(x) / cos(x) from their Taylor series; accurate to double epsilon for |x| <= 0.6.
 template <typename Scalar>
-Scalar det_tan(Scalar x) {
-  const Scalar limit = Scalar(1.2);
-  if (x > limit) x = limit;
-  if (x < -limit) x = -limit;
+Scalar tan_series(Scalar x) {
   const Scalar x2 = x * x;
   // sin: x - x^3/3! + ... - x^15/15! ; cos: 1 - x^2/2! + ... + x^16/16!
   Scalar s = Scalar(1) / Scalar(1307674368000.0);  // 1/15!
@@ -38,6 +35,19 @@ Scalar det_tan(Scalar x) {
   c = Scalar(1) / Scalar(2.0) - x2 * c;             // 1/2!
   c = Scalar(1) - x2 * c;
   return s / c;
+}
+}  // namespace detail
+
+// tan(x) for |x| <= 1.2 rad (inputs are clamped to that range; a road-wheel
+// angle beyond it is rejected long before): tan(x) = 2t / (1 - t^2) with
+// t = tan(x/2), so the series only sees |x/2| <= 0.6.
+template <typename Scalar>
+Scalar det_tan(Scalar x) {
+  const Scalar limit = Scalar(1.2);
+  if (x > limit) x = limit;
+  if (x < -limit) x = -limit;
+  const Scalar t = detail::tan_series(x / Scalar(2));
+  return Scalar(2) * t / (Scalar(1) - t * t);
 }
 
 // atan(y) for any finite y: argument halving atan(y) = 2 atan(y / (1 + sqrt(1 + y^2)))

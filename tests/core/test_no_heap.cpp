@@ -1,0 +1,145 @@
+// Proves the estimators never touch the heap: global operator new/delete and
+// malloc/calloc/realloc/free are replaced by counting versions, and counting
+// is on while every estimator is constructed and stepped through the whole
+// Stanford lap (or a synthetic drive when the lap is absent).
+//
+// Not built under the sanitizers, which own these symbols themselves.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "host/dataset.hpp"
+#include "sideslip/core/sideslip.hpp"
+#include "test_support.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t);               // NOLINT(bugprone-reserved-identifier)
+void* __libc_calloc(std::size_t, std::size_t);  // NOLINT(bugprone-reserved-identifier)
+void* __libc_realloc(void*, std::size_t);       // NOLINT(bugprone-reserved-identifier)
+void __libc_free(void*);                        // NOLINT(bugprone-reserved-identifier)
+}
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+void note() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t n) {
+  note();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t a, std::size_t b) {
+  note();
+  return __libc_calloc(a, b);
+}
+void* realloc(void* p, std::size_t n) {
+  note();
+  return __libc_realloc(p, n);
+}
+void free(void* p) {
+  if (p != nullptr) note();
+  __libc_free(p);
+}
+}
+
+void* operator new(std::size_t n) {
+  note();
+  void* p = __libc_malloc(n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  if (p != nullptr) note();
+  __libc_free(p);
+}
+void operator delete[](void* p) noexcept {
+  operator delete(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  operator delete(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  operator delete(p);
+}
+
+namespace {
+
+using namespace sideslip::core;  // NOLINT(google-build-using-namespace)
+
+std::vector<Sample<double>> drive() {
+  if (std::filesystem::exists(sideslip::test::stanford_dir() / "t.txt")) {
+    return sideslip::host::load_dataset(sideslip::test::stanford_dir()).samples<double>();
+  }
+  if (sideslip::test::in_ci()) ADD_FAILURE() << "Stanford data missing under CI=true";
+  return sideslip::test::synthetic_drive(20000);
+}
+
+template <typename Scalar>
+long count_allocations(const std::vector<Sample<Scalar>>& s, std::vector<BatchCell<Scalar>>* cells,
+                       std::vector<Estimate<Scalar>>* est) {
+  g_allocations = 0;
+  g_counting = true;
+  Scalar sink = 0;
+  {
+    FixedLagSmoother<Scalar, 5> paper;
+    FixedLagSmoother<Scalar, 5> marginal;
+    LinearKalmanFilter<Scalar> kf;
+    BatchSmoother<Scalar> batch;
+    auto cp = sideslip::test::ferrari_config<Scalar>(PriorMode::kPaper);
+    auto cm = sideslip::test::ferrari_config<Scalar>(PriorMode::kMarginal);
+    if (paper.configure(cp) != kStatusOk || marginal.configure(cm) != kStatusOk ||
+        kf.configure(cm, KalmanConfig<Scalar>{}) != kStatusOk || batch.configure(cm) != kStatusOk) {
+      g_counting = false;
+      ADD_FAILURE() << "configure failed";
+      return -1;
+    }
+    for (const Sample<Scalar>& x : s) {
+      sink += paper.step(x).window_start.state.beta_rad;
+      sink += marginal.step(x).newest.state.beta_rad;
+      sink += kf.step(x).estimate.state.beta_rad;
+    }
+    batch.solve(s.data(), s.size(), cells->data(), cells->size(), est->data(), nullptr);
+  }
+  g_counting = false;
+  EXPECT_TRUE(std::isfinite(sink));
+  return g_allocations.load();
+}
+
+TEST(NoHeap, CountingAllocatorSeesAllocations) {
+  // The counter itself must work, or the zero below would prove nothing.
+  g_allocations = 0;
+  g_counting = true;
+  auto* p = new std::vector<int>(100);
+  delete p;
+  g_counting = false;
+  EXPECT_GE(g_allocations.load(), 2);
+}
+
+TEST(NoHeap, EveryEstimatorStepsTheWholeLapWithoutAllocating) {
+  const std::vector<Sample<double>> sd = drive();
+  std::vector<Sample<float>> sf(sd.size());
+  for (std::size_t k = 0; k < sd.size(); ++k) {
+    sf[k].speed_mps = static_cast<float>(sd[k].speed_mps);
+    sf[k].steering_angle_rad = static_cast<float>(sd[k].steering_angle_rad);
+    sf[k].lateral_accel_mps2 = static_cast<float>(sd[k].lateral_accel_mps2);
+    sf[k].yaw_rate_radps = static_cast<float>(sd[k].yaw_rate_radps);
+  }
+  std::vector<BatchCell<double>> cd(sd.size());
+  std::vector<Estimate<double>> ed(sd.size());
+  std::vector<BatchCell<float>> cf(sf.size());
+  std::vector<Estimate<float>> ef(sf.size());
+  EXPECT_EQ(count_allocations(sd, &cd, &ed), 0);
+  EXPECT_EQ(count_allocations(sf, &cf, &ef), 0);
+}
+
+}  // namespace

@@ -1,0 +1,164 @@
+// Fixed-lag smoother, batch and Kalman filter against independent references.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+#include "reference_checks.hpp"
+#include "sideslip/core/sideslip.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace sideslip::core;  // NOLINT(google-build-using-namespace)
+using sideslip::test::DenseProblem;
+
+TEST(Batch, MatchesDenseSolveAndCovarianceForN50) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  const auto s = sideslip::test::synthetic_drive(50);
+  const auto est = sideslip::test::batch_solve(cfg, s, 50);
+  DenseProblem p(50);
+  sideslip::test::add_prior(&p, 0, zero_vec2<double>(), cfg.noise.initial_prior);
+  sideslip::test::add_chain(&p, cfg, s.data(), 50, false);
+  const Eigen::VectorXd x = p.solve();
+  const Eigen::MatrixXd cov = p.covariance();
+  for (int k = 0; k < 50; ++k) {
+    const auto& e = est[static_cast<std::size_t>(k)];
+    EXPECT_NEAR(e.state.beta_rad, x(2 * k), 1e-10 * std::max(1.0, std::abs(x(2 * k)))) << k;
+    EXPECT_NEAR(e.state.yaw_rate_radps, x(2 * k + 1), 1e-10) << k;
+    EXPECT_NEAR(e.beta_sigma_rad, std::sqrt(cov(2 * k, 2 * k)), 1e-10) << k;
+  }
+}
+
+TEST(FixedLagMarginal, EqualsBatchOfSamplesSoFarOnSyntheticDrive) {
+  sideslip::test::check_marginal_exact(sideslip::test::synthetic_drive(400), 400);
+}
+
+TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  KalmanConfig<double> kc;
+  kc.process_noise = ProcessNoiseModel::kDiagonal;
+  kc.beta_process_rad = cfg.noise.beta_dynamics_rad;
+  kc.yaw_rate_process_radps = cfg.noise.yaw_rate_dynamics_radps;
+  kc.lateral_accel_meas_mps2 = cfg.noise.lateral_accel_mps2;
+  kc.yaw_rate_meas_radps = cfg.noise.yaw_rate_meas_radps;
+  kc.initial_sigma = cfg.noise.initial_prior;
+  LinearKalmanFilter<double> kf;
+  ASSERT_EQ(kf.configure(cfg, kc), kStatusOk);
+  FixedLagSmoother<double, 5> fl;
+  ASSERT_EQ(fl.configure(cfg), kStatusOk);
+  const auto s = sideslip::test::synthetic_drive(3000, 3);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto a = fl.step(s[k]);
+    const auto b = kf.step(s[k]);
+    ASSERT_NEAR(a.newest.state.beta_rad, b.estimate.state.beta_rad, 1e-9) << k;
+    ASSERT_NEAR(a.newest.state.yaw_rate_radps, b.estimate.state.yaw_rate_radps, 1e-9) << k;
+    ASSERT_NEAR(a.newest.beta_sigma_rad, b.estimate.beta_sigma_rad, 1e-9) << k;
+  }
+}
+
+// Paper mode: each window is the authors' least-squares problem; compare the
+// whole window with a dense solve of it built from the factor functions.
+TEST(FixedLagPaper, EveryWindowMatchesDenseSolve) {
+  sideslip::test::check_paper_windows_against_dense(sideslip::test::synthetic_drive(200, 5));
+}
+
+TEST(FixedLag, LowSpeedGivesKinematicBetaAndFusionResumesCleanly) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  auto s = sideslip::test::synthetic_drive(600, 9);
+  for (std::size_t k = 200; k < 300; ++k) s[k].speed_mps = 0.5 + 0.01 * static_cast<double>(k % 7);
+  FixedLagSmoother<double, 5> fl;
+  ASSERT_EQ(fl.configure(cfg), kStatusOk);
+  FixedLagSmoother<double, 5> fresh;  // reference: a new estimator started at sample 300
+  ASSERT_EQ(fresh.configure(cfg), kStatusOk);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto out = fl.step(s[k]);
+    if (k >= 200 && k < 300) {
+      EXPECT_NE(out.status & kStatusLowSpeed, 0U) << k;
+      EXPECT_EQ(out.window_samples, 0U);
+      EXPECT_NEAR(out.newest.state.beta_rad,
+                  std::atan(1.07 * std::tan(s[k].steering_angle_rad) / 2.4), 1e-14);
+      EXPECT_DOUBLE_EQ(out.newest.state.yaw_rate_radps, s[k].yaw_rate_radps);
+    } else {
+      EXPECT_EQ(out.status & kStatusLowSpeed, 0U) << k;
+    }
+    if (k >= 300) {
+      const auto ref = fresh.step(s[k]);
+      EXPECT_EQ(out.newest.state.beta_rad, ref.newest.state.beta_rad) << k;
+      EXPECT_EQ(out.window_start.state.beta_rad, ref.window_start.state.beta_rad) << k;
+    }
+  }
+}
+
+TEST(FixedLag, NonFiniteAndOutOfRangeInputsAreRejectedWithStatusBits) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  const auto clean = sideslip::test::synthetic_drive(100, 11);
+  auto s = clean;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  s[20].yaw_rate_radps = nan;
+  s[30].lateral_accel_mps2 = inf;
+  s[40].speed_mps = nan;
+  s[50].steering_angle_rad = 3.0;  // out of range (road wheel)
+  s[60].lateral_accel_mps2 = 500.0;
+  FixedLagSmoother<double, 5> fl;
+  ASSERT_EQ(fl.configure(cfg), kStatusOk);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto out = fl.step(s[k]);
+    EXPECT_TRUE(std::isfinite(out.newest.state.beta_rad)) << k;
+    EXPECT_TRUE(std::isfinite(out.newest.state.yaw_rate_radps)) << k;
+    EXPECT_TRUE(std::isfinite(out.newest.beta_sigma_rad)) << k;
+    EXPECT_TRUE(is_valid(out.status)) << k;
+    const bool yaw_bad = k == 20;
+    const bool ay_bad = k == 30 || k == 60;
+    EXPECT_EQ((out.status & kStatusYawRateRejected) != 0U, yaw_bad) << k;
+    EXPECT_EQ((out.status & kStatusLateralAccelRejected) != 0U, ay_bad) << k;
+    EXPECT_EQ((out.status & kStatusSpeedRejected) != 0U, k == 40) << k;
+    EXPECT_EQ((out.status & kStatusSteeringRejected) != 0U, k == 50) << k;
+  }
+  // A rejected measurement means that factor is dropped: the same as a batch
+  // over data without that factor. Check sample 20 via a variance increase.
+  FixedLagSmoother<double, 5> a;
+  FixedLagSmoother<double, 5> b;
+  ASSERT_EQ(a.configure(cfg), kStatusOk);
+  ASSERT_EQ(b.configure(cfg), kStatusOk);
+  SmootherOutput<double> oa;
+  SmootherOutput<double> ob;
+  for (std::size_t k = 0; k <= 20; ++k) {
+    oa = a.step(clean[k]);
+    ob = b.step(s[k]);
+  }
+  EXPECT_GT(ob.newest.beta_sigma_rad, oa.newest.beta_sigma_rad);
+}
+
+TEST(FixedLag, InvalidConfigurationNamesTheField) {
+  auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  cfg.vehicle.cornering_stiffness_rear_npr = -1.0;
+  FixedLagSmoother<double, 5> fl;
+  EXPECT_EQ(fl.configure(cfg), kStatusInvalidConfig);
+  EXPECT_STREQ(fl.check().bad_field, "cornering_stiffness_rear_npr");
+  const auto out = fl.step(sideslip::test::synthetic_drive(1)[0]);
+  EXPECT_NE(out.status & kStatusInvalidConfig, 0U);
+  EXPECT_EQ(out.newest.state.beta_rad, 0.0);
+  cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  cfg.noise.lateral_accel_mps2 = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(fl.configure(cfg), kStatusInvalidConfig);
+  EXPECT_STREQ(fl.check().bad_field, "lateral_accel_mps2");
+  cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  cfg.limits.min_speed_mps = 0.0;
+  EXPECT_EQ(fl.configure(cfg), kStatusInvalidConfig);
+  EXPECT_STREQ(fl.check().bad_field, "min_speed_mps");
+}
+
+TEST(Batch, CapacityIsChecked) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  BatchSmoother<double> b;
+  ASSERT_EQ(b.configure(cfg), kStatusOk);
+  const auto s = sideslip::test::synthetic_drive(10);
+  std::vector<BatchCell<double>> cells(9);
+  std::vector<Estimate<double>> est(10);
+  const auto r = b.solve(s.data(), 10, cells.data(), cells.size(), est.data(), nullptr);
+  EXPECT_NE(r.status & kStatusCapacityExceeded, 0U);
+}
+
+}  // namespace

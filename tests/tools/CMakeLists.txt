@@ -1,0 +1,23 @@
+add_executable(tools_tests test_inputs.cpp)
+target_link_libraries(tools_tests PRIVATE sideslip_host GTest::gtest_main)
+target_compile_definitions(tools_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
+sideslip_project_options(tools_tests)
+gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
+
+# CLI behaviour: determinism (two runs, byte-identical CSV) and exit codes.
+add_test(NAME cli.estimate_is_deterministic
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DDATASET=${SIDESLIP_STANFORD_DIR}
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/determinism
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_determinism.cmake)
+add_test(NAME cli.bad_input_fails_with_file_and_line
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/badinput
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
+set_tests_properties(cli.estimate_is_deterministic cli.bad_input_fails_with_file_and_line
+  PROPERTIES LABELS tools)
+set_tests_properties(cli.estimate_is_deterministic PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")

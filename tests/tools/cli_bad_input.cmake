@@ -1,0 +1,26 @@
+# Bad input: non-zero exit and an error naming file and line.
+file(REMOVE_RECURSE "${WORK}")
+file(MAKE_DIRECTORY "${WORK}/ds")
+file(WRITE "${WORK}/ds/t.txt" "0.00\n0.01\n0.02\n")
+foreach(f vx.txt ayCG.txt delta.txt)
+  file(WRITE "${WORK}/ds/${f}" "20.0\n20.0\n20.0\n")
+endforeach()
+file(WRITE "${WORK}/ds/yawRate.txt" "0.1\nfoo\n0.1\n")
+execute_process(COMMAND "${SIDESLIP}" estimate --dataset "${WORK}/ds" --vehicle "${VEHICLE}"
+                        --output "${WORK}/out.csv"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "bad dataset accepted")
+endif()
+if(NOT err MATCHES "yawRate.txt:2: expected one number, got 'foo'")
+  message(FATAL_ERROR "unexpected error text: ${err}")
+endif()
+if(EXISTS "${WORK}/out.csv")
+  message(FATAL_ERROR "a failed run left an output file")
+endif()
+file(WRITE "${WORK}/bad.toml" "[vehicle]\nmass_kg = 982\n")
+execute_process(COMMAND "${SIDESLIP}" eval --dataset "${WORK}/ds" --vehicle "${WORK}/bad.toml"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "missing key 'vehicle.yaw_inertia_kgm2'")
+  message(FATAL_ERROR "bad vehicle file: rc=${rc} err=${err}")
+endif()

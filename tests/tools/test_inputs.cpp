@@ -1,0 +1,146 @@
+// Bad input to the host tools: every error names the file, line and key.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "host/dataset.hpp"
+#include "host/vehicle_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using sideslip::host::InputError;
+
+const char* kGoodVehicle = R"(name = "test"
+[vehicle]
+mass_kg = 982
+yaw_inertia_kgm2 = 1605.4
+cog_to_front_axle_m = 1.33
+cog_to_rear_axle_m = 1.07
+cornering_stiffness_front_npr = 70000.0
+cornering_stiffness_rear_npr = 120000.0
+steering_ratio = 13.529
+)";
+
+std::string error_of(const std::string& toml) {
+  try {
+    sideslip::host::parse_vehicle_toml(toml, "car.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(VehicleFile, ParsesAndRoundTrips) {
+  const auto v = sideslip::host::parse_vehicle_toml(kGoodVehicle, "car.toml");
+  EXPECT_DOUBLE_EQ(v.estimator.vehicle.mass_kg, 982.0);
+  EXPECT_DOUBLE_EQ(v.estimator.vehicle.steering_ratio, 13.529);
+  EXPECT_DOUBLE_EQ(v.estimator.noise.lateral_accel_mps2, 7.0);  // default
+  const auto again = sideslip::host::parse_vehicle_toml(sideslip::host::to_toml(v), "rt.toml");
+  EXPECT_EQ(sideslip::host::to_toml(again), sideslip::host::to_toml(v));
+}
+
+TEST(VehicleFile, ShippedFerrariFileLoads) {
+  const auto v = sideslip::host::load_vehicle_file(fs::path(SIDESLIP_SOURCE_DIR) /
+                                                   "vehicles/ferrari_250lm.toml");
+  EXPECT_DOUBLE_EQ(v.estimator.vehicle.cornering_stiffness_front_npr, 70000.0);
+  EXPECT_DOUBLE_EQ(v.kalman.steering_noise_rad, 2.3);
+}
+
+TEST(VehicleFile, UnknownKeyIsNamedWithLine) {
+  std::string t = kGoodVehicle;
+  t += "masss_kg = 3\n";
+  EXPECT_EQ(error_of(t), "car.toml:10: unknown key 'vehicle.masss_kg'");
+}
+
+TEST(VehicleFile, MissingKeyIsNamed) {
+  std::string t = kGoodVehicle;
+  t.replace(t.find("mass_kg = 982\n"), 14, "");
+  EXPECT_NE(error_of(t).find("missing key 'vehicle.mass_kg'"), std::string::npos) << error_of(t);
+}
+
+TEST(VehicleFile, WrongTypeIsNamed) {
+  std::string t = kGoodVehicle;
+  t.replace(t.find("mass_kg = 982"), 13, "mass_kg = \"heavy\"");
+  EXPECT_EQ(error_of(t), "car.toml:3: key 'vehicle.mass_kg' must be a number");
+}
+
+TEST(VehicleFile, NonPhysicalValueIsNamed) {
+  std::string t = kGoodVehicle;
+  t.replace(t.find("cornering_stiffness_rear_npr = 120000.0"), 39,
+            "cornering_stiffness_rear_npr = -5.0");
+  EXPECT_NE(error_of(t).find("'vehicle.cornering_stiffness_rear_npr'"), std::string::npos)
+      << error_of(t);
+  std::string n = kGoodVehicle;
+  n += "[factor_noise]\nlateral_accel_mps2 = 0.0\n";
+  EXPECT_NE(error_of(n).find("'factor_noise.lateral_accel_mps2'"), std::string::npos)
+      << error_of(n);
+}
+
+TEST(VehicleFile, SyntaxErrorHasLineAndColumn) {
+  EXPECT_EQ(error_of("[vehicle]\nmass_kg = = 3\n").rfind("car.toml:2:", 0), 0U)
+      << error_of("[vehicle]\nmass_kg = = 3\n");
+}
+
+class DatasetErrors : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("sideslip_ds_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    for (const char* f : {"t.txt", "vx.txt", "ayCG.txt", "yawRate.txt", "delta.txt"}) {
+      write(f, f == std::string("t.txt") ? "0.00\n0.01\n0.02\n" : "1.0\n2.0\n3.0\n");
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  }
+  std::string error() {
+    try {
+      sideslip::host::load_dataset(dir_);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+};
+
+TEST_F(DatasetErrors, GoodFolderLoads) {
+  const auto d = sideslip::host::load_dataset(dir_);
+  EXPECT_EQ(d.size(), 3U);
+  EXPECT_FALSE(d.has_beta_true());
+}
+
+TEST_F(DatasetErrors, MissingFile) {
+  fs::remove(dir_ / "ayCG.txt");
+  EXPECT_EQ(error(), (dir_ / "ayCG.txt").string() + ":0: cannot open file");
+}
+
+TEST_F(DatasetErrors, NonNumericLine) {
+  write("vx.txt", "1.0\nabc\n3.0\n");
+  EXPECT_EQ(error(), (dir_ / "vx.txt").string() + ":2: expected one number, got 'abc'");
+}
+
+TEST_F(DatasetErrors, NaNLine) {
+  write("yawRate.txt", "1.0\n2.0\nnan\n");
+  EXPECT_EQ(error(), (dir_ / "yawRate.txt").string() + ":3: value 'nan' is not a finite number");
+}
+
+TEST_F(DatasetErrors, UnequalRowCounts) {
+  write("delta.txt", "1.0\n2.0\n");
+  EXPECT_EQ(error(), (dir_ / "delta.txt").string() +
+                         ":3: has 2 rows but t.txt has 3 (files must align row by row)");
+}
+
+TEST_F(DatasetErrors, TimeMustIncrease) {
+  write("t.txt", "0.0\n0.01\n0.01\n");
+  EXPECT_EQ(error(), (dir_ / "t.txt").string() + ":3: time does not increase");
+}
+
+}  // namespace

@@ -1,0 +1,5 @@
+# firmware/: the portable ECU application (no OS calls; time and CAN come
+# through hal/). Header-only so that every target builds it with its own flags.
+add_library(sideslip_firmware INTERFACE)
+target_include_directories(sideslip_firmware INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(sideslip_firmware INTERFACE sideslip_core sideslip_hal)

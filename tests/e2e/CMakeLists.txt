@@ -1,0 +1,11 @@
+# E2E protection (hal/include/sideslip/hal/e2e.hpp): CRC check values and receiver sequences.
+add_executable(test_e2e e2e_test.cpp)
+target_link_libraries(test_e2e PRIVATE sideslip_hal GTest::gtest_main)
+sideslip_project_options(test_e2e)
+gtest_discover_tests(test_e2e)
+
+# Proves the E2E header builds the way the ECU builds it (no exceptions, no RTTI).
+add_library(sideslip_e2e_noexcept STATIC e2e_noexcept_check.cpp)
+target_link_libraries(sideslip_e2e_noexcept PRIVATE sideslip_hal)
+target_compile_options(sideslip_e2e_noexcept PRIVATE -fno-exceptions -fno-rtti)
+sideslip_project_options(sideslip_e2e_noexcept)

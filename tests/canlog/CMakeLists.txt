@@ -1,0 +1,55 @@
+# candump logs (tools/canlog): parser/writer unit tests and interop with independent readers.
+if(NOT TARGET sideslip_canlog)
+  return()  # host tools are off (SIDESLIP_BUILD_TOOLS=OFF)
+endif()
+
+add_executable(test_canlog candump_test.cpp)
+target_link_libraries(test_canlog PRIVATE sideslip_canlog GTest::gtest_main)
+target_compile_definitions(test_canlog PRIVATE ${SIDESLIP_TEST_DEFINES})
+sideslip_project_options(test_canlog)
+gtest_discover_tests(test_canlog)
+
+# Interop: python-can and can-utils come from Debian (python3-can, can-utils in
+# scripts/setup-deps). Debian's python3-can is importable only by the system interpreter, so
+# prefer /usr/bin/python3 over whatever python3 is first on PATH. A missing program makes the
+# tests fail (never skip): CI installs both through setup-deps.
+find_program(SIDESLIP_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(SIDESLIP_SYSTEM_PYTHON3 python3)
+find_program(SIDESLIP_LOG2LONG log2long)
+find_program(SIDESLIP_LOG2ASC log2asc)
+set(_check ${CMAKE_CURRENT_SOURCE_DIR}/interop_check.py)
+set(_dir ${CMAKE_CURRENT_BINARY_DIR})
+
+# Two reference logs: 6 fractional digits (candump's default) and 9 (nanoseconds).
+foreach(_variant us ns)
+  set(_log ${_dir}/interop_selftest_${_variant}.log)
+  set(_json ${_dir}/interop_selftest_${_variant}.json)
+  set(_flags "")
+  if(_variant STREQUAL "ns")
+    set(_flags --ns)
+  endif()
+  add_test(NAME canlog.interop.write_${_variant}
+           COMMAND sideslip-canlog-selftest write ${_log} ${_json} ${_flags})
+  set_tests_properties(canlog.interop.write_${_variant} PROPERTIES
+    FIXTURES_SETUP canlog_log_${_variant})
+
+  set(_readers python-can)
+  set(python-can_args python-can)
+  set(log2long_args log2long ${SIDESLIP_LOG2LONG})
+  set(log2asc_args log2asc ${SIDESLIP_LOG2ASC})
+  list(APPEND _readers log2long)
+  # log2asc (can-utils 2020.11) reads the fraction as microseconds: 6-digit logs only.
+  if(_variant STREQUAL "us")
+    list(APPEND _readers log2asc)
+  endif()
+  foreach(_reader IN LISTS _readers)
+    add_test(NAME canlog.interop.${_reader}_${_variant}
+             COMMAND ${SIDESLIP_SYSTEM_PYTHON3} ${_check} ${${_reader}_args} ${_log} ${_json})
+    add_test(NAME canlog.interop.${_reader}_${_variant}_negative_control
+             COMMAND ${SIDESLIP_SYSTEM_PYTHON3} ${_check} --expect-mismatch ${${_reader}_args}
+                     ${_log} ${_json})
+    set_tests_properties(canlog.interop.${_reader}_${_variant}
+                         canlog.interop.${_reader}_${_variant}_negative_control PROPERTIES
+      FIXTURES_REQUIRED canlog_log_${_variant})
+  endforeach()
+endforeach()

@@ -1,0 +1,11 @@
+# candump log reader/writer (host only: exceptions, iostream and heap allowed).
+add_library(sideslip_canlog STATIC candump.cpp)
+target_include_directories(sideslip_canlog PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(sideslip_canlog PUBLIC sideslip_hal)
+sideslip_project_options(sideslip_canlog)
+add_library(sideslip::canlog ALIAS sideslip_canlog)
+
+# Writes reference logs + JSON for the interop tests (python-can, can-utils).
+add_executable(sideslip-canlog-selftest selftest_main.cpp)
+target_link_libraries(sideslip-canlog-selftest PRIVATE sideslip_canlog)
+sideslip_project_options(sideslip-canlog-selftest)

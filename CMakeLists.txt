@@ -12,6 +12,11 @@ option(SIDESLIP_WERROR "Treat warnings as errors in project code" ON)
 option(SIDESLIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIDESLIP_BUILD_TOOLS "Build host tools (CLI11, toml++, fmt)" ON)
 option(SIDESLIP_BUILD_TESTS "Build GoogleTest unit tests" ON)
+option(SIDESLIP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; scripts/run-fuzz)" OFF)
+if(SIDESLIP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SIDESLIP_FUZZ=ON needs clang++ (libFuzzer); configure with "
+                      "-DCMAKE_CXX_COMPILER=clang++ or use scripts/run-fuzz")
+endif()
 set(SIDESLIP_STANFORD_DIR "${CMAKE_SOURCE_DIR}/../shared/datasets/stanford-250lm"
     CACHE PATH "Folder of the Stanford 250 LM lap (t.txt, vx.txt, ...)")
 
@@ -26,5 +31,8 @@ if(SIDESLIP_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists
 endif()
 if(SIDESLIP_BUILD_TESTS)
   enable_testing()
-  add_subdirectory(tests)
+  add_subdirectory(tests)  # tests/fuzz comes in through the folder glob there
+elseif(SIDESLIP_FUZZ)
+  # Fuzz-only build (scripts/run-fuzz): the fuzz targets without GoogleTest and unit tests.
+  add_subdirectory(tests/fuzz)
 endif()

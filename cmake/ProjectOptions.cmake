@@ -11,6 +11,15 @@ if(SIDESLIP_SANITIZE)
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(sideslip_options INTERFACE -fsanitize=address,undefined)
 endif()
+if(SIDESLIP_FUZZ)
+  # libFuzzer coverage instrumentation in every project target, so the fuzzers see the
+  # branches of the libraries they call; the fuzz executables add -fsanitize=fuzzer (the
+  # libFuzzer main) themselves. UBSan must abort for libFuzzer to notice it.
+  target_compile_options(sideslip_options INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  target_link_options(sideslip_options INTERFACE -fsanitize=address,undefined)
+endif()
 
 # Third-party headers (Eigen) are included as system headers so that their
 # warnings do not fail our -Werror build.

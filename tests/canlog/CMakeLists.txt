@@ -53,3 +53,10 @@ foreach(_variant us ns)
       FIXTURES_REQUIRED canlog_log_${_variant})
   endforeach()
 endforeach()
+
+# The candump fuzzer's checks, replayed over its seed corpus in every build (no libFuzzer).
+add_executable(test_fuzz_candump_replay ../fuzz/replay_main.cpp ../fuzz/candump/fuzz_candump.cpp)
+target_link_libraries(test_fuzz_candump_replay PRIVATE sideslip_canlog)
+sideslip_project_options(test_fuzz_candump_replay)
+add_test(NAME canlog.fuzz_corpus_replay
+         COMMAND test_fuzz_candump_replay ${CMAKE_SOURCE_DIR}/tests/fuzz/candump/corpus/fuzz_candump)

@@ -9,3 +9,10 @@ add_library(sideslip_e2e_noexcept STATIC e2e_noexcept_check.cpp)
 target_link_libraries(sideslip_e2e_noexcept PRIVATE sideslip_hal)
 target_compile_options(sideslip_e2e_noexcept PRIVATE -fno-exceptions -fno-rtti)
 sideslip_project_options(sideslip_e2e_noexcept)
+
+# The E2E receiver fuzzer's checks, replayed over its seed corpus in every build.
+add_executable(test_fuzz_e2e_replay ../fuzz/replay_main.cpp ../fuzz/candump/fuzz_e2e_receiver.cpp)
+target_link_libraries(test_fuzz_e2e_replay PRIVATE sideslip_hal)
+sideslip_project_options(test_fuzz_e2e_replay)
+add_test(NAME e2e.fuzz_corpus_replay
+         COMMAND test_fuzz_e2e_replay ${CMAKE_SOURCE_DIR}/tests/fuzz/candump/corpus/fuzz_e2e_receiver)

@@ -60,3 +60,17 @@ target_link_libraries(test_fuzz_candump_replay PRIVATE sideslip_canlog)
 sideslip_project_options(test_fuzz_candump_replay)
 add_test(NAME canlog.fuzz_corpus_replay
          COMMAND test_fuzz_candump_replay ${CMAKE_SOURCE_DIR}/tests/fuzz/candump/corpus/fuzz_candump)
+
+# Every feature our reader knows (len8_dlc, FD flags A-F, any error class): the tool re-reads
+# its own log and fails unless it gets the written frames back.
+add_test(NAME canlog.selftest_full_roundtrip
+         COMMAND sideslip-canlog-selftest write ${_dir}/full.log ${_dir}/full.json --full)
+# Reading the log back and dumping it gives byte-identical JSON (reader == writer's intent).
+add_test(NAME canlog.selftest_dump_matches
+         COMMAND sideslip-canlog-selftest dump ${_dir}/full.log ${_dir}/full_dump.json)
+add_test(NAME canlog.selftest_dump_compare
+         COMMAND ${CMAKE_COMMAND} -E compare_files ${_dir}/full.json ${_dir}/full_dump.json)
+set_tests_properties(canlog.selftest_full_roundtrip PROPERTIES FIXTURES_SETUP canlog_full)
+set_tests_properties(canlog.selftest_dump_matches PROPERTIES
+  FIXTURES_REQUIRED canlog_full FIXTURES_SETUP canlog_full_dump)
+set_tests_properties(canlog.selftest_dump_compare PROPERTIES FIXTURES_REQUIRED canlog_full_dump)

@@ -37,6 +37,11 @@
 // The writer emits exactly what candump writes: "(%010llu.%06llu) <if> <frame>[ R| T]\n",
 // upper-case hex, 3-digit standard / 8-digit extended IDs, "R" or "R<len>" for remote frames,
 // "##<flags>" for FD, "_<dlc>" for len8_dlc, one space between fields. Same frames, same bytes.
+//
+// Other readers (checked by tests/canlog/interop_check.py) understand a subset: python-can
+// 4.1 reads the FD flags digit as decimal (0-9 only) and keeps error frames only with the
+// bus-error class bit 0x80; can-utils 2020.11 (Debian 12) rejects "_<dlc>", and its log2asc
+// misreads 9 fractional digits. canplayer needs a CAN socket (AF_CAN) even for stdout=.
 #pragma once
 
 #include <cstddef>

@@ -8,9 +8,11 @@ add_library(sideslip_host STATIC
   host/vehicle_file.cpp
   host/run_estimators.cpp
   host/metrics.cpp
-  host/csv_output.cpp)
+  host/csv_output.cpp
+  host/can_drive.cpp)
 target_include_directories(sideslip_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sideslip_host PUBLIC sideslip_core tomlplusplus::tomlplusplus fmt::fmt)
+target_link_libraries(sideslip_host PUBLIC sideslip_core sideslip_firmware sideslip_canlog
+  sideslip_dbc_parser sideslip_dbc_generated tomlplusplus::tomlplusplus fmt::fmt)
 sideslip_project_options(sideslip_host)
 
 # The `sideslip` CLI: one file per subcommand, registered in main.cpp.
@@ -18,6 +20,7 @@ add_executable(sideslip
   sideslip/main.cpp
   sideslip/cmd_estimate.cpp
   sideslip/cmd_eval.cpp
+  sideslip/cmd_convert.cpp
   sideslip/noise_overrides.cpp)
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)

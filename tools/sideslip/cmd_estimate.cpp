@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "canlog/candump.hpp"
+#include "host/can_drive.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
@@ -17,6 +19,11 @@ namespace sideslip::cli {
 namespace {
 struct EstimateArgs {
   std::string dataset;
+  std::string log;
+  std::string dbc;
+  std::string truth;
+  std::string output_log;
+  std::size_t transmit_lag = 0;
   std::string vehicle;
   std::string estimator = "fgls";
   std::size_t window = 5;
@@ -27,9 +34,70 @@ struct EstimateArgs {
   NoiseOverrides noise;
 };
 
+void print_rmse(const std::string& name, const std::vector<host::EstimateRow>& rows,
+                const host::Dataset& truth) {
+  const host::Scores s = host::score(name, rows, truth.beta_true_rad, truth.yaw_rate_radps);
+  std::printf("beta RMSE (deg): first half %.4f, second half %.4f, whole %.4f\n",
+              s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2]);
+}
+
+// --log: the firmware application run offline over a candump log.
+void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
+  host::check_dbc_matches_build(a.dbc);
+  const canlog::ReadResult in = canlog::read_candump_file(a.log);
+  host::EcuRunOptions opt;
+  opt.prior_mode =
+      a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
+  opt.window = a.window;
+  opt.lag = a.lag;
+  opt.use_float = a.use_float;
+  const host::EcuRunResult r = host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
+  if (!a.output_log.empty()) {
+    const std::string tmp = a.output_log + ".tmp";
+    canlog::write_candump_file(tmp, r.output_frames);
+    if (std::rename(tmp.c_str(), a.output_log.c_str()) != 0) {
+      throw host::InputError(a.output_log + ":0: cannot rename the written log into place");
+    }
+  }
+  std::vector<double> t;
+  std::vector<host::EstimateRow> rows;
+  host::Dataset truth;
+  if (!a.truth.empty()) {
+    // One row per sample of the text drive the log came from.
+    truth = host::load_dataset(a.truth);
+    const std::vector<long> match = host::match_rows_to_dataset(r.rows, truth);
+    t = truth.t_s;
+    rows.resize(truth.size());
+    for (std::size_t k = 0; k < truth.size(); ++k) {
+      if (match[k] >= 0) {
+        rows[k] = r.rows[static_cast<std::size_t>(match[k])].estimate;
+      } else {
+        rows[k].status = core::kStatusNoEstimate;
+      }
+    }
+  } else {
+    for (const host::EcuRow& row : r.rows) {
+      t.push_back(row.t_s);
+      rows.push_back(row.estimate);
+    }
+  }
+  host::write_text_file(a.output, host::format_estimate_csv(t, rows, truth.beta_true_rad));
+  const auto& c = r.counters;
+  std::printf("ecu offline: %zu frames, %u accepted, %u steps (%u by timer), rejected: crc %u, "
+              "counter repeated %u, counter jump %u, length %u, initializing %u, signal %u -> %s\n",
+              in.frames.size(), c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
+              c.rejected_counter_repeated, c.rejected_counter_jump, c.rejected_length,
+              c.rejected_initializing, c.rejected_signal, a.output.c_str());
+  if (truth.has_beta_true()) print_rmse("log", rows, truth);
+}
+
 void run(const EstimateArgs& a) {
   host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
   apply_noise_overrides(a.noise, &vehicle);
+  if (!a.log.empty()) {
+    run_log(a, vehicle);
+    return;
+  }
   const host::Dataset data = host::load_dataset(a.dataset);
   host::RunOptions opt;
   opt.kind = a.estimator == "kf"      ? host::EstimatorKind::kKalman
@@ -44,21 +112,29 @@ void run(const EstimateArgs& a) {
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),
               a.output.c_str());
-  if (data.has_beta_true()) {
-    const host::Scores s =
-        host::score(host::describe(opt), rows, data.beta_true_rad, data.yaw_rate_radps);
-    std::printf("beta RMSE (deg): first half %.4f, second half %.4f, whole %.4f\n",
-                s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2]);
-  }
+  if (data.has_beta_true()) print_rmse(host::describe(opt), rows, data);
 }
 }  // namespace
 
 void register_estimate_command(CLI::App& app) {
   auto args = std::make_shared<EstimateArgs>();
   CLI::App* cmd = app.add_subcommand("estimate", "Run one estimator over a drive, write CSV");
-  cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
-      ->required()
+  CLI::Option* dataset =
+      cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
+          ->check(CLI::ExistingDirectory);
+  CLI::Option* log = cmd->add_option("--log", args->log, "candump log (runs the ECU application)")
+                         ->excludes(dataset);
+  dataset->excludes(log);
+  cmd->add_option("--dbc", args->dbc, "with --log: the bus DBC (must match this build)")
+      ->needs(log);
+  cmd->add_option("--truth", args->truth, "with --log: text drive the log came from (beta_true)")
+      ->needs(log)
       ->check(CLI::ExistingDirectory);
+  cmd->add_option("--output-log", args->output_log, "with --log: write the transmitted frames")
+      ->needs(log);
+  cmd->add_option("--transmit-lag", args->transmit_lag,
+                  "with --log: lag of the transmitted estimate (default 0, as sideslip-ecu)")
+      ->needs(log);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--estimator", args->estimator, "fgls | kf | batch")
       ->check(CLI::IsMember({"fgls", "kf", "batch"}));
@@ -69,7 +145,13 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_flag("--float", args->use_float, "run the float build of the estimator");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   add_noise_overrides(cmd, &args->noise);
-  cmd->callback([args]() { run(*args); });
+  cmd->callback([args, dataset, log]() {
+    if (dataset->count() == 0 && log->count() == 0) {
+      throw CLI::RequiredError("--dataset or --log");
+    }
+    if (log->count() != 0 && args->dbc.empty()) throw CLI::RequiredError("--dbc (with --log)");
+    run(*args);
+  });
 }
 
 }  // namespace sideslip::cli

@@ -14,7 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "sideslip/bus/sideslip_dbc.hpp"
+#include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/core/fixed_lag_smoother.hpp"
 #include "sideslip/firmware/sample_assembler.hpp"
 #include "sideslip/hal/bus_units.hpp"

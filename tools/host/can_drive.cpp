@@ -1,0 +1,224 @@
+#include "host/can_drive.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "dbc/dbc_parser.hpp"
+#include "sideslip/dbc/sideslip_dbc.hpp"
+#include "sideslip/hal/bus_units.hpp"
+#include "sideslip/hal/e2e.hpp"
+
+namespace sideslip::host {
+
+namespace {
+
+constexpr double kRadToDeg = 57.295779513082320876798;
+
+std::int64_t to_us(double t_s) { return static_cast<std::int64_t>(std::llround(t_s * 1e6)); }
+
+template <typename Message, typename Values>
+canlog::LogFrame make_frame(const Values& values, hal::E2eSender* sender, std::int64_t t_us,
+                            const std::string& iface, std::size_t row) {
+  canlog::LogFrame lf;
+  lf.interface_name = iface;
+  lf.timed.timestamp_us = t_us;
+  const hal::EncodeStatus es = Message::encode(values, &lf.timed.frame);
+  if (es == hal::EncodeStatus::kRejected || es == hal::EncodeStatus::kNullArgument) {
+    throw InputError(fmt::format("row {}: {} could not be encoded (non-finite value)", row + 1,
+                                 Message::kName));
+  }
+  if (sender->protect(&lf.timed.frame) != hal::E2eProtectStatus::ok) {
+    throw InputError(fmt::format("row {}: {} could not be E2E-protected", row + 1, Message::kName));
+  }
+  return lf;
+}
+
+}  // namespace
+
+std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleFile& v,
+                                                const ConvertOptions& o) {
+  using bus::EscLateralAccel;
+  using bus::EscVehicleSpeed;
+  using bus::EscYawRate;
+  using bus::SasSteeringAngle;
+  hal::E2eSender yaw_tx(static_cast<std::uint16_t>(EscYawRate::kE2eDataId));
+  hal::E2eSender ay_tx(static_cast<std::uint16_t>(EscLateralAccel::kE2eDataId));
+  hal::E2eSender steer_tx(static_cast<std::uint16_t>(SasSteeringAngle::kE2eDataId));
+  hal::E2eSender speed_tx(static_cast<std::uint16_t>(EscVehicleSpeed::kE2eDataId));
+  const double ratio = v.estimator.vehicle.steering_ratio;
+  const double dt = v.estimator.sample_period_s;
+  const auto speed_every =
+      static_cast<std::size_t>(std::llround(EscVehicleSpeed::kCycleTimeMs * 1e-3 / dt));
+  std::vector<canlog::LogFrame> frames;
+  frames.reserve(d.size() * 4);
+  double prev_swa_deg = d.size() ? d.steering_angle_rad[0] * ratio * kRadToDeg : 0.0;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const std::int64_t t0 = to_us(d.t_s[k]);
+    if (speed_every == 0 || k % speed_every == 0) {
+      EscVehicleSpeed::Values<double> s;
+      s.vehicle_speed_kph = hal::mps_to_kph(d.speed_mps[k]);
+      s.vehicle_direction = d.speed_mps[k] > 0.0 ? 1U : 0U;  // forward / standstill
+      frames.push_back(make_frame<EscVehicleSpeed>(s, &speed_tx, t0 + o.speed_phase_us,
+                                                   o.interface_name, k));
+    }
+    SasSteeringAngle::Values<double> st;
+    const double swa_deg = d.steering_angle_rad[k] * ratio * kRadToDeg;
+    st.steering_angle_deg = swa_deg;
+    st.steering_angle_calibrated = true;
+    st.steering_angle_speed_degps = std::fabs(swa_deg - prev_swa_deg) / dt;
+    prev_swa_deg = swa_deg;
+    frames.push_back(make_frame<SasSteeringAngle>(st, &steer_tx, t0 + o.steering_phase_us,
+                                                  o.interface_name, k));
+    EscLateralAccel::Values<double> a;
+    a.lateral_accel_mps2 = d.lateral_accel_mps2[k];
+    a.longitudinal_accel_status = hal::SignalStatus::kInvalid;  // not in the text layout
+    frames.push_back(make_frame<EscLateralAccel>(a, &ay_tx, t0 + o.lateral_accel_phase_us,
+                                                 o.interface_name, k));
+    EscYawRate::Values<double> y;
+    y.yaw_rate_degps = hal::radps_to_degps(d.yaw_rate_radps[k]);
+    y.yaw_rate_qualifier = 0U;
+    frames.push_back(
+        make_frame<EscYawRate>(y, &yaw_tx, t0 + o.yaw_rate_phase_us, o.interface_name, k));
+  }
+  return frames;
+}
+
+void check_dbc_matches_build(const std::string& dbc_path) {
+  const dbc::ParseResult r = dbc::parse_dbc_file(dbc_path);
+  if (r.error) throw InputError(dbc::format_error(dbc_path, *r.error));
+  const dbc::Database& db = *r.database;
+  std::string problem;
+  bus::for_each_message([&](auto m) {
+    using M = decltype(m);
+    if (!problem.empty()) return;
+    const dbc::Message* msg = db.find_message(M::kId, M::kExtended);
+    if (msg == nullptr) {
+      problem = fmt::format("{}:0: message {} (0x{:X}) of this build is missing", dbc_path,
+                            M::kName, M::kId);
+      return;
+    }
+    if (msg->dlc != M::kDlc || msg->signals.size() != M::kSignalCount) {
+      problem = fmt::format("{}:{}:{}: message {} differs from this build (DLC or signal count)",
+                            dbc_path, msg->location.line, msg->location.column, M::kName);
+      return;
+    }
+    for (const hal::SignalDescriptor& sd : M::kSignals) {
+      const dbc::Signal* s = msg->find_signal(sd.name);
+      const bool same =
+          s != nullptr && s->start_bit == sd.layout.start_bit &&
+          s->length == sd.layout.bit_length && s->is_signed == sd.layout.is_signed &&
+          (s->byte_order == dbc::ByteOrder::kBigEndian) ==
+              (sd.layout.byte_order == hal::ByteOrder::kBigEndian) &&
+          s->factor == sd.factor && s->offset == sd.offset;
+      if (!same) {
+        const dbc::Location loc = s != nullptr ? s->location : msg->location;
+        problem = fmt::format("{}:{}:{}: signal {}.{} differs from the codec this build was "
+                              "generated from (rebuild after changing the DBC)",
+                              dbc_path, loc.line, loc.column, M::kName, sd.name);
+        return;
+      }
+    }
+  });
+  if (!problem.empty()) throw InputError(problem);
+}
+
+namespace {
+
+template <typename Scalar, std::size_t M>
+EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
+                       std::size_t lag, std::size_t transmit_lag, core::PriorMode mode) {
+  firmware::EcuConfig<Scalar> cfg;
+  cfg.estimator = estimator_config_as<Scalar>(v.estimator);
+  cfg.estimator.prior_mode = mode;
+  cfg.output_lag = transmit_lag;
+  cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
+  auto app = std::make_unique<firmware::EcuApplication<Scalar, M>>();
+  if (app->configure(cfg) != core::kStatusOk) {
+    throw InputError("configuration rejected by the ECU application (check the vehicle file and "
+                     "--lag)");
+  }
+  EcuRunResult res;
+  res.rows.reserve(frames.size() / 3);
+  auto record = [&](const firmware::EcuStep<Scalar>& step, const hal::CanFrame& out,
+                    std::int64_t t_us) {
+    canlog::LogFrame lf;
+    lf.interface_name = "can0";
+    lf.timed.timestamp_us = t_us;
+    lf.timed.frame = out;
+    res.output_frames.push_back(lf);
+    EcuRow row;
+    row.t_s = static_cast<double>(t_us) * 1e-6;
+    row.stale_mask = step.input.stale_mask;
+    row.estimate_state = static_cast<std::uint8_t>(step.state);
+    res.rows.push_back(row);
+    const std::size_t n = res.rows.size() - 1;
+    auto fill = [&](std::size_t idx, const core::Estimate<Scalar>& e) {
+      res.rows[idx].estimate.beta_rad = static_cast<double>(e.state.beta_rad);
+      res.rows[idx].estimate.yaw_rate_radps = static_cast<double>(e.state.yaw_rate_radps);
+      res.rows[idx].estimate.beta_sigma_rad = static_cast<double>(e.beta_sigma_rad);
+      res.rows[idx].estimate.status = step.smoother.status;
+    };
+    if (step.smoother.window_samples == 0) {
+      fill(n, step.smoother.newest);
+      return;
+    }
+    const std::size_t deepest = std::min(lag, step.smoother.window_samples - 1);
+    for (std::size_t l = 0; l <= deepest && l <= n; ++l) {
+      core::Estimate<Scalar> e;
+      if (app->smoother().estimate_at_lag(l, &e)) fill(n - l, e);
+    }
+  };
+  for (const canlog::LogFrame& f : frames) {
+    hal::CanFrame out;
+    firmware::EcuStep<Scalar> step;
+    const std::int64_t t = f.timed.timestamp_us;
+    while (app->on_timer(t, &out, &step)) record(step, out, step.input.time_us);
+    if (app->on_frame(f.timed.frame, t, &out, &step)) record(step, out, t);
+  }
+  res.counters = app->counters();
+  return res;
+}
+
+template <typename Scalar, std::size_t M = 1>
+EcuRunResult dispatch(std::size_t window, const VehicleFile& v,
+                      const std::vector<canlog::LogFrame>& frames, std::size_t lag,
+                      std::size_t transmit_lag, core::PriorMode mode) {
+  if constexpr (M <= kMaxWindow) {
+    if (window == M) return run_typed<Scalar, M>(v, frames, lag, transmit_lag, mode);
+    return dispatch<Scalar, M + 1>(window, v, frames, lag, transmit_lag, mode);
+  } else {
+    throw InputError(fmt::format("option --window: {} is outside 1..{}", window, kMaxWindow));
+  }
+}
+
+}  // namespace
+
+EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
+                             const EcuRunOptions& o, std::size_t transmit_lag) {
+  if (o.window < 1 || o.window > kMaxWindow) {
+    throw InputError(fmt::format("option --window: {} is outside 1..{}", o.window, kMaxWindow));
+  }
+  const std::size_t lag = o.lag.value_or(o.window - 1);
+  if (lag >= o.window || transmit_lag >= o.window) {
+    throw InputError(fmt::format("option --lag: must be below the window length {}", o.window));
+  }
+  return o.use_float ? dispatch<float>(o.window, v, frames, lag, transmit_lag, o.prior_mode)
+                     : dispatch<double>(o.window, v, frames, lag, transmit_lag, o.prior_mode);
+}
+
+std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const Dataset& d) {
+  std::vector<long> match(d.size(), -1);
+  std::size_t k = 0;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    // Advance to the latest sample not after the step time.
+    while (k + 1 < d.size() && d.t_s[k + 1] <= rows[r].t_s + 1e-9) ++k;
+    if (d.size() == 0 || d.t_s[k] > rows[r].t_s + 1e-9) continue;
+    const double period = k + 1 < d.size() ? d.t_s[k + 1] - d.t_s[k] : 0.01;
+    if (rows[r].t_s - d.t_s[k] < period) match[k] = static_cast<long>(r);
+  }
+  return match;
+}
+
+}  // namespace sideslip::host

@@ -1,0 +1,70 @@
+// The CAN side of a drive on the host: text drive -> candump log (convert),
+// candump log -> the ECU application run offline (estimate --log).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "canlog/candump.hpp"
+#include "host/dataset.hpp"
+#include "host/run_estimators.hpp"
+#include "host/vehicle_file.hpp"
+#include "sideslip/firmware/ecu_app.hpp"
+
+namespace sideslip::host {
+
+// Each message at its own cycle time and phase within the 10 ms sample
+// period (speed every 20 ms); the yaw rate goes last because its arrival
+// completes a cycle and triggers the estimator step (firmware/sample_assembler.hpp).
+struct ConvertOptions {
+  std::string interface_name{"can0"};
+  std::int64_t speed_phase_us{1000};
+  std::int64_t steering_phase_us{3000};
+  std::int64_t lateral_accel_phase_us{5000};
+  std::int64_t yaw_rate_phase_us{7000};
+};
+
+// Stanford text drive -> frames quantised by the DBC, counters and CRCs filled in.
+std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleFile& v,
+                                                const ConvertOptions& o = {});
+
+// Checks that a DBC file describes the same messages and signals as the
+// codec this build was generated from; throws InputError naming the first
+// difference (file:line:column).
+void check_dbc_matches_build(const std::string& dbc_path);
+
+struct EcuRunOptions {
+  core::PriorMode prior_mode{core::PriorMode::kPaper};
+  std::size_t window{5};
+  std::optional<std::size_t> lag;  // CSV lag (default M-1); also the transmitted lag
+  bool use_float{false};
+};
+
+struct EcuRow {
+  double t_s{0};
+  EstimateRow estimate{};
+  std::uint8_t stale_mask{0};
+  std::uint8_t estimate_state{0};
+};
+
+struct EcuRunResult {
+  std::vector<EcuRow> rows;                   // one per step, at the CSV lag
+  std::vector<canlog::LogFrame> output_frames;  // what the ECU transmits (at output_lag)
+  firmware::EcuCounters counters{};
+};
+
+// Runs the firmware application over the frames exactly as the ECU does:
+// on_timer() then on_frame() for every frame, in order. The transmitted lag
+// is 0 unless transmit_lag is given (the CSV lag is options.lag).
+EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
+                             const EcuRunOptions& options, std::size_t transmit_lag = 0);
+
+// Matches step rows to the text drive by time (the sample whose time is the
+// latest not after the step, within one sample period) and returns, per
+// dataset row, the index of its step row or -1.
+std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const Dataset& d);
+
+}  // namespace sideslip::host

@@ -1,0 +1,452 @@
+// Signal codec: raw bit fields of CAN / CAN FD payloads <-> physical values, in DBC conventions.
+//
+// Bit numbering (as in a DBC file): bit n is bit (n % 8) of byte (n / 8), bit 0 = LSB of a byte.
+//  - Intel (@1, little endian): start bit = the signal's LSB; bits go up (n, n+1, ...) and the
+//    next byte holds the more significant bits.
+//  - Motorola (@0, big endian): start bit = the signal's MSB; bits go down inside a byte, and
+//    after bit 0 of byte k continue at bit 7 of byte k+1 (the DBC "sawtooth").
+// physical = raw * factor + offset. Encoding inverts this, rounds to nearest (ties away from
+// zero) with +,-,*,/ and integer casts only (no libm), so every target gets the same bits.
+//
+// Ranges: the DBC [min|max] is checked in the raw domain (bounds converted once, at compile time
+// for constexpr descriptors), so edge values such as 327.67 with factor 0.01 are not lost to
+// binary rounding. A range applies only when min < max (DBC files write [0|0] for "none").
+// The reserved invalid value (e.g. all ones / 0x8000) is given as the decoded raw integer.
+//
+// Everything here is header-only, heap-free and exception-free (used on the ECU).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "sideslip/hal/can_frame.hpp"
+
+namespace sideslip::hal {
+
+enum class ByteOrder : std::uint8_t {
+  kLittleEndian = 0,  // Intel, DBC "@1"
+  kBigEndian = 1,     // Motorola, DBC "@0"
+};
+
+struct SignalLayout {
+  std::uint16_t start_bit{0};  // DBC start bit (Intel: LSB, Motorola: MSB)
+  std::uint8_t length{1};      // bits, 1..64
+  ByteOrder byte_order{ByteOrder::kLittleEndian};
+  bool is_signed{false};  // two's complement
+};
+
+// Per-signal result, used for both directions.
+enum class SignalStatus : std::uint8_t {
+  kOk = 0,
+  kInvalid,         // decode: the reserved invalid raw value was received (value is meaningless).
+                    // encode: request to transmit the invalid value.
+  kOutOfRange,      // decode: raw value outside the DBC range (physical value still returned)
+  kSaturated,       // encode: value clamped to the DBC / raw range (or off the invalid value)
+  kNotFinite,       // encode: NaN or infinity rejected, nothing written
+  kLayoutError,     // the field does not fit the payload (or length is 0 or > 64)
+  kNoInvalidValue,  // encode: kInvalid requested but the signal has no invalid value
+};
+
+// Constant description of one signal; built with make_signal() so the raw range is derived once.
+struct SignalDescriptor {
+  const char* name{""};
+  SignalLayout layout{};
+  double factor{1.0};
+  double offset{0.0};
+  double minimum{0.0};  // physical, as in the DBC
+  double maximum{0.0};
+  bool has_invalid{false};
+  std::int64_t invalid_raw{0};  // decoded raw integer (sign-extended if the signal is signed)
+  // Derived: raw range as order-preserving keys (see raw_key()), and the invalid bit pattern.
+  std::uint64_t key_min{0};
+  std::uint64_t key_max{0};
+  std::uint64_t invalid_bits{0};
+};
+
+namespace codec_detail {
+
+constexpr std::uint64_t kSignBit = std::uint64_t{1} << 63U;
+
+constexpr std::uint64_t low_mask(unsigned bits) {
+  return bits >= 64U ? ~std::uint64_t{0} : ((std::uint64_t{1} << bits) - 1U);
+}
+
+// DBC Motorola start bit (MSB, sawtooth numbering) -> position counted from the MSB of byte 0.
+constexpr unsigned motorola_linear(unsigned start_bit) {
+  return (start_bit / 8U) * 8U + (7U - (start_bit % 8U));
+}
+
+// 2^n as Scalar (exact: powers of two are representable; n <= 64).
+template <typename Scalar>
+constexpr Scalar pow2(unsigned n) {
+  if (n >= 64U) return Scalar(2) * static_cast<Scalar>(std::uint64_t{1} << 63U);
+  return static_cast<Scalar>(std::uint64_t{1} << n);
+}
+
+}  // namespace codec_detail
+
+// True if the field lies inside a payload of payload_bytes bytes.
+constexpr bool layout_fits(const SignalLayout& layout, std::size_t payload_bytes) {
+  if (layout.length == 0U || layout.length > 64U) return false;
+  const std::size_t total_bits = payload_bytes * 8U;
+  if (layout.byte_order == ByteOrder::kLittleEndian) {
+    return static_cast<std::size_t>(layout.start_bit) + layout.length <= total_bits;
+  }
+  return static_cast<std::size_t>(codec_detail::motorola_linear(layout.start_bit)) +
+             layout.length <=
+         total_bits;
+}
+
+// Reads the field's raw bits (zero-extended). Returns false if it does not fit.
+constexpr bool extract_raw(const std::uint8_t* data, std::size_t len, const SignalLayout& layout,
+                           std::uint64_t* raw) {
+  if (data == nullptr || raw == nullptr || !layout_fits(layout, len)) return false;
+  std::uint64_t value = 0U;
+  unsigned remaining = layout.length;
+  if (layout.byte_order == ByteOrder::kLittleEndian) {
+    unsigned pos = layout.start_bit;
+    unsigned shift = 0U;
+    while (remaining > 0U) {
+      const unsigned bit = pos % 8U;
+      const unsigned n = (8U - bit) < remaining ? (8U - bit) : remaining;
+      const std::uint64_t chunk =
+          (static_cast<std::uint64_t>(data[pos / 8U]) >> bit) & codec_detail::low_mask(n);
+      value |= chunk << shift;
+      shift += n;
+      pos += n;
+      remaining -= n;
+    }
+  } else {
+    unsigned lin = codec_detail::motorola_linear(layout.start_bit);
+    while (remaining > 0U) {
+      const unsigned avail = 8U - (lin % 8U);  // bits left in this byte, counted from its MSB side
+      const unsigned n = avail < remaining ? avail : remaining;
+      const std::uint64_t chunk =
+          (static_cast<std::uint64_t>(data[lin / 8U]) >> (avail - n)) & codec_detail::low_mask(n);
+      value = (n >= 64U ? 0U : (value << n)) | chunk;
+      lin += n;
+      remaining -= n;
+    }
+  }
+  *raw = value;
+  return true;
+}
+
+// Writes the low `length` bits of raw into the field, leaving all other bits untouched.
+constexpr bool insert_raw(std::uint8_t* data, std::size_t len, const SignalLayout& layout,
+                          std::uint64_t raw) {
+  if (data == nullptr || !layout_fits(layout, len)) return false;
+  unsigned remaining = layout.length;
+  if (layout.byte_order == ByteOrder::kLittleEndian) {
+    unsigned pos = layout.start_bit;
+    unsigned shift = 0U;
+    while (remaining > 0U) {
+      const unsigned bit = pos % 8U;
+      const unsigned n = (8U - bit) < remaining ? (8U - bit) : remaining;
+      const std::uint64_t mask = codec_detail::low_mask(n) << bit;
+      const std::uint64_t chunk = ((raw >> shift) & codec_detail::low_mask(n)) << bit;
+      std::uint8_t& byte = data[pos / 8U];
+      byte = static_cast<std::uint8_t>((byte & ~mask) | chunk);
+      shift += n;
+      pos += n;
+      remaining -= n;
+    }
+  } else {
+    unsigned lin = codec_detail::motorola_linear(layout.start_bit);
+    while (remaining > 0U) {
+      const unsigned avail = 8U - (lin % 8U);
+      const unsigned n = avail < remaining ? avail : remaining;
+      remaining -= n;  // bits of raw below this chunk
+      const unsigned shift = avail - n;
+      const std::uint64_t mask = codec_detail::low_mask(n) << shift;
+      const std::uint64_t chunk = ((raw >> remaining) & codec_detail::low_mask(n)) << shift;
+      std::uint8_t& byte = data[lin / 8U];
+      byte = static_cast<std::uint8_t>((byte & ~mask) | chunk);
+      lin += n;
+    }
+  }
+  return true;
+}
+
+// Two's-complement sign extension of a `length`-bit value (1..64).
+constexpr std::int64_t sign_extend(std::uint64_t raw, unsigned length) {
+  if (length == 0U || length >= 64U) return static_cast<std::int64_t>(raw);
+  const std::uint64_t sign = std::uint64_t{1} << (length - 1U);
+  raw &= codec_detail::low_mask(length);
+  if ((raw & sign) != 0U) raw |= ~codec_detail::low_mask(length);
+  return static_cast<std::int64_t>(raw);  // modular conversion (well defined since C++20, and
+                                          // two's complement on every target we build for)
+}
+
+// Order-preserving unsigned key of a raw field: unsigned raw as is, signed raw biased by 2^63.
+constexpr std::uint64_t raw_key(std::uint64_t raw_bits, const SignalLayout& layout) {
+  if (!layout.is_signed) return raw_bits & codec_detail::low_mask(layout.length);
+  return static_cast<std::uint64_t>(sign_extend(raw_bits, layout.length)) ^ codec_detail::kSignBit;
+}
+
+// Inverse of raw_key(): the field's bit pattern.
+constexpr std::uint64_t key_to_bits(std::uint64_t key, const SignalLayout& layout) {
+  const std::uint64_t v = layout.is_signed ? (key ^ codec_detail::kSignBit) : key;
+  return v & codec_detail::low_mask(layout.length);
+}
+
+// Smallest and largest key the field can hold.
+constexpr std::uint64_t key_lowest(const SignalLayout& layout) {
+  if (!layout.is_signed) return 0U;
+  return codec_detail::kSignBit - (std::uint64_t{1} << (layout.length - 1U));
+}
+constexpr std::uint64_t key_highest(const SignalLayout& layout) {
+  if (!layout.is_signed) return codec_detail::low_mask(layout.length);
+  return codec_detail::kSignBit + (std::uint64_t{1} << (layout.length - 1U)) - 1U;
+}
+
+// Round to nearest integer, ties away from zero, without libm (constexpr, deterministic).
+// NaN and values already beyond the mantissa's integer range are returned unchanged.
+template <typename Scalar>
+constexpr Scalar round_half_away(Scalar x) {
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
+  const Scalar integral_limit = codec_detail::pow2<Scalar>(std::numeric_limits<Scalar>::digits);
+  const bool negative = x < Scalar(0);
+  const Scalar ax = negative ? -x : x;
+  if (!(ax < integral_limit)) return x;              // integral already, infinite or NaN
+  const auto whole = static_cast<std::int64_t>(ax);  // truncation, exact here
+  const Scalar whole_s = static_cast<Scalar>(whole);
+  const Scalar rounded = (ax - whole_s >= Scalar(0.5)) ? whole_s + Scalar(1) : whole_s;
+  return negative ? -rounded : rounded;
+}
+
+// Scalar value (already integral) -> key, saturating to the field's representable range.
+// *clamped is set when the value was outside it.
+template <typename Scalar>
+constexpr std::uint64_t scalar_to_key(Scalar r, const SignalLayout& layout, bool* clamped) {
+  const unsigned len = layout.length;
+  if (layout.is_signed) {
+    const Scalar half = codec_detail::pow2<Scalar>(len - 1U);
+    if (r >= half) {
+      *clamped = true;
+      return key_highest(layout);
+    }
+    if (r < -half) {
+      *clamped = true;
+      return key_lowest(layout);
+    }
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(r)) ^ codec_detail::kSignBit;
+  }
+  if (r < Scalar(0)) {
+    *clamped = true;
+    return 0U;
+  }
+  if (r >= codec_detail::pow2<Scalar>(len)) {
+    *clamped = true;
+    return key_highest(layout);
+  }
+  return static_cast<std::uint64_t>(r);
+}
+
+// Builds a descriptor, deriving the raw range from the physical DBC range once.
+constexpr SignalDescriptor make_signal(const char* name, SignalLayout layout, double factor,
+                                       double offset, double minimum, double maximum,
+                                       bool has_invalid, std::int64_t invalid_raw) {
+  SignalDescriptor d{};
+  d.name = name;
+  d.layout = layout;
+  d.factor = factor;
+  d.offset = offset;
+  d.minimum = minimum;
+  d.maximum = maximum;
+  d.has_invalid = has_invalid;
+  d.invalid_raw = invalid_raw;
+  if (layout.length == 0U || layout.length > 64U) return d;  // layout_fits() rejects it later
+  d.key_min = key_lowest(layout);
+  d.key_max = key_highest(layout);
+  d.invalid_bits = static_cast<std::uint64_t>(invalid_raw) & codec_detail::low_mask(layout.length);
+  if (minimum < maximum && factor != 0.0) {
+    double lo = round_half_away((minimum - offset) / factor);
+    double hi = round_half_away((maximum - offset) / factor);
+    if (factor < 0.0) {
+      const double t = lo;
+      lo = hi;
+      hi = t;
+    }
+    bool ignored = false;
+    d.key_min = scalar_to_key(lo, layout, &ignored);
+    d.key_max = scalar_to_key(hi, layout, &ignored);
+  }
+  return d;
+}
+
+// Status of a received raw field: invalid value first, then the range.
+constexpr SignalStatus classify_raw(const SignalDescriptor& d, std::uint64_t raw_bits) {
+  if (d.has_invalid && raw_bits == d.invalid_bits) return SignalStatus::kInvalid;
+  const std::uint64_t key = raw_key(raw_bits, d.layout);
+  if (key < d.key_min || key > d.key_max) return SignalStatus::kOutOfRange;
+  return SignalStatus::kOk;
+}
+
+// Decodes one signal to its physical value (bus units). *value is written unless kLayoutError.
+template <typename Scalar>
+constexpr SignalStatus decode_signal(const SignalDescriptor& d, const std::uint8_t* data,
+                                     std::size_t len, Scalar* value) {
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
+  std::uint64_t bits = 0U;
+  if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
+    return SignalStatus::kLayoutError;
+  }
+  const Scalar raw = d.layout.is_signed ? static_cast<Scalar>(sign_extend(bits, d.layout.length))
+                                        : static_cast<Scalar>(bits);
+  *value = raw * static_cast<Scalar>(d.factor) + static_cast<Scalar>(d.offset);
+  return classify_raw(d, bits);
+}
+
+// Decodes an integer-valued signal (factor 1, offset 0: counters, CRCs, flags, enums) into T.
+// The caller (generated code) picks a T wide enough for the field.
+template <typename T>
+constexpr SignalStatus decode_integer(const SignalDescriptor& d, const std::uint8_t* data,
+                                      std::size_t len, T* value) {
+  static_assert(std::is_integral<T>::value, "T must be an integer type");
+  std::uint64_t bits = 0U;
+  if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
+    return SignalStatus::kLayoutError;
+  }
+  if (d.layout.is_signed) {
+    *value = static_cast<T>(sign_extend(bits, d.layout.length));
+  } else {
+    *value = static_cast<T>(bits);
+  }
+  return classify_raw(d, bits);
+}
+
+namespace codec_detail {
+
+// Clamps a key into the descriptor's range and off the invalid value; writes the field.
+constexpr SignalStatus write_key(const SignalDescriptor& d, std::uint64_t key, bool clamped,
+                                 std::uint8_t* data, std::size_t len) {
+  if (key < d.key_min) {
+    key = d.key_min;
+    clamped = true;
+  }
+  if (key > d.key_max) {
+    key = d.key_max;
+    clamped = true;
+  }
+  if (d.has_invalid && key_to_bits(key, d.layout) == d.invalid_bits) {
+    // A valid value must never go out as the reserved pattern: step one towards the range.
+    key = (key > d.key_min) ? key - 1U : key + 1U;
+    clamped = true;
+  }
+  if (!insert_raw(data, len, d.layout, key_to_bits(key, d.layout))) {
+    return SignalStatus::kLayoutError;
+  }
+  return clamped ? SignalStatus::kSaturated : SignalStatus::kOk;
+}
+
+constexpr SignalStatus write_invalid(const SignalDescriptor& d, std::uint8_t* data,
+                                     std::size_t len) {
+  if (!d.has_invalid) return SignalStatus::kNoInvalidValue;
+  return insert_raw(data, len, d.layout, d.invalid_bits) ? SignalStatus::kOk
+                                                         : SignalStatus::kLayoutError;
+}
+
+}  // namespace codec_detail
+
+// Encodes a physical value (bus units). request == kInvalid writes the invalid value instead.
+// Result: kOk, kSaturated (written, clamped), kNotFinite / kLayoutError / kNoInvalidValue
+// (nothing written).
+template <typename Scalar>
+constexpr SignalStatus encode_signal(const SignalDescriptor& d, Scalar value, SignalStatus request,
+                                     std::uint8_t* data, std::size_t len) {
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
+  if (!layout_fits(d.layout, len) || data == nullptr) return SignalStatus::kLayoutError;
+  if (request == SignalStatus::kInvalid) return codec_detail::write_invalid(d, data, len);
+  // NaN fails every comparison; infinities are caught by the max() test.
+  if (!(value == value) || value > std::numeric_limits<Scalar>::max() ||
+      value < -std::numeric_limits<Scalar>::max()) {
+    return SignalStatus::kNotFinite;
+  }
+  const Scalar r =
+      round_half_away((value - static_cast<Scalar>(d.offset)) / static_cast<Scalar>(d.factor));
+  if (!(r == r)) return SignalStatus::kNotFinite;  // factor 0 or overflow to inf/inf
+  bool clamped = false;
+  const std::uint64_t key = scalar_to_key(r, d.layout, &clamped);
+  return codec_detail::write_key(d, key, clamped, data, len);
+}
+
+// Encodes an integer-valued signal (counterpart of decode_integer()).
+template <typename T>
+constexpr SignalStatus encode_integer(const SignalDescriptor& d, T value, SignalStatus request,
+                                      std::uint8_t* data, std::size_t len) {
+  static_assert(std::is_integral<T>::value, "T must be an integer type");
+  if (!layout_fits(d.layout, len) || data == nullptr) return SignalStatus::kLayoutError;
+  if (request == SignalStatus::kInvalid) return codec_detail::write_invalid(d, data, len);
+  const SignalLayout& l = d.layout;
+  bool clamped = false;
+  std::uint64_t key = 0U;
+  bool negative = false;
+  if constexpr (std::is_signed<T>::value) negative = value < static_cast<T>(0);
+  if (negative) {
+    if (!l.is_signed) {
+      clamped = true;
+      key = 0U;
+    } else {
+      key = static_cast<std::uint64_t>(static_cast<std::int64_t>(value)) ^ codec_detail::kSignBit;
+      if (key < key_lowest(l)) {
+        key = key_lowest(l);
+        clamped = true;
+      }
+    }
+  } else {
+    const auto v = static_cast<std::uint64_t>(value);
+    const std::uint64_t max_magnitude =
+        l.is_signed ? (std::uint64_t{1} << (l.length - 1U)) - 1U : codec_detail::low_mask(l.length);
+    if (v > max_magnitude) {
+      clamped = true;
+      key = key_highest(l);
+    } else {
+      key = l.is_signed ? (v ^ codec_detail::kSignBit) : v;
+    }
+  }
+  return codec_detail::write_key(d, key, clamped, data, len);
+}
+
+// ---- Message level (used by the code generated from the DBC) ----
+
+enum class DecodeStatus : std::uint8_t {
+  kOk = 0,        // every signal kOk
+  kSignalNotOk,   // frame decoded; at least one signal is kInvalid / kOutOfRange (see statuses)
+  kWrongId,       // frame ID or ID format (11/29 bit) is not this message's
+  kWrongLength,   // fewer payload bytes than the message's DLC, or a length no CAN frame has
+  kNotDataFrame,  // remote or error frame
+  kNullArgument,
+};
+
+enum class EncodeStatus : std::uint8_t {
+  kOk = 0,
+  kSaturated,  // frame written; at least one value was clamped (see the signal statuses)
+  kRejected,   // a value was NaN/infinite or an invalid value was requested for a signal
+               // without one; the output frame was left untouched
+  kNullArgument,
+};
+
+// Checks that `frame` can carry message (id, extended, dlc).
+constexpr DecodeStatus check_frame(const CanFrame& frame, std::uint32_t id, bool extended,
+                                   std::uint32_t dlc) {
+  if (frame.remote || frame.error) return DecodeStatus::kNotDataFrame;
+  if (frame.id != id || frame.extended != extended) return DecodeStatus::kWrongId;
+  const std::uint8_t max_len = frame.fd ? kCanFdMaxPayload : kCanMaxPayload;
+  if (frame.len > max_len || frame.len < dlc) return DecodeStatus::kWrongLength;
+  return DecodeStatus::kOk;
+}
+
+// Folds one signal's encode status into the message's.
+constexpr EncodeStatus fold_encode(EncodeStatus message, SignalStatus signal) {
+  if (message == EncodeStatus::kRejected || signal == SignalStatus::kNotFinite ||
+      signal == SignalStatus::kLayoutError || signal == SignalStatus::kNoInvalidValue) {
+    return EncodeStatus::kRejected;
+  }
+  if (signal == SignalStatus::kSaturated) return EncodeStatus::kSaturated;
+  return message;
+}
+
+}  // namespace sideslip::hal

@@ -92,7 +92,7 @@ std::string ranges_text(const ExtendedMux& e) {
 }
 
 std::string id_text(const Message& m) {
-  return m.extended ? fmt::format("0x{:08X}x", m.id) : fmt::format("0x{:03X}", m.id);
+  return m.extended ? fmt::format("0x{:08X}", m.id) : fmt::format("0x{:03X}", m.id);
 }
 
 std::string cycle_time(const Database& db, const Message& m) {

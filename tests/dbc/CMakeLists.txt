@@ -1,0 +1,56 @@
+# DBC parser, dump formatting, `sideslip dbc`, and the code generated from dbc/sideslip.dbc.
+if(NOT TARGET sideslip_dbc_parser)
+  message(STATUS "tests/dbc: skipped, host tools are off (SIDESLIP_BUILD_TOOLS)")
+  return()
+endif()
+find_package(CLI11 REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+add_executable(sideslip_dbc_tests test_dbc_parser.cpp test_dbc_format.cpp test_generated.cpp)
+target_link_libraries(sideslip_dbc_tests PRIVATE sideslip_dbc_parser sideslip_dbc_generated
+                                                 GTest::gtest_main)
+target_compile_definitions(sideslip_dbc_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
+sideslip_project_options(sideslip_dbc_tests)
+gtest_discover_tests(sideslip_dbc_tests)
+
+# The generated header must equal the checked-in golden copy byte for byte. To refresh it after
+# changing dbc/sideslip.dbc or the generator:
+#   cmake --build build/dev --target sideslip_dbc_refresh_golden
+set(_golden "${CMAKE_CURRENT_SOURCE_DIR}/golden/sideslip_dbc.hpp")
+add_test(NAME dbc.golden_generated_header
+         COMMAND ${CMAKE_COMMAND} -E compare_files ${SIDESLIP_DBC_GENERATED_HEADER} ${_golden})
+add_custom_target(sideslip_dbc_refresh_golden
+  COMMAND ${CMAKE_COMMAND} -E copy ${SIDESLIP_DBC_GENERATED_HEADER} ${_golden}
+  DEPENDS sideslip_dbc_generate
+  COMMENT "Refreshing tests/dbc/golden/sideslip_dbc.hpp")
+# A golden test must also see the build-time output regenerated from the current DBC.
+add_dependencies(sideslip_dbc_tests sideslip_dbc_generate)
+
+# `sideslip dbc` through a driver that registers only that subcommand.
+add_executable(sideslip_dbc_cli_driver dbc_cli_driver.cpp
+                                       ${PROJECT_SOURCE_DIR}/tools/sideslip/cmd_dbc.cpp)
+target_include_directories(sideslip_dbc_cli_driver PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+target_link_libraries(sideslip_dbc_cli_driver PRIVATE sideslip_dbc_parser CLI11::CLI11)
+sideslip_project_options(sideslip_dbc_cli_driver)
+
+set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+set(_drv $<TARGET_FILE:sideslip_dbc_cli_driver>)
+add_test(NAME dbc.cli_text
+         COMMAND ${CMAKE_COMMAND} -DCMD=${_drv} "-DARGS=dbc;${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc"
+                 -DEXPECT_RC=0
+                 "-DEXPECT_OUT=0x130 ESC_YawRate standard dlc=8 cycle_time_ms=10 transmitter=ESC signals=4.  attributes E2EDataId=2608 GenMsgCycleTime=10.  ESC_YawRate_CRC start_bit=0 length=8 intel unsigned"
+                 -P ${_run})
+add_test(NAME dbc.cli_error
+         COMMAND ${CMAKE_COMMAND} -DCMD=${_drv}
+                 "-DARGS=dbc;${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late' \\(start bit 56, length 16, Intel\\) does not fit in message 'Short' \\(DLC 8: 64 bits\\)"
+                 -P ${_run})
+add_test(NAME dbc.cli_missing_file
+         COMMAND ${CMAKE_COMMAND} -DCMD=${_drv} "-DARGS=dbc;/nonexistent/x.dbc" -DEXPECT_RC=1
+                 "-DEXPECT_ERR=/nonexistent/x.dbc:0:0: cannot open file" -P ${_run})
+# JSON checked by an independent parser (Python's json module).
+add_test(NAME dbc.cli_json_valid
+         COMMAND sh -c "\"$1\" dbc --json \"$2\" | \"$3\" \"$4\"" sh ${_drv}
+                 ${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc ${Python3_EXECUTABLE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py)

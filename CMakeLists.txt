@@ -12,6 +12,7 @@ option(SIDESLIP_WERROR "Treat warnings as errors in project code" ON)
 option(SIDESLIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIDESLIP_BUILD_TOOLS "Build host tools (CLI11, toml++, fmt)" ON)
 option(SIDESLIP_BUILD_TESTS "Build GoogleTest unit tests" ON)
+option(SIDESLIP_FUZZ "Build libFuzzer targets in tests/fuzz (clang only)" OFF)
 set(SIDESLIP_STANFORD_DIR "${CMAKE_SOURCE_DIR}/../shared/datasets/stanford-250lm"
     CACHE PATH "Folder of the Stanford 250 LM lap (t.txt, vx.txt, ...)")
 
@@ -27,4 +28,7 @@ endif()
 if(SIDESLIP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(SIDESLIP_FUZZ)
+  # Fuzzers without the unit tests (tests/CMakeLists.txt picks tests/fuzz up otherwise).
+  add_subdirectory(tests/fuzz)
 endif()

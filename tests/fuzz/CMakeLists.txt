@@ -1,0 +1,15 @@
+# libFuzzer targets, one area per subfolder (dbc_parser/, frame_decoder/, candump/, ...).
+# Only with -DSIDESLIP_FUZZ=ON and clang; each subfolder also guards itself.
+if(NOT SIDESLIP_FUZZ)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "SIDESLIP_FUZZ needs clang (libFuzzer); no fuzz targets defined")
+  return()
+endif()
+file(GLOB _fuzz_areas LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(_area IN LISTS _fuzz_areas)
+  if(IS_DIRECTORY "${_area}" AND EXISTS "${_area}/CMakeLists.txt")
+    add_subdirectory("${_area}")
+  endif()
+endforeach()

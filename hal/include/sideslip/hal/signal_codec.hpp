@@ -360,14 +360,12 @@ constexpr SignalStatus encode_signal(const SignalDescriptor& d, Scalar value, Si
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
   if (!layout_fits(d.layout, len) || data == nullptr) return SignalStatus::kLayoutError;
   if (request == SignalStatus::kInvalid) return codec_detail::write_invalid(d, data, len);
-  // NaN fails every comparison; infinities are caught by the max() test.
-  if (!(value == value) || value > std::numeric_limits<Scalar>::max() ||
-      value < -std::numeric_limits<Scalar>::max()) {
-    return SignalStatus::kNotFinite;
-  }
+  // NaN fails every comparison, so this one test rejects NaN and both infinities.
+  constexpr Scalar kMax = std::numeric_limits<Scalar>::max();
+  if (!(value >= -kMax && value <= kMax)) return SignalStatus::kNotFinite;
   const Scalar r =
       round_half_away((value - static_cast<Scalar>(d.offset)) / static_cast<Scalar>(d.factor));
-  if (!(r == r)) return SignalStatus::kNotFinite;  // factor 0 or overflow to inf/inf
+  if (!(r >= -kMax && r <= kMax)) return SignalStatus::kNotFinite;  // factor 0 or overflow
   bool clamped = false;
   const std::uint64_t key = scalar_to_key(r, d.layout, &clamped);
   return codec_detail::write_key(d, key, clamped, data, len);

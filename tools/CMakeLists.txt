@@ -21,6 +21,7 @@ add_executable(sideslip
   sideslip/cmd_estimate.cpp
   sideslip/cmd_eval.cpp
   sideslip/cmd_convert.cpp
+  sideslip/cmd_dbc.cpp
   sideslip/noise_overrides.cpp)
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)

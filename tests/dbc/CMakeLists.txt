@@ -26,15 +26,9 @@ add_custom_target(sideslip_dbc_refresh_golden
 # A golden test must also see the build-time output regenerated from the current DBC.
 add_dependencies(sideslip_dbc_tests sideslip_dbc_generate)
 
-# `sideslip dbc` through a driver that registers only that subcommand.
-add_executable(sideslip_dbc_cli_driver dbc_cli_driver.cpp
-                                       ${PROJECT_SOURCE_DIR}/tools/sideslip/cmd_dbc.cpp)
-target_include_directories(sideslip_dbc_cli_driver PRIVATE ${PROJECT_SOURCE_DIR}/tools)
-target_link_libraries(sideslip_dbc_cli_driver PRIVATE sideslip_dbc_parser CLI11::CLI11)
-sideslip_project_options(sideslip_dbc_cli_driver)
-
+# `sideslip dbc` through the real CLI.
 set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
-set(_drv $<TARGET_FILE:sideslip_dbc_cli_driver>)
+set(_drv $<TARGET_FILE:sideslip>)
 add_test(NAME dbc.cli_text
          COMMAND ${CMAKE_COMMAND} -DCMD=${_drv} "-DARGS=dbc;${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc"
                  -DEXPECT_RC=0

@@ -194,12 +194,16 @@ TEST(GeneratedDbc, HandComputedFrames) {
   out.sideslip_angle_deg = 1.234F;
   out.estimated_yaw_rate_degps = 12.34F;
   out.sideslip_angle_sigma_deg = 0.5F;
-  out.estimate_valid = true;
-  out.input_rejected = true;
+  out.estimate_state = 1;  // degraded
+  out.low_speed_mode = true;
+  out.yaw_rate_stale = true;
+  out.steering_angle_stale = true;
   out.alive_counter = 14;
   hal::CanFrame o{};
   ASSERT_EQ(bus::SseSideslipEstimate::encode(out, &o), hal::EncodeStatus::kOk);
-  const std::uint8_t expect[8] = {0x00, 0x5E, 0xD2, 0x04, 0xD2, 0x04, 0xF4, 0x01};
+  // byte 1: low speed (bit 14) | state 1 (bits 12-13) | counter 14; sigma 250 in 12 bits;
+  // stale flags yaw rate (bit 60) and steering (bit 62) in the high nibble of byte 7.
+  const std::uint8_t expect[8] = {0x00, 0x5E, 0xD2, 0x04, 0xD2, 0x04, 0xFA, 0x50};
   EXPECT_EQ(o.id, 0x3E0U);
   EXPECT_EQ(o.len, 8);
   EXPECT_FALSE(o.extended);
@@ -210,8 +214,8 @@ TEST(GeneratedDbc, HandComputedFrames) {
   ASSERT_EQ(bus::SseSideslipEstimate::encode(out, &o), hal::EncodeStatus::kSaturated);
   EXPECT_EQ(o.data[2], 0x30);  // 30000 = 0x7530
   EXPECT_EQ(o.data[3], 0x75);
-  EXPECT_EQ(o.data[6], 0xFF);
-  EXPECT_EQ(o.data[7], 0xFF);
+  EXPECT_EQ(o.data[6], 0xFF);  // invalid sigma: raw 4095 in 12 bits
+  EXPECT_EQ(o.data[7], 0x5F);
   out.sideslip_angle_deg = std::nanf("");
   o.data[2] = 0xAA;
   EXPECT_EQ(bus::SseSideslipEstimate::encode(out, &o), hal::EncodeStatus::kRejected);

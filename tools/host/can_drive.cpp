@@ -16,7 +16,9 @@ namespace {
 
 constexpr double kRadToDeg = 57.295779513082320876798;
 
-std::int64_t to_us(double t_s) { return static_cast<std::int64_t>(std::llround(t_s * 1e6)); }
+std::int64_t to_us(double t_s) {
+  return static_cast<std::int64_t>(std::llround(t_s * 1e6));
+}
 
 template <typename Message, typename Values>
 canlog::LogFrame make_frame(const Values& values, hal::E2eSender* sender, std::int64_t t_us,
@@ -26,8 +28,8 @@ canlog::LogFrame make_frame(const Values& values, hal::E2eSender* sender, std::i
   lf.timed.timestamp_us = t_us;
   const hal::EncodeStatus es = Message::encode(values, &lf.timed.frame);
   if (es == hal::EncodeStatus::kRejected || es == hal::EncodeStatus::kNullArgument) {
-    throw InputError(fmt::format("row {}: {} could not be encoded (non-finite value)", row + 1,
-                                 Message::kName));
+    throw InputError(
+        fmt::format("row {}: {} could not be encoded (non-finite value)", row + 1, Message::kName));
   }
   if (sender->protect(&lf.timed.frame) != hal::E2eProtectStatus::ok) {
     throw InputError(fmt::format("row {}: {} could not be E2E-protected", row + 1, Message::kName));
@@ -60,8 +62,8 @@ std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleF
       EscVehicleSpeed::Values<double> s;
       s.vehicle_speed_kph = hal::mps_to_kph(d.speed_mps[k]);
       s.vehicle_direction = d.speed_mps[k] > 0.0 ? 1U : 0U;  // forward / standstill
-      frames.push_back(make_frame<EscVehicleSpeed>(s, &speed_tx, t0 + o.speed_phase_us,
-                                                   o.interface_name, k));
+      frames.push_back(
+          make_frame<EscVehicleSpeed>(s, &speed_tx, t0 + o.speed_phase_us, o.interface_name, k));
     }
     SasSteeringAngle::Values<double> st;
     const double swa_deg = d.steering_angle_rad[k] * ratio * kRadToDeg;
@@ -69,13 +71,13 @@ std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleF
     st.steering_angle_calibrated = true;
     st.steering_angle_speed_degps = std::fabs(swa_deg - prev_swa_deg) / dt;
     prev_swa_deg = swa_deg;
-    frames.push_back(make_frame<SasSteeringAngle>(st, &steer_tx, t0 + o.steering_phase_us,
-                                                  o.interface_name, k));
+    frames.push_back(
+        make_frame<SasSteeringAngle>(st, &steer_tx, t0 + o.steering_phase_us, o.interface_name, k));
     EscLateralAccel::Values<double> a;
     a.lateral_accel_mps2 = d.lateral_accel_mps2[k];
     a.longitudinal_accel_status = hal::SignalStatus::kInvalid;  // not in the text layout
-    frames.push_back(make_frame<EscLateralAccel>(a, &ay_tx, t0 + o.lateral_accel_phase_us,
-                                                 o.interface_name, k));
+    frames.push_back(
+        make_frame<EscLateralAccel>(a, &ay_tx, t0 + o.lateral_accel_phase_us, o.interface_name, k));
     EscYawRate::Values<double> y;
     y.yaw_rate_degps = hal::radps_to_degps(d.yaw_rate_radps[k]);
     y.yaw_rate_qualifier = 0U;
@@ -106,17 +108,17 @@ void check_dbc_matches_build(const std::string& dbc_path) {
     }
     for (const hal::SignalDescriptor& sd : M::kSignals) {
       const dbc::Signal* s = msg->find_signal(sd.name);
-      const bool same =
-          s != nullptr && s->start_bit == sd.layout.start_bit &&
-          s->length == sd.layout.bit_length && s->is_signed == sd.layout.is_signed &&
-          (s->byte_order == dbc::ByteOrder::kBigEndian) ==
-              (sd.layout.byte_order == hal::ByteOrder::kBigEndian) &&
-          s->factor == sd.factor && s->offset == sd.offset;
+      const bool same = s != nullptr && s->start_bit == sd.layout.start_bit &&
+                        s->length == sd.layout.length && s->is_signed == sd.layout.is_signed &&
+                        (s->byte_order == dbc::ByteOrder::kBigEndian) ==
+                            (sd.layout.byte_order == hal::ByteOrder::kBigEndian) &&
+                        s->factor == sd.factor && s->offset == sd.offset;
       if (!same) {
         const dbc::Location loc = s != nullptr ? s->location : msg->location;
-        problem = fmt::format("{}:{}:{}: signal {}.{} differs from the codec this build was "
-                              "generated from (rebuild after changing the DBC)",
-                              dbc_path, loc.line, loc.column, M::kName, sd.name);
+        problem = fmt::format(
+            "{}:{}:{}: signal {}.{} differs from the codec this build was "
+            "generated from (rebuild after changing the DBC)",
+            dbc_path, loc.line, loc.column, M::kName, sd.name);
         return;
       }
     }
@@ -136,8 +138,9 @@ EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>
   cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
   auto app = std::make_unique<firmware::EcuApplication<Scalar, M>>();
   if (app->configure(cfg) != core::kStatusOk) {
-    throw InputError("configuration rejected by the ECU application (check the vehicle file and "
-                     "--lag)");
+    throw InputError(
+        "configuration rejected by the ECU application (check the vehicle file and "
+        "--lag)");
   }
   EcuRunResult res;
   res.rows.reserve(frames.size() / 3);
@@ -181,31 +184,23 @@ EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>
   return res;
 }
 
-template <typename Scalar, std::size_t M = 1>
-EcuRunResult dispatch(std::size_t window, const VehicleFile& v,
-                      const std::vector<canlog::LogFrame>& frames, std::size_t lag,
-                      std::size_t transmit_lag, core::PriorMode mode) {
-  if constexpr (M <= kMaxWindow) {
-    if (window == M) return run_typed<Scalar, M>(v, frames, lag, transmit_lag, mode);
-    return dispatch<Scalar, M + 1>(window, v, frames, lag, transmit_lag, mode);
-  } else {
-    throw InputError(fmt::format("option --window: {} is outside 1..{}", window, kMaxWindow));
-  }
-}
-
 }  // namespace
 
 EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
                              const EcuRunOptions& o, std::size_t transmit_lag) {
-  if (o.window < 1 || o.window > kMaxWindow) {
-    throw InputError(fmt::format("option --window: {} is outside 1..{}", o.window, kMaxWindow));
+  // The firmware is built for one window length; the offline run is that build.
+  if (o.window != kEcuWindow) {
+    throw InputError(
+        fmt::format("option --window: the ECU application is built with window {}, "
+                    "not {}",
+                    kEcuWindow, o.window));
   }
   const std::size_t lag = o.lag.value_or(o.window - 1);
   if (lag >= o.window || transmit_lag >= o.window) {
     throw InputError(fmt::format("option --lag: must be below the window length {}", o.window));
   }
-  return o.use_float ? dispatch<float>(o.window, v, frames, lag, transmit_lag, o.prior_mode)
-                     : dispatch<double>(o.window, v, frames, lag, transmit_lag, o.prior_mode);
+  return o.use_float ? run_typed<float, kEcuWindow>(v, frames, lag, transmit_lag, o.prior_mode)
+                     : run_typed<double, kEcuWindow>(v, frames, lag, transmit_lag, o.prior_mode);
 }
 
 std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const Dataset& d) {

@@ -36,6 +36,9 @@ std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleF
 // difference (file:line:column).
 void check_dbc_matches_build(const std::string& dbc_path);
 
+// Window length the ECU application is built with (firmware/).
+constexpr std::size_t kEcuWindow = 5;
+
 struct EcuRunOptions {
   core::PriorMode prior_mode{core::PriorMode::kPaper};
   std::size_t window{5};
@@ -51,7 +54,7 @@ struct EcuRow {
 };
 
 struct EcuRunResult {
-  std::vector<EcuRow> rows;                   // one per step, at the CSV lag
+  std::vector<EcuRow> rows;                     // one per step, at the CSV lag
   std::vector<canlog::LogFrame> output_frames;  // what the ECU transmits (at output_lag)
   firmware::EcuCounters counters{};
 };

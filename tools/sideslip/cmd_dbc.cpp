@@ -1,10 +1,12 @@
-#include "sideslip/cmd_dbc.hpp"
-
+// sideslip dbc: print what the DBC parser understood (the `cantools dump` of this project).
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "dbc/dbc_format.hpp"
+#include "sideslip/commands.hpp"
+
+namespace sideslip::cli {
 
 void register_dbc_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
@@ -24,3 +26,5 @@ void register_dbc_command(CLI::App& app) {
     if (code != 0) throw CLI::RuntimeError(code);
   });
 }
+
+}  // namespace sideslip::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   sideslip::cli::register_estimate_command(app);
   sideslip::cli::register_eval_command(app);
   sideslip::cli::register_convert_command(app);
+  sideslip::cli::register_dbc_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

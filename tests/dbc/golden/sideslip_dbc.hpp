@@ -307,15 +307,18 @@ struct SseSideslipEstimate {
 
   static constexpr hal::SignalDescriptor kCrc = hal::make_signal("SSE_SideslipEstimate_CRC", {0U, 8U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 255.0, false, 0LL);
   static constexpr hal::SignalDescriptor kAliveCounter = hal::make_signal("SSE_SideslipEstimate_AliveCounter", {8U, 4U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 15.0, false, 0LL);
-  static constexpr hal::SignalDescriptor kEstimateValid = hal::make_signal("EstimateValid", {12U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
-  static constexpr hal::SignalDescriptor kLowSpeedMode = hal::make_signal("LowSpeedMode", {13U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
-  static constexpr hal::SignalDescriptor kInputRejected = hal::make_signal("InputRejected", {14U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
+  static constexpr hal::SignalDescriptor kEstimateState = hal::make_signal("EstimateState", {12U, 2U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 2.0, true, 3LL);
+  static constexpr hal::SignalDescriptor kLowSpeedMode = hal::make_signal("LowSpeedMode", {14U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
   static constexpr hal::SignalDescriptor kWindowRestarted = hal::make_signal("WindowRestarted", {15U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
   static constexpr hal::SignalDescriptor kSideslipAngle = hal::make_signal("SideslipAngle", {16U, 16U, hal::ByteOrder::kLittleEndian, true}, 0.001, 0.0, -30.0, 30.0, true, -32768LL);
   static constexpr hal::SignalDescriptor kEstimatedYawRate = hal::make_signal("EstimatedYawRate", {32U, 16U, hal::ByteOrder::kLittleEndian, true}, 0.01, 0.0, -327.67, 327.67, true, -32768LL);
-  static constexpr hal::SignalDescriptor kSideslipAngleSigma = hal::make_signal("SideslipAngleSigma", {48U, 16U, hal::ByteOrder::kLittleEndian, false}, 0.001, 0.0, 0.0, 65.534, true, 65535LL);
-  static constexpr std::size_t kSignalCount = 9U;
-  static constexpr hal::SignalDescriptor kSignals[kSignalCount] = {kCrc, kAliveCounter, kEstimateValid, kLowSpeedMode, kInputRejected, kWindowRestarted, kSideslipAngle, kEstimatedYawRate, kSideslipAngleSigma};
+  static constexpr hal::SignalDescriptor kSideslipAngleSigma = hal::make_signal("SideslipAngleSigma", {48U, 12U, hal::ByteOrder::kLittleEndian, false}, 0.002, 0.0, 0.0, 8.188, true, 4095LL);
+  static constexpr hal::SignalDescriptor kYawRateStale = hal::make_signal("YawRateStale", {60U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
+  static constexpr hal::SignalDescriptor kLateralAccelStale = hal::make_signal("LateralAccelStale", {61U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
+  static constexpr hal::SignalDescriptor kSteeringAngleStale = hal::make_signal("SteeringAngleStale", {62U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
+  static constexpr hal::SignalDescriptor kVehicleSpeedStale = hal::make_signal("VehicleSpeedStale", {63U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
+  static constexpr std::size_t kSignalCount = 12U;
+  static constexpr hal::SignalDescriptor kSignals[kSignalCount] = {kCrc, kAliveCounter, kEstimateState, kLowSpeedMode, kWindowRestarted, kSideslipAngle, kEstimatedYawRate, kSideslipAngleSigma, kYawRateStale, kLateralAccelStale, kSteeringAngleStale, kVehicleSpeedStale};
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -324,20 +327,26 @@ struct SseSideslipEstimate {
     hal::SignalStatus crc_status{hal::SignalStatus::kOk};
     std::uint8_t alive_counter{};  // SSE_SideslipEstimate_AliveCounter, [0, 15]
     hal::SignalStatus alive_counter_status{hal::SignalStatus::kOk};
-    bool estimate_valid{};  // EstimateValid, [0, 1]
-    hal::SignalStatus estimate_valid_status{hal::SignalStatus::kOk};
+    std::uint8_t estimate_state{};  // EstimateState, [0, 2], invalid raw 3
+    hal::SignalStatus estimate_state_status{hal::SignalStatus::kOk};
     bool low_speed_mode{};  // LowSpeedMode, [0, 1]
     hal::SignalStatus low_speed_mode_status{hal::SignalStatus::kOk};
-    bool input_rejected{};  // InputRejected, [0, 1]
-    hal::SignalStatus input_rejected_status{hal::SignalStatus::kOk};
     bool window_restarted{};  // WindowRestarted, [0, 1]
     hal::SignalStatus window_restarted_status{hal::SignalStatus::kOk};
     Scalar sideslip_angle_deg{};  // SideslipAngle, deg, [-30, 30], invalid raw -32768
     hal::SignalStatus sideslip_angle_status{hal::SignalStatus::kOk};
     Scalar estimated_yaw_rate_degps{};  // EstimatedYawRate, deg/s, [-327.67, 327.67], invalid raw -32768
     hal::SignalStatus estimated_yaw_rate_status{hal::SignalStatus::kOk};
-    Scalar sideslip_angle_sigma_deg{};  // SideslipAngleSigma, deg, [0, 65.534], invalid raw 65535
+    Scalar sideslip_angle_sigma_deg{};  // SideslipAngleSigma, deg, [0, 8.188], invalid raw 4095
     hal::SignalStatus sideslip_angle_sigma_status{hal::SignalStatus::kOk};
+    bool yaw_rate_stale{};  // YawRateStale, [0, 1]
+    hal::SignalStatus yaw_rate_stale_status{hal::SignalStatus::kOk};
+    bool lateral_accel_stale{};  // LateralAccelStale, [0, 1]
+    hal::SignalStatus lateral_accel_stale_status{hal::SignalStatus::kOk};
+    bool steering_angle_stale{};  // SteeringAngleStale, [0, 1]
+    hal::SignalStatus steering_angle_stale_status{hal::SignalStatus::kOk};
+    bool vehicle_speed_stale{};  // VehicleSpeedStale, [0, 1]
+    hal::SignalStatus vehicle_speed_stale_status{hal::SignalStatus::kOk};
   };
 
   template <typename Scalar>
@@ -350,12 +359,10 @@ struct SseSideslipEstimate {
     all_ok = all_ok && out->crc_status == hal::SignalStatus::kOk;
     out->alive_counter_status = hal::decode_integer(kAliveCounter, frame.data, kDlc, &out->alive_counter);
     all_ok = all_ok && out->alive_counter_status == hal::SignalStatus::kOk;
-    out->estimate_valid_status = hal::decode_integer(kEstimateValid, frame.data, kDlc, &out->estimate_valid);
-    all_ok = all_ok && out->estimate_valid_status == hal::SignalStatus::kOk;
+    out->estimate_state_status = hal::decode_integer(kEstimateState, frame.data, kDlc, &out->estimate_state);
+    all_ok = all_ok && out->estimate_state_status == hal::SignalStatus::kOk;
     out->low_speed_mode_status = hal::decode_integer(kLowSpeedMode, frame.data, kDlc, &out->low_speed_mode);
     all_ok = all_ok && out->low_speed_mode_status == hal::SignalStatus::kOk;
-    out->input_rejected_status = hal::decode_integer(kInputRejected, frame.data, kDlc, &out->input_rejected);
-    all_ok = all_ok && out->input_rejected_status == hal::SignalStatus::kOk;
     out->window_restarted_status = hal::decode_integer(kWindowRestarted, frame.data, kDlc, &out->window_restarted);
     all_ok = all_ok && out->window_restarted_status == hal::SignalStatus::kOk;
     out->sideslip_angle_status = hal::decode_signal(kSideslipAngle, frame.data, kDlc, &out->sideslip_angle_deg);
@@ -364,6 +371,14 @@ struct SseSideslipEstimate {
     all_ok = all_ok && out->estimated_yaw_rate_status == hal::SignalStatus::kOk;
     out->sideslip_angle_sigma_status = hal::decode_signal(kSideslipAngleSigma, frame.data, kDlc, &out->sideslip_angle_sigma_deg);
     all_ok = all_ok && out->sideslip_angle_sigma_status == hal::SignalStatus::kOk;
+    out->yaw_rate_stale_status = hal::decode_integer(kYawRateStale, frame.data, kDlc, &out->yaw_rate_stale);
+    all_ok = all_ok && out->yaw_rate_stale_status == hal::SignalStatus::kOk;
+    out->lateral_accel_stale_status = hal::decode_integer(kLateralAccelStale, frame.data, kDlc, &out->lateral_accel_stale);
+    all_ok = all_ok && out->lateral_accel_stale_status == hal::SignalStatus::kOk;
+    out->steering_angle_stale_status = hal::decode_integer(kSteeringAngleStale, frame.data, kDlc, &out->steering_angle_stale);
+    all_ok = all_ok && out->steering_angle_stale_status == hal::SignalStatus::kOk;
+    out->vehicle_speed_stale_status = hal::decode_integer(kVehicleSpeedStale, frame.data, kDlc, &out->vehicle_speed_stale);
+    all_ok = all_ok && out->vehicle_speed_stale_status == hal::SignalStatus::kOk;
     return all_ok ? hal::DecodeStatus::kOk : hal::DecodeStatus::kSignalNotOk;
   }
 
@@ -379,13 +394,16 @@ struct SseSideslipEstimate {
     hal::EncodeStatus status = hal::EncodeStatus::kOk;
     status = hal::fold_encode(status, hal::encode_integer(kCrc, in.crc, in.crc_status, f.data, kDlc));
     status = hal::fold_encode(status, hal::encode_integer(kAliveCounter, in.alive_counter, in.alive_counter_status, f.data, kDlc));
-    status = hal::fold_encode(status, hal::encode_integer(kEstimateValid, in.estimate_valid, in.estimate_valid_status, f.data, kDlc));
+    status = hal::fold_encode(status, hal::encode_integer(kEstimateState, in.estimate_state, in.estimate_state_status, f.data, kDlc));
     status = hal::fold_encode(status, hal::encode_integer(kLowSpeedMode, in.low_speed_mode, in.low_speed_mode_status, f.data, kDlc));
-    status = hal::fold_encode(status, hal::encode_integer(kInputRejected, in.input_rejected, in.input_rejected_status, f.data, kDlc));
     status = hal::fold_encode(status, hal::encode_integer(kWindowRestarted, in.window_restarted, in.window_restarted_status, f.data, kDlc));
     status = hal::fold_encode(status, hal::encode_signal(kSideslipAngle, in.sideslip_angle_deg, in.sideslip_angle_status, f.data, kDlc));
     status = hal::fold_encode(status, hal::encode_signal(kEstimatedYawRate, in.estimated_yaw_rate_degps, in.estimated_yaw_rate_status, f.data, kDlc));
     status = hal::fold_encode(status, hal::encode_signal(kSideslipAngleSigma, in.sideslip_angle_sigma_deg, in.sideslip_angle_sigma_status, f.data, kDlc));
+    status = hal::fold_encode(status, hal::encode_integer(kYawRateStale, in.yaw_rate_stale, in.yaw_rate_stale_status, f.data, kDlc));
+    status = hal::fold_encode(status, hal::encode_integer(kLateralAccelStale, in.lateral_accel_stale, in.lateral_accel_stale_status, f.data, kDlc));
+    status = hal::fold_encode(status, hal::encode_integer(kSteeringAngleStale, in.steering_angle_stale, in.steering_angle_stale_status, f.data, kDlc));
+    status = hal::fold_encode(status, hal::encode_integer(kVehicleSpeedStale, in.vehicle_speed_stale, in.vehicle_speed_stale_status, f.data, kDlc));
     if (status == hal::EncodeStatus::kRejected) return status;
     *frame = f;
     return status;

@@ -12,6 +12,7 @@ namespace sideslip::cli {
 void register_estimate_command(CLI::App& app);
 void register_eval_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
+void register_dbc_command(CLI::App& app);
 
 // --sigma-* options that override the vehicle file's [factor_noise].
 struct NoiseOverrides {

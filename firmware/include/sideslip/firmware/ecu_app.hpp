@@ -14,8 +14,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/core/fixed_lag_smoother.hpp"
+#include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/firmware/sample_assembler.hpp"
 #include "sideslip/hal/bus_units.hpp"
 #include "sideslip/hal/e2e.hpp"
@@ -24,25 +24,25 @@ namespace sideslip::firmware {
 
 // Overall state of the transmitted estimate (signal EstimateState).
 enum class EstimateState : std::uint8_t {
-  kValid = 0,     // fused with every input fresh and accepted
-  kDegraded = 1,  // usable with care: an input stale/rejected, low speed (kinematic), warming up
-  kInvalid = 2,   // do not use: no estimate (no speed yet, solver restart failed, bad config)
+  kValid = 0,      // fused with every input fresh and accepted
+  kDegraded = 1,   // usable with care: an input stale/rejected, low speed (kinematic), warming up
+  kNotUsable = 2,  // do not use: no estimate (no speed yet, solver restart failed, bad config)
 };
 
 struct EcuCounters {
-  std::uint32_t received{0};           // every frame handed in
-  std::uint32_t accepted{0};           // input frames used
-  std::uint32_t ignored_id{0};         // frames of other IDs (not an error)
+  std::uint32_t received{0};    // every frame handed in
+  std::uint32_t accepted{0};    // input frames used
+  std::uint32_t ignored_id{0};  // frames of other IDs (not an error)
   std::uint32_t rejected_crc{0};
   std::uint32_t rejected_counter_repeated{0};
   std::uint32_t rejected_counter_jump{0};
-  std::uint32_t rejected_length{0};    // wrong DLC, remote or error frame
+  std::uint32_t rejected_length{0};        // wrong DLC, remote or error frame
   std::uint32_t rejected_initializing{0};  // good frame while E2E re-validates
-  std::uint32_t rejected_signal{0};    // invalid value, out of range or sensor qualifier
-  std::uint32_t stale_signal_cycles{0};  // sum over cycles of stale input signals
-  std::uint32_t timer_steps{0};        // steps taken by the timer (trigger missing)
-  std::uint32_t transmitted{0};        // output frames produced
-  std::uint32_t encode_saturated{0};   // output values clamped to the DBC range
+  std::uint32_t rejected_signal{0};        // invalid value, out of range or sensor qualifier
+  std::uint32_t stale_signal_cycles{0};    // sum over cycles of stale input signals
+  std::uint32_t timer_steps{0};            // steps taken by the timer (trigger missing)
+  std::uint32_t transmitted{0};            // output frames produced
+  std::uint32_t encode_saturated{0};       // output values clamped to the DBC range
 };
 
 template <typename Scalar>
@@ -62,7 +62,7 @@ template <typename Scalar>
 struct EcuStep {
   core::SmootherOutput<Scalar> smoother{};
   AssembledSample<Scalar> input{};
-  EstimateState state{EstimateState::kInvalid};
+  EstimateState state{EstimateState::kNotUsable};
   bool by_timer{false};
 };
 
@@ -151,7 +151,8 @@ class EcuApplication {
           ++counters_.rejected_signal;
           return false;
         }
-        const Scalar u = v.vehicle_direction == 2U ? Scalar(0) : hal::kph_to_mps(v.vehicle_speed_kph);
+        const Scalar u =
+            v.vehicle_direction == 2U ? Scalar(0) : hal::kph_to_mps(v.vehicle_speed_kph);
         assembler_.update(InputSignal::kSpeed, u, t_us);
         ++counters_.accepted;
         return false;
@@ -270,7 +271,7 @@ class EcuApplication {
   }
 
   static EstimateState classify(core::Status st, std::uint8_t stale_mask) {
-    if (!core::is_valid(st)) return EstimateState::kInvalid;
+    if (!core::is_valid(st)) return EstimateState::kNotUsable;
     if (st == core::kStatusOk && stale_mask == 0U) return EstimateState::kValid;
     return EstimateState::kDegraded;
   }
@@ -287,11 +288,15 @@ class EcuApplication {
     v.estimate_state = static_cast<std::uint8_t>(s.state);
     v.low_speed_mode = (s.smoother.status & core::kStatusLowSpeed) != 0U;
     v.window_restarted = (s.smoother.status & core::kStatusRestarted) != 0U;
-    v.input_stale = s.input.stale_mask;
+    const std::uint8_t stale = s.input.stale_mask;
+    v.yaw_rate_stale = (stale & signal_bit(InputSignal::kYawRate)) != 0U;
+    v.lateral_accel_stale = (stale & signal_bit(InputSignal::kLateralAccel)) != 0U;
+    v.steering_angle_stale = (stale & signal_bit(InputSignal::kSteeringAngle)) != 0U;
+    v.vehicle_speed_stale = (stale & signal_bit(InputSignal::kSpeed)) != 0U;
     v.sideslip_angle_deg = hal::rad_to_deg(e.state.beta_rad);
     v.estimated_yaw_rate_degps = hal::radps_to_degps(e.state.yaw_rate_radps);
     v.sideslip_angle_sigma_deg = hal::rad_to_deg(e.beta_sigma_rad);
-    if (s.state == EstimateState::kInvalid) {
+    if (s.state == EstimateState::kNotUsable) {
       v.sideslip_angle_status = hal::SignalStatus::kInvalid;
       v.estimated_yaw_rate_status = hal::SignalStatus::kInvalid;
       v.sideslip_angle_sigma_status = hal::SignalStatus::kInvalid;

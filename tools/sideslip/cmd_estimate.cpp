@@ -83,11 +83,12 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   }
   host::write_text_file(a.output, host::format_estimate_csv(t, rows, truth.beta_true_rad));
   const auto& c = r.counters;
-  std::printf("ecu offline: %zu frames, %u accepted, %u steps (%u by timer), rejected: crc %u, "
-              "counter repeated %u, counter jump %u, length %u, initializing %u, signal %u -> %s\n",
-              in.frames.size(), c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
-              c.rejected_counter_repeated, c.rejected_counter_jump, c.rejected_length,
-              c.rejected_initializing, c.rejected_signal, a.output.c_str());
+  std::printf(
+      "ecu offline: %zu frames, %u accepted, %u steps (%u by timer), rejected: crc %u, "
+      "counter repeated %u, counter jump %u, length %u, initializing %u, signal %u -> %s\n",
+      in.frames.size(), c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
+      c.rejected_counter_repeated, c.rejected_counter_jump, c.rejected_length,
+      c.rejected_initializing, c.rejected_signal, a.output.c_str());
   if (truth.has_beta_true()) print_rmse("log", rows, truth);
 }
 

@@ -26,7 +26,9 @@ enum class InputSignal : std::uint8_t {
 };
 constexpr std::size_t kInputSignalCount = 4;
 
-constexpr std::size_t index_of(InputSignal s) { return static_cast<std::size_t>(s); }
+constexpr std::size_t index_of(InputSignal s) {
+  return static_cast<std::size_t>(s);
+}
 
 // Per-signal bit masks used in status words (bit i = InputSignal i).
 constexpr std::uint8_t signal_bit(InputSignal s) {
@@ -67,8 +69,8 @@ class SampleAssembler {
     a.time_us = now_us;
     Scalar v[kInputSignalCount];
     for (std::size_t i = 0; i < kInputSignalCount; ++i) {
-      const bool fresh = have_[i] && now_us - time_us_[i] <= cfg_.staleness_limit_us[i] &&
-                         now_us >= time_us_[i];
+      const bool fresh =
+          have_[i] && now_us - time_us_[i] <= cfg_.staleness_limit_us[i] && now_us >= time_us_[i];
       if (fresh) {
         v[i] = value_[i];
       } else {

@@ -210,13 +210,26 @@ TEST(E2eReceiver, DeltaWithinMaxIsAcceptedAndCountsLoss) {
   EXPECT_EQ(rx.counters().lost_frames, 1U);
 }
 
-TEST(E2eReceiver, RepeatedCounterInvalidatesUntilRecovered) {
+TEST(E2eReceiver, RepeatedCounterToleratedTwiceWhileValid) {
   E2eReceiver rx(test_config());
   std::int64_t t = 0;
+  // Two repeats (max_errors_while_valid = 2) are discarded but keep the message valid.
   EXPECT_EQ(feed(&rx, {0, 1, 2, 2, 2, 3, 4, 5}, &t),
             (std::vector<S>{S::initializing, S::initializing, S::ok, S::counter_repeated,
-                            S::counter_repeated, S::initializing, S::ok, S::ok}));
+                            S::counter_repeated, S::ok, S::ok, S::ok}));
   EXPECT_EQ(rx.counters().counter_repeated, 2U);
+}
+
+TEST(E2eReceiver, StuckCounterInvalidatesUntilRecovered) {
+  E2eReceiver rx(test_config());
+  std::int64_t t = 0;
+  // A third repeat in a row: a stuck sender, invalid. Repeats bring no new data, so by
+  // counter 3 the timeout has also passed: 3 is a first frame again, 4 and 5 re-validate.
+  EXPECT_EQ(feed(&rx, {0, 1, 2, 2, 2, 2, 3, 4, 5}, &t),
+            (std::vector<S>{S::initializing, S::initializing, S::ok, S::counter_repeated,
+                            S::counter_repeated, S::counter_repeated, S::initializing,
+                            S::initializing, S::ok}));
+  EXPECT_EQ(rx.counters().counter_repeated, 3U);
 }
 
 TEST(E2eReceiver, JumpResynchronisesOnNewCounter) {
@@ -244,11 +257,26 @@ TEST(E2eReceiver, CrcErrorKeepsReference) {
   CanFrame corrupt = protected_frame(3);
   corrupt.data[3] ^= 0x10U;
   EXPECT_EQ(rx.on_frame(corrupt, t), S::crc_error);
-  EXPECT_FALSE(rx.valid());
+  EXPECT_TRUE(rx.valid());  // one corrupted frame is discarded, the signal stays valid
   t += kCycleUs;
-  // 4 is delta 2 from the last good counter 2: accepted, then one more good frame -> valid.
-  EXPECT_EQ(feed(&rx, {4, 5}, &t), (std::vector<S>{S::initializing, S::ok}));
+  // 4 is delta 2 from the last good counter 2: accepted.
+  EXPECT_EQ(feed(&rx, {4, 5}, &t), (std::vector<S>{S::ok, S::ok}));
   EXPECT_EQ(rx.counters().crc_error, 1U);
+  // Three corrupted frames in a row invalidate; two good frames re-validate.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(rx.on_frame(corrupt, t), S::crc_error);
+  EXPECT_FALSE(rx.valid());
+  EXPECT_EQ(feed(&rx, {6, 7}, &t), (std::vector<S>{S::initializing, S::ok}));
+}
+
+TEST(E2eReceiver, ErrorsBeforeValidityAreNotTolerated) {
+  E2eReceiver rx(test_config());
+  std::int64_t t = 0;
+  EXPECT_EQ(feed(&rx, {0, 1}, &t), (std::vector<S>{S::initializing, S::initializing}));
+  CanFrame corrupt = protected_frame(2);
+  corrupt.data[3] ^= 0x10U;
+  EXPECT_EQ(rx.on_frame(corrupt, t), S::crc_error);
+  // good_run restarted: counter 2 and 3 are needed again.
+  EXPECT_EQ(feed(&rx, {2, 3}, &t), (std::vector<S>{S::initializing, S::ok}));
 }
 
 TEST(E2eReceiver, FrameOfOtherDataIdIsCrcError) {

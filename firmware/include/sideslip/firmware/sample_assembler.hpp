@@ -69,8 +69,8 @@ class SampleAssembler {
     a.time_us = now_us;
     Scalar v[kInputSignalCount];
     for (std::size_t i = 0; i < kInputSignalCount; ++i) {
-      const bool fresh =
-          have_[i] && now_us - time_us_[i] <= cfg_.staleness_limit_us[i] && now_us >= time_us_[i];
+      // A value newer than now (a timer step placed on the cycle grid) is fresh.
+      const bool fresh = have_[i] && now_us - time_us_[i] <= cfg_.staleness_limit_us[i];
       if (fresh) {
         v[i] = value_[i];
       } else {

@@ -144,6 +144,10 @@ struct E2eConfig {
   std::uint8_t max_delta_counter{2};  // accepted counter increments 1..N (N-1 lost frames); 1..14
   std::uint8_t min_ok_frames{2};      // consecutive good frames before valid again; >= 1
   std::int64_t timeout_us{30'000};    // no new data for longer than this -> timeout; > 0
+  // While valid, up to this many consecutive bad frames (CRC, length, repeated counter) are
+  // discarded without losing validity, as AUTOSAR's E2E state machine tolerates
+  // MaxErrorStateValid errors: one corrupted frame on the bus must not blank a good signal.
+  std::uint8_t max_errors_while_valid{2};
 };
 
 // Delta 15 is indistinguishable from "one step back", so at most 14 may be accepted.
@@ -187,8 +191,11 @@ struct E2eCounters {
 //       1..max_delta -> good: reference := counter, good_run += 1;
 //                       ok if good_run >= min_ok_frames, else initializing
 //       > max_delta  -> counter_jump: reference := counter (re-synchronise), good_run := 0
-//   * crc_error / wrong_length: the counter byte is not trusted, reference kept, good_run := 0.
-//   * Any error makes the message invalid until min_ok_frames good frames arrive again.
+//   * crc_error / wrong_length: the counter byte is not trusted, reference kept.
+//   * The erroneous frame's data is never used. A valid message stays valid through up to
+//     max_errors_while_valid consecutive crc_error / wrong_length / counter_repeated frames;
+//     one more (or any counter_jump, or a timeout) makes it invalid until min_ok_frames good
+//     frames arrive again.
 //   * Timeout: the clock starts at the first call (on_frame or poll) and restarts with every
 //     frame carrying new data (good or jump). More than timeout_us without one -> timeout,
 //     reference dropped (the sender's counter has moved on), recovery as at start-up. A frame
@@ -221,6 +228,7 @@ class E2eReceiver {
     if (delta > config_.max_delta_counter) {
       return fail(E2eStatus::counter_jump, &counters_.counter_jump);
     }
+    error_run_ = 0;
     if (good_run_ < config_.min_ok_frames) ++good_run_;
     if (good_run_ >= config_.min_ok_frames) return count(E2eStatus::ok, &counters_.ok);
     return count(E2eStatus::initializing, &counters_.initializing);
@@ -249,6 +257,7 @@ class E2eReceiver {
     has_reference_ = false;
     timed_out_ = false;
     good_run_ = 0;
+    error_run_ = 0;
   }
 
  private:
@@ -260,7 +269,15 @@ class E2eReceiver {
     return status;
   }
   constexpr E2eStatus fail(E2eStatus status, std::uint32_t* counter) noexcept {
-    good_run_ = 0;
+    const bool tolerated = status != E2eStatus::counter_jump &&
+                           good_run_ >= config_.min_ok_frames &&
+                           error_run_ < config_.max_errors_while_valid;
+    if (tolerated) {
+      ++error_run_;
+    } else {
+      good_run_ = 0;
+      error_run_ = 0;
+    }
     return count(status, counter);
   }
   constexpr void start_clock(std::int64_t now_us) noexcept {
@@ -282,6 +299,7 @@ class E2eReceiver {
     timed_out_ = true;
     has_reference_ = false;
     good_run_ = 0;
+    error_run_ = 0;
   }
   constexpr void take_new_data(std::uint8_t counter, std::int64_t now_us) noexcept {
     reference_ = counter;
@@ -297,6 +315,7 @@ class E2eReceiver {
   bool timed_out_{false};
   std::uint8_t reference_{0};
   std::uint8_t good_run_{0};
+  std::uint8_t error_run_{0};  // consecutive bad frames while valid
   std::int64_t last_new_data_us_{0};
   E2eCounters counters_{};
 };

@@ -1,0 +1,23 @@
+# SocketCAN backend tests.
+#  socketcan_unit_test   pure frame/error-frame mapping and open() errors; runs anywhere.
+#  vcan_socketcan_test   the backend on a real vcan0 (round trip, timestamps, filters,
+#                        timeouts, error frames, interface deleted/re-created). ctest runs
+#                        it through scripts/vcan-run, which uses the host's vcan when the
+#                        kernel has one and a throw-away qemu VM otherwise; it fails (does
+#                        not skip) when neither works.
+if(NOT TARGET sideslip_hal_linux)
+  return()
+endif()
+
+add_executable(socketcan_unit_test socketcan_unit_test.cpp)
+target_link_libraries(socketcan_unit_test PRIVATE sideslip_hal_linux GTest::gtest GTest::gtest_main)
+sideslip_project_options(socketcan_unit_test)
+gtest_discover_tests(socketcan_unit_test DISCOVERY_MODE PRE_TEST)
+
+add_executable(vcan_socketcan_test vcan_socketcan_test.cpp)
+target_link_libraries(vcan_socketcan_test PRIVATE sideslip_hal_linux GTest::gtest)
+sideslip_project_options(vcan_socketcan_test)
+add_test(NAME vcan_socketcan
+  COMMAND "${CMAKE_SOURCE_DIR}/scripts/vcan-run" -- "$<TARGET_FILE:vcan_socketcan_test>")
+# vcan-run's own timeout (300 s default) fires first and says what hung.
+set_tests_properties(vcan_socketcan PROPERTIES LABELS vcan TIMEOUT 600)

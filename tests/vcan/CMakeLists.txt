@@ -20,9 +20,10 @@ sideslip_project_options(vcan_socketcan_test)
 add_test(NAME vcan_socketcan
   COMMAND "${CMAKE_SOURCE_DIR}/scripts/vcan-run" -- "$<TARGET_FILE:vcan_socketcan_test>")
 # vcan-run's own timeout (300 s default) fires first and says what hung.
-set_tests_properties(vcan_socketcan PROPERTIES LABELS vcan TIMEOUT 600)
+# Natively both tests delete and re-create the host's one vcan0: never in parallel.
+set_tests_properties(vcan_socketcan PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE_LOCK vcan0)
 
 # scripts/vcan-run itself: exit code, output, env, vcan0 tools, timeout, failure message.
 add_test(NAME vcan_run_script
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/vcan_run_test.sh" "${CMAKE_SOURCE_DIR}")
-set_tests_properties(vcan_run_script PROPERTIES LABELS vcan TIMEOUT 600)
+set_tests_properties(vcan_run_script PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE_LOCK vcan0)

@@ -36,10 +36,16 @@ cansend vcan0 1AB#C0FFEE
 wait
 grep -Eq '1AB +\[3\] +C0 FF EE' /tmp/dump.txt && echo "candump=ok"
 ip link del dev vcan0 && ip link add dev vcan0 type vcan && ip link set up dev vcan0 && echo "recreate=ok"
+# The native path, exercised where the kernel has vcan (in the guest when the
+# outer run used the VM): vcan0 missing -> created by vcan-run itself.
+ip link del dev vcan0
+"$SIDESLIP_TEST_REPO/scripts/vcan-run" --check | grep -q 'native (kernel has AF_CAN; vcan0 will be created)' &&
+  echo "check-native=ok"
+"$SIDESLIP_TEST_REPO/scripts/vcan-run" -- ip link show dev vcan0 | grep -q UP && echo "native-create=ok"
 echo "to-stderr" >&2
 exit 7
 INNER
-(cd "$tmp" && SIDESLIP_TEST_FOO='a b$c' "$run" -- bash "$tmp/inner.sh" "x y" "it's") \
+(cd "$tmp" && SIDESLIP_TEST_FOO='a b$c' SIDESLIP_TEST_REPO="$repo" "$run" -- bash "$tmp/inner.sh" "x y" "it's") \
   >"$tmp/out" 2>"$tmp/err"
 rc=$?
 check "exit code comes back" $((rc != 7)) "rc=$rc (want 7); stderr: $(cat "$tmp/err")"
@@ -50,6 +56,8 @@ check "arguments quoted" $? "$(cat "$tmp/out")"
 grep -qx 'vcan0=up' "$tmp/out"; check "vcan0 is up" $? "$(cat "$tmp/out")"
 grep -qx 'candump=ok' "$tmp/out"; check "candump/cansend work on vcan0" $? "$(cat "$tmp/out")"
 grep -qx 'recreate=ok' "$tmp/out"; check "vcan0 can be deleted and re-created" $? "$(cat "$tmp/out")"
+grep -qx 'check-native=ok' "$tmp/out"; check "--check reports native where vcan exists" $? "$(cat "$tmp/out")"
+grep -qx 'native-create=ok' "$tmp/out"; check "native path creates a missing vcan0" $? "$(cat "$tmp/out")"
 grep -qx 'to-stderr' "$tmp/err" && ! grep -q 'to-stderr' "$tmp/out"
 check "stderr kept apart from stdout" $? "$(cat "$tmp/err")"
 

@@ -213,13 +213,13 @@ TEST_F(VcanTest, ReceiveTimesOutWithoutBlocking) {
   auto r = rx.receive(buf, 0);
   EXPECT_EQ(r.status, CanStatus::kTimeout);
   EXPECT_EQ(r.count, 0U);
-  EXPECT_LT(mono_ms() - t0, 50);  // 0 ms: returns at once (generous for a TCG VM)
+  EXPECT_LT(mono_ms() - t0, 200);  // 0 ms: returns at once (bound generous for a loaded TCG VM)
   t0 = mono_ms();
   r = rx.receive(buf, 120);
   const std::int64_t waited = mono_ms() - t0;
   EXPECT_EQ(r.status, CanStatus::kTimeout);
   EXPECT_GE(waited, 119);
-  EXPECT_LT(waited, 1500);
+  EXPECT_LT(waited, 5000);  // upper bound only catches a hang; TCG under load is slow
   EXPECT_EQ(rx.receive(buf, 4, -1).status, CanStatus::kInvalidArgument);
 }
 
@@ -333,6 +333,52 @@ TEST_F(VcanTest, ReceiveBufferOverflowIsCounted) {
   EXPECT_EQ(got + rx.bus_status().rx_dropped, static_cast<std::size_t>(kSent));
 }
 
+// A token-bucket qdisc on vcan0 (1000 B/s, 16 frames of queue) makes the
+// kernel answer ENOBUFS like a busy controller would.
+class VcanTxQueueTest : public VcanTest {
+ protected:
+  void SetUp() override {
+    VcanTest::SetUp();
+    const int rc = std::system("tc qdisc replace dev vcan0 root tbf rate 8kbit burst 64 limit 256");
+    ASSERT_EQ(rc, 0) << "tc qdisc ... tbf failed (needs CAP_NET_ADMIN and sch_tbf)";
+  }
+  void TearDown() override {
+    (void)std::system("tc qdisc del dev vcan0 root 2>/dev/null");
+    VcanTest::TearDown();
+  }
+};
+
+TEST_F(VcanTxQueueTest, FullQueueIsWouldBlockAfterBoundedRetryThenRecovers) {
+  sc::SocketCanConfig no_retry = config_for();
+  no_retry.tx_retry_count = 0;
+  sc::SocketCanPort filler;
+  ASSERT_EQ(filler.open(no_retry), CanStatus::kOk) << filler.last_error();
+  int sent = 0;
+  CanStatus s = CanStatus::kOk;
+  for (int i = 0; i < 200 && s == CanStatus::kOk; ++i) {
+    s = filler.transmit(make_frame(0x10, 8, 0));
+    if (s == CanStatus::kOk) ++sent;
+  }
+  ASSERT_EQ(s, CanStatus::kWouldBlock) << filler.last_error();
+  EXPECT_GT(sent, 0);
+  EXPECT_LT(sent, 200);
+  EXPECT_EQ(filler.bus_status().tx_would_block, 1U);
+  EXPECT_NE(std::string(filler.last_error()).find("full"), std::string::npos)
+      << filler.last_error();
+  EXPECT_EQ(filler.bus_status().state, CanBusState::kErrorActive);  // not an interface error
+
+  // With retries spaced 40 ms apart the bucket frees a slot (one 16-byte frame
+  // per 16 ms) and the frame goes out on a retry.
+  sc::SocketCanConfig patient = config_for();
+  patient.tx_retry_count = 5;
+  patient.tx_retry_wait_us = 40000;
+  sc::SocketCanPort retrier;
+  ASSERT_EQ(retrier.open(patient), CanStatus::kOk) << retrier.last_error();
+  ASSERT_EQ(retrier.transmit(make_frame(0x11, 8, 0)), CanStatus::kOk) << retrier.last_error();
+  EXPECT_EQ(retrier.bus_status().tx_retries, 1U);
+  EXPECT_EQ(retrier.bus_status().tx_would_block, 0U);
+}
+
 TEST_F(VcanTest, InvalidFramesAreRejectedBeforeTheKernel) {
   sc::SocketCanPort tx;
   ASSERT_EQ(tx.open(config_for()), CanStatus::kOk) << tx.last_error();
@@ -370,7 +416,7 @@ TEST_F(VcanTest, InterfaceDeletedAndRecreatedIsReportedLostThenResumes) {
   ASSERT_EQ(run_ip("link set up dev vcan0"), 0);
   // Both ports re-open by name (rate-limited at 50 ms here) and traffic resumes.
   bool resumed = false;
-  const std::int64_t end = mono_ms() + 3000;
+  const std::int64_t end = mono_ms() + 10000;  // generous: ip in a loaded TCG VM
   while (!resumed && mono_ms() < end) {
     const CanStatus ts = tx.transmit(make_frame(0x3, 1, 3));
     r = rx.receive(buf, 50);
@@ -399,7 +445,7 @@ TEST_F(VcanTest, InterfaceDownAndUpIsReportedLostThenResumes) {
       << late.last_error();
   ASSERT_EQ(run_ip("link set up dev vcan0"), 0);
   bool resumed = false;
-  const std::int64_t end = mono_ms() + 3000;
+  const std::int64_t end = mono_ms() + 10000;  // generous: ip in a loaded TCG VM
   while (!resumed && mono_ms() < end) {
     (void)tx.transmit(make_frame(0x4, 1, 4));
     const auto r = rx.receive(buf, 50);

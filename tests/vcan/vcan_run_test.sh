@@ -61,6 +61,13 @@ grep -qx 'native-create=ok' "$tmp/out"; check "native path creates a missing vca
 grep -qx 'to-stderr' "$tmp/err" && ! grep -q 'to-stderr' "$tmp/out"
 check "stderr kept apart from stdout" $? "$(cat "$tmp/err")"
 
+mkdir -p "$tmp/w"
+SIDESLIP_VCAN_WRITABLE="$tmp/w" "$run" -- sh -c "echo written >'$tmp/w/file'" \
+  >"$tmp/out" 2>"$tmp/err"
+rc=$?
+[[ $rc -eq 0 && $(cat "$tmp/w/file" 2>/dev/null) == written ]]
+check "SIDESLIP_VCAN_WRITABLE folder comes back written" $? "rc=$rc; stderr: $(cat "$tmp/err")"
+
 SIDESLIP_VCAN_TIMEOUT=20 "$run" -- sleep 600 >"$tmp/out" 2>"$tmp/err"
 rc=$?
 [[ $rc -ne 0 ]] && grep -q 'timed out after 20 s' "$tmp/err"

@@ -45,11 +45,13 @@ ip link del dev vcan0
 echo "to-stderr" >&2
 exit 7
 INNER
+# shellcheck disable=SC2016 # literal $c on purpose
 (cd "$tmp" && SIDESLIP_TEST_FOO='a b$c' SIDESLIP_TEST_REPO="$repo" "$run" -- bash "$tmp/inner.sh" "x y" "it's") \
   >"$tmp/out" 2>"$tmp/err"
 rc=$?
 check "exit code comes back" $((rc != 7)) "rc=$rc (want 7); stderr: $(cat "$tmp/err")"
 grep -qx "cwd=$tmp" "$tmp/out"; check "same working directory" $? "$(cat "$tmp/out")"
+# shellcheck disable=SC2016
 grep -qx 'foo=a b$c' "$tmp/out"; check "SIDESLIP_* passed verbatim" $? "$(cat "$tmp/out")"
 grep -qx 'arg=\[x y\]' "$tmp/out" && grep -qx "arg=\[it's\]" "$tmp/out"
 check "arguments quoted" $? "$(cat "$tmp/out")"

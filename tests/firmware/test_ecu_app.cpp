@@ -129,9 +129,11 @@ TEST(EcuApp, SilentYawRateTurnsDegradedWithinStalenessLimitAndRecovers) {
   const std::int64_t t_stop = clean.front().timed.timestamp_us + 2'000'000;  // 2 s in
   const std::int64_t t_resume = t_stop + 300'000;
   std::vector<LogFrame> frames;
+  std::int64_t last_yaw_us = 0;
   for (const LogFrame& f : clean) {
     const bool yaw = f.timed.frame.id == sideslip::bus::EscYawRate::kId;
     if (yaw && f.timed.timestamp_us >= t_stop && f.timed.timestamp_us < t_resume) continue;
+    if (yaw && f.timed.timestamp_us < t_stop) last_yaw_us = f.timed.timestamp_us;
     frames.push_back(f);
   }
   const auto r = run(frames);
@@ -154,9 +156,9 @@ TEST(EcuApp, SilentYawRateTurnsDegradedWithinStalenessLimitAndRecovers) {
     EXPECT_TRUE(std::isfinite(row.estimate.beta_rad));
   }
   ASSERT_GE(first_degraded, 0) << "never degraded";
-  // Last yaw frame at t_stop - 3 ms; staleness limit 30 ms plus one cycle.
-  EXPECT_LE(first_degraded - t_stop, 30'000 + 10'000);
-  EXPECT_GT(r.counters.timer_steps, 20U);  // the timer kept the 10 ms cycle going
+  // Stale at the third missed cycle: age 30 ms, the staleness limit.
+  EXPECT_EQ(first_degraded - last_yaw_us, 30'000);
+  EXPECT_GE(r.counters.timer_steps, 29U);  // the 10 ms cycle went on without its trigger
   ASSERT_GE(first_valid_after, 0) << "never recovered";
   EXPECT_LE(first_valid_after - t_resume, 50'000);  // E2E re-validation: 3 frames
 }

@@ -178,7 +178,7 @@ EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>
     firmware::EcuStep<Scalar> step;
     const std::int64_t t = f.timed.timestamp_us;
     while (app->on_timer(t, &out, &step)) record(step, out, step.input.time_us);
-    if (app->on_frame(f.timed.frame, t, &out, &step)) record(step, out, t);
+    if (app->on_frame(f.timed.frame, t, &out, &step)) record(step, out, step.input.time_us);
   }
   res.counters = app->counters();
   return res;

@@ -7,8 +7,12 @@
 // generated codec), check E2E (CRC, alive counter, min good frames), decode,
 // check each signal (reserved invalid value, DBC range, sensor qualifiers),
 // convert to SI and update the sample assembler. The accepted yaw-rate frame
-// (the last message of each cycle) triggers one estimator step; if it stops,
-// on_timer() steps on the 10 ms grid so that staleness becomes visible.
+// (the last message of each cycle) triggers one estimator step. If it is
+// missing, the second lateral-acceleration or steering frame since the last
+// step proves that a cycle passed, and the step is taken on the 10 ms grid
+// before that frame is used. These rules depend only on the order of frames,
+// so a replay through a bus computes the same bits as an offline run. Only a
+// silent bus (no input at all) falls back to the clock: on_timer().
 #pragma once
 
 #include <cstddef>
@@ -49,9 +53,9 @@ template <typename Scalar>
 struct EcuConfig {
   core::EstimatorConfig<Scalar> estimator{};
   AssemblerConfig assembler{};
-  std::size_t output_lag{0};               // transmit the estimate at this lag (< window)
-  std::int64_t cycle_us{10000};            // the estimator's sample period on the bus
-  std::int64_t trigger_timeout_us{15000};  // step by timer when no trigger for this long
+  std::size_t output_lag{0};                // transmit the estimate at this lag (< window)
+  std::int64_t cycle_us{10000};             // the estimator's sample period on the bus
+  std::int64_t silence_timeout_us{100000};  // on_timer(): steps when no step for this long
   std::uint8_t e2e_max_delta_counter{2};
   std::uint8_t e2e_min_ok_frames{2};
   std::uint8_t e2e_timeout_cycles{3};
@@ -80,7 +84,7 @@ class EcuApplication {
 
   // Returns kStatusOk, or kStatusInvalidConfig (smoother().check() names the field).
   core::Status configure(const EcuConfig<Scalar>& cfg) {
-    if (cfg.output_lag >= WindowLength || cfg.cycle_us <= 0 || cfg.trigger_timeout_us <= 0) {
+    if (cfg.output_lag >= WindowLength || cfg.cycle_us <= 0 || cfg.silence_timeout_us <= 0) {
       configured_ = false;
       return core::kStatusInvalidConfig;
     }
@@ -122,26 +126,28 @@ class EcuApplication {
       case bus::EscLateralAccel::kId: {
         bus::EscLateralAccel::Values<Scalar> v;
         if (!accept(&ay_rx_, frame, t_us, &v)) return false;
+        const bool stepped = step_if_trigger_missed(&seen_lateral_accel_, out, step);
         if (v.lateral_accel_status != hal::SignalStatus::kOk) {
           ++counters_.rejected_signal;
-          return false;
+          return stepped;
         }
         assembler_.update(InputSignal::kLateralAccel, v.lateral_accel_mps2, t_us);
         ++counters_.accepted;
-        return false;
+        return stepped;
       }
       case bus::SasSteeringAngle::kId: {
         bus::SasSteeringAngle::Values<Scalar> v;
         if (!accept(&steer_rx_, frame, t_us, &v)) return false;
+        const bool stepped = step_if_trigger_missed(&seen_steering_, out, step);
         if (v.steering_angle_status != hal::SignalStatus::kOk || !v.steering_angle_calibrated) {
           ++counters_.rejected_signal;
-          return false;
+          return stepped;
         }
         // Hand-wheel angle -> road-wheel angle through the steering ratio.
         assembler_.update(InputSignal::kSteeringAngle,
                           hal::deg_to_rad(v.steering_angle_deg) / steering_ratio_, t_us);
         ++counters_.accepted;
-        return false;
+        return stepped;
       }
       case bus::EscVehicleSpeed::kId: {
         bus::EscVehicleSpeed::Values<Scalar> v;
@@ -163,12 +169,13 @@ class EcuApplication {
     }
   }
 
-  // Call at least every cycle (and before each on_frame with its time): when
-  // the trigger is overdue, steps on the cycle grid so that a missing yaw rate
-  // turns into a degraded status instead of silence.
+  // Call periodically with the platform clock (same time base as the frames):
+  // when the bus has been silent for silence_timeout_us, steps on the cycle
+  // grid (one step per call; call again while it returns true) so that the
+  // output goes on and reports its inputs stale.
   bool on_timer(std::int64_t now_us, hal::CanFrame* out, EcuStep<Scalar>* step = nullptr) {
     if (!configured_ || !have_step_) return false;
-    if (now_us - last_step_us_ < cfg_.trigger_timeout_us) return false;
+    if (now_us - last_step_us_ < cfg_.silence_timeout_us) return false;
     ++counters_.timer_steps;
     return run_step(last_step_us_ + cfg_.cycle_us, true, out, step);
   }
@@ -251,7 +258,21 @@ class EcuApplication {
     using type = bus::EscVehicleSpeed;
   };
 
+  // A second frame of a 10 ms message since the last step: the trigger of the
+  // previous cycle is missing, so take that cycle's step now, on the grid.
+  bool step_if_trigger_missed(bool* seen, hal::CanFrame* out, EcuStep<Scalar>* step) {
+    bool stepped = false;
+    if (*seen && have_step_) {
+      ++counters_.timer_steps;
+      stepped = run_step(last_step_us_ + cfg_.cycle_us, true, out, step);
+    }
+    *seen = true;
+    return stepped;
+  }
+
   bool run_step(std::int64_t t_us, bool by_timer, hal::CanFrame* out, EcuStep<Scalar>* step) {
+    seen_lateral_accel_ = false;
+    seen_steering_ = false;
     EcuStep<Scalar> s;
     s.by_timer = by_timer;
     s.input = assembler_.assemble(t_us);
@@ -272,6 +293,10 @@ class EcuApplication {
 
   static EstimateState classify(core::Status st, std::uint8_t stale_mask) {
     if (!core::is_valid(st)) return EstimateState::kNotUsable;
+    // Without both measurements the window only predicts: not usable.
+    const std::uint8_t measurements =
+        signal_bit(InputSignal::kYawRate) | signal_bit(InputSignal::kLateralAccel);
+    if ((stale_mask & measurements) == measurements) return EstimateState::kNotUsable;
     if (st == core::kStatusOk && stale_mask == 0U) return EstimateState::kValid;
     return EstimateState::kDegraded;
   }
@@ -319,6 +344,8 @@ class EcuApplication {
   Scalar steering_ratio_{1};
   std::int64_t last_step_us_{0};
   bool have_step_{false};
+  bool seen_lateral_accel_{false};  // since the last step
+  bool seen_steering_{false};
   bool configured_{false};
 };
 

@@ -69,8 +69,9 @@ class SampleAssembler {
     a.time_us = now_us;
     Scalar v[kInputSignalCount];
     for (std::size_t i = 0; i < kInputSignalCount; ++i) {
-      // A value newer than now (a timer step placed on the cycle grid) is fresh.
-      const bool fresh = have_[i] && now_us - time_us_[i] <= cfg_.staleness_limit_us[i];
+      // Stale once its age reaches the limit; a value newer than now (a step
+      // placed on the cycle grid after later frames arrived) is fresh.
+      const bool fresh = have_[i] && now_us - time_us_[i] < cfg_.staleness_limit_us[i];
       if (fresh) {
         v[i] = value_[i];
       } else {

@@ -24,7 +24,7 @@ struct Rng {
 };
 
 bool get_bit(const std::uint8_t* d, unsigned pos) {
-  return ((d[pos / 8U] >> (pos % 8U)) & 1U) != 0U;
+  return ((static_cast<unsigned>(d[pos / 8U]) >> (pos % 8U)) & 1U) != 0U;
 }
 void set_bit(std::uint8_t* d, unsigned pos, bool v) {
   const auto m = static_cast<std::uint8_t>(1U << (pos % 8U));

@@ -54,3 +54,16 @@ add_test(NAME dbc.cli_json_valid
          COMMAND sh -c "\"$1\" dbc --json \"$2\" | \"$3\" \"$4\"" sh ${_drv}
                  ${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc ${Python3_EXECUTABLE}
                  ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py)
+
+# The generator refuses what it cannot generate, naming file:line:column.
+add_test(NAME dbc.dbcgen_rejects_multiplexing
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/multiplexed.dbc;${CMAKE_CURRENT_BINARY_DIR}/mux.hpp"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=multiplexed.dbc:3:2: signal 'Selector': multiplexed signals are not supported"
+                 -P ${_run})
+add_test(NAME dbc.dbcgen_reports_parse_errors
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc;${CMAKE_CURRENT_BINARY_DIR}/x.hpp"
+                 -DEXPECT_RC=1 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late'"
+                 -P ${_run})

@@ -197,6 +197,24 @@ TEST(DbcParser, CrlfAndBomGiveTheSameModel) {
   EXPECT_EQ(lf.messages[0].signals[1].location.column, 2U);
 }
 
+TEST(DbcParser, RealWorldLeniency) {
+  // opendbc-style 29-bit ID without bit 31, receivers omitted, references by the same ID.
+  const dbc::Database db = parse_ok(
+      "BO_ 506855454 CAM: 1 CAMERA\n SG_ S : 7|8@0+ (1,0) [0|0] \"\"\n"
+      "BO_ 2566853172 EXT: 1 CAMERA\n SG_ T : 0|8@1+ (1,0) [0|0] \"\"\n"
+      "CM_ BO_ 506855454 \"cam\";\nCM_ SG_ 2566853172 T \"t\";\n");
+  ASSERT_EQ(db.messages.size(), 2U);
+  EXPECT_TRUE(db.messages[0].extended);
+  EXPECT_EQ(db.messages[0].id, 506855454U);
+  EXPECT_EQ(db.messages[0].comment, "cam");
+  EXPECT_TRUE(db.messages[0].signals[0].receivers.empty());
+  EXPECT_TRUE(db.messages[1].extended);
+  EXPECT_EQ(db.messages[1].id, 0x18FF1234U);
+  EXPECT_EQ(db.messages[1].signals[0].comment, "t");
+  EXPECT_NE(db.find_message(0x18FF1234U, true), nullptr);
+  EXPECT_EQ(db.find_message(0x18FF1234U, false), nullptr);
+}
+
 TEST(DbcParser, EmptyAndMinimalInputs) {
   EXPECT_TRUE(parse_ok("").messages.empty());
   EXPECT_TRUE(parse_ok("\xEF\xBB\xBF").messages.empty());
@@ -230,7 +248,8 @@ const Bad kBad[] = {
     {"VERSION \"abc\n\n", 1, 9, "unterminated string"},
     {"SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\n", 1, 1, "SG_ outside a message"},
     {"$$$", 1, 1, "expected a keyword"},
-    {"BO_ 2048 M: 8 A\n", 1, 5, "standard message ID 0x800 exceeds 11 bits"},
+    {"BO_ 4294967296 M: 8 A\n", 1, 5, "message ID 4294967296 exceeds 32 bits"},
+    {"BO_ 536870912 M: 8 A\n", 1, 5, "extended message ID 0x20000000 exceeds 29 bits"},
     {"BO_ 99999999999999999999 M: 8 A\n", 1, 5, "expected the message ID after BO_"},
     {"BO_ 1 M: 65 A\n", 1, 10, "DLC 65 exceeds 64 bytes"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|0@1+ (1,0) [0|0] \"\" A\n", 2, 2, "length 0 (must be 1..64)"},
@@ -277,7 +296,7 @@ const Bad kBad[] = {
      "SG_MUL_VAL_ 1 T S 1 1;\n",
      4, 21, "expected '-' between the ends"},
     {"BO_ 3221225473 M: 8 A\n", 1, 5, "extended message ID 0x40000001 exceeds 29 bits"},
-    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\"\n", 3, 1, "expected a receiving node"},
+    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" ,\n", 2, 32, "expected a receiving node"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A,\n", 3, 1,
      "expected a receiving node after ','"},
 };

@@ -239,6 +239,14 @@ class Lexer {
   std::uint32_t column_{1};
 };
 
+// DBC message IDs: bit 31 flags a 29-bit ID. Real-world files (e.g. opendbc) also write 29-bit
+// IDs without the flag; any ID above 0x7FF cannot be standard, so it is taken as extended.
+std::pair<std::uint32_t, bool> normalize_id(std::uint64_t raw) {
+  const auto v = static_cast<std::uint32_t>(raw);
+  if ((v & kExtendedFlag) != 0U) return {v & ~kExtendedFlag, true};
+  return {v, v > 0x7FFU};
+}
+
 bool is_statement_keyword(const std::string& s) {
   static const char* const kKeywords[] = {"VERSION",      "NS_",
                                           "BS_",          "BU_",
@@ -545,15 +553,10 @@ class Parser {
     if (!independent) {
       if (raw_id > 0xFFFFFFFFULL)
         fail(id_loc, fmt::format("message ID {} exceeds 32 bits", raw_id));
-      m.extended = (raw_id & kExtendedFlag) != 0U;
-      const auto id = static_cast<std::uint32_t>(raw_id & ~std::uint64_t{kExtendedFlag});
-      if (m.extended && id > 0x1FFFFFFFU) {
+      const auto [id, extended] = normalize_id(raw_id);
+      m.extended = extended;
+      if (id > 0x1FFFFFFFU) {
         fail(id_loc, fmt::format("extended message ID 0x{:X} exceeds 29 bits", id));
-      }
-      if (!m.extended && id > 0x7FFU) {
-        fail(id_loc, fmt::format("standard message ID 0x{:X} exceeds 11 bits (extended IDs "
-                                 "have bit 31 set, e.g. {})",
-                                 id, std::uint64_t{id} | kExtendedFlag));
       }
       m.id = id;
       if (dlc > kMaxDlc) fail(dlc_loc, fmt::format("DLC {} exceeds {} bytes", dlc, kMaxDlc));
@@ -595,10 +598,12 @@ class Parser {
     s.maximum = expect_number("the maximum");
     expect_punct(']', "after the maximum");
     s.unit = expect_string("the unit (a string, may be empty)");
-    const Token& first = peek();
+    // Receivers are comma separated; some writers separate them with blanks, and some omit
+    // them (then the next token is on a later line).
+    std::uint32_t line = t_[i_ - 1].loc.line;
+    if (peek().kind == TokenKind::kEnd || peek().loc.line != line) return s;
     s.receivers.push_back(expect_ident("a receiving node (or Vector__XXX)"));
-    std::uint32_t line = first.loc.line;
-    // Receivers are comma separated; some writers separate them with blanks on the same line.
+    line = t_[i_ - 1].loc.line;
     while (peek_punct(',') || (peek().kind == TokenKind::kIdent && peek().loc.line == line &&
                                !is_statement_keyword(peek().text))) {
       if (peek_punct(',')) next();
@@ -757,9 +762,8 @@ class Parser {
 
   // ---- resolution of references ----
   Message* lookup_message(const PendingRef& r) {
-    const std::uint64_t raw = r.message_id;
-    const bool extended = (raw & kExtendedFlag) != 0U;
-    const auto id = static_cast<std::uint32_t>(raw & ~std::uint64_t{kExtendedFlag});
+    if (r.message_id > 0xFFFFFFFFULL) return nullptr;
+    const auto [id, extended] = normalize_id(r.message_id);
     for (Message& m : db_.messages) {
       if (m.id == id && m.extended == extended) return &m;
     }

@@ -6,9 +6,11 @@
 //   BS_ : [baud : btr1 , btr2]                       (ignored)
 //   BU_ : node*
 //   VAL_TABLE_ name (int "text")* ;
-//   BO_ id name : dlc transmitter                    (id bit 31 = extended 29-bit ID)
+//   BO_ id name : dlc transmitter                    (id bit 31 = extended 29-bit ID; an ID
+//                                                     above 0x7FF without it is taken as
+//                                                     extended too, as real-world files do)
 //     SG_ name [M | m<n> | m<n>M] : start|length@(0|1)(+|-) (factor,offset) [min|max] "unit"
-//         receiver (, receiver)*
+//         [receiver (, receiver)*]                   (blank-separated and missing accepted)
 //   CM_ ["text" | BU_ node "text" | BO_ id "text" | SG_ id signal "text" | EV_ name "text"] ;
 //   BA_DEF_ [BU_|BO_|SG_|EV_] "name" (INT|HEX|FLOAT min max | STRING | ENUM "a" (, "b")*) ;
 //   BA_DEF_DEF_ "name" (number | "text") ;

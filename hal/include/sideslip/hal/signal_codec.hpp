@@ -294,8 +294,17 @@ constexpr SignalStatus decode_signal(const SignalDescriptor& d, const std::uint8
   if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
     return SignalStatus::kLayoutError;
   }
-  const Scalar raw = d.layout.is_signed ? static_cast<Scalar>(sign_extend(bits, d.layout.length))
-                                        : static_cast<Scalar>(bits);
+  // Fields up to 32 bits convert through 32-bit integers: same value, and a single VCVT on a
+  // Cortex-M4F instead of a 64-bit library call.
+  Scalar raw{};
+  if (d.layout.length <= 32U) {
+    raw = d.layout.is_signed
+              ? static_cast<Scalar>(static_cast<std::int32_t>(sign_extend(bits, d.layout.length)))
+              : static_cast<Scalar>(static_cast<std::uint32_t>(bits));
+  } else {
+    raw = d.layout.is_signed ? static_cast<Scalar>(sign_extend(bits, d.layout.length))
+                             : static_cast<Scalar>(bits);
+  }
   *value = raw * static_cast<Scalar>(d.factor) + static_cast<Scalar>(d.offset);
   return classify_raw(d, bits);
 }

@@ -63,7 +63,27 @@ struct SignalDescriptor {
   std::uint64_t key_min{0};
   std::uint64_t key_max{0};
   std::uint64_t invalid_bits{0};
+  float factor_f{1.0F};  // factor/offset rounded to float once (no double math on an M4F)
+  float offset_f{0.0F};
 };
+
+// The descriptor's factor / offset in the Scalar the caller computes in.
+template <typename Scalar>
+constexpr Scalar factor_as(const SignalDescriptor& d) {
+  if constexpr (std::is_same<Scalar, float>::value) {
+    return d.factor_f;
+  } else {
+    return static_cast<Scalar>(d.factor);
+  }
+}
+template <typename Scalar>
+constexpr Scalar offset_as(const SignalDescriptor& d) {
+  if constexpr (std::is_same<Scalar, float>::value) {
+    return d.offset_f;
+  } else {
+    return static_cast<Scalar>(d.offset);
+  }
+}
 
 namespace codec_detail {
 
@@ -78,11 +98,14 @@ constexpr unsigned motorola_linear(unsigned start_bit) {
   return (start_bit / 8U) * 8U + (7U - (start_bit % 8U));
 }
 
-// 2^n as Scalar (exact: powers of two are representable; n <= 64).
+// 2^n as Scalar (exact: powers of two are representable; n <= 64). Built from 32-bit
+// conversions so a Cortex-M4F needs no 64-bit int->float library call.
 template <typename Scalar>
 constexpr Scalar pow2(unsigned n) {
-  if (n >= 64U) return Scalar(2) * static_cast<Scalar>(std::uint64_t{1} << 63U);
-  return static_cast<Scalar>(std::uint64_t{1} << n);
+  const Scalar two32 = static_cast<Scalar>(65536U) * static_cast<Scalar>(65536U);
+  if (n >= 64U) return two32 * two32;
+  if (n >= 32U) return static_cast<Scalar>(std::uint32_t{1} << (n - 32U)) * two32;
+  return static_cast<Scalar>(std::uint32_t{1} << n);
 }
 
 }  // namespace codec_detail
@@ -210,9 +233,11 @@ constexpr Scalar round_half_away(Scalar x) {
   const Scalar integral_limit = codec_detail::pow2<Scalar>(std::numeric_limits<Scalar>::digits);
   const bool negative = x < Scalar(0);
   const Scalar ax = negative ? -x : x;
-  if (!(ax < integral_limit)) return x;              // integral already, infinite or NaN
-  const auto whole = static_cast<std::int64_t>(ax);  // truncation, exact here
-  const Scalar whole_s = static_cast<Scalar>(whole);
+  if (!(ax < integral_limit)) return x;  // integral already, infinite or NaN
+  // Truncation, exact here; 32-bit when it fits (always for float).
+  const Scalar whole_s = ax < codec_detail::pow2<Scalar>(31U)
+                             ? static_cast<Scalar>(static_cast<std::int32_t>(ax))
+                             : static_cast<Scalar>(static_cast<std::int64_t>(ax));
   const Scalar rounded = (ax - whole_s >= Scalar(0.5)) ? whole_s + Scalar(1) : whole_s;
   return negative ? -rounded : rounded;
 }
@@ -232,7 +257,11 @@ constexpr std::uint64_t scalar_to_key(Scalar r, const SignalLayout& layout, bool
       *clamped = true;
       return key_lowest(layout);
     }
-    return static_cast<std::uint64_t>(static_cast<std::int64_t>(r)) ^ codec_detail::kSignBit;
+    const std::int64_t v =
+        (r < codec_detail::pow2<Scalar>(31U) && r >= -codec_detail::pow2<Scalar>(31U))
+            ? static_cast<std::int64_t>(static_cast<std::int32_t>(r))
+            : static_cast<std::int64_t>(r);
+    return static_cast<std::uint64_t>(v) ^ codec_detail::kSignBit;
   }
   if (r < Scalar(0)) {
     *clamped = true;
@@ -242,6 +271,7 @@ constexpr std::uint64_t scalar_to_key(Scalar r, const SignalLayout& layout, bool
     *clamped = true;
     return key_highest(layout);
   }
+  if (r < codec_detail::pow2<Scalar>(32U)) return static_cast<std::uint32_t>(r);
   return static_cast<std::uint64_t>(r);
 }
 
@@ -258,6 +288,8 @@ constexpr SignalDescriptor make_signal(const char* name, SignalLayout layout, do
   d.maximum = maximum;
   d.has_invalid = has_invalid;
   d.invalid_raw = invalid_raw;
+  d.factor_f = static_cast<float>(factor);
+  d.offset_f = static_cast<float>(offset);
   if (layout.length == 0U || layout.length > 64U) return d;  // layout_fits() rejects it later
   d.key_min = key_lowest(layout);
   d.key_max = key_highest(layout);
@@ -305,7 +337,7 @@ constexpr SignalStatus decode_signal(const SignalDescriptor& d, const std::uint8
     raw = d.layout.is_signed ? static_cast<Scalar>(sign_extend(bits, d.layout.length))
                              : static_cast<Scalar>(bits);
   }
-  *value = raw * static_cast<Scalar>(d.factor) + static_cast<Scalar>(d.offset);
+  *value = raw * factor_as<Scalar>(d) + offset_as<Scalar>(d);
   return classify_raw(d, bits);
 }
 
@@ -372,8 +404,7 @@ constexpr SignalStatus encode_signal(const SignalDescriptor& d, Scalar value, Si
   // NaN fails every comparison, so this one test rejects NaN and both infinities.
   constexpr Scalar kMax = std::numeric_limits<Scalar>::max();
   if (!(value >= -kMax && value <= kMax)) return SignalStatus::kNotFinite;
-  const Scalar r =
-      round_half_away((value - static_cast<Scalar>(d.offset)) / static_cast<Scalar>(d.factor));
+  const Scalar r = round_half_away((value - offset_as<Scalar>(d)) / factor_as<Scalar>(d));
   if (!(r >= -kMax && r <= kMax)) return SignalStatus::kNotFinite;  // factor 0 or overflow
   bool clamped = false;
   const std::uint64_t key = scalar_to_key(r, d.layout, &clamped);

@@ -125,38 +125,44 @@ TEST(CodecProperties, MotorolaCanFd) {
   sweep(hal::ByteOrder::kBigEndian, 64);
 }
 
-// Physical round trip: raw -> decode -> encode -> same raw, for scaled signed/unsigned signals.
+// Physical round trip over every start bit and length, both byte orders, CAN and CAN FD
+// payloads: raw -> decode -> encode -> same raw, for scaled signed/unsigned signals.
 template <typename Scalar>
 void physical_round_trip(double factor, double offset, unsigned max_len) {
   Rng rng{0xC0DEC0DEU};
-  for (const hal::ByteOrder order : {hal::ByteOrder::kLittleEndian, hal::ByteOrder::kBigEndian}) {
-    for (const bool is_signed : {false, true}) {
-      for (unsigned len = 1; len <= max_len; ++len) {
-        for (unsigned start = 0; start < 64U; start += 7U) {
-          const hal::SignalLayout l{
-              static_cast<std::uint16_t>(order == hal::ByteOrder::kBigEndian ? start ^ 7U : start),
-              static_cast<std::uint8_t>(len), order, is_signed};
-          if (!hal::layout_fits(l, 16)) continue;
-          const hal::SignalDescriptor d =
-              hal::make_signal("P", l, factor, offset, 0.0, 0.0, false, 0);
-          for (int trial = 0; trial < 8; ++trial) {
-            const std::uint64_t bits = rng.next() & mask(len);
-            std::uint8_t in[16] = {};
-            ASSERT_TRUE(hal::insert_raw(in, 16, l, bits));
-            Scalar v{};
-            ASSERT_EQ(hal::decode_signal(d, in, 16, &v), hal::SignalStatus::kOk);
-            std::uint8_t out[16] = {};
-            ASSERT_EQ(hal::encode_signal(d, v, hal::SignalStatus::kOk, out, 16),
-                      hal::SignalStatus::kOk)
-                << len << " " << start << " " << v;
-            std::uint64_t back = 0;
-            ASSERT_TRUE(hal::extract_raw(out, 16, l, &back));
-            ASSERT_EQ(back, bits) << "len " << len << " start " << start << " signed " << is_signed;
+  unsigned checked = 0;
+  for (const unsigned payload : {8U, 64U}) {
+    for (const hal::ByteOrder order : {hal::ByteOrder::kLittleEndian, hal::ByteOrder::kBigEndian}) {
+      for (const bool is_signed : {false, true}) {
+        for (unsigned len = 1; len <= max_len; ++len) {
+          for (unsigned start = 0; start < payload * 8U; ++start) {
+            const hal::SignalLayout l{static_cast<std::uint16_t>(start),
+                                      static_cast<std::uint8_t>(len), order, is_signed};
+            if (!hal::layout_fits(l, payload)) continue;
+            const hal::SignalDescriptor d =
+                hal::make_signal("P", l, factor, offset, 0.0, 0.0, false, 0);
+            for (int trial = 0; trial < 2; ++trial) {
+              const std::uint64_t bits = rng.next() & mask(len);
+              std::uint8_t in[hal::kCanFdMaxPayload] = {};
+              ASSERT_TRUE(hal::insert_raw(in, payload, l, bits));
+              Scalar v{};
+              ASSERT_EQ(hal::decode_signal(d, in, payload, &v), hal::SignalStatus::kOk);
+              std::uint8_t out[hal::kCanFdMaxPayload] = {};
+              ASSERT_EQ(hal::encode_signal(d, v, hal::SignalStatus::kOk, out, payload),
+                        hal::SignalStatus::kOk)
+                  << len << " " << start << " " << v;
+              ASSERT_EQ(std::memcmp(in, out, payload), 0)
+                  << "len " << len << " start " << start << " signed " << is_signed;
+              ++checked;
+            }
           }
         }
       }
     }
   }
+  // Every layout that fits, twice: for max_len 16 that is 2 orders x 2 signs x 2 trials x
+  // (fits in 8 bytes + fits in 64 bytes) > 8 * 16 * 500.
+  EXPECT_GT(checked, 8U * max_len * 500U);
 }
 
 TEST(CodecProperties, PhysicalRoundTripDouble) {

@@ -6,7 +6,8 @@ endif()
 find_package(CLI11 REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
-add_executable(sideslip_dbc_tests test_dbc_parser.cpp test_dbc_format.cpp test_generated.cpp)
+add_executable(sideslip_dbc_tests test_dbc_parser.cpp test_dbc_format.cpp test_generated.cpp
+                                  alloc_counter.cpp)
 target_link_libraries(sideslip_dbc_tests PRIVATE sideslip_dbc_parser sideslip_dbc_generated
                                                  GTest::gtest_main)
 target_compile_definitions(sideslip_dbc_tests PRIVATE ${SIDESLIP_TEST_DEFINES})

@@ -3,12 +3,9 @@
 // nothing allocates.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
-#include <new>
 #include <string>
 
 #include "dbc/dbc_parser.hpp"
@@ -18,21 +15,8 @@ namespace bus = sideslip::bus;
 namespace dbc = sideslip::dbc;
 namespace hal = sideslip::hal;
 
-// Counts heap allocations of this test program (the generated code must make none).
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+// Heap allocations of this test program so far (alloc_counter.cpp replaces operator new).
+long allocation_count();
 
 namespace {
 
@@ -271,7 +255,7 @@ TEST(GeneratedDbc, EveryMessageRoundTripsFloat) {
 TEST(GeneratedDbc, DecodeAndEncodeDoNotAllocate) {
   hal::CanFrame f{};
   f.len = 8;
-  const long before = g_allocations.load();
+  const long before = allocation_count();
   int decoded = 0;
   for (std::uint32_t id = 0; id < 0x800U; ++id) {
     f.id = id;
@@ -286,7 +270,7 @@ TEST(GeneratedDbc, DecodeAndEncodeDoNotAllocate) {
     });
   }
   EXPECT_EQ(decoded, 5);
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(allocation_count(), before);
 }
 
 }  // namespace

@@ -6,7 +6,8 @@ endif()
 find_package(CLI11 REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
-add_executable(sideslip_dbc_tests test_dbc_parser.cpp test_dbc_format.cpp test_generated.cpp)
+add_executable(sideslip_dbc_tests test_dbc_parser.cpp test_dbc_format.cpp test_generated.cpp
+                                  alloc_counter.cpp)
 target_link_libraries(sideslip_dbc_tests PRIVATE sideslip_dbc_parser sideslip_dbc_generated
                                                  GTest::gtest_main)
 target_compile_definitions(sideslip_dbc_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
@@ -48,3 +49,16 @@ add_test(NAME dbc.cli_json_valid
          COMMAND sh -c "\"$1\" dbc --json \"$2\" | \"$3\" \"$4\"" sh ${_drv}
                  ${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc ${Python3_EXECUTABLE}
                  ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py)
+
+# The generator refuses what it cannot generate, naming file:line:column.
+add_test(NAME dbc.dbcgen_rejects_multiplexing
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/multiplexed.dbc;${CMAKE_CURRENT_BINARY_DIR}/mux.hpp"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=multiplexed.dbc:3:2: signal 'Selector': multiplexed signals are not supported"
+                 -P ${_run})
+add_test(NAME dbc.dbcgen_reports_parse_errors
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc;${CMAKE_CURRENT_BINARY_DIR}/x.hpp"
+                 -DEXPECT_RC=1 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late'"
+                 -P ${_run})

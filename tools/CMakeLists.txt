@@ -26,10 +26,15 @@ add_executable(sideslip
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)
 sideslip_project_options(sideslip)
+if(TARGET sideslip_hal_linux)
+  target_sources(sideslip PRIVATE sideslip/cmd_replay.cpp)
+  target_link_libraries(sideslip PRIVATE sideslip_hal_linux)
+  target_compile_definitions(sideslip PRIVATE SIDESLIP_HAVE_SOCKETCAN)
+endif()
 
 # Host libraries of other areas (dbc/ parser, candump logs, ...) live in
 # tools/<area>/ with their own CMakeLists.txt.
-foreach(_area dbc canlog)
+foreach(_area dbc canlog ecu)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_area}/CMakeLists.txt")
     add_subdirectory(${_area})
   endif()

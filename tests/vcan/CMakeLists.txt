@@ -27,3 +27,15 @@ set_tests_properties(vcan_socketcan PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE_
 add_test(NAME vcan_run_script
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/vcan_run_test.sh" "${CMAKE_SOURCE_DIR}")
 set_tests_properties(vcan_run_script PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE_LOCK vcan0)
+
+# The converted Stanford lap through vcan into sideslip-ecu: bit-exact against
+# `sideslip estimate --log`, no frame lost at log rate and at --max, latency,
+# E2E faults, a silent yaw rate and vcan0 deleted/re-created (issue 4).
+if(TARGET sideslip-ecu AND TARGET sideslip)
+  add_test(NAME vcan_replay_stanford
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/replay_through_vcan.sh" "${CMAKE_SOURCE_DIR}"
+            "$<TARGET_FILE:sideslip>" "$<TARGET_FILE:sideslip-ecu>"
+            "${CMAKE_CURRENT_BINARY_DIR}/replay" "${SIDESLIP_STANFORD_DIR}")
+  set_tests_properties(vcan_replay_stanford PROPERTIES LABELS vcan TIMEOUT 1200
+                       RESOURCE_LOCK vcan0)
+endif()

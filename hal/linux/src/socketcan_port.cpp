@@ -324,7 +324,9 @@ CanStatus SocketCanPort::open_socket(bool initial) {
   }
   if (config_.receive_buffer_bytes > 0) {
     const int bytes = config_.receive_buffer_bytes;
-    if (::setsockopt(fd.get(), SOL_SOCKET, SO_RCVBUF, &bytes, sizeof(bytes)) != 0) {
+    // SO_RCVBUFFORCE (CAP_NET_ADMIN) may exceed net.core.rmem_max; else the capped SO_RCVBUF.
+    if (::setsockopt(fd.get(), SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof(bytes)) != 0 &&
+        ::setsockopt(fd.get(), SOL_SOCKET, SO_RCVBUF, &bytes, sizeof(bytes)) != 0) {
       const int err = errno;
       return set_error(status_for_errno(err), err,
                        "socketcan: setsockopt(SO_RCVBUF, %d) on '%s' failed", bytes, name_);

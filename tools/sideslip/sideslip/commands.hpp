@@ -13,6 +13,7 @@ void register_estimate_command(CLI::App& app);
 void register_eval_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
 void register_dbc_command(CLI::App& app);
+void register_replay_command(CLI::App& app);  // Linux (SocketCAN) builds only
 
 // --sigma-* options that override the vehicle file's [factor_noise].
 struct NoiseOverrides {

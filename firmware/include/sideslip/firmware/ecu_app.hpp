@@ -10,9 +10,11 @@
 // (the last message of each cycle) triggers one estimator step. If it is
 // missing, the second lateral-acceleration or steering frame since the last
 // step proves that a cycle passed, and the step is taken on the 10 ms grid
-// before that frame is used. These rules depend only on the order of frames,
-// so a replay through a bus computes the same bits as an offline run. Only a
-// silent bus (no input at all) falls back to the clock: on_timer().
+// before that frame is used. E2E timeouts and signal staleness are judged on
+// the cycle grid (step count x 10 ms), not on receive timestamps. So the
+// result depends only on the order of frames: a replay through a bus computes
+// the same bits as an offline run, whatever the jitter. Only a silent bus (no
+// input at all) falls back to the clock: on_timer().
 #pragma once
 
 #include <cstddef>
@@ -99,6 +101,7 @@ class EcuApplication {
     speed_rx_ = hal::E2eReceiver(e2e_config<bus::EscVehicleSpeed>(cfg));
     steering_ratio_ = cfg.estimator.vehicle.steering_ratio;
     have_step_ = false;
+    cycle_time_us_ = 0;
     return core::kStatusOk;
   }
 
@@ -111,33 +114,38 @@ class EcuApplication {
       ++counters_.ignored_id;
       return false;
     }
+    if (frame.id == bus::EscYawRate::kId || frame.id == bus::EscLateralAccel::kId ||
+        frame.id == bus::SasSteeringAngle::kId || frame.id == bus::EscVehicleSpeed::kId) {
+      silent_ = false;  // the bus is alive again: frames drive the cycle
+    }
     switch (frame.id) {
       case bus::EscYawRate::kId: {
         bus::EscYawRate::Values<Scalar> v;
-        if (!accept(&yaw_rx_, frame, t_us, &v)) return false;
+        if (!accept(&yaw_rx_, frame, &v)) return false;
         if (v.yaw_rate_status != hal::SignalStatus::kOk || v.yaw_rate_qualifier != 0U) {
           ++counters_.rejected_signal;
           return false;
         }
-        assembler_.update(InputSignal::kYawRate, hal::degps_to_radps(v.yaw_rate_degps), t_us);
+        assembler_.update(InputSignal::kYawRate, hal::degps_to_radps(v.yaw_rate_degps),
+                          cycle_time_us_);
         ++counters_.accepted;
         return run_step(t_us, false, out, step);
       }
       case bus::EscLateralAccel::kId: {
         bus::EscLateralAccel::Values<Scalar> v;
-        if (!accept(&ay_rx_, frame, t_us, &v)) return false;
+        if (!accept(&ay_rx_, frame, &v)) return false;
         const bool stepped = step_if_trigger_missed(&seen_lateral_accel_, out, step);
         if (v.lateral_accel_status != hal::SignalStatus::kOk) {
           ++counters_.rejected_signal;
           return stepped;
         }
-        assembler_.update(InputSignal::kLateralAccel, v.lateral_accel_mps2, t_us);
+        assembler_.update(InputSignal::kLateralAccel, v.lateral_accel_mps2, cycle_time_us_);
         ++counters_.accepted;
         return stepped;
       }
       case bus::SasSteeringAngle::kId: {
         bus::SasSteeringAngle::Values<Scalar> v;
-        if (!accept(&steer_rx_, frame, t_us, &v)) return false;
+        if (!accept(&steer_rx_, frame, &v)) return false;
         const bool stepped = step_if_trigger_missed(&seen_steering_, out, step);
         if (v.steering_angle_status != hal::SignalStatus::kOk || !v.steering_angle_calibrated) {
           ++counters_.rejected_signal;
@@ -145,13 +153,14 @@ class EcuApplication {
         }
         // Hand-wheel angle -> road-wheel angle through the steering ratio.
         assembler_.update(InputSignal::kSteeringAngle,
-                          hal::deg_to_rad(v.steering_angle_deg) / steering_ratio_, t_us);
+                          hal::deg_to_rad(v.steering_angle_deg) / steering_ratio_,
+                          cycle_time_us_);
         ++counters_.accepted;
         return stepped;
       }
       case bus::EscVehicleSpeed::kId: {
         bus::EscVehicleSpeed::Values<Scalar> v;
-        if (!accept(&speed_rx_, frame, t_us, &v)) return false;
+        if (!accept(&speed_rx_, frame, &v)) return false;
         // Reverse driving is outside the model: treat as not fusable (speed 0).
         if (v.vehicle_speed_status != hal::SignalStatus::kOk || v.vehicle_direction == 3U) {
           ++counters_.rejected_signal;
@@ -159,7 +168,7 @@ class EcuApplication {
         }
         const Scalar u =
             v.vehicle_direction == 2U ? Scalar(0) : hal::kph_to_mps(v.vehicle_speed_kph);
-        assembler_.update(InputSignal::kSpeed, u, t_us);
+        assembler_.update(InputSignal::kSpeed, u, cycle_time_us_);
         ++counters_.accepted;
         return false;
       }
@@ -169,15 +178,20 @@ class EcuApplication {
     }
   }
 
-  // Call periodically with the platform clock (same time base as the frames):
-  // when the bus has been silent for silence_timeout_us, steps on the cycle
-  // grid (one step per call; call again while it returns true) so that the
-  // output goes on and reports its inputs stale.
+  // Call periodically with the platform clock (same time base as the frames).
+  // Once the bus has been silent for silence_timeout_us, steps once per cycle
+  // of the clock so that the output goes on and reports its inputs stale (a
+  // silent bus is a fault; these steps depend on the clock, not on frames).
   bool on_timer(std::int64_t now_us, hal::CanFrame* out, EcuStep<Scalar>* step = nullptr) {
     if (!configured_ || !have_step_) return false;
-    if (now_us - last_step_us_ < cfg_.silence_timeout_us) return false;
+    if (!silent_) {
+      if (now_us - last_step_us_ < cfg_.silence_timeout_us) return false;
+      silent_ = true;
+    } else if (now_us - last_step_us_ < cfg_.cycle_us) {
+      return false;
+    }
     ++counters_.timer_steps;
-    return run_step(last_step_us_ + cfg_.cycle_us, true, out, step);
+    return run_step(now_us, true, out, step);
   }
 
   const EcuCounters& counters() const { return counters_; }
@@ -210,8 +224,8 @@ class EcuApplication {
 
   // E2E check, then decode. Counts the reason of a rejection.
   template <typename Values>
-  bool accept(hal::E2eReceiver* rx, const hal::CanFrame& frame, std::int64_t t_us, Values* v) {
-    switch (rx->on_frame(frame, t_us)) {
+  bool accept(hal::E2eReceiver* rx, const hal::CanFrame& frame, Values* v) {
+    switch (rx->on_frame(frame, cycle_time_us_)) {
       case hal::E2eStatus::ok:
         break;
       case hal::E2eStatus::crc_error:
@@ -275,13 +289,15 @@ class EcuApplication {
     seen_steering_ = false;
     EcuStep<Scalar> s;
     s.by_timer = by_timer;
-    s.input = assembler_.assemble(t_us);
+    s.input = assembler_.assemble(cycle_time_us_);
+    s.input.time_us = t_us;
     for (std::size_t i = 0; i < kInputSignalCount; ++i) {
       if ((s.input.stale_mask & (1U << i)) != 0U) ++counters_.stale_signal_cycles;
     }
     s.smoother = smoother_.step(s.input.sample);
     s.state = classify(s.smoother.status, s.input.stale_mask);
     last_step_us_ = t_us;
+    cycle_time_us_ += cfg_.cycle_us;
     have_step_ = true;
     if (step != nullptr) *step = s;
     if (out != nullptr) {
@@ -342,10 +358,14 @@ class EcuApplication {
   hal::E2eSender tx_;
   EcuCounters counters_{};
   Scalar steering_ratio_{1};
-  std::int64_t last_step_us_{0};
+  std::int64_t last_step_us_{0};  // receive time of the last step (silence fallback, reports)
+  // Time on the cycle grid: the step count times the cycle. E2E timeouts and
+  // staleness are judged on it, so they depend on the order of frames only.
+  std::int64_t cycle_time_us_{0};
   bool have_step_{false};
   bool seen_lateral_accel_{false};  // since the last step
   bool seen_steering_{false};
+  bool silent_{false};  // stepping by the clock: no input frames for silence_timeout_us
   bool configured_{false};
 };
 

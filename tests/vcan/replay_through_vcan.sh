@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The converted Stanford lap replayed through vcan into sideslip-ecu.
+# Host part: prepares the logs and the offline reference (sideslip estimate
+# --log, the same firmware application), runs the live part through
+# scripts/vcan-run (natively or in the VM), then checks the assertions with
+# check_replay.py. Any failed assertion fails the test.
+#
+# Usage: replay_through_vcan.sh SOURCE_DIR SIDESLIP SIDESLIP_ECU WORK_DIR DATASET_DIR
+set -euo pipefail
+src=$1 sideslip=$2 ecu=$3 work=$4 data=$5
+vehicle=$src/vehicles/ferrari_250lm.toml
+dbc=$src/dbc/sideslip.dbc
+py=/usr/bin/python3
+if [[ ! -f $data/t.txt ]]; then
+  echo "replay_through_vcan: Stanford data missing at $data" >&2
+  exit 1  # required: the assertions are about this lap
+fi
+rm -rf "$work"
+mkdir -p "$work"
+"$sideslip" convert --dataset "$data" --dbc "$dbc" --vehicle "$vehicle" --output "$work/lap.log"
+"$py" "$src/tests/vcan/check_replay.py" make-logs "$work"
+for name in excerpt lap faults; do
+  "$sideslip" estimate --log "$work/$name.log" --dbc "$dbc" --vehicle "$vehicle" \
+    --prior-mode marginal --transmit-lag 0 --output "$work/$name.offline.csv" \
+    --output-log "$work/$name.offline.log" >"$work/$name.offline.txt"
+done
+SIDESLIP_VCAN_WRITABLE=$work SIDESLIP_VCAN_TIMEOUT=${SIDESLIP_VCAN_TIMEOUT:-900} \
+  SIDESLIP_VCAN_VM_MEM=${SIDESLIP_VCAN_VM_MEM:-2048} \
+  "$src/scripts/vcan-run" -- "$src/tests/vcan/replay_in_vm.sh" "$work" "$sideslip" "$ecu" "$vehicle"
+"$py" "$src/tests/vcan/check_replay.py" check "$work"

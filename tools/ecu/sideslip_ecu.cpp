@@ -1,0 +1,152 @@
+// sideslip-ecu: the ECU application on a Linux CAN interface (SocketCAN).
+//
+// Receives the four input messages of dbc/sideslip.dbc, runs the portable
+// firmware application (firmware/ecu_app.hpp) and transmits the estimate
+// frame every cycle. Counters of received, rejected (by reason), stale and
+// transmitted frames are printed at exit and on SIGUSR1. SIGINT/SIGTERM stop
+// it cleanly. An interface that goes down or disappears is reported and
+// re-opened when it returns.
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "host/vehicle_file.hpp"
+#include "sideslip/dbc/sideslip_dbc.hpp"
+#include "sideslip/firmware/ecu_app.hpp"
+#include "sideslip/hal/linux/socketcan_port.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_report = 0;
+
+extern "C" void on_stop(int /*sig*/) { g_stop = 1; }
+extern "C" void on_report(int /*sig*/) { g_report = 1; }
+
+// Same time base as SO_TIMESTAMPNS (CLOCK_REALTIME), in microseconds.
+std::int64_t now_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+using App = sideslip::firmware::EcuApplication<double, 5>;
+
+void print_counters(const App& app, const sideslip::hal::socketcan::SocketCanPort& port,
+                    std::uint32_t tx_failed) {
+  const sideslip::firmware::EcuCounters& c = app.counters();
+  const sideslip::hal::CanBusStatus b = port.bus_status();
+  std::fprintf(stderr,
+               "sideslip-ecu: counters: received %u, accepted %u, ignored_id %u, rejected: crc %u, "
+               "counter_repeated %u, counter_jump %u, length %u, initializing %u, signal %u; "
+               "stale_signal_cycles %u, steps_without_trigger %u, transmitted %u, tx_failed %u, "
+               "encode_saturated %u; bus: state %s, error_frames %u, rx_dropped %u\n",
+               c.received, c.accepted, c.ignored_id, c.rejected_crc, c.rejected_counter_repeated,
+               c.rejected_counter_jump, c.rejected_length, c.rejected_initializing,
+               c.rejected_signal, c.stale_signal_cycles, c.timer_steps, c.transmitted, tx_failed,
+               c.encode_saturated, sideslip::hal::to_string(b.state), b.error_frames, b.rx_dropped);
+}
+
+int run(const std::string& iface, const std::string& vehicle_path, const std::string& prior_mode,
+        std::size_t lag, int rcvbuf_bytes, int silence_ms) {
+  sideslip::host::VehicleFile vehicle;
+  try {
+    vehicle = sideslip::host::load_vehicle_file(vehicle_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sideslip-ecu: error: %s\n", e.what());
+    return 2;
+  }
+  sideslip::firmware::EcuConfig<double> cfg;
+  cfg.estimator = vehicle.estimator;
+  cfg.estimator.prior_mode =
+      prior_mode == "paper" ? sideslip::core::PriorMode::kPaper : sideslip::core::PriorMode::kMarginal;
+  cfg.output_lag = lag;
+  cfg.silence_timeout_us = static_cast<std::int64_t>(silence_ms) * 1000;
+  auto app = std::make_unique<App>();
+  if (app->configure(cfg) != sideslip::core::kStatusOk) {
+    std::fprintf(stderr, "sideslip-ecu: error: configuration rejected (--lag must be < 5)\n");
+    return 2;
+  }
+  sideslip::hal::socketcan::SocketCanConfig pc;
+  pc.interface_name = iface.c_str();
+  pc.receive_buffer_bytes = rcvbuf_bytes;
+  namespace bus = sideslip::bus;
+  for (std::uint32_t id : {bus::EscYawRate::kId, bus::EscLateralAccel::kId,
+                           bus::SasSteeringAngle::kId, bus::EscVehicleSpeed::kId}) {
+    sideslip::hal::socketcan::add_filter(pc, id, sideslip::hal::kCanStandardIdMask, false);
+  }
+  sideslip::hal::socketcan::SocketCanPort port;
+  const sideslip::hal::CanStatus os = port.open(pc);
+  if (os != sideslip::hal::CanStatus::kOk && os != sideslip::hal::CanStatus::kInterfaceLost) {
+    std::fprintf(stderr, "sideslip-ecu: error: cannot open %s: %s\n", iface.c_str(),
+                 port.last_error());
+    return 1;
+  }
+  std::signal(SIGINT, on_stop);
+  std::signal(SIGTERM, on_stop);
+  std::signal(SIGUSR1, on_report);
+  std::fprintf(stderr, "sideslip-ecu: running on %s (prior mode %s, transmit lag %zu)\n",
+               iface.c_str(), prior_mode.c_str(), lag);
+  bool lost = os == sideslip::hal::CanStatus::kInterfaceLost;
+  if (lost) std::fprintf(stderr, "sideslip-ecu: %s: interface lost: %s\n", iface.c_str(), port.last_error());
+  std::uint32_t tx_failed = 0;
+  sideslip::hal::TimedCanFrame frames[64];
+  auto send = [&](const sideslip::hal::CanFrame& out) {
+    const sideslip::hal::CanStatus ts = port.transmit(out);
+    if (ts != sideslip::hal::CanStatus::kOk) ++tx_failed;
+  };
+  while (g_stop == 0) {
+    const sideslip::hal::CanReceiveResult r = port.receive(frames, 10);
+    const bool now_lost = r.status == sideslip::hal::CanStatus::kInterfaceLost;
+    if (now_lost != lost) {
+      std::fprintf(stderr, "sideslip-ecu: %s: %s\n", iface.c_str(),
+                   now_lost ? "interface lost, re-opening when it returns" : "interface back, resumed");
+      lost = now_lost;
+    }
+    for (std::size_t i = 0; i < r.count; ++i) {
+      sideslip::hal::CanFrame out;
+      while (app->on_timer(frames[i].timestamp_us, &out)) send(out);
+      if (app->on_frame(frames[i].frame, frames[i].timestamp_us, &out)) send(out);
+    }
+    // The clock only matters when the bus is silent: never step by the clock
+    // while frames are queued (a late ECU would otherwise invent cycles).
+    sideslip::hal::CanFrame out;
+    if (r.count == 0) {
+      while (app->on_timer(now_us(), &out)) send(out);
+    }
+    if (g_report != 0) {
+      g_report = 0;
+      print_counters(*app, port, tx_failed);
+    }
+  }
+  print_counters(*app, port, tx_failed);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"sideslip-ecu: the sideslip estimator ECU on a SocketCAN interface"};
+  std::string iface;
+  std::string vehicle;
+  std::string prior_mode = "marginal";
+  std::size_t lag = 0;
+  cli.add_option("--iface", iface, "CAN interface (e.g. can0, vcan0)")->required();
+  cli.add_option("--vehicle", vehicle, "vehicle TOML file")->required();
+  cli.add_option("--prior-mode", prior_mode, "paper | marginal")
+      ->check(CLI::IsMember({"paper", "marginal"}));
+  int rcvbuf = 64 << 20;
+  cli.add_option("--lag", lag, "transmit the estimate at this lag (0..4)");
+  int silence_ms = 100;
+  cli.add_option("--rcvbuf", rcvbuf, "socket receive buffer, bytes (bursts at replay --max)");
+  cli.add_option("--silence-timeout-ms", silence_ms,
+                 "no input frame for this long: keep stepping by the clock, inputs stale")
+      ->check(CLI::Range(1, 60000));
+  CLI11_PARSE(cli, argc, argv);
+  return run(iface, vehicle, prior_mode, lag, rcvbuf, silence_ms);
+}

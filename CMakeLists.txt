@@ -12,6 +12,8 @@ option(SIDESLIP_WERROR "Treat warnings as errors in project code" ON)
 option(SIDESLIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIDESLIP_BUILD_TOOLS "Build host tools (CLI11, toml++, fmt)" ON)
 option(SIDESLIP_BUILD_TESTS "Build GoogleTest unit tests" ON)
+# Off by default so that dev/ci builds stay fast; the `bench` preset turns it on.
+option(SIDESLIP_BUILD_BENCHMARKS "Build the Google Benchmark suite (tests/bench)" OFF)
 set(SIDESLIP_STANFORD_DIR "${CMAKE_SOURCE_DIR}/../shared/datasets/stanford-250lm"
     CACHE PATH "Folder of the Stanford 250 LM lap (t.txt, vx.txt, ...)")
 
@@ -28,4 +30,8 @@ endif()
 if(SIDESLIP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(SIDESLIP_BUILD_BENCHMARKS)
+  # The bench preset builds no unit tests; tests/CMakeLists.txt picks up
+  # tests/bench itself when the unit tests are built too.
+  add_subdirectory(tests/bench)
 endif()

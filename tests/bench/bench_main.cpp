@@ -1,0 +1,472 @@
+// Benchmark suite (issue "Benchmarks: cost per update, batch scaling and
+// memory, side by side with the obvious alternatives"). Run it through
+// scripts/run-benchmarks, which writes BENCHMARKS.json and regenerates the
+// tables of BENCHMARKS.md from it.
+//
+// Extra flags (removed before Google Benchmark sees argv):
+//   --sideslip_max_n=N   largest batch size (default 1e7; --quick uses 1e5)
+// Inputs: the Stanford 250 LM lap (SIDESLIP_STANFORD_DIR, overridable by the
+// environment variable of the same name), cycled; when it is missing,
+// synthetic_drive(55001), and the context entry "data_source" says so.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dense_window.hpp"
+#include "host/dataset.hpp"
+#include "sideslip/core/sideslip.hpp"
+#include "sparse_batch.hpp"
+#include "step_stack.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using sideslip::bench::DenseWindowSolver;
+using sideslip::core::PriorMode;
+namespace core = sideslip::core;
+namespace test = sideslip::test;
+
+std::vector<core::Sample<double>> g_lap_d;  // one lap (or the synthetic drive)
+std::vector<core::Sample<float>> g_lap_f;
+std::vector<core::Sample<double>> g_long_d;  // the lap repeated to the largest N
+std::vector<core::Sample<float>> g_long_f;
+
+template <typename S>
+const std::vector<core::Sample<S>>& lap();
+template <>
+const std::vector<core::Sample<double>>& lap<double>() {
+  return g_lap_d;
+}
+template <>
+const std::vector<core::Sample<float>>& lap<float>() {
+  return g_lap_f;
+}
+template <typename S>
+const std::vector<core::Sample<S>>& long_drive();
+template <>
+const std::vector<core::Sample<double>>& long_drive<double>() {
+  return g_long_d;
+}
+template <>
+const std::vector<core::Sample<float>>& long_drive<float>() {
+  return g_long_f;
+}
+
+template <typename S>
+const char* scalar_name() {
+  return sizeof(S) == sizeof(float) ? "float" : "double";
+}
+const char* mode_name(PriorMode m) {
+  return m == PriorMode::kPaper ? "paper" : "marginal";
+}
+
+// ---- Per-step benchmarks -------------------------------------------------------
+
+template <typename S, std::size_t M, PriorMode Mode>
+void bm_fixed_lag_step(benchmark::State& st) {
+  const auto& in = lap<S>();
+  core::FixedLagSmoother<S, M> sm;
+  if (sm.configure(test::ferrari_config<S>(Mode)) != core::kStatusOk) {
+    st.SkipWithError("configure failed");
+    return;
+  }
+  std::size_t i = 0;
+  for (; i < M; ++i) sm.step(in[i]);  // time full windows only
+  for (auto _ : st) {
+    const core::SmootherOutput<S> out = sm.step(in[i]);
+    benchmark::DoNotOptimize(out);
+    if (++i == in.size()) i = 0;
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+template <bool kDynamic, bool kSigma>
+void bm_dense_window(benchmark::State& st) {
+  const auto& in = lap<double>();
+  DenseWindowSolver<double, 5, kDynamic> dense;
+  dense.configure(test::ferrari_config<double>(PriorMode::kPaper));
+  std::size_t i = 0;
+  for (; i < 5; ++i) dense.step(in[i], kSigma);
+  for (auto _ : st) {
+    const sideslip::bench::DenseOutput<double> out = dense.step(in[i], kSigma);
+    benchmark::DoNotOptimize(out);
+    if (++i == in.size()) i = 0;
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+template <typename S>
+void bm_kalman_step(benchmark::State& st) {
+  const auto& in = lap<S>();
+  core::LinearKalmanFilter<S> kf;
+  if (kf.configure(test::ferrari_config<S>(PriorMode::kMarginal), core::KalmanConfig<S>{}) !=
+      core::kStatusOk) {
+    st.SkipWithError("configure failed");
+    return;
+  }
+  std::size_t i = 0;
+  kf.step(in[i++]);
+  for (auto _ : st) {
+    const core::KalmanOutput<S> out = kf.step(in[i]);
+    benchmark::DoNotOptimize(out);
+    if (++i == in.size()) i = 0;
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+// ---- Batch ---------------------------------------------------------------------
+
+template <typename S>
+void bm_batch(benchmark::State& st) {
+  const auto n = static_cast<std::size_t>(st.range(0));
+  const bool want_sigma = st.range(1) != 0;
+  const auto& in = long_drive<S>();
+  core::BatchSmoother<S> batch;
+  if (batch.configure(test::ferrari_config<S>(PriorMode::kMarginal)) != core::kStatusOk) {
+    st.SkipWithError("configure failed");
+    return;
+  }
+  std::vector<core::BatchCell<S>> cells(n);
+  std::vector<core::Estimate<S>> est(n);
+  for (auto _ : st) {
+    const core::BatchResult<S> res =
+        batch.solve(in.data(), n, cells.data(), n, est.data(), nullptr, want_sigma);
+    benchmark::DoNotOptimize(res);
+    benchmark::ClobberMemory();
+  }
+  st.counters["samples"] = static_cast<double>(n);
+  st.counters["cell_bytes_per_sample"] = static_cast<double>(sizeof(core::BatchCell<S>));
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
+}
+
+template <typename Ordering>
+void bm_ldlt_factor_solve(benchmark::State& st) {
+  const auto n = static_cast<std::size_t>(st.range(0));
+  std::vector<Eigen::Triplet<double>> triplets;
+  sideslip::bench::SparseSystem sys;
+  sideslip::bench::assemble_sparse(test::ferrari_config<double>(PriorMode::kMarginal),
+                                   g_long_d.data(), n, &triplets, &sys);
+  triplets = {};
+  if (!sys.ok) {
+    st.SkipWithError("a sample could not be fused; the sparse system would not match the batch");
+    return;
+  }
+  for (auto _ : st) {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Ordering> ldlt;
+    ldlt.compute(sys.h);
+    const Eigen::VectorXd x = ldlt.solve(sys.g);
+    benchmark::DoNotOptimize(x.data());
+    benchmark::ClobberMemory();
+  }
+  st.counters["samples"] = static_cast<double>(n);
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
+}
+
+void bm_ldlt_assembly(benchmark::State& st) {
+  const auto n = static_cast<std::size_t>(st.range(0));
+  const auto cfg = test::ferrari_config<double>(PriorMode::kMarginal);
+  std::vector<Eigen::Triplet<double>> triplets;
+  sideslip::bench::SparseSystem sys;
+  for (auto _ : st) {
+    sideslip::bench::assemble_sparse(cfg, g_long_d.data(), n, &triplets, &sys);
+    benchmark::DoNotOptimize(sys.h.valuePtr());
+    benchmark::ClobberMemory();
+  }
+  st.counters["samples"] = static_cast<double>(n);
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
+}
+
+// ---- Registration ----------------------------------------------------------------
+
+template <typename S, std::size_t M, PriorMode Mode>
+void register_fixed_lag(const std::string& prefix) {
+  const std::string name =
+      prefix + "/" + mode_name(Mode) + "/" + scalar_name<S>() + "/M:" + std::to_string(M);
+  benchmark::RegisterBenchmark(name.c_str(), bm_fixed_lag_step<S, M, Mode>)
+      ->Unit(benchmark::kNanosecond);
+}
+
+template <std::size_t... Ms>
+void register_window_sweep(std::index_sequence<Ms...> /*unused*/) {
+  (register_fixed_lag<double, Ms + 2, PriorMode::kPaper>("window"), ...);
+  (register_fixed_lag<double, Ms + 2, PriorMode::kMarginal>("window"), ...);
+}
+
+void register_all(std::int64_t max_n) {
+  register_fixed_lag<double, 5, PriorMode::kPaper>("step/fixed_lag");
+  register_fixed_lag<double, 5, PriorMode::kMarginal>("step/fixed_lag");
+  register_fixed_lag<float, 5, PriorMode::kPaper>("step/fixed_lag");
+  register_fixed_lag<float, 5, PriorMode::kMarginal>("step/fixed_lag");
+  benchmark::RegisterBenchmark("step/dense_llt_fixed/with_sigma/double",
+                               bm_dense_window<false, true>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/dense_llt_fixed/solve_only/double",
+                               bm_dense_window<false, false>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/dense_llt_dynamic/with_sigma/double",
+                               bm_dense_window<true, true>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/dense_llt_dynamic/solve_only/double",
+                               bm_dense_window<true, false>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/kalman/double", bm_kalman_step<double>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/kalman/float", bm_kalman_step<float>)
+      ->Unit(benchmark::kNanosecond);
+
+  register_window_sweep(std::make_index_sequence<19>{});  // M = 2 .. 20
+
+  // Batch sizes 1e3 .. max_n. N = 1e7 runs one iteration per repetition, and
+  // the Eigen rows only one repetition: a SimplicialLDLT of 1e7 samples takes
+  // tens of seconds.
+  const auto reg = [max_n](const std::string& name, auto fn, bool with_sigma_arg, int sigma) {
+    for (std::int64_t n = 1000; n <= max_n; n *= 10) {
+      auto* b = benchmark::RegisterBenchmark(name.c_str(), fn);
+      if (with_sigma_arg) {
+        b->Args({n, sigma})->ArgNames({"N", "sigma"});
+      } else {
+        b->Arg(n)->ArgNames({"N"});
+      }
+      b->Unit(benchmark::kMillisecond);
+      if (n >= 10000000) {
+        b->Iterations(1)->Repetitions(name.find("eigen") != std::string::npos ? 1 : 3);
+      }
+    }
+  };
+  reg("batch/core/with_sigma/double", bm_batch<double>, true, 1);
+  reg("batch/core/no_sigma/double", bm_batch<double>, true, 0);
+  reg("batch/core/with_sigma/float", bm_batch<float>, true, 1);
+  reg("batch/eigen_ldlt_amd/factor_solve/double", bm_ldlt_factor_solve<Eigen::AMDOrdering<int>>,
+      false, 0);
+  reg("batch/eigen_ldlt_natural/factor_solve/double",
+      bm_ldlt_factor_solve<Eigen::NaturalOrdering<int>>, false, 0);
+  reg("batch/eigen_ldlt/assembly/double", bm_ldlt_assembly, false, 0);
+}
+
+// ---- Data, checks and memory figures (benchmark context) -------------------------
+
+std::string load_inputs(std::size_t max_n) {
+  const char* env = std::getenv("SIDESLIP_STANFORD_DIR");
+  const std::filesystem::path dir = env != nullptr ? env : SIDESLIP_STANFORD_DIR;
+  std::string source;
+  if (std::filesystem::exists(dir / "t.txt")) {
+    const sideslip::host::Dataset ds = sideslip::host::load_dataset(dir);
+    g_lap_d = ds.samples<double>();
+    g_lap_f = ds.samples<float>();
+    source = "Stanford 250 LM lap, " + std::to_string(g_lap_d.size()) + " samples, " + dir.string();
+  } else {
+    g_lap_d = test::synthetic_drive(55001);
+    g_lap_f.resize(g_lap_d.size());
+    for (std::size_t k = 0; k < g_lap_d.size(); ++k) {
+      g_lap_f[k].speed_mps = static_cast<float>(g_lap_d[k].speed_mps);
+      g_lap_f[k].steering_angle_rad = static_cast<float>(g_lap_d[k].steering_angle_rad);
+      g_lap_f[k].lateral_accel_mps2 = static_cast<float>(g_lap_d[k].lateral_accel_mps2);
+      g_lap_f[k].yaw_rate_radps = static_cast<float>(g_lap_d[k].yaw_rate_radps);
+    }
+    source =
+        "SYNTHETIC: Stanford lap missing at " + dir.string() + "; using synthetic_drive(55001)";
+  }
+  g_long_d.resize(max_n);
+  g_long_f.resize(max_n);
+  for (std::size_t k = 0; k < max_n; ++k) {
+    g_long_d[k] = g_lap_d[k % g_lap_d.size()];
+    g_long_f[k] = g_lap_f[k % g_lap_f.size()];
+  }
+  return source;
+}
+
+std::string fmt_double(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3e", v);
+  return buf;
+}
+
+// The dense baseline must solve the same problem as the core's `paper` mode:
+// largest |difference| of beta (newest and window start) and sigma over 20,000 steps.
+double check_dense_against_core() {
+  const auto cfg = test::ferrari_config<double>(PriorMode::kPaper);
+  core::FixedLagSmoother<double, 5> sm;
+  sm.configure(cfg);
+  DenseWindowSolver<double, 5, false> dense;
+  dense.configure(cfg);
+  double worst = 0;
+  const std::size_t n = std::min<std::size_t>(g_lap_d.size(), 20000);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto a = sm.step(g_lap_d[k]);
+    const auto b = dense.step(g_lap_d[k], true);
+    if (!b.solved) continue;
+    worst = std::max(worst, std::fabs(a.newest.state.beta_rad - b.newest.state.beta_rad));
+    worst =
+        std::max(worst, std::fabs(a.window_start.state.beta_rad - b.window_start.state.beta_rad));
+    worst = std::max(worst, std::fabs(a.newest.beta_sigma_rad - b.newest.beta_sigma_rad));
+  }
+  return worst;
+}
+
+// SimplicialLDLT on the assembled system against the core batch (N = 10,000).
+double check_ldlt_against_batch() {
+  const std::size_t n = std::min<std::size_t>(g_long_d.size(), 10000);
+  const auto cfg = test::ferrari_config<double>(PriorMode::kMarginal);
+  std::vector<Eigen::Triplet<double>> triplets;
+  sideslip::bench::SparseSystem sys;
+  sideslip::bench::assemble_sparse(cfg, g_long_d.data(), n, &triplets, &sys);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(sys.h);
+  const Eigen::VectorXd x = ldlt.solve(sys.g);
+  core::BatchSmoother<double> batch;
+  batch.configure(cfg);
+  std::vector<core::BatchCell<double>> cells(n);
+  std::vector<core::Estimate<double>> est(n);
+  batch.solve(g_long_d.data(), n, cells.data(), n, est.data(), nullptr, false);
+  double worst = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto i = static_cast<Eigen::Index>(2 * k);
+    worst = std::max(worst, std::fabs(x(i) - est[k].state.beta_rad));
+    worst = std::max(worst, std::fabs(x(i + 1) - est[k].state.yaw_rate_radps));
+  }
+  return worst;
+}
+
+template <typename T>
+void add_sizeof(const std::string& name) {
+  benchmark::AddCustomContext("sizeof " + name, std::to_string(sizeof(T)));
+}
+
+void add_memory_context() {
+  add_sizeof<core::FixedLagSmoother<double, 5>>("FixedLagSmoother<double, 5>");
+  add_sizeof<core::FixedLagSmoother<float, 5>>("FixedLagSmoother<float, 5>");
+  add_sizeof<core::FixedLagSmoother<double, 2>>("FixedLagSmoother<double, 2>");
+  add_sizeof<core::FixedLagSmoother<float, 2>>("FixedLagSmoother<float, 2>");
+  add_sizeof<core::FixedLagSmoother<double, 10>>("FixedLagSmoother<double, 10>");
+  add_sizeof<core::FixedLagSmoother<float, 10>>("FixedLagSmoother<float, 10>");
+  add_sizeof<core::FixedLagSmoother<double, 20>>("FixedLagSmoother<double, 20>");
+  add_sizeof<core::FixedLagSmoother<float, 20>>("FixedLagSmoother<float, 20>");
+  add_sizeof<core::BatchSmoother<double>>("BatchSmoother<double>");
+  add_sizeof<core::BatchSmoother<float>>("BatchSmoother<float>");
+  add_sizeof<core::LinearKalmanFilter<double>>("LinearKalmanFilter<double>");
+  add_sizeof<core::LinearKalmanFilter<float>>("LinearKalmanFilter<float>");
+  add_sizeof<core::BatchCell<double>>("BatchCell<double>");
+  add_sizeof<core::BatchCell<float>>("BatchCell<float>");
+  add_sizeof<core::Sample<double>>("Sample<double>");
+  add_sizeof<core::Sample<float>>("Sample<float>");
+  add_sizeof<core::Estimate<double>>("Estimate<double>");
+  add_sizeof<core::Estimate<float>>("Estimate<float>");
+  add_sizeof<core::EstimatorConfig<double>>("EstimatorConfig<double>");
+  add_sizeof<core::EstimatorConfig<float>>("EstimatorConfig<float>");
+  add_sizeof<core::SmootherOutput<double>>("SmootherOutput<double>");
+}
+
+// Stack painting: each job steps its estimator through the first 2,000 lap
+// samples on a painted thread stack; the empty job gives the thread's own use.
+struct PaintJob {
+  core::FixedLagSmoother<double, 5> fld;
+  core::FixedLagSmoother<float, 5> flf;
+  core::LinearKalmanFilter<double> kfd;
+  int which{0};
+};
+
+void paint_empty(void* /*unused*/) {}
+
+void paint_run(void* p) {
+  auto* job = static_cast<PaintJob*>(p);
+  const std::size_t n = std::min<std::size_t>(g_lap_d.size(), 2000);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (job->which == 0)
+      benchmark::DoNotOptimize(sideslip::bench::stack_step_fixed_lag_double(&job->fld, g_lap_d[k]));
+    if (job->which == 1)
+      benchmark::DoNotOptimize(sideslip::bench::stack_step_fixed_lag_float(&job->flf, g_lap_f[k]));
+    if (job->which == 2)
+      benchmark::DoNotOptimize(sideslip::bench::stack_step_kalman_double(&job->kfd, g_lap_d[k]));
+  }
+}
+
+void add_stack_context() {
+  constexpr std::size_t kStack = 256 * 1024;
+  const std::size_t base = sideslip::bench::painted_stack_bytes(paint_empty, nullptr, kStack);
+  benchmark::AddCustomContext("stack_painted thread baseline (bytes)", std::to_string(base));
+  const char* names[] = {"FixedLagSmoother<double, 5>::step", "FixedLagSmoother<float, 5>::step",
+                         "LinearKalmanFilter<double>::step"};
+  for (int which = 0; which < 3; ++which) {
+    PaintJob job;
+    job.fld.configure(test::ferrari_config<double>(PriorMode::kPaper));
+    job.flf.configure(test::ferrari_config<float>(PriorMode::kPaper));
+    job.kfd.configure(test::ferrari_config<double>(PriorMode::kMarginal),
+                      core::KalmanConfig<double>{});
+    job.which = which;
+    const std::size_t used = sideslip::bench::painted_stack_bytes(paint_run, &job, kStack);
+    benchmark::AddCustomContext(std::string("stack_painted ") + names[which] + " (bytes)",
+                                std::to_string(used > base ? used - base : 0));
+  }
+}
+
+std::string cpu_model() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  std::string model;
+  std::string family;
+  std::string number;
+  while (std::getline(f, line)) {
+    auto value = [&line]() { return line.substr(line.find(':') + 2); };
+    if (model.empty() && line.rfind("model name", 0) == 0) model = value();
+    if (family.empty() && line.rfind("cpu family", 0) == 0) family = value();
+    if (number.empty() && line.rfind("model\t", 0) == 0) number = value();
+  }
+  return model + " (family " + family + ", model " + number + ")";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::int64_t max_n = 10000000;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    const char* flag = "--sideslip_max_n=";
+    if (std::strncmp(argv[i], flag, std::strlen(flag)) == 0) {
+      max_n = std::atoll(argv[i] + std::strlen(flag));
+    } else {
+      args.push_back(argv[i]);
+    }
+  }
+  if (max_n < 1000) {
+    std::fprintf(stderr, "sideslip_bench: --sideslip_max_n must be >= 1000\n");
+    return 2;
+  }
+  const std::string source = load_inputs(static_cast<std::size_t>(max_n));
+  std::fprintf(stderr, "sideslip_bench: data: %s\n", source.c_str());
+  benchmark::AddCustomContext("data_source", source);
+  benchmark::AddCustomContext("compiler", "GCC " __VERSION__);
+  benchmark::AddCustomContext("build_flags", SIDESLIP_BENCH_FLAGS);
+  benchmark::AddCustomContext("cpu_model", cpu_model());
+  benchmark::AddCustomContext("max_n", std::to_string(max_n));
+  if (const char* cmd = std::getenv("SIDESLIP_BENCH_COMMAND")) {
+    benchmark::AddCustomContext("command", cmd);
+  }
+  const double dense_diff = check_dense_against_core();
+  const double ldlt_diff = check_ldlt_against_batch();
+  benchmark::AddCustomContext("check dense LLT vs core paper mode, max |diff|",
+                              fmt_double(dense_diff));
+  benchmark::AddCustomContext("check SimplicialLDLT vs core batch, max |diff|",
+                              fmt_double(ldlt_diff));
+  if (!(dense_diff < 1e-9) || !(ldlt_diff < 1e-9)) {
+    std::fprintf(stderr, "sideslip_bench: baselines do not solve the same problem (%g, %g)\n",
+                 dense_diff, ldlt_diff);
+    return 1;
+  }
+  add_memory_context();
+  add_stack_context();
+  register_all(max_n);
+  int bargc = static_cast<int>(args.size());
+  benchmark::Initialize(&bargc, args.data());
+  if (benchmark::ReportUnrecognizedArguments(bargc, args.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

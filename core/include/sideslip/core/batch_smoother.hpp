@@ -1,4 +1,4 @@
-// Batch least squares over a whole log: the same block-tridiagonal Cholesky
+// Batch least squares over a whole log: the same block-tridiagonal LDL^T elimination
 // streamed over all N samples through caller-provided storage (O(N) time and
 // memory, no heap). Samples that cannot be fused (low speed) split the log
 // into independent segments; each segment starts from the initial prior.
@@ -17,9 +17,10 @@ struct BatchResult {
   std::size_t failed_sample{0};  // first sample of a failed segment (if any)
 };
 
-// Storage the caller provides: one cell per sample.
+// Storage the caller provides: one cell per sample (the block LDL^T form of
+// block_tridiagonal.hpp: 9 scalars).
 template <typename Scalar>
-using BatchCell = BlockCholeskyCell<Scalar>;
+using BatchCell = BlockLdltCell<Scalar>;
 
 template <typename Scalar>
 class BatchSmoother {
@@ -90,12 +91,12 @@ class BatchSmoother {
           d(0, 0) += w;
           d(1, 1) += w;
           d(0, 1) = d(1, 0);
-          ok = block_forward_first(d, g, &cells[k]);
+          ok = ldlt_forward_first(d, g, &cells[k]);
         } else {
           d = d + dyn_info_next_;
           g = g + prev_terms.dyn_rhs_next;
           d(0, 1) = d(1, 0);
-          ok = block_forward_next(&cells[k - 1], d, prev_terms.dyn_cross, g, &cells[k]);
+          ok = ldlt_forward_next(&cells[k - 1], d, prev_terms.dyn_cross, g, &cells[k]);
         }
         if (!ok) break;
         prev_terms = t;
@@ -122,10 +123,10 @@ class BatchSmoother {
         continue;
       }
       const std::size_t len = k - begin + 1;
-      block_back_substitute(cells + begin, len);
+      ldlt_back_substitute(cells + begin, len);
       for (std::size_t j = begin; j <= k; ++j) {
-        estimates[j].state.beta_rad = cells[j].y(0);
-        estimates[j].state.yaw_rate_radps = cells[j].y(1);
+        estimates[j].state.beta_rad = cells[j].y0;
+        estimates[j].state.yaw_rate_radps = cells[j].y1;
         estimates[j].beta_sigma_rad = Scalar(0);
       }
       if (want_sigma) sigmas(cells + begin, len, estimates + begin);
@@ -136,12 +137,12 @@ class BatchSmoother {
 
  private:
   // Marginal variances by the backward recursion, streamed so that no extra
-  // storage is needed (see block_marginal_covariances).
+  // storage is needed (see ldlt_covariance_step).
   static void sigmas(const BatchCell<Scalar>* cells, std::size_t n, Estimate<Scalar>* est) {
-    Mat2<Scalar> sigma = inverse_from_chol(cells[n - 1].diag);
+    Mat2<Scalar> sigma = ldlt_last_covariance(cells[n - 1]);
     est[n - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
     for (std::size_t k = n - 1; k > 0; --k) {
-      sigma = block_covariance_step(cells[k - 1], sigma);
+      sigma = ldlt_covariance_step(cells[k - 1], sigma);
       est[k - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
     }
   }

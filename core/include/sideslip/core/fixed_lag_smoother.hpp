@@ -66,14 +66,14 @@ class FixedLagSmoother {
       return out;
     }
     if (count_ == WindowLength) slide();
-    terms_[index(count_)] = sample_terms(model_, cfg_.noise, gs);
+    terms_[index(count_)] = WindowTerms::from(sample_terms(model_, cfg_.noise, gs));
     ++count_;
     if (!solve()) {
       // Non-positive pivot: never emit garbage; restart from the initial prior
       // with only this sample, and report it.
       out.status |= kStatusNotPositiveDefinite | kStatusRestarted;
       restart_window();
-      terms_[index(0)] = sample_terms(model_, cfg_.noise, gs);
+      terms_[index(0)] = WindowTerms::from(sample_terms(model_, cfg_.noise, gs));
       count_ = 1;
       if (!solve()) {
         restart_window();
@@ -100,6 +100,40 @@ class FixedLagSmoother {
   std::size_t window_samples() const { return count_; }
 
  private:
+  // What the window keeps of one sample's factor terms: only the sums the
+  // solve reads (measurements + dynamics on x_k), as plain scalars. Why: the
+  // full SampleTerms with Eigen's aligned blocks is 144 bytes in double; this
+  // is 88, which keeps FixedLagSmoother<double, 5> under 1 KiB.
+  struct WindowTerms {
+    Scalar own00, own10, own11;                 // meas_info + dyn_info_prev (lower triangle)
+    Scalar own_rhs0, own_rhs1;                  // meas_rhs + dyn_rhs_prev
+    Scalar cross00, cross01, cross10, cross11;  // dyn_cross, block (k+1, k)
+    Scalar next_rhs0, next_rhs1;                // dyn_rhs_next
+    static WindowTerms from(const SampleTerms<Scalar>& t) {
+      WindowTerms w;
+      w.own00 = t.meas_info(0, 0) + t.dyn_info_prev(0, 0);
+      w.own10 = t.meas_info(1, 0) + t.dyn_info_prev(1, 0);
+      w.own11 = t.meas_info(1, 1) + t.dyn_info_prev(1, 1);
+      w.own_rhs0 = t.meas_rhs(0) + t.dyn_rhs_prev(0);
+      w.own_rhs1 = t.meas_rhs(1) + t.dyn_rhs_prev(1);
+      w.cross00 = t.dyn_cross(0, 0);
+      w.cross01 = t.dyn_cross(0, 1);
+      w.cross10 = t.dyn_cross(1, 0);
+      w.cross11 = t.dyn_cross(1, 1);
+      w.next_rhs0 = t.dyn_rhs_next(0);
+      w.next_rhs1 = t.dyn_rhs_next(1);
+      return w;
+    }
+    Mat2<Scalar> cross() const {
+      Mat2<Scalar> m;
+      m(0, 0) = cross00;
+      m(0, 1) = cross01;
+      m(1, 0) = cross10;
+      m(1, 1) = cross11;
+      return m;
+    }
+  };
+
   Estimate<Scalar> estimate_of_block(std::size_t b) const {
     Estimate<Scalar> e;
     e.state.beta_rad = x_[b](0);
@@ -130,25 +164,36 @@ class FixedLagSmoother {
 
   // Drop the oldest sample; its information moves into the prior on s_1.
   void slide() {
-    const SampleTerms<Scalar>& t0 = terms_[index(0)];
+    const WindowTerms& t0 = terms_[index(0)];
     if (cfg_.prior_mode == PriorMode::kMarginal) {
       // Schur complement of s_0 over the factors that touch it: the prior, its
       // measurements and the dynamics s_0 -> s_1.
-      Mat2<Scalar> a00 = prior_info_ + t0.meas_info + t0.dyn_info_prev;
+      Mat2<Scalar> a00;
+      a00(0, 0) = prior_info_(0, 0) + t0.own00;
+      a00(1, 0) = prior_info_(1, 0) + t0.own10;
       a00(0, 1) = a00(1, 0);
-      const Vec2<Scalar> g0 = prior_rhs_ + t0.meas_rhs + t0.dyn_rhs_prev;
-      BlockCholeskyCell<Scalar> c0;
-      if (block_forward_first(a00, g0, &c0)) {
-        // B = S L^{-T}; the prior on s_1 is (W - B B^T, g_1 - B y_0).
-        const Mat2<Scalar> b = right_solve_lower_transpose(t0.dyn_cross, c0.diag);
-        const Mat2<Scalar> bbt = mul_a_at(b);
-        const Vec2<Scalar> by = mul(b, c0.y);
-        prior_info_(0, 0) = dyn_info_next_(0, 0) - bbt(0, 0);
-        prior_info_(1, 0) = dyn_info_next_(1, 0) - bbt(1, 0);
+      a00(1, 1) = prior_info_(1, 1) + t0.own11;
+      Vec2<Scalar> g0;
+      g0(0) = prior_rhs_(0) + t0.own_rhs0;
+      g0(1) = prior_rhs_(1) + t0.own_rhs1;
+      BlockLdltCell<Scalar> c0;
+      if (ldlt_forward_first(a00, g0, &c0)) {
+        // Eliminating s_0 leaves on s_1 the prior (W - K S^T, g_1 - K g_0):
+        // exactly the next block of the forward elimination with D = W.
+        Vec2<Scalar> g1;
+        g1(0) = t0.next_rhs0;
+        g1(1) = t0.next_rhs1;
+        const Mat2<Scalar> s0 = t0.cross();
+        const Scalar k00 = s0(0, 0) * c0.w00 + s0(0, 1) * c0.w10;
+        const Scalar k01 = s0(0, 0) * c0.w10 + s0(0, 1) * c0.w11;
+        const Scalar k10 = s0(1, 0) * c0.w00 + s0(1, 1) * c0.w10;
+        const Scalar k11 = s0(1, 0) * c0.w10 + s0(1, 1) * c0.w11;
+        prior_info_(0, 0) = dyn_info_next_(0, 0) - (k00 * s0(0, 0) + k01 * s0(0, 1));
+        prior_info_(1, 0) = dyn_info_next_(1, 0) - (k10 * s0(0, 0) + k11 * s0(0, 1));
         prior_info_(0, 1) = prior_info_(1, 0);
-        prior_info_(1, 1) = dyn_info_next_(1, 1) - bbt(1, 1);
-        prior_rhs_(0) = t0.dyn_rhs_next(0) - by(0);
-        prior_rhs_(1) = t0.dyn_rhs_next(1) - by(1);
+        prior_info_(1, 1) = dyn_info_next_(1, 1) - (k10 * s0(1, 0) + k11 * s0(1, 1));
+        prior_rhs_(0) = g1(0) - (k00 * c0.y0 + k01 * c0.y1);
+        prior_rhs_(1) = g1(1) - (k10 * c0.y0 + k11 * c0.y1);
       } else {
         // Cannot happen for a window that solved; fall back to the initial prior.
         restart_prior_only();
@@ -169,41 +214,51 @@ class FixedLagSmoother {
     prior_rhs_ = zero_vec2<Scalar>();
   }
 
-  // Assemble and solve blocks 0 .. count_ (count_ >= 1).
+  // Assemble and solve blocks 0 .. count_ (count_ >= 1). The elimination
+  // cells are scratch of this call only, so they live on the stack, not in
+  // the object.
   bool solve() {
     const std::size_t n = count_ + 1;
+    BlockLdltCell<Scalar> cells[kBlocks];
     for (std::size_t b = 0; b < n; ++b) {
-      Mat2<Scalar> d = zero2<Scalar>();
-      Vec2<Scalar> g = zero_vec2<Scalar>();
+      Mat2<Scalar> d;
+      Vec2<Scalar> g;
       if (b == 0) {
         d = prior_info_;
         g = prior_rhs_;
       } else {
-        const SampleTerms<Scalar>& tp = terms_[index(b - 1)];
-        d = d + dyn_info_next_;
-        g = g + tp.dyn_rhs_next;
+        const WindowTerms& tp = terms_[index(b - 1)];
+        d = dyn_info_next_;
+        g(0) = tp.next_rhs0;
+        g(1) = tp.next_rhs1;
       }
       if (b < count_) {
-        const SampleTerms<Scalar>& t = terms_[index(b)];
-        d = d + t.meas_info + t.dyn_info_prev;
-        g = g + t.meas_rhs + t.dyn_rhs_prev;
+        const WindowTerms& t = terms_[index(b)];
+        d(0, 0) += t.own00;
+        d(1, 0) += t.own10;
+        d(1, 1) += t.own11;
+        g(0) += t.own_rhs0;
+        g(1) += t.own_rhs1;
       }
-      d(0, 1) = d(1, 0);
       bool ok = false;
       if (b == 0) {
-        ok = block_forward_first(d, g, &cells_[0]);
+        ok = ldlt_forward_first(d, g, &cells[0]);
       } else {
-        ok = block_forward_next(&cells_[b - 1], d, terms_[index(b - 1)].dyn_cross, g, &cells_[b]);
+        ok = ldlt_forward_next(&cells[b - 1], d, terms_[index(b - 1)].cross(), g, &cells[b]);
       }
       if (!ok) return false;
     }
-    block_back_substitute(cells_, n);
-    Mat2<Scalar> cov[kBlocks];
-    block_marginal_covariances(cells_, n, 0, cov);
-    for (std::size_t b = 0; b < n; ++b) {
-      if (!all_finite(cells_[b].y) || !(cov[b](0, 0) >= Scalar(0))) return false;
-      x_[b] = cells_[b].y;
-      beta_sigma_[b] = std::sqrt(cov[b](0, 0));
+    ldlt_back_substitute(cells, n);
+    Mat2<Scalar> sigma = ldlt_last_covariance(cells[n - 1]);
+    for (std::size_t b = n; b-- > 0;) {
+      if (b + 1 < n) sigma = ldlt_covariance_step(cells[b], sigma);
+      if (!std::isfinite(cells[b].y0) || !std::isfinite(cells[b].y1) ||
+          !(sigma(0, 0) >= Scalar(0))) {
+        return false;
+      }
+      x_[b](0) = cells[b].y0;
+      x_[b](1) = cells[b].y1;
+      beta_sigma_[b] = std::sqrt(sigma(0, 0));
     }
     return true;
   }
@@ -226,8 +281,7 @@ class FixedLagSmoother {
   Mat2<Scalar> dyn_info_next_{};
   Mat2<Scalar> prior_info_{};
   Vec2<Scalar> prior_rhs_{};
-  SampleTerms<Scalar> terms_[WindowLength]{};
-  BlockCholeskyCell<Scalar> cells_[kBlocks]{};
+  WindowTerms terms_[WindowLength]{};
   Vec2<Scalar> x_[kBlocks]{};
   Scalar beta_sigma_[kBlocks]{};
   std::size_t head_{0};

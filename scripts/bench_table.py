@@ -23,7 +23,7 @@ END = "<!-- bench:end -->"
 
 # Floating-point operations of one steady-state fixed-lag step, window 5
 # (6 blocks), counted by hand from core/ (breakdown in BENCHMARKS.md).
-FLOPS_STEP_M5 = {"paper": 738, "marginal": 784}
+FLOPS_STEP_M5 = {"paper": 555, "marginal": 597}
 # Assumed scalar peak: 2 FP multiplies + 2 FP adds per cycle (no FMA: the
 # project builds with -ffp-contract=off) at the nominal clock of the JSON context.
 FLOPS_PER_CYCLE = 4
@@ -42,7 +42,8 @@ def index_runs(doc):
     singles = {}
     for b in doc["benchmarks"]:
         unit = TO_NS[b.get("time_unit", "ns")]
-        name = b.get("run_name", b["name"])
+        # Benchmarks with a fixed iteration/repetition count carry it in the name.
+        name = re.sub(r"/(iterations|repeats):\d+", "", b.get("run_name", b["name"]))
         if b.get("run_type") == "aggregate":
             entry = runs.setdefault(name, {"median": None, "cv": None,
                                            "reps": b.get("repetitions", 0)})
@@ -53,11 +54,13 @@ def index_runs(doc):
             elif agg == "cv":
                 entry["cv"] = b["real_time"]
         else:
-            singles.setdefault(name, []).append(b["real_time"] * unit)
+            singles.setdefault(name, []).append((b["cpu_time"] * unit, b["real_time"] * unit))
     for name, times in singles.items():
         if name not in runs or runs[name]["median"] is None:
-            times = sorted(times)
-            runs[name] = {"median": times[len(times) // 2], "cv": None, "reps": len(times)}
+            cpu = sorted(t[0] for t in times)
+            wall = sorted(t[1] for t in times)
+            runs[name] = {"median": wall[len(wall) // 2], "median_cpu": cpu[len(cpu) // 2],
+                          "cv": None, "reps": len(times)}
     return runs
 
 
@@ -119,9 +122,14 @@ def cv(entry):
     return "—" if entry is None or entry.get("cv") is None else f"{100 * entry['cv']:.1f} %"
 
 
-def get(runs, name):
+# Which median the tables use: CPU time of the benchmark thread by default,
+# because the machine is shared and wall time includes the time other
+# processes held the core; wall time is shown beside it.
+def get(runs, name, wall=False):
     e = runs.get(name)
-    return None if e is None else e["median"]
+    if e is None:
+        return None
+    return e["median"] if wall else e.get("median_cpu")
 
 
 def batch_sizes(runs):
@@ -158,8 +166,11 @@ def generate(doc, stack):
         f"max |Δ| = {ctx.get('check SimplicialLDLT vs core batch, max |diff|', '?')} (N = 10,000).")
     add("")
     reps = max((e.get("reps", 1) for e in runs.values()), default=1)
-    add(f"Times are medians of real time over {reps} repetitions (fewer where noted); "
-        "CV = coefficient of variation over the repetitions.")
+    add(f"Times are medians over {reps} repetitions (fewer where noted) of the CPU time "
+        "of the benchmark thread (the machine is shared: wall time also counts the time "
+        "other processes held the core, and is given beside it); ratios and target "
+        "verdicts use CPU time. CV = coefficient of variation of wall time over the "
+        "repetitions.")
     add("")
 
     # ---- per step
@@ -168,9 +179,9 @@ def generate(doc, stack):
     kalman = get(runs, "step/kalman/double")
     add("### One step (window M = 5, cycling through the lap)")
     add("")
-    add("| estimator | scalar | median / step | CV | vs dense LLT (with σ) | "
+    add("| estimator | scalar | median / step (CPU) | wall | CV | vs dense LLT (with σ) | "
         "vs dense LLT (solve only) | vs Kalman |")
-    add("|---|---|---|---|---|---|---|")
+    add("|---|---|---|---|---|---|---|---|")
     rows = [
         ("fixed-lag `paper`", "double", "step/fixed_lag/paper/double/M:5"),
         ("fixed-lag `marginal`", "double", "step/fixed_lag/marginal/double/M:5"),
@@ -189,7 +200,8 @@ def generate(doc, stack):
     ]
     for label, scalar, name in rows:
         t = get(runs, name)
-        add(f"| {label} | {scalar} | {ns(t)} | {cv(runs.get(name))} | "
+        add(f"| {label} | {scalar} | {ns(t)} | {ns(get(runs, name, wall=True))} | "
+            f"{cv(runs.get(name))} | "
             f"{ratio(dense, t)} faster | {ratio(dense_solve, t)} faster | "
             f"{ratio(t, kalman)} the cost |")
     add("")
@@ -222,11 +234,11 @@ def generate(doc, stack):
     add("")
 
     # ---- batch
-    add("### Batch over N samples (the lap repeated), time per sample")
+    add("### Batch over N samples (the lap repeated), CPU time per sample")
     add("")
     add("| N | core, σ (double) | core, no σ (double) | core, σ (float) | "
         "SimplicialLDLT AMD factor+solve | SimplicialLDLT natural factor+solve | "
-        "triplet assembly | LDLT AMD / core no σ | LDLT natural / core no σ | core σ total |")
+        "triplet assembly | LDLT AMD / core no σ | LDLT natural / core no σ | core σ total (CPU) |")
     add("|---|---|---|---|---|---|---|---|---|---|")
     for n in batch_sizes(runs):
         def per(name):
@@ -242,8 +254,9 @@ def generate(doc, stack):
         def f(v):
             return "—" if v is None else f"{v:,.1f} ns"
         total = get(runs, f"batch/core/with_sigma/double/N:{n}/sigma:1")
+        total_wall = get(runs, f"batch/core/with_sigma/double/N:{n}/sigma:1", wall=True)
         add(f"| {n:,} | {f(cs)} | {f(cn)} | {f(cf)} | {f(la)} | {f(ln)} | {f(asm)} | "
-            f"{ratio(la, cn)} | {ratio(ln, cn)} | {ns(total)} |")
+            f"{ratio(la, cn)} | {ratio(ln, cn)} | {ns(total)} ({ns(total_wall)} wall) |")
     add("")
     add("N = 1e7 runs one iteration per repetition (core: 3 repetitions; Eigen: 1, a "
         "SimplicialLDLT of 2e7 unknowns takes tens of seconds). The Eigen times exclude the "
@@ -254,7 +267,7 @@ def generate(doc, stack):
     # ---- window sweep
     add("### Fixed-lag step vs window length (double)")
     add("")
-    add("| M | `paper` | `marginal` | `paper` per block (M+1) |")
+    add("| M | `paper` (CPU) | `marginal` (CPU) | `paper` per block (M+1) |")
     add("|---|---|---|---|")
     for m in range(2, 21):
         p = get(runs, f"window/paper/double/M:{m}")
@@ -314,8 +327,10 @@ def generate(doc, stack):
     for mode in ("paper", "marginal"):
         t = get(runs, f"step/fixed_lag/{mode}/double/M:5")
         if t is not None:
-            add(f"| one complete fixed-lag step (`{mode}`) ≤ 200 ns median | {ns(t)} | "
-                f"{verdict(t <= 200)} |")
+            tw = get(runs, f"step/fixed_lag/{mode}/double/M:5", wall=True)
+            add(f"| one complete fixed-lag step (`{mode}`) ≤ 200 ns median | {ns(t)} CPU "
+                f"({ns(tw)} wall) | {verdict(t <= 200)} on CPU time, "
+                f"{verdict(tw <= 200)} on wall time |")
             if dense:
                 add(f"| `{mode}` step ≥ 5× faster than dense LLT with σ | {ratio(dense, t)} | "
                     f"{verdict(dense / t >= 5)} |")
@@ -341,7 +356,9 @@ def generate(doc, stack):
             f"worst {worst[1]:.2f}× at N = {worst[0]:,} | {verdict(worst[1] >= 5)} |")
     t7 = get(runs, "batch/core/with_sigma/double/N:10000000/sigma:1")
     if t7 is not None:
-        add(f"| 1e7 samples < 2 s (with σ) | {ns(t7)} | {verdict(t7 < 2e9)} |")
+        t7w = get(runs, "batch/core/with_sigma/double/N:10000000/sigma:1", wall=True)
+        add(f"| 1e7 samples < 2 s (with σ) | {ns(t7)} CPU ({ns(t7w)} wall) | "
+            f"{verdict(t7 < 2e9)} on CPU time, {verdict(t7w < 2e9)} on wall time |")
     else:
         add("| 1e7 samples < 2 s | not run (quick mode) | — |")
     cell = int(ctx.get("sizeof BatchCell<double>", 0))

@@ -17,6 +17,8 @@ if(SIDESLIP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SIDESLIP_FUZZ=ON needs clang++ (libFuzzer); configure with "
                       "-DCMAKE_CXX_COMPILER=clang++ or use scripts/run-fuzz")
 endif()
+# Off by default so that dev/ci builds stay fast; the `bench` preset turns it on.
+option(SIDESLIP_BUILD_BENCHMARKS "Build the Google Benchmark suite (tests/bench)" OFF)
 set(SIDESLIP_STANFORD_DIR "${CMAKE_SOURCE_DIR}/../shared/datasets/stanford-250lm"
     CACHE PATH "Folder of the Stanford 250 LM lap (t.txt, vx.txt, ...)")
 
@@ -32,8 +34,13 @@ if(SIDESLIP_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists
 endif()
 if(SIDESLIP_BUILD_TESTS)
   enable_testing()
-  add_subdirectory(tests)  # tests/fuzz comes in through the folder glob there
-elseif(SIDESLIP_FUZZ)
-  # Fuzz-only build (scripts/run-fuzz): the fuzz targets without GoogleTest and unit tests.
-  add_subdirectory(tests/fuzz)
+  add_subdirectory(tests)  # tests/fuzz and tests/bench come in through the folder glob there
+else()
+  # Fuzz-only (scripts/run-fuzz) or benchmark-only (bench preset) builds.
+  if(SIDESLIP_FUZZ)
+    add_subdirectory(tests/fuzz)
+  endif()
+  if(SIDESLIP_BUILD_BENCHMARKS)
+    add_subdirectory(tests/bench)
+  endif()
 endif()

@@ -1,0 +1,418 @@
+#!/usr/bin/env python3
+"""Regenerates the tables of BENCHMARKS.md from the raw Google Benchmark JSON.
+
+Usage (normally through scripts/run-benchmarks):
+  bench_table.py --json BENCHMARKS.json --stack-ci STEP_STACK.ci --md BENCHMARKS.md
+  bench_table.py --json BENCHMARKS.json --stack-ci STEP_STACK.ci --report
+
+The generated part of the Markdown file is everything between the lines
+'<!-- bench:begin -->' and '<!-- bench:end -->'; the rest is left as written.
+Figures are medians over the repetitions when the run had repetitions, else
+the single run. The stack figures come from GCC's -fcallgraph-info=su file of
+tests/bench/step_stack.cpp (worst path through the call graph) and from the
+stack-painting measurement the suite stores in the JSON context.
+Python 3 standard library only.
+"""
+import argparse
+import json
+import re
+import sys
+
+BEGIN = "<!-- bench:begin -->"
+END = "<!-- bench:end -->"
+
+# Floating-point operations of one steady-state fixed-lag step, window 5
+# (6 blocks), counted by hand from core/ (breakdown in BENCHMARKS.md).
+FLOPS_STEP_M5 = {"paper": 555, "marginal": 597}
+# Assumed scalar peak: 2 FP multiplies + 2 FP adds per cycle (no FMA: the
+# project builds with -ffp-contract=off) at the nominal clock of the JSON context.
+FLOPS_PER_CYCLE = 4
+
+TO_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
+
+
+def load(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def index_runs(doc):
+    """name -> {'median': ns, 'cv': fraction or None, 'reps': n}."""
+    runs = {}
+    singles = {}
+    for b in doc["benchmarks"]:
+        unit = TO_NS[b.get("time_unit", "ns")]
+        # Benchmarks with a fixed iteration/repetition count carry it in the name.
+        name = re.sub(r"/(iterations|repeats):\d+", "", b.get("run_name", b["name"]))
+        if b.get("run_type") == "aggregate":
+            entry = runs.setdefault(name, {"median": None, "cv": None,
+                                           "reps": b.get("repetitions", 0)})
+            agg = b.get("aggregate_name")
+            if agg == "median":
+                entry["median"] = b["real_time"] * unit
+                entry["median_cpu"] = b["cpu_time"] * unit
+            elif agg == "cv":
+                entry["cv"] = b["real_time"]
+        else:
+            singles.setdefault(name, []).append((b["cpu_time"] * unit, b["real_time"] * unit))
+    for name, times in singles.items():
+        if name not in runs or runs[name]["median"] is None:
+            cpu = sorted(t[0] for t in times)
+            wall = sorted(t[1] for t in times)
+            runs[name] = {"median": wall[len(wall) // 2], "median_cpu": cpu[len(cpu) // 2],
+                          "cv": None, "reps": len(times)}
+    return runs
+
+
+def parse_ci(path):
+    """Worst stack path (bytes) from each stack_step_* root of a GCC .ci file."""
+    try:
+        text = open(path, encoding="utf-8").read()
+    except OSError:
+        return None
+    nodes = {}
+    for m in re.finditer(r'node: \{ title: "([^"]*)" label: "([^"]*)"', text):
+        title, label = m.group(1), m.group(2)
+        size = re.search(r"(\d+) bytes \((static|dynamic[^)]*)\)", label)
+        nodes[title] = (label.split("\\n")[0], int(size.group(1)) if size else None)
+    edges = {}
+    for m in re.finditer(r'edge: \{ sourcename: "([^"]*)" targetname: "([^"]*)"', text):
+        edges.setdefault(m.group(1), set()).add(m.group(2))
+
+    def worst(title, seen):
+        label, size = nodes.get(title, (title, None))
+        own = size or 0
+        best, best_path, unknown = 0, [], set()
+        if size is None:
+            unknown.add(label)
+        for t in edges.get(title, ()):
+            if t in seen:
+                continue
+            d, p, u = worst(t, seen | {t})
+            unknown |= u
+            if d > best:
+                best, best_path = d, p
+        return own + best, [(label, own)] + best_path, unknown
+
+    out = {}
+    for title, (label, _) in nodes.items():
+        m = re.search(r"stack_step_(\w+)\(", label)
+        if m:
+            out[m.group(1)] = worst(title, {title})
+    return out
+
+
+def ns(v):
+    if v is None:
+        return "—"
+    if v >= 1e6:
+        return f"{v / 1e6:,.1f} ms"
+    if v >= 1e4:
+        return f"{v / 1e3:,.1f} µs"
+    return f"{v:,.0f} ns"
+
+
+def ratio(a, b):
+    if a is None or b is None or b == 0:
+        return "—"
+    return f"{a / b:.2f}×"
+
+
+def cv(entry):
+    return "—" if entry is None or entry.get("cv") is None else f"{100 * entry['cv']:.1f} %"
+
+
+# Which median the tables use: CPU time of the benchmark thread by default,
+# because the machine is shared and wall time includes the time other
+# processes held the core; wall time is shown beside it.
+def get(runs, name, wall=False):
+    e = runs.get(name)
+    if e is None:
+        return None
+    return e["median"] if wall else e.get("median_cpu")
+
+
+def batch_sizes(runs):
+    sizes = set()
+    for name in runs:
+        m = re.match(r"batch/.*/N:(\d+)", name)
+        if m:
+            sizes.add(int(m.group(1)))
+    return sorted(sizes)
+
+
+def generate(doc, stack):
+    ctx = doc["context"]
+    runs = index_runs(doc)
+    cmd = ctx.get("command", "(run without scripts/run-benchmarks)")
+    L = []
+    add = L.append
+    add(f"Generated by `scripts/bench_table.py` from `{cmd}` "
+        f"(raw JSON beside this file); date {ctx.get('date', '?')}.")
+    add("")
+    add("**Machine:** " + f"{ctx.get('cpu_model', '?')}, {ctx.get('num_cpus', '?')} logical CPUs "
+        f"(shared with other builds: load average at start "
+        f"{', '.join(f'{x:.2f}' for x in ctx.get('load_avg', []))}), "
+        f"{ctx.get('mhz_per_cpu', '?')} MHz nominal; compiler {ctx.get('compiler', '?')}; "
+        f"flags `{ctx.get('build_flags', '?')}`; Google Benchmark library "
+        f"{ctx.get('library_build_type', '?')} build.")
+    add("")
+    add(f"**Data:** {ctx.get('data_source', '?')}.")
+    add("")
+    add("**Baselines solve the same problems** (checked by the suite before timing, "
+        "the run fails otherwise): dense LLT vs the core's `paper` mode, "
+        f"max |Δ| = {ctx.get('check dense LLT vs core paper mode, max |diff|', '?')} "
+        "(β and σβ over 20,000 steps); SimplicialLDLT vs the core batch, "
+        f"max |Δ| = {ctx.get('check SimplicialLDLT vs core batch, max |diff|', '?')} (N = 10,000).")
+    add("")
+    reps = max((e.get("reps", 1) for e in runs.values()), default=1)
+    add(f"Times are medians over {reps} repetitions (fewer where noted) of the CPU time "
+        "of the benchmark thread (the machine is shared: wall time also counts the time "
+        "other processes held the core, and is given beside it); ratios and target "
+        "verdicts use CPU time. CV = coefficient of variation of wall time over the "
+        "repetitions.")
+    add("")
+
+    # ---- per step
+    dense = get(runs, "step/dense_llt_fixed/with_sigma/double")
+    dense_solve = get(runs, "step/dense_llt_fixed/solve_only/double")
+    kalman = get(runs, "step/kalman/double")
+    add("### One step (window M = 5, cycling through the lap)")
+    add("")
+    add("| estimator | scalar | median / step (CPU) | wall | CV | vs dense LLT (with σ) | "
+        "vs dense LLT (solve only) | vs Kalman |")
+    add("|---|---|---|---|---|---|---|---|")
+    rows = [
+        ("fixed-lag `paper`", "double", "step/fixed_lag/paper/double/M:5"),
+        ("fixed-lag `marginal`", "double", "step/fixed_lag/marginal/double/M:5"),
+        ("fixed-lag `paper`", "float", "step/fixed_lag/paper/float/M:5"),
+        ("fixed-lag `marginal`", "float", "step/fixed_lag/marginal/float/M:5"),
+        ("dense Eigen LLT, fixed-size 22×12 A, with σ", "double",
+         "step/dense_llt_fixed/with_sigma/double"),
+        ("dense Eigen LLT, fixed-size, solve only", "double",
+         "step/dense_llt_fixed/solve_only/double"),
+        ("dense Eigen LLT, dynamic MatrixXd, with σ", "double",
+         "step/dense_llt_dynamic/with_sigma/double"),
+        ("dense Eigen LLT, dynamic MatrixXd, solve only", "double",
+         "step/dense_llt_dynamic/solve_only/double"),
+        ("Kalman baseline", "double", "step/kalman/double"),
+        ("Kalman baseline", "float", "step/kalman/float"),
+    ]
+    for label, scalar, name in rows:
+        t = get(runs, name)
+        add(f"| {label} | {scalar} | {ns(t)} | {ns(get(runs, name, wall=True))} | "
+            f"{cv(runs.get(name))} | "
+            f"{ratio(dense, t)} faster | {ratio(dense_solve, t)} faster | "
+            f"{ratio(t, kalman)} the cost |")
+    add("")
+    add("\"vs dense\" = dense time / this time (how many times faster); \"vs Kalman\" = this "
+        "time / Kalman time.")
+    add("")
+    add("| end-to-end host pipeline candump → decode → samples → estimate | — |")
+    add("|---|---|")
+    add("| **TODO (pending):** needs the CAN log reader and DBC decoder being written "
+        "in other branches; not measured, deliberately not estimated. | — |")
+    add("")
+
+    # ---- FLOPs / peak
+    mhz = float(ctx.get("mhz_per_cpu", 0) or 0)
+    peak = mhz * 1e6 * FLOPS_PER_CYCLE
+    add("### Achieved fraction of the assumed scalar peak (double, M = 5)")
+    add("")
+    add(f"Assumed peak: {mhz:.0f} MHz (nominal, from the JSON context; the VM does not expose "
+        f"boost clocks) × {FLOPS_PER_CYCLE} scalar FP operations per cycle = "
+        f"{peak / 1e9:.2f} GFLOP/s.")
+    add("")
+    add("| mode | FP ops / step | median | achieved | fraction of peak |")
+    add("|---|---|---|---|---|")
+    for mode in ("paper", "marginal"):
+        t = get(runs, f"step/fixed_lag/{mode}/double/M:5")
+        if t and peak:
+            rate = FLOPS_STEP_M5[mode] / (t * 1e-9)
+            add(f"| `{mode}` | {FLOPS_STEP_M5[mode]} | {ns(t)} | {rate / 1e9:.2f} GFLOP/s | "
+                f"{100 * rate / peak:.1f} % |")
+    add("")
+
+    # ---- batch
+    add("### Batch over N samples (the lap repeated), CPU time per sample")
+    add("")
+    add("| N | core, σ (double) | core, no σ (double) | core, σ (float) | "
+        "SimplicialLDLT AMD factor+solve | SimplicialLDLT natural factor+solve | "
+        "triplet assembly | LDLT AMD / core no σ | LDLT natural / core no σ | core σ total (CPU) |")
+    add("|---|---|---|---|---|---|---|---|---|---|")
+    for n in batch_sizes(runs):
+        def per(name):
+            t = get(runs, name)
+            return None if t is None else t / n
+        cs = per(f"batch/core/with_sigma/double/N:{n}/sigma:1")
+        cn = per(f"batch/core/no_sigma/double/N:{n}/sigma:0")
+        cf = per(f"batch/core/with_sigma/float/N:{n}/sigma:1")
+        la = per(f"batch/eigen_ldlt_amd/factor_solve/double/N:{n}")
+        ln = per(f"batch/eigen_ldlt_natural/factor_solve/double/N:{n}")
+        asm = per(f"batch/eigen_ldlt/assembly/double/N:{n}")
+
+        def f(v):
+            return "—" if v is None else f"{v:,.1f} ns"
+        total = get(runs, f"batch/core/with_sigma/double/N:{n}/sigma:1")
+        total_wall = get(runs, f"batch/core/with_sigma/double/N:{n}/sigma:1", wall=True)
+        add(f"| {n:,} | {f(cs)} | {f(cn)} | {f(cf)} | {f(la)} | {f(ln)} | {f(asm)} | "
+            f"{ratio(la, cn)} | {ratio(ln, cn)} | {ns(total)} ({ns(total_wall)} wall) |")
+    add("")
+    add("N = 1e7 runs one iteration per repetition (core: 3 repetitions; Eigen: 1, a "
+        "SimplicialLDLT of 2e7 unknowns takes tens of seconds). The Eigen times exclude the "
+        "triplet assembly (its own column); the core times include everything "
+        "(gating, factor terms, factor, solve).")
+    add("")
+
+    # ---- window sweep
+    add("### Fixed-lag step vs window length (double)")
+    add("")
+    add("| M | `paper` (CPU) | `marginal` (CPU) | `paper` per block (M+1) |")
+    add("|---|---|---|---|")
+    for m in range(2, 21):
+        p = get(runs, f"window/paper/double/M:{m}")
+        q = get(runs, f"window/marginal/double/M:{m}")
+        if p is None and q is None:
+            continue
+        add(f"| {m} | {ns(p)} | {ns(q)} | {ns(None if p is None else p / (m + 1))} |")
+    add("")
+
+    # ---- memory
+    add("### Memory")
+    add("")
+    add("| object | bytes |")
+    add("|---|---|")
+    for k in sorted(ctx):
+        if k.startswith("sizeof "):
+            add(f"| `{k[7:]}` | {ctx[k]} |")
+    add("")
+    add("Batch storage per sample: one `BatchCell` (see above) for the solver, plus the "
+        "caller's input `Sample` and output `Estimate` arrays.")
+    add("")
+    add("Worst stack depth of one step on the host (x86-64, this build):")
+    add("")
+    add("| step | GCC -fcallgraph-info=su, worst path | stack painting |")
+    add("|---|---|---|")
+    painted = {
+        "fixed_lag_double": "stack_painted FixedLagSmoother<double, 5>::step (bytes)",
+        "fixed_lag_float": "stack_painted FixedLagSmoother<float, 5>::step (bytes)",
+        "kalman_double": "stack_painted LinearKalmanFilter<double>::step (bytes)",
+    }
+    labels = {
+        "fixed_lag_double": "`FixedLagSmoother<double, 5>::step`",
+        "fixed_lag_float": "`FixedLagSmoother<float, 5>::step`",
+        "kalman_double": "`LinearKalmanFilter<double>::step`",
+    }
+    for key in ("fixed_lag_double", "fixed_lag_float", "kalman_double"):
+        s = (stack or {}).get(key)
+        static = "—" if s is None else f"{s[0]} bytes" + (
+            f" + external {', '.join(sorted(s[2]))}" if s[2] else "")
+        add(f"| {labels[key]} | {static} | {ctx.get(painted[key], '—')} bytes |")
+    add("")
+    add("Stack painting: the step runs on a thread whose 256 KiB stack was filled with a "
+        "pattern; the figure is the high-water mark minus that of an empty job on the same "
+        f"kind of thread ({ctx.get('stack_painted thread baseline (bytes)', '?')} bytes: glibc's "
+        "thread descriptor and TLS sit at the top of a user stack). It includes the loop frame "
+        "of the job and the return-value slot of the wrapper, so it is an upper bound.")
+    add("")
+
+    # ---- targets
+    add("### Targets (host, double, release, one core)")
+    add("")
+    add("| target | measured | met? |")
+    add("|---|---|---|")
+
+    def verdict(ok):
+        return "yes" if ok else "**no**"
+    for mode in ("paper", "marginal"):
+        t = get(runs, f"step/fixed_lag/{mode}/double/M:5")
+        if t is not None:
+            tw = get(runs, f"step/fixed_lag/{mode}/double/M:5", wall=True)
+            add(f"| one complete fixed-lag step (`{mode}`) ≤ 200 ns median | {ns(t)} CPU "
+                f"({ns(tw)} wall) | {verdict(t <= 200)} on CPU time, "
+                f"{verdict(tw <= 200)} on wall time |")
+            if dense:
+                add(f"| `{mode}` step ≥ 5× faster than dense LLT with σ | {ratio(dense, t)} | "
+                    f"{verdict(dense / t >= 5)} |")
+            if dense_solve:
+                add(f"| `{mode}` step ≥ 5× faster than dense LLT solve only | "
+                    f"{ratio(dense_solve, t)} | {verdict(dense_solve / t >= 5)} |")
+    sizes = batch_sizes(runs)
+    per_sample = [get(runs, f"batch/core/with_sigma/double/N:{n}/sigma:1") for n in sizes]
+    per_sample = [None if t is None else t / n for t, n in zip(per_sample, sizes)]
+    if per_sample and all(v is not None for v in per_sample):
+        spread = max(per_sample) / min(per_sample)
+        add(f"| batch flat time per sample {sizes[0]:,} … {sizes[-1]:,} (max/min) | "
+            f"{spread:.2f} | {verdict(spread <= 1.5)} (flat = within 1.5×) |")
+    ratios = []
+    for n in sizes:
+        la = get(runs, f"batch/eigen_ldlt_amd/factor_solve/double/N:{n}")
+        cn = get(runs, f"batch/core/no_sigma/double/N:{n}/sigma:0")
+        if la and cn:
+            ratios.append((n, la / cn))
+    if ratios:
+        worst = min(ratios, key=lambda x: x[1])
+        add(f"| batch ≥ 5× faster than SimplicialLDLT (AMD, default), every N | "
+            f"worst {worst[1]:.2f}× at N = {worst[0]:,} | {verdict(worst[1] >= 5)} |")
+    t7 = get(runs, "batch/core/with_sigma/double/N:10000000/sigma:1")
+    if t7 is not None:
+        t7w = get(runs, "batch/core/with_sigma/double/N:10000000/sigma:1", wall=True)
+        add(f"| 1e7 samples < 2 s (with σ) | {ns(t7)} CPU ({ns(t7w)} wall) | "
+            f"{verdict(t7 < 2e9)} on CPU time, {verdict(t7w < 2e9)} on wall time |")
+    else:
+        add("| 1e7 samples < 2 s | not run (quick mode) | — |")
+    cell = int(ctx.get("sizeof BatchCell<double>", 0))
+    add(f"| ≤ 100 bytes per sample (solver storage, `BatchCell<double>`) | {cell} | "
+        f"{verdict(cell <= 100)} |")
+    inout = cell + int(ctx.get("sizeof Sample<double>", 0)) + int(
+        ctx.get("sizeof Estimate<double>", 0))
+    add(f"| … counting the caller's input and output arrays too | {inout} | "
+        f"{verdict(inout <= 100)} |")
+    st = int(ctx.get("sizeof FixedLagSmoother<double, 5>", 0))
+    add(f"| estimator state ≤ 1 KiB (`FixedLagSmoother<double, 5>`) | {st} bytes | "
+        f"{verdict(st <= 1024)} |")
+    add("")
+    return "\n".join(L)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--json", required=True)
+    ap.add_argument("--stack-ci", required=True)
+    ap.add_argument("--md")
+    ap.add_argument("--report", action="store_true")
+    a = ap.parse_args()
+    doc = load(a.json)
+    stack = parse_ci(a.stack_ci)
+    if a.report:
+        ctx = doc["context"]
+        print("sizeof (bytes):")
+        for k in sorted(ctx):
+            if k.startswith("sizeof "):
+                print(f"  {k[7:]:40s} {ctx[k]}")
+        print("stack painting (bytes above the empty-thread baseline):")
+        for k in sorted(ctx):
+            if k.startswith("stack_painted"):
+                print(f"  {k[14:]:50s} {ctx[k]}")
+        print(f"worst call-graph stack path ({a.stack_ci}):")
+        for key, (depth, path, unknown) in sorted((stack or {}).items()):
+            print(f"  {key}: {depth} bytes")
+            for label, own in path:
+                print(f"      {own:5d}  {label}")
+            if unknown:
+                print(f"      external (no figure): {', '.join(sorted(unknown))}")
+        return 0
+    if not a.md:
+        ap.error("--md or --report required")
+    text = open(a.md, encoding="utf-8").read()
+    if BEGIN not in text or END not in text:
+        sys.exit(f"bench_table.py: {a.md}: markers {BEGIN} / {END} not found")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    with open(a.md, "w", encoding="utf-8") as f:
+        f.write(head + BEGIN + "\n" + generate(doc, stack) + "\n" + END + tail)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

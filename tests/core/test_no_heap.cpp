@@ -11,8 +11,10 @@
 #include <new>
 #include <vector>
 
+#include "host/can_drive.hpp"
 #include "host/dataset.hpp"
 #include "sideslip/core/sideslip.hpp"
+#include "sideslip/firmware/ecu_app.hpp"
 #include "test_support.hpp"
 
 extern "C" {
@@ -140,6 +142,52 @@ TEST(NoHeap, EveryEstimatorStepsTheWholeLapWithoutAllocating) {
   std::vector<Estimate<float>> ef(sf.size());
   EXPECT_EQ(count_allocations(sd, &cd, &ed), 0);
   EXPECT_EQ(count_allocations(sf, &cf, &ef), 0);
+}
+
+// The CAN path the ECU runs: E2E check, decoding, sample assembly, the step and
+// encoding of the output frame, over the converted lap.
+template <typename Scalar>
+long count_ecu_allocations(const std::vector<sideslip::canlog::LogFrame>& frames) {
+  using App = sideslip::firmware::EcuApplication<Scalar, 5>;
+  static App app;  // static storage: constructing it below must not allocate either
+  sideslip::firmware::EcuConfig<Scalar> cfg;
+  cfg.estimator = sideslip::test::ferrari_config<Scalar>(PriorMode::kMarginal);
+  std::uint32_t outputs = 0;
+  g_allocations = 0;
+  g_counting = true;
+  app = App();
+  const Status st = app.configure(cfg);
+  for (const auto& f : frames) {
+    sideslip::hal::CanFrame out;
+    while (app.on_timer(f.timed.timestamp_us, &out)) ++outputs;
+    if (app.on_frame(f.timed.frame, f.timed.timestamp_us, &out)) ++outputs;
+  }
+  g_counting = false;
+  EXPECT_EQ(st, kStatusOk);
+  EXPECT_GT(outputs, frames.size() / 5);
+  return g_allocations.load();
+}
+
+TEST(NoHeap, DecodingAssemblyAndTheEcuStepDoNotAllocate) {
+  sideslip::host::Dataset d;
+  if (std::filesystem::exists(sideslip::test::stanford_dir() / "t.txt")) {
+    d = sideslip::host::load_dataset(sideslip::test::stanford_dir());
+  } else {
+    if (sideslip::test::in_ci()) ADD_FAILURE() << "Stanford data missing under CI=true";
+    const auto s = sideslip::test::synthetic_drive(20000);
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      d.t_s.push_back(0.01 * static_cast<double>(k));
+      d.speed_mps.push_back(s[k].speed_mps);
+      d.steering_angle_rad.push_back(s[k].steering_angle_rad);
+      d.lateral_accel_mps2.push_back(s[k].lateral_accel_mps2);
+      d.yaw_rate_radps.push_back(s[k].yaw_rate_radps);
+    }
+  }
+  const auto vehicle = sideslip::host::load_vehicle_file(
+      std::filesystem::path(SIDESLIP_SOURCE_DIR) / "vehicles/ferrari_250lm.toml");
+  const auto frames = sideslip::host::convert_to_frames(d, vehicle);
+  EXPECT_EQ(count_ecu_allocations<double>(frames), 0);
+  EXPECT_EQ(count_ecu_allocations<float>(frames), 0);
 }
 
 }  // namespace

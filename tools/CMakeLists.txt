@@ -8,7 +8,9 @@ add_library(sideslip_host STATIC
   host/vehicle_file.cpp
   host/run_estimators.cpp
   host/metrics.cpp
-  host/csv_output.cpp)
+  host/csv_output.cpp
+  host/simulator.cpp
+  host/calibration.cpp)
 target_include_directories(sideslip_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sideslip_host PUBLIC sideslip_core tomlplusplus::tomlplusplus fmt::fmt)
 sideslip_project_options(sideslip_host)
@@ -18,6 +20,9 @@ add_executable(sideslip
   sideslip/main.cpp
   sideslip/cmd_estimate.cpp
   sideslip/cmd_eval.cpp
+  sideslip/cmd_simulate.cpp
+  sideslip/cmd_calibrate.cpp
+  sideslip/cmd_consistency.cpp
   sideslip/noise_overrides.cpp)
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)

@@ -1,8 +1,10 @@
 #include "host/vehicle_file.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -23,7 +25,7 @@ std::string where(const std::string& label, const toml::source_region& src) {
 
 // Reads the keys of one table; rejects unknown keys and wrong types.
 void read_table(const toml::table& table, const std::string& section, const std::string& label,
-                std::initializer_list<Key> keys,
+                const std::vector<Key>& keys,
                 const std::map<std::string, std::string*>& strings = {}) {
   for (const auto& [k, node] : table) {
     const std::string key(k.str());
@@ -74,6 +76,115 @@ const toml::table* sub_table(const toml::table& root, const char* name, const st
   return node->as_table();
 }
 
+bool finite_in(double v, double lo, double hi) {
+  return std::isfinite(v) && v >= lo && v <= hi;
+}
+
+void require(bool ok, const std::string& label, const std::string& key, const char* reason) {
+  if (!ok) throw InputError(fmt::format("{}: key '{}' {}", label, key, reason));
+}
+
+struct SensorKeyNames {
+  std::string noise, bias, quantum, delay, cycle;
+};
+
+SensorKeyNames sensor_keys(const char* signal, const char* unit) {
+  return {fmt::format("{}_noise_{}", signal, unit), fmt::format("{}_bias_{}", signal, unit),
+          fmt::format("{}_quantum_{}", signal, unit), fmt::format("{}_delay_s", signal),
+          fmt::format("{}_cycle_s", signal)};
+}
+
+struct SensorSpec {
+  const char* signal;
+  const char* unit;
+  SensorChannel* channel;
+};
+
+std::vector<SensorSpec> sensor_specs(SensorSettings* s) {
+  return {{"speed", "mps", &s->speed},
+          {"lateral_accel", "mps2", &s->lateral_accel},
+          {"yaw_rate", "radps", &s->yaw_rate},
+          {"steering", "rad", &s->steering}};
+}
+
+// [tyre], [simulation], [sensors]: used by `sideslip simulate` only.
+void read_simulator_tables(const toml::table& root, const std::string& label, VehicleFile* v) {
+  if (const toml::table* t = sub_table(root, "tyre", label, false)) {
+    v->has_tyre = true;
+    TyreModel& ty = v->tyre;
+    read_table(*t, "tyre", label,
+               {{"front_b", &ty.front.b, true},
+                {"front_c", &ty.front.c, true},
+                {"front_e", &ty.front.e, true},
+                {"front_mu", &ty.front.mu, true},
+                {"rear_b", &ty.rear.b, true},
+                {"rear_c", &ty.rear.c, true},
+                {"rear_e", &ty.rear.e, true},
+                {"rear_mu", &ty.rear.mu, true}});
+    const struct {
+      const char* axle;
+      const TyreAxle* a;
+    } axles[] = {{"front", &ty.front}, {"rear", &ty.rear}};
+    for (const auto& ax : axles) {
+      const std::string p = fmt::format("tyre.{}_", ax.axle);
+      require(finite_in(ax.a->b, 0.1, 100.0), label, p + "b", "must be in [0.1, 100] 1/rad");
+      require(finite_in(ax.a->c, 0.5, 3.0), label, p + "c", "must be in [0.5, 3]");
+      require(finite_in(ax.a->e, -10.0, 1.0), label, p + "e", "must be in [-10, 1]");
+      require(finite_in(ax.a->mu, 0.05, 3.0), label, p + "mu", "must be in [0.05, 3]");
+    }
+  }
+  if (const toml::table* t = sub_table(root, "simulation", label, false)) {
+    v->has_simulation = true;
+    SimulationSettings& s = v->simulation;
+    read_table(*t, "simulation", label,
+               {{"cog_height_m", &s.cog_height_m, false},
+                {"roll_gradient_radpmps2", &s.roll_gradient_radpmps2, false},
+                {"integration_step_s", &s.integration_step_s, false},
+                {"steering_rate_limit_radps", &s.steering_rate_limit_radps, false},
+                {"seed", &s.seed, false}});
+    require(finite_in(s.cog_height_m, 0.0, 3.0), label, "simulation.cog_height_m",
+            "must be in [0, 3] m");
+    require(finite_in(s.roll_gradient_radpmps2, 0.0, 0.05), label,
+            "simulation.roll_gradient_radpmps2", "must be in [0, 0.05] rad/(m/s^2)");
+    const double ratio = v->estimator.sample_period_s / s.integration_step_s;
+    require(
+        finite_in(s.integration_step_s, 1e-5, 0.01) && std::fabs(ratio - std::round(ratio)) < 1e-9,
+        label, "simulation.integration_step_s",
+        "must be in [1e-5, 0.01] s and divide sample_period_s");
+    require(finite_in(s.steering_rate_limit_radps, 0.01, 100.0), label,
+            "simulation.steering_rate_limit_radps", "must be in [0.01, 100] rad/s");
+    require(finite_in(s.seed, 0.0, 9007199254740992.0) && s.seed == std::floor(s.seed), label,
+            "simulation.seed", "must be an integer in [0, 2^53]");
+  }
+  if (const toml::table* t = sub_table(root, "sensors", label, false)) {
+    v->has_sensors = true;
+    std::vector<SensorKeyNames> names;
+    std::vector<Key> keys;
+    const auto specs = sensor_specs(&v->sensors);
+    names.reserve(specs.size());
+    for (const SensorSpec& sp : specs) names.push_back(sensor_keys(sp.signal, sp.unit));
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      SensorChannel* c = specs[i].channel;
+      keys.push_back({names[i].noise.c_str(), &c->noise, false});
+      keys.push_back({names[i].bias.c_str(), &c->bias, false});
+      keys.push_back({names[i].quantum.c_str(), &c->quantum, false});
+      keys.push_back({names[i].delay.c_str(), &c->delay_s, false});
+      keys.push_back({names[i].cycle.c_str(), &c->cycle_s, false});
+    }
+    read_table(*t, "sensors", label, keys);
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      const SensorChannel* c = specs[i].channel;
+      const std::string p = "sensors.";
+      require(finite_in(c->noise, 0.0, 1e3), label, p + names[i].noise, "must be in [0, 1e3]");
+      require(finite_in(c->bias, -1e3, 1e3), label, p + names[i].bias, "must be in [-1e3, 1e3]");
+      require(finite_in(c->quantum, 0.0, 1e3), label, p + names[i].quantum, "must be in [0, 1e3]");
+      require(finite_in(c->delay_s, 0.0, 1.0), label, p + names[i].delay, "must be in [0, 1] s");
+      require(finite_in(c->cycle_s, 1e-4, 1.0), label, p + names[i].cycle,
+              "must be in [1e-4, 1] s");
+    }
+  }
+}
+
 }  // namespace
 
 VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_label) {
@@ -90,7 +201,8 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
   for (const auto& [k, node] : root) {
     const std::string key(k.str());
     if (key != "name" && key != "sample_period_s" && key != "vehicle" && key != "factor_noise" &&
-        key != "limits" && key != "kalman") {
+        key != "limits" && key != "kalman" && key != "tyre" && key != "simulation" &&
+        key != "sensors") {
       throw InputError(fmt::format("{}: unknown key '{}'", where(file_label, node.source()), key));
     }
   }
@@ -155,6 +267,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
                       where(file_label, t->get("process_noise")->source()), mode));
     }
   }
+  read_simulator_tables(root, file_label, &v);
   // Physical plausibility: name the offending key.
   const core::ParamCheck veh_check = core::validate(est.vehicle);
   if (!veh_check.ok()) {
@@ -227,6 +340,37 @@ std::string to_toml(const VehicleFile& v) {
   s += fmt::format("lateral_accel_meas_mps2 = {:.17g}\n", k.lateral_accel_meas_mps2);
   s += fmt::format("yaw_rate_meas_radps = {:.17g}\n", k.yaw_rate_meas_radps);
   s += fmt::format("initial_sigma = {:.17g}\n", k.initial_sigma);
+  if (v.has_tyre) {
+    s += "\n[tyre]\n";
+    const struct {
+      const char* axle;
+      const TyreAxle* a;
+    } axles[] = {{"front", &v.tyre.front}, {"rear", &v.tyre.rear}};
+    for (const auto& ax : axles) {
+      s += fmt::format("{0}_b = {1:.17g}\n{0}_c = {2:.17g}\n{0}_e = {3:.17g}\n{0}_mu = {4:.17g}\n",
+                       ax.axle, ax.a->b, ax.a->c, ax.a->e, ax.a->mu);
+    }
+  }
+  if (v.has_simulation) {
+    const SimulationSettings& m = v.simulation;
+    s += "\n[simulation]\n";
+    s += fmt::format("cog_height_m = {:.17g}\n", m.cog_height_m);
+    s += fmt::format("roll_gradient_radpmps2 = {:.17g}\n", m.roll_gradient_radpmps2);
+    s += fmt::format("integration_step_s = {:.17g}\n", m.integration_step_s);
+    s += fmt::format("steering_rate_limit_radps = {:.17g}\n", m.steering_rate_limit_radps);
+    s += fmt::format("seed = {:.17g}\n", m.seed);
+  }
+  if (v.has_sensors) {
+    s += "\n[sensors]\n";
+    SensorSettings copy = v.sensors;
+    for (const SensorSpec& sp : sensor_specs(&copy)) {
+      const SensorKeyNames n = sensor_keys(sp.signal, sp.unit);
+      s += fmt::format("{} = {:.17g}\n{} = {:.17g}\n{} = {:.17g}\n{} = {:.17g}\n{} = {:.17g}\n",
+                       n.noise, sp.channel->noise, n.bias, sp.channel->bias, n.quantum,
+                       sp.channel->quantum, n.delay, sp.channel->delay_s, n.cycle,
+                       sp.channel->cycle_s);
+    }
+  }
   return s;
 }
 

@@ -15,6 +15,19 @@
 //   process_noise = "steering" | "diagonal", steering_noise_rad,
 //   beta_process_rad, yaw_rate_process_radps, lateral_accel_meas_mps2,
 //   yaw_rate_meas_radps, initial_sigma
+//   [tyre]                             (optional; required by `sideslip simulate`)
+//   front_b, front_c, front_e, front_mu, rear_b, rear_c, rear_e, rear_mu
+//     Pacejka Magic Formula per axle: F = D sin(C atan(B a - E (B a - atan(B a)))),
+//     D = mu Fz (Fz = axle load incl. longitudinal load transfer); every key required.
+//   [simulation]                       (optional; simulator settings, defaults below)
+//   cog_height_m (0.55), roll_gradient_radpmps2 (0: quasi-static roll angle per m/s^2
+//   of a_y; the accelerometer then reads a_y cos(phi) + g sin(phi)),
+//   integration_step_s (0.001, RK4; must divide sample_period_s),
+//   steering_rate_limit_radps (1.0, road-wheel), seed (1, integer >= 0)
+//   [sensors]                          (optional; defaults = no sensor errors)
+//   for S in speed (_mps), lateral_accel (_mps2), yaw_rate (_radps), steering (_rad,
+//   road-wheel): S_noise_U (white Gaussian sigma), S_bias_U, S_quantum_U (0 = none),
+//   S_delay_s (transport delay), S_cycle_s (sensor cycle time, sample-and-hold)
 // Any unknown key, missing required key, wrong type or non-physical value is
 // an error naming FILE:LINE and the key.
 #pragma once
@@ -28,10 +41,54 @@
 
 namespace sideslip::host {
 
+// Pacejka Magic Formula coefficients of one axle (lateral force vs slip angle).
+struct TyreAxle {
+  double b{0};   // stiffness factor, 1/rad
+  double c{0};   // shape factor
+  double e{0};   // curvature factor (<= 1)
+  double mu{0};  // peak friction coefficient: D = mu Fz
+};
+
+struct TyreModel {
+  TyreAxle front{};
+  TyreAxle rear{};
+};
+
+struct SimulationSettings {
+  double cog_height_m{0.55};
+  double roll_gradient_radpmps2{0.0};
+  double integration_step_s{0.001};
+  double steering_rate_limit_radps{1.0};
+  double seed{1.0};  // integer-valued
+};
+
+// One sensor signal: value = quantise(truth(t - delay) + bias + N(0, noise^2)),
+// refreshed every cycle_s and held in between.
+struct SensorChannel {
+  double noise{0};
+  double bias{0};
+  double quantum{0};
+  double delay_s{0};
+  double cycle_s{0.01};
+};
+
+struct SensorSettings {
+  SensorChannel speed{};
+  SensorChannel lateral_accel{};
+  SensorChannel yaw_rate{};
+  SensorChannel steering{};
+};
+
 struct VehicleFile {
   std::string name;
   core::EstimatorConfig<double> estimator{};
   core::KalmanConfig<double> kalman{};
+  bool has_tyre{false};
+  TyreModel tyre{};
+  bool has_simulation{false};
+  SimulationSettings simulation{};
+  bool has_sensors{false};
+  SensorSettings sensors{};
 };
 
 VehicleFile load_vehicle_file(const std::filesystem::path& file);

@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   sideslip::cli::register_estimate_command(app);
   sideslip::cli::register_eval_command(app);
+  sideslip::cli::register_simulate_command(app);
+  sideslip::cli::register_calibrate_command(app);
+  sideslip::cli::register_consistency_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,127 @@
+// sideslip consistency: is the reported 1 sigma of beta honest? Share of
+// samples with |beta - beta_true| within 1 and 2 sigma, and the mean NEES.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "host/csv_output.hpp"
+#include "host/dataset.hpp"
+#include "host/metrics.hpp"
+#include "host/run_estimators.hpp"
+#include "sideslip/commands.hpp"
+
+namespace sideslip::cli {
+
+namespace {
+struct ConsistencyArgs {
+  std::string dataset;
+  std::string vehicle;
+  std::size_t window = 5;
+  double sigma_scale = 1.0;
+  bool fit_scale = false;
+  std::string json;
+  NoiseOverrides noise;
+};
+
+struct Coverage {
+  double within1{0}, within2{0}, nees{0};
+};
+
+Coverage coverage(const std::vector<host::EstimateRow>& rows, const std::vector<double>& truth,
+                  std::size_t b, std::size_t e, double scale) {
+  Coverage c;
+  std::size_t n = 0;
+  for (std::size_t k = b; k < e; ++k) {
+    const double s = scale * rows[k].beta_sigma_rad;
+    if (!(s > 0.0)) continue;  // low speed / not an estimate with a covariance
+    const double z = (rows[k].beta_rad - truth[k]) / s;
+    c.within1 += std::fabs(z) <= 1.0 ? 1.0 : 0.0;
+    c.within2 += std::fabs(z) <= 2.0 ? 1.0 : 0.0;
+    c.nees += z * z;
+    ++n;
+  }
+  if (n > 0) {
+    c.within1 *= 100.0 / static_cast<double>(n);
+    c.within2 *= 100.0 / static_cast<double>(n);
+    c.nees /= static_cast<double>(n);
+  }
+  return c;
+}
+
+void run(const ConsistencyArgs& a) {
+  host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
+  apply_noise_overrides(a.noise, &vehicle);
+  const host::Dataset data = host::load_dataset(a.dataset);
+  if (!data.has_beta_true()) {
+    throw host::InputError(
+        fmt::format("{}/beta_true.txt:0: consistency needs the reference sideslip", a.dataset));
+  }
+  if (!(a.sigma_scale > 0.0 && std::isfinite(a.sigma_scale))) {
+    throw host::InputError(fmt::format("option --sigma-scale: {} must be > 0", a.sigma_scale));
+  }
+  const auto spans = host::evaluation_spans(data.size());
+  std::vector<std::pair<std::string, host::RunOptions>> runs;
+  host::RunOptions m0;
+  m0.prior_mode = core::PriorMode::kMarginal;
+  m0.window = a.window;
+  m0.lag = 0;
+  runs.emplace_back(fmt::format("fgls-marginal lag 0"), m0);
+  host::RunOptions mw = m0;
+  mw.lag = a.window - 1;
+  runs.emplace_back(fmt::format("fgls-marginal lag {}", a.window - 1), mw);
+  host::RunOptions batch;
+  batch.kind = host::EstimatorKind::kBatch;
+  runs.emplace_back("batch", batch);
+  std::printf("%-22s %6s | %-30s | %-30s | %-30s\n", "", "", "first half", "held-out second half",
+              "whole");
+  std::printf("%-22s %6s | %9s %9s %9s | %9s %9s %9s | %9s %9s %9s\n", "estimator", "scale",
+              "in1s_%", "in2s_%", "NEES", "in1s_%", "in2s_%", "NEES", "in1s_%", "in2s_%", "NEES");
+  std::string j = "{\n  \"estimators\": [\n";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto rows = host::run_estimator(vehicle, data.samples<double>(), runs[i].second);
+    double scale = a.sigma_scale;
+    if (a.fit_scale) {
+      // Inflation fitted on the first half only: mean NEES there becomes 1.
+      scale = std::sqrt(coverage(rows, data.beta_true_rad, spans[0].begin, spans[0].end, 1.0).nees);
+    }
+    std::printf("%-22s %6.2f", runs[i].first.c_str(), scale);
+    j += fmt::format("    {{\"name\": \"{}\", \"sigma_scale\": {:.6f}", runs[i].first, scale);
+    for (const host::Span& sp : spans) {
+      const Coverage c = coverage(rows, data.beta_true_rad, sp.begin, sp.end, scale);
+      std::printf(" | %9.1f %9.1f %9.2f", c.within1, c.within2, c.nees);
+      j += fmt::format(
+          ", \"{}\": {{\"within_1sigma_pct\": {:.3f}, \"within_2sigma_pct\": {:.3f}, "
+          "\"mean_nees\": {:.4f}}}",
+          sp.name, c.within1, c.within2, c.nees);
+    }
+    std::printf("\n");
+    j += i + 1 < runs.size() ? "},\n" : "}\n";
+  }
+  j += "  ]\n}\n";
+  std::printf("(a consistent 1 sigma: 68.3 %% within 1 sigma, 95.4 %% within 2 sigma, NEES 1)\n");
+  if (!a.json.empty()) host::write_text_file(a.json, j);
+}
+}  // namespace
+
+void register_consistency_command(CLI::App& app) {
+  auto args = std::make_shared<ConsistencyArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "consistency", "Coverage of the 1/2 sigma band of beta and the mean NEES (needs beta_true)");
+  cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
+  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
+  cmd->add_option("--sigma-scale", args->sigma_scale, "multiply every sigma by this factor");
+  cmd->add_flag("--fit-scale", args->fit_scale,
+                "fit the sigma scale on the first half (mean NEES = 1 there)");
+  cmd->add_option("--json", args->json, "also write the table as JSON");
+  add_noise_overrides(cmd, &args->noise);
+  cmd->callback([args]() { run(*args); });
+}
+
+}  // namespace sideslip::cli

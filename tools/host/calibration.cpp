@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "sideslip/core/bicycle_model.hpp"
 
@@ -60,8 +63,14 @@ Sse simulate_output_error(const VehicleFile& v, const Dataset& d, std::size_t be
 
 // Residual vector for LM, weighted by the channel sigmas.
 void residuals(const VehicleFile& v, const Dataset& d, std::size_t begin, std::size_t end,
-               double cf, double cr, double w_yaw, double w_ay, std::vector<double>* out) {
+               const double* th, double w_yaw, double w_ay, std::vector<double>* out) {
+  const double cf = std::exp(th[0]);
+  const double cr = std::exp(th[1]);
+  const double d_off = th[2];
+  const double r_off = th[3];
+  const double ay_off = th[4];
   core::VehicleParams<double> p = v.estimator.vehicle;
+  p.yaw_inertia_kgm2 *= std::exp(th[5]);
   p.cornering_stiffness_front_npr = cf;
   p.cornering_stiffness_rear_npr = cr;
   const auto c = core::ModelConstants<double>::make(p, v.estimator.sample_period_s);
@@ -82,21 +91,15 @@ void residuals(const VehicleFile& v, const Dataset& d, std::size_t begin, std::s
     } else {
       const core::Transition<double> t = core::discrete_transition(c, d.speed_mps[k - 1]);
       const core::Vec2<double> fx = core::mul(t.f, x);
-      x(0) = fx(0) + t.g(0) * d.steering_angle_rad[k - 1];
-      x(1) = fx(1) + t.g(1) * d.steering_angle_rad[k - 1];
+      x(0) = fx(0) + t.g(0) * (d.steering_angle_rad[k - 1] - d_off);
+      x(1) = fx(1) + t.g(1) * (d.steering_angle_rad[k - 1] - d_off);
     }
     const core::RowVec2<double> h = core::lateral_accel_row(c, u);
     const double ay =
-        h(0) * x(0) + h(1) * x(1) + c.front_stiffness_over_mass * d.steering_angle_rad[k];
-    out->push_back(w_yaw * (d.yaw_rate_radps[k] - x(1)));
-    out->push_back(w_ay * (d.lateral_accel_mps2[k] - ay));
+        h(0) * x(0) + h(1) * x(1) + c.front_stiffness_over_mass * (d.steering_angle_rad[k] - d_off);
+    out->push_back(w_yaw * (d.yaw_rate_radps[k] - r_off - x(1)));
+    out->push_back(w_ay * (d.lateral_accel_mps2[k] - ay_off - ay));
   }
-}
-
-double sum_sq(const std::vector<double>& r) {
-  double s = 0;
-  for (double x : r) s += x * x;
-  return s;
 }
 
 }  // namespace
@@ -110,59 +113,80 @@ void output_error_rms(const VehicleFile& v, const Dataset& d, std::size_t begin,
 }
 
 StiffnessFit fit_cornering_stiffness(const VehicleFile& v, const Dataset& d, std::size_t begin,
-                                     std::size_t end) {
+                                     std::size_t end, bool fit_offsets, bool fit_inertia) {
   StiffnessFit fit;
-  std::array<double, 2> theta = {std::log(v.estimator.vehicle.cornering_stiffness_front_npr),
-                                 std::log(v.estimator.vehicle.cornering_stiffness_rear_npr)};
-  output_error_rms(v, d, begin, end, std::exp(theta[0]), std::exp(theta[1]),
+  // theta = [log Cf, log Cr, steering offset, yaw-rate offset, a_y offset]
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(6);
+  theta(0) = std::log(v.estimator.vehicle.cornering_stiffness_front_npr);
+  theta(1) = std::log(v.estimator.vehicle.cornering_stiffness_rear_npr);
+  output_error_rms(v, d, begin, end, std::exp(theta(0)), std::exp(theta(1)),
                    &fit.initial_yaw_rate_rms_radps, &fit.initial_lateral_accel_rms_mps2);
   double lambda = 1e-3;
   std::vector<double> r;
   std::vector<double> rp;
   std::vector<double> rm;
-  std::array<std::vector<double>, 2> jac;
-  const double step = 1e-4;
-  // Outer loop: re-weight the channels by their residual RMS (concentrated
-  // likelihood); inner: one LM step each.
-  for (int it = 0; it < 60; ++it) {
-    double yaw_rms = 0;
-    double ay_rms = 0;
-    output_error_rms(v, d, begin, end, std::exp(theta[0]), std::exp(theta[1]), &yaw_rms, &ay_rms);
+  const double steps[6] = {1e-4, 1e-4, 1e-5, 1e-5, 1e-3, 1e-4};
+  std::vector<Eigen::Index> free = {0, 1};
+  if (fit_inertia) free.push_back(5);
+  if (fit_offsets) {
+    free.push_back(2);
+    free.push_back(3);
+    free.push_back(4);
+  }
+  const auto nfree = static_cast<Eigen::Index>(free.size());
+  auto channel_rms = [&](const Eigen::VectorXd& th, double* wy, double* wa) {
+    residuals(v, d, begin, end, th.data(), 1.0, 1.0, &rp);
+    double sy = 0, sa = 0;
+    for (std::size_t i = 0; i + 1 < rp.size(); i += 2) {
+      sy += rp[i] * rp[i];
+      sa += rp[i + 1] * rp[i + 1];
+    }
+    const double n = static_cast<double>(std::max<std::size_t>(rp.size() / 2, 1));
     const double eps = std::numeric_limits<double>::min();
-    const double wy = 1.0 / std::max(yaw_rms, eps);
-    const double wa = 1.0 / std::max(ay_rms, eps);
-    residuals(v, d, begin, end, std::exp(theta[0]), std::exp(theta[1]), wy, wa, &r);
-    const double cost = sum_sq(r);
-    for (std::size_t j = 0; j < 2; ++j) {
-      std::array<double, 2> tp = theta;
-      std::array<double, 2> tm = theta;
-      tp[j] += step;
-      tm[j] -= step;
-      residuals(v, d, begin, end, std::exp(tp[0]), std::exp(tp[1]), wy, wa, &rp);
-      residuals(v, d, begin, end, std::exp(tm[0]), std::exp(tm[1]), wy, wa, &rm);
-      jac[j].resize(r.size());
-      for (std::size_t i = 0; i < r.size(); ++i) jac[j][i] = (rp[i] - rm[i]) / (2.0 * step);
+    *wy = 1.0 / std::max(std::sqrt(sy / n), eps);
+    *wa = 1.0 / std::max(std::sqrt(sa / n), eps);
+  };
+  // Each iteration re-weights the channels by their residual RMS (concentrated
+  // likelihood), then takes one Levenberg-Marquardt step.
+  for (int it = 0; it < 80; ++it) {
+    double wy = 0;
+    double wa = 0;
+    channel_rms(theta, &wy, &wa);
+    residuals(v, d, begin, end, theta.data(), wy, wa, &r);
+    double cost = 0;
+    for (double x : r) cost += x * x;
+    Eigen::MatrixXd jac(static_cast<Eigen::Index>(r.size()), nfree);
+    for (Eigen::Index jj = 0; jj < nfree; ++jj) {
+      const Eigen::Index j = free[static_cast<std::size_t>(jj)];
+      Eigen::VectorXd tp = theta;
+      Eigen::VectorXd tm = theta;
+      tp(j) += steps[j];
+      tm(j) -= steps[j];
+      residuals(v, d, begin, end, tp.data(), wy, wa, &rp);
+      residuals(v, d, begin, end, tm.data(), wy, wa, &rm);
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        jac(static_cast<Eigen::Index>(i), jj) = (rp[i] - rm[i]) / (2.0 * steps[j]);
+      }
     }
-    double a00 = 0, a01 = 0, a11 = 0, g0 = 0, g1 = 0;
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      a00 += jac[0][i] * jac[0][i];
-      a01 += jac[0][i] * jac[1][i];
-      a11 += jac[1][i] * jac[1][i];
-      g0 += jac[0][i] * r[i];
-      g1 += jac[1][i] * r[i];
-    }
+    const Eigen::Map<const Eigen::VectorXd> rv(r.data(), static_cast<Eigen::Index>(r.size()));
+    const Eigen::MatrixXd a = jac.transpose() * jac;
+    const Eigen::VectorXd g = jac.transpose() * rv;
     bool accepted = false;
-    std::array<double, 2> delta{0, 0};
+    Eigen::VectorXd delta = Eigen::VectorXd::Zero(6);
     for (int tries = 0; tries < 20 && !accepted; ++tries) {
-      const double b00 = a00 * (1.0 + lambda);
-      const double b11 = a11 * (1.0 + lambda);
-      const double det = b00 * b11 - a01 * a01;
-      delta = {-(b11 * g0 - a01 * g1) / det, -(-a01 * g0 + b00 * g1) / det};
-      // Keep each step within a factor of e so the free-run model stays sane.
-      for (double& dlt : delta) dlt = std::clamp(dlt, -1.0, 1.0);
-      residuals(v, d, begin, end, std::exp(theta[0] + delta[0]), std::exp(theta[1] + delta[1]), wy,
-                wa, &rp);
-      if (sum_sq(rp) < cost) {
+      Eigen::MatrixXd b = a;
+      for (Eigen::Index j = 0; j < nfree; ++j) b(j, j) *= 1.0 + lambda;
+      const Eigen::VectorXd step = -b.ldlt().solve(g);
+      for (Eigen::Index jj = 0; jj < nfree; ++jj)
+        delta(free[static_cast<std::size_t>(jj)]) = step(jj);
+      // Stiffness steps within a factor of e so the free-run model stays sane.
+      delta(0) = std::clamp(delta(0), -1.0, 1.0);
+      delta(1) = std::clamp(delta(1), -1.0, 1.0);
+      const Eigen::VectorXd trial = theta + delta;
+      residuals(v, d, begin, end, trial.data(), wy, wa, &rp);
+      double c2 = 0;
+      for (double x : rp) c2 += x * x;
+      if (c2 < cost) {
         accepted = true;
         lambda = std::max(lambda * 0.3, 1e-9);
       } else {
@@ -171,20 +195,26 @@ StiffnessFit fit_cornering_stiffness(const VehicleFile& v, const Dataset& d, std
     }
     fit.iterations = it + 1;
     if (!accepted) {
-      fit.converged = true;  // no descent direction left at this weighting
+      fit.converged = true;  // no descent left at this weighting
       break;
     }
-    theta[0] += delta[0];
-    theta[1] += delta[1];
-    if (std::fabs(delta[0]) < 1e-7 && std::fabs(delta[1]) < 1e-7) {
+    theta += delta;
+    if (delta.cwiseAbs().maxCoeff() < 1e-7) {
       fit.converged = true;
       break;
     }
   }
-  fit.cf_npr = std::exp(theta[0]);
-  fit.cr_npr = std::exp(theta[1]);
-  output_error_rms(v, d, begin, end, fit.cf_npr, fit.cr_npr, &fit.yaw_rate_rms_radps,
-                   &fit.lateral_accel_rms_mps2);
+  fit.cf_npr = std::exp(theta(0));
+  fit.cr_npr = std::exp(theta(1));
+  fit.steering_offset_rad = theta(2);
+  fit.yaw_rate_offset_radps = theta(3);
+  fit.lateral_accel_offset_mps2 = theta(4);
+  fit.yaw_inertia_kgm2 = v.estimator.vehicle.yaw_inertia_kgm2 * std::exp(theta(5));
+  double wy = 0;
+  double wa = 0;
+  channel_rms(theta, &wy, &wa);
+  fit.yaw_rate_rms_radps = 1.0 / wy;
+  fit.lateral_accel_rms_mps2 = 1.0 / wa;
   return fit;
 }
 

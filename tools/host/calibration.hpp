@@ -28,6 +28,10 @@ struct StiffnessFit {
   double lateral_accel_rms_mps2{0};  // output-error residual RMS at the optimum
   double initial_yaw_rate_rms_radps{0};
   double initial_lateral_accel_rms_mps2{0};
+  double steering_offset_rad{0};  // fitted only with fit_offsets
+  double yaw_rate_offset_radps{0};
+  double lateral_accel_offset_mps2{0};
+  double yaw_inertia_kgm2{0};  // fitted only with fit_inertia
   int iterations{0};
   bool converged{false};
 };
@@ -37,7 +41,7 @@ void output_error_rms(const VehicleFile& v, const Dataset& d, std::size_t begin,
                       double cf, double cr, double* yaw_rms, double* ay_rms);
 
 StiffnessFit fit_cornering_stiffness(const VehicleFile& v, const Dataset& d, std::size_t begin,
-                                     std::size_t end);
+                                     std::size_t end, bool fit_offsets, bool fit_inertia);
 
 struct NoiseFit {
   core::FactorNoise<double> noise{};

@@ -23,6 +23,8 @@ struct CalibrateArgs {
   std::optional<std::size_t> fit_rows;
   bool fit_noise = false;
   bool keep_stiffness = false;
+  bool fit_offsets = false;
+  bool fit_inertia = false;
 };
 
 void run(const CalibrateArgs& a) {
@@ -45,7 +47,8 @@ void run(const CalibrateArgs& a) {
   std::printf("calibrate: fitting on rows [0, %zu) of %zu (beta_true is not used)\n", rows,
               d.size());
   if (!a.keep_stiffness) {
-    const host::StiffnessFit f = host::fit_cornering_stiffness(v, d, 0, rows);
+    const host::StiffnessFit f =
+        host::fit_cornering_stiffness(v, d, 0, rows, a.fit_offsets, a.fit_inertia);
     std::printf(
         "  output error: Cf %.1f -> %.1f N/rad (x%.3f), Cr %.1f -> %.1f N/rad (x%.3f), %d "
         "iterations%s\n",
@@ -57,6 +60,17 @@ void run(const CalibrateArgs& a) {
     std::printf("  residual RMS: yaw rate %.5f -> %.5f rad/s, a_y %.4f -> %.4f m/s^2\n",
                 f.initial_yaw_rate_rms_radps, f.yaw_rate_rms_radps,
                 f.initial_lateral_accel_rms_mps2, f.lateral_accel_rms_mps2);
+    if (a.fit_offsets) {
+      std::printf(
+          "  offsets (nuisance, not written): steering %.5f rad, yaw rate %.5f rad/s, a_y %.4f "
+          "m/s^2\n",
+          f.steering_offset_rad, f.yaw_rate_offset_radps, f.lateral_accel_offset_mps2);
+    }
+    if (a.fit_inertia) {
+      std::printf("  yaw inertia: %.1f -> %.1f kg m^2\n", v.estimator.vehicle.yaw_inertia_kgm2,
+                  f.yaw_inertia_kgm2);
+      v.estimator.vehicle.yaw_inertia_kgm2 = f.yaw_inertia_kgm2;
+    }
     v.estimator.vehicle.cornering_stiffness_front_npr = f.cf_npr;
     v.estimator.vehicle.cornering_stiffness_rear_npr = f.cr_npr;
   }
@@ -90,6 +104,9 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_option("--fit-rows", args->fit_rows, "fit on rows [0, N) (overrides --fit-fraction)");
   cmd->add_flag("--fit-noise", args->fit_noise,
                 "also fit [factor_noise] by maximum likelihood of the innovations");
+  cmd->add_flag("--fit-offsets", args->fit_offsets,
+                "also fit constant steering, yaw-rate and a_y offsets as nuisance parameters");
+  cmd->add_flag("--fit-inertia", args->fit_inertia, "also fit the yaw inertia J_z");
   cmd->add_flag("--keep-stiffness", args->keep_stiffness, "do not fit Cf, Cr");
   cmd->callback([args]() { run(*args); });
 }

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "sideslip/core/offset_smoother.hpp"
 #include "sideslip/core/sideslip.hpp"
 
 namespace sideslip::host {
@@ -60,6 +61,36 @@ void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
   }
 }
 
+template <typename Scalar, std::size_t M>
+void run_offset(const core::EstimatorConfig<Scalar>& cfg, const core::OffsetNoise<Scalar>& on,
+                const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+                std::vector<EstimateRow>* rows) {
+  auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, M>>();
+  if (s->configure(cfg, on) != core::kStatusOk) throw_config(s->check());
+  for (std::size_t n = 0; n < samples.size(); ++n) {
+    const core::OffsetSmootherOutput<Scalar> out = s->step(samples[n]);
+    const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
+    for (std::size_t l = 0; l <= deepest; ++l) {
+      core::OffsetEstimate<Scalar> e;
+      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(e.estimate, out.status);
+    }
+  }
+}
+
+template <typename Scalar, std::size_t M = 1>
+void dispatch_offset(std::size_t window, const core::EstimatorConfig<Scalar>& cfg,
+                     const core::OffsetNoise<Scalar>& on,
+                     const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+                     std::vector<EstimateRow>* rows) {
+  if constexpr (M <= kMaxWindow) {
+    if (window == M) {
+      run_offset<Scalar, M>(cfg, on, samples, lag, rows);
+    } else {
+      dispatch_offset<Scalar, M + 1>(window, cfg, on, samples, lag, rows);
+    }
+  }
+}
+
 template <typename Scalar, std::size_t M = 1>
 void dispatch_window(std::size_t window, const core::EstimatorConfig<Scalar>& cfg,
                      const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
@@ -84,7 +115,14 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
   switch (opt.kind) {
     case EstimatorKind::kFixedLag: {
       const std::size_t lag = opt.lag.value_or(opt.window - 1);
-      dispatch_window<Scalar>(opt.window, cfg, samples, lag, &rows);
+      if (opt.offset_walk_mps2) {
+        core::OffsetNoise<Scalar> on;
+        on.offset_walk_mps2 = static_cast<Scalar>(*opt.offset_walk_mps2);
+        on.offset_initial_mps2 = static_cast<Scalar>(opt.offset_initial_mps2);
+        dispatch_offset<Scalar>(opt.window, cfg, on, samples, lag, &rows);
+      } else {
+        dispatch_window<Scalar>(opt.window, cfg, samples, lag, &rows);
+      }
       break;
     }
     case EstimatorKind::kKalman: {
@@ -139,6 +177,10 @@ std::string describe(const RunOptions& o) {
       return "batch";
     case EstimatorKind::kFixedLag:
       break;
+  }
+  if (o.offset_walk_mps2) {
+    return fmt::format("fgls-offset(sb={:g}) M={} lag={}", *o.offset_walk_mps2, o.window,
+                       o.lag.value_or(o.window - 1));
   }
   return fmt::format("fgls-{} M={} lag={}",
                      o.prior_mode == core::PriorMode::kPaper ? "paper" : "marginal", o.window,

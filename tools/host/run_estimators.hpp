@@ -21,6 +21,11 @@ struct RunOptions {
   std::size_t window{5};           // fixed-lag window length M (1..20)
   std::optional<std::size_t> lag;  // default M - 1 (the window start)
   bool use_float{false};           // run the float instantiation (as on Cortex-M4F)
+  // Fixed-lag only: when set, the 3-state [beta, r, b_ay] smoother with a
+  // random-walk lateral-acceleration offset of this sigma per sample
+  // (core/offset_smoother.hpp; always exact marginalisation).
+  std::optional<double> offset_walk_mps2;
+  double offset_initial_mps2{1.0};
 };
 
 constexpr std::size_t kMaxWindow = 20;

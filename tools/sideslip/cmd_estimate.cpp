@@ -23,6 +23,7 @@ struct EstimateArgs {
   std::string prior_mode = "paper";
   std::optional<std::size_t> lag;
   bool use_float = false;
+  std::optional<double> offset_walk;
   std::string output;
   NoiseOverrides noise;
 };
@@ -40,6 +41,7 @@ void run(const EstimateArgs& a) {
   opt.window = a.window;
   opt.lag = a.lag;
   opt.use_float = a.use_float;
+  opt.offset_walk_mps2 = a.offset_walk;
   const auto rows = host::run_estimator(vehicle, data.samples<double>(), opt);
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),
@@ -67,6 +69,9 @@ void register_estimate_command(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "marginal"}));
   cmd->add_option("--lag", args->lag, "report each sample at this lag (default M-1)");
   cmd->add_flag("--float", args->use_float, "run the float build of the estimator");
+  cmd->add_option("--ay-offset-walk", args->offset_walk,
+                  "fgls: 3-state smoother with a random-walk a_y offset of this sigma per sample "
+                  "(m/s^2; exact marginalisation)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   add_noise_overrides(cmd, &args->noise);
   cmd->callback([args]() { run(*args); });

@@ -1,6 +1,7 @@
 // sideslip eval: the RMSE table of every estimator on a drive with beta_true.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,10 +21,11 @@ struct EvalArgs {
   std::string vehicle;
   std::string json;
   std::size_t window = 5;
+  std::optional<double> offset_walk;
   NoiseOverrides noise;
 };
 
-std::vector<host::RunOptions> standard_runs(std::size_t window) {
+std::vector<host::RunOptions> standard_runs(std::size_t window, std::optional<double> offset_walk) {
   std::vector<host::RunOptions> runs;
   host::RunOptions kf;
   kf.kind = host::EstimatorKind::kKalman;
@@ -42,6 +44,13 @@ std::vector<host::RunOptions> standard_runs(std::size_t window) {
   host::RunOptions batch;
   batch.kind = host::EstimatorKind::kBatch;
   runs.push_back(batch);
+  if (offset_walk) {
+    host::RunOptions o0 = m0;
+    o0.offset_walk_mps2 = offset_walk;
+    runs.push_back(o0);
+    o0.lag = window - 1;
+    runs.push_back(o0);
+  }
   return runs;
 }
 
@@ -56,7 +65,7 @@ void run(const EvalArgs& a) {
   const auto samples = data.samples<double>();
   const auto spans = host::evaluation_spans(data.size());
   std::vector<host::Scores> all;
-  for (const host::RunOptions& opt : standard_runs(a.window)) {
+  for (const host::RunOptions& opt : standard_runs(a.window, a.offset_walk)) {
     const auto rows = host::run_estimator(vehicle, samples, opt);
     all.push_back(host::score(host::describe(opt), rows, data.beta_true_rad, data.yaw_rate_radps));
   }
@@ -97,6 +106,8 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--json", args->json, "also write the table as JSON");
   cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
+  cmd->add_option("--ay-offset-walk", args->offset_walk,
+                  "also run the 3-state smoother with this a_y offset random walk (m/s^2)");
   add_noise_overrides(cmd, &args->noise);
   cmd->callback([args]() { run(*args); });
 }

@@ -1,0 +1,267 @@
+// The simulator against hand-computed references: Magic Formula values, the
+// PRNG's reference sequence, steady-state circle kinematics (r = u/R,
+// a_y = u^2/R from the driven path), the analytic linear steady-state
+// sideslip, determinism and the vehicle-file tables it reads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Dense>
+
+#include "host/simulator.hpp"
+#include "host/vehicle_file.hpp"
+
+namespace {
+
+using sideslip::host::ManoeuvreKind;
+using sideslip::host::ManoeuvreSpec;
+
+sideslip::host::VehicleFile sedan() {
+  return sideslip::host::load_vehicle_file(std::filesystem::path(SIDESLIP_SOURCE_DIR) /
+                                           "vehicles/demo_sedan.toml");
+}
+
+// No sensor errors and no roll: the measured signals are the truth.
+sideslip::host::VehicleFile ideal_sedan() {
+  auto v = sedan();
+  v.sensors = sideslip::host::SensorSettings{};
+  for (auto* c :
+       {&v.sensors.speed, &v.sensors.lateral_accel, &v.sensors.yaw_rate, &v.sensors.steering}) {
+    c->cycle_s = 0.01;
+  }
+  v.simulation.roll_gradient_radpmps2 = 0.0;
+  return v;
+}
+
+// Values computed by hand (Python math, an independent implementation) for
+// B = 10, C = 1.9, E = 0.97, mu = 1, Fz = 4000 N.
+TEST(MagicFormula, HandComputedValues) {
+  const sideslip::host::TyreAxle a{10.0, 1.9, 0.97, 1.0};
+  EXPECT_NEAR(sideslip::host::magic_formula(a, 0.01, 4000.0), 750.5870210460914, 1e-9);
+  EXPECT_NEAR(sideslip::host::magic_formula(a, 0.05, 4000.0), 2942.4773502829075, 1e-9);
+  EXPECT_NEAR(sideslip::host::magic_formula(a, 0.1, 4000.0), 3823.3684123365647, 1e-9);
+  EXPECT_NEAR(sideslip::host::magic_formula(a, -0.2, 4000.0), -3996.7109425667663, 1e-9);
+  EXPECT_EQ(sideslip::host::magic_formula(a, 0.0, 4000.0), 0.0);
+  // Slope at zero is B C D; with E = 0 the peak D is reached at B a = tan(pi / (2 C)).
+  const double h = 1e-7;
+  EXPECT_NEAR(sideslip::host::magic_formula(a, h, 4000.0) / h, 10.0 * 1.9 * 4000.0, 1e-2);
+  const sideslip::host::TyreAxle e0{10.0, 1.9, 0.0, 0.8};
+  const double peak_alpha = std::tan(3.14159265358979323846 / (2.0 * 1.9)) / 10.0;
+  EXPECT_NEAR(sideslip::host::magic_formula(e0, peak_alpha, 4000.0), 0.8 * 4000.0, 1e-9);
+}
+
+// xoshiro256** seeded by splitmix64(0): the state's first word is splitmix64's
+// published first output, the next values from a Python transcription of
+// the reference C code.
+TEST(Prng, ReferenceSequence) {
+  sideslip::host::Prng p(0);
+  EXPECT_EQ(p.next_u64(), 11091344671253066420ULL);
+  EXPECT_EQ(p.next_u64(), 13793997310169335082ULL);
+  EXPECT_EQ(p.next_u64(), 1900383378846508768ULL);
+}
+
+TEST(Prng, NormalHasUnitVariance) {
+  sideslip::host::Prng p(42);
+  const int n = 400000;
+  double s = 0;
+  double s2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = p.normal();
+    s += x;
+    s2 += x * x;
+  }
+  const double mean = s / n;
+  const double var = s2 / n - mean * mean;
+  // 5-sigma bounds of the sample mean (1/sqrt(n)) and variance (sqrt(2/n)).
+  EXPECT_LT(std::fabs(mean), 5.0 / std::sqrt(n));
+  EXPECT_LT(std::fabs(var - 1.0), 5.0 * std::sqrt(2.0 / n));
+}
+
+// Circle fit (Kasa): x^2 + y^2 + D x + E y + F = 0 by least squares.
+double fitted_radius(const std::vector<sideslip::host::TruthRow>& rows, std::size_t from) {
+  const auto n = static_cast<Eigen::Index>(rows.size() - from);
+  Eigen::MatrixXd a(n, 3);
+  Eigen::VectorXd b(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = rows[from + static_cast<std::size_t>(i)];
+    a(i, 0) = r.x_m;
+    a(i, 1) = r.y_m;
+    a(i, 2) = 1.0;
+    b(i) = -(r.x_m * r.x_m + r.y_m * r.y_m);
+  }
+  const Eigen::Vector3d p = a.colPivHouseholderQr().solve(b);
+  return std::sqrt(p(0) * p(0) / 4.0 + p(1) * p(1) / 4.0 - p(2));
+}
+
+TEST(Simulator, SteadyStateCircleKinematics) {
+  ManoeuvreSpec m;
+  m.kind = ManoeuvreKind::kCircle;
+  m.speed_mps = 15.0;
+  m.steer_amplitude_rad = 0.04;
+  m.steer_ramp_radps = 0.0;
+  m.duration_s = 40.0;
+  const auto d = sideslip::host::simulate(ideal_sedan(), m);
+  const std::size_t from = d.truth.size() - 1500;  // last 15 s (about half of the circle)
+  const double radius = fitted_radius(d.truth, from);
+  const auto& last = d.truth.back();
+  EXPECT_NEAR(last.u_mps, 15.0, 1e-9);
+  EXPECT_NEAR(last.yaw_rate_radps, last.u_mps / radius, 0.005 * last.yaw_rate_radps);
+  EXPECT_NEAR(last.lateral_accel_mps2, last.u_mps * last.u_mps / radius,
+              0.005 * last.lateral_accel_mps2);
+  // Sanity on the size of the circle: about (L + K u^2) / delta.
+  EXPECT_GT(radius, 60.0);
+  EXPECT_LT(radius, 120.0);
+}
+
+TEST(Simulator, LinearRangeSteadyStateBetaIsAnalytic) {
+  const auto v = ideal_sedan();
+  ManoeuvreSpec m;
+  m.kind = ManoeuvreKind::kCircle;
+  m.speed_mps = 20.0;
+  m.steer_amplitude_rad = 0.005;
+  m.steer_ramp_radps = 0.0;
+  m.duration_s = 20.0;
+  const auto d = sideslip::host::simulate(v, m);
+  // Linear single-track at the tyres' slope at static load (Mitschke):
+  // r = u delta / (L + K u^2),  beta = delta (lr - m lf u^2 / (Cr L)) / (L + K u^2).
+  const double g = sideslip::host::kGravity;
+  const double mass = 1500.0;
+  const double lf = 1.2;
+  const double lr = 1.5;
+  const double l = lf + lr;
+  const double cf = 8.5 * 1.9 * 1.0 * mass * g * lr / l;
+  const double cr = 10.5 * 1.9 * 1.0 * mass * g * lf / l;
+  const double u = 20.0;
+  const double k = mass / l * (lr / cf - lf / cr);
+  const double delta = 0.005;
+  const double r_ss = u * delta / (l + k * u * u);
+  const double beta_ss = delta * (lr - mass * lf * u * u / (cr * l)) / (l + k * u * u);
+  const auto& last = d.truth.back();
+  EXPECT_NEAR(last.yaw_rate_radps, r_ss, 0.01 * std::fabs(r_ss));
+  EXPECT_NEAR(last.beta_rad, beta_ss, 0.01 * std::fabs(beta_ss));
+  // Hand numbers for this car: r = 0.03144 rad/s, beta = -0.000856 rad.
+  EXPECT_NEAR(r_ss, 0.03144, 5e-5);
+  EXPECT_NEAR(beta_ss, -0.000856, 5e-6);
+}
+
+std::string folder_bytes(const std::filesystem::path& dir) {
+  std::string all;
+  for (const char* f :
+       {"t.txt", "vx.txt", "ayCG.txt", "yawRate.txt", "delta.txt", "beta_true.txt", "truth.csv"}) {
+    std::ifstream in(dir / f, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    all += ss.str();
+  }
+  return all;
+}
+
+TEST(Simulator, DeterministicOutputBytes) {
+  const auto tmp = std::filesystem::temp_directory_path() / "sideslip_sim_det";
+  std::filesystem::remove_all(tmp);
+  ManoeuvreSpec m;
+  m.kind = ManoeuvreKind::kSineWithDwell;
+  sideslip::host::write_simulated_drive(tmp / "a", sideslip::host::simulate(sedan(), m));
+  sideslip::host::write_simulated_drive(tmp / "b", sideslip::host::simulate(sedan(), m));
+  const std::string a = folder_bytes(tmp / "a");
+  EXPECT_GT(a.size(), 10000U);
+  EXPECT_EQ(a, folder_bytes(tmp / "b"));
+  std::filesystem::remove_all(tmp);
+}
+
+TEST(Simulator, SensorModelsApplyBiasQuantumAndDelay) {
+  auto v = ideal_sedan();
+  v.sensors.yaw_rate.bias = 0.01;
+  v.sensors.yaw_rate.quantum = 0.001;
+  v.sensors.steering.delay_s = 0.05;
+  ManoeuvreSpec m;
+  m.kind = ManoeuvreKind::kStepSteer;
+  const auto d = sideslip::host::simulate(v, m);
+  for (std::size_t k = 0; k < d.truth.size(); ++k) {
+    const double r = d.measured.yaw_rate_radps[k];
+    // Quantised to 0.001 rad/s, and within half a quantum of truth + bias.
+    EXPECT_NEAR(r / 0.001, std::round(r / 0.001), 1e-6);
+    EXPECT_NEAR(r, d.truth[k].yaw_rate_radps + 0.01, 0.0005 + 1e-12);
+    if (k >= 5) {
+      EXPECT_DOUBLE_EQ(d.measured.steering_angle_rad[k], d.truth[k - 5].steering_rad);
+    }
+  }
+}
+
+TEST(Simulator, EveryManoeuvreRunsWithinRange) {
+  for (auto k : {ManoeuvreKind::kCircle, ManoeuvreKind::kStepSteer, ManoeuvreKind::kSineWithDwell,
+                 ManoeuvreKind::kLaneChange, ManoeuvreKind::kLap}) {
+    ManoeuvreSpec m;
+    m.kind = k;
+    const auto d = sideslip::host::simulate(sedan(), m);
+    ASSERT_GT(d.truth.size(), 500U) << sideslip::host::manoeuvre_name(k);
+    double peak = 0;
+    for (const auto& r : d.truth) peak = std::max(peak, std::fabs(r.lateral_accel_mps2));
+    EXPECT_GT(peak, 2.0) << sideslip::host::manoeuvre_name(k);
+    EXPECT_LT(peak, 1.0 * sideslip::host::kGravity + 0.5) << sideslip::host::manoeuvre_name(k);
+  }
+}
+
+TEST(Simulator, LaneChangeFollowsTheOffsetLane) {
+  ManoeuvreSpec m;
+  m.kind = ManoeuvreKind::kLaneChange;
+  const auto d = sideslip::host::simulate(ideal_sedan(), m);
+  // In the offset lane (x 50..65 m) the car is within 0.5 m of y = 3.5 m.
+  int in_lane = 0;
+  for (const auto& r : d.truth) {
+    if (r.x_m > 50.0 && r.x_m < 65.0) {
+      EXPECT_NEAR(r.y_m, 3.5, 0.5) << "x " << r.x_m;
+      ++in_lane;
+    }
+  }
+  EXPECT_GT(in_lane, 50);
+}
+
+TEST(Simulator, MissingTyreTableIsAnError) {
+  auto v = sedan();
+  v.has_tyre = false;
+  ManoeuvreSpec m;
+  EXPECT_THROW(sideslip::host::simulate(v, m), sideslip::host::InputError);
+}
+
+TEST(VehicleFileTables, SedanRoundTripsWithSimulatorTables) {
+  const auto v = sedan();
+  EXPECT_TRUE(v.has_tyre && v.has_simulation && v.has_sensors);
+  EXPECT_DOUBLE_EQ(v.tyre.rear.b, 10.5);
+  EXPECT_DOUBLE_EQ(v.sensors.yaw_rate.noise, 0.004);
+  const std::string t = sideslip::host::to_toml(v);
+  EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
+}
+
+void expect_error(const std::string& toml, const std::string& needle) {
+  const std::string base =
+      "[vehicle]\nmass_kg = 1500\nyaw_inertia_kgm2 = 2500\ncog_to_front_axle_m = 1.2\n"
+      "cog_to_rear_axle_m = 1.5\ncornering_stiffness_front_npr = 1e5\n"
+      "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
+  try {
+    sideslip::host::parse_vehicle_toml(base + toml, "x.toml");
+    ADD_FAILURE() << "accepted: " << toml;
+  } catch (const sideslip::host::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(VehicleFileTables, BadKeysAreNamed) {
+  expect_error("[tyre]\nfront_b = 8\n", "missing key 'tyre.front_c'");
+  expect_error(
+      "[tyre]\nfront_b = 8\nfront_c = 1.9\nfront_e = 0\nfront_mu = 1\nrear_b = 8\nrear_c = "
+      "1.9\nrear_e = 0\nrear_mu = 1\nrear_d = 3\n",
+      "x.toml:18: unknown key 'tyre.rear_d'");
+  expect_error("[sensors]\nyaw_rate_noise_rads = 0.1\n",
+               "x.toml:10: unknown key 'sensors.yaw_rate_noise_rads'");
+  expect_error("[sensors]\nspeed_cycle_s = 0\n", "key 'sensors.speed_cycle_s' must be in");
+  expect_error("[simulation]\nintegration_step_s = 0.003\n",
+               "key 'simulation.integration_step_s' must be in [1e-5, 0.01] s and divide");
+  expect_error("[simulation]\nseed = 1.5\n", "key 'simulation.seed' must be an integer");
+  expect_error("[simulation]\nsteps = 1\n", "unknown key 'simulation.steps'");
+}
+
+}  // namespace

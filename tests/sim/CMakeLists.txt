@@ -1,4 +1,4 @@
-add_executable(sim_tests test_simulator.cpp test_calibration.cpp)
+add_executable(sim_tests test_simulator.cpp test_calibration.cpp test_offset_smoother.cpp)
 target_link_libraries(sim_tests PRIVATE sideslip_host sideslip_core GTest::gtest_main)
 target_include_directories(sim_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)
 target_compile_definitions(sim_tests PRIVATE ${SIDESLIP_TEST_DEFINES})

@@ -86,6 +86,12 @@ std::map<std::string, RunOptions> standard_runs() {
   RunOptions batch;
   batch.kind = EstimatorKind::kBatch;
   r["batch"] = batch;
+  // 3-state smoother, a_y offset random walk 1e-4 m/s^2 per sample (chosen on the first half).
+  RunOptions o0 = m0;
+  o0.offset_walk_mps2 = 1e-4;
+  r["fgls_offset_lag0"] = o0;
+  o0.lag = 4;
+  r["fgls_offset_lag4"] = o0;
   return r;
 }
 
@@ -146,7 +152,7 @@ TEST(StanfordCalibrated, MatchesCheckedInExpectedTableAndTargets) {
     }
     ++checked;
   }
-  EXPECT_EQ(checked, 9);
+  EXPECT_EQ(checked, 11);
   // The targets on the held-out half: <= 0.50 deg at lag 0 and
   // <= 0.45 deg with a lag of at most 4 samples (lag 1 here).
   EXPECT_LE(got["fgls_marginal_lag0"].beta_rmse_deg[1], 0.50);

@@ -1,0 +1,160 @@
+// The 3-state [beta, r, b_ay] smoother against an independent dense
+// least-squares solve of the same factor graph (Eigen LDLT on the full
+// normal equations, covariance from the dense inverse), and against the
+// 2-state smoother when the offset is pinned to zero.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "sideslip/core/fixed_lag_smoother.hpp"
+#include "sideslip/core/offset_smoother.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using sideslip::core::Sample;
+
+// A deterministic drive: speed and steering sweeps, a_y with a slow offset.
+std::vector<Sample<double>> drive(std::size_t n) {
+  std::vector<Sample<double>> s(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = 0.01 * static_cast<double>(k);
+    s[k].speed_mps = 20.0 + 5.0 * std::sin(0.3 * t);
+    s[k].steering_angle_rad = 0.03 * std::sin(1.7 * t) + 0.01 * std::sin(5.3 * t);
+    s[k].yaw_rate_radps = 0.2 * std::sin(1.7 * t - 0.2) + 0.002 * std::cos(37.0 * t);
+    s[k].lateral_accel_mps2 = 4.0 * std::sin(1.7 * t - 0.25) + 0.3 + 0.05 * std::cos(23.0 * t);
+  }
+  return s;
+}
+
+struct Dense {
+  Eigen::VectorXd x;
+  Eigen::MatrixXd cov;
+};
+
+// Batch of samples 0..k (states 0..k), built row by row from the factor list.
+Dense dense_solve(const sideslip::core::EstimatorConfig<double>& cfg,
+                  const sideslip::core::OffsetNoise<double>& on,
+                  const std::vector<Sample<double>>& s, std::size_t k) {
+  const auto c = sideslip::core::ModelConstants<double>::make(cfg.vehicle, cfg.sample_period_s);
+  const auto n = static_cast<Eigen::Index>(3 * (k + 1));
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  auto add = [&](const Eigen::VectorXd& row, double rhs) {  // row . x = rhs (whitened)
+    h += row * row.transpose();
+    g += row * rhs;
+  };
+  const auto& nz = cfg.noise;
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    Eigen::VectorXd row = Eigen::VectorXd::Zero(n);
+    const double sig = i == 2 ? on.offset_initial_mps2 : nz.initial_prior;
+    row(i) = 1.0 / sig;
+    add(row, 0.0);
+  }
+  for (std::size_t j = 0; j <= k; ++j) {
+    const auto b = static_cast<Eigen::Index>(3 * j);
+    Eigen::VectorXd row = Eigen::VectorXd::Zero(n);
+    row(b + 1) = 1.0 / nz.yaw_rate_meas_radps;
+    add(row, s[j].yaw_rate_radps / nz.yaw_rate_meas_radps);
+    const auto hr = sideslip::core::lateral_accel_row(c, s[j].speed_mps);
+    row.setZero();
+    row(b) = hr(0) / nz.lateral_accel_mps2;
+    row(b + 1) = hr(1) / nz.lateral_accel_mps2;
+    row(b + 2) = 1.0 / nz.lateral_accel_mps2;
+    add(row, (s[j].lateral_accel_mps2 - c.front_stiffness_over_mass * s[j].steering_angle_rad) /
+                 nz.lateral_accel_mps2);
+    if (j == 0) continue;
+    const auto t = sideslip::core::discrete_transition(c, s[j - 1].speed_mps);
+    const auto p = b - 3;
+    for (int r = 0; r < 2; ++r) {
+      const double sig = r == 0 ? nz.beta_dynamics_rad : nz.yaw_rate_dynamics_radps;
+      row.setZero();
+      row(b + r) = 1.0 / sig;
+      row(p) = -t.f(r, 0) / sig;
+      row(p + 1) = -t.f(r, 1) / sig;
+      add(row, t.g(r) * s[j - 1].steering_angle_rad / sig);
+    }
+    row.setZero();
+    row(b + 2) = 1.0 / on.offset_walk_mps2;
+    row(p + 2) = -1.0 / on.offset_walk_mps2;
+    add(row, 0.0);
+  }
+  Dense d;
+  d.x = h.ldlt().solve(g);
+  d.cov = h.inverse();
+  return d;
+}
+
+TEST(OffsetSmoother, LagsEqualTheDenseBatchSolution) {
+  auto cfg = sideslip::test::ferrari_config<double>(sideslip::core::PriorMode::kMarginal);
+  cfg.noise.lateral_accel_mps2 = 0.5;  // make the offset observable
+  sideslip::core::OffsetNoise<double> on;
+  on.offset_walk_mps2 = 0.01;
+  on.offset_initial_mps2 = 1.0;
+  const auto s = drive(120);
+  sideslip::core::OffsetFixedLagSmoother<double, 5> sm;
+  ASSERT_EQ(sm.configure(cfg, on), sideslip::core::kStatusOk);
+  int checked = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto out = sm.step(s[k]);
+    ASSERT_TRUE(sideslip::core::is_valid(out.status));
+    if (k % 17 != 3 || k < 4) continue;
+    const Dense d = dense_solve(cfg, on, s, k);
+    for (std::size_t lag : {std::size_t{0}, std::size_t{4}}) {
+      sideslip::core::OffsetEstimate<double> e;
+      ASSERT_TRUE(sm.estimate_at_lag(lag, &e));
+      const auto b = static_cast<Eigen::Index>(3 * (k - lag));
+      EXPECT_NEAR(e.estimate.state.beta_rad, d.x(b), 1e-9) << k << " lag " << lag;
+      EXPECT_NEAR(e.estimate.state.yaw_rate_radps, d.x(b + 1), 1e-9) << k;
+      EXPECT_NEAR(e.lateral_accel_offset_mps2, d.x(b + 2), 1e-8) << k;
+      EXPECT_NEAR(e.estimate.beta_sigma_rad, std::sqrt(d.cov(b, b)), 1e-9) << k;
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 6);
+}
+
+TEST(OffsetSmoother, PinnedOffsetEqualsTwoStateSmoother) {
+  const auto cfg = sideslip::test::ferrari_config<double>(sideslip::core::PriorMode::kMarginal);
+  sideslip::core::OffsetNoise<double> on;
+  on.offset_walk_mps2 = 1e-9;
+  on.offset_initial_mps2 = 1e-9;
+  const auto s = drive(400);
+  sideslip::core::OffsetFixedLagSmoother<double, 5> a;
+  sideslip::core::FixedLagSmoother<double, 5> b;
+  ASSERT_EQ(a.configure(cfg, on), sideslip::core::kStatusOk);
+  ASSERT_EQ(b.configure(cfg), sideslip::core::kStatusOk);
+  for (const auto& x : s) {
+    a.step(x);
+    b.step(x);
+    sideslip::core::OffsetEstimate<double> ea;
+    sideslip::core::Estimate<double> eb;
+    ASSERT_TRUE(a.estimate_at_lag(0, &ea));
+    ASSERT_TRUE(b.estimate_at_lag(0, &eb));
+    EXPECT_NEAR(ea.estimate.state.beta_rad, eb.state.beta_rad, 1e-9);
+    EXPECT_NEAR(ea.estimate.beta_sigma_rad, eb.beta_sigma_rad, 1e-9);
+  }
+}
+
+TEST(OffsetSmoother, LowSpeedAndInvalidConfig) {
+  const auto cfg = sideslip::test::ferrari_config<double>(sideslip::core::PriorMode::kMarginal);
+  sideslip::core::OffsetNoise<double> bad;
+  bad.offset_walk_mps2 = -1.0;
+  sideslip::core::OffsetFixedLagSmoother<double, 5> sm;
+  EXPECT_EQ(sm.configure(cfg, bad), sideslip::core::kStatusInvalidConfig);
+  EXPECT_STREQ(sm.check().bad_field, "offset_walk_mps2");
+  ASSERT_EQ(sm.configure(cfg, sideslip::core::OffsetNoise<double>{}), sideslip::core::kStatusOk);
+  Sample<double> slow;
+  slow.speed_mps = 1.0;
+  slow.steering_angle_rad = 0.1;
+  const auto out = sm.step(slow);
+  EXPECT_TRUE(out.status & sideslip::core::kStatusLowSpeed);
+  sideslip::core::OffsetEstimate<double> e;
+  ASSERT_TRUE(sm.estimate_at_lag(0, &e));
+  EXPECT_NEAR(e.estimate.state.beta_rad, std::atan(1.07 / 2.4 * std::tan(0.1)), 1e-6);
+}
+
+}  // namespace

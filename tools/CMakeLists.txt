@@ -23,6 +23,7 @@ add_executable(sideslip
   sideslip/cmd_simulate.cpp
   sideslip/cmd_calibrate.cpp
   sideslip/cmd_consistency.cpp
+  sideslip/cmd_tune.cpp
   sideslip/noise_overrides.cpp)
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)

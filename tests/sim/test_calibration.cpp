@@ -152,7 +152,7 @@ TEST(StanfordCalibrated, MatchesCheckedInExpectedTableAndTargets) {
     }
     ++checked;
   }
-  EXPECT_EQ(checked, 11);
+  EXPECT_EQ(checked, 10);
   // The targets on the held-out half: <= 0.50 deg at lag 0 and
   // <= 0.45 deg with a lag of at most 4 samples (lag 1 here).
   EXPECT_LE(got["fgls_marginal_lag0"].beta_rmse_deg[1], 0.50);
@@ -181,6 +181,33 @@ TEST(SimulatedDrives, MatchCheckedInExpectedTable) {
     ++checked;
   }
   EXPECT_EQ(checked, 25);
+}
+
+}  // namespace
+
+namespace {
+
+// vehicles/ferrari_250lm_tuned.toml: the calibrated file with its factor
+// noise tuned by `sideslip tune --lag 4` on the first half only.
+TEST(StanfordTuned, MatchesCheckedInExpectedTableAndTargets) {
+  SIDESLIP_REQUIRE_STANFORD();
+  const auto data = sideslip::host::load_dataset(sideslip::test::stanford_dir());
+  const auto v = sideslip::host::load_vehicle_file(source("vehicles/ferrari_250lm_tuned.toml"));
+  auto runs = standard_runs();
+  std::map<std::string, sideslip::host::Scores> got;
+  int checked = 0;
+  for (const auto& [name, f] : read_table("tests/sim/expected/stanford_tuned_rmse.csv")) {
+    ASSERT_TRUE(runs.count(name)) << name;
+    const auto rows = sideslip::host::run_estimator(v, data.samples<double>(), runs[name]);
+    got[name] = sideslip::host::score(name, rows, data.beta_true_rad, data.yaw_rate_radps);
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_NEAR(got[name].beta_rmse_deg[i], f[i], 0.005) << name << " span " << i;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+  EXPECT_LE(got["fgls_marginal_lag0"].beta_rmse_deg[1], 0.50);
+  EXPECT_LE(got["fgls_marginal_lag4"].beta_rmse_deg[1], 0.45);
 }
 
 }  // namespace

@@ -5,8 +5,8 @@ Usage:
   python3 tools/plot/figures.py OUT_DIR [--stanford DIR] [--sim DIR ...]
 
 --stanford DIR: a folder with kf.csv, fgls.csv (paper mode, lag 4), batch.csv
-   (authors' parameters) and cal_marginal0.csv, cal_kf.csv (calibrated vehicle
-   file, marginal mode lag 0), as scripts/demo writes them.
+   (authors' parameters) and cal_marginal0.csv (vehicles/ferrari_250lm_tuned.toml,
+   marginal mode lag 0), as scripts/demo writes them.
 --sim DIR: a simulated-manoeuvre folder with kf.csv and fgls.csv (marginal, lag 0)
    and truth.csv (from `sideslip simulate`); one figure per folder.
 Each CSV has the columns of `sideslip estimate` (t_s, beta_rad, ..., beta_sigma_rad,
@@ -103,10 +103,10 @@ def stanford(out, d):
         ax.fill_between(t[a:b], lo, hi, color="tab:blue", alpha=0.2, label="±2σ (marginal covariance)")
         ax.plot(t[a:b], deg(ref[a:b]), "k", lw=1.0, label="measured")
         ax.plot(t[a:b], deg(m0["beta_rad"][a:b]), color="tab:blue", lw=0.9,
-                label=f"factor graph, calibrated, lag 0 (held-out RMSE {rmse_deg(m0['beta_rad'], ref, half):.3f}°)")
+                label=f"factor graph, calibrated + tuned, lag 0 (held-out RMSE {rmse_deg(m0['beta_rad'], ref, half):.3f}°)")
         ax.set_xlabel("t (s)")
         ax.set_ylabel("β (deg)")
-        ax.set_title("calibrated Cf, Cr, Jz (first half only); held-out half, 560-620 s")
+        ax.set_title("Cf, Cr, Jz calibrated and noise tuned on the first half; held-out 560-620 s")
         ax.legend(fontsize=8, loc="lower left")
         ax.grid(alpha=0.3)
         fig.tight_layout()

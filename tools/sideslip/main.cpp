@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   sideslip::cli::register_simulate_command(app);
   sideslip::cli::register_calibrate_command(app);
   sideslip::cli::register_consistency_command(app);
+  sideslip::cli::register_tune_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

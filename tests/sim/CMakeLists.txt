@@ -13,3 +13,18 @@ add_test(NAME cli.simulate_is_deterministic
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/simdeterminism
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_simulate_determinism.cmake)
 set_tests_properties(cli.simulate_is_deterministic PROPERTIES LABELS sim)
+
+# The 3-state smoother allocates nothing (counting malloc/new; not under the
+# sanitizers, which own those symbols) and builds without exceptions and RTTI.
+if(NOT SIDESLIP_SANITIZE)
+  add_executable(sim_offset_no_heap_test test_offset_no_heap.cpp)
+  target_link_libraries(sim_offset_no_heap_test PRIVATE sideslip_core_strict GTest::gtest_main)
+  target_include_directories(sim_offset_no_heap_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)
+  target_compile_definitions(sim_offset_no_heap_test PRIVATE ${SIDESLIP_TEST_DEFINES})
+  sideslip_project_options(sim_offset_no_heap_test)
+  gtest_discover_tests(sim_offset_no_heap_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim)
+endif()
+add_library(sim_offset_noexcept STATIC offset_noexcept_check.cpp)
+target_link_libraries(sim_offset_noexcept PRIVATE sideslip_core_strict)
+target_compile_options(sim_offset_noexcept PRIVATE -fno-exceptions -fno-rtti)
+sideslip_project_options(sim_offset_noexcept)

@@ -1,0 +1,6 @@
+// Compiled with -fno-exceptions -fno-rtti (tests/sim/CMakeLists.txt): the
+// 3-state smoother builds as on the ECU, float and double.
+#include "sideslip/core/offset_smoother.hpp"
+
+template class sideslip::core::OffsetFixedLagSmoother<float, 5>;
+template class sideslip::core::OffsetFixedLagSmoother<double, 5>;

@@ -24,3 +24,9 @@ execute_process(COMMAND "${SIDESLIP}" eval --dataset "${WORK}/ds" --vehicle "${W
 if(rc EQUAL 0 OR NOT err MATCHES "missing key 'vehicle.yaw_inertia_kgm2'")
   message(FATAL_ERROR "bad vehicle file: rc=${rc} err=${err}")
 endif()
+# simulate: a vehicle file without [tyre] is named with the missing table.
+execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${VEHICLE}" --output "${WORK}/sim"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "ferrari_250lm.toml:0: missing table \\[tyre\\]")
+  message(FATAL_ERROR "simulate without [tyre]: rc=${rc} err=${err}")
+endif()

@@ -25,6 +25,12 @@ struct SimulateArgs {
 
 void run(const SimulateArgs& a) {
   host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
+  if (!vehicle.has_tyre) {
+    throw host::InputError(
+        fmt::format("{}:0: missing table [tyre] (simulate needs the Magic Formula per axle; see "
+                    "vehicles/demo_sedan.toml)",
+                    a.vehicle));
+  }
   if (a.seed) {
     if (!(*a.seed >= 0 && *a.seed <= 9007199254740992.0 && *a.seed == std::floor(*a.seed))) {
       throw host::InputError(fmt::format("option --seed: {} is not an integer >= 0", *a.seed));

@@ -9,7 +9,9 @@ add_library(sideslip_host STATIC
   host/run_estimators.cpp
   host/metrics.cpp
   host/csv_output.cpp
-  host/can_drive.cpp)
+  host/can_drive.cpp
+  host/simulator.cpp
+  host/calibration.cpp)
 target_include_directories(sideslip_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sideslip_host PUBLIC sideslip_core sideslip_firmware sideslip_canlog
   sideslip_dbc_parser sideslip_dbc_generated tomlplusplus::tomlplusplus fmt::fmt)
@@ -22,6 +24,10 @@ add_executable(sideslip
   sideslip/cmd_eval.cpp
   sideslip/cmd_convert.cpp
   sideslip/cmd_dbc.cpp
+  sideslip/cmd_simulate.cpp
+  sideslip/cmd_calibrate.cpp
+  sideslip/cmd_consistency.cpp
+  sideslip/cmd_tune.cpp
   sideslip/noise_overrides.cpp)
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)

@@ -17,6 +17,10 @@ int main(int argc, char** argv) {
 #ifdef SIDESLIP_HAVE_SOCKETCAN
   sideslip::cli::register_replay_command(app);
 #endif
+  sideslip::cli::register_simulate_command(app);
+  sideslip::cli::register_calibrate_command(app);
+  sideslip::cli::register_consistency_command(app);
+  sideslip::cli::register_tune_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

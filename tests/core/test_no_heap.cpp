@@ -149,13 +149,12 @@ TEST(NoHeap, EveryEstimatorStepsTheWholeLapWithoutAllocating) {
 template <typename Scalar>
 long count_ecu_allocations(const std::vector<sideslip::canlog::LogFrame>& frames) {
   using App = sideslip::firmware::EcuApplication<Scalar, 5>;
-  static App app;  // static storage: constructing it below must not allocate either
+  static App app;  // static storage; configure() below resets it and must not allocate
   sideslip::firmware::EcuConfig<Scalar> cfg;
   cfg.estimator = sideslip::test::ferrari_config<Scalar>(PriorMode::kMarginal);
   std::uint32_t outputs = 0;
   g_allocations = 0;
   g_counting = true;
-  app = App();
   const Status st = app.configure(cfg);
   for (const auto& f : frames) {
     sideslip::hal::CanFrame out;

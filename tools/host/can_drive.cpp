@@ -156,6 +156,12 @@ EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>
     row.stale_mask = step.input.stale_mask;
     row.estimate_state = static_cast<std::uint8_t>(step.state);
     res.rows.push_back(row);
+    core::Sample<double> in;
+    in.speed_mps = static_cast<double>(step.input.sample.speed_mps);
+    in.steering_angle_rad = static_cast<double>(step.input.sample.steering_angle_rad);
+    in.lateral_accel_mps2 = static_cast<double>(step.input.sample.lateral_accel_mps2);
+    in.yaw_rate_radps = static_cast<double>(step.input.sample.yaw_rate_radps);
+    res.samples.push_back(in);
     const std::size_t n = res.rows.size() - 1;
     auto fill = [&](std::size_t idx, const core::Estimate<Scalar>& e) {
       res.rows[idx].estimate.beta_rad = static_cast<double>(e.state.beta_rad);

@@ -56,6 +56,7 @@ struct EcuRow {
 struct EcuRunResult {
   std::vector<EcuRow> rows;                     // one per step, at the CSV lag
   std::vector<canlog::LogFrame> output_frames;  // what the ECU transmits (at output_lag)
+  std::vector<core::Sample<double>> samples;    // the assembled input of each step (NaN = stale)
   firmware::EcuCounters counters{};
 };
 

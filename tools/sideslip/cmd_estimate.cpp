@@ -52,7 +52,15 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   opt.window = a.window;
   opt.lag = a.lag;
   opt.use_float = a.use_float;
-  const host::EcuRunResult r = host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
+  host::EcuRunResult r = host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
+  if (a.estimator != "fgls") {
+    // kf and batch run on the samples the ECU assembled from the frames.
+    host::RunOptions ro;
+    ro.kind = a.estimator == "kf" ? host::EstimatorKind::kKalman : host::EstimatorKind::kBatch;
+    ro.use_float = a.use_float;
+    const auto est = host::run_estimator(vehicle, r.samples, ro);
+    for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
+  }
   if (!a.output_log.empty()) {
     const std::string tmp = a.output_log + ".tmp";
     canlog::write_candump_file(tmp, r.output_frames);

@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "canlog/candump.hpp"
+#include "host/can_drive.hpp"
 #include "host/simulator.hpp"
 #include "sideslip/commands.hpp"
 
@@ -41,6 +43,9 @@ void run(const SimulateArgs& a) {
   spec.kind = host::parse_manoeuvre(a.manoeuvre);
   const host::SimulatedDrive d = host::simulate(vehicle, spec);
   host::write_simulated_drive(a.output, d);
+  // The same drive as the bus carries it (dbc/sideslip.dbc): the input of the ECU path.
+  canlog::write_candump_file((std::filesystem::path(a.output) / "can.log").string(),
+                             host::convert_to_frames(d.measured, vehicle));
   double beta_max = 0;
   double ay_max = 0;
   for (const host::TruthRow& r : d.truth) {

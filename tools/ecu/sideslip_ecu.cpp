@@ -25,8 +25,12 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 volatile std::sig_atomic_t g_report = 0;
 
-extern "C" void on_stop(int /*sig*/) { g_stop = 1; }
-extern "C" void on_report(int /*sig*/) { g_report = 1; }
+extern "C" void on_stop(int /*sig*/) {
+  g_stop = 1;
+}
+extern "C" void on_report(int /*sig*/) {
+  g_report = 1;
+}
 
 // Same time base as SO_TIMESTAMPNS (CLOCK_REALTIME), in microseconds.
 std::int64_t now_us() {
@@ -63,8 +67,8 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
   }
   sideslip::firmware::EcuConfig<double> cfg;
   cfg.estimator = vehicle.estimator;
-  cfg.estimator.prior_mode =
-      prior_mode == "paper" ? sideslip::core::PriorMode::kPaper : sideslip::core::PriorMode::kMarginal;
+  cfg.estimator.prior_mode = prior_mode == "paper" ? sideslip::core::PriorMode::kPaper
+                                                   : sideslip::core::PriorMode::kMarginal;
   cfg.output_lag = lag;
   cfg.silence_timeout_us = static_cast<std::int64_t>(silence_ms) * 1000;
   auto app = std::make_unique<App>();
@@ -93,7 +97,9 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
   std::fprintf(stderr, "sideslip-ecu: running on %s (prior mode %s, transmit lag %zu)\n",
                iface.c_str(), prior_mode.c_str(), lag);
   bool lost = os == sideslip::hal::CanStatus::kInterfaceLost;
-  if (lost) std::fprintf(stderr, "sideslip-ecu: %s: interface lost: %s\n", iface.c_str(), port.last_error());
+  if (lost)
+    std::fprintf(stderr, "sideslip-ecu: %s: interface lost: %s\n", iface.c_str(),
+                 port.last_error());
   std::uint32_t tx_failed = 0;
   sideslip::hal::TimedCanFrame frames[64];
   auto send = [&](const sideslip::hal::CanFrame& out) {
@@ -104,8 +110,9 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
     const sideslip::hal::CanReceiveResult r = port.receive(frames, 10);
     const bool now_lost = r.status == sideslip::hal::CanStatus::kInterfaceLost;
     if (now_lost != lost) {
-      std::fprintf(stderr, "sideslip-ecu: %s: %s\n", iface.c_str(),
-                   now_lost ? "interface lost, re-opening when it returns" : "interface back, resumed");
+      std::fprintf(
+          stderr, "sideslip-ecu: %s: %s\n", iface.c_str(),
+          now_lost ? "interface lost, re-opening when it returns" : "interface back, resumed");
       lost = now_lost;
     }
     for (std::size_t i = 0; i < r.count; ++i) {

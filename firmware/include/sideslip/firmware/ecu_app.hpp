@@ -153,8 +153,7 @@ class EcuApplication {
         }
         // Hand-wheel angle -> road-wheel angle through the steering ratio.
         assembler_.update(InputSignal::kSteeringAngle,
-                          hal::deg_to_rad(v.steering_angle_deg) / steering_ratio_,
-                          cycle_time_us_);
+                          hal::deg_to_rad(v.steering_angle_deg) / steering_ratio_, cycle_time_us_);
         ++counters_.accepted;
         return stepped;
       }

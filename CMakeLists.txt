@@ -12,6 +12,7 @@ option(SIDESLIP_WERROR "Treat warnings as errors in project code" ON)
 option(SIDESLIP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIDESLIP_BUILD_TOOLS "Build host tools (CLI11, toml++, fmt)" ON)
 option(SIDESLIP_BUILD_TESTS "Build GoogleTest unit tests" ON)
+option(SIDESLIP_BAREMETAL "Build the bare-metal ECU image (firmware/baremetal/; toolchains/cortex-m*.cmake)" OFF)
 option(SIDESLIP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; scripts/run-fuzz)" OFF)
 if(SIDESLIP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SIDESLIP_FUZZ=ON needs clang++ (libFuzzer); configure with "
@@ -24,11 +25,24 @@ include(cmake/ProjectOptions.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+if(SIDESLIP_BAREMETAL)
+  enable_testing()  # the image's qemu tests (firmware/baremetal/); no GoogleTest there
+endif()
 add_subdirectory(core)
 add_subdirectory(hal)
 add_subdirectory(firmware)
 if(SIDESLIP_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
   add_subdirectory(tools)
+endif()
+if(NOT TARGET sideslip_dbc_generated)
+  # Without the host tools (cross builds) the generator is not built: the codec comes from the
+  # checked-in golden copy, which the host build tests byte-identical to the generator output
+  # (dbc.golden_generated_header).
+  configure_file(tests/dbc/golden/sideslip_dbc.hpp
+                 ${CMAKE_BINARY_DIR}/generated/sideslip/dbc/sideslip_dbc.hpp COPYONLY)
+  add_library(sideslip_dbc_generated INTERFACE)
+  target_include_directories(sideslip_dbc_generated INTERFACE ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(sideslip_dbc_generated INTERFACE sideslip_hal)
 endif()
 if(SIDESLIP_BUILD_TESTS)
   enable_testing()

@@ -3,3 +3,8 @@
 add_library(sideslip_firmware INTERFACE)
 target_include_directories(sideslip_firmware INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sideslip_firmware INTERFACE sideslip_core sideslip_hal)
+
+# The bare-metal image (startup, linker script, semihosting) for the MPS2 boards under qemu.
+if(SIDESLIP_BAREMETAL)
+  add_subdirectory(baremetal)
+endif()

@@ -1,12 +1,23 @@
+# Pure core tests (no host library): also built for the cross targets, where the host tools
+# are off, and run there under qemu-user.
 add_executable(core_tests
   test_block_tridiagonal.cpp
   test_factors.cpp
-  test_smoother.cpp
-  test_stanford.cpp)
-target_link_libraries(core_tests PRIVATE sideslip_core sideslip_host GTest::gtest_main)
+  test_smoother.cpp)
+target_link_libraries(core_tests PRIVATE sideslip_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
 sideslip_project_options(core_tests)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
+# The Stanford-data tests read the lap through the host library (tools/).
+if(NOT TARGET sideslip_host)
+  return()
+endif()
+add_executable(core_stanford_tests test_stanford.cpp)
+target_link_libraries(core_stanford_tests PRIVATE sideslip_core sideslip_host GTest::gtest_main)
+target_compile_definitions(core_stanford_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
+sideslip_project_options(core_stanford_tests)
+gtest_discover_tests(core_stanford_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
 # The zero-allocation proof replaces malloc/new; sanitizers own those symbols,
 # so this test exists only in non-sanitizer builds.

@@ -1,3 +1,7 @@
+# Needs the host library (tools/); absent in cross builds (SIDESLIP_BUILD_TOOLS=OFF).
+if(NOT TARGET sideslip_host)
+  return()
+endif()
 add_executable(tools_tests test_inputs.cpp)
 target_link_libraries(tools_tests PRIVATE sideslip_host GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE ${SIDESLIP_TEST_DEFINES})

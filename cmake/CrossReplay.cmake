@@ -1,0 +1,69 @@
+# Replay data of the cross-built ECU programs (firmware/baremetal/, tests/cross/), generated at
+# build time:
+#   lap.log                 `sideslip convert` of the Stanford lap (host CLI, SIDESLIP_HOST_SIDESLIP)
+#   excerpt.log             its first SIDESLIP_REPLAY_FRAMES frames (the embedded log)
+#   replay_frames.cpp       those frames as a const C++ array (flash)
+#   replay_frames_empty.cpp no frames (the image without test data, for the flash budget)
+#   replay_calibration.hpp  the vehicle file as constants
+#   host_double.log / host_float.log
+#                           the host's output frames for the excerpt (`sideslip estimate --log
+#                           excerpt.log --output-log ...` = run_ecu_offline), the bit-exact reference
+# Cross builds have no host tools, so the host CLI is given from a host build (scripts/run-cross).
+set(SIDESLIP_HOST_SIDESLIP "" CACHE FILEPATH "sideslip CLI of a host build (for cross replay data)")
+set(SIDESLIP_REPLAY_FRAMES 21000 CACHE STRING
+    "Frames of the converted lap embedded in the cross programs (21000 = 60 s)")
+set(SIDESLIP_VEHICLE_FILE "${PROJECT_SOURCE_DIR}/vehicles/ferrari_250lm.toml")
+
+# Missing prerequisites stop the configuration with the variable to set (never a silent skip).
+if(NOT EXISTS "${SIDESLIP_STANFORD_DIR}/t.txt")
+  message(FATAL_ERROR "Stanford 250 LM lap missing at '${SIDESLIP_STANFORD_DIR}' (t.txt): the "
+                      "cross replay tests need it; set -DSIDESLIP_STANFORD_DIR=...")
+endif()
+if(NOT SIDESLIP_HOST_SIDESLIP OR NOT EXISTS "${SIDESLIP_HOST_SIDESLIP}")
+  message(FATAL_ERROR "SIDESLIP_HOST_SIDESLIP='${SIDESLIP_HOST_SIDESLIP}' is not the sideslip CLI "
+                      "of a host build (build it first: scripts/run-cross does)")
+endif()
+# tomllib needs Python >= 3.11 (Debian 12's /usr/bin/python3).
+find_program(SIDESLIP_REPLAY_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(SIDESLIP_REPLAY_PYTHON3 python3 REQUIRED)
+
+set(_rd "${CMAKE_BINARY_DIR}/replay")
+set(_gen "${PROJECT_SOURCE_DIR}/firmware/baremetal/gen_replay_data.py")
+set(_dbc "${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc")
+set(_cli "${SIDESLIP_HOST_SIDESLIP}")
+file(MAKE_DIRECTORY "${_rd}")
+set(SIDESLIP_REPLAY_DIR "${_rd}")
+
+add_custom_command(OUTPUT ${_rd}/lap.log
+  COMMAND ${_cli} convert --dataset ${SIDESLIP_STANFORD_DIR} --dbc ${_dbc}
+          --vehicle ${SIDESLIP_VEHICLE_FILE} --output ${_rd}/lap.log
+  DEPENDS ${_cli} ${_dbc} ${SIDESLIP_VEHICLE_FILE} ${SIDESLIP_STANFORD_DIR}/t.txt
+  COMMENT "sideslip convert: Stanford lap -> replay/lap.log" VERBATIM)
+add_custom_command(OUTPUT ${_rd}/excerpt.log ${_rd}/replay_frames.cpp ${_rd}/replay_calibration.hpp
+  COMMAND ${SIDESLIP_REPLAY_PYTHON3} ${_gen} --log ${_rd}/lap.log --frames ${SIDESLIP_REPLAY_FRAMES}
+          --vehicle ${SIDESLIP_VEHICLE_FILE} --excerpt ${_rd}/excerpt.log
+          --cpp ${_rd}/replay_frames.cpp --header ${_rd}/replay_calibration.hpp
+  DEPENDS ${_gen} ${_rd}/lap.log ${SIDESLIP_VEHICLE_FILE}
+  COMMENT "Embedding the first ${SIDESLIP_REPLAY_FRAMES} frames of the lap" VERBATIM)
+add_custom_command(OUTPUT ${_rd}/replay_frames_empty.cpp
+  COMMAND ${SIDESLIP_REPLAY_PYTHON3} ${_gen} --empty --vehicle ${SIDESLIP_VEHICLE_FILE}
+          --cpp ${_rd}/replay_frames_empty.cpp --header ${_rd}/replay_calibration_empty.hpp
+  DEPENDS ${_gen} ${SIDESLIP_VEHICLE_FILE} VERBATIM)
+foreach(_scalar double float)
+  set(_flag "")
+  if(_scalar STREQUAL "float")
+    set(_flag --float)
+  endif()
+  add_custom_command(OUTPUT ${_rd}/host_${_scalar}.log
+    COMMAND ${_cli} estimate --log ${_rd}/excerpt.log --dbc ${_dbc}
+            --vehicle ${SIDESLIP_VEHICLE_FILE} ${_flag} --output ${_rd}/host_${_scalar}.csv
+            --output-log ${_rd}/host_${_scalar}.log
+    DEPENDS ${_cli} ${_rd}/excerpt.log
+    COMMENT "Host reference (x86-64 ${_scalar}): replay/host_${_scalar}.log" VERBATIM)
+endforeach()
+add_custom_target(sideslip_replay_reference ALL
+  DEPENDS ${_rd}/host_double.log ${_rd}/host_float.log ${_rd}/replay_frames.cpp
+          ${_rd}/replay_frames_empty.cpp)
+
+# Compares a program's stdout with a host reference: cmake -P cmake/RunAndCompare.cmake.
+set(SIDESLIP_RUN_AND_COMPARE "${PROJECT_SOURCE_DIR}/cmake/RunAndCompare.cmake")

@@ -1,0 +1,19 @@
+# ctest helper: runs CMD (a ;-list), requires exit status 0, writes its stdout to OUT and
+# requires OUT to equal REFERENCE byte for byte. Prints the first differences on a mismatch.
+# Usage: cmake -DCMD=... -DOUT=... -DREFERENCE=... -P RunAndCompare.cmake
+execute_process(COMMAND ${CMD} OUTPUT_FILE ${OUT} ERROR_VARIABLE err RESULT_VARIABLE rc
+                TIMEOUT 600)
+message("${err}")
+if(NOT rc STREQUAL "0")
+  message(FATAL_ERROR "'${CMD}' exited with '${rc}'")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT} ${REFERENCE} RESULT_VARIABLE diff)
+if(NOT diff STREQUAL "0")
+  # diff (diffutils, in every Debian) names the first differing lines.
+  execute_process(COMMAND diff ${REFERENCE} ${OUT} OUTPUT_VARIABLE d)
+  string(SUBSTRING "${d}" 0 2000 d)
+  message(FATAL_ERROR "${OUT} differs from ${REFERENCE}:\n${d}")
+endif()
+file(STRINGS ${OUT} got)
+list(LENGTH got n_got)
+message(STATUS "${OUT}: ${n_got} lines, identical to ${REFERENCE}")

@@ -1,0 +1,83 @@
+# Bare-metal ECU image for qemu's MPS2 boards (toolchains/cortex-m4f.cmake, cortex-m7.cmake):
+# startup + linker script + semihosting (this folder: the bare-metal platform layer) around the
+# unchanged portable firmware/ application, with the replay data of cmake/CrossReplay.cmake.
+#   sideslip-ecu.elf        the image with the embedded 60 s log excerpt (ctest runs it)
+#   sideslip-ecu-nolog.elf  the same firmware without test data (the flash budget's figure)
+include(${PROJECT_SOURCE_DIR}/cmake/CrossReplay.cmake)
+
+if(NOT SIDESLIP_FIRMWARE_SCALAR MATCHES "^(float|double)$")
+  message(FATAL_ERROR "SIDESLIP_FIRMWARE_SCALAR must be float or double (set by the toolchain)")
+endif()
+
+# Any heap reference fails the link: the wrapped names resolve to __wrap_<name>, which nobody
+# defines. EIGEN_NO_MALLOC alone is only a run-time assert.
+set(_no_heap_symbols malloc free calloc realloc memalign aligned_alloc posix_memalign valloc
+    _malloc_r _free_r _calloc_r _realloc_r _memalign_r _sbrk _sbrk_r
+    _Znwj _Znaj _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZnwjRKSt9nothrow_t _ZnajRKSt9nothrow_t)
+set(SIDESLIP_NO_HEAP_LINK_OPTIONS "")
+foreach(_s IN LISTS _no_heap_symbols)
+  list(APPEND SIDESLIP_NO_HEAP_LINK_OPTIONS "LINKER:--wrap=${_s}")
+endforeach()
+set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
+
+function(sideslip_baremetal_image name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sideslip_baremetal_app)
+  target_link_options(${name} PRIVATE -T ${_ld} ${SIDESLIP_NO_HEAP_LINK_OPTIONS}
+                      LINKER:-Map=$<TARGET_FILE:${name}>.map LINKER:--print-memory-usage)
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_ld})
+  sideslip_project_options(${name})
+endfunction()
+
+# The application and platform code, compiled once for both images. -fstack-usage and
+# -fcallgraph-info=su write <obj>.su / <obj>.ci next to each object for scripts/firmware-budget;
+# -Wstack-usage makes any function frame above 2 KiB an error under -Werror.
+add_library(sideslip_baremetal_app OBJECT main.cpp startup.cpp)
+target_include_directories(sideslip_baremetal_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                         ${SIDESLIP_REPLAY_DIR})
+target_link_libraries(sideslip_baremetal_app PUBLIC sideslip_firmware sideslip_core_strict
+                                                    sideslip_dbc_generated)
+target_compile_definitions(sideslip_baremetal_app PRIVATE
+                           SIDESLIP_FIRMWARE_SCALAR=${SIDESLIP_FIRMWARE_SCALAR})
+target_compile_options(sideslip_baremetal_app PRIVATE -fstack-usage -fcallgraph-info=su
+                       -Wstack-usage=2048)
+sideslip_project_options(sideslip_baremetal_app)
+# replay_calibration.hpp is generated together with the frames.
+set_source_files_properties(main.cpp PROPERTIES OBJECT_DEPENDS
+                            ${SIDESLIP_REPLAY_DIR}/replay_calibration.hpp)
+
+sideslip_baremetal_image(sideslip-ecu ${SIDESLIP_REPLAY_DIR}/replay_frames.cpp)
+sideslip_baremetal_image(sideslip-ecu-nolog ${SIDESLIP_REPLAY_DIR}/replay_frames_empty.cpp)
+
+set(SIDESLIP_QEMU_COMMAND ${SIDESLIP_QEMU_SYSTEM_ARM} -M ${SIDESLIP_QEMU_MACHINE}
+    -cpu ${SIDESLIP_QEMU_CPU} -nographic -monitor none -serial none
+    -semihosting-config enable=on,target=native)
+# For scripts/firmware-budget: how this build runs an image.
+file(WRITE ${CMAKE_BINARY_DIR}/qemu-command.txt "${SIDESLIP_QEMU_COMMAND}\n")
+
+# The image's output frames for the 60 s excerpt equal the x86-64 host's bit for bit
+# (M4F: float vs `sideslip estimate --float`; M7: double vs double).
+add_test(NAME baremetal.replay_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+  COMMAND ${CMAKE_COMMAND} "-DCMD=${SIDESLIP_QEMU_COMMAND};-kernel;$<TARGET_FILE:sideslip-ecu>"
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ecu_${SIDESLIP_FIRMWARE_SCALAR}.log
+          -DREFERENCE=${SIDESLIP_REPLAY_DIR}/host_${SIDESLIP_FIRMWARE_SCALAR}.log
+          -P ${SIDESLIP_RUN_AND_COMPARE})
+set_tests_properties(baremetal.replay_bitexact_${SIDESLIP_FIRMWARE_SCALAR} PROPERTIES TIMEOUT 600)
+
+# Negative control of the heap trap: a program that calls malloc must fail to link with the
+# same options (otherwise the trap proves nothing).
+add_executable(sideslip_heap_trap_probe EXCLUDE_FROM_ALL heap_trap_probe.cpp startup.cpp
+               ${SIDESLIP_REPLAY_DIR}/replay_frames_empty.cpp)
+target_include_directories(sideslip_heap_trap_probe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_options(sideslip_heap_trap_probe PRIVATE -T ${_ld} ${SIDESLIP_NO_HEAP_LINK_OPTIONS})
+add_test(NAME baremetal.heap_trap_negative_control
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target sideslip_heap_trap_probe)
+set_tests_properties(baremetal.heap_trap_negative_control PROPERTIES
+  PASS_REGULAR_EXPRESSION "undefined reference to `__wrap_malloc'")
+
+# Negative control of the diff: the float and double host references differ (in a few frames:
+# the output is quantised to the DBC resolution), so matching one of them is a real check.
+add_test(NAME baremetal.float_and_double_references_differ
+         COMMAND ${CMAKE_COMMAND} -E compare_files ${SIDESLIP_REPLAY_DIR}/host_float.log
+                 ${SIDESLIP_REPLAY_DIR}/host_double.log)
+set_tests_properties(baremetal.float_and_double_references_differ PROPERTIES WILL_FAIL TRUE)

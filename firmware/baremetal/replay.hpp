@@ -1,0 +1,160 @@
+// The ECU replay loop shared by the bare-metal image (main.cpp) and the Linux cross test
+// program (tests/cross/): EcuApplication over the embedded frames, exactly as the host's
+// run_ecu_offline() drives it (on_timer() then on_frame() for every frame, in order), every
+// output frame written as one candump line ("(sec.usec) can0 ID#HEX", as canlog writes it), so
+// the output diffs byte for byte against `sideslip estimate --log ... --output-log`.
+// No printf: newlib-nano's printf allocates and drags in locale code; this formats by hand.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "replay_calibration.hpp"  // generated from the vehicle file
+#include "replay_frames.hpp"
+#include "sideslip/firmware/ecu_app.hpp"
+
+// Marker functions around the measured regions; the instruction counter
+// (scripts/firmware-budget) finds them by symbol in the qemu trace. noinline and
+// externally visible so that neither the call nor its place moves.
+extern "C" {
+void sideslip_mark_cycle_begin();
+void sideslip_mark_cycle_end();
+void sideslip_mark_step_begin();
+void sideslip_mark_step_end();
+}
+
+namespace sideslip::baremetal {
+
+template <typename Scalar>
+firmware::EcuConfig<Scalar> replay_config() {
+  namespace cal = calibration;
+  auto s = [](double x) { return static_cast<Scalar>(x); };  // as estimator_config_as()
+  firmware::EcuConfig<Scalar> c;
+  core::EstimatorConfig<Scalar>& e = c.estimator;
+  e.vehicle.mass_kg = s(cal::k_mass_kg);
+  e.vehicle.yaw_inertia_kgm2 = s(cal::k_yaw_inertia_kgm2);
+  e.vehicle.cog_to_front_axle_m = s(cal::k_cog_to_front_axle_m);
+  e.vehicle.cog_to_rear_axle_m = s(cal::k_cog_to_rear_axle_m);
+  e.vehicle.cornering_stiffness_front_npr = s(cal::k_cornering_stiffness_front_npr);
+  e.vehicle.cornering_stiffness_rear_npr = s(cal::k_cornering_stiffness_rear_npr);
+  e.vehicle.steering_ratio = s(cal::k_steering_ratio);
+  e.noise.beta_dynamics_rad = s(cal::k_beta_dynamics_rad);
+  e.noise.yaw_rate_dynamics_radps = s(cal::k_yaw_rate_dynamics_radps);
+  e.noise.yaw_rate_meas_radps = s(cal::k_yaw_rate_meas_radps);
+  e.noise.lateral_accel_mps2 = s(cal::k_lateral_accel_mps2);
+  e.noise.initial_prior = s(cal::k_initial_prior);
+  e.noise.window_prior = s(cal::k_window_prior);
+  e.limits.min_speed_mps = s(cal::k_min_speed_mps);
+  e.limits.max_speed_mps = s(cal::k_max_speed_mps);
+  e.limits.max_steering_angle_rad = s(cal::k_max_steering_angle_rad);
+  e.limits.max_lateral_accel_mps2 = s(cal::k_max_lateral_accel_mps2);
+  e.limits.max_yaw_rate_radps = s(cal::k_max_yaw_rate_radps);
+  e.sample_period_s = s(cal::k_sample_period_s);
+  e.prior_mode = core::PriorMode::kPaper;  // `sideslip estimate` default
+  c.output_lag = 0;                        // --transmit-lag default
+  c.cycle_us = cal::k_cycle_us;
+  return c;
+}
+
+// One candump line, at most 64 characters with the newline.
+struct LineBuffer {
+  char text[64];
+  std::size_t len{0};
+  void put(char c) {
+    if (len + 1 < sizeof(text)) text[len++] = c;
+  }
+  void decimal(std::uint64_t v, int width) {  // zero-padded to width
+    char digits[20];
+    int n = 0;
+    do {
+      digits[n++] = static_cast<char>('0' + static_cast<int>(v % 10U));
+      v /= 10U;
+    } while (v != 0U && n < 20);
+    for (int i = n; i < width; ++i) put('0');
+    while (n > 0) put(digits[--n]);
+  }
+  void hex(std::uint32_t v, int digits) {
+    static const char kHex[] = "0123456789ABCDEF";
+    for (int i = digits - 1; i >= 0; --i) put(kHex[(v >> (4 * i)) & 0xFU]);
+  }
+  const char* c_str() {
+    text[len] = '\0';
+    return text;
+  }
+};
+
+inline void format_candump(const hal::CanFrame& f, std::int64_t t_us, LineBuffer* b) {
+  const auto t = static_cast<std::uint64_t>(t_us < 0 ? 0 : t_us);
+  b->len = 0;
+  b->put('(');
+  b->decimal(t / 1000000U, 10);
+  b->put('.');
+  b->decimal(t % 1000000U, 6);
+  b->put(')');
+  b->put(' ');
+  for (char c : {'c', 'a', 'n', '0', ' '}) b->put(c);
+  b->hex(f.id, f.extended ? 8 : 3);
+  b->put('#');
+  for (std::size_t i = 0; i < f.len && i < hal::kCanMaxPayload; ++i) b->hex(f.data[i], 2);
+  b->put('\n');
+}
+
+struct ReplayResult {
+  std::uint32_t frames{0};
+  std::uint32_t outputs{0};
+  bool configured{false};
+};
+
+// Replays the first frame_limit frames (all when 0). Write: void(const char* nul_terminated).
+// With measure_step, after each output a second smoother (same config, so the same state)
+// steps the same sample between the step markers: the cost of one estimator step alone.
+// App and smoother are static (the budget counts them as RAM, not stack).
+template <typename Scalar, typename Write>
+ReplayResult replay(Write write, std::size_t frame_limit, bool measure_step) {
+  using App = firmware::EcuApplication<Scalar, 5>;
+  static App app;
+  static typename App::Smoother step_probe;
+  ReplayResult r;
+  const firmware::EcuConfig<Scalar> cfg = replay_config<Scalar>();
+  if (app.configure(cfg) != core::kStatusOk) return r;
+  if (measure_step && step_probe.configure(cfg.estimator) != core::kStatusOk) return r;
+  r.configured = true;
+  const std::size_t n =
+      frame_limit == 0 || frame_limit > kReplayFrameCount ? kReplayFrameCount : frame_limit;
+  LineBuffer line;
+  hal::CanFrame out;
+  firmware::EcuStep<Scalar> step;
+  bool cycle_open = false;
+  auto emit = [&]() {
+    if (cycle_open) sideslip_mark_cycle_end();
+    cycle_open = false;
+    ++r.outputs;
+    if (measure_step) {
+      sideslip_mark_step_begin();
+      (void)step_probe.step(step.input.sample);
+      sideslip_mark_step_end();
+    }
+    format_candump(out, step.input.time_us, &line);
+    write(line.c_str());
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const ReplayFrame& rf = kReplayFrames[i];
+    hal::CanFrame f;
+    f.id = rf.id;
+    f.len = rf.len;
+    for (std::size_t k = 0; k < rf.len && k < hal::kCanMaxPayload; ++k) f.data[k] = rf.data[k];
+    const std::int64_t t = rf.t_us;
+    // A cycle: from the first frame after an output up to the output (decode, E2E, assemble,
+    // step, encode, E2E protect). Copying the frame out of flash is the bus driver's part.
+    if (!cycle_open) sideslip_mark_cycle_begin();
+    cycle_open = true;
+    while (app.on_timer(t, &out, &step)) emit();
+    if (!cycle_open) sideslip_mark_cycle_begin();
+    cycle_open = true;
+    if (app.on_frame(f, t, &out, &step)) emit();
+    ++r.frames;
+  }
+  return r;
+}
+
+}  // namespace sideslip::baremetal

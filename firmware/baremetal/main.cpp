@@ -71,8 +71,8 @@ int sideslip::baremetal::app_main() {
   std::size_t frames = 0;
   bool step = false;
   parse_args(&frames, &step);
-  const sideslip::baremetal::ReplayResult r =
-      sideslip::baremetal::replay<SIDESLIP_FIRMWARE_SCALAR>(sh::write_stdout, frames, step);
+  const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<SIDESLIP_FIRMWARE_SCALAR>(
+      [](const char* line) { sh::write_stdout(line); }, frames, step);
   const std::uint32_t stack = sideslip::baremetal::stack_high_water_bytes();
   write_number("firmware: frames ", r.frames);
   write_number("firmware: output frames ", r.outputs);

@@ -4,6 +4,8 @@
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR armv7l)
 set(SIDESLIP_TRIPLE arm-linux-gnueabihf)
-set(SIDESLIP_CPU_FLAGS "-march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard")
+# -Wno-psabi: GCC notes that the ARM ABI of some std::vector iterators changed in GCC 7.1;
+# everything here is built by one compiler, so the note is noise.
+set(SIDESLIP_CPU_FLAGS "-march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard -Wno-psabi")
 set(SIDESLIP_QEMU_USER qemu-arm)
 include(${CMAKE_CURRENT_LIST_DIR}/linux-cross-common.cmake)

@@ -16,8 +16,12 @@
 // Marker functions around the measured regions; the instruction counter
 // (scripts/firmware-budget) finds them by symbol in the qemu trace. noinline and
 // externally visible so that neither the call nor its place moves.
+// frame_begin/_end bracket the application's handling of one received frame (on_timer, then
+// on_frame: E2E, decode, assemble and, on the cycle's last frame, step and encode); cycle_end
+// is called once after every output frame and delimits the cycles (an empty region).
 extern "C" {
-void sideslip_mark_cycle_begin();
+void sideslip_mark_frame_begin();
+void sideslip_mark_frame_end();
 void sideslip_mark_cycle_end();
 void sideslip_mark_step_begin();
 void sideslip_mark_step_end();
@@ -124,10 +128,8 @@ ReplayResult replay(Write write, std::size_t frame_limit, bool measure_step) {
   LineBuffer line;
   hal::CanFrame out;
   firmware::EcuStep<Scalar> step;
-  bool cycle_open = false;
   auto emit = [&]() {
-    if (cycle_open) sideslip_mark_cycle_end();
-    cycle_open = false;
+    sideslip_mark_cycle_end();
     ++r.outputs;
     if (measure_step) {
       sideslip_mark_step_begin();
@@ -137,21 +139,22 @@ ReplayResult replay(Write write, std::size_t frame_limit, bool measure_step) {
     format_candump(out, step.input.time_us, &line);
     write(line.c_str());
   };
+  hal::CanFrame f;  // the bus driver's receive buffer
   for (std::size_t i = 0; i < n; ++i) {
     const ReplayFrame& rf = kReplayFrames[i];
-    hal::CanFrame f;
     f.id = rf.id;
     f.len = rf.len;
-    for (std::size_t k = 0; k < rf.len && k < hal::kCanMaxPayload; ++k) f.data[k] = rf.data[k];
+    for (std::size_t k = 0; k < hal::kCanMaxPayload; ++k) f.data[k] = k < rf.len ? rf.data[k] : 0U;
     const std::int64_t t = rf.t_us;
-    // A cycle: from the first frame after an output up to the output (decode, E2E, assemble,
-    // step, encode, E2E protect). Copying the frame out of flash is the bus driver's part.
-    if (!cycle_open) sideslip_mark_cycle_begin();
-    cycle_open = true;
-    while (app.on_timer(t, &out, &step)) emit();
-    if (!cycle_open) sideslip_mark_cycle_begin();
-    cycle_open = true;
-    if (app.on_frame(f, t, &out, &step)) emit();
+    sideslip_mark_frame_begin();
+    while (app.on_timer(t, &out, &step)) {
+      sideslip_mark_frame_end();
+      emit();
+      sideslip_mark_frame_begin();
+    }
+    const bool sent = app.on_frame(f, t, &out, &step);
+    sideslip_mark_frame_end();
+    if (sent) emit();
     ++r.frames;
   }
   return r;

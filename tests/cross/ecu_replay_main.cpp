@@ -9,7 +9,8 @@
 
 extern "C" {
 // The budget markers are a bare-metal matter; here they only have to exist.
-void sideslip_mark_cycle_begin() {}
+void sideslip_mark_frame_begin() {}
+void sideslip_mark_frame_end() {}
 void sideslip_mark_cycle_end() {}
 void sideslip_mark_step_begin() {}
 void sideslip_mark_step_end() {}

@@ -22,10 +22,10 @@ SECTIONS
   .init_array :
   {
     . = ALIGN(4);
-    __init_array_start = .;
+    sideslip_init_array_start = .;
     KEEP(*(SORT(.init_array.*)))
     KEEP(*(.init_array))
-    __init_array_end = .;
+    sideslip_init_array_end = .;
   } > FLASH
   _sidata = LOADADDR(.data);
   .data :

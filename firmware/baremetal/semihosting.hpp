@@ -15,11 +15,15 @@ enum Op : std::uint32_t {
   kExitExtended = 0x20,  // exit with a status code (semihosting 2.0, qemu >= 4)
 };
 
-inline std::int32_t call(std::uint32_t op, const void* arg) {
+// r1 is a parameter block's address or, for some operations, a plain value.
+inline std::int32_t call_value(std::uint32_t op, std::uint32_t value) {
   register std::uint32_t r0 __asm__("r0") = op;
-  register const void* r1 __asm__("r1") = arg;
+  register std::uint32_t r1 __asm__("r1") = value;
   __asm__ volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
   return static_cast<std::int32_t>(r0);
+}
+inline std::int32_t call(std::uint32_t op, const void* block) {
+  return call_value(op, static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(block)));
 }
 
 inline std::size_t length(const char* s) {
@@ -65,8 +69,7 @@ inline bool command_line(char* buf, std::size_t size) {
   const std::uint32_t args[2] = {kApplicationExit, static_cast<std::uint32_t>(status)};
   (void)call(kExitExtended, args);
   // Hosts without SYS_EXIT_EXTENDED: plain exit reports only success/failure.
-  (void)call(kExit, reinterpret_cast<const void*>(
-                        static_cast<std::uintptr_t>(status == 0 ? kApplicationExit : 0x20023U)));
+  (void)call_value(kExit, status == 0 ? kApplicationExit : 0x20023U);  // 0x20023: RunTimeError
   for (;;) {
   }
 }

@@ -10,8 +10,8 @@
 extern "C" {
 // Linker script symbols (mps2.ld).
 extern std::uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _sstack[], _estack[];
-extern void (*__init_array_start[])();
-extern void (*__init_array_end[])();
+extern void (*sideslip_init_array_start[])();
+extern void (*sideslip_init_array_end[])();
 [[noreturn]] void Reset_Handler();
 [[noreturn]] void HardFault_Handler();
 [[noreturn]] void Default_Handler();
@@ -68,7 +68,7 @@ extern "C" [[noreturn]] __attribute__((noinline)) void Reset_Handler() {
   std::uint32_t* sp;
   __asm__ volatile("mov %0, sp" : "=r"(sp));
   for (std::uint32_t* p = _sstack; p < sp - 16; ++p) *p = kStackPaint;
-  for (void (**f)() = __init_array_start; f < __init_array_end; ++f) (*f)();
+  for (void (**f)() = sideslip_init_array_start; f < sideslip_init_array_end; ++f) (*f)();
   sideslip::baremetal::semihosting::exit(sideslip::baremetal::app_main());
 }
 

@@ -208,10 +208,20 @@ def generate(doc, stack):
     add("\"vs dense\" = dense time / this time (how many times faster); \"vs Kalman\" = this "
         "time / Kalman time.")
     add("")
-    add("| end-to-end host pipeline candump → decode → samples → estimate | — |")
-    add("|---|---|")
-    add("| **TODO (pending):** needs the CAN log reader and DBC decoder being written "
-        "in other branches; not measured, deliberately not estimated. | — |")
+    add("Whole host pipeline on the converted lap (55,001 samples, 192,504 frames; "
+        "the firmware's EcuApplication, paper mode, window 5):")
+    add("")
+    add("| pipeline | median per lap (CPU) | samples per second |")
+    add("|---|---|---|")
+    for label, name in [
+            ("frames in memory → E2E → decode → samples → estimate → output frame",
+             "pipeline/frames_to_estimate/double"),
+            ("candump text → parse → the same", "pipeline/candump_text_to_estimate/double")]:
+        t = get(runs, name)
+        if t is None:
+            add(f"| {label} | not run | — |")
+        else:
+            add(f"| {label} | {t / 1e6:.1f} ms | {55001 / (t * 1e-9) / 1e6:.2f} million |")
     add("")
 
     # ---- FLOPs / peak

@@ -17,13 +17,18 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "canlog/candump.hpp"
 #include "dense_window.hpp"
+#include "host/can_drive.hpp"
 #include "host/dataset.hpp"
+#include "host/vehicle_file.hpp"
 #include "sideslip/core/sideslip.hpp"
+#include "sideslip/firmware/ecu_app.hpp"
 #include "sparse_batch.hpp"
 #include "step_stack.hpp"
 #include "test_support.hpp"
@@ -185,6 +190,73 @@ void bm_ldlt_assembly(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
 }
 
+// ---- The whole host pipeline: candump log -> decode -> samples -> estimate ----------
+
+struct PipelineData {
+  std::vector<sideslip::canlog::LogFrame> frames;  // the converted lap
+  std::string text;                                // the same as candump text
+  std::size_t samples{0};
+};
+
+const PipelineData& pipeline_data() {
+  static const PipelineData d = [] {
+    PipelineData p;
+    const char* env = std::getenv("SIDESLIP_STANFORD_DIR");
+    const std::filesystem::path dir = env != nullptr ? env : SIDESLIP_STANFORD_DIR;
+    sideslip::host::Dataset ds;
+    if (std::filesystem::exists(dir / "t.txt")) {
+      ds = sideslip::host::load_dataset(dir);
+    } else {  // synthetic drive of the same length (the data source is in the context)
+      const auto s = test::synthetic_drive(55001);
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        ds.t_s.push_back(0.01 * static_cast<double>(k));
+        ds.speed_mps.push_back(s[k].speed_mps);
+        ds.steering_angle_rad.push_back(s[k].steering_angle_rad);
+        ds.lateral_accel_mps2.push_back(s[k].lateral_accel_mps2);
+        ds.yaw_rate_radps.push_back(s[k].yaw_rate_radps);
+      }
+    }
+    const auto vehicle = sideslip::host::load_vehicle_file(
+        std::filesystem::path(SIDESLIP_SOURCE_DIR) / "vehicles/ferrari_250lm.toml");
+    p.frames = sideslip::host::convert_to_frames(ds, vehicle);
+    std::ostringstream os;
+    sideslip::canlog::write_candump(os, p.frames);
+    p.text = os.str();
+    p.samples = ds.size();
+    return p;
+  }();
+  return d;
+}
+
+template <bool kFromText>
+void bm_pipeline(benchmark::State& st) {
+  const PipelineData& d = pipeline_data();
+  using App = sideslip::firmware::EcuApplication<double, 5>;
+  static App app;
+  sideslip::firmware::EcuConfig<double> cfg;
+  cfg.estimator = test::ferrari_config<double>(PriorMode::kPaper);
+  for (auto _ : st) {
+    std::vector<sideslip::canlog::LogFrame> parsed;
+    const std::vector<sideslip::canlog::LogFrame>* frames = &d.frames;
+    if (kFromText) {
+      std::istringstream in(d.text);
+      parsed = sideslip::canlog::read_candump(in, "lap.log").frames;
+      frames = &parsed;
+    }
+    app.configure(cfg);
+    std::uint32_t outputs = 0;
+    for (const auto& f : *frames) {
+      sideslip::hal::CanFrame out;
+      while (app.on_timer(f.timed.timestamp_us, &out)) ++outputs;
+      if (app.on_frame(f.timed.frame, f.timed.timestamp_us, &out)) ++outputs;
+    }
+    benchmark::DoNotOptimize(outputs);
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(d.samples));
+  st.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(d.samples),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // ---- Registration ----------------------------------------------------------------
 
 template <typename S, std::size_t M, PriorMode Mode>
@@ -224,6 +296,11 @@ void register_all(std::int64_t max_n) {
       ->Unit(benchmark::kNanosecond);
 
   register_window_sweep(std::make_index_sequence<19>{});  // M = 2 .. 20
+
+  benchmark::RegisterBenchmark("pipeline/frames_to_estimate/double", bm_pipeline<false>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("pipeline/candump_text_to_estimate/double", bm_pipeline<true>)
+      ->Unit(benchmark::kMillisecond);
 
   // Batch sizes 1e3 .. max_n. N = 1e7 runs one iteration per repetition, and
   // the Eigen rows only one repetition: a SimplicialLDLT of 1e7 samples takes

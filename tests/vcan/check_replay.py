@@ -152,6 +152,13 @@ def main_check(work):
           % (None if first_stale is None else first_stale - g0))
     check(bool(after) and all(state(x) == 0 for x in after),
           "faults: valid again after recovery (%d outputs)" % len(after))
+    # canplayer (can-utils) replays our log: the same frames on the bus, in order.
+    played = parse(work + "/canplayer.capture.log")
+    log = parse(work + "/excerpt.log")
+    check("canplayer_rc=0" in open(work + "/canplayer.txt").read()
+          and [(x[2], x[3]) for x in played] == [(x[2], x[3]) for x in log],
+          "canplayer: accepted our log and put the same %d frames on vcan0 (%d seen)"
+          % (len(log), len(played)))
     # Interface deleted and re-created.
     err = open(work + "/iface.ecu.err").read()
     check("interface lost" in err, "iface: the ECU reported the lost interface")

@@ -54,7 +54,16 @@ stop lap
 start faults
 "$sideslip" replay "$work/faults.log" --iface vcan0 --speed 2 >"$work/faults.replay.txt" 2>&1
 stop faults
-# 4. vcan0 deleted and re-created mid-run.
+# 4. can-utils' canplayer accepts our log (frames checked against the log).
+candump -L -r 268435456 vcan0 >"$cap_dir/canplayer.capture.log" 2>/dev/null &
+cap=$!
+sleep 0.5
+canplayer -I "$work/excerpt.log" vcan0=can0 >"$work/canplayer.txt" 2>&1
+echo "canplayer_rc=$?" >>"$work/canplayer.txt"
+sleep 0.5
+kill -TERM "$cap" 2>/dev/null; wait "$cap" 2>/dev/null
+cp "$cap_dir/canplayer.capture.log" "$work/"
+# 5. vcan0 deleted and re-created mid-run.
 start iface
 "$sideslip" replay "$work/excerpt.log" --iface vcan0 --speed 2 >"$work/iface.replay.txt" 2>&1 &
 rp=$!

@@ -1,3 +1,7 @@
+# Needs the host library and CLI (tools/); absent in cross builds (SIDESLIP_BUILD_TOOLS=OFF).
+if(NOT TARGET sideslip_host OR NOT TARGET sideslip)
+  return()
+endif()
 add_executable(sim_tests test_simulator.cpp test_calibration.cpp test_offset_smoother.cpp)
 target_link_libraries(sim_tests PRIVATE sideslip_host sideslip_core GTest::gtest_main)
 target_include_directories(sim_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)

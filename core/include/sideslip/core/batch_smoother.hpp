@@ -148,9 +148,7 @@ class BatchSmoother {
   }
 
   void write_kinematic(const GatedSample<Scalar>& gs, Estimate<Scalar>* e) const {
-    e->state.beta_rad = kinematic_beta(model_, gs.sample.steering_angle_rad);
-    e->state.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : Scalar(0);
-    e->beta_sigma_rad = Scalar(0);
+    *e = low_speed_estimate(model_, gs);
   }
 
   EstimatorConfig<Scalar> cfg_{};

@@ -264,10 +264,7 @@ class FixedLagSmoother {
   }
 
   void low_speed_output(const GatedSample<Scalar>& gs, SmootherOutput<Scalar>* out) const {
-    Estimate<Scalar> e;
-    e.state.beta_rad = kinematic_beta(model_, gs.sample.steering_angle_rad);
-    e.state.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : Scalar(0);
-    e.beta_sigma_rad = Scalar(0);  // not an estimate with a covariance
+    const Estimate<Scalar> e = low_speed_estimate(model_, gs);
     out->newest = e;
     out->window_start = e;
     out->predicted = e;

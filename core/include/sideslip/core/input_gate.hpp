@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "sideslip/core/bicycle_model.hpp"
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/status.hpp"
 #include "sideslip/core/types.hpp"
@@ -74,5 +75,17 @@ class InputGate {
   bool have_speed_{false};
   bool have_steering_{false};
 };
+
+// What every estimator reports for a sample it does not fuse (low speed):
+// the kinematic beta, the measured yaw rate when valid, no covariance.
+template <typename Scalar>
+Estimate<Scalar> low_speed_estimate(const ModelConstants<Scalar>& c,
+                                    const GatedSample<Scalar>& gs) {
+  Estimate<Scalar> e;
+  e.state.beta_rad = kinematic_beta(c, gs.sample.steering_angle_rad);
+  e.state.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : Scalar(0);
+  e.beta_sigma_rad = Scalar(0);
+  return e;
+}
 
 }  // namespace sideslip::core

@@ -79,8 +79,7 @@ class LinearKalmanFilter {
     out.status = gs.status;
     if (!gs.fuse) {
       restart();
-      out.estimate.state.beta_rad = kinematic_beta(model_, gs.sample.steering_angle_rad);
-      out.estimate.state.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : Scalar(0);
+      out.estimate = low_speed_estimate(model_, gs);
       return out;
     }
     if (have_prev_) predict();

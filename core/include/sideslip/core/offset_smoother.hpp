@@ -172,10 +172,7 @@ class OffsetFixedLagSmoother {
     out.status = gs.status;
     if (!gs.fuse) {
       restart_window();
-      kinematic_.estimate.state.beta_rad = kinematic_beta(model_, gs.sample.steering_angle_rad);
-      kinematic_.estimate.state.yaw_rate_radps =
-          gs.use_yaw_rate ? gs.sample.yaw_rate_radps : Scalar(0);
-      kinematic_.estimate.beta_sigma_rad = Scalar(0);
+      kinematic_.estimate = low_speed_estimate(model_, gs);
       return out;
     }
     if (count_ == WindowLength) slide();

@@ -25,6 +25,17 @@
 
 namespace sideslip::hal {
 
+// The generated message code calls the codec with constexpr descriptors: inlined, a signal's
+// layout, range and scaling fold into a few byte operations and compares. GCC's size heuristics
+// otherwise keep one generic out-of-line copy per function (several hundred instructions per
+// cycle on a Cortex-M4). Behaviour is the same either way; only the generic chunk loops (fields
+// wider than a 32-bit window) stay ordinary functions.
+#if defined(__GNUC__) || defined(__clang__)
+#define SIDESLIP_CODEC_INLINE __attribute__((always_inline))
+#else
+#define SIDESLIP_CODEC_INLINE
+#endif
+
 enum class ByteOrder : std::uint8_t {
   kLittleEndian = 0,  // Intel, DBC "@1"
   kBigEndian = 1,     // Motorola, DBC "@0"
@@ -89,19 +100,19 @@ namespace codec_detail {
 
 constexpr std::uint64_t kSignBit = std::uint64_t{1} << 63U;
 
-constexpr std::uint64_t low_mask(unsigned bits) {
+SIDESLIP_CODEC_INLINE constexpr std::uint64_t low_mask(unsigned bits) {
   return bits >= 64U ? ~std::uint64_t{0} : ((std::uint64_t{1} << bits) - 1U);
 }
 
 // DBC Motorola start bit (MSB, sawtooth numbering) -> position counted from the MSB of byte 0.
-constexpr unsigned motorola_linear(unsigned start_bit) {
+SIDESLIP_CODEC_INLINE constexpr unsigned motorola_linear(unsigned start_bit) {
   return (start_bit / 8U) * 8U + (7U - (start_bit % 8U));
 }
 
 // 2^n as Scalar (exact: powers of two are representable; n <= 64). Built from 32-bit
 // conversions so a Cortex-M4F needs no 64-bit int->float library call.
 template <typename Scalar>
-constexpr Scalar pow2(unsigned n) {
+SIDESLIP_CODEC_INLINE constexpr Scalar pow2(unsigned n) {
   const Scalar two32 = static_cast<Scalar>(65536U) * static_cast<Scalar>(65536U);
   if (n >= 64U) return two32 * two32;
   if (n >= 32U) return static_cast<Scalar>(std::uint32_t{1} << (n - 32U)) * two32;
@@ -111,7 +122,8 @@ constexpr Scalar pow2(unsigned n) {
 }  // namespace codec_detail
 
 // True if the field lies inside a payload of payload_bytes bytes.
-constexpr bool layout_fits(const SignalLayout& layout, std::size_t payload_bytes) {
+SIDESLIP_CODEC_INLINE constexpr bool layout_fits(const SignalLayout& layout,
+                                                 std::size_t payload_bytes) {
   if (layout.length == 0U || layout.length > 64U) return false;
   const std::size_t total_bits = payload_bytes * 8U;
   if (layout.byte_order == ByteOrder::kLittleEndian) {
@@ -122,10 +134,13 @@ constexpr bool layout_fits(const SignalLayout& layout, std::size_t payload_bytes
          total_bits;
 }
 
-// Reads the field's raw bits (zero-extended). Returns false if it does not fit.
-constexpr bool extract_raw(const std::uint8_t* data, std::size_t len, const SignalLayout& layout,
-                           std::uint64_t* raw) {
-  if (data == nullptr || raw == nullptr || !layout_fits(layout, len)) return false;
+namespace codec_detail {
+
+// Bit-chunk loops over any field up to 64 bits: the general path of extract_raw() /
+// insert_raw(), and the reference the tests compare the 32-bit window path with.
+constexpr bool extract_raw_chunked(const std::uint8_t* data, std::size_t len,
+                                   const SignalLayout& layout, std::uint64_t* raw) {
+  if (data == nullptr || raw == nullptr || !::sideslip::hal::layout_fits(layout, len)) return false;
   std::uint64_t value = 0U;
   unsigned remaining = layout.length;
   if (layout.byte_order == ByteOrder::kLittleEndian) {
@@ -157,10 +172,9 @@ constexpr bool extract_raw(const std::uint8_t* data, std::size_t len, const Sign
   return true;
 }
 
-// Writes the low `length` bits of raw into the field, leaving all other bits untouched.
-constexpr bool insert_raw(std::uint8_t* data, std::size_t len, const SignalLayout& layout,
-                          std::uint64_t raw) {
-  if (data == nullptr || !layout_fits(layout, len)) return false;
+constexpr bool insert_raw_chunked(std::uint8_t* data, std::size_t len, const SignalLayout& layout,
+                                  std::uint64_t raw) {
+  if (data == nullptr || !::sideslip::hal::layout_fits(layout, len)) return false;
   unsigned remaining = layout.length;
   if (layout.byte_order == ByteOrder::kLittleEndian) {
     unsigned pos = layout.start_bit;
@@ -193,8 +207,84 @@ constexpr bool insert_raw(std::uint8_t* data, std::size_t len, const SignalLayou
   return true;
 }
 
+SIDESLIP_CODEC_INLINE constexpr std::uint32_t low_mask32(unsigned bits) {
+  return bits >= 32U ? ~std::uint32_t{0} : ((std::uint32_t{1} << bits) - 1U);
+}
+
+// A field that lies inside 4 consecutive bytes (offset in its first byte + length <= 32: every
+// field up to 25 bits, and byte-aligned ones up to 32) is read and written as one 32-bit word
+// of those bytes: no 64-bit shifts, which a Cortex-M4 does in several instructions each.
+struct Window32 {
+  unsigned first_byte{0};
+  unsigned bytes{0};  // 1..4, all inside the payload when the layout fits
+  unsigned shift{0};  // right shift of the assembled word to the field's LSB
+};
+
+SIDESLIP_CODEC_INLINE constexpr bool window32(const SignalLayout& layout, Window32* w) {
+  const unsigned lin = layout.byte_order == ByteOrder::kLittleEndian
+                           ? layout.start_bit
+                           : motorola_linear(layout.start_bit);
+  const unsigned offset = lin % 8U;  // Intel: from the byte's LSB; Motorola: from its MSB
+  if (offset + layout.length > 32U) return false;
+  w->first_byte = lin / 8U;
+  w->bytes = (offset + layout.length + 7U) / 8U;
+  w->shift = layout.byte_order == ByteOrder::kLittleEndian ? offset
+                                                           : w->bytes * 8U - offset - layout.length;
+  return true;
+}
+
+// Intel: bytes little-endian (first byte = least significant); Motorola: big-endian.
+SIDESLIP_CODEC_INLINE constexpr std::uint32_t load_window(const std::uint8_t* data,
+                                                          const Window32& w, ByteOrder order) {
+  std::uint32_t word = 0U;
+  for (unsigned k = 0; k < w.bytes; ++k) {
+    const std::uint32_t b = data[w.first_byte + k];
+    word = order == ByteOrder::kLittleEndian ? (word | (b << (8U * k))) : ((word << 8U) | b);
+  }
+  return word;
+}
+
+SIDESLIP_CODEC_INLINE constexpr void store_window(std::uint8_t* data, const Window32& w,
+                                                  ByteOrder order, std::uint32_t word) {
+  for (unsigned k = 0; k < w.bytes; ++k) {
+    const unsigned byte_shift =
+        order == ByteOrder::kLittleEndian ? 8U * k : 8U * (w.bytes - 1U - k);
+    data[w.first_byte + k] = static_cast<std::uint8_t>(word >> byte_shift);
+  }
+}
+
+}  // namespace codec_detail
+
+// Reads the field's raw bits (zero-extended). Returns false if it does not fit.
+SIDESLIP_CODEC_INLINE constexpr bool extract_raw(const std::uint8_t* data, std::size_t len,
+                                                 const SignalLayout& layout, std::uint64_t* raw) {
+  if (data == nullptr || raw == nullptr || !layout_fits(layout, len)) return false;
+  codec_detail::Window32 w{};
+  if (!codec_detail::window32(layout, &w)) {
+    return codec_detail::extract_raw_chunked(data, len, layout, raw);
+  }
+  *raw = (codec_detail::load_window(data, w, layout.byte_order) >> w.shift) &
+         codec_detail::low_mask32(layout.length);
+  return true;
+}
+
+// Writes the low `length` bits of raw into the field, leaving all other bits untouched.
+SIDESLIP_CODEC_INLINE constexpr bool insert_raw(std::uint8_t* data, std::size_t len,
+                                                const SignalLayout& layout, std::uint64_t raw) {
+  if (data == nullptr || !layout_fits(layout, len)) return false;
+  codec_detail::Window32 w{};
+  if (!codec_detail::window32(layout, &w)) {
+    return codec_detail::insert_raw_chunked(data, len, layout, raw);
+  }
+  const std::uint32_t mask = codec_detail::low_mask32(layout.length) << w.shift;
+  const std::uint32_t field = (static_cast<std::uint32_t>(raw) << w.shift) & mask;
+  const std::uint32_t word = codec_detail::load_window(data, w, layout.byte_order);
+  codec_detail::store_window(data, w, layout.byte_order, (word & ~mask) | field);
+  return true;
+}
+
 // Two's-complement sign extension of a `length`-bit value (1..64).
-constexpr std::int64_t sign_extend(std::uint64_t raw, unsigned length) {
+SIDESLIP_CODEC_INLINE constexpr std::int64_t sign_extend(std::uint64_t raw, unsigned length) {
   if (length == 0U || length >= 64U) return static_cast<std::int64_t>(raw);
   const std::uint64_t sign = std::uint64_t{1} << (length - 1U);
   raw &= codec_detail::low_mask(length);
@@ -204,23 +294,25 @@ constexpr std::int64_t sign_extend(std::uint64_t raw, unsigned length) {
 }
 
 // Order-preserving unsigned key of a raw field: unsigned raw as is, signed raw biased by 2^63.
-constexpr std::uint64_t raw_key(std::uint64_t raw_bits, const SignalLayout& layout) {
+SIDESLIP_CODEC_INLINE constexpr std::uint64_t raw_key(std::uint64_t raw_bits,
+                                                      const SignalLayout& layout) {
   if (!layout.is_signed) return raw_bits & codec_detail::low_mask(layout.length);
   return static_cast<std::uint64_t>(sign_extend(raw_bits, layout.length)) ^ codec_detail::kSignBit;
 }
 
 // Inverse of raw_key(): the field's bit pattern.
-constexpr std::uint64_t key_to_bits(std::uint64_t key, const SignalLayout& layout) {
+SIDESLIP_CODEC_INLINE constexpr std::uint64_t key_to_bits(std::uint64_t key,
+                                                          const SignalLayout& layout) {
   const std::uint64_t v = layout.is_signed ? (key ^ codec_detail::kSignBit) : key;
   return v & codec_detail::low_mask(layout.length);
 }
 
 // Smallest and largest key the field can hold.
-constexpr std::uint64_t key_lowest(const SignalLayout& layout) {
+SIDESLIP_CODEC_INLINE constexpr std::uint64_t key_lowest(const SignalLayout& layout) {
   if (!layout.is_signed) return 0U;
   return codec_detail::kSignBit - (std::uint64_t{1} << (layout.length - 1U));
 }
-constexpr std::uint64_t key_highest(const SignalLayout& layout) {
+SIDESLIP_CODEC_INLINE constexpr std::uint64_t key_highest(const SignalLayout& layout) {
   if (!layout.is_signed) return codec_detail::low_mask(layout.length);
   return codec_detail::kSignBit + (std::uint64_t{1} << (layout.length - 1U)) - 1U;
 }
@@ -228,7 +320,7 @@ constexpr std::uint64_t key_highest(const SignalLayout& layout) {
 // Round to nearest integer, ties away from zero, without libm (constexpr, deterministic).
 // NaN and values already beyond the mantissa's integer range are returned unchanged.
 template <typename Scalar>
-constexpr Scalar round_half_away(Scalar x) {
+SIDESLIP_CODEC_INLINE constexpr Scalar round_half_away(Scalar x) {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
   const Scalar integral_limit = codec_detail::pow2<Scalar>(std::numeric_limits<Scalar>::digits);
   const bool negative = x < Scalar(0);
@@ -245,7 +337,8 @@ constexpr Scalar round_half_away(Scalar x) {
 // Scalar value (already integral) -> key, saturating to the field's representable range.
 // *clamped is set when the value was outside it.
 template <typename Scalar>
-constexpr std::uint64_t scalar_to_key(Scalar r, const SignalLayout& layout, bool* clamped) {
+SIDESLIP_CODEC_INLINE constexpr std::uint64_t scalar_to_key(Scalar r, const SignalLayout& layout,
+                                                            bool* clamped) {
   const unsigned len = layout.length;
   if (layout.is_signed) {
     const Scalar half = codec_detail::pow2<Scalar>(len - 1U);
@@ -310,7 +403,8 @@ constexpr SignalDescriptor make_signal(const char* name, SignalLayout layout, do
 }
 
 // Status of a received raw field: invalid value first, then the range.
-constexpr SignalStatus classify_raw(const SignalDescriptor& d, std::uint64_t raw_bits) {
+SIDESLIP_CODEC_INLINE constexpr SignalStatus classify_raw(const SignalDescriptor& d,
+                                                          std::uint64_t raw_bits) {
   if (d.has_invalid && raw_bits == d.invalid_bits) return SignalStatus::kInvalid;
   const std::uint64_t key = raw_key(raw_bits, d.layout);
   if (key < d.key_min || key > d.key_max) return SignalStatus::kOutOfRange;
@@ -319,8 +413,9 @@ constexpr SignalStatus classify_raw(const SignalDescriptor& d, std::uint64_t raw
 
 // Decodes one signal to its physical value (bus units). *value is written unless kLayoutError.
 template <typename Scalar>
-constexpr SignalStatus decode_signal(const SignalDescriptor& d, const std::uint8_t* data,
-                                     std::size_t len, Scalar* value) {
+SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_signal(const SignalDescriptor& d,
+                                                           const std::uint8_t* data,
+                                                           std::size_t len, Scalar* value) {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
   std::uint64_t bits = 0U;
   if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
@@ -344,8 +439,9 @@ constexpr SignalStatus decode_signal(const SignalDescriptor& d, const std::uint8
 // Decodes an integer-valued signal (factor 1, offset 0: counters, CRCs, flags, enums) into T.
 // The caller (generated code) picks a T wide enough for the field.
 template <typename T>
-constexpr SignalStatus decode_integer(const SignalDescriptor& d, const std::uint8_t* data,
-                                      std::size_t len, T* value) {
+SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_integer(const SignalDescriptor& d,
+                                                            const std::uint8_t* data,
+                                                            std::size_t len, T* value) {
   static_assert(std::is_integral<T>::value, "T must be an integer type");
   std::uint64_t bits = 0U;
   if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
@@ -362,8 +458,9 @@ constexpr SignalStatus decode_integer(const SignalDescriptor& d, const std::uint
 namespace codec_detail {
 
 // Clamps a key into the descriptor's range and off the invalid value; writes the field.
-constexpr SignalStatus write_key(const SignalDescriptor& d, std::uint64_t key, bool clamped,
-                                 std::uint8_t* data, std::size_t len) {
+SIDESLIP_CODEC_INLINE constexpr SignalStatus write_key(const SignalDescriptor& d, std::uint64_t key,
+                                                       bool clamped, std::uint8_t* data,
+                                                       std::size_t len) {
   if (key < d.key_min) {
     key = d.key_min;
     clamped = true;
@@ -383,8 +480,8 @@ constexpr SignalStatus write_key(const SignalDescriptor& d, std::uint64_t key, b
   return clamped ? SignalStatus::kSaturated : SignalStatus::kOk;
 }
 
-constexpr SignalStatus write_invalid(const SignalDescriptor& d, std::uint8_t* data,
-                                     std::size_t len) {
+SIDESLIP_CODEC_INLINE constexpr SignalStatus write_invalid(const SignalDescriptor& d,
+                                                           std::uint8_t* data, std::size_t len) {
   if (!d.has_invalid) return SignalStatus::kNoInvalidValue;
   return insert_raw(data, len, d.layout, d.invalid_bits) ? SignalStatus::kOk
                                                          : SignalStatus::kLayoutError;
@@ -396,8 +493,9 @@ constexpr SignalStatus write_invalid(const SignalDescriptor& d, std::uint8_t* da
 // Result: kOk, kSaturated (written, clamped), kNotFinite / kLayoutError / kNoInvalidValue
 // (nothing written).
 template <typename Scalar>
-constexpr SignalStatus encode_signal(const SignalDescriptor& d, Scalar value, SignalStatus request,
-                                     std::uint8_t* data, std::size_t len) {
+SIDESLIP_CODEC_INLINE constexpr SignalStatus encode_signal(const SignalDescriptor& d, Scalar value,
+                                                           SignalStatus request, std::uint8_t* data,
+                                                           std::size_t len) {
   static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
   if (!layout_fits(d.layout, len) || data == nullptr) return SignalStatus::kLayoutError;
   if (request == SignalStatus::kInvalid) return codec_detail::write_invalid(d, data, len);
@@ -413,8 +511,9 @@ constexpr SignalStatus encode_signal(const SignalDescriptor& d, Scalar value, Si
 
 // Encodes an integer-valued signal (counterpart of decode_integer()).
 template <typename T>
-constexpr SignalStatus encode_integer(const SignalDescriptor& d, T value, SignalStatus request,
-                                      std::uint8_t* data, std::size_t len) {
+SIDESLIP_CODEC_INLINE constexpr SignalStatus encode_integer(const SignalDescriptor& d, T value,
+                                                            SignalStatus request,
+                                                            std::uint8_t* data, std::size_t len) {
   static_assert(std::is_integral<T>::value, "T must be an integer type");
   if (!layout_fits(d.layout, len) || data == nullptr) return SignalStatus::kLayoutError;
   if (request == SignalStatus::kInvalid) return codec_detail::write_invalid(d, data, len);
@@ -468,8 +567,8 @@ enum class EncodeStatus : std::uint8_t {
 };
 
 // Checks that `frame` can carry message (id, extended, dlc).
-constexpr DecodeStatus check_frame(const CanFrame& frame, std::uint32_t id, bool extended,
-                                   std::uint32_t dlc) {
+SIDESLIP_CODEC_INLINE constexpr DecodeStatus check_frame(const CanFrame& frame, std::uint32_t id,
+                                                         bool extended, std::uint32_t dlc) {
   if (frame.remote || frame.error) return DecodeStatus::kNotDataFrame;
   if (frame.id != id || frame.extended != extended) return DecodeStatus::kWrongId;
   const std::uint8_t max_len = frame.fd ? kCanFdMaxPayload : kCanMaxPayload;
@@ -478,7 +577,8 @@ constexpr DecodeStatus check_frame(const CanFrame& frame, std::uint32_t id, bool
 }
 
 // Folds one signal's encode status into the message's.
-constexpr EncodeStatus fold_encode(EncodeStatus message, SignalStatus signal) {
+SIDESLIP_CODEC_INLINE constexpr EncodeStatus fold_encode(EncodeStatus message,
+                                                         SignalStatus signal) {
   if (message == EncodeStatus::kRejected || signal == SignalStatus::kNotFinite ||
       signal == SignalStatus::kLayoutError || signal == SignalStatus::kNoInvalidValue) {
     return EncodeStatus::kRejected;

@@ -87,7 +87,10 @@ struct LineBuffer {
   }
 };
 
-inline void format_candump(const hal::CanFrame& f, std::int64_t t_us, LineBuffer* b) {
+// noinline: the output formatting (a 64-bit division by 10^6 among others) is the platform's,
+// not the application's; inlined, GCC hoists parts of it into the measured frame regions.
+__attribute__((noinline)) inline void format_candump(const hal::CanFrame& f, std::int64_t t_us,
+                                                     LineBuffer* b) {
   const auto t = static_cast<std::uint64_t>(t_us < 0 ? 0 : t_us);
   b->len = 0;
   b->put('(');

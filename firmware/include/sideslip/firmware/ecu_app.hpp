@@ -284,9 +284,17 @@ class EcuApplication {
   }
 
   bool run_step(std::int64_t t_us, bool by_timer, hal::CanFrame* out, EcuStep<Scalar>* step) {
+    // Built in the caller's EcuStep when it wants one: no copy of the whole step afterwards.
+    if (step != nullptr) return run_step_into(t_us, by_timer, out, step);
+    EcuStep<Scalar> local;
+    return run_step_into(t_us, by_timer, out, &local);
+  }
+
+  // Assigns every field of *step.
+  bool run_step_into(std::int64_t t_us, bool by_timer, hal::CanFrame* out, EcuStep<Scalar>* step) {
     seen_lateral_accel_ = false;
     seen_steering_ = false;
-    EcuStep<Scalar> s;
+    EcuStep<Scalar>& s = *step;
     s.by_timer = by_timer;
     s.input = assembler_.assemble(cycle_time_us_);
     s.input.time_us = t_us;
@@ -298,7 +306,6 @@ class EcuApplication {
     last_step_us_ = t_us;
     cycle_time_us_ += cfg_.cycle_us;
     have_step_ = true;
-    if (step != nullptr) *step = s;
     if (out != nullptr) {
       encode_output(s, out);
       ++counters_.transmitted;

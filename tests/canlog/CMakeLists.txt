@@ -3,11 +3,22 @@ if(NOT TARGET sideslip_canlog)
   return()  # host tools are off (SIDESLIP_BUILD_TOOLS=OFF)
 endif()
 
-add_executable(test_canlog candump_test.cpp)
+add_executable(test_canlog candump_test.cpp candump_agreement_test.cpp)
 target_link_libraries(test_canlog PRIVATE sideslip_canlog GTest::gtest_main)
 target_compile_definitions(test_canlog PRIVATE ${SIDESLIP_TEST_DEFINES})
 sideslip_project_options(test_canlog)
 gtest_discover_tests(test_canlog)
+
+# The converted Stanford lap through the scanner, the file reader and the old parser.
+if(TARGET sideslip_host)
+  add_executable(test_canlog_stanford candump_stanford_test.cpp)
+  target_link_libraries(test_canlog_stanford PRIVATE sideslip_canlog sideslip_host
+                        GTest::gtest_main)
+  target_include_directories(test_canlog_stanford PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)
+  target_compile_definitions(test_canlog_stanford PRIVATE ${SIDESLIP_TEST_DEFINES})
+  sideslip_project_options(test_canlog_stanford)
+  gtest_discover_tests(test_canlog_stanford DISCOVERY_TIMEOUT 60)
+endif()
 
 # Interop: python-can and can-utils come from Debian (python3-can, can-utils in
 # scripts/setup-deps). Debian's python3-can is importable only by the system interpreter, so

@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <istream>
 #include <limits>
+#include <memory>
 #include <ostream>
 #include <sstream>
 #include <utility>
@@ -27,12 +29,6 @@ bool is_ws(char c) {
 }
 bool is_visible(char c) {
   return c >= 0x21 && c <= 0x7E;
-}
-int hex_value(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
 }
 
 bool valid_fd_length(std::size_t len) {
@@ -62,65 +58,133 @@ std::string excerpt(std::string_view rest) {
   return out;
 }
 
-// Cursor over one line; every error carries the 1-based column of the offending byte.
+// Byte classes by table lookup: one load per byte instead of range tests (the hot path of
+// every loop below). kHexValue is the digit value or -1.
+struct ByteTables {
+  std::array<std::int8_t, 256> hex{};
+  std::array<bool, 256> visible{};
+};
+constexpr ByteTables make_tables() {
+  ByteTables t{};
+  for (int c = 0; c < 256; ++c) {
+    t.hex[static_cast<std::size_t>(c)] = -1;
+    t.visible[static_cast<std::size_t>(c)] = c >= 0x21 && c <= 0x7E;
+  }
+  for (int c = '0'; c <= '9'; ++c)
+    t.hex[static_cast<std::size_t>(c)] = static_cast<std::int8_t>(c - '0');
+  for (int c = 'A'; c <= 'F'; ++c) {
+    t.hex[static_cast<std::size_t>(c)] = static_cast<std::int8_t>(c - 'A' + 10);
+    t.hex[static_cast<std::size_t>(c + 'a' - 'A')] = static_cast<std::int8_t>(c - 'A' + 10);
+  }
+  return t;
+}
+constexpr ByteTables kTables = make_tables();
+
+int hex_of(char c) {
+  return kTables.hex[static_cast<unsigned char>(c)];
+}
+bool visible_of(char c) {
+  return kTables.visible[static_cast<unsigned char>(c)];
+}
+
+// Cursor over one line held in a buffer where the line's terminator (LF, after an optional
+// CR) is readable. Every byte class the grammar tests (digit, hex, whitespace, visible, and
+// each literal) fails on CR and LF, so the scanning loops stop at the terminator without a
+// bounds check; only "is this the end of the line" looks at it explicitly. Every error
+// carries the 1-based column of the offending byte.
 class LineParser {
  public:
-  LineParser(std::string_view line, std::string_view file, std::size_t line_number)
-      : line_(line), file_(file), line_number_(line_number) {}
+  LineParser(const char* line, std::string_view file, std::size_t line_number)
+      : begin_(line), p_(line), file_(file), line_number_(line_number) {}
 
-  [[noreturn]] void fail_at(std::size_t pos, const std::string& expected) const {
-    throw CandumpParseError(std::string(file_), line_number_, pos + 1, expected,
-                            excerpt(line_.substr(std::min(pos, line_.size()))));
+  // End of line: LF, or the CR of a final CR LF (a CR elsewhere is an ordinary byte).
+  static bool is_end(const char* p) { return *p == '\n' || (*p == '\r' && p[1] == '\n'); }
+
+  // The byte after the line's LF.
+  static const char* after_line(const char* p) {
+    while (*p != '\n') ++p;
+    return p + 1;
   }
-  [[noreturn]] void fail(const std::string& expected) const { fail_at(pos_, expected); }
 
-  bool at_end() const { return pos_ >= line_.size(); }
-  char peek() const { return at_end() ? '\0' : line_[pos_]; }
-  std::size_t pos() const { return pos_; }
+  [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void fail_at(const char* pos,
+                                                            const std::string& expected) const {
+    const char* end = begin_;
+    while (*end != '\n') ++end;
+    if (end > begin_ && end[-1] == '\r') --end;  // the CR of CR LF is not part of the line
+    const char* from = std::min(pos, end);
+    throw CandumpParseError(std::string(file_), line_number_,
+                            static_cast<std::size_t>(pos - begin_) + 1, expected,
+                            excerpt(std::string_view(from, static_cast<std::size_t>(end - from))));
+  }
+  [[noreturn]] void fail(const std::string& expected) const { fail_at(p_, expected); }
 
+  // Returns true for a record (filled into *out), false for a blank or comment line; either
+  // way *next is the first byte of the following line.
+  bool parse_line(LogFrameView* out, const char** next) {
+    if (*p_ != '(') {
+      if (*p_ == '#') {
+        *next = after_line(p_);
+        return false;
+      }
+      const char* q = p_;
+      while (is_ws(*q)) ++q;
+      if (is_end(q)) {
+        *next = after_line(q);
+        return false;
+      }
+    }
+    *out = LogFrameView{};
+    parse_record(out);
+    *next = after_line(p_);
+    return true;
+  }
+
+ private:
   void expect(char c, const char* what) {
-    if (peek() != c || at_end()) fail(what);
-    ++pos_;
+    if (*p_ != c) fail(what);
+    ++p_;
   }
   void expect_ws(const char* what) {
-    if (!is_ws(peek())) fail(what);
-    while (is_ws(peek())) ++pos_;
+    if (!is_ws(*p_)) fail(what);
+    do {
+      ++p_;
+    } while (is_ws(*p_));
   }
 
-  void parse_record(LogFrame* out) {
+  void parse_record(LogFrameView* out) {
     expect('(', "'(' starting a timestamp, or '#' starting a comment");
     out->timed.timestamp_us = parse_timestamp();
     expect_ws("whitespace after the timestamp");
-    const std::size_t if_start = pos_;
-    while (is_visible(peek())) ++pos_;
-    if (pos_ == if_start) fail("an interface name");
-    out->interface_name.assign(line_.substr(if_start, pos_ - if_start));
+    const char* if_start = p_;
+    while (visible_of(*p_)) ++p_;
+    if (p_ == if_start) fail("an interface name");
+    out->interface_name = std::string_view(if_start, static_cast<std::size_t>(p_ - if_start));
     expect_ws("whitespace after the interface name");
     parse_frame(out);
     parse_tail(out);
   }
 
- private:
+  // Exact integer arithmetic: seconds and microseconds, never a float.
   std::int64_t parse_timestamp() {
     constexpr std::int64_t kMaxSeconds =
         (std::numeric_limits<std::int64_t>::max() - (kUsPerSecond - 1)) / kUsPerSecond;
-    const std::size_t start = pos_;
+    const char* start = p_;
     std::int64_t seconds = 0;
-    while (is_digit(peek())) {
-      seconds = seconds * 10 + (peek() - '0');
+    while (is_digit(*p_)) {
+      seconds = seconds * 10 + (*p_ - '0');
       if (seconds > kMaxSeconds) fail_at(start, "timestamp seconds within 64-bit microseconds");
-      ++pos_;
+      ++p_;
     }
-    if (pos_ == start) fail("decimal seconds of the timestamp");
+    if (p_ == start) fail("decimal seconds of the timestamp");
     expect('.', "'.' between timestamp seconds and fraction");
-    const std::size_t frac_start = pos_;
+    const char* frac_start = p_;
     std::int64_t fraction = 0;
-    while (is_digit(peek()) && pos_ - frac_start < 9) {
-      fraction = fraction * 10 + (peek() - '0');
-      ++pos_;
+    while (is_digit(*p_) && p_ - frac_start < 9) {
+      fraction = fraction * 10 + (*p_ - '0');
+      ++p_;
     }
-    const std::size_t digits = pos_ - frac_start;
-    if ((digits != 6 && digits != 9) || is_digit(peek())) {
+    const auto digits = p_ - frac_start;
+    if ((digits != 6 && digits != 9) || is_digit(*p_)) {
       fail_at(frac_start, "6 or 9 fractional digits of the timestamp");
     }
     if (digits == 9) fraction /= 1000;  // nanoseconds: sub-microsecond digits are truncated
@@ -128,25 +192,20 @@ class LineParser {
     return seconds * kUsPerSecond + fraction;
   }
 
-  // Counts hex digits from pos_ without consuming them.
-  std::size_t hex_run() const {
-    std::size_t n = 0;
-    while (pos_ + n < line_.size() && hex_value(line_[pos_ + n]) >= 0) ++n;
-    return n;
-  }
-
-  void parse_frame(LogFrame* out) {
+  void parse_frame(LogFrameView* out) {
     hal::CanFrame& f = out->timed.frame;
-    const std::size_t id_start = pos_;
-    const std::size_t digits = hex_run();
+    const char* id_start = p_;
+    // A run of more than 8 hex digits is an error whatever follows, so count at most 9.
+    std::uint32_t value = 0;
+    std::size_t digits = 0;
+    for (int h = hex_of(p_[0]); h >= 0 && digits < 9; h = hex_of(p_[digits])) {
+      value = (value << 4U) | static_cast<std::uint32_t>(h);
+      ++digits;
+    }
     if (digits != 3 && digits != 8) {
       fail("a CAN ID of 3 (standard) or 8 (extended) hex digits followed by '#'");
     }
-    std::uint32_t value = 0;
-    for (std::size_t i = 0; i < digits; ++i) {
-      value = (value << 4U) | static_cast<std::uint32_t>(hex_value(line_[pos_ + i]));
-    }
-    pos_ += digits;
+    p_ += digits;
     if (digits == 3) {
       if (value > hal::kCanStandardIdMask) fail_at(id_start, "a standard CAN ID <= 7FF");
       f.id = value;
@@ -161,15 +220,15 @@ class LineParser {
     }
     expect('#', "'#' after the CAN ID");
 
-    if (peek() == '#') {
-      ++pos_;
-      if (f.error) fail_at(pos_ - 1, "classic data after '#' (error frames are not CAN FD)");
+    if (*p_ == '#') {
+      ++p_;
+      if (f.error) fail_at(p_ - 1, "classic data after '#' (error frames are not CAN FD)");
       f.fd = true;
-      const int flags = hex_value(peek());
+      const int flags = hex_of(*p_);
       if (flags < 0) fail("one hex digit of CAN FD flags after '##'");
       f.fd_flags = static_cast<std::uint8_t>(flags);
-      ++pos_;
-      const std::size_t data_start = pos_;
+      ++p_;
+      const char* data_start = p_;
       parse_data(&f, hal::kCanFdMaxPayload);
       if (!valid_fd_length(f.len)) {
         fail_at(data_start, "a CAN FD length (0-8, 12, 16, 20, 24, 32, 48 or 64 bytes), not " +
@@ -177,16 +236,16 @@ class LineParser {
       }
       return;
     }
-    if (peek() == 'R' || peek() == 'r') {
+    if (*p_ == 'R' || *p_ == 'r') {
       if (f.error) fail("data bytes (error frames are not remote frames)");
-      ++pos_;
+      ++p_;
       f.remote = true;
-      if (is_digit(peek())) {
-        if (peek() > '8') fail("a remote frame length digit 0-8");
-        f.len = static_cast<std::uint8_t>(peek() - '0');
-        ++pos_;
+      if (is_digit(*p_)) {
+        if (*p_ > '8') fail("a remote frame length digit 0-8");
+        f.len = static_cast<std::uint8_t>(*p_ - '0');
+        ++p_;
         if (f.len == hal::kCanMaxPayload) parse_raw_dlc(out);
-      } else if (hex_value(peek()) >= 0) {
+      } else if (hex_of(*p_) >= 0) {
         fail("a remote frame length digit 0-8");
       }
       return;
@@ -194,26 +253,26 @@ class LineParser {
     parse_data(&f, hal::kCanMaxPayload);
     if (f.len == hal::kCanMaxPayload) {
       parse_raw_dlc(out);
-    } else if (peek() == '_') {
+    } else if (*p_ == '_') {
       fail("'_' raw DLC only after exactly 8 data bytes");
     }
   }
 
-  void parse_raw_dlc(LogFrame* out) {
-    if (peek() != '_') return;
-    ++pos_;
-    const int dlc = hex_value(peek());
+  void parse_raw_dlc(LogFrameView* out) {
+    if (*p_ != '_') return;
+    ++p_;
+    const int dlc = hex_of(*p_);
     if (dlc < kMinRawDlc || dlc > kMaxRawDlc) fail("a raw DLC digit 9-F after '_'");
     out->len8_dlc = static_cast<std::uint8_t>(dlc);
-    ++pos_;
+    ++p_;
   }
 
   void parse_data(hal::CanFrame* f, std::size_t max_len) {
     std::size_t len = 0;
     for (;;) {
-      const bool dot = peek() == '.';
-      if (dot) ++pos_;
-      const int hi = hex_value(peek());
+      const bool dot = *p_ == '.';
+      if (dot) ++p_;
+      const int hi = hex_of(*p_);
       if (hi < 0) {
         if (dot) fail("two hex digits of a data byte after '.'");
         break;
@@ -222,25 +281,28 @@ class LineParser {
         fail(max_len == hal::kCanMaxPayload ? "end of data: at most 8 bytes in a classic frame"
                                             : "end of data: at most 64 bytes in a CAN FD frame");
       }
-      ++pos_;
-      const int lo = hex_value(peek());
-      if (lo < 0) fail("the second hex digit of data byte " + std::to_string(len));
-      ++pos_;
+      // p_[1] is readable: *p_ is a hex digit, so not the terminator.
+      const int lo = hex_of(p_[1]);
+      if (lo < 0) {
+        ++p_;
+        fail("the second hex digit of data byte " + std::to_string(len));
+      }
+      p_ += 2;
       f->data[len++] = static_cast<std::uint8_t>((hi << 4) | lo);
     }
     f->len = static_cast<std::uint8_t>(len);
   }
 
-  void parse_tail(LogFrame* out) {
-    if (at_end()) return;
-    if (!is_ws(peek())) fail("end of line or whitespace after the frame");
-    while (is_ws(peek())) ++pos_;
-    if (at_end()) return;
-    const char marker = peek();
+  void parse_tail(LogFrameView* out) {
+    if (is_end(p_)) return;
+    if (!is_ws(*p_)) fail("end of line or whitespace after the frame");
+    while (is_ws(*p_)) ++p_;
+    if (is_end(p_)) return;
+    const char marker = *p_;
     if (marker == 'R' || marker == 'T') {
-      ++pos_;
-      while (is_ws(peek())) ++pos_;
-      if (at_end()) {
+      ++p_;
+      while (is_ws(*p_)) ++p_;
+      if (is_end(p_)) {
         out->direction = marker == 'R' ? Direction::rx : Direction::tx;
         return;
       }
@@ -249,11 +311,29 @@ class LineParser {
     fail("end of line or a direction marker 'R' or 'T'");
   }
 
-  std::string_view line_;
+  const char* begin_;
+  const char* p_;
   std::string_view file_;
   std::size_t line_number_;
-  std::size_t pos_{0};
 };
+
+void to_log_frame(const LogFrameView& v, LogFrame* out) {
+  out->timed = v.timed;
+  out->interface_name.assign(v.interface_name.data(), v.interface_name.size());
+  out->len8_dlc = v.len8_dlc;
+  out->direction = v.direction;
+}
+
+// Parses the LF-terminated line at `line` into *out (converted), for the line-at-a-time APIs.
+bool parse_terminated_line(const char* line, LogFrame* out, std::string_view file,
+                           std::size_t line_number) {
+  LineParser parser(line, file, line_number);
+  LogFrameView view;
+  const char* next = nullptr;
+  if (!parser.parse_line(&view, &next)) return false;
+  to_log_frame(view, out);
+  return true;
+}
 
 void check_writable(bool ok, const LogFrame& f, const char* why) {
   if (ok) return;
@@ -312,13 +392,66 @@ CandumpParseError::CandumpParseError(std::string file, std::size_t line, std::si
 
 bool parse_candump_line(std::string_view line, LogFrame* out, std::string_view file,
                         std::size_t line_number) {
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  if (std::all_of(line.begin(), line.end(), is_ws)) return false;
-  if (line.front() == '#') return false;
-  *out = LogFrame{};
-  LineParser parser(line, file, line_number);
-  parser.parse_record(out);
-  return true;
+  // The parser needs the line LF-terminated in its buffer: copy it (on the stack when short).
+  // An LF inside would end the line early, so it is an error here (one line per call).
+  const std::size_t lf = line.find('\n');
+  if (lf != std::string_view::npos) {
+    throw CandumpParseError(std::string(file), line_number, lf + 1,
+                            "one line per call (no LF inside the line)", excerpt(line.substr(lf)));
+  }
+  constexpr std::size_t kStackLine = 256;
+  if (line.size() < kStackLine) {
+    std::array<char, kStackLine> buf;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+    std::memcpy(buf.data(), line.data(), line.size());
+    buf[line.size()] = '\n';
+    return parse_terminated_line(buf.data(), out, file, line_number);
+  }
+  std::string copy(line);
+  copy.push_back('\n');
+  return parse_terminated_line(copy.data(), out, file, line_number);
+}
+
+CandumpScanner::CandumpScanner(std::string_view text, std::string file_name, ReadOptions options)
+    : text_(text), file_name_(std::move(file_name)), options_(options) {
+  const std::size_t last_lf = text_.rfind('\n');
+  body_end_ = last_lf == std::string_view::npos ? 0 : last_lf + 1;
+  if (body_end_ < text_.size()) {  // a last line without LF: give it one
+    tail_.assign(text_.substr(body_end_));
+    tail_.push_back('\n');
+  }
+}
+
+bool CandumpScanner::next(LogFrameView* out) {
+  for (;;) {
+    const char* line = nullptr;
+    if (!in_tail_ && pos_ < body_end_) {
+      line = text_.data() + pos_;
+    } else if (!in_tail_ && !tail_.empty()) {
+      in_tail_ = true;
+      pos_ = 0;
+      line = tail_.data();
+    } else if (in_tail_ && pos_ < tail_.size()) {
+      line = tail_.data() + pos_;
+    } else {
+      return false;
+    }
+    const char* const base = in_tail_ ? tail_.data() : text_.data();
+    ++line_number_;
+    LineParser parser(line, file_name_, line_number_);
+    const char* next = nullptr;
+    try {
+      const bool record = parser.parse_line(out, &next);
+      pos_ = static_cast<std::size_t>(next - base);
+      if (record) return true;
+    } catch (const CandumpParseError& e) {
+      if (!options_.skip_malformed) throw;
+      pos_ = static_cast<std::size_t>(LineParser::after_line(line) - base);
+      ++skipped_count_;
+      if (skipped_.size() < options_.max_kept_diagnostics) {
+        skipped_.push_back(SkippedLine{e.line(), e.column(), e.what()});
+      }
+    }
+  }
 }
 
 CandumpReader::CandumpReader(std::istream& in, std::string file_name, ReadOptions options)
@@ -327,8 +460,10 @@ CandumpReader::CandumpReader(std::istream& in, std::string file_name, ReadOption
 bool CandumpReader::next(LogFrame* out) {
   while (std::getline(in_, buffer_)) {
     ++line_number_;
+    // getline dropped the LF; an LF inside is impossible, so the parser's terminator is back.
+    buffer_.push_back('\n');
     try {
-      if (parse_candump_line(buffer_, out, file_name_, line_number_)) return true;
+      if (parse_terminated_line(buffer_.data(), out, file_name_, line_number_)) return true;
     } catch (const CandumpParseError& e) {
       if (!options_.skip_malformed) throw;
       ++skipped_count_;
@@ -341,21 +476,55 @@ bool CandumpReader::next(LogFrame* out) {
   return false;
 }
 
-ReadResult read_candump(std::istream& in, const std::string& file_name,
+ReadResult read_candump(std::string_view text, const std::string& file_name,
                         const ReadOptions& options) {
-  CandumpReader reader(in, file_name, options);
+  CandumpScanner scanner(text, file_name, options);
   ReadResult result;
-  LogFrame frame;
-  while (reader.next(&frame)) result.frames.push_back(std::move(frame));
-  result.skipped_count = reader.skipped_count();
-  result.skipped = reader.skipped();
+  // At most one record per line: one allocation for the frames.
+  result.frames.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
+  LogFrameView view;
+  while (scanner.next(&view)) {
+    result.frames.emplace_back();
+    to_log_frame(view, &result.frames.back());
+  }
+  result.skipped_count = scanner.skipped_count();
+  result.skipped = scanner.skipped();
   return result;
 }
 
+ReadResult read_candump(std::istream& in, const std::string& file_name,
+                        const ReadOptions& options) {
+  std::string text;
+  std::array<char, 1 << 16> chunk;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+  while (in.read(chunk.data(), chunk.size()) || in.gcount() > 0) {
+    text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throw std::runtime_error(file_name + ": read error");
+  return read_candump(std::string_view(text), file_name, options);
+}
+
+std::string read_text_file(const std::string& path) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw std::runtime_error(path + ": cannot open candump log for reading");
+  std::string text;
+  if (std::fseek(f.get(), 0, SEEK_END) == 0) {  // size hint; pipes are read to EOF below
+    const long size = std::ftell(f.get());
+    if (size > 0) text.reserve(static_cast<std::size_t>(size));
+    std::rewind(f.get());
+  }
+  std::array<char, 1 << 16> chunk;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+  for (;;) {
+    const std::size_t n = std::fread(chunk.data(), 1, chunk.size(), f.get());
+    text.append(chunk.data(), n);
+    if (n < chunk.size()) break;
+  }
+  if (std::ferror(f.get()) != 0) throw std::runtime_error(path + ": read error");
+  return text;
+}
+
 ReadResult read_candump_file(const std::string& path, const ReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open candump log for reading");
-  return read_candump(in, path, options);
+  const std::string text = read_text_file(path);
+  return read_candump(std::string_view(text), path, options);
 }
 
 std::string format_candump_line(const LogFrame& frame, const WriteOptions& options) {

@@ -105,12 +105,47 @@ struct ReadOptions {
   std::size_t max_kept_diagnostics{100};  // skipped lines beyond this are only counted
 };
 
+// A record as the zero-copy reader returns it: interface_name points into the text being
+// read (valid while that text lives and, for CandumpScanner, until the next call of next()).
+struct LogFrameView {
+  hal::TimedCanFrame timed{};
+  std::string_view interface_name;
+  std::uint8_t len8_dlc{0};
+  Direction direction{Direction::none};
+};
+
 // Parses one line (without its LF; a trailing CR is accepted). Returns false for blank and
 // comment lines, true with *out filled for a record. Throws CandumpParseError.
 bool parse_candump_line(std::string_view line, LogFrame* out, std::string_view file = "<input>",
                         std::size_t line_number = 1);
 
-// Streaming reader: next() returns false at end of input.
+// Zero-copy reader over a whole log held in memory (a file read in one go, or mapped): no
+// allocation, stream or locale per line. This is the one parser behind every reader below
+// (and so behind every CLI path that reads candump). next() returns false at end of input.
+// With skip_malformed a bad line is counted and kept as a diagnostic (that path allocates);
+// without, the first bad line throws CandumpParseError.
+class CandumpScanner {
+ public:
+  CandumpScanner(std::string_view text, std::string file_name, ReadOptions options = {});
+  bool next(LogFrameView* out);
+  std::size_t line_number() const noexcept { return line_number_; }  // of the last line read
+  std::size_t skipped_count() const noexcept { return skipped_count_; }
+  const std::vector<SkippedLine>& skipped() const noexcept { return skipped_; }
+
+ private:
+  std::string_view text_;
+  std::size_t body_end_;  // text_[0, body_end_) ends in LF; the rest is copied into tail_
+  std::string tail_;      // last line without LF, LF-terminated, so every line is LF-terminated
+  std::size_t pos_{0};
+  bool in_tail_{false};
+  std::string file_name_;
+  ReadOptions options_;
+  std::size_t line_number_{0};
+  std::size_t skipped_count_{0};
+  std::vector<SkippedLine> skipped_;
+};
+
+// Streaming reader over an istream (one line at a time, for pipes): the same parser.
 class CandumpReader {
  public:
   CandumpReader(std::istream& in, std::string file_name, ReadOptions options = {});
@@ -135,10 +170,17 @@ struct ReadResult {
   std::vector<SkippedLine> skipped;  // the first max_kept_diagnostics of them
 };
 
+// Reads the whole text in memory (CandumpScanner).
+ReadResult read_candump(std::string_view text, const std::string& file_name,
+                        const ReadOptions& options = {});
+// Reads the whole stream into one buffer, then as above.
 ReadResult read_candump(std::istream& in, const std::string& file_name,
                         const ReadOptions& options = {});
-// Throws std::runtime_error if the file cannot be opened.
+// Reads the whole file into one buffer, then as above. Throws std::runtime_error if the file
+// cannot be opened or read.
 ReadResult read_candump_file(const std::string& path, const ReadOptions& options = {});
+// The whole file as one string (what read_candump_file parses; for CandumpScanner callers).
+std::string read_text_file(const std::string& path);
 
 struct WriteOptions {
   int fraction_digits{6};  // 6 (candump) or 9 (nanoseconds, last three digits 000)

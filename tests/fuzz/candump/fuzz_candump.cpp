@@ -4,6 +4,8 @@
 //     lies inside the input; no other exception type;
 //   * skip mode never throws, reads the same frames as strict mode when strict mode succeeds,
 //     and accounts for every line (frames + skipped <= lines);
+//   * the reader agrees with the parser it replaced (tests/canlog/reference_candump.hpp): per
+//     line the same record or the same error message, and the same strict-mode result;
 //   * everything the reader accepts, the writer can write, and reading that back gives the
 //     same frame (round trip), and writing is deterministic.
 #include <cstddef>
@@ -13,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../../canlog/reference_candump.hpp"
 #include "canlog/candump.hpp"
 
 namespace {
@@ -56,6 +59,32 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(e.line() >= 1 && e.line() <= lines.size());
     check(e.column() >= 1 && e.column() <= lines[e.line() - 1].size() + 1);
   }
+
+  // Differential: line by line, then the whole text in strict mode.
+  for (const std::string& line : lines) {
+    LogFrame want;
+    LogFrame got;
+    std::string want_error;
+    std::string got_error;
+    bool want_record = false;
+    bool got_record = false;
+    try {
+      want_record = sideslip::canlog::reference::parse_candump_line(line, &want, "f.log", 2);
+    } catch (const CandumpParseError& e) {
+      want_error = e.what();
+    }
+    try {
+      got_record = sideslip::canlog::parse_candump_line(line, &got, "f.log", 2);
+    } catch (const CandumpParseError& e) {
+      got_error = e.what();
+    }
+    check(want_record == got_record && want_error == got_error);
+    check(!want_record || want == got);
+  }
+  std::istringstream ref_in(text);
+  const auto ref = sideslip::canlog::reference::read_all(ref_in, "fuzz.log");
+  check(ref.failed == (lenient.skipped_count > 0));
+  if (!ref.failed) check(ref.frames == lenient.frames);
 
   for (const LogFrame& frame : lenient.frames) {
     const std::string line = sideslip::canlog::format_candump_line(frame);  // must not throw

@@ -1,6 +1,7 @@
 # Pure core tests (no host library): also built for the cross targets, where the host tools
 # are off, and run there under qemu-user.
 add_executable(core_tests
+  test_batch_streaming.cpp
   test_block_tridiagonal.cpp
   test_factors.cpp
   test_smoother.cpp)

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "batch_streaming_checks.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
 #include "host/run_estimators.hpp"
@@ -115,6 +116,23 @@ TEST(Stanford, PaperWindowsMatchDenseSolveOnRealData) {
   auto s = lap().data.samples<double>();
   s.resize(2000);
   sideslip::test::check_paper_windows_against_dense(s);
+}
+
+// The streaming batch (input pulled from a functor, one backward pass) gives the same bits as
+// solve() over the whole lap, in double and float, with and without sigma.
+TEST(Stanford, StreamingBatchIsBitIdenticalOverTheWholeLap) {
+  SIDESLIP_REQUIRE_STANFORD();
+  const auto sd = lap().data.samples<double>();
+  const auto sf = lap().data.samples<float>();
+  ASSERT_EQ(sd.size(), 55001U);
+  for (const bool sigma : {true, false}) {
+    const auto cd = sideslip::test::ferrari_config<double>(sideslip::core::PriorMode::kMarginal);
+    const auto cf = sideslip::test::ferrari_config<float>(sideslip::core::PriorMode::kMarginal);
+    const std::size_t nd = sideslip::test::expect_streaming_bit_identical(cd, sd, sigma);
+    const std::size_t nf = sideslip::test::expect_streaming_bit_identical(cf, sf, sigma);
+    EXPECT_EQ(nd, sigma ? sd.size() : 0U);  // the lap never drops below min_speed_mps
+    EXPECT_EQ(nf, sigma ? sf.size() : 0U);
+  }
 }
 
 TEST(Stanford, FloatMatchesDoubleOverTheWholeLap) {

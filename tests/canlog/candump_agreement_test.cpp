@@ -200,8 +200,13 @@ TEST(CandumpAgreement, EveryTruncationAndSubstitution) {
       "(1436509052.249713999) vcan1 1FFFFFFF##3.AA.BB.CC.DD.EE.FF.00.11.22.33.44.55 T",
       "(1436509052.249718) can0 20000004#R8_D",
       "(0000000001.000000) can0 7FF#R8_F",
+      "(0000000149.991000) can0 1a0#b21024A5",  // 4 bytes, mixed case (one word of hex)
+      "(0000000149.993000) can0 0C2#FE10f2Ff00000000",
+      "(1.000000) can0 123##2" + std::string("0123456789abcdefABCDEF9876543210") + "00112233",
   };
-  const std::string subs = std::string("0789AFafgG#.R_rTx()\t \r\0\x7F", 26);
+  // Bytes next to the edges of the word-wise digit and hex tests ('/' ':' '@' 'G' '`' 'g'),
+  // above 0x7F, and the grammar's own.
+  const std::string subs = std::string("0789AFafgG@`/:#.R_rTx()\t \r\0\x7F\x80\xB0\xFF", 31);
   std::size_t checked = 0;
   for (const std::string& seed : seeds) {
     for (std::size_t n = 0; n <= seed.size(); ++n) {
@@ -260,7 +265,10 @@ TEST(CandumpAgreement, MultiLineTexts) {
 }
 
 TEST(CandumpScanner, ViewsPointIntoTheTextAndLinesAreCounted) {
-  const std::string text = "(1.000000) can0 123#11\n\n# c\n(2.000000) vcan12 456#R3 T";
+  // The last lines (within 32 bytes of the end) are read from the scanner's padded copy.
+  const std::string text =
+      "(1.000000) can0 123#11\n\n# c, long enough to keep line 1 out of the copy\n"
+      "(2.000000) vcan12 456#R3 T";
   CandumpScanner scanner(text, "v.log");
   LogFrameView v;
   ASSERT_TRUE(scanner.next(&v));

@@ -20,6 +20,11 @@ constexpr std::uint32_t kCanErrFlag = 0x20000000U;  // Linux CAN_ERR_FLAG
 constexpr std::int64_t kUsPerSecond = 1'000'000;
 constexpr std::uint8_t kMinRawDlc = 9;
 constexpr std::uint8_t kMaxRawDlc = 15;
+// Bytes that must be readable after the LF of any line the parser sees: it loads whole 8-byte
+// words from anywhere in the line (at most 20 bytes past a byte of the line), and LineParser's
+// callers guarantee these.
+constexpr std::size_t kPadding = 32;
+constexpr bool kBigEndian = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
 
 bool is_digit(char c) {
   return c >= '0' && c <= '9';
@@ -133,13 +138,32 @@ class LineParser {
         return false;
       }
     }
-    *out = LogFrameView{};
+    clear(out);
     parse_record(out);
     *next = after_line(p_);
     return true;
   }
 
  private:
+  // *out = LogFrameView{}, field by field: GCC -O2 turns the aggregate assignment into a
+  // `rep stos`, whose start-up cost was a tenth of the whole line.
+  static void clear(LogFrameView* out) {
+    hal::CanFrame& f = out->timed.frame;
+    out->timed.timestamp_us = 0;
+    f.id = 0;
+    f.len = 0;
+    f.extended = false;
+    f.remote = false;
+    f.fd = false;
+    f.error = false;
+    f.fd_flags = 0;
+    static constexpr std::array<std::uint8_t, sizeof f.data> kZero{};
+    std::memcpy(f.data, kZero.data(), sizeof f.data);
+    out->interface_name = {};
+    out->len8_dlc = 0;
+    out->direction = Direction::none;
+  }
+
   void expect(char c, const char* what) {
     if (*p_ != c) fail(what);
     ++p_;
@@ -164,8 +188,80 @@ class LineParser {
     parse_tail(out);
   }
 
+  // 8 bytes as a little-endian word (memcpy: no alignment or aliasing assumption).
+  static std::uint64_t load8(const char* p) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, p, sizeof v);
+    if constexpr (kBigEndian) v = __builtin_bswap64(v);
+    return v;
+  }
+  // True when all 8 bytes of v are ASCII digits.
+  static bool all_digits(std::uint64_t v) {
+    return (v & 0xF0F0F0F0F0F0F0F0ULL) == 0x3030303030303030ULL &&
+           ((v + 0x0606060606060606ULL) & 0xF0F0F0F0F0F0F0F0ULL) == 0x3030303030303030ULL;
+  }
+  // The 8 digits of v (first byte most significant) as an integer, in three multiplies
+  // (pairs, then quads, then the whole word) instead of a serial chain of eight.
+  static std::uint64_t digits8(std::uint64_t v) {
+    v -= 0x3030303030303030ULL;
+    v = (v * 10U) + (v >> 8U);
+    v = (((v & 0x000000FF000000FFULL) * (100U + (1000000ULL << 32U))) +
+         (((v >> 16U) & 0x000000FF000000FFULL) * (1U + (10000ULL << 32U)))) >>
+        32U;
+    return v;
+  }
+
+  // The layout candump writes, "DDDDDDDDDD.DDDDDD)" (10 + 6 digits), checked and converted a
+  // word at a time; anything else (other widths, 9 fractional digits, errors) takes the
+  // byte loop below, which gives the same value for this layout. Reads p_[0, 19): within the
+  // padding.
+  bool parse_timestamp_fast(std::int64_t* us) {
+    const char* p = p_;
+    const std::uint64_t head = load8(p);
+    // ".DDDDDD)" shifted so that its 6 digits follow two '0's: "00DDDDDD".
+    const std::uint64_t frac = (load8(p + 11) << 16U) | 0x3030U;
+    if (!all_digits(head) || !is_digit(p[8]) || !is_digit(p[9]) || p[10] != '.' ||
+        !all_digits(frac) || p[17] != ')') {
+      return false;
+    }
+    const auto seconds = static_cast<std::int64_t>(digits8(head) * 100U +
+                                                   static_cast<std::uint64_t>(p[8] - '0') * 10U +
+                                                   static_cast<std::uint64_t>(p[9] - '0'));
+    *us = seconds * kUsPerSecond + static_cast<std::int64_t>(digits8(frac));
+    p_ += 18;
+    return true;
+  }
+
+  // 8 hex digits of v (first byte first) into 4 bytes; false unless all 8 are hex digits.
+  // Byte-wise range tests on the whole word (no byte is >= 0x80, so no carry crosses bytes).
+  static bool hex8(std::uint64_t v, std::uint8_t* out) {
+    constexpr std::uint64_t k01 = 0x0101010101010101ULL;
+    constexpr std::uint64_t k80 = 0x8080808080808080ULL;
+    if ((v & k80) != 0U) return false;
+    const std::uint64_t digit = (v + (0x80U - '0') * k01) & ~(v + (0x7FU - '9') * k01) & k80;
+    const std::uint64_t folded = v | 0x2020202020202020ULL;  // 'A'-'F' -> 'a'-'f', only those
+    const std::uint64_t letter =
+        (folded + (0x80U - 'a') * k01) & ~(folded + (0x7FU - 'f') * k01) & k80;
+    if ((digit | letter) != k80) return false;
+    const std::uint64_t nibbles = (v & 0x0F0F0F0F0F0F0F0FULL) + (letter >> 7U) * 9U;
+    std::uint64_t t = (nibbles << 4U) | (nibbles >> 8U);  // even bytes: high << 4 | low
+    t &= 0x00FF00FF00FF00FFULL;
+    t = (t | (t >> 8U)) & 0x0000FFFF0000FFFFULL;
+    t = (t | (t >> 16U)) & 0x00000000FFFFFFFFULL;
+    auto bytes = static_cast<std::uint32_t>(t);  // first data byte in the low byte
+    if constexpr (kBigEndian) bytes = __builtin_bswap32(bytes);
+    std::memcpy(out, &bytes, sizeof bytes);
+    return true;
+  }
+
   // Exact integer arithmetic: seconds and microseconds, never a float.
   std::int64_t parse_timestamp() {
+    std::int64_t fast_us = 0;
+    if (parse_timestamp_fast(&fast_us)) return fast_us;
+    return parse_timestamp_general();
+  }
+
+  [[gnu::noinline]] std::int64_t parse_timestamp_general() {
     constexpr std::int64_t kMaxSeconds =
         (std::numeric_limits<std::int64_t>::max() - (kUsPerSecond - 1)) / kUsPerSecond;
     const char* start = p_;
@@ -269,6 +365,22 @@ class LineParser {
 
   void parse_data(hal::CanFrame* f, std::size_t max_len) {
     std::size_t len = 0;
+    // Fast paths: 8 hex digits (4 bytes) a word at a time, then whole hex pairs without
+    // separators. Whatever stops them (a '.', the end, a bad digit, too many bytes) is
+    // handled by the general loop, which starts over at the same byte and so reports exactly
+    // what it would have. The word loads stay within the padding after the line.
+    while (len + 4 <= max_len && hex8(load8(p_), f->data + len)) {
+      len += 4;
+      p_ += 8;
+    }
+    while (len < max_len) {
+      const int hi = hex_of(p_[0]);
+      if (hi < 0) break;
+      const int lo = hex_of(p_[1]);  // readable: p_[0] is a hex digit, not the terminator
+      if (lo < 0) break;
+      f->data[len++] = static_cast<std::uint8_t>((hi << 4) | lo);
+      p_ += 2;
+    }
     for (;;) {
       const bool dot = *p_ == '.';
       if (dot) ++p_;
@@ -401,23 +513,31 @@ bool parse_candump_line(std::string_view line, LogFrame* out, std::string_view f
   }
   constexpr std::size_t kStackLine = 256;
   if (line.size() < kStackLine) {
-    std::array<char, kStackLine> buf;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+    std::array<char, kStackLine + kPadding> buf{};
     std::memcpy(buf.data(), line.data(), line.size());
     buf[line.size()] = '\n';
     return parse_terminated_line(buf.data(), out, file, line_number);
   }
   std::string copy(line);
   copy.push_back('\n');
+  copy.append(kPadding, '\0');
   return parse_terminated_line(copy.data(), out, file, line_number);
 }
 
 CandumpScanner::CandumpScanner(std::string_view text, std::string file_name, ReadOptions options)
     : text_(text), file_name_(std::move(file_name)), options_(options) {
-  const std::size_t last_lf = text_.rfind('\n');
-  body_end_ = last_lf == std::string_view::npos ? 0 : last_lf + 1;
-  if (body_end_ < text_.size()) {  // a last line without LF: give it one
+  // The body ends after the last LF that leaves kPadding bytes of text behind it.
+  body_end_ = 0;
+  if (text_.size() > kPadding) {
+    const std::size_t last_lf = text_.rfind('\n', text_.size() - kPadding - 1);
+    if (last_lf != std::string_view::npos) body_end_ = last_lf + 1;
+  }
+  if (body_end_ < text_.size()) {
+    tail_.reserve(text_.size() - body_end_ + 1 + kPadding);
     tail_.assign(text_.substr(body_end_));
-    tail_.push_back('\n');
+    if (tail_.back() != '\n') tail_.push_back('\n');  // a last line without LF: give it one
+    tail_end_ = tail_.size();
+    tail_.append(kPadding, '\0');
   }
 }
 
@@ -426,11 +546,11 @@ bool CandumpScanner::next(LogFrameView* out) {
     const char* line = nullptr;
     if (!in_tail_ && pos_ < body_end_) {
       line = text_.data() + pos_;
-    } else if (!in_tail_ && !tail_.empty()) {
+    } else if (!in_tail_ && tail_end_ > 0) {
       in_tail_ = true;
       pos_ = 0;
       line = tail_.data();
-    } else if (in_tail_ && pos_ < tail_.size()) {
+    } else if (in_tail_ && pos_ < tail_end_) {
       line = tail_.data() + pos_;
     } else {
       return false;
@@ -460,8 +580,9 @@ CandumpReader::CandumpReader(std::istream& in, std::string file_name, ReadOption
 bool CandumpReader::next(LogFrame* out) {
   while (std::getline(in_, buffer_)) {
     ++line_number_;
-    // getline dropped the LF; an LF inside is impossible, so the parser's terminator is back.
+    // getline dropped the LF (there is none inside): put it back, and the padding.
     buffer_.push_back('\n');
+    buffer_.append(kPadding, '\0');
     try {
       if (parse_terminated_line(buffer_.data(), out, file_name_, line_number_)) return true;
     } catch (const CandumpParseError& e) {

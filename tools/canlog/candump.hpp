@@ -106,7 +106,8 @@ struct ReadOptions {
 };
 
 // A record as the zero-copy reader returns it: interface_name points into the text being
-// read (valid while that text lives and, for CandumpScanner, until the next call of next()).
+// read, or for the lines in its last 32 bytes into the scanner's copy of them: valid while
+// both the text and the scanner live.
 struct LogFrameView {
   hal::TimedCanFrame timed{};
   std::string_view interface_name;
@@ -134,8 +135,13 @@ class CandumpScanner {
 
  private:
   std::string_view text_;
-  std::size_t body_end_;  // text_[0, body_end_) ends in LF; the rest is copied into tail_
-  std::string tail_;      // last line without LF, LF-terminated, so every line is LF-terminated
+  // The parser reads a few bytes ahead of the line it parses (whole 8-byte words of the
+  // timestamp), so each line must be LF-terminated and followed by readable bytes: the lines
+  // of text_[0, body_end_) are (the last of them ends at least kPadding bytes before the end
+  // of the text); the rest is copied into tail_, LF-terminated and padded.
+  std::size_t body_end_;
+  std::string tail_;
+  std::size_t tail_end_{0};  // tail_[0, tail_end_) are the lines; then the padding
   std::size_t pos_{0};
   bool in_tail_{false};
   std::string file_name_;

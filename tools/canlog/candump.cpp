@@ -97,6 +97,8 @@ bool visible_of(char c) {
 // each literal) fails on CR and LF, so the scanning loops stop at the terminator without a
 // bounds check; only "is this the end of the line" looks at it explicitly. Every error
 // carries the 1-based column of the offending byte.
+// The per-line hot path is forced inline into one function (calls with their register saves
+// were a sixth of the time); the error paths stay out of line (fail_at is cold).
 class LineParser {
  public:
   LineParser(const char* line, std::string_view file, std::size_t line_number)
@@ -125,7 +127,7 @@ class LineParser {
 
   // Returns true for a record (filled into *out), false for a blank or comment line; either
   // way *next is the first byte of the following line.
-  bool parse_line(LogFrameView* out, const char** next) {
+  [[gnu::always_inline]] bool parse_line(LogFrameView* out, const char** next) {
     if (*p_ != '(') {
       if (*p_ == '#') {
         *next = after_line(p_);
@@ -164,18 +166,18 @@ class LineParser {
     out->direction = Direction::none;
   }
 
-  void expect(char c, const char* what) {
+  [[gnu::always_inline]] void expect(char c, const char* what) {
     if (*p_ != c) fail(what);
     ++p_;
   }
-  void expect_ws(const char* what) {
+  [[gnu::always_inline]] void expect_ws(const char* what) {
     if (!is_ws(*p_)) fail(what);
     do {
       ++p_;
     } while (is_ws(*p_));
   }
 
-  void parse_record(LogFrameView* out) {
+  [[gnu::always_inline]] void parse_record(LogFrameView* out) {
     expect('(', "'(' starting a timestamp, or '#' starting a comment");
     out->timed.timestamp_us = parse_timestamp();
     expect_ws("whitespace after the timestamp");
@@ -215,7 +217,7 @@ class LineParser {
   // word at a time; anything else (other widths, 9 fractional digits, errors) takes the
   // byte loop below, which gives the same value for this layout. Reads p_[0, 19): within the
   // padding.
-  bool parse_timestamp_fast(std::int64_t* us) {
+  [[gnu::always_inline]] bool parse_timestamp_fast(std::int64_t* us) {
     const char* p = p_;
     const std::uint64_t head = load8(p);
     // ".DDDDDD)" shifted so that its 6 digits follow two '0's: "00DDDDDD".
@@ -255,7 +257,7 @@ class LineParser {
   }
 
   // Exact integer arithmetic: seconds and microseconds, never a float.
-  std::int64_t parse_timestamp() {
+  [[gnu::always_inline]] std::int64_t parse_timestamp() {
     std::int64_t fast_us = 0;
     if (parse_timestamp_fast(&fast_us)) return fast_us;
     return parse_timestamp_general();
@@ -288,7 +290,7 @@ class LineParser {
     return seconds * kUsPerSecond + fraction;
   }
 
-  void parse_frame(LogFrameView* out) {
+  [[gnu::always_inline]] void parse_frame(LogFrameView* out) {
     hal::CanFrame& f = out->timed.frame;
     const char* id_start = p_;
     // A run of more than 8 hex digits is an error whatever follows, so count at most 9.
@@ -363,7 +365,7 @@ class LineParser {
     ++p_;
   }
 
-  void parse_data(hal::CanFrame* f, std::size_t max_len) {
+  [[gnu::always_inline]] void parse_data(hal::CanFrame* f, std::size_t max_len) {
     std::size_t len = 0;
     // Fast paths: 8 hex digits (4 bytes) a word at a time, then whole hex pairs without
     // separators. Whatever stops them (a '.', the end, a bad digit, too many bytes) is
@@ -405,7 +407,7 @@ class LineParser {
     f->len = static_cast<std::uint8_t>(len);
   }
 
-  void parse_tail(LogFrameView* out) {
+  [[gnu::always_inline]] void parse_tail(LogFrameView* out) {
     if (is_end(p_)) return;
     if (!is_ws(*p_)) fail("end of line or whitespace after the frame");
     while (is_ws(*p_)) ++p_;

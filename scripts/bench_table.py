@@ -132,6 +132,21 @@ def get(runs, name, wall=False):
     return e["median"] if wall else e.get("median_cpu")
 
 
+def counter(doc, name, key):
+    """A user counter of benchmark `name`: its median aggregate, else its first run."""
+    found = None
+    for b in doc["benchmarks"]:
+        run = re.sub(r"/(iterations|repeats):\d+", "", b.get("run_name", b["name"]))
+        if run != name or key not in b:
+            continue
+        if b.get("run_type") == "aggregate":
+            if b.get("aggregate_name") == "median":
+                return b[key]
+        elif found is None:
+            found = b[key]
+    return found
+
+
 def batch_sizes(runs):
     sizes = set()
     for name in runs:
@@ -216,12 +231,30 @@ def generate(doc, stack):
     for label, name in [
             ("frames in memory → E2E → decode → samples → estimate → output frame",
              "pipeline/frames_to_estimate/double"),
-            ("candump text → parse → the same", "pipeline/candump_text_to_estimate/double")]:
+            ("candump text → parse (CandumpScanner, streamed) → the same",
+             "pipeline/candump_text_to_estimate/double")]:
         t = get(runs, name)
         if t is None:
             add(f"| {label} | not run | — |")
         else:
             add(f"| {label} | {t / 1e6:.1f} ms | {55001 / (t * 1e-9) / 1e6:.2f} million |")
+    add("")
+    add("Parsing alone, the same lap as candump text in memory (CPU time):")
+    add("")
+    add("| parser | per lap | per line |")
+    add("|---|---|---|")
+    for label, name in [
+            ("`CandumpScanner` (zero-copy views, what the pipeline row uses)",
+             "parse/candump_scanner/lap"),
+            ("`read_candump` into `LogFrame` records (what `sideslip estimate --log` does)",
+             "parse/read_candump_records/lap"),
+            ("the getline parser it replaced (test reference)", "parse/old_getline_parser/lap")]:
+        t = get(runs, name)
+        lines = counter(doc, name, "lines")
+        if t is None or not lines:
+            add(f"| {label} | not run | — |")
+        else:
+            add(f"| {label} | {t / 1e6:.2f} ms | {t / lines:.1f} ns |")
     add("")
 
     # ---- FLOPs / peak
@@ -268,6 +301,26 @@ def generate(doc, stack):
         add(f"| {n:,} | {f(cs)} | {f(cn)} | {f(cf)} | {f(la)} | {f(ln)} | {f(asm)} | "
             f"{ratio(la, cn)} | {ratio(ln, cn)} | {ns(total)} ({ns(total_wall)} wall) |")
     add("")
+    add("Streaming batch (`BatchSmoother::solve_streaming`): the samples are pulled from a "
+        "functor that generates the lap repeated, so there is no N-sized input array; stored "
+        "per sample are the cell and the output `Estimate` only.")
+    add("")
+    add("| N | streaming, σ (double) | streaming, no σ (double) | LDLT AMD / streaming no σ | "
+        "streaming σ total (CPU) | bytes per sample (cell + output) |")
+    add("|---|---|---|---|---|---|")
+    for n in batch_sizes(runs):
+        sname = f"batch/core_streaming/with_sigma/double/N:{n}/sigma:1"
+        ts = get(runs, sname)
+        tn = get(runs, f"batch/core_streaming/no_sigma/double/N:{n}/sigma:0")
+        if ts is None and tn is None:
+            continue
+        la = get(runs, f"batch/eigen_ldlt_amd/factor_solve/double/N:{n}")
+        bps = counter(doc, sname, "bytes_per_sample")
+        add(f"| {n:,} | {'—' if ts is None else f'{ts / n:,.1f} ns'} | "
+            f"{'—' if tn is None else f'{tn / n:,.1f} ns'} | {ratio(la, tn)} | "
+            f"{ns(ts)} ({ns(get(runs, sname, wall=True))} wall) | "
+            f"{'—' if bps is None else f'{bps:.0f}'} |")
+    add("")
     add("N = 1e7 runs one iteration per repetition (core: 3 repetitions; Eigen: 1, a "
         "SimplicialLDLT of 2e7 unknowns takes tens of seconds). The Eigen times exclude the "
         "triplet assembly (its own column); the core times include everything "
@@ -296,8 +349,9 @@ def generate(doc, stack):
         if k.startswith("sizeof "):
             add(f"| `{k[7:]}` | {ctx[k]} |")
     add("")
-    add("Batch storage per sample: one `BatchCell` (see above) for the solver, plus the "
-        "caller's input `Sample` and output `Estimate` arrays.")
+    add("Batch storage per sample: `solve()` needs one `BatchCell` (see above) for the solver, "
+        "plus the caller's input `Sample` and output `Estimate` arrays; `solve_streaming()` "
+        "pulls its input from a functor and needs the cell and the output only.")
     add("")
     add("Worst stack depth of one step on the host (x86-64, this build):")
     add("")
@@ -378,6 +432,42 @@ def generate(doc, stack):
         ctx.get("sizeof Estimate<double>", 0))
     add(f"| … counting the caller's input and output arrays too | {inout} | "
         f"{verdict(inout <= 100)} |")
+    ssizes = [n for n in sizes
+              if get(runs, f"batch/core_streaming/with_sigma/double/N:{n}/sigma:1") is not None]
+    sper = [get(runs, f"batch/core_streaming/with_sigma/double/N:{n}/sigma:1") / n
+            for n in ssizes]
+    if sper:
+        spread = max(sper) / min(sper)
+        add(f"| streaming batch flat time per sample {ssizes[0]:,} … {ssizes[-1]:,} (max/min) | "
+            f"{spread:.2f} | {verdict(spread <= 1.5)} (flat = within 1.5×) |")
+    sratios = []
+    for n in ssizes:
+        la = get(runs, f"batch/eigen_ldlt_amd/factor_solve/double/N:{n}")
+        tn = get(runs, f"batch/core_streaming/no_sigma/double/N:{n}/sigma:0")
+        if la and tn:
+            sratios.append((n, la / tn))
+    if sratios:
+        worst = min(sratios, key=lambda x: x[1])
+        add(f"| streaming batch ≥ 5× faster than SimplicialLDLT (AMD), every N | "
+            f"worst {worst[1]:.2f}× at N = {worst[0]:,} | {verdict(worst[1] >= 5)} |")
+    s7 = get(runs, "batch/core_streaming/with_sigma/double/N:10000000/sigma:1")
+    if s7 is not None:
+        s7w = get(runs, "batch/core_streaming/with_sigma/double/N:10000000/sigma:1", wall=True)
+        add(f"| streaming, 1e7 samples < 2 s (with σ) | {ns(s7)} CPU ({ns(s7w)} wall) | "
+            f"{verdict(s7 < 2e9)} on CPU time, {verdict(s7w < 2e9)} on wall time |")
+    if ssizes:
+        bps = counter(doc, f"batch/core_streaming/with_sigma/double/N:{ssizes[0]}/sigma:1",
+                      "bytes_per_sample")
+        if bps is not None:
+            add(f"| ≤ 100 bytes per sample, streaming (cell + output, no input array) | "
+                f"{bps:.0f} | {verdict(bps <= 100)} |")
+    for label, name in [("frames in memory", "pipeline/frames_to_estimate/double"),
+                        ("candump text", "pipeline/candump_text_to_estimate/double")]:
+        t = get(runs, name)
+        if t is not None:
+            rate = 55001 / (t * 1e-9)
+            add(f"| host pipeline from {label} ≥ 2 million samples/s (lap < 27.5 ms) | "
+                f"{t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | {verdict(rate >= 2e6)} |")
     st = int(ctx.get("sizeof FixedLagSmoother<double, 5>", 0))
     add(f"| estimator state ≤ 1 KiB (`FixedLagSmoother<double, 5>`) | {st} bytes | "
         f"{verdict(st <= 1024)} |")

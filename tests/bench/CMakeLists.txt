@@ -26,5 +26,6 @@ target_compile_definitions(sideslip_bench PRIVATE
   SIDESLIP_STANFORD_DIR="${SIDESLIP_STANFORD_DIR}"
   SIDESLIP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SIDESLIP_BENCH_FLAGS="${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wsign-conversion -Werror -ffp-contract=off -std=c++17")
-target_include_directories(sideslip_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)
+target_include_directories(sideslip_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/core
+                           ${CMAKE_SOURCE_DIR}/tests/canlog)
 sideslip_project_options(sideslip_bench)

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -19,6 +20,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -27,6 +29,7 @@
 #include "host/can_drive.hpp"
 #include "host/dataset.hpp"
 #include "host/vehicle_file.hpp"
+#include "reference_candump.hpp"
 #include "sideslip/core/sideslip.hpp"
 #include "sideslip/firmware/ecu_app.hpp"
 #include "sparse_batch.hpp"
@@ -153,6 +156,45 @@ void bm_batch(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
 }
 
+// The lap repeated, generated sample by sample: the streaming batch never sees an N-sized
+// input array.
+template <typename S>
+struct LapSource {
+  const core::Sample<S>* lap;
+  std::size_t size;
+  std::size_t i{0};
+  core::Sample<S> operator()() {
+    const core::Sample<S> s = lap[i];
+    if (++i == size) i = 0;
+    return s;
+  }
+};
+
+template <typename S>
+void bm_batch_streaming(benchmark::State& st) {
+  const auto n = static_cast<std::size_t>(st.range(0));
+  const bool want_sigma = st.range(1) != 0;
+  core::BatchSmoother<S> batch;
+  if (batch.configure(test::ferrari_config<S>(PriorMode::kMarginal)) != core::kStatusOk) {
+    st.SkipWithError("configure failed");
+    return;
+  }
+  std::vector<core::BatchCell<S>> cells(n);
+  std::vector<core::Estimate<S>> est(n);
+  for (auto _ : st) {
+    const core::BatchResult<S> res =
+        batch.solve_streaming(LapSource<S>{lap<S>().data(), lap<S>().size()}, n, cells.data(), n,
+                              est.data(), nullptr, want_sigma);
+    benchmark::DoNotOptimize(res);
+    benchmark::ClobberMemory();
+  }
+  st.counters["samples"] = static_cast<double>(n);
+  // Everything stored per sample: the cell and the output estimate (no input array).
+  st.counters["bytes_per_sample"] =
+      static_cast<double>(sizeof(core::BatchCell<S>) + sizeof(core::Estimate<S>));
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
+}
+
 template <typename Ordering>
 void bm_ldlt_factor_solve(benchmark::State& st) {
   const auto n = static_cast<std::size_t>(st.range(0));
@@ -228,33 +270,69 @@ const PipelineData& pipeline_data() {
   return d;
 }
 
-template <bool kFromText>
+// The firmware application fed one frame (with its time) at a time.
+struct PipelineRun {
+  using App = sideslip::firmware::EcuApplication<double, 5>;
+  App* app;
+  std::uint32_t outputs{0};
+  void feed(const sideslip::hal::TimedCanFrame& f) {
+    sideslip::hal::CanFrame out;
+    while (app->on_timer(f.timestamp_us, &out)) ++outputs;
+    if (app->on_frame(f.frame, f.timestamp_us, &out)) ++outputs;
+  }
+};
+
+enum class PipelineSource { kFrames, kText };
+
+template <PipelineSource kSource>
 void bm_pipeline(benchmark::State& st) {
   const PipelineData& d = pipeline_data();
-  using App = sideslip::firmware::EcuApplication<double, 5>;
-  static App app;
+  static PipelineRun::App app;
   sideslip::firmware::EcuConfig<double> cfg;
   cfg.estimator = test::ferrari_config<double>(PriorMode::kPaper);
   for (auto _ : st) {
-    std::vector<sideslip::canlog::LogFrame> parsed;
-    const std::vector<sideslip::canlog::LogFrame>* frames = &d.frames;
-    if (kFromText) {
-      std::istringstream in(d.text);
-      parsed = sideslip::canlog::read_candump(in, "lap.log").frames;
-      frames = &parsed;
-    }
     app.configure(cfg);
-    std::uint32_t outputs = 0;
-    for (const auto& f : *frames) {
-      sideslip::hal::CanFrame out;
-      while (app.on_timer(f.timed.timestamp_us, &out)) ++outputs;
-      if (app.on_frame(f.timed.frame, f.timed.timestamp_us, &out)) ++outputs;
+    PipelineRun run{&app};
+    if (kSource == PipelineSource::kFrames) {
+      for (const auto& f : d.frames) run.feed(f.timed);
+    } else {  // parsed as the text streams by: no frame is stored
+      sideslip::canlog::CandumpScanner scanner(d.text, "lap.log");
+      sideslip::canlog::LogFrameView f;
+      while (scanner.next(&f)) run.feed(f.timed);
     }
-    benchmark::DoNotOptimize(outputs);
+    benchmark::DoNotOptimize(run.outputs);
   }
   st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(d.samples));
   st.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(d.samples),
                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Parsing alone, per line of the converted lap: the zero-copy scanner, read_candump into
+// LogFrame records (what `sideslip estimate --log` does after reading the file), and the
+// getline parser the scanner replaced (tests/canlog/reference_candump.hpp).
+enum class ParseKind { kScanner, kReadCandump, kOldGetline };
+
+template <ParseKind kKind>
+void bm_parse_candump(benchmark::State& st) {
+  const PipelineData& d = pipeline_data();
+  const auto lines = static_cast<std::int64_t>(std::count(d.text.begin(), d.text.end(), '\n'));
+  for (auto _ : st) {
+    std::uint64_t sum = 0;
+    if (kKind == ParseKind::kScanner) {
+      sideslip::canlog::CandumpScanner scanner(d.text, "lap.log");
+      sideslip::canlog::LogFrameView f;
+      while (scanner.next(&f)) sum += f.timed.frame.id + f.timed.frame.data[0];
+    } else if (kKind == ParseKind::kReadCandump) {
+      const auto r = sideslip::canlog::read_candump(std::string_view(d.text), "lap.log");
+      sum = r.frames.size();
+    } else {
+      std::istringstream in(d.text);
+      sum = sideslip::canlog::reference::read_all(in, "lap.log").frames.size();
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  st.counters["lines"] = static_cast<double>(lines);
+  st.SetItemsProcessed(st.iterations() * lines);
 }
 
 // ---- Registration ----------------------------------------------------------------
@@ -297,9 +375,19 @@ void register_all(std::int64_t max_n) {
 
   register_window_sweep(std::make_index_sequence<19>{});  // M = 2 .. 20
 
-  benchmark::RegisterBenchmark("pipeline/frames_to_estimate/double", bm_pipeline<false>)
+  benchmark::RegisterBenchmark("pipeline/frames_to_estimate/double",
+                               bm_pipeline<PipelineSource::kFrames>)
       ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("pipeline/candump_text_to_estimate/double", bm_pipeline<true>)
+  benchmark::RegisterBenchmark("pipeline/candump_text_to_estimate/double",
+                               bm_pipeline<PipelineSource::kText>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("parse/candump_scanner/lap", bm_parse_candump<ParseKind::kScanner>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("parse/read_candump_records/lap",
+                               bm_parse_candump<ParseKind::kReadCandump>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("parse/old_getline_parser/lap",
+                               bm_parse_candump<ParseKind::kOldGetline>)
       ->Unit(benchmark::kMillisecond);
 
   // Batch sizes 1e3 .. max_n. N = 1e7 runs one iteration per repetition, and
@@ -322,6 +410,8 @@ void register_all(std::int64_t max_n) {
   reg("batch/core/with_sigma/double", bm_batch<double>, true, 1);
   reg("batch/core/no_sigma/double", bm_batch<double>, true, 0);
   reg("batch/core/with_sigma/float", bm_batch<float>, true, 1);
+  reg("batch/core_streaming/with_sigma/double", bm_batch_streaming<double>, true, 1);
+  reg("batch/core_streaming/no_sigma/double", bm_batch_streaming<double>, true, 0);
   reg("batch/eigen_ldlt_amd/factor_solve/double", bm_ldlt_factor_solve<Eigen::AMDOrdering<int>>,
       false, 0);
   reg("batch/eigen_ldlt_natural/factor_solve/double",
@@ -410,6 +500,28 @@ double check_ldlt_against_batch() {
     worst = std::max(worst, std::fabs(x(i + 1) - est[k].state.yaw_rate_radps));
   }
   return worst;
+}
+
+// The streaming batch (lap generated on the fly) against solve() over the long drive: the
+// number of estimate scalars whose bits differ (must be 0).
+std::size_t check_streaming_against_batch() {
+  const std::size_t n = std::min<std::size_t>(g_long_d.size(), 200000);
+  core::BatchSmoother<double> batch;
+  batch.configure(test::ferrari_config<double>(PriorMode::kMarginal));
+  std::vector<core::BatchCell<double>> cells(n);
+  std::vector<core::Estimate<double>> a(n);
+  std::vector<core::Estimate<double>> b(n);
+  batch.solve(g_long_d.data(), n, cells.data(), n, a.data(), nullptr, true);
+  batch.solve_streaming(LapSource<double>{g_lap_d.data(), g_lap_d.size()}, n, cells.data(), n,
+                        b.data(), nullptr, true);
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    differ += std::memcmp(&a[k].state.beta_rad, &b[k].state.beta_rad, sizeof(double)) != 0;
+    differ +=
+        std::memcmp(&a[k].state.yaw_rate_radps, &b[k].state.yaw_rate_radps, sizeof(double)) != 0;
+    differ += std::memcmp(&a[k].beta_sigma_rad, &b[k].beta_sigma_rad, sizeof(double)) != 0;
+  }
+  return differ;
 }
 
 template <typename T>
@@ -532,6 +644,14 @@ int main(int argc, char** argv) {
                               fmt_double(dense_diff));
   benchmark::AddCustomContext("check SimplicialLDLT vs core batch, max |diff|",
                               fmt_double(ldlt_diff));
+  const std::size_t streaming_differ = check_streaming_against_batch();
+  benchmark::AddCustomContext("check streaming batch vs solve, scalars differing (N = 200,000)",
+                              std::to_string(streaming_differ));
+  if (streaming_differ != 0) {
+    std::fprintf(stderr, "sideslip_bench: streaming batch differs from solve() in %zu values\n",
+                 streaming_differ);
+    return 1;
+  }
   if (!(dense_diff < 1e-9) || !(ldlt_diff < 1e-9)) {
     std::fprintf(stderr, "sideslip_bench: baselines do not solve the same problem (%g, %g)\n",
                  dense_diff, ldlt_diff);

@@ -64,7 +64,7 @@ std::string excerpt(std::string_view rest) {
 }
 
 // Byte classes by table lookup: one load per byte instead of range tests (the hot path of
-// every loop below). kHexValue is the digit value or -1.
+// every loop below). hex[c] is the digit value or -1.
 struct ByteTables {
   std::array<std::int8_t, 256> hex{};
   std::array<bool, 256> visible{};

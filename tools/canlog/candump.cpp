@@ -294,11 +294,20 @@ class LineParser {
     hal::CanFrame& f = out->timed.frame;
     const char* id_start = p_;
     // A run of more than 8 hex digits is an error whatever follows, so count at most 9.
+    // Fast path first: a standard ID, "HHH#" (reads within the padding).
     std::uint32_t value = 0;
     std::size_t digits = 0;
-    for (int h = hex_of(p_[0]); h >= 0 && digits < 9; h = hex_of(p_[digits])) {
-      value = (value << 4U) | static_cast<std::uint32_t>(h);
-      ++digits;
+    const int h0 = hex_of(p_[0]);
+    const int h1 = hex_of(p_[1]);
+    const int h2 = hex_of(p_[2]);
+    if ((h0 | h1 | h2) >= 0 && p_[3] == '#') {
+      value = static_cast<std::uint32_t>((h0 << 8) | (h1 << 4) | h2);
+      digits = 3;
+    } else {
+      for (int h = h0; h >= 0 && digits < 9; h = hex_of(p_[digits])) {
+        value = (value << 4U) | static_cast<std::uint32_t>(h);
+        ++digits;
+      }
     }
     if (digits != 3 && digits != 8) {
       fail("a CAN ID of 3 (standard) or 8 (extended) hex digits followed by '#'");

@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <istream>
 #include <limits>
+#include <memory>
 #include <ostream>
 #include <sstream>
 #include <utility>
@@ -18,6 +20,11 @@ constexpr std::uint32_t kCanErrFlag = 0x20000000U;  // Linux CAN_ERR_FLAG
 constexpr std::int64_t kUsPerSecond = 1'000'000;
 constexpr std::uint8_t kMinRawDlc = 9;
 constexpr std::uint8_t kMaxRawDlc = 15;
+// Bytes that must be readable after the LF of any line the parser sees: it loads whole 8-byte
+// words from anywhere in the line (at most 20 bytes past a byte of the line), and LineParser's
+// callers guarantee these.
+constexpr std::size_t kPadding = 32;
+constexpr bool kBigEndian = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
 
 bool is_digit(char c) {
   return c >= '0' && c <= '9';
@@ -27,12 +34,6 @@ bool is_ws(char c) {
 }
 bool is_visible(char c) {
   return c >= 0x21 && c <= 0x7E;
-}
-int hex_value(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
 }
 
 bool valid_fd_length(std::size_t len) {
@@ -62,65 +63,226 @@ std::string excerpt(std::string_view rest) {
   return out;
 }
 
-// Cursor over one line; every error carries the 1-based column of the offending byte.
+// Byte classes by table lookup: one load per byte instead of range tests (the hot path of
+// every loop below). hex[c] is the digit value or -1.
+struct ByteTables {
+  std::array<std::int8_t, 256> hex{};
+  std::array<bool, 256> visible{};
+};
+constexpr ByteTables make_tables() {
+  ByteTables t{};
+  for (int c = 0; c < 256; ++c) {
+    t.hex[static_cast<std::size_t>(c)] = -1;
+    t.visible[static_cast<std::size_t>(c)] = c >= 0x21 && c <= 0x7E;
+  }
+  for (int c = '0'; c <= '9'; ++c)
+    t.hex[static_cast<std::size_t>(c)] = static_cast<std::int8_t>(c - '0');
+  for (int c = 'A'; c <= 'F'; ++c) {
+    t.hex[static_cast<std::size_t>(c)] = static_cast<std::int8_t>(c - 'A' + 10);
+    t.hex[static_cast<std::size_t>(c + 'a' - 'A')] = static_cast<std::int8_t>(c - 'A' + 10);
+  }
+  return t;
+}
+constexpr ByteTables kTables = make_tables();
+
+int hex_of(char c) {
+  return kTables.hex[static_cast<unsigned char>(c)];
+}
+bool visible_of(char c) {
+  return kTables.visible[static_cast<unsigned char>(c)];
+}
+
+// Cursor over one line held in a buffer where the line's terminator (LF, after an optional
+// CR) is readable. Every byte class the grammar tests (digit, hex, whitespace, visible, and
+// each literal) fails on CR and LF, so the scanning loops stop at the terminator without a
+// bounds check; only "is this the end of the line" looks at it explicitly. Every error
+// carries the 1-based column of the offending byte.
+// The per-line hot path is forced inline into one function (calls with their register saves
+// were a sixth of the time); the error paths stay out of line (fail_at is cold).
 class LineParser {
  public:
-  LineParser(std::string_view line, std::string_view file, std::size_t line_number)
-      : line_(line), file_(file), line_number_(line_number) {}
+  LineParser(const char* line, std::string_view file, std::size_t line_number)
+      : begin_(line), p_(line), file_(file), line_number_(line_number) {}
 
-  [[noreturn]] void fail_at(std::size_t pos, const std::string& expected) const {
-    throw CandumpParseError(std::string(file_), line_number_, pos + 1, expected,
-                            excerpt(line_.substr(std::min(pos, line_.size()))));
-  }
-  [[noreturn]] void fail(const std::string& expected) const { fail_at(pos_, expected); }
+  // End of line: LF, or the CR of a final CR LF (a CR elsewhere is an ordinary byte).
+  static bool is_end(const char* p) { return *p == '\n' || (*p == '\r' && p[1] == '\n'); }
 
-  bool at_end() const { return pos_ >= line_.size(); }
-  char peek() const { return at_end() ? '\0' : line_[pos_]; }
-  std::size_t pos() const { return pos_; }
-
-  void expect(char c, const char* what) {
-    if (peek() != c || at_end()) fail(what);
-    ++pos_;
-  }
-  void expect_ws(const char* what) {
-    if (!is_ws(peek())) fail(what);
-    while (is_ws(peek())) ++pos_;
+  // The byte after the line's LF.
+  static const char* after_line(const char* p) {
+    while (*p != '\n') ++p;
+    return p + 1;
   }
 
-  void parse_record(LogFrame* out) {
+  [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void fail_at(const char* pos,
+                                                            const std::string& expected) const {
+    const char* end = begin_;
+    while (*end != '\n') ++end;
+    if (end > begin_ && end[-1] == '\r') --end;  // the CR of CR LF is not part of the line
+    const char* from = std::min(pos, end);
+    throw CandumpParseError(std::string(file_), line_number_,
+                            static_cast<std::size_t>(pos - begin_) + 1, expected,
+                            excerpt(std::string_view(from, static_cast<std::size_t>(end - from))));
+  }
+  [[noreturn]] void fail(const std::string& expected) const { fail_at(p_, expected); }
+
+  // Returns true for a record (filled into *out), false for a blank or comment line; either
+  // way *next is the first byte of the following line.
+  [[gnu::always_inline]] bool parse_line(LogFrameView* out, const char** next) {
+    if (*p_ != '(') {
+      if (*p_ == '#') {
+        *next = after_line(p_);
+        return false;
+      }
+      const char* q = p_;
+      while (is_ws(*q)) ++q;
+      if (is_end(q)) {
+        *next = after_line(q);
+        return false;
+      }
+    }
+    clear(out);
+    parse_record(out);
+    *next = after_line(p_);
+    return true;
+  }
+
+ private:
+  // *out = LogFrameView{}, field by field: GCC -O2 turns the aggregate assignment into a
+  // `rep stos`, whose start-up cost was a tenth of the whole line.
+  static void clear(LogFrameView* out) {
+    hal::CanFrame& f = out->timed.frame;
+    out->timed.timestamp_us = 0;
+    f.id = 0;
+    f.len = 0;
+    f.extended = false;
+    f.remote = false;
+    f.fd = false;
+    f.error = false;
+    f.fd_flags = 0;
+    static constexpr std::array<std::uint8_t, sizeof f.data> kZero{};
+    std::memcpy(f.data, kZero.data(), sizeof f.data);
+    out->interface_name = {};
+    out->len8_dlc = 0;
+    out->direction = Direction::none;
+  }
+
+  [[gnu::always_inline]] void expect(char c, const char* what) {
+    if (*p_ != c) fail(what);
+    ++p_;
+  }
+  [[gnu::always_inline]] void expect_ws(const char* what) {
+    if (!is_ws(*p_)) fail(what);
+    do {
+      ++p_;
+    } while (is_ws(*p_));
+  }
+
+  [[gnu::always_inline]] void parse_record(LogFrameView* out) {
     expect('(', "'(' starting a timestamp, or '#' starting a comment");
     out->timed.timestamp_us = parse_timestamp();
     expect_ws("whitespace after the timestamp");
-    const std::size_t if_start = pos_;
-    while (is_visible(peek())) ++pos_;
-    if (pos_ == if_start) fail("an interface name");
-    out->interface_name.assign(line_.substr(if_start, pos_ - if_start));
+    const char* if_start = p_;
+    while (visible_of(*p_)) ++p_;
+    if (p_ == if_start) fail("an interface name");
+    out->interface_name = std::string_view(if_start, static_cast<std::size_t>(p_ - if_start));
     expect_ws("whitespace after the interface name");
     parse_frame(out);
     parse_tail(out);
   }
 
- private:
-  std::int64_t parse_timestamp() {
+  // 8 bytes as a little-endian word (memcpy: no alignment or aliasing assumption).
+  static std::uint64_t load8(const char* p) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, p, sizeof v);
+    if constexpr (kBigEndian) v = __builtin_bswap64(v);
+    return v;
+  }
+  // True when all 8 bytes of v are ASCII digits.
+  static bool all_digits(std::uint64_t v) {
+    return (v & 0xF0F0F0F0F0F0F0F0ULL) == 0x3030303030303030ULL &&
+           ((v + 0x0606060606060606ULL) & 0xF0F0F0F0F0F0F0F0ULL) == 0x3030303030303030ULL;
+  }
+  // The 8 digits of v (first byte most significant) as an integer, in three multiplies
+  // (pairs, then quads, then the whole word) instead of a serial chain of eight.
+  static std::uint64_t digits8(std::uint64_t v) {
+    v -= 0x3030303030303030ULL;
+    v = (v * 10U) + (v >> 8U);
+    v = (((v & 0x000000FF000000FFULL) * (100U + (1000000ULL << 32U))) +
+         (((v >> 16U) & 0x000000FF000000FFULL) * (1U + (10000ULL << 32U)))) >>
+        32U;
+    return v;
+  }
+
+  // The layout candump writes, "DDDDDDDDDD.DDDDDD)" (10 + 6 digits), checked and converted a
+  // word at a time; anything else (other widths, 9 fractional digits, errors) takes the
+  // byte loop below, which gives the same value for this layout. Reads p_[0, 19): within the
+  // padding.
+  [[gnu::always_inline]] bool parse_timestamp_fast(std::int64_t* us) {
+    const char* p = p_;
+    const std::uint64_t head = load8(p);
+    // ".DDDDDD)" shifted so that its 6 digits follow two '0's: "00DDDDDD".
+    const std::uint64_t frac = (load8(p + 11) << 16U) | 0x3030U;
+    if (!all_digits(head) || !is_digit(p[8]) || !is_digit(p[9]) || p[10] != '.' ||
+        !all_digits(frac) || p[17] != ')') {
+      return false;
+    }
+    const auto seconds = static_cast<std::int64_t>(digits8(head) * 100U +
+                                                   static_cast<std::uint64_t>(p[8] - '0') * 10U +
+                                                   static_cast<std::uint64_t>(p[9] - '0'));
+    *us = seconds * kUsPerSecond + static_cast<std::int64_t>(digits8(frac));
+    p_ += 18;
+    return true;
+  }
+
+  // 8 hex digits of v (first byte first) into 4 bytes; false unless all 8 are hex digits.
+  // Byte-wise range tests on the whole word (no byte is >= 0x80, so no carry crosses bytes).
+  static bool hex8(std::uint64_t v, std::uint8_t* out) {
+    constexpr std::uint64_t k01 = 0x0101010101010101ULL;
+    constexpr std::uint64_t k80 = 0x8080808080808080ULL;
+    if ((v & k80) != 0U) return false;
+    const std::uint64_t digit = (v + (0x80U - '0') * k01) & ~(v + (0x7FU - '9') * k01) & k80;
+    const std::uint64_t folded = v | 0x2020202020202020ULL;  // 'A'-'F' -> 'a'-'f', only those
+    const std::uint64_t letter =
+        (folded + (0x80U - 'a') * k01) & ~(folded + (0x7FU - 'f') * k01) & k80;
+    if ((digit | letter) != k80) return false;
+    const std::uint64_t nibbles = (v & 0x0F0F0F0F0F0F0F0FULL) + (letter >> 7U) * 9U;
+    std::uint64_t t = (nibbles << 4U) | (nibbles >> 8U);  // even bytes: high << 4 | low
+    t &= 0x00FF00FF00FF00FFULL;
+    t = (t | (t >> 8U)) & 0x0000FFFF0000FFFFULL;
+    t = (t | (t >> 16U)) & 0x00000000FFFFFFFFULL;
+    auto bytes = static_cast<std::uint32_t>(t);  // first data byte in the low byte
+    if constexpr (kBigEndian) bytes = __builtin_bswap32(bytes);
+    std::memcpy(out, &bytes, sizeof bytes);
+    return true;
+  }
+
+  // Exact integer arithmetic: seconds and microseconds, never a float.
+  [[gnu::always_inline]] std::int64_t parse_timestamp() {
+    std::int64_t fast_us = 0;
+    if (parse_timestamp_fast(&fast_us)) return fast_us;
+    return parse_timestamp_general();
+  }
+
+  [[gnu::noinline]] std::int64_t parse_timestamp_general() {
     constexpr std::int64_t kMaxSeconds =
         (std::numeric_limits<std::int64_t>::max() - (kUsPerSecond - 1)) / kUsPerSecond;
-    const std::size_t start = pos_;
+    const char* start = p_;
     std::int64_t seconds = 0;
-    while (is_digit(peek())) {
-      seconds = seconds * 10 + (peek() - '0');
+    while (is_digit(*p_)) {
+      seconds = seconds * 10 + (*p_ - '0');
       if (seconds > kMaxSeconds) fail_at(start, "timestamp seconds within 64-bit microseconds");
-      ++pos_;
+      ++p_;
     }
-    if (pos_ == start) fail("decimal seconds of the timestamp");
+    if (p_ == start) fail("decimal seconds of the timestamp");
     expect('.', "'.' between timestamp seconds and fraction");
-    const std::size_t frac_start = pos_;
+    const char* frac_start = p_;
     std::int64_t fraction = 0;
-    while (is_digit(peek()) && pos_ - frac_start < 9) {
-      fraction = fraction * 10 + (peek() - '0');
-      ++pos_;
+    while (is_digit(*p_) && p_ - frac_start < 9) {
+      fraction = fraction * 10 + (*p_ - '0');
+      ++p_;
     }
-    const std::size_t digits = pos_ - frac_start;
-    if ((digits != 6 && digits != 9) || is_digit(peek())) {
+    const auto digits = p_ - frac_start;
+    if ((digits != 6 && digits != 9) || is_digit(*p_)) {
       fail_at(frac_start, "6 or 9 fractional digits of the timestamp");
     }
     if (digits == 9) fraction /= 1000;  // nanoseconds: sub-microsecond digits are truncated
@@ -128,25 +290,29 @@ class LineParser {
     return seconds * kUsPerSecond + fraction;
   }
 
-  // Counts hex digits from pos_ without consuming them.
-  std::size_t hex_run() const {
-    std::size_t n = 0;
-    while (pos_ + n < line_.size() && hex_value(line_[pos_ + n]) >= 0) ++n;
-    return n;
-  }
-
-  void parse_frame(LogFrame* out) {
+  [[gnu::always_inline]] void parse_frame(LogFrameView* out) {
     hal::CanFrame& f = out->timed.frame;
-    const std::size_t id_start = pos_;
-    const std::size_t digits = hex_run();
+    const char* id_start = p_;
+    // A run of more than 8 hex digits is an error whatever follows, so count at most 9.
+    // Fast path first: a standard ID, "HHH#" (reads within the padding).
+    std::uint32_t value = 0;
+    std::size_t digits = 0;
+    const int h0 = hex_of(p_[0]);
+    const int h1 = hex_of(p_[1]);
+    const int h2 = hex_of(p_[2]);
+    if ((h0 | h1 | h2) >= 0 && p_[3] == '#') {
+      value = static_cast<std::uint32_t>((h0 << 8) | (h1 << 4) | h2);
+      digits = 3;
+    } else {
+      for (int h = h0; h >= 0 && digits < 9; h = hex_of(p_[digits])) {
+        value = (value << 4U) | static_cast<std::uint32_t>(h);
+        ++digits;
+      }
+    }
     if (digits != 3 && digits != 8) {
       fail("a CAN ID of 3 (standard) or 8 (extended) hex digits followed by '#'");
     }
-    std::uint32_t value = 0;
-    for (std::size_t i = 0; i < digits; ++i) {
-      value = (value << 4U) | static_cast<std::uint32_t>(hex_value(line_[pos_ + i]));
-    }
-    pos_ += digits;
+    p_ += digits;
     if (digits == 3) {
       if (value > hal::kCanStandardIdMask) fail_at(id_start, "a standard CAN ID <= 7FF");
       f.id = value;
@@ -161,15 +327,15 @@ class LineParser {
     }
     expect('#', "'#' after the CAN ID");
 
-    if (peek() == '#') {
-      ++pos_;
-      if (f.error) fail_at(pos_ - 1, "classic data after '#' (error frames are not CAN FD)");
+    if (*p_ == '#') {
+      ++p_;
+      if (f.error) fail_at(p_ - 1, "classic data after '#' (error frames are not CAN FD)");
       f.fd = true;
-      const int flags = hex_value(peek());
+      const int flags = hex_of(*p_);
       if (flags < 0) fail("one hex digit of CAN FD flags after '##'");
       f.fd_flags = static_cast<std::uint8_t>(flags);
-      ++pos_;
-      const std::size_t data_start = pos_;
+      ++p_;
+      const char* data_start = p_;
       parse_data(&f, hal::kCanFdMaxPayload);
       if (!valid_fd_length(f.len)) {
         fail_at(data_start, "a CAN FD length (0-8, 12, 16, 20, 24, 32, 48 or 64 bytes), not " +
@@ -177,16 +343,16 @@ class LineParser {
       }
       return;
     }
-    if (peek() == 'R' || peek() == 'r') {
+    if (*p_ == 'R' || *p_ == 'r') {
       if (f.error) fail("data bytes (error frames are not remote frames)");
-      ++pos_;
+      ++p_;
       f.remote = true;
-      if (is_digit(peek())) {
-        if (peek() > '8') fail("a remote frame length digit 0-8");
-        f.len = static_cast<std::uint8_t>(peek() - '0');
-        ++pos_;
+      if (is_digit(*p_)) {
+        if (*p_ > '8') fail("a remote frame length digit 0-8");
+        f.len = static_cast<std::uint8_t>(*p_ - '0');
+        ++p_;
         if (f.len == hal::kCanMaxPayload) parse_raw_dlc(out);
-      } else if (hex_value(peek()) >= 0) {
+      } else if (hex_of(*p_) >= 0) {
         fail("a remote frame length digit 0-8");
       }
       return;
@@ -194,26 +360,42 @@ class LineParser {
     parse_data(&f, hal::kCanMaxPayload);
     if (f.len == hal::kCanMaxPayload) {
       parse_raw_dlc(out);
-    } else if (peek() == '_') {
+    } else if (*p_ == '_') {
       fail("'_' raw DLC only after exactly 8 data bytes");
     }
   }
 
-  void parse_raw_dlc(LogFrame* out) {
-    if (peek() != '_') return;
-    ++pos_;
-    const int dlc = hex_value(peek());
+  void parse_raw_dlc(LogFrameView* out) {
+    if (*p_ != '_') return;
+    ++p_;
+    const int dlc = hex_of(*p_);
     if (dlc < kMinRawDlc || dlc > kMaxRawDlc) fail("a raw DLC digit 9-F after '_'");
     out->len8_dlc = static_cast<std::uint8_t>(dlc);
-    ++pos_;
+    ++p_;
   }
 
-  void parse_data(hal::CanFrame* f, std::size_t max_len) {
+  [[gnu::always_inline]] void parse_data(hal::CanFrame* f, std::size_t max_len) {
     std::size_t len = 0;
+    // Fast paths: 8 hex digits (4 bytes) a word at a time, then whole hex pairs without
+    // separators. Whatever stops them (a '.', the end, a bad digit, too many bytes) is
+    // handled by the general loop, which starts over at the same byte and so reports exactly
+    // what it would have. The word loads stay within the padding after the line.
+    while (len + 4 <= max_len && hex8(load8(p_), f->data + len)) {
+      len += 4;
+      p_ += 8;
+    }
+    while (len < max_len) {
+      const int hi = hex_of(p_[0]);
+      if (hi < 0) break;
+      const int lo = hex_of(p_[1]);  // readable: p_[0] is a hex digit, not the terminator
+      if (lo < 0) break;
+      f->data[len++] = static_cast<std::uint8_t>((hi << 4) | lo);
+      p_ += 2;
+    }
     for (;;) {
-      const bool dot = peek() == '.';
-      if (dot) ++pos_;
-      const int hi = hex_value(peek());
+      const bool dot = *p_ == '.';
+      if (dot) ++p_;
+      const int hi = hex_of(*p_);
       if (hi < 0) {
         if (dot) fail("two hex digits of a data byte after '.'");
         break;
@@ -222,25 +404,28 @@ class LineParser {
         fail(max_len == hal::kCanMaxPayload ? "end of data: at most 8 bytes in a classic frame"
                                             : "end of data: at most 64 bytes in a CAN FD frame");
       }
-      ++pos_;
-      const int lo = hex_value(peek());
-      if (lo < 0) fail("the second hex digit of data byte " + std::to_string(len));
-      ++pos_;
+      // p_[1] is readable: *p_ is a hex digit, so not the terminator.
+      const int lo = hex_of(p_[1]);
+      if (lo < 0) {
+        ++p_;
+        fail("the second hex digit of data byte " + std::to_string(len));
+      }
+      p_ += 2;
       f->data[len++] = static_cast<std::uint8_t>((hi << 4) | lo);
     }
     f->len = static_cast<std::uint8_t>(len);
   }
 
-  void parse_tail(LogFrame* out) {
-    if (at_end()) return;
-    if (!is_ws(peek())) fail("end of line or whitespace after the frame");
-    while (is_ws(peek())) ++pos_;
-    if (at_end()) return;
-    const char marker = peek();
+  [[gnu::always_inline]] void parse_tail(LogFrameView* out) {
+    if (is_end(p_)) return;
+    if (!is_ws(*p_)) fail("end of line or whitespace after the frame");
+    while (is_ws(*p_)) ++p_;
+    if (is_end(p_)) return;
+    const char marker = *p_;
     if (marker == 'R' || marker == 'T') {
-      ++pos_;
-      while (is_ws(peek())) ++pos_;
-      if (at_end()) {
+      ++p_;
+      while (is_ws(*p_)) ++p_;
+      if (is_end(p_)) {
         out->direction = marker == 'R' ? Direction::rx : Direction::tx;
         return;
       }
@@ -249,11 +434,29 @@ class LineParser {
     fail("end of line or a direction marker 'R' or 'T'");
   }
 
-  std::string_view line_;
+  const char* begin_;
+  const char* p_;
   std::string_view file_;
   std::size_t line_number_;
-  std::size_t pos_{0};
 };
+
+void to_log_frame(const LogFrameView& v, LogFrame* out) {
+  out->timed = v.timed;
+  out->interface_name.assign(v.interface_name.data(), v.interface_name.size());
+  out->len8_dlc = v.len8_dlc;
+  out->direction = v.direction;
+}
+
+// Parses the LF-terminated line at `line` into *out (converted), for the line-at-a-time APIs.
+bool parse_terminated_line(const char* line, LogFrame* out, std::string_view file,
+                           std::size_t line_number) {
+  LineParser parser(line, file, line_number);
+  LogFrameView view;
+  const char* next = nullptr;
+  if (!parser.parse_line(&view, &next)) return false;
+  to_log_frame(view, out);
+  return true;
+}
 
 void check_writable(bool ok, const LogFrame& f, const char* why) {
   if (ok) return;
@@ -312,13 +515,74 @@ CandumpParseError::CandumpParseError(std::string file, std::size_t line, std::si
 
 bool parse_candump_line(std::string_view line, LogFrame* out, std::string_view file,
                         std::size_t line_number) {
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  if (std::all_of(line.begin(), line.end(), is_ws)) return false;
-  if (line.front() == '#') return false;
-  *out = LogFrame{};
-  LineParser parser(line, file, line_number);
-  parser.parse_record(out);
-  return true;
+  // The parser needs the line LF-terminated in its buffer: copy it (on the stack when short).
+  // An LF inside would end the line early, so it is an error here (one line per call).
+  const std::size_t lf = line.find('\n');
+  if (lf != std::string_view::npos) {
+    throw CandumpParseError(std::string(file), line_number, lf + 1,
+                            "one line per call (no LF inside the line)", excerpt(line.substr(lf)));
+  }
+  constexpr std::size_t kStackLine = 256;
+  if (line.size() < kStackLine) {
+    std::array<char, kStackLine + kPadding> buf{};
+    std::memcpy(buf.data(), line.data(), line.size());
+    buf[line.size()] = '\n';
+    return parse_terminated_line(buf.data(), out, file, line_number);
+  }
+  std::string copy(line);
+  copy.push_back('\n');
+  copy.append(kPadding, '\0');
+  return parse_terminated_line(copy.data(), out, file, line_number);
+}
+
+CandumpScanner::CandumpScanner(std::string_view text, std::string file_name, ReadOptions options)
+    : text_(text), file_name_(std::move(file_name)), options_(options) {
+  // The body ends after the last LF that leaves kPadding bytes of text behind it.
+  body_end_ = 0;
+  if (text_.size() > kPadding) {
+    const std::size_t last_lf = text_.rfind('\n', text_.size() - kPadding - 1);
+    if (last_lf != std::string_view::npos) body_end_ = last_lf + 1;
+  }
+  if (body_end_ < text_.size()) {
+    tail_.reserve(text_.size() - body_end_ + 1 + kPadding);
+    tail_.assign(text_.substr(body_end_));
+    if (tail_.back() != '\n') tail_.push_back('\n');  // a last line without LF: give it one
+    tail_end_ = tail_.size();
+    tail_.append(kPadding, '\0');
+  }
+}
+
+bool CandumpScanner::next(LogFrameView* out) {
+  for (;;) {
+    const char* line = nullptr;
+    if (!in_tail_ && pos_ < body_end_) {
+      line = text_.data() + pos_;
+    } else if (!in_tail_ && tail_end_ > 0) {
+      in_tail_ = true;
+      pos_ = 0;
+      line = tail_.data();
+    } else if (in_tail_ && pos_ < tail_end_) {
+      line = tail_.data() + pos_;
+    } else {
+      return false;
+    }
+    const char* const base = in_tail_ ? tail_.data() : text_.data();
+    ++line_number_;
+    LineParser parser(line, file_name_, line_number_);
+    const char* next = nullptr;
+    try {
+      const bool record = parser.parse_line(out, &next);
+      pos_ = static_cast<std::size_t>(next - base);
+      if (record) return true;
+    } catch (const CandumpParseError& e) {
+      if (!options_.skip_malformed) throw;
+      pos_ = static_cast<std::size_t>(LineParser::after_line(line) - base);
+      ++skipped_count_;
+      if (skipped_.size() < options_.max_kept_diagnostics) {
+        skipped_.push_back(SkippedLine{e.line(), e.column(), e.what()});
+      }
+    }
+  }
 }
 
 CandumpReader::CandumpReader(std::istream& in, std::string file_name, ReadOptions options)
@@ -327,8 +591,11 @@ CandumpReader::CandumpReader(std::istream& in, std::string file_name, ReadOption
 bool CandumpReader::next(LogFrame* out) {
   while (std::getline(in_, buffer_)) {
     ++line_number_;
+    // getline dropped the LF (there is none inside): put it back, and the padding.
+    buffer_.push_back('\n');
+    buffer_.append(kPadding, '\0');
     try {
-      if (parse_candump_line(buffer_, out, file_name_, line_number_)) return true;
+      if (parse_terminated_line(buffer_.data(), out, file_name_, line_number_)) return true;
     } catch (const CandumpParseError& e) {
       if (!options_.skip_malformed) throw;
       ++skipped_count_;
@@ -341,21 +608,55 @@ bool CandumpReader::next(LogFrame* out) {
   return false;
 }
 
-ReadResult read_candump(std::istream& in, const std::string& file_name,
+ReadResult read_candump(std::string_view text, const std::string& file_name,
                         const ReadOptions& options) {
-  CandumpReader reader(in, file_name, options);
+  CandumpScanner scanner(text, file_name, options);
   ReadResult result;
-  LogFrame frame;
-  while (reader.next(&frame)) result.frames.push_back(std::move(frame));
-  result.skipped_count = reader.skipped_count();
-  result.skipped = reader.skipped();
+  // At most one record per line: one allocation for the frames.
+  result.frames.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
+  LogFrameView view;
+  while (scanner.next(&view)) {
+    result.frames.emplace_back();
+    to_log_frame(view, &result.frames.back());
+  }
+  result.skipped_count = scanner.skipped_count();
+  result.skipped = scanner.skipped();
   return result;
 }
 
+ReadResult read_candump(std::istream& in, const std::string& file_name,
+                        const ReadOptions& options) {
+  std::string text;
+  std::array<char, 1 << 16> chunk;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+  while (in.read(chunk.data(), chunk.size()) || in.gcount() > 0) {
+    text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throw std::runtime_error(file_name + ": read error");
+  return read_candump(std::string_view(text), file_name, options);
+}
+
+std::string read_text_file(const std::string& path) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw std::runtime_error(path + ": cannot open candump log for reading");
+  std::string text;
+  if (std::fseek(f.get(), 0, SEEK_END) == 0) {  // size hint; pipes are read to EOF below
+    const long size = std::ftell(f.get());
+    if (size > 0) text.reserve(static_cast<std::size_t>(size));
+    std::rewind(f.get());
+  }
+  std::array<char, 1 << 16> chunk;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+  for (;;) {
+    const std::size_t n = std::fread(chunk.data(), 1, chunk.size(), f.get());
+    text.append(chunk.data(), n);
+    if (n < chunk.size()) break;
+  }
+  if (std::ferror(f.get()) != 0) throw std::runtime_error(path + ": read error");
+  return text;
+}
+
 ReadResult read_candump_file(const std::string& path, const ReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open candump log for reading");
-  return read_candump(in, path, options);
+  const std::string text = read_text_file(path);
+  return read_candump(std::string_view(text), path, options);
 }
 
 std::string format_candump_line(const LogFrame& frame, const WriteOptions& options) {

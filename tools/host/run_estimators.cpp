@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "sideslip/core/nonlinear_smoother.hpp"
 #include "sideslip/core/offset_smoother.hpp"
 #include "sideslip/core/sideslip.hpp"
 
@@ -91,6 +92,62 @@ void dispatch_offset(std::size_t window, const core::EstimatorConfig<Scalar>& cf
   }
 }
 
+template <typename Scalar, std::size_t M, bool Adapt>
+void run_saturating(const core::EstimatorConfig<Scalar>& cfg,
+                    const core::SaturatingConfig<Scalar>& sc,
+                    const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+                    std::vector<EstimateRow>* rows) {
+  auto s = std::make_unique<core::SaturatingFixedLagSmoother<Scalar, M, Adapt>>();
+  if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
+  for (std::size_t n = 0; n < samples.size(); ++n) {
+    const core::SaturatingOutput<Scalar> out = s->step(samples[n]);
+    const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
+    for (std::size_t l = 0; l <= deepest; ++l) {
+      core::SaturatingEstimate<Scalar> e;
+      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(e.estimate, out.status);
+    }
+  }
+}
+
+template <typename Scalar, std::size_t M = 1>
+void dispatch_saturating(std::size_t window, bool adapt, const core::EstimatorConfig<Scalar>& cfg,
+                         const core::SaturatingConfig<Scalar>& sc,
+                         const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+                         std::vector<EstimateRow>* rows) {
+  if constexpr (M <= kMaxSaturatingWindow) {
+    if (window == M) {
+      if (adapt) {
+        run_saturating<Scalar, M, true>(cfg, sc, samples, lag, rows);
+      } else {
+        run_saturating<Scalar, M, false>(cfg, sc, samples, lag, rows);
+      }
+    } else {
+      dispatch_saturating<Scalar, M + 1>(window, adapt, cfg, sc, samples, lag, rows);
+    }
+  }
+}
+
+template <typename Scalar>
+core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
+                                                 const SaturatingOptions& o) {
+  core::SaturatingConfig<Scalar> sc;
+  if (o.tyre_mu) {
+    sc.front_mu = static_cast<Scalar>(*o.tyre_mu);
+    sc.rear_mu = static_cast<Scalar>(*o.tyre_mu);
+  } else if (vehicle.has_tyre) {
+    sc.front_mu = static_cast<Scalar>(vehicle.tyre.front.mu);
+    sc.rear_mu = static_cast<Scalar>(vehicle.tyre.rear.mu);
+  } else {
+    throw InputError(
+        "vehicle file: no [tyre] table for the saturating-tyre smoother's friction coefficient "
+        "(add one or pass --tyre-mu)");
+  }
+  sc.gauss_newton_iterations = o.gauss_newton_iterations;
+  sc.stiffness_walk = static_cast<Scalar>(o.stiffness_walk);
+  sc.stiffness_initial = static_cast<Scalar>(o.stiffness_initial);
+  return sc;
+}
+
 template <typename Scalar, std::size_t M = 1>
 void dispatch_window(std::size_t window, const core::EstimatorConfig<Scalar>& cfg,
                      const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
@@ -123,6 +180,13 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       } else {
         dispatch_window<Scalar>(opt.window, cfg, samples, lag, &rows);
       }
+      break;
+    }
+    case EstimatorKind::kSaturating: {
+      const std::size_t lag = opt.lag.value_or(opt.window - 1);
+      dispatch_saturating<Scalar>(opt.window, opt.saturating.adapt_stiffness, cfg,
+                                  saturating_config<Scalar>(vehicle, opt.saturating), samples, lag,
+                                  &rows);
       break;
     }
     case EstimatorKind::kKalman: {
@@ -165,6 +229,17 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
+  if (opt.kind == EstimatorKind::kSaturating) {
+    if (opt.window < 1 || opt.window > kMaxSaturatingWindow) {
+      throw InputError(
+          fmt::format("option --window: {} is outside 1..{} for the saturating smoother",
+                      opt.window, kMaxSaturatingWindow));
+    }
+    if (opt.lag && *opt.lag >= opt.window) {
+      throw InputError(
+          fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
+    }
+  }
   return opt.use_float ? run_typed<float>(vehicle, samples, opt)
                        : run_typed<double>(vehicle, samples, opt);
 }
@@ -175,6 +250,14 @@ std::string describe(const RunOptions& o) {
       return "kf";
     case EstimatorKind::kBatch:
       return "batch";
+    case EstimatorKind::kSaturating:
+      return fmt::format(
+          "{}(mu={}) M={} lag={}",
+          o.saturating.adapt_stiffness
+              ? fmt::format("adaptive(sw={:g})", o.saturating.stiffness_walk)
+              : std::string("nonlinear"),
+          o.saturating.tyre_mu ? fmt::format("{:g}", *o.saturating.tyre_mu) : std::string("tyre"),
+          o.window, o.lag.value_or(o.window - 1));
     case EstimatorKind::kFixedLag:
       break;
   }

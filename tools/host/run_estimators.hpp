@@ -13,7 +13,20 @@
 
 namespace sideslip::host {
 
-enum class EstimatorKind { kFixedLag, kKalman, kBatch };
+// kSaturating: the Gauss-Newton fixed-lag smoother with saturating tyres
+// (core/nonlinear_smoother.hpp), optionally adapting the cornering stiffness.
+enum class EstimatorKind { kFixedLag, kKalman, kBatch, kSaturating };
+
+// Settings of the saturating-tyre smoother (kSaturating only).
+struct SaturatingOptions {
+  // Peak force / static axle load, both axles; default the [tyre] table's mu
+  // per axle (an error if the vehicle file has none).
+  std::optional<double> tyre_mu;
+  int gauss_newton_iterations{3};
+  bool adapt_stiffness{false};
+  double stiffness_walk{1e-4};    // sigma of the stiffness-scale random walk per sample
+  double stiffness_initial{0.1};  // sigma of the prior on the scales (mean 1)
+};
 
 struct RunOptions {
   EstimatorKind kind{EstimatorKind::kFixedLag};
@@ -26,9 +39,11 @@ struct RunOptions {
   // (core/offset_smoother.hpp; always exact marginalisation).
   std::optional<double> offset_walk_mps2;
   double offset_initial_mps2{1.0};
+  SaturatingOptions saturating{};
 };
 
 constexpr std::size_t kMaxWindow = 20;
+constexpr std::size_t kMaxSaturatingWindow = 10;  // instantiations kept few (compile time)
 
 struct EstimateRow {
   double beta_rad{0};

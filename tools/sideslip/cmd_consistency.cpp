@@ -24,6 +24,9 @@ struct ConsistencyArgs {
   double sigma_scale = 1.0;
   bool fit_scale = false;
   std::string json;
+  bool nonlinear = false;
+  bool adaptive = false;
+  host::SaturatingOptions saturating;
   NoiseOverrides noise;
 };
 
@@ -76,6 +79,19 @@ void run(const ConsistencyArgs& a) {
   host::RunOptions batch;
   batch.kind = host::EstimatorKind::kBatch;
   runs.emplace_back("batch", batch);
+  for (const bool adapt : {false, true}) {
+    if (!(adapt ? a.adaptive : a.nonlinear)) continue;
+    host::RunOptions n0;
+    n0.kind = host::EstimatorKind::kSaturating;
+    n0.window = a.window;
+    n0.saturating = a.saturating;
+    n0.saturating.adapt_stiffness = adapt;
+    n0.lag = 0;
+    const char* name = adapt ? "adaptive" : "nonlinear";
+    runs.emplace_back(fmt::format("{} lag 0", name), n0);
+    n0.lag = a.window - 1;
+    runs.emplace_back(fmt::format("{} lag {}", name, a.window - 1), n0);
+  }
   std::printf("%-22s %6s | %-30s | %-30s | %-30s\n", "", "", "first half", "held-out second half",
               "whole");
   std::printf("%-22s %6s | %9s %9s %9s | %9s %9s %9s | %9s %9s %9s\n", "estimator", "scale",
@@ -120,7 +136,12 @@ void register_consistency_command(CLI::App& app) {
   cmd->add_flag("--fit-scale", args->fit_scale,
                 "fit the sigma scale on the first half (mean NEES = 1 there)");
   cmd->add_option("--json", args->json, "also write the table as JSON");
+  cmd->add_flag("--nonlinear", args->nonlinear,
+                "also the saturating-tyre Gauss-Newton smoother (lag 0 and M-1)");
+  cmd->add_flag("--adaptive", args->adaptive,
+                "also it with online cornering-stiffness adaptation (lag 0 and M-1)");
   add_noise_overrides(cmd, &args->noise);
+  add_saturating_options(cmd, &args->saturating);
   cmd->callback([args]() { run(*args); });
 }
 

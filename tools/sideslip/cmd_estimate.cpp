@@ -31,6 +31,7 @@ struct EstimateArgs {
   std::optional<std::size_t> lag;
   bool use_float = false;
   std::optional<double> offset_walk;
+  host::SaturatingOptions saturating;
   std::string output;
   NoiseOverrides noise;
 };
@@ -53,6 +54,10 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   opt.lag = a.lag;
   opt.use_float = a.use_float;
   host::EcuRunResult r = host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
+  if (a.estimator == "nonlinear" || a.estimator == "adaptive") {
+    throw host::InputError("option --estimator: " + a.estimator +
+                           " runs from --dataset only (the ECU application runs fgls)");
+  }
   if (a.estimator != "fgls") {
     // kf and batch run on the samples the ECU assembled from the frames.
     host::RunOptions ro;
@@ -112,7 +117,11 @@ void run(const EstimateArgs& a) {
   host::RunOptions opt;
   opt.kind = a.estimator == "kf"      ? host::EstimatorKind::kKalman
              : a.estimator == "batch" ? host::EstimatorKind::kBatch
-                                      : host::EstimatorKind::kFixedLag;
+             : (a.estimator == "nonlinear" || a.estimator == "adaptive")
+                 ? host::EstimatorKind::kSaturating
+                 : host::EstimatorKind::kFixedLag;
+  opt.saturating = a.saturating;
+  opt.saturating.adapt_stiffness = a.estimator == "adaptive";
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
   opt.window = a.window;
@@ -147,8 +156,10 @@ void register_estimate_command(CLI::App& app) {
                   "with --log: lag of the transmitted estimate (default 0, as sideslip-ecu)")
       ->needs(log);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
-  cmd->add_option("--estimator", args->estimator, "fgls | kf | batch")
-      ->check(CLI::IsMember({"fgls", "kf", "batch"}));
+  cmd->add_option("--estimator", args->estimator,
+                  "fgls | kf | batch | nonlinear (saturating tyres) | adaptive (saturating tyres "
+                  "+ online stiffness)")
+      ->check(CLI::IsMember({"fgls", "kf", "batch", "nonlinear", "adaptive"}));
   cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
   cmd->add_option("--prior-mode", args->prior_mode, "paper | marginal")
       ->check(CLI::IsMember({"paper", "marginal"}));
@@ -159,6 +170,7 @@ void register_estimate_command(CLI::App& app) {
                   "(m/s^2; exact marginalisation)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   add_noise_overrides(cmd, &args->noise);
+  add_saturating_options(cmd, &args->saturating);
   cmd->callback([args, dataset, log]() {
     if (dataset->count() == 0 && log->count() == 0) {
       throw CLI::RequiredError("--dataset or --log");

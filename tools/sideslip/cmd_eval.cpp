@@ -22,10 +22,15 @@ struct EvalArgs {
   std::string json;
   std::size_t window = 5;
   std::optional<double> offset_walk;
+  bool nonlinear = false;
+  bool adaptive = false;
+  host::SaturatingOptions saturating;
   NoiseOverrides noise;
 };
 
-std::vector<host::RunOptions> standard_runs(std::size_t window, std::optional<double> offset_walk) {
+std::vector<host::RunOptions> standard_runs(const EvalArgs& a) {
+  const std::size_t window = a.window;
+  const std::optional<double> offset_walk = a.offset_walk;
   std::vector<host::RunOptions> runs;
   host::RunOptions kf;
   kf.kind = host::EstimatorKind::kKalman;
@@ -51,6 +56,18 @@ std::vector<host::RunOptions> standard_runs(std::size_t window, std::optional<do
     o0.lag = window - 1;
     runs.push_back(o0);
   }
+  for (const bool adapt : {false, true}) {
+    if (!(adapt ? a.adaptive : a.nonlinear)) continue;
+    host::RunOptions n0;
+    n0.kind = host::EstimatorKind::kSaturating;
+    n0.window = window;
+    n0.saturating = a.saturating;
+    n0.saturating.adapt_stiffness = adapt;
+    n0.lag = 0;
+    runs.push_back(n0);
+    n0.lag = window - 1;
+    runs.push_back(n0);
+  }
   return runs;
 }
 
@@ -65,17 +82,17 @@ void run(const EvalArgs& a) {
   const auto samples = data.samples<double>();
   const auto spans = host::evaluation_spans(data.size());
   std::vector<host::Scores> all;
-  for (const host::RunOptions& opt : standard_runs(a.window, a.offset_walk)) {
+  for (const host::RunOptions& opt : standard_runs(a)) {
     const auto rows = host::run_estimator(vehicle, samples, opt);
     all.push_back(host::score(host::describe(opt), rows, data.beta_true_rad, data.yaw_rate_radps));
   }
   std::printf("%zu samples; halves: first [0, %zu), held-out second [%zu, %zu)\n", data.size(),
               spans[0].end, spans[1].begin, spans[1].end);
-  std::printf("%-26s %28s   %28s\n", "", "beta RMSE (deg)", "yaw-rate RMSE (deg/s)");
-  std::printf("%-26s %9s %9s %9s   %9s %9s %9s\n", "estimator", "first", "second", "whole", "first",
+  std::printf("%-44s %28s   %28s\n", "", "beta RMSE (deg)", "yaw-rate RMSE (deg/s)");
+  std::printf("%-44s %9s %9s %9s   %9s %9s %9s\n", "estimator", "first", "second", "whole", "first",
               "second", "whole");
   for (const host::Scores& s : all) {
-    std::printf("%-26s %9.4f %9.4f %9.4f   %9.4f %9.4f %9.4f\n", s.estimator.c_str(),
+    std::printf("%-44s %9.4f %9.4f %9.4f   %9.4f %9.4f %9.4f\n", s.estimator.c_str(),
                 s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2], s.yaw_rate_rmse_dps[0],
                 s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2]);
   }
@@ -108,7 +125,12 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
   cmd->add_option("--ay-offset-walk", args->offset_walk,
                   "also run the 3-state smoother with this a_y offset random walk (m/s^2)");
+  cmd->add_flag("--nonlinear", args->nonlinear,
+                "also run the saturating-tyre Gauss-Newton smoother (lag 0 and M-1)");
+  cmd->add_flag("--adaptive", args->adaptive,
+                "also run it with online cornering-stiffness adaptation (lag 0 and M-1)");
   add_noise_overrides(cmd, &args->noise);
+  add_saturating_options(cmd, &args->saturating);
   cmd->callback([args]() { run(*args); });
 }
 

@@ -19,6 +19,22 @@ void add_noise_overrides(CLI::App* cmd, NoiseOverrides* o) {
                   "paper mode: sigma of the prior on each window's first state");
 }
 
+void add_saturating_options(CLI::App* cmd, host::SaturatingOptions* o) {
+  cmd->add_option(
+         "--tyre-mu", o->tyre_mu,
+         "saturating tyres: peak force / static axle load, both axles (default: [tyre] mu)")
+      ->check(CLI::Range(0.05, 1e12));
+  cmd->add_option("--gn-iterations", o->gauss_newton_iterations,
+                  "saturating tyres: Gauss-Newton iterations per step (1..8)")
+      ->check(CLI::Range(1, 8));
+  cmd->add_option("--stiffness-walk", o->stiffness_walk,
+                  "adaptive: sigma of the stiffness-scale random walk per sample")
+      ->check(CLI::Range(1e-9, 1.0));
+  cmd->add_option("--stiffness-initial", o->stiffness_initial,
+                  "adaptive: sigma of the prior on the stiffness scales (mean 1)")
+      ->check(CLI::Range(1e-6, 10.0));
+}
+
 void apply_noise_overrides(const NoiseOverrides& o, host::VehicleFile* v) {
   auto& n = v->estimator.noise;
   if (o.beta_dynamics_rad) n.beta_dynamics_rad = *o.beta_dynamics_rad;

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "host/run_estimators.hpp"
 #include "host/vehicle_file.hpp"
 
 namespace sideslip::cli {
@@ -30,6 +31,9 @@ struct NoiseOverrides {
 };
 
 void add_noise_overrides(CLI::App* cmd, NoiseOverrides* o);
+// --tyre-mu, --gn-iterations, --stiffness-walk, --stiffness-initial of the
+// saturating-tyre smoother (core/nonlinear_smoother.hpp).
+void add_saturating_options(CLI::App* cmd, host::SaturatingOptions* o);
 // Applies the overrides and re-validates (throws InputError naming the option).
 void apply_noise_overrides(const NoiseOverrides& o, host::VehicleFile* v);
 

@@ -1,0 +1,512 @@
+// Fixed-lag Gauss-Newton smoother on the single-track model with saturating
+// axle forces (tyre_model.hpp), optionally with online cornering-stiffness
+// adaptation. State per sample:
+//   AdaptStiffness = false: x = [beta, r]                (N = 2)
+//   AdaptStiffness = true:  x = [beta, r, s_f, s_r]      (N = 4)
+// where s_f, s_r scale the [vehicle] stiffness (C_f s_f, C_r s_r), modelled as
+// slowly varying: random walk s_k - s_{k-1} (sigma stiffness_walk per sample),
+// prior s_0 = 1 (sigma stiffness_initial).
+// Factors (forward Euler as bicycle_model.hpp, linear in the limit mu -> inf):
+//   alpha_f = delta - beta - lf r / u,  alpha_r = -beta + lr r / u
+//   F_f = D_f tanh(s_f C_f alpha_f / D_f), D_f = mu_f m g lr / L (rear alike)
+//   dynamics: beta_k - beta_{k-1} - dt ((F_f + F_r)/(m u) - r)   (sigma_beta)
+//             r_k - r_{k-1} - dt (lf F_f - lr F_r) / Jz          (sigma_r)
+//             s_k - s_{k-1}                                       (stiffness_walk)
+//   yaw rate: r_meas - r_k (sigma_yaw); lateral accel: a_meas - (F_f + F_r)/m (sigma_ay)
+// The window is that of FixedLagSmoother's `marginal` mode (states s_0..s_M,
+// s_M the prediction). Every step runs exactly `gauss_newton_iterations`
+// (<= MaxIterations) Gauss-Newton iterations relinearising all factors of the
+// window around the current solution (warm-started from the previous step's
+// solution plus the model prediction of the new state), so the work per step
+// is bounded for a fixed worst case. The state leaving the window is
+// marginalised (Schur complement) at its current estimate into an
+// information prior on the next one, stored with its linearisation point.
+// For a linear model this is exact, and the smoother equals the linear one.
+// Fixed capacities, no heap, no exceptions, no virtual calls.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "sideslip/core/bicycle_model.hpp"
+#include "sideslip/core/config.hpp"
+#include "sideslip/core/input_gate.hpp"
+#include "sideslip/core/offset_smoother.hpp"  // BlockChain: generic-block-size Cholesky
+#include "sideslip/core/status.hpp"
+#include "sideslip/core/tyre_model.hpp"
+
+namespace sideslip::core {
+
+template <typename Scalar>
+struct SaturatingConfig {
+  Scalar front_mu{Scalar(1)};  // peak force / static axle load
+  Scalar rear_mu{Scalar(1)};
+  int gauss_newton_iterations{3};
+  Scalar stiffness_walk{Scalar(1e-4)};    // adaptive: sigma of s_k - s_{k-1}
+  Scalar stiffness_initial{Scalar(0.1)};  // adaptive: sigma of the prior s_0 = 1
+};
+
+template <typename Scalar>
+ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
+  const auto mu_ok = [](Scalar mu) {
+    return std::isfinite(mu) && mu > Scalar(0) && mu <= Scalar(1e12);
+  };
+  if (!mu_ok(c.front_mu)) return {"front_mu", "must be finite, > 0 and <= 1e12"};
+  if (!mu_ok(c.rear_mu)) return {"rear_mu", "must be finite, > 0 and <= 1e12"};
+  if (c.gauss_newton_iterations < 1 || c.gauss_newton_iterations > max_iterations) {
+    return {"gauss_newton_iterations", "must be in 1..MaxIterations"};
+  }
+  if (!detail::sigma_ok(c.stiffness_walk)) return {"stiffness_walk", "must be finite and > 0"};
+  if (!detail::sigma_ok(c.stiffness_initial)) {
+    return {"stiffness_initial", "must be finite and > 0"};
+  }
+  return {};
+}
+
+// Physical constants of the nonlinear factors, computed once.
+template <typename Scalar>
+struct SaturatingModel {
+  Scalar mass_kg{0};
+  Scalar yaw_inertia_kgm2{0};
+  Scalar lf_m{0};
+  Scalar lr_m{0};
+  Scalar dt_s{0};
+  AxleTyre<Scalar> front{};
+  AxleTyre<Scalar> rear{};
+
+  static SaturatingModel make(const EstimatorConfig<Scalar>& cfg,
+                              const SaturatingConfig<Scalar>& sc) {
+    const VehicleParams<Scalar>& p = cfg.vehicle;
+    SaturatingModel m;
+    m.mass_kg = p.mass_kg;
+    m.yaw_inertia_kgm2 = p.yaw_inertia_kgm2;
+    m.lf_m = p.cog_to_front_axle_m;
+    m.lr_m = p.cog_to_rear_axle_m;
+    m.dt_s = cfg.sample_period_s;
+    const Scalar l = m.lf_m + m.lr_m;
+    const Scalar g = Scalar(kStandardGravityMps2);
+    m.front.stiffness_npr = p.cornering_stiffness_front_npr;
+    m.rear.stiffness_npr = p.cornering_stiffness_rear_npr;
+    m.front.peak_force_n = sc.front_mu * p.mass_kg * g * m.lr_m / l;
+    m.rear.peak_force_n = sc.rear_mu * p.mass_kg * g * m.lf_m / l;
+    return m;
+  }
+};
+
+// Axle forces at state x (N = 2 or 4) and their gradients with respect to x.
+template <typename Scalar, int N>
+struct AxleForces {
+  Scalar front_n{0};
+  Scalar rear_n{0};
+  Eigen::Matrix<Scalar, 1, N> d_front;
+  Eigen::Matrix<Scalar, 1, N> d_rear;
+};
+
+template <typename Scalar, int N>
+AxleForces<Scalar, N> axle_forces(const SaturatingModel<Scalar>& m,
+                                  const Eigen::Matrix<Scalar, N, 1>& x, Scalar speed_mps,
+                                  Scalar steering_rad) {
+  static_assert(N == 2 || N == 4, "state is [beta, r] or [beta, r, s_f, s_r]");
+  const Scalar inv_u = Scalar(1) / speed_mps;
+  const Scalar alpha_f = steering_rad - x(0) - m.lf_m * x(1) * inv_u;
+  const Scalar alpha_r = -x(0) + m.lr_m * x(1) * inv_u;
+  Scalar sf = Scalar(1);
+  Scalar sr = Scalar(1);
+  if constexpr (N == 4) {
+    sf = x(2);
+    sr = x(3);
+  }
+  const AxleForce<Scalar> ff = axle_force(m.front, alpha_f, sf);
+  const AxleForce<Scalar> fr = axle_force(m.rear, alpha_r, sr);
+  AxleForces<Scalar, N> a;
+  a.front_n = ff.force_n;
+  a.rear_n = fr.force_n;
+  a.d_front.setZero();
+  a.d_rear.setZero();
+  a.d_front(0) = -ff.d_alpha;
+  a.d_front(1) = -ff.d_alpha * m.lf_m * inv_u;
+  a.d_rear(0) = -fr.d_alpha;
+  a.d_rear(1) = fr.d_alpha * m.lr_m * inv_u;
+  if constexpr (N == 4) {
+    a.d_front(2) = ff.d_scale;
+    a.d_rear(3) = fr.d_scale;
+  }
+  return a;
+}
+
+// Per-factor sigmas of the window.
+template <typename Scalar>
+struct SaturatingNoise {
+  Scalar beta_dynamics_rad;
+  Scalar yaw_rate_dynamics_radps;
+  Scalar stiffness_walk;
+  Scalar yaw_rate_meas_radps;
+  Scalar lateral_accel_mps2;
+};
+
+// Dynamics factor k-1 -> k, whitened: e = W (x_next - f(x_prev, u, delta)).
+template <typename Scalar, int N>
+void saturating_dynamics_factor(const SaturatingModel<Scalar>& m, const SaturatingNoise<Scalar>& n,
+                                const Eigen::Matrix<Scalar, N, 1>& x_prev,
+                                const Eigen::Matrix<Scalar, N, 1>& x_next, Scalar speed_prev_mps,
+                                Scalar steering_prev_rad, Eigen::Matrix<Scalar, N, 1>* residual,
+                                Eigen::Matrix<Scalar, N, N>* jac_prev,
+                                Eigen::Matrix<Scalar, N, N>* jac_next) {
+  const AxleForces<Scalar, N> f =
+      axle_forces<Scalar, N>(m, x_prev, speed_prev_mps, steering_prev_rad);
+  const Scalar dt = m.dt_s;
+  const Scalar k_beta = dt / (m.mass_kg * speed_prev_mps);
+  const Scalar k_yaw = dt / m.yaw_inertia_kgm2;
+  Eigen::Matrix<Scalar, N, 1> w;
+  w(0) = Scalar(1) / n.beta_dynamics_rad;
+  w(1) = Scalar(1) / n.yaw_rate_dynamics_radps;
+  if constexpr (N == 4) {
+    w(2) = Scalar(1) / n.stiffness_walk;
+    w(3) = w(2);
+  }
+  if (residual != nullptr) {
+    const Scalar pred_beta = x_prev(0) + (k_beta * (f.front_n + f.rear_n) - dt * x_prev(1));
+    const Scalar pred_r = x_prev(1) + k_yaw * (m.lf_m * f.front_n - m.lr_m * f.rear_n);
+    (*residual)(0) = w(0) * (x_next(0) - pred_beta);
+    (*residual)(1) = w(1) * (x_next(1) - pred_r);
+    if constexpr (N == 4) {
+      (*residual)(2) = w(2) * (x_next(2) - x_prev(2));
+      (*residual)(3) = w(3) * (x_next(3) - x_prev(3));
+    }
+  }
+  if (jac_prev != nullptr) {
+    // -W d f / d x_prev
+    Eigen::Matrix<Scalar, N, N> df = Eigen::Matrix<Scalar, N, N>::Identity();
+    for (int j = 0; j < N; ++j) {
+      df(0, j) += k_beta * (f.d_front(j) + f.d_rear(j));
+      df(1, j) += k_yaw * (m.lf_m * f.d_front(j) - m.lr_m * f.d_rear(j));
+    }
+    df(0, 1) -= dt;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) (*jac_prev)(i, j) = -w(i) * df(i, j);
+    }
+  }
+  if (jac_next != nullptr) *jac_next = w.asDiagonal();
+}
+
+// Lateral-acceleration factor: e = w (a_meas - (F_f + F_r) / m).
+template <typename Scalar, int N>
+void saturating_lateral_accel_factor(const SaturatingModel<Scalar>& m,
+                                     const Eigen::Matrix<Scalar, N, 1>& x,
+                                     Scalar lateral_accel_mps2, Scalar speed_mps,
+                                     Scalar steering_rad, Scalar sigma_mps2, Scalar* residual,
+                                     Eigen::Matrix<Scalar, 1, N>* jac) {
+  const AxleForces<Scalar, N> f = axle_forces<Scalar, N>(m, x, speed_mps, steering_rad);
+  const Scalar w = Scalar(1) / sigma_mps2;
+  const Scalar inv_m = Scalar(1) / m.mass_kg;
+  if (residual != nullptr) *residual = w * (lateral_accel_mps2 - (f.front_n + f.rear_n) * inv_m);
+  if (jac != nullptr) {
+    for (int j = 0; j < N; ++j) (*jac)(j) = -w * (f.d_front(j) + f.d_rear(j)) * inv_m;
+  }
+}
+
+template <typename Scalar>
+struct SaturatingEstimate {
+  Estimate<Scalar> estimate{};
+  Scalar front_stiffness_scale{1};  // s_f (1 without adaptation)
+  Scalar rear_stiffness_scale{1};
+};
+
+template <typename Scalar>
+struct SaturatingOutput {
+  Status status{kStatusNoEstimate};
+  std::size_t window_samples{0};
+  int iterations{0};    // Gauss-Newton iterations run this step
+  Scalar last_step{0};  // max |dx| of the last iteration (convergence check)
+};
+
+template <typename Scalar, std::size_t WindowLength = 5, bool AdaptStiffness = false,
+          int MaxIterations = 8>
+class SaturatingFixedLagSmoother {
+  static_assert(WindowLength >= 1 && WindowLength <= 64, "window capacity is bounded");
+  static_assert(MaxIterations >= 1 && MaxIterations <= 32, "iteration cap is bounded");
+
+ public:
+  static constexpr int kN = AdaptStiffness ? 4 : 2;
+  static constexpr std::size_t kBlocks = WindowLength + 1;
+  static constexpr int kMaxIterations = MaxIterations;
+  using Mat = Eigen::Matrix<Scalar, kN, kN>;
+  using Vec = Eigen::Matrix<Scalar, kN, 1>;
+  using Row = Eigen::Matrix<Scalar, 1, kN>;
+
+  Status configure(const EstimatorConfig<Scalar>& cfg, const SaturatingConfig<Scalar>& sc) {
+    check_ = validate(cfg);
+    if (check_.ok()) check_ = validate(sc, MaxIterations);
+    configured_ = check_.ok();
+    if (!configured_) return kStatusInvalidConfig;
+    cfg_ = cfg;
+    sc_ = sc;
+    model_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
+    sat_ = SaturatingModel<Scalar>::make(cfg, sc);
+    noise_.beta_dynamics_rad = cfg.noise.beta_dynamics_rad;
+    noise_.yaw_rate_dynamics_radps = cfg.noise.yaw_rate_dynamics_radps;
+    noise_.stiffness_walk = sc.stiffness_walk;
+    noise_.yaw_rate_meas_radps = cfg.noise.yaw_rate_meas_radps;
+    noise_.lateral_accel_mps2 = cfg.noise.lateral_accel_mps2;
+    reset();
+    return kStatusOk;
+  }
+
+  ParamCheck check() const { return check_; }
+
+  void reset() {
+    gate_.reset();
+    restart_window();
+  }
+
+  SaturatingOutput<Scalar> step(const Sample<Scalar>& in) {
+    SaturatingOutput<Scalar> out;
+    if (!configured_) {
+      out.status = kStatusInvalidConfig | kStatusNoEstimate;
+      return out;
+    }
+    const GatedSample<Scalar> gs = gate_.gate(cfg_.limits, in);
+    out.status = gs.status;
+    if (!gs.fuse) {
+      restart_window();
+      kinematic_.estimate = low_speed_estimate(model_, gs);
+      return out;
+    }
+    if (count_ == WindowLength) slide();
+    append(gs);
+    if (!gauss_newton(&out)) {
+      // Never emit garbage: restart from the initial prior with this sample.
+      out.status |= kStatusNotPositiveDefinite | kStatusRestarted;
+      restart_window();
+      append(gs);
+      if (!gauss_newton(&out)) {
+        restart_window();
+        out.status |= kStatusNoEstimate;
+        return out;
+      }
+    }
+    if (count_ < WindowLength) out.status |= kStatusWarmingUp;
+    out.window_samples = count_;
+    return out;
+  }
+
+  // After a step: the estimate `lag` samples back (false if not in the window).
+  bool estimate_at_lag(std::size_t lag, SaturatingEstimate<Scalar>* e) const {
+    if (count_ == 0) {
+      if (lag != 0) return false;
+      *e = kinematic_;
+      return true;
+    }
+    if (lag >= count_) return false;
+    const std::size_t b = count_ - 1 - lag;
+    e->estimate.state.beta_rad = x_[b](0);
+    e->estimate.state.yaw_rate_radps = x_[b](1);
+    e->estimate.beta_sigma_rad = std::sqrt(cov_[b](0, 0));
+    if constexpr (AdaptStiffness) {
+      e->front_stiffness_scale = x_[b](2);
+      e->rear_stiffness_scale = x_[b](3);
+    }
+    return true;
+  }
+
+  std::size_t window_samples() const { return count_; }
+
+ private:
+  struct Stored {
+    Scalar speed_mps{0};
+    Scalar steering_rad{0};
+    Scalar lateral_accel_mps2{0};
+    Scalar yaw_rate_radps{0};
+    bool use_yaw_rate{false};
+    bool use_lateral_accel{false};
+  };
+
+  // Normal-equation pieces of one sample's factors at the current window
+  // solution: measurements on x_b, dynamics x_b -> x_{b+1}. H dx = g.
+  struct Linearised {
+    Mat own;    // on (b, b): measurements + dynamics J_prev^T J_prev
+    Vec own_g;  // on b
+    Mat next;   // on (b+1, b+1): J_next^T J_next
+    Vec next_g;
+    Mat cross;  // on (b+1, b): J_next^T J_prev
+  };
+
+  Linearised linearise(const Stored& s, const Vec& xb, const Vec& xn) const {
+    Linearised l;
+    l.own.setZero();
+    l.own_g.setZero();
+    if (s.use_yaw_rate) {
+      const Scalar w = Scalar(1) / noise_.yaw_rate_meas_radps;
+      Row j = Row::Zero();
+      j(1) = -w;
+      const Scalar e = w * (s.yaw_rate_radps - xb(1));
+      l.own.noalias() += j.transpose() * j;
+      l.own_g.noalias() -= j.transpose() * e;
+    }
+    if (s.use_lateral_accel) {
+      Scalar e;
+      Row j;
+      saturating_lateral_accel_factor<Scalar, kN>(sat_, xb, s.lateral_accel_mps2, s.speed_mps,
+                                                  s.steering_rad, noise_.lateral_accel_mps2, &e,
+                                                  &j);
+      l.own.noalias() += j.transpose() * j;
+      l.own_g.noalias() -= j.transpose() * e;
+    }
+    Vec e;
+    Mat jp;
+    Mat jn;
+    saturating_dynamics_factor<Scalar, kN>(sat_, noise_, xb, xn, s.speed_mps, s.steering_rad, &e,
+                                           &jp, &jn);
+    l.own.noalias() += jp.transpose() * jp;
+    l.own_g.noalias() -= jp.transpose() * e;
+    l.next.noalias() = jn.transpose() * jn;
+    l.next_g.noalias() = -(jn.transpose() * e);
+    l.cross.noalias() = jn.transpose() * jp;
+    return l;
+  }
+
+  // Model prediction of the next state from x with sample s (warm start).
+  Vec predict(const Vec& x, const Stored& s) const {
+    const Vec zero = Vec::Zero();
+    Vec e;
+    saturating_dynamics_factor<Scalar, kN>(sat_, noise_, x, zero, s.speed_mps, s.steering_rad, &e,
+                                           nullptr, nullptr);
+    // e = W (0 - f(x)) -> f(x) = -e / w
+    Vec p;
+    p(0) = -e(0) * noise_.beta_dynamics_rad;
+    p(1) = -e(1) * noise_.yaw_rate_dynamics_radps;
+    if constexpr (AdaptStiffness) {
+      p(2) = x(2);
+      p(3) = x(3);
+    }
+    return p;
+  }
+
+  void append(const GatedSample<Scalar>& gs) {
+    Stored st;
+    st.speed_mps = gs.sample.speed_mps;
+    st.steering_rad = gs.sample.steering_angle_rad;
+    st.lateral_accel_mps2 = gs.sample.lateral_accel_mps2;
+    st.yaw_rate_radps = gs.sample.yaw_rate_radps;
+    st.use_yaw_rate = gs.use_yaw_rate;
+    st.use_lateral_accel = gs.use_lateral_accel;
+    samples_[count_] = st;
+    x_[count_ + 1] = predict(x_[count_], st);
+    ++count_;
+  }
+
+  void restart_window() {
+    count_ = 0;
+    const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
+    prior_info_.setZero();
+    prior_info_(0, 0) = w;
+    prior_info_(1, 1) = w;
+    prior_rhs_.setZero();
+    prior_point_.setZero();
+    if constexpr (AdaptStiffness) {
+      const Scalar ws = Scalar(1) / (sc_.stiffness_initial * sc_.stiffness_initial);
+      prior_info_(2, 2) = ws;
+      prior_info_(3, 3) = ws;
+      prior_point_(2) = Scalar(1);
+      prior_point_(3) = Scalar(1);
+    }
+    for (std::size_t b = 0; b < kBlocks; ++b) {
+      x_[b] = prior_point_;
+      cov_[b].setZero();
+    }
+  }
+
+  // Gradient side of the prior at x: rhs - Info (x - point).
+  Vec prior_gradient(const Vec& x) const { return prior_rhs_ - prior_info_ * (x - prior_point_); }
+
+  // Marginalise s_0 at the current estimates into an information prior on s_1.
+  void slide() {
+    const Linearised l = linearise(samples_[0], x_[0], x_[1]);
+    const Mat a00 = prior_info_ + l.own;
+    const Vec g0 = prior_gradient(x_[0]) + l.own_g;
+    const Eigen::LLT<Mat> llt(a00);
+    if (llt.info() != Eigen::Success) {
+      restart_window();
+      return;
+    }
+    const Mat ainv_st = llt.solve(l.cross.transpose());  // A00^{-1} S^T
+    Mat info = l.next - l.cross * ainv_st;
+    info = Scalar(0.5) * (info + info.transpose());
+    prior_rhs_ = l.next_g - ainv_st.transpose() * g0;
+    prior_info_ = info;
+    prior_point_ = x_[1];
+    for (std::size_t b = 0; b + 1 < count_; ++b) samples_[b] = samples_[b + 1];
+    for (std::size_t b = 0; b < count_; ++b) {
+      x_[b] = x_[b + 1];
+      cov_[b] = cov_[b + 1];
+    }
+    --count_;
+  }
+
+  bool gauss_newton(SaturatingOutput<Scalar>* out) {
+    const std::size_t n = count_ + 1;
+    Mat d[kBlocks];
+    Mat s[kBlocks];
+    Vec g[kBlocks];
+    Vec dx[kBlocks];
+    Mat cov[kBlocks];
+    for (int it = 0; it < sc_.gauss_newton_iterations; ++it) {
+      for (std::size_t b = 0; b < kBlocks; ++b) {
+        d[b].setZero();
+        s[b].setZero();
+        g[b].setZero();
+        dx[b].setZero();
+        cov[b].setZero();
+      }
+      d[0] = prior_info_;
+      g[0] = prior_gradient(x_[0]);
+      for (std::size_t b = 0; b < count_; ++b) {
+        const Linearised l = linearise(samples_[b], x_[b], x_[b + 1]);
+        d[b] += l.own;
+        g[b] += l.own_g;
+        d[b + 1] += l.next;
+        g[b + 1] += l.next_g;
+        s[b] = l.cross;
+      }
+      if (!chain_.solve(d, s, g, n, dx, cov)) return false;
+      Scalar step = Scalar(0);
+      for (std::size_t b = 0; b < n; ++b) {
+        if (!dx[b].allFinite() || !(cov[b](0, 0) >= Scalar(0))) return false;
+        step = std::fmax(step, dx[b].cwiseAbs().maxCoeff());
+      }
+      for (std::size_t b = 0; b < n; ++b) {
+        x_[b] += dx[b];
+        cov_[b] = cov[b];
+      }
+      out->iterations = it + 1;
+      out->last_step = step;
+    }
+    for (std::size_t b = 0; b < n; ++b) {
+      if (!x_[b].allFinite()) return false;
+    }
+    return true;
+  }
+
+  EstimatorConfig<Scalar> cfg_{};
+  SaturatingConfig<Scalar> sc_{};
+  ModelConstants<Scalar> model_{};
+  SaturatingModel<Scalar> sat_{};
+  SaturatingNoise<Scalar> noise_{};
+  ParamCheck check_{};
+  InputGate<Scalar> gate_{};
+  BlockChain<Scalar, kN, kBlocks> chain_{};
+  Mat prior_info_{};
+  Vec prior_rhs_{};
+  Vec prior_point_{};
+  Stored samples_[WindowLength]{};
+  Vec x_[kBlocks]{};
+  Mat cov_[kBlocks]{};
+  SaturatingEstimate<Scalar> kinematic_{};
+  std::size_t count_{0};
+  bool configured_{false};
+};
+
+}  // namespace sideslip::core

@@ -3,6 +3,7 @@
 add_executable(core_tests
   test_block_tridiagonal.cpp
   test_factors.cpp
+  test_nonlinear_smoother.cpp
   test_smoother.cpp)
 target_link_libraries(core_tests PRIVATE sideslip_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
@@ -28,4 +29,10 @@ if(NOT SIDESLIP_SANITIZE)
   target_compile_definitions(core_no_heap_test PRIVATE ${SIDESLIP_TEST_DEFINES})
   sideslip_project_options(core_no_heap_test)
   gtest_discover_tests(core_no_heap_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
+  add_executable(core_nonlinear_no_heap_test test_nonlinear_no_heap.cpp)
+  target_link_libraries(core_nonlinear_no_heap_test PRIVATE sideslip_core_strict GTest::gtest_main)
+  target_compile_definitions(core_nonlinear_no_heap_test PRIVATE ${SIDESLIP_TEST_DEFINES})
+  sideslip_project_options(core_nonlinear_no_heap_test)
+  gtest_discover_tests(core_nonlinear_no_heap_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 endif()

@@ -145,6 +145,7 @@ core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
   sc.gauss_newton_iterations = o.gauss_newton_iterations;
   sc.stiffness_walk = static_cast<Scalar>(o.stiffness_walk);
   sc.stiffness_initial = static_cast<Scalar>(o.stiffness_initial);
+  sc.lateral_accel_gain = static_cast<Scalar>(o.lateral_accel_gain);
   return sc;
 }
 

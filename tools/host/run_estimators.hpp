@@ -24,8 +24,9 @@ struct SaturatingOptions {
   std::optional<double> tyre_mu;
   int gauss_newton_iterations{3};
   bool adapt_stiffness{false};
-  double stiffness_walk{1e-4};    // sigma of the stiffness-scale random walk per sample
-  double stiffness_initial{0.1};  // sigma of the prior on the scales (mean 1)
+  double stiffness_walk{1e-4};     // sigma of the stiffness-scale random walk per sample
+  double stiffness_initial{0.1};   // sigma of the prior on the scales (mean 1)
+  double lateral_accel_gain{1.0};  // accelerometer reading / true a_y (body roll)
 };
 
 struct RunOptions {

@@ -33,6 +33,9 @@ void add_saturating_options(CLI::App* cmd, host::SaturatingOptions* o) {
   cmd->add_option("--stiffness-initial", o->stiffness_initial,
                   "adaptive: sigma of the prior on the stiffness scales (mean 1)")
       ->check(CLI::Range(1e-6, 10.0));
+  cmd->add_option("--ay-gain", o->lateral_accel_gain,
+                  "saturating tyres: accelerometer reading / true a_y (body roll), 0.5..2")
+      ->check(CLI::Range(0.5, 2.0));
 }
 
 void apply_noise_overrides(const NoiseOverrides& o, host::VehicleFile* v) {

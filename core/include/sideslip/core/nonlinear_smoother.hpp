@@ -47,6 +47,10 @@ struct SaturatingConfig {
   int gauss_newton_iterations{3};
   Scalar stiffness_walk{Scalar(1e-4)};    // adaptive: sigma of s_k - s_{k-1}
   Scalar stiffness_initial{Scalar(0.1)};  // adaptive: sigma of the prior s_0 = 1
+  // The accelerometer reads a_y cos(phi) + g sin(phi) with body roll
+  // phi = k a_y: to first order gain = 1 + g k times the true a_y. Without it
+  // a saturating model cannot explain a reading above mu g at all.
+  Scalar lateral_accel_gain{Scalar(1)};
 };
 
 template <typename Scalar>
@@ -63,6 +67,10 @@ ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
   if (!detail::sigma_ok(c.stiffness_initial)) {
     return {"stiffness_initial", "must be finite and > 0"};
   }
+  if (!(std::isfinite(c.lateral_accel_gain) && c.lateral_accel_gain >= Scalar(0.5) &&
+        c.lateral_accel_gain <= Scalar(2))) {
+    return {"lateral_accel_gain", "must be in [0.5, 2]"};
+  }
   return {};
 }
 
@@ -74,6 +82,7 @@ struct SaturatingModel {
   Scalar lf_m{0};
   Scalar lr_m{0};
   Scalar dt_s{0};
+  Scalar lateral_accel_gain{1};
   AxleTyre<Scalar> front{};
   AxleTyre<Scalar> rear{};
 
@@ -86,6 +95,7 @@ struct SaturatingModel {
     m.lf_m = p.cog_to_front_axle_m;
     m.lr_m = p.cog_to_rear_axle_m;
     m.dt_s = cfg.sample_period_s;
+    m.lateral_accel_gain = sc.lateral_accel_gain;
     const Scalar l = m.lf_m + m.lr_m;
     const Scalar g = Scalar(kStandardGravityMps2);
     m.front.stiffness_npr = p.cornering_stiffness_front_npr;
@@ -192,7 +202,7 @@ void saturating_dynamics_factor(const SaturatingModel<Scalar>& m, const Saturati
   if (jac_next != nullptr) *jac_next = w.asDiagonal();
 }
 
-// Lateral-acceleration factor: e = w (a_meas - (F_f + F_r) / m).
+// Lateral-acceleration factor: e = w (a_meas - gain (F_f + F_r) / m).
 template <typename Scalar, int N>
 void saturating_lateral_accel_factor(const SaturatingModel<Scalar>& m,
                                      const Eigen::Matrix<Scalar, N, 1>& x,
@@ -201,7 +211,7 @@ void saturating_lateral_accel_factor(const SaturatingModel<Scalar>& m,
                                      Eigen::Matrix<Scalar, 1, N>* jac) {
   const AxleForces<Scalar, N> f = axle_forces<Scalar, N>(m, x, speed_mps, steering_rad);
   const Scalar w = Scalar(1) / sigma_mps2;
-  const Scalar inv_m = Scalar(1) / m.mass_kg;
+  const Scalar inv_m = m.lateral_accel_gain / m.mass_kg;
   if (residual != nullptr) *residual = w * (lateral_accel_mps2 - (f.front_n + f.rear_n) * inv_m);
   if (jac != nullptr) {
     for (int j = 0; j < N; ++j) (*jac)(j) = -w * (f.d_front(j) + f.d_rear(j)) * inv_m;

@@ -146,6 +146,8 @@ core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
   sc.stiffness_walk = static_cast<Scalar>(o.stiffness_walk);
   sc.stiffness_initial = static_cast<Scalar>(o.stiffness_initial);
   sc.lateral_accel_gain = static_cast<Scalar>(o.lateral_accel_gain);
+  sc.force_error_fraction = static_cast<Scalar>(o.force_error_fraction);
+  sc.force_error_quadratic = static_cast<Scalar>(o.force_error_quadratic);
   return sc;
 }
 

@@ -24,9 +24,11 @@ struct SaturatingOptions {
   std::optional<double> tyre_mu;
   int gauss_newton_iterations{3};
   bool adapt_stiffness{false};
-  double stiffness_walk{1e-4};     // sigma of the stiffness-scale random walk per sample
-  double stiffness_initial{0.1};   // sigma of the prior on the scales (mean 1)
-  double lateral_accel_gain{1.0};  // accelerometer reading / true a_y (body roll)
+  double stiffness_walk{1e-4};        // sigma of the stiffness-scale random walk per sample
+  double stiffness_initial{0.1};      // sigma of the prior on the scales (mean 1)
+  double lateral_accel_gain{1.0};     // accelerometer reading / true a_y (body roll)
+  double force_error_fraction{0.0};   // model mismatch k1: sigma grows with |a_y| (core docs)
+  double force_error_quadratic{0.0};  // model mismatch k2: sigma grows with a_y^2 / g
 };
 
 struct RunOptions {

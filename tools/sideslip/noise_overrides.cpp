@@ -36,6 +36,14 @@ void add_saturating_options(CLI::App* cmd, host::SaturatingOptions* o) {
   cmd->add_option("--ay-gain", o->lateral_accel_gain,
                   "saturating tyres: accelerometer reading / true a_y (body roll), 0.5..2")
       ->check(CLI::Range(0.5, 2.0));
+  cmd->add_option("--force-error", o->force_error_fraction,
+                  "saturating tyres: axle-force model error as a fraction of the force (factor "
+                  "sigmas grow with |a_y|), 0..1")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--force-error-quadratic", o->force_error_quadratic,
+                  "saturating tyres: model error k2 a_y^2 / g added to --force-error's k1 |a_y|, "
+                  "0..1")
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 void apply_noise_overrides(const NoiseOverrides& o, host::VehicleFile* v) {

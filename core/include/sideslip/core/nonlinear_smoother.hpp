@@ -51,6 +51,17 @@ struct SaturatingConfig {
   // phi = k a_y: to first order gain = 1 + g k times the true a_y. Without it
   // a saturating model cannot explain a reading above mu g at all.
   Scalar lateral_accel_gain{Scalar(1)};
+  // Model-mismatch term: the axle forces are known to within
+  //   e = k1 a + k2 a^2 / g   (m/s^2 of lateral acceleration), a = |a_y measured|
+  // (k1: a relative error, e.g. load transfer; k2: one that grows towards the
+  // peak, as the tanh-vs-real tyre shape error does). Per sample:
+  //   sigma_ay^2   = sigma_ay0^2   + e^2
+  //   sigma_beta^2 = sigma_beta0^2 + (dt e / u)^2
+  //   sigma_r^2    = sigma_r0^2    + (dt m e sqrt(2) lf lr / (L Jz))^2
+  // (static load split of the force m e; independent front/rear errors).
+  // Both 0: the constant sigmas of EstimatorConfig::noise.
+  Scalar force_error_fraction{Scalar(0)};   // k1
+  Scalar force_error_quadratic{Scalar(0)};  // k2
 };
 
 template <typename Scalar>
@@ -66,6 +77,14 @@ ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
   if (!detail::sigma_ok(c.stiffness_walk)) return {"stiffness_walk", "must be finite and > 0"};
   if (!detail::sigma_ok(c.stiffness_initial)) {
     return {"stiffness_initial", "must be finite and > 0"};
+  }
+  if (!(std::isfinite(c.force_error_fraction) && c.force_error_fraction >= Scalar(0) &&
+        c.force_error_fraction <= Scalar(1))) {
+    return {"force_error_fraction", "must be in [0, 1]"};
+  }
+  if (!(std::isfinite(c.force_error_quadratic) && c.force_error_quadratic >= Scalar(0) &&
+        c.force_error_quadratic <= Scalar(1))) {
+    return {"force_error_quadratic", "must be in [0, 1]"};
   }
   if (!(std::isfinite(c.lateral_accel_gain) && c.lateral_accel_gain >= Scalar(0.5) &&
         c.lateral_accel_gain <= Scalar(2))) {
@@ -344,12 +363,33 @@ class SaturatingFixedLagSmoother {
     Mat cross;  // on (b+1, b): J_next^T J_prev
   };
 
+  // The sigmas of sample s's factors (force_error_fraction above).
+  SaturatingNoise<Scalar> sample_noise(const Stored& s) const {
+    SaturatingNoise<Scalar> n = noise_;
+    const Scalar k1 = sc_.force_error_fraction;
+    const Scalar k2 = sc_.force_error_quadratic;
+    if ((k1 > Scalar(0) || k2 > Scalar(0)) && s.use_lateral_accel) {
+      const Scalar ay = std::fabs(s.lateral_accel_mps2);
+      const Scalar a = k1 * ay + k2 * ay * ay / Scalar(kStandardGravityMps2);
+      const Scalar l = sat_.lf_m + sat_.lr_m;
+      const Scalar eb = sat_.dt_s * a / s.speed_mps;
+      const Scalar er = sat_.dt_s * sat_.mass_kg * a * Scalar(1.41421356237309504880) * sat_.lf_m *
+                        sat_.lr_m / (l * sat_.yaw_inertia_kgm2);
+      n.lateral_accel_mps2 = std::sqrt(n.lateral_accel_mps2 * n.lateral_accel_mps2 + a * a);
+      n.beta_dynamics_rad = std::sqrt(n.beta_dynamics_rad * n.beta_dynamics_rad + eb * eb);
+      n.yaw_rate_dynamics_radps =
+          std::sqrt(n.yaw_rate_dynamics_radps * n.yaw_rate_dynamics_radps + er * er);
+    }
+    return n;
+  }
+
   Linearised linearise(const Stored& s, const Vec& xb, const Vec& xn) const {
+    const SaturatingNoise<Scalar> noise = sample_noise(s);
     Linearised l;
     l.own.setZero();
     l.own_g.setZero();
     if (s.use_yaw_rate) {
-      const Scalar w = Scalar(1) / noise_.yaw_rate_meas_radps;
+      const Scalar w = Scalar(1) / noise.yaw_rate_meas_radps;
       Row j = Row::Zero();
       j(1) = -w;
       const Scalar e = w * (s.yaw_rate_radps - xb(1));
@@ -360,15 +400,14 @@ class SaturatingFixedLagSmoother {
       Scalar e;
       Row j;
       saturating_lateral_accel_factor<Scalar, kN>(sat_, xb, s.lateral_accel_mps2, s.speed_mps,
-                                                  s.steering_rad, noise_.lateral_accel_mps2, &e,
-                                                  &j);
+                                                  s.steering_rad, noise.lateral_accel_mps2, &e, &j);
       l.own.noalias() += j.transpose() * j;
       l.own_g.noalias() -= j.transpose() * e;
     }
     Vec e;
     Mat jp;
     Mat jn;
-    saturating_dynamics_factor<Scalar, kN>(sat_, noise_, xb, xn, s.speed_mps, s.steering_rad, &e,
+    saturating_dynamics_factor<Scalar, kN>(sat_, noise, xb, xn, s.speed_mps, s.steering_rad, &e,
                                            &jp, &jn);
     l.own.noalias() += jp.transpose() * jp;
     l.own_g.noalias() -= jp.transpose() * e;

@@ -18,6 +18,7 @@
 #include "host/run_estimators.hpp"
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -126,6 +127,51 @@ TEST(SaturatingSimulated, MatchesCheckedInTableAndTheIssueTargets) {
     EXPECT_LT(rmse[m + ":nonlinear_lag0"], rmse[m + ":kf"]) << m;
     EXPECT_LT(rmse[m + ":nonlinear_lag0"], linear) << m;
   }
+}
+
+// Stanford 250 LM, vehicles/ferrari_250lm_nonlinear.toml, mu 1.2 and the
+// adaptive settings chosen on the first half (scripts/sim-saturating-settings).
+// The linear `marginal` smoother with ferrari_250lm_tuned.toml stays better on
+// the held-out half (0.406 / 0.408 deg at lag 0 / 4): asserted, as it is why
+// the saturating model is not the Stanford default.
+TEST(SaturatingStanford, MatchesCheckedInTable) {
+  SIDESLIP_REQUIRE_STANFORD();
+  const auto data = sideslip::host::load_dataset(sideslip::test::stanford_dir());
+  const auto v = sideslip::host::load_vehicle_file(std::filesystem::path(SIDESLIP_SOURCE_DIR) /
+                                                   "vehicles/ferrari_250lm_nonlinear.toml");
+  std::ifstream in(std::filesystem::path(SIDESLIP_SOURCE_DIR) /
+                   "tests/sim/expected/stanford_saturating_rmse.csv");
+  ASSERT_TRUE(in);
+  std::string line;
+  std::getline(in, line);
+  int checked = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string name;
+    std::getline(ss, name, ',');
+    std::vector<double> f;
+    std::string cell;
+    while (std::getline(ss, cell, ',')) f.push_back(std::stod(cell));
+    ASSERT_EQ(f.size(), 3U) << line;
+    RunOptions o;
+    o.kind = EstimatorKind::kSaturating;
+    o.lag = name.back() == '4' ? 4 : 0;
+    o.saturating.adapt_stiffness = name.rfind("adaptive", 0) == 0;
+    o.saturating.tyre_mu = 1.2;
+    o.saturating.stiffness_walk = 1e-5;
+    o.saturating.stiffness_initial = 0.02;
+    const auto rows = sideslip::host::run_estimator(v, data.samples<double>(), o);
+    const auto s = sideslip::host::score(name, rows, data.beta_true_rad, data.yaw_rate_radps);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(s.beta_rmse_deg[i], f[i], 0.005) << name << i;
+    if (name == "nonlinear_lag0") {
+      EXPECT_GT(s.beta_rmse_deg[1], 0.4061);
+    }
+    if (name == "nonlinear_lag4") {
+      EXPECT_GT(s.beta_rmse_deg[1], 0.4078);
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);
 }
 
 }  // namespace

@@ -138,9 +138,10 @@ core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
     sc.front_mu = static_cast<Scalar>(vehicle.tyre.front.mu);
     sc.rear_mu = static_cast<Scalar>(vehicle.tyre.rear.mu);
   } else {
-    throw InputError(
-        "vehicle file: no [tyre] table for the saturating-tyre smoother's friction coefficient "
-        "(add one or pass --tyre-mu)");
+    throw InputError(fmt::format(
+        "vehicle file '{}': no [tyre] table for the saturating-tyre smoother's friction "
+        "coefficient (add one or pass --tyre-mu)",
+        vehicle.name));
   }
   sc.gauss_newton_iterations = o.gauss_newton_iterations;
   sc.stiffness_walk = static_cast<Scalar>(o.stiffness_walk);

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 extern "C" {
 void* __libc_malloc(std::size_t);               // NOLINT(bugprone-reserved-identifier)
@@ -65,3 +66,16 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   operator delete(p);
 }
+
+namespace {
+// Allocations counted while a vector is made and freed: the counter itself must work, or a
+// zero count in a no-heap test would prove nothing (expect >= 2).
+inline long vector_allocations_counted() {
+  g_allocations = 0;
+  g_counting = true;
+  auto* p = new std::vector<int>(100);
+  delete p;
+  g_counting = false;
+  return g_allocations.load();
+}
+}  // namespace

@@ -47,11 +47,7 @@ TEST(BatchStreaming, BitIdenticalToSolveOnASyntheticDrive) {
     const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
     EXPECT_EQ(expect_streaming_bit_identical(cfg, s, sigma), sigma ? s.size() : 0U);
   }
-  std::vector<Sample<float>> sf(s.size());
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    sf[k] = {static_cast<float>(s[k].speed_mps), static_cast<float>(s[k].steering_angle_rad),
-             static_cast<float>(s[k].lateral_accel_mps2), static_cast<float>(s[k].yaw_rate_radps)};
-  }
+  const std::vector<Sample<float>> sf = sideslip::test::to_float(s);
   EXPECT_EQ(expect_streaming_bit_identical(
                 sideslip::test::ferrari_config<float>(PriorMode::kMarginal), sf, true),
             sf.size());

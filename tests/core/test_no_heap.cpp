@@ -63,23 +63,12 @@ long count_allocations(const std::vector<Sample<Scalar>>& s, std::vector<BatchCe
 
 TEST(NoHeap, CountingAllocatorSeesAllocations) {
   // The counter itself must work, or the zero below would prove nothing.
-  g_allocations = 0;
-  g_counting = true;
-  auto* p = new std::vector<int>(100);
-  delete p;
-  g_counting = false;
-  EXPECT_GE(g_allocations.load(), 2);
+  EXPECT_GE(vector_allocations_counted(), 2);
 }
 
 TEST(NoHeap, EveryEstimatorStepsTheWholeLapWithoutAllocating) {
   const std::vector<Sample<double>> sd = drive();
-  std::vector<Sample<float>> sf(sd.size());
-  for (std::size_t k = 0; k < sd.size(); ++k) {
-    sf[k].speed_mps = static_cast<float>(sd[k].speed_mps);
-    sf[k].steering_angle_rad = static_cast<float>(sd[k].steering_angle_rad);
-    sf[k].lateral_accel_mps2 = static_cast<float>(sd[k].lateral_accel_mps2);
-    sf[k].yaw_rate_radps = static_cast<float>(sd[k].yaw_rate_radps);
-  }
+  const std::vector<Sample<float>> sf = sideslip::test::to_float(sd);
   std::vector<BatchCell<double>> cd(sd.size());
   std::vector<Estimate<double>> ed(sd.size());
   std::vector<BatchCell<float>> cf(sf.size());

@@ -56,6 +56,18 @@ core::EstimatorConfig<Scalar> ferrari_config(core::PriorMode mode) {
   return c;
 }
 
+// The same samples in float, for the float instantiations.
+inline std::vector<core::Sample<float>> to_float(const std::vector<core::Sample<double>>& sd) {
+  std::vector<core::Sample<float>> sf(sd.size());
+  for (std::size_t k = 0; k < sd.size(); ++k) {
+    sf[k].speed_mps = static_cast<float>(sd[k].speed_mps);
+    sf[k].steering_angle_rad = static_cast<float>(sd[k].steering_angle_rad);
+    sf[k].lateral_accel_mps2 = static_cast<float>(sd[k].lateral_accel_mps2);
+    sf[k].yaw_rate_radps = static_cast<float>(sd[k].yaw_rate_radps);
+  }
+  return sf;
+}
+
 // A deterministic synthetic drive: speed and steering sweeps with
 // measurements from the linear model plus pseudo-random noise.
 inline std::vector<core::Sample<double>> synthetic_drive(std::size_t n, unsigned seed = 1) {

@@ -80,24 +80,7 @@ class BatchSmoother {
           next = lookahead.gate(cfg_.limits, samples[k + 1]);
           has_next = next.fuse;
         }
-        Mat2<Scalar> d = t.meas_info;
-        Vec2<Scalar> g = t.meas_rhs;
-        if (has_next) {
-          d = d + t.dyn_info_prev;
-          g = g + t.dyn_rhs_prev;
-        }
-        if (k == begin) {
-          const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
-          d(0, 0) += w;
-          d(1, 1) += w;
-          d(0, 1) = d(1, 0);
-          ok = ldlt_forward_first(d, g, &cells[k]);
-        } else {
-          d = d + dyn_info_next_;
-          g = g + prev_terms.dyn_rhs_next;
-          d(0, 1) = d(1, 0);
-          ok = ldlt_forward_next(&cells[k - 1], d, prev_terms.dyn_cross, g, &cells[k]);
-        }
+        ok = forward_block(t, has_next, k == begin ? nullptr : &prev_terms, cells, k);
         if (!ok) break;
         prev_terms = t;
         if (!has_next) break;
@@ -186,24 +169,7 @@ class BatchSmoother {
           next = gate.gate(cfg_.limits, next_sample());
           has_next = next.fuse;
         }
-        Mat2<Scalar> d = t.meas_info;
-        Vec2<Scalar> g = t.meas_rhs;
-        if (has_next) {
-          d = d + t.dyn_info_prev;
-          g = g + t.dyn_rhs_prev;
-        }
-        if (k == begin) {
-          const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
-          d(0, 0) += w;
-          d(1, 1) += w;
-          d(0, 1) = d(1, 0);
-          ok = ldlt_forward_first(d, g, &cells[k]);
-        } else {
-          d = d + dyn_info_next_;
-          g = g + prev_terms.dyn_rhs_next;
-          d(0, 1) = d(1, 0);
-          ok = ldlt_forward_next(&cells[k - 1], d, prev_terms.dyn_cross, g, &cells[k]);
-        }
+        ok = forward_block(t, has_next, k == begin ? nullptr : &prev_terms, cells, k);
         if (!ok) break;
         prev_terms = t;
         if (!has_next) break;
@@ -235,6 +201,31 @@ class BatchSmoother {
   }
 
  private:
+  // One block of the forward elimination, shared by solve() and solve_streaming(): sample k's
+  // diagonal block and right-hand side (its measurements, the dynamics factor to k+1 when the
+  // segment continues, and either the initial prior (prev == nullptr: k starts the segment) or
+  // the dynamics factor from k-1), eliminated into cells[k].
+  bool forward_block(const SampleTerms<Scalar>& t, bool has_next, const SampleTerms<Scalar>* prev,
+                     BatchCell<Scalar>* cells, std::size_t k) const {
+    Mat2<Scalar> d = t.meas_info;
+    Vec2<Scalar> g = t.meas_rhs;
+    if (has_next) {
+      d = d + t.dyn_info_prev;
+      g = g + t.dyn_rhs_prev;
+    }
+    if (prev == nullptr) {
+      const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
+      d(0, 0) += w;
+      d(1, 1) += w;
+      d(0, 1) = d(1, 0);
+      return ldlt_forward_first(d, g, &cells[k]);
+    }
+    d = d + dyn_info_next_;
+    g = g + prev->dyn_rhs_next;
+    d(0, 1) = d(1, 0);
+    return ldlt_forward_next(&cells[k - 1], d, prev->dyn_cross, g, &cells[k]);
+  }
+
   // Back substitution (ldlt_back_substitute) and, when want_sigma, the covariance recursion
   // (sigmas) in one backward sweep over the cells: the same operations in the same order per
   // block, so the same bits, with one pass over the factor instead of two and x written to

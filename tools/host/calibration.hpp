@@ -1,5 +1,5 @@
 // Identification from a drive WITHOUT the sideslip reference (`sideslip
-// calibrate`, README "Calibration"):
+// calibrate`, docs/cli.md "sideslip calibrate"):
 //  - cornering stiffness Cf, Cr by output error: the discrete linear
 //    single-track model (the estimator's own, bicycle_model.hpp) is simulated
 //    from the measured speed and steering angle, and Cf, Cr minimise the

@@ -379,7 +379,7 @@ SimulatedDrive simulate(const VehicleFile& vf, const ManoeuvreSpec& spec) {
   const double h = vf.simulation.integration_step_s;
   const long substeps = std::lround(dt / h);
 
-  // Manoeuvre defaults (README "Simulated drives").
+  // Manoeuvre defaults (docs/simulator.md).
   double speed = spec.speed_mps;
   double amp = spec.steer_amplitude_rad;
   double duration = spec.duration_s;

@@ -1,5 +1,5 @@
 // Nonlinear single-track vehicle simulator for synthetic drives with a known
-// sideslip angle (`sideslip simulate`, README "Simulated drives").
+// sideslip angle (`sideslip simulate`, docs/simulator.md).
 //
 // Model (body frame, CoG): states u, v, r, psi, X, Y and the road-wheel angle
 // delta (rate-limited actuator). Axle lateral forces from the Pacejka Magic

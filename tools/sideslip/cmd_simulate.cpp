@@ -1,5 +1,5 @@
 // sideslip simulate: a nonlinear single-track drive with sensor models, written
-// as a Stanford-layout folder plus truth.csv (README "Simulated drives").
+// as a Stanford-layout folder plus truth.csv (docs/simulator.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

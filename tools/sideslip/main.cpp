@@ -1,4 +1,4 @@
-// sideslip: host command-line tool (see README "Commands").
+// sideslip: host command-line tool (see docs/cli.md).
 #include <cstdio>
 #include <exception>
 

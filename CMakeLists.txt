@@ -20,6 +20,16 @@ if(SIDESLIP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 # Off by default so that dev/ci builds stay fast; the `bench` preset turns it on.
 option(SIDESLIP_BUILD_BENCHMARKS "Build the Google Benchmark suite (tests/bench)" OFF)
+# The Python package (python/): on for native host builds with tests; the sanitizer and
+# fuzz builds leave it out (an ASan-instrumented module would need libasan preloaded).
+if(SIDESLIP_BUILD_TOOLS AND SIDESLIP_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING
+   AND NOT SIDESLIP_SANITIZE AND NOT SIDESLIP_FUZZ AND NOT SIDESLIP_BAREMETAL)
+  set(_sideslip_python_default ON)
+else()
+  set(_sideslip_python_default OFF)
+endif()
+option(SIDESLIP_BUILD_PYTHON "Build the sideslip Python module (pybind11; python/)"
+       ${_sideslip_python_default})
 set(SIDESLIP_STANFORD_DIR "${CMAKE_SOURCE_DIR}/../shared/datasets/stanford-250lm"
     CACHE PATH "Folder of the Stanford 250 LM lap (t.txt, vx.txt, ...)")
 
@@ -57,4 +67,8 @@ else()
   if(SIDESLIP_BUILD_BENCHMARKS)
     add_subdirectory(tests/bench)
   endif()
+endif()
+# After enable_testing(): python/ registers the pytest run with ctest.
+if(SIDESLIP_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

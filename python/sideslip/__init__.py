@@ -1,0 +1,469 @@
+"""sideslip: vehicle sideslip-angle estimation (factor graph over the single-track model).
+
+The estimators are the project's C++ ones (core/), reached through the host library
+(tools/host/) exactly as the ``sideslip`` CLI runs them: the same inputs give the same
+doubles, bit for bit. The native part runs without the GIL.
+
+Main entry points::
+
+    v = sideslip.Vehicle.from_toml("vehicles/demo_sedan.toml")
+    drive = sideslip.load_dataset("out/sim/lap")         # Stanford text layout
+    est = sideslip.estimate(v, drive, estimator="fgls", window=5, lag=4)
+    log = sideslip.read_log("out/sim/lap/can.log", "dbc/sideslip.dbc", vehicle=v)
+    s = sideslip.Smoother(v, window=5); s.step(speed, steering, a_y, r)
+    cal, fit = sideslip.calibrate(v, drive)
+
+Units are SI (m/s, rad, rad/s, m/s^2); steering is the road-wheel angle.
+Bad input raises :class:`InputError` (a ``ValueError``) with the CLI's
+``FILE:LINE: key ...`` message.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
+
+import numpy as np
+import pandas as pd
+
+from . import _sideslip as _native
+
+__all__ = [
+    "InputError",
+    "Vehicle",
+    "STATUS_FLAGS",
+    "decode_status",
+    "estimate",
+    "estimate_log",
+    "read_log",
+    "load_dataset",
+    "write_dataset",
+    "format_csv",
+    "calibrate",
+    "Smoother",
+]
+
+InputError = _native.InputError
+InputError.__doc__ = (
+    "Bad input (file, key, option, array): the message names what and where "
+    "(FILE:LINE: key ...), as the CLI prints it."
+)
+
+#: Status bit names (core/status.hpp) in bit order, as they appear as DataFrame columns.
+STATUS_FLAGS: Tuple[str, ...] = tuple(name for name, _ in _native.status_bits())
+_STATUS_BITS: Dict[str, int] = dict(_native.status_bits())
+#: Bits that mean "this estimate must not be used" (column ``valid`` is False).
+STATUS_INVALID_MASK: int = int(_native.STATUS_INVALID_MASK)
+
+#: Input column names of a drive DataFrame (load_dataset, read_log, estimate).
+INPUT_COLUMNS = ("t_s", "speed_mps", "steering_angle_rad", "lateral_accel_mps2", "yaw_rate_radps")
+
+
+class Vehicle:
+    """A validated vehicle file: parameters, factor noise, limits, Kalman tuning, tyres.
+
+    Make one with :meth:`from_toml` (a file), :meth:`from_toml_string` or
+    :meth:`from_dict` (the same keys as the TOML file, nested tables as dicts).
+    """
+
+    def __init__(self, native: Any) -> None:
+        self._native = native
+
+    @classmethod
+    def from_toml(cls, path: Union[str, os.PathLike]) -> "Vehicle":
+        """Load a vehicle TOML file; errors name FILE:LINE and the key."""
+        return cls(_native.Vehicle.from_file(os.fspath(path)))
+
+    @classmethod
+    def from_toml_string(cls, text: str, label: str = "<string>") -> "Vehicle":
+        """Parse vehicle TOML text; ``label`` stands for the file name in messages."""
+        return cls(_native.Vehicle.from_toml_text(text, label))
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], label: str = "<dict>") -> "Vehicle":
+        """Build from a dict with the vehicle file's keys, e.g.
+        ``{"sample_period_s": 0.01, "vehicle": {"mass_kg": 1500.0, ...}}``.
+
+        Validated by the same parser as the files (unknown keys, missing keys, wrong
+        types and non-physical values are errors naming the key)."""
+        return cls.from_toml_string(_dict_to_toml(d), label)
+
+    def to_toml(self) -> str:
+        """The vehicle as TOML text (round-trip exact)."""
+        return str(self._native.to_toml())
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The vehicle as a dict (parsed from :meth:`to_toml`)."""
+        import tomllib
+
+        return tomllib.loads(self.to_toml())
+
+    @property
+    def name(self) -> str:
+        return str(self._native.name)
+
+    @property
+    def sample_period_s(self) -> float:
+        return float(self._native.sample_period_s)
+
+    def __repr__(self) -> str:
+        return f"Vehicle({self.name!r}, sample_period_s={self.sample_period_s})"
+
+
+def _toml_value(key: str, v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        x = float(v)
+        if math.isnan(x):
+            return "nan"
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        r = repr(x)
+        return r if any(c in r for c in ".en") else r + ".0"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    raise InputError(f"<dict>: key '{key}': unsupported value type {type(v).__name__}")
+
+
+def _dict_to_toml(d: Mapping[str, Any]) -> str:
+    lines = []
+    tables = []
+    for k, v in d.items():
+        if isinstance(v, Mapping):
+            tables.append((k, v))
+        else:
+            lines.append(f"{k} = {_toml_value(k, v)}")
+    for name, table in tables:
+        lines.append(f"[{name}]")
+        for k, v in table.items():
+            if isinstance(v, Mapping):
+                raise InputError(f"<dict>: key '{name}.{k}': tables nest one level only")
+            lines.append(f"{k} = {_toml_value(name + '.' + k, v)}")
+    return "\n".join(lines) + "\n"
+
+
+def decode_status(status: Any) -> pd.DataFrame:
+    """Status bitfields -> one boolean column per flag (:data:`STATUS_FLAGS`) and ``valid``."""
+    s = np.asarray(status, dtype=np.uint32)
+    cols: Dict[str, Any] = {name: (s & np.uint32(bit)) != 0 for name, bit in _STATUS_BITS.items()}
+    cols["valid"] = (s & np.uint32(STATUS_INVALID_MASK)) == 0
+    return pd.DataFrame(cols)
+
+
+def _rows_frame(t: np.ndarray, rows: Mapping[str, np.ndarray]) -> pd.DataFrame:
+    df = pd.DataFrame(
+        {
+            "t_s": t,
+            "beta_rad": rows["beta_rad"],
+            "yaw_rate_radps": rows["yaw_rate_radps"],
+            "beta_sigma_rad": rows["beta_sigma_rad"],
+            "status": rows["status"].astype(np.uint32),
+        }
+    )
+    return pd.concat([df, decode_status(rows["status"])], axis=1)
+
+
+ArrayLike = Any
+
+
+def _channels(
+    t: Any, speed: Any, yaw_rate: Any, lateral_accel: Any, steering: Any
+) -> Tuple[np.ndarray, ...]:
+    if isinstance(t, pd.DataFrame):
+        df = t
+        missing = [c for c in INPUT_COLUMNS if c not in df.columns]
+        if missing:
+            raise InputError(f"DataFrame: missing column(s) {', '.join(missing)}")
+        t, speed, yaw_rate, lateral_accel, steering = (
+            df["t_s"], df["speed_mps"], df["yaw_rate_radps"], df["lateral_accel_mps2"],
+            df["steering_angle_rad"],
+        )
+    named = {"t": t, "speed": speed, "yaw_rate": yaw_rate, "lateral_accel": lateral_accel,
+             "steering": steering}
+    for name, a in named.items():
+        if a is None:
+            raise InputError(f"inputs: '{name}' is required (or pass a DataFrame)")
+    arrays = tuple(np.ascontiguousarray(np.asarray(a, dtype=np.float64)) for a in named.values())
+    n = len(arrays[0])
+    for name, a in zip(named, arrays):
+        if a.ndim != 1 or len(a) != n:
+            raise InputError(f"inputs: '{name}' has shape {a.shape}, expected ({n},)")
+    return arrays
+
+
+def estimate(
+    vehicle: Vehicle,
+    t: Union[ArrayLike, pd.DataFrame],
+    speed: Optional[ArrayLike] = None,
+    yaw_rate: Optional[ArrayLike] = None,
+    lateral_accel: Optional[ArrayLike] = None,
+    steering: Optional[ArrayLike] = None,
+    *,
+    estimator: str = "fgls",
+    window: int = 5,
+    lag: Optional[int] = None,
+    prior_mode: str = "paper",
+    use_float: bool = False,
+    ay_offset_walk: Optional[float] = None,
+    tyre_mu: Optional[float] = None,
+    gauss_newton_iterations: int = 3,
+) -> pd.DataFrame:
+    """Run one estimator over a whole drive (``sideslip estimate --dataset``).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    t, speed, yaw_rate, lateral_accel, steering : 1-D arrays of equal length
+        time (s), longitudinal speed u (m/s), yaw rate r (rad/s), lateral
+        acceleration a_y (m/s^2), road-wheel steering angle delta (rad). Or pass a
+        DataFrame as ``t`` with columns t_s, speed_mps, yaw_rate_radps,
+        lateral_accel_mps2, steering_angle_rad (what :func:`load_dataset` returns).
+    estimator : "fgls" | "kf" | "batch" | "nonlinear" | "adaptive"
+        fixed-lag factor-graph smoother, linear Kalman filter, full batch smoother,
+        saturating-tyre Gauss-Newton smoother, the same with stiffness adaptation.
+    window : fixed-lag window length M (1..20; nonlinear 1..10)
+    lag : report sample k at this lag (default M-1; must be < M)
+    prior_mode : "paper" | "marginal"
+    use_float : run the float instantiation (as on Cortex-M4F)
+    ay_offset_walk : fgls only: 3-state smoother with a random-walk a_y offset (m/s^2)
+    tyre_mu, gauss_newton_iterations : nonlinear/adaptive settings
+
+    Returns
+    -------
+    DataFrame, one row per sample: t_s, beta_rad, yaw_rate_radps, beta_sigma_rad
+    (1 sigma), status (bitfield), one boolean column per :data:`STATUS_FLAGS`
+    entry and ``valid``; plus beta_true_rad when the input DataFrame has it.
+    The numbers are the CLI's, bit for bit.
+
+    Raises
+    ------
+    InputError
+        invalid option or vehicle configuration (message as the CLI's).
+    """
+    ta, sp, yr, ay, st = _channels(t, speed, yaw_rate, lateral_accel, steering)
+    rows = _native.estimate(
+        vehicle._native, ta, sp, st, ay, yr, estimator, int(window),
+        None if lag is None else int(lag), prior_mode, bool(use_float),
+        None if ay_offset_walk is None else float(ay_offset_walk),
+        None if tyre_mu is None else float(tyre_mu), int(gauss_newton_iterations),
+    )
+    out = _rows_frame(ta, rows)
+    if isinstance(t, pd.DataFrame) and "beta_true_rad" in t.columns:
+        out["beta_true_rad"] = np.asarray(t["beta_true_rad"], dtype=np.float64)
+    return out
+
+
+def load_dataset(path: Union[str, os.PathLike]) -> pd.DataFrame:
+    """Read a drive in the Stanford text layout (t.txt, vx.txt, ayCG.txt, yawRate.txt,
+    delta.txt, optional beta_true.txt) with the CLI's reader -> DataFrame with
+    :data:`INPUT_COLUMNS` (+ beta_true_rad)."""
+    d = _native.load_dataset(os.fspath(path))
+    return pd.DataFrame({k: d[k] for k in (*INPUT_COLUMNS, "beta_true_rad") if k in d})
+
+
+def write_dataset(path: Union[str, os.PathLike], df: pd.DataFrame) -> None:
+    """Write a drive DataFrame (:data:`INPUT_COLUMNS`, optional beta_true_rad) in the
+    Stanford text layout, as the simulator does."""
+    ta, sp, yr, ay, st = _channels(df, None, None, None, None)
+    bt = np.asarray(df["beta_true_rad"], dtype=np.float64) if "beta_true_rad" in df else None
+    _native.write_dataset(os.fspath(path), ta, sp, st, ay, yr, bt)
+
+
+def format_csv(df: pd.DataFrame) -> str:
+    """The ``sideslip estimate`` CSV text of an estimate DataFrame (the CLI's writer)."""
+    bt = np.asarray(df["beta_true_rad"], dtype=np.float64) if "beta_true_rad" in df else None
+    return str(
+        _native.format_csv(
+            np.asarray(df["t_s"], dtype=np.float64), np.asarray(df["beta_rad"], dtype=np.float64),
+            np.asarray(df["yaw_rate_radps"], dtype=np.float64),
+            np.asarray(df["beta_sigma_rad"], dtype=np.float64),
+            np.asarray(df["status"], dtype=np.uint32), bt,
+        )
+    )
+
+
+# Used only to assemble the inputs when read_log() is given no vehicle: the assembled
+# samples depend on the bus cycle (sample_period_s), not on the vehicle parameters.
+_DECODE_ONLY_VEHICLE = """name = "decode only"
+sample_period_s = 0.01
+[vehicle]
+mass_kg = 1500.0
+yaw_inertia_kgm2 = 2500.0
+cog_to_front_axle_m = 1.2
+cog_to_rear_axle_m = 1.5
+cornering_stiffness_front_npr = 130000.0
+cornering_stiffness_rear_npr = 130000.0
+steering_ratio = 16.0
+"""
+
+_LOG_READERS = {".log": "candump", ".candump": "candump", ".txt": "candump"}
+
+
+def _run_log(vehicle: Vehicle, path: str, dbc: str, estimator: str, window: int,
+             lag: Optional[int], prior_mode: str, use_float: bool) -> Dict[str, Any]:
+    ext = os.path.splitext(path)[1].lower()
+    if ext in (".asc", ".blf"):
+        # Hook for issue 13 (ASC/BLF logs): the bus library's reader goes here.
+        raise InputError(f"{path}:0: {ext[1:].upper()} logs are not supported by this build "
+                         "(candump only; ASC/BLF arrive with the CAN-log issue)")
+    return dict(_native.run_log(vehicle._native, path, dbc, estimator, int(window),
+                                None if lag is None else int(lag), prior_mode, bool(use_float)))
+
+
+def read_log(
+    path: Union[str, os.PathLike],
+    dbc: Union[str, os.PathLike],
+    inputs: Optional[Union[str, os.PathLike]] = None,
+    *,
+    vehicle: Optional[Vehicle] = None,
+    estimator: str = "fgls",
+    window: int = 5,
+    lag: Optional[int] = None,
+    prior_mode: str = "paper",
+    use_float: bool = False,
+) -> pd.DataFrame:
+    """Read a CAN log (candump ``-l``/``-L`` text) through the ECU application offline.
+
+    The frames are checked (E2E CRC, counters, DLC, signal validity) and assembled into
+    one input sample per 10 ms cycle, exactly as ``sideslip estimate --log`` does.
+    ``dbc`` must describe the codec this build was generated from (else InputError
+    naming file:line:column). ``inputs`` (a map from bus signals to estimator inputs)
+    is the hook for the CAN-log issue: not supported yet.
+
+    Returns a DataFrame with one row per ECU step: :data:`INPUT_COLUMNS` (NaN where the
+    input was stale), ``stale_mask``, ``estimate_state``; with ``vehicle`` also the
+    estimate columns of :func:`estimate` (``estimator`` fgls runs in the ECU; kf and
+    batch run on the assembled samples). ``df.attrs["counters"]`` holds the ECU frame
+    counters (accepted, rejected_crc, ...) and ``df.attrs["frames"]`` the frame count.
+    """
+    if inputs is not None:
+        raise InputError(f"{os.fspath(inputs)}:0: input maps (inputs=) are not supported by "
+                         "this build; the log must carry dbc/sideslip.dbc's messages")
+    v = vehicle if vehicle is not None else Vehicle.from_toml_string(_DECODE_ONLY_VEHICLE,
+                                                                     "<decode-only vehicle>")
+    r = _run_log(v, os.fspath(path), os.fspath(dbc), estimator, window, lag, prior_mode,
+                 use_float)
+    df = pd.DataFrame({k: r[k] for k in INPUT_COLUMNS})
+    df["stale_mask"] = r["stale_mask"]
+    df["estimate_state"] = r["estimate_state"]
+    if vehicle is not None:
+        est = _rows_frame(r["t_s"], r["rows"]).drop(columns=["t_s"])
+        df = pd.concat([df, est], axis=1)
+    df.attrs["counters"] = dict(r["counters"])
+    df.attrs["frames"] = int(r["frames"])
+    return df
+
+
+def estimate_log(
+    vehicle: Vehicle,
+    path: Union[str, os.PathLike],
+    dbc: Union[str, os.PathLike],
+    truth: Optional[Union[str, os.PathLike, pd.DataFrame]] = None,
+    *,
+    estimator: str = "fgls",
+    window: int = 5,
+    lag: Optional[int] = None,
+    prior_mode: str = "paper",
+    use_float: bool = False,
+) -> pd.DataFrame:
+    """``sideslip estimate --log PATH --dbc DBC [--truth DIR]`` as a DataFrame.
+
+    Without ``truth``: one row per ECU step (t_s, estimate columns). With ``truth`` (a
+    text-drive folder or a :func:`load_dataset` DataFrame): one row per drive sample,
+    matched by time as the CLI does (unmatched rows: zeros with ``no_estimate``), plus
+    beta_true_rad. ``attrs`` as in :func:`read_log`.
+    """
+    r = _run_log(vehicle, os.fspath(path), os.fspath(dbc), estimator, window, lag,
+                 prior_mode, use_float)
+    rows = r["rows"]
+    if truth is None:
+        out = _rows_frame(r["t_s"], rows)
+    else:
+        tdf = truth if isinstance(truth, pd.DataFrame) else load_dataset(truth)
+        match = _native.match_log_rows(r["t_s"], np.asarray(tdf["t_s"], dtype=np.float64))
+        ok = match >= 0
+        no_est = np.uint32(_STATUS_BITS["no_estimate"])
+        if len(rows["beta_rad"]) == 0:
+            ok = np.zeros(len(tdf), dtype=bool)
+            rows = {k: np.zeros(1) for k in ("beta_rad", "yaw_rate_radps", "beta_sigma_rad")}
+            rows["status"] = np.zeros(1, dtype=np.uint32)
+        idx = np.where(ok, match, 0)
+        m = {
+            "beta_rad": np.where(ok, rows["beta_rad"][idx], 0.0),
+            "yaw_rate_radps": np.where(ok, rows["yaw_rate_radps"][idx], 0.0),
+            "beta_sigma_rad": np.where(ok, rows["beta_sigma_rad"][idx], 0.0),
+            "status": np.where(ok, rows["status"][idx], no_est).astype(np.uint32),
+        }
+        out = _rows_frame(np.asarray(tdf["t_s"], dtype=np.float64), m)
+        if "beta_true_rad" in tdf:
+            out["beta_true_rad"] = np.asarray(tdf["beta_true_rad"], dtype=np.float64)
+    out.attrs["counters"] = dict(r["counters"])
+    out.attrs["frames"] = int(r["frames"])
+    return out
+
+
+def calibrate(
+    vehicle: Vehicle,
+    t: Union[ArrayLike, pd.DataFrame],
+    speed: Optional[ArrayLike] = None,
+    yaw_rate: Optional[ArrayLike] = None,
+    lateral_accel: Optional[ArrayLike] = None,
+    steering: Optional[ArrayLike] = None,
+    *,
+    fit_fraction: float = 0.5,
+    fit_rows: Optional[int] = None,
+    fit_noise: bool = False,
+    keep_stiffness: bool = False,
+    fit_offsets: bool = False,
+    fit_inertia: bool = False,
+) -> Tuple[Vehicle, Dict[str, float]]:
+    """Identify cornering stiffness (and optionally factor noise) without the sideslip
+    reference (``sideslip calibrate``), fitting on rows [0, fit_rows) only (default the
+    first half). Returns the calibrated vehicle (its :meth:`Vehicle.to_toml` is the
+    file the CLI writes) and the fit report (Cf, Cr, residual RMS, ..., rows_used)."""
+    ta, sp, yr, ay, st = _channels(t, speed, yaw_rate, lateral_accel, steering)
+    native, rows_used, report = _native.calibrate(
+        vehicle._native, ta, sp, st, ay, yr, float(fit_fraction),
+        None if fit_rows is None else int(fit_rows), bool(fit_noise), bool(keep_stiffness),
+        bool(fit_offsets), bool(fit_inertia),
+    )
+    rep = {str(k): float(v) for k, v in dict(report).items()}
+    rep["rows_used"] = float(rows_used)
+    return Vehicle(native), rep
+
+
+class Smoother:
+    """Streaming fixed-lag factor-graph smoother (fgls), one sample per :meth:`step`.
+
+    ``step`` returns the lag-0 estimate of the sample just given (the same numbers as
+    ``estimate(..., estimator="fgls", window=M, lag=0)``); :meth:`at_lag` gives the
+    smoothed estimate of an earlier sample still in the window.
+    """
+
+    def __init__(self, vehicle: Vehicle, window: int = 5, prior_mode: str = "paper") -> None:
+        self._s = _native.Streaming(vehicle._native, int(window), prior_mode)
+
+    @property
+    def window(self) -> int:
+        return int(self._s.window)
+
+    def step(self, speed: float, steering: float, lateral_accel: float,
+             yaw_rate: float) -> Dict[str, Any]:
+        """One sample (u m/s, road-wheel delta rad, a_y m/s^2, r rad/s) -> dict with
+        beta_rad, yaw_rate_radps, beta_sigma_rad, status, window_samples."""
+        return _step_dict(self._s.step(float(speed), float(steering), float(lateral_accel),
+                                       float(yaw_rate)))
+
+    def at_lag(self, lag: int) -> Optional[Dict[str, Any]]:
+        """Estimate of the sample ``lag`` steps back, or None if the window is shorter."""
+        r = self._s.at_lag(int(lag))
+        return None if r is None else _step_dict(r)
+
+
+def _step_dict(r: Tuple[float, float, float, int, int]) -> Dict[str, Any]:
+    return {"beta_rad": r[0], "yaw_rate_radps": r[1], "beta_sigma_rad": r[2],
+            "status": int(r[3]), "window_samples": int(r[4])}

@@ -1,0 +1,402 @@
+// Calls into tools/host/ for the Python module; see facade.hpp. Host errors
+// (InputError, candump parse errors) leave as facade::InputError with the
+// host's message unchanged, so Python sees the CLI's FILE:LINE: key text.
+#include "facade.hpp"
+
+#include <cmath>
+#include <exception>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "canlog/candump.hpp"
+#include "host/calibration.hpp"
+#include "host/can_drive.hpp"
+#include "host/csv_output.hpp"
+#include "host/dataset.hpp"
+#include "host/run_estimators.hpp"
+#include "host/vehicle_file.hpp"
+#include "sideslip/core/sideslip.hpp"
+#include "sideslip/core/status.hpp"
+
+namespace sideslip::facade {
+
+namespace {
+
+// Runs f, turning the host's input errors into facade::InputError.
+template <typename F>
+auto guarded(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const host::InputError& e) {
+    throw InputError(e.what());
+  } catch (const canlog::CandumpParseError& e) {
+    throw InputError(e.what());
+  }
+}
+
+host::Dataset to_dataset(const Inputs& in) {
+  host::Dataset d;
+  d.t_s = in.t_s;
+  d.speed_mps = in.speed_mps;
+  d.steering_angle_rad = in.steering_angle_rad;
+  d.lateral_accel_mps2 = in.lateral_accel_mps2;
+  d.yaw_rate_radps = in.yaw_rate_radps;
+  d.beta_true_rad = in.beta_true_rad;
+  const std::size_t n = d.t_s.size();
+  if (d.speed_mps.size() != n || d.steering_angle_rad.size() != n ||
+      d.lateral_accel_mps2.size() != n || d.yaw_rate_radps.size() != n ||
+      (!d.beta_true_rad.empty() && d.beta_true_rad.size() != n)) {
+    throw InputError(fmt::format(
+        "inputs: channels differ in length (t {}, speed {}, steering {}, lateral_accel {}, "
+        "yaw_rate {}, beta_true {})",
+        n, d.speed_mps.size(), d.steering_angle_rad.size(), d.lateral_accel_mps2.size(),
+        d.yaw_rate_radps.size(), d.beta_true_rad.size()));
+  }
+  return d;
+}
+
+Inputs from_dataset(const host::Dataset& d) {
+  Inputs in;
+  in.t_s = d.t_s;
+  in.speed_mps = d.speed_mps;
+  in.steering_angle_rad = d.steering_angle_rad;
+  in.lateral_accel_mps2 = d.lateral_accel_mps2;
+  in.yaw_rate_radps = d.yaw_rate_radps;
+  in.beta_true_rad = d.beta_true_rad;
+  return in;
+}
+
+Rows to_rows(const std::vector<host::EstimateRow>& rows) {
+  Rows r;
+  r.beta_rad.reserve(rows.size());
+  r.yaw_rate_radps.reserve(rows.size());
+  r.beta_sigma_rad.reserve(rows.size());
+  r.status.reserve(rows.size());
+  for (const host::EstimateRow& e : rows) {
+    r.beta_rad.push_back(e.beta_rad);
+    r.yaw_rate_radps.push_back(e.yaw_rate_radps);
+    r.beta_sigma_rad.push_back(e.beta_sigma_rad);
+    r.status.push_back(e.status);
+  }
+  return r;
+}
+
+std::vector<host::EstimateRow> from_rows(const Rows& r) {
+  std::vector<host::EstimateRow> rows(r.beta_rad.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    rows[k].beta_rad = r.beta_rad[k];
+    rows[k].yaw_rate_radps = r.yaw_rate_radps[k];
+    rows[k].beta_sigma_rad = r.beta_sigma_rad[k];
+    rows[k].status = r.status[k];
+  }
+  return rows;
+}
+
+core::PriorMode prior_mode_of(const std::string& s) {
+  if (s == "paper") return core::PriorMode::kPaper;
+  if (s == "marginal") return core::PriorMode::kMarginal;
+  throw InputError(fmt::format("option prior_mode: '{}' is not one of paper, marginal", s));
+}
+
+// The option mapping of `sideslip estimate` (tools/sideslip/cmd_estimate.cpp).
+host::RunOptions run_options(const EstimateOptions& o) {
+  host::RunOptions opt;
+  if (o.estimator == "fgls") {
+    opt.kind = host::EstimatorKind::kFixedLag;
+  } else if (o.estimator == "kf") {
+    opt.kind = host::EstimatorKind::kKalman;
+  } else if (o.estimator == "batch") {
+    opt.kind = host::EstimatorKind::kBatch;
+  } else if (o.estimator == "nonlinear" || o.estimator == "adaptive") {
+    opt.kind = host::EstimatorKind::kSaturating;
+  } else {
+    throw InputError(fmt::format(
+        "option estimator: '{}' is not one of fgls, kf, batch, nonlinear, adaptive", o.estimator));
+  }
+  opt.saturating.tyre_mu = o.tyre_mu;
+  opt.saturating.gauss_newton_iterations = o.gauss_newton_iterations;
+  opt.saturating.adapt_stiffness = o.estimator == "adaptive";
+  opt.prior_mode = prior_mode_of(o.prior_mode);
+  opt.window = o.window;
+  opt.lag = o.lag;
+  opt.use_float = o.use_float;
+  opt.offset_walk_mps2 = o.ay_offset_walk_mps2;
+  return opt;
+}
+
+template <std::size_t M>
+class StreamingImpl final : public Streaming {
+ public:
+  explicit StreamingImpl(const core::EstimatorConfig<double>& cfg) {
+    if (smoother_.configure(cfg) != core::kStatusOk) {
+      const core::ParamCheck c = smoother_.check();
+      throw InputError(fmt::format("configuration: '{}' {}", c.bad_field ? c.bad_field : "?",
+                                   c.reason ? c.reason : "is invalid"));
+    }
+  }
+
+  StepResult step(double speed_mps, double steering_angle_rad, double lateral_accel_mps2,
+                  double yaw_rate_radps) override {
+    core::Sample<double> in;
+    in.speed_mps = speed_mps;
+    in.steering_angle_rad = steering_angle_rad;
+    in.lateral_accel_mps2 = lateral_accel_mps2;
+    in.yaw_rate_radps = yaw_rate_radps;
+    const core::SmootherOutput<double> out = smoother_.step(in);
+    last_status_ = out.status;
+    window_samples_ = out.window_samples;
+    StepResult r;
+    if (out.window_samples == 0) {
+      r = result_of(out.newest);
+    } else {
+      core::Estimate<double> e;
+      smoother_.estimate_at_lag(0, &e);
+      r = result_of(e);
+    }
+    return r;
+  }
+
+  bool at_lag(std::size_t lag, StepResult* out) const override {
+    if (window_samples_ == 0 || lag >= window_samples_) return false;
+    core::Estimate<double> e;
+    if (!smoother_.estimate_at_lag(lag, &e)) return false;
+    *out = result_of(e);
+    return true;
+  }
+
+  std::size_t window() const override { return M; }
+
+ private:
+  StepResult result_of(const core::Estimate<double>& e) const {
+    StepResult r;
+    r.beta_rad = e.state.beta_rad;
+    r.yaw_rate_radps = e.state.yaw_rate_radps;
+    r.beta_sigma_rad = e.beta_sigma_rad;
+    r.status = last_status_;
+    r.window_samples = window_samples_;
+    return r;
+  }
+
+  core::FixedLagSmoother<double, M> smoother_{};
+  core::Status last_status_{core::kStatusNoEstimate};
+  std::size_t window_samples_{0};
+};
+
+template <std::size_t M = 1>
+std::unique_ptr<Streaming> make_window(std::size_t window, const core::EstimatorConfig<double>& c) {
+  if constexpr (M <= host::kMaxWindow) {
+    if (window == M) return std::make_unique<StreamingImpl<M>>(c);
+    return make_window<M + 1>(window, c);
+  } else {
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+Vehicle Vehicle::from_file(const std::string& path) {
+  return guarded([&] {
+    return Vehicle(std::make_shared<const host::VehicleFile>(host::load_vehicle_file(path)));
+  });
+}
+
+Vehicle Vehicle::from_toml(const std::string& text, const std::string& label) {
+  return guarded([&] {
+    return Vehicle(
+        std::make_shared<const host::VehicleFile>(host::parse_vehicle_toml(text, label)));
+  });
+}
+
+std::string Vehicle::to_toml() const {
+  return host::to_toml(*file_);
+}
+
+std::string Vehicle::name() const {
+  return file_->name;
+}
+
+double Vehicle::sample_period_s() const {
+  return file_->estimator.sample_period_s;
+}
+
+Inputs load_dataset(const std::string& dir) {
+  return guarded([&] { return from_dataset(host::load_dataset(dir)); });
+}
+
+void write_dataset(const std::string& dir, const Inputs& in) {
+  guarded([&] { host::write_dataset(dir, to_dataset(in)); });
+}
+
+Rows estimate(const Vehicle& v, const Inputs& in, const EstimateOptions& o) {
+  return guarded([&] {
+    const host::Dataset d = to_dataset(in);
+    return to_rows(host::run_estimator(v.file(), d.samples<double>(), run_options(o)));
+  });
+}
+
+LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string& dbc_path,
+               const EstimateOptions& o) {
+  return guarded([&] {
+    host::check_dbc_matches_build(dbc_path);
+    const canlog::ReadResult in = canlog::read_candump_file(log_path);
+    host::EcuRunOptions eo;
+    eo.prior_mode = prior_mode_of(o.prior_mode);
+    eo.window = o.window;
+    eo.lag = o.lag;
+    eo.use_float = o.use_float;
+    host::EcuRunResult r = host::run_ecu_offline(v.file(), in.frames, eo, 0);
+    if (o.estimator == "nonlinear" || o.estimator == "adaptive") {
+      throw InputError("option --estimator: " + o.estimator +
+                       " runs from --dataset only (the ECU application runs fgls)");
+    }
+    if (o.estimator != "fgls") {
+      // As the CLI: kf and batch run on the samples the ECU assembled.
+      host::RunOptions ro = run_options(o);
+      ro.prior_mode = core::PriorMode::kPaper;
+      const auto est = host::run_estimator(v.file(), r.samples, ro);
+      for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
+    }
+    LogRun out;
+    out.frames = in.frames.size();
+    const std::size_t n = r.rows.size();
+    std::vector<host::EstimateRow> rows(n);
+    out.inputs.t_s.resize(n);
+    out.stale_mask.resize(n);
+    out.estimate_state.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      out.inputs.t_s[k] = r.rows[k].t_s;
+      rows[k] = r.rows[k].estimate;
+      out.stale_mask[k] = r.rows[k].stale_mask;
+      out.estimate_state[k] = r.rows[k].estimate_state;
+      out.inputs.speed_mps.push_back(r.samples[k].speed_mps);
+      out.inputs.steering_angle_rad.push_back(r.samples[k].steering_angle_rad);
+      out.inputs.lateral_accel_mps2.push_back(r.samples[k].lateral_accel_mps2);
+      out.inputs.yaw_rate_radps.push_back(r.samples[k].yaw_rate_radps);
+    }
+    out.rows = to_rows(rows);
+    const firmware::EcuCounters& c = r.counters;
+    out.counters = {{"received", c.received},
+                    {"accepted", c.accepted},
+                    {"ignored_id", c.ignored_id},
+                    {"rejected_crc", c.rejected_crc},
+                    {"rejected_counter_repeated", c.rejected_counter_repeated},
+                    {"rejected_counter_jump", c.rejected_counter_jump},
+                    {"rejected_length", c.rejected_length},
+                    {"rejected_initializing", c.rejected_initializing},
+                    {"rejected_signal", c.rejected_signal},
+                    {"stale_signal_cycles", c.stale_signal_cycles},
+                    {"timer_steps", c.timer_steps},
+                    {"transmitted", c.transmitted},
+                    {"encode_saturated", c.encode_saturated}};
+    return out;
+  });
+}
+
+std::vector<long> match_log_rows(const LogRun& run, const Inputs& dataset) {
+  return guarded([&] {
+    std::vector<host::EcuRow> rows(run.inputs.t_s.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) rows[k].t_s = run.inputs.t_s[k];
+    return host::match_rows_to_dataset(rows, to_dataset(dataset));
+  });
+}
+
+std::string format_csv(const std::vector<double>& t_s, const Rows& rows,
+                       const std::vector<double>& beta_true_rad) {
+  if (t_s.size() != rows.beta_rad.size() ||
+      (!beta_true_rad.empty() && beta_true_rad.size() != t_s.size())) {
+    throw InputError("format_csv: t, rows and beta_true differ in length");
+  }
+  return host::format_estimate_csv(t_s, from_rows(rows), beta_true_rad);
+}
+
+CalibrateResult calibrate(const Vehicle& vehicle, const Inputs& in, const CalibrateOptions& o) {
+  return guarded([&] {
+    host::VehicleFile v = vehicle.file();
+    const host::Dataset d = to_dataset(in);
+    if (!(o.fit_fraction > 0.0 && o.fit_fraction <= 1.0)) {
+      throw InputError(fmt::format("option --fit-fraction: {} is outside (0, 1]", o.fit_fraction));
+    }
+    // As `sideslip calibrate` (tools/sideslip/cmd_calibrate.cpp): the first half by default.
+    std::size_t rows =
+        o.fit_fraction == 0.5
+            ? d.size() / 2
+            : static_cast<std::size_t>(std::floor(o.fit_fraction * static_cast<double>(d.size())));
+    if (o.fit_rows) rows = *o.fit_rows;
+    if (rows < 100 || rows > d.size()) {
+      throw InputError(fmt::format("option --fit-rows: {} is outside 100..{} (rows of the drive)",
+                                   rows, d.size()));
+    }
+    std::vector<std::pair<std::string, double>> report;
+    if (!o.keep_stiffness) {
+      const host::StiffnessFit f =
+          host::fit_cornering_stiffness(v, d, 0, rows, o.fit_offsets, o.fit_inertia);
+      report = {{"cf_npr", f.cf_npr},
+                {"cr_npr", f.cr_npr},
+                {"yaw_rate_rms_radps", f.yaw_rate_rms_radps},
+                {"lateral_accel_rms_mps2", f.lateral_accel_rms_mps2},
+                {"initial_yaw_rate_rms_radps", f.initial_yaw_rate_rms_radps},
+                {"initial_lateral_accel_rms_mps2", f.initial_lateral_accel_rms_mps2},
+                {"iterations", static_cast<double>(f.iterations)},
+                {"converged", f.converged ? 1.0 : 0.0}};
+      if (o.fit_offsets) {
+        report.emplace_back("steering_offset_rad", f.steering_offset_rad);
+        report.emplace_back("yaw_rate_offset_radps", f.yaw_rate_offset_radps);
+        report.emplace_back("lateral_accel_offset_mps2", f.lateral_accel_offset_mps2);
+      }
+      if (o.fit_inertia) {
+        report.emplace_back("yaw_inertia_kgm2", f.yaw_inertia_kgm2);
+        v.estimator.vehicle.yaw_inertia_kgm2 = f.yaw_inertia_kgm2;
+      }
+      v.estimator.vehicle.cornering_stiffness_front_npr = f.cf_npr;
+      v.estimator.vehicle.cornering_stiffness_rear_npr = f.cr_npr;
+    }
+    if (o.fit_noise) {
+      const host::NoiseFit n = host::fit_factor_noise(v, d, 0, rows);
+      report.emplace_back("neg_log_likelihood", n.neg_log_likelihood);
+      report.emplace_back("initial_neg_log_likelihood", n.initial_neg_log_likelihood);
+      report.emplace_back("beta_dynamics_rad", n.noise.beta_dynamics_rad);
+      report.emplace_back("yaw_rate_dynamics_radps", n.noise.yaw_rate_dynamics_radps);
+      report.emplace_back("yaw_rate_meas_radps", n.noise.yaw_rate_meas_radps);
+      report.emplace_back("lateral_accel_mps2", n.noise.lateral_accel_mps2);
+      v.estimator.noise = n.noise;
+    }
+    v.name += o.keep_stiffness ? " (noise calibrated)" : " (calibrated)";
+    // Through TOML, as the CLI's output file is what the next run reads.
+    Vehicle out = Vehicle::from_toml(host::to_toml(v), "<calibrated>");
+    return CalibrateResult{out, rows, report};
+  });
+}
+
+std::vector<std::pair<std::string, std::uint32_t>> status_bits() {
+  return {{"low_speed", core::kStatusLowSpeed},
+          {"speed_rejected", core::kStatusSpeedRejected},
+          {"steering_rejected", core::kStatusSteeringRejected},
+          {"yaw_rate_rejected", core::kStatusYawRateRejected},
+          {"lateral_accel_rejected", core::kStatusLateralAccelRejected},
+          {"not_positive_definite", core::kStatusNotPositiveDefinite},
+          {"restarted", core::kStatusRestarted},
+          {"warming_up", core::kStatusWarmingUp},
+          {"no_estimate", core::kStatusNoEstimate},
+          {"invalid_config", core::kStatusInvalidConfig},
+          {"capacity_exceeded", core::kStatusCapacityExceeded}};
+}
+
+std::uint32_t status_invalid_mask() {
+  return core::kStatusInvalidMask;
+}
+
+std::unique_ptr<Streaming> make_streaming(const Vehicle& v, std::size_t window,
+                                          const std::string& prior_mode) {
+  return guarded([&] {
+    if (window < 1 || window > host::kMaxWindow) {
+      throw InputError(
+          fmt::format("option --window: {} is outside 1..{}", window, host::kMaxWindow));
+    }
+    core::EstimatorConfig<double> cfg = v.file().estimator;
+    cfg.prior_mode = prior_mode_of(prior_mode);
+    return make_window(window, cfg);
+  });
+}
+
+}  // namespace sideslip::facade

@@ -1,0 +1,262 @@
+"""The Python API against the CLI: same numbers bit for bit, same error messages."""
+
+import math
+import threading
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import sideslip
+from conftest import DBC, VEHICLE, run_cli
+
+
+def _python_csv(df: pd.DataFrame) -> str:
+    """The CLI's CSV layout, formatted by Python itself (not by the module's writer)."""
+    truth = "beta_true_rad" in df
+    lines = ["t_s,beta_rad,yaw_rate_radps,beta_sigma_rad,status" + (",beta_true_rad" if truth
+                                                                   else "")]
+    for row in df.itertuples(index=False):
+        s = (f"{row.t_s:.6f},{row.beta_rad:.9e},{row.yaw_rate_radps:.9e},"
+             f"{row.beta_sigma_rad:.9e},{int(row.status)}")
+        if truth:
+            s += f",{row.beta_true_rad:.9e}"
+        lines.append(s)
+    return "\n".join(lines) + "\n"
+
+
+CASES = [
+    ("fgls", []),
+    ("fgls", ["--lag", "0"]),
+    ("fgls", ["--window", "8", "--prior-mode", "marginal", "--lag", "3"]),
+    ("fgls", ["--float"]),
+    ("fgls", ["--ay-offset-walk", "0.001"]),
+    ("kf", []),
+    ("batch", []),
+    ("nonlinear", ["--lag", "0"]),
+]
+
+
+def _kwargs(extra):
+    kw = {}
+    it = iter(extra)
+    for a in it:
+        if a == "--float":
+            kw["use_float"] = True
+            continue
+        v = next(it)
+        key = {"--lag": "lag", "--window": "window", "--prior-mode": "prior_mode",
+               "--ay-offset-walk": "ay_offset_walk"}[a]
+        kw[key] = v if key == "prior_mode" else (float(v) if key == "ay_offset_walk" else int(v))
+    return kw
+
+
+@pytest.mark.parametrize("estimator,extra", CASES)
+def test_estimate_equals_cli_bit_for_bit(lane_change, tmp_path, estimator, extra):
+    out = tmp_path / "cli.csv"
+    r = run_cli("estimate", "--dataset", lane_change, "--vehicle", VEHICLE, "--estimator",
+                estimator, *extra, "--output", out)
+    assert r.returncode == 0, r.stderr
+    cli_text = out.read_text()
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    drive = sideslip.load_dataset(lane_change)
+    df = sideslip.estimate(v, drive, estimator=estimator, **_kwargs(extra))
+    assert len(df) == len(drive) > 1000
+    assert _python_csv(df) == cli_text
+    assert sideslip.format_csv(df) == cli_text
+
+
+def test_estimate_from_numpy_arrays_equals_dataframe(lane_change):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(lane_change)
+    a = sideslip.estimate(v, d["t_s"].to_numpy(), d["speed_mps"].to_numpy(),
+                          d["yaw_rate_radps"].to_numpy(), d["lateral_accel_mps2"].to_numpy(),
+                          d["steering_angle_rad"].to_numpy())
+    b = sideslip.estimate(v, d).drop(columns=["beta_true_rad"])
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_status_decoded_into_flags(lane_change):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    df = sideslip.estimate(v, sideslip.load_dataset(lane_change), lag=0)
+    assert df["warming_up"].iloc[0] and not df["warming_up"].iloc[-1]
+    for name in sideslip.STATUS_FLAGS:
+        assert df[name].dtype == bool
+    # The flags rebuild the bitfield exactly.
+    rebuilt = np.zeros(len(df), dtype=np.uint32)
+    for bit, name in enumerate(sideslip.STATUS_FLAGS):
+        rebuilt |= df[name].to_numpy().astype(np.uint32) << np.uint32(bit)
+    np.testing.assert_array_equal(rebuilt, df["status"].to_numpy())
+    assert df["valid"].all()
+
+
+@pytest.mark.parametrize("estimator", ["fgls", "kf", "batch"])
+def test_estimate_log_equals_cli(lane_change, tmp_path, estimator):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    log = lane_change / "can.log"
+    for truth in (None, lane_change):
+        out = tmp_path / "cli.csv"
+        args = ["estimate", "--log", log, "--dbc", DBC, "--vehicle", VEHICLE, "--estimator",
+                estimator, "--output", out]
+        if truth is not None:
+            args += ["--truth", truth]
+        r = run_cli(*args)
+        assert r.returncode == 0, r.stderr
+        df = sideslip.estimate_log(v, log, DBC, truth, estimator=estimator)
+        assert _python_csv(df) == out.read_text()
+        assert f"{df.attrs['counters']['accepted']} accepted" in r.stdout
+
+
+def test_read_log_inputs_match_the_drive(lane_change):
+    drive = sideslip.load_dataset(lane_change)
+    df = sideslip.read_log(lane_change / "can.log", DBC)
+    assert list(df.columns[:5]) == list(sideslip.INPUT_COLUMNS)
+    assert "beta_rad" not in df
+    c = df.attrs["counters"]
+    assert c["rejected_crc"] == 0 and c["accepted"] > 3 * len(drive) // 2
+    # Each step's input is the drive's latest sample, quantised by the DBC.
+    j = np.searchsorted(drive["t_s"].to_numpy(), df["t_s"].to_numpy(), "right") - 1
+    for col, lsb in [("speed_mps", 0.002), ("steering_angle_rad", 1e-4),
+                     ("lateral_accel_mps2", 1e-3), ("yaw_rate_radps", 1e-4)]:
+        a = df[col].to_numpy()
+        ok = ~np.isnan(a)
+        assert ok.mean() > 0.99
+        assert np.abs(a[ok] - drive[col].to_numpy()[j][ok]).max() < lsb
+    with_est = sideslip.read_log(lane_change / "can.log", DBC,
+                                 vehicle=sideslip.Vehicle.from_toml(VEHICLE))
+    assert "beta_rad" in with_est and "low_speed" in with_est
+
+
+def test_read_log_hooks_raise_clearly(lane_change, tmp_path):
+    asc = tmp_path / "x.asc"
+    asc.write_text("date Mon\n")
+    with pytest.raises(sideslip.InputError, match="ASC logs are not supported"):
+        sideslip.read_log(asc, DBC)
+    with pytest.raises(sideslip.InputError, match="input maps"):
+        sideslip.read_log(lane_change / "can.log", DBC, inputs="map.toml")
+
+
+def test_candump_error_names_file_line_column(tmp_path):
+    bad = tmp_path / "bad.log"
+    bad.write_text("(1.000000) can0 123#00\n(2.0) can0 123#00\n")
+    with pytest.raises(sideslip.InputError) as e:
+        sideslip.read_log(bad, DBC)
+    r = run_cli("estimate", "--log", bad, "--dbc", DBC, "--vehicle", VEHICLE, "--output",
+                tmp_path / "o.csv")
+    assert r.returncode != 0
+    assert f"{bad}:2:" in str(e.value)
+    assert str(e.value) in r.stderr
+
+
+def test_vehicle_errors_carry_the_cli_message(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(VEHICLE.read_text().replace("mass_kg = 1500.0", "mass_kg = -3.0"))
+    with pytest.raises(sideslip.InputError) as e:
+        sideslip.Vehicle.from_toml(bad)
+    msg = str(e.value)
+    assert msg.startswith(f"{bad}:") and "mass_kg" in msg
+    r = run_cli("estimate", "--dataset", tmp_path, "--vehicle", bad, "--output",
+                tmp_path / "o.csv")
+    assert r.returncode != 0 and msg in r.stderr
+    assert isinstance(e.value, ValueError)
+
+
+def test_option_errors_carry_the_cli_message(lane_change, tmp_path):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    with pytest.raises(sideslip.InputError) as e:
+        sideslip.estimate(v, sideslip.load_dataset(lane_change), window=5, lag=5)
+    r = run_cli("estimate", "--dataset", lane_change, "--vehicle", VEHICLE, "--lag", "5",
+                "--output", tmp_path / "o.csv")
+    assert str(e.value) == "option --lag: 5 must be below the window length 5"
+    assert str(e.value) in r.stderr
+    with pytest.raises(sideslip.InputError, match="differ in length|shape"):
+        sideslip.estimate(v, [0.0, 0.01], [1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
+
+
+def test_vehicle_from_dict_equals_file():
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = v.to_dict()
+    assert d["vehicle"]["mass_kg"] == 1500.0
+    w = sideslip.Vehicle.from_dict(d)
+    assert w.to_toml() == v.to_toml()
+    d["vehicle"]["wheel_count"] = 4
+    with pytest.raises(sideslip.InputError, match="wheel_count"):
+        sideslip.Vehicle.from_dict(d)
+
+
+def test_smoother_streams_the_batch_numbers(lane_change):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(lane_change)
+    m = 5
+    lag0 = sideslip.estimate(v, d, window=m, lag=0)
+    lagm = sideslip.estimate(v, d, window=m, lag=m - 1)
+    s = sideslip.Smoother(v, window=m)
+    full = 0
+    for k, row in enumerate(d.itertuples(index=False)):
+        out = s.step(row.speed_mps, row.steering_angle_rad, row.lateral_accel_mps2,
+                     row.yaw_rate_radps)
+        assert out["beta_rad"] == lag0["beta_rad"].iloc[k]
+        assert out["beta_sigma_rad"] == lag0["beta_sigma_rad"].iloc[k]
+        assert out["status"] == lag0["status"].iloc[k]
+        if out["window_samples"] == m and k < len(d) - 1:
+            back = s.at_lag(m - 1)
+            assert back["beta_rad"] == lagm["beta_rad"].iloc[k - m + 1]
+            full += 1
+    assert full > len(d) // 2
+    assert s.at_lag(m) is None
+
+
+def test_calibrate_writes_the_cli_file(lane_change, tmp_path):
+    out = tmp_path / "cal.toml"
+    r = run_cli("calibrate", "--dataset", lane_change, "--vehicle", VEHICLE, "--output", out)
+    assert r.returncode == 0, r.stderr
+    v, fit = sideslip.calibrate(sideslip.Vehicle.from_toml(VEHICLE),
+                                sideslip.load_dataset(lane_change))
+    assert v.to_toml() == out.read_text()
+    assert fit["rows_used"] == len(sideslip.load_dataset(lane_change)) // 2
+    assert f"{fit['cf_npr']:.1f} N/rad" in r.stdout
+
+
+def test_gil_is_released_while_a_drive_runs(lap):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(lap)
+    # Long enough that the native call takes >= 0.2 s on this build (Debug or Release).
+    reps = 2
+    while True:
+        big = pd.concat([d] * reps, ignore_index=True)
+        big["t_s"] = np.arange(len(big)) * 0.01
+        t0 = time.perf_counter()
+        sideslip.estimate(v, big, estimator="batch")
+        alone = time.perf_counter() - t0
+        if alone >= 0.2 or reps >= 512:
+            break
+        reps *= 2
+    done = threading.Event()
+    span = {}
+
+    def work():
+        span["start"] = time.perf_counter()
+        sideslip.estimate(v, big, estimator="batch")
+        span["end"] = time.perf_counter()
+        done.set()
+
+    th = threading.Thread(target=work)
+    stamps = []
+    th.start()
+    while not done.is_set():
+        stamps.append(time.perf_counter())  # Python code running concurrently
+        sum(range(200))
+    th.join()
+    inside = [x for x in stamps if span["start"] <= x <= span["end"]]
+    gaps = np.diff(inside) if len(inside) > 1 else np.array([math.inf])
+    assert alone >= 0.2, "drive too short to tell"
+    # With the GIL held, this thread would stall for the whole native call.
+    assert len(inside) > 100 and gaps.max() < 0.5 * (span["end"] - span["start"])
+
+
+def test_help_is_useful():
+    doc = sideslip.estimate.__doc__
+    for word in ("Parameters", "estimator", "fgls", "beta_sigma_rad", "InputError", "lag"):
+        assert word in doc
+    assert sideslip.Smoother.step.__doc__ and sideslip.read_log.__doc__

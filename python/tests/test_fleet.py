@@ -1,0 +1,130 @@
+"""sideslip.fleet on a two-worker LocalCluster on 127.0.0.1."""
+
+import csv
+import json
+import os
+import signal
+import shutil
+import subprocess
+import sys
+import threading
+
+import pytest
+
+import sideslip
+from sideslip import fleet
+from conftest import DBC, VEHICLE, simulate
+
+distributed = pytest.importorskip("distributed")
+
+
+@pytest.fixture(scope="module")
+def client():
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=None, scheduler_port=0, silence_logs=50)
+    c = Client(cluster)
+    assert c.scheduler.address.startswith("tcp://127.0.0.1:")
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def fleet_dir(tmp_path_factory):
+    root = tmp_path_factory.mktemp("fleet")
+    for i, m in enumerate(["step-steer", "sine-dwell", "step-steer", "sine-dwell", "step-steer",
+                           "sine-dwell"]):
+        simulate(root / f"drive{i}", m, seed=10 + i)
+    bad = root / "broken"
+    bad.mkdir()
+    text = (root / "drive0" / "can.log").read_text().splitlines()
+    text[40] = "(1.0) can0 not-a-frame"
+    (bad / "can.log").write_text("\n".join(text) + "\n")
+    return root
+
+
+def _run(fleet_dir, out, client, **kw):
+    return fleet.run(fleet.discover(str(fleet_dir)), str(VEHICLE), str(out), dbc=str(DBC),
+                     truth="sibling", client=client, progress=False, **kw)
+
+
+def test_fleet_summary_lists_every_log_and_reports_errors(fleet_dir, tmp_path, client):
+    out = tmp_path / "summary.csv"
+    recs = _run(fleet_dir, out, client)
+    logs = fleet.discover(str(fleet_dir))
+    assert len(logs) == 7 and [r["log"] for r in recs] == logs
+    with open(out, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["log"] for r in rows] == logs
+    bad = [r for r in recs if r["status"] != "ok"]
+    assert len(bad) == 1 and bad[0]["log"].endswith("broken/can.log")
+    assert bad[0]["error"].startswith(f"{bad[0]['log']}:41:")
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    for r in recs:
+        if r["status"] != "ok":
+            continue
+        # The task's numbers are the API's (which equal the CLI's: test_api).
+        d = os.path.dirname(r["log"])
+        df = sideslip.estimate_log(v, r["log"], DBC, d)
+        import numpy as np
+
+        e = df["beta_rad"].to_numpy() - df["beta_true_rad"].to_numpy()
+        assert r["beta_rmse_deg"] == pytest.approx(float(np.degrees(np.sqrt(np.mean(e * e)))),
+                                                   rel=1e-12)
+        assert r["samples"] == len(df) and r["rejected_frames"] == 0
+        assert r["flag_counts"]["warming_up"] > 0
+        assert r["duration_s"] > 5
+    lines = (tmp_path / "summary.csv.jsonl").read_text().splitlines()
+    assert len(lines) == 7
+    # A re-run skips what is done: only the failed log runs again.
+    again = []
+    _run(fleet_dir, out, client, on_result=again.append)
+    assert [r["log"] for r in again] == [bad[0]["log"]]
+    with open(out, newline="") as f:
+        assert [r["log"] for r in csv.DictReader(f)] == logs
+
+
+def test_killed_worker_logs_are_redone(fleet_dir, tmp_path, client):
+    out = tmp_path / "summary.csv"
+    pids = client.run(os.getpid)
+    state = {}
+
+    def on_result(r):
+        if state:
+            return
+        # Kill the worker that has a task in flight right now.
+        processing = client.processing()
+        victim = next(a for a, keys in processing.items() if keys)
+        state["victim_pid"] = pids[victim]
+        state["keys"] = list(processing[victim])
+        os.kill(pids[victim], signal.SIGKILL)
+
+    recs = _run(fleet_dir, out, client, task_delay_s=0.8, on_result=on_result)
+    assert state["keys"], "no task was in flight on the killed worker"
+    logs = fleet.discover(str(fleet_dir))
+    assert [r["log"] for r in recs] == logs
+    assert sum(r["status"] == "ok" for r in recs) == 6
+    lost = [logs[int(k.split("-")[2])] for k in state["keys"]]
+    for log in lost:
+        r = next(r for r in recs if r["log"] == log)
+        assert r["worker"].split(":")[-1] != str(state["victim_pid"])
+        assert r["status"] == "ok" or log.endswith("broken/can.log")
+    client.wait_for_workers(2, timeout=60)
+
+
+def test_fleet_command_line(fleet_dir, tmp_path):
+    out = tmp_path / "s.csv"
+    env = dict(os.environ)
+    r = subprocess.run([sys.executable, "-m", "sideslip.fleet", "--logs",
+                        str(fleet_dir / "drive[01]" / "can.log"), "--vehicle", str(VEHICLE),
+                        "--dbc", str(DBC), "--truth", "sibling", "--workers", "1",
+                        "--report-dir", str(tmp_path / "pages"), "--output", str(out)],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "fleet: 2 logs (0 failed)" in r.stdout
+    assert "2/2" in r.stderr  # the progress bar
+    recs = [json.loads(x) for x in (tmp_path / "s.csv.jsonl").read_text().splitlines()]
+    assert len(recs) == 2 and all((tmp_path / "pages" / x["report"]).exists() for x in recs)
+    assert (tmp_path / "pages" / "index.html").exists()

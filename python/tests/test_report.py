@@ -1,0 +1,97 @@
+"""HTML reports in headless Chromium: no console errors, every plot drawn with data."""
+
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+import sideslip
+from sideslip import report
+from conftest import DBC, VEHICLE
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+
+
+def chromium(page: Path, *extra: str) -> subprocess.CompletedProcess:
+    if not os.path.exists(CHROMIUM):
+        pytest.fail("chromium is not installed (scripts/setup-deps installs it)")
+    with tempfile.TemporaryDirectory() as profile:
+        return subprocess.run(
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             "--no-first-run", "--disable-extensions", f"--user-data-dir={profile}",
+             "--enable-logging=stderr", "--v=0", "--virtual-time-budget=5000", *extra,
+             page.as_uri()],
+            capture_output=True, text=True, timeout=90, check=False)
+
+
+def check_page(page: Path):
+    """Loads the page; returns (plots, points per plot); fails on any console message."""
+    r = chromium(page, "--dump-dom")
+    assert r.returncode == 0, r.stderr[-2000:]
+    console = [line for line in r.stderr.splitlines() if "CONSOLE" in line]
+    assert not console, console
+    dom = r.stdout
+    body = re.search(r"<body([^>]*)>", dom).group(1)
+    assert 'data-report-ready="1"' in body, body
+    divs = re.findall(r'<div class="plot"[^>]*data-points="(\d+)"', dom)
+    n_plots = len(re.findall(r'<div class="plot"', dom))
+    assert len(divs) == n_plots > 0
+    assert re.search(rf'data-plots="{n_plots}"', body)
+    return n_plots, [int(x) for x in divs]
+
+
+def screenshot(page: Path, png: Path, height: int):
+    r = chromium(page, f"--screenshot={png}", f"--window-size=1150,{height}",
+                 "--hide-scrollbars")
+    assert r.returncode == 0 and png.stat().st_size > 20000
+
+
+def test_checker_sees_a_broken_page(tmp_path):
+    page = tmp_path / "bad.html"
+    html = report.fleet_page([])
+    page.write_text(html.replace("const D = JSON.parse", "undefinedFunction(); const D = JSON.parse"))
+    r = chromium(page, "--dump-dom")
+    assert any("CONSOLE" in line for line in r.stderr.splitlines())
+    assert 'data-report-ready="0"' in r.stdout
+
+
+def test_drive_page_from_dataset(lane_change, tmp_path):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    drive = sideslip.load_dataset(lane_change)
+    page = tmp_path / "drive.html"
+    report.write_drive_page(str(page), sideslip.estimate(v, drive), drive, "lane change")
+    text = page.read_text()
+    assert "http://" not in text.replace("http://www.w3.org/2000/svg", "")
+    assert "https://" not in text
+    n, points = check_page(page)
+    assert n == 7  # beta, flags, 4 inputs, error histogram
+    assert points[0] > 2 * len(drive) and points[-1] == len(drive)
+    screenshot(page, tmp_path / "drive.png", 1900)
+
+
+def test_drive_page_from_log_command(lane_change, tmp_path):
+    page = tmp_path / "log.html"
+    rc = report.main(["drive", "--vehicle", str(VEHICLE), "--log", str(lane_change / "can.log"),
+                      "--dbc", str(DBC), "--truth", str(lane_change), "--output", str(page)])
+    assert rc == 0
+    n, points = check_page(page)
+    assert n == 7 and min(points) > 0
+
+
+def test_fleet_page(tmp_path, lane_change):
+    recs = [{"log": f"/data/drive{i}/can.log", "status": "ok", "samples": 800 + i,
+             "beta_rmse_deg": 0.05 + 0.01 * i, "rejected_frames": 0, "valid_samples": 800,
+             "report": f"p{i}.html"} for i in range(12)]
+    recs.append({"log": "/data/broken/can.log", "status": "error",
+                 "error": "/data/broken/can.log:41:12: expected a timestamp"})
+    page = tmp_path / "index.html"
+    report.write_fleet_page(str(page), recs)
+    n, points = check_page(page)
+    assert n == 1 and points == [12]
+    text = page.read_text()
+    assert text.count('<a href="p') == 12 and "can.log:41:12" in text

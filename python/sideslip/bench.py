@@ -86,7 +86,10 @@ def estimator(
         if sample_rate_hz is not None:
             period = 1.0 / float(sample_rate_hz)
         elif time_column in rec.columns and n > 1:
-            period = float(np.median(np.diff(np.asarray(rec[time_column], dtype=np.float64))))
+            # Rounded to 1 ns: time stamps like k * 0.01 differ in their last bits, and the
+            # same rate must give the same model whatever the recording's length.
+            period = round(float(np.median(np.diff(np.asarray(rec[time_column],
+                                                              dtype=np.float64)))), 9)
         else:
             period = vehicle.sample_period_s
         if not (math.isfinite(period) and period > 0):

@@ -67,12 +67,12 @@ def test_bench_estimator_any_sample_rate(lap, tmp_path):
 def test_steering_offset_is_a_parameter(lane_change):
     v = sideslip.Vehicle.from_toml(VEHICLE)
     drive = sideslip.load_dataset(lane_change)
+    default = bench.estimator(v)(bench.recording_from_drive(drive, v))
     rec = bench.recording_from_drive(drive, v, steering_offset_rad=0.05)
     right = bench.estimator(v, steering_offset_rad=0.05)(rec)
     wrong = bench.estimator(v)(rec)
-    ref = np.degrees(drive["beta_true_rad"])
-    assert bench.score(right, ref, rec[bench.SPEED])["RMSE"] < 0.5 * bench.score(
-        wrong, ref, rec[bench.SPEED])["RMSE"]
+    np.testing.assert_allclose(right, default, rtol=0, atol=1e-9)
+    assert np.abs(wrong - default).max() > 0.05  # 0.14 rad at the wheel: about 0.5 deg of delta
 
 
 def test_score_gate_and_warmup():

@@ -73,8 +73,10 @@ def test_fleet_summary_lists_every_log_and_reports_errors(fleet_dir, tmp_path, c
         e = df["beta_rad"].to_numpy() - df["beta_true_rad"].to_numpy()
         assert r["beta_rmse_deg"] == pytest.approx(float(np.degrees(np.sqrt(np.mean(e * e)))),
                                                    rel=1e-12)
-        assert r["samples"] == len(df) and r["rejected_frames"] == 0
-        assert r["flag_counts"]["warming_up"] > 0
+        rejected = sum(n for k, n in df.attrs["counters"].items() if k.startswith("rejected"))
+        assert r["samples"] == len(df) and r["rejected_frames"] == rejected
+        assert r["counters"]["rejected_crc"] == 0
+        assert r["flag_counts"] == {f: int(df[f].sum()) for f in sideslip.STATUS_FLAGS}
         assert r["duration_s"] > 5
     lines = (tmp_path / "summary.csv.jsonl").read_text().splitlines()
     assert len(lines) == 7

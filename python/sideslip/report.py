@@ -48,12 +48,12 @@ function el(tag, attrs, parent){const e=document.createElementNS(NS,tag);
 function nice(lo, hi, n){const span=hi-lo||1; const step0=span/n; const mag=Math.pow(10,Math.floor(Math.log10(step0)));
   const step=[1,2,5,10].map(m=>m*mag).find(s=>s>=step0); const out=[];
   for(let v=Math.ceil(lo/step)*step; v<=hi+1e-12; v+=step) out.push(+v.toPrecision(12)); return out;}
-function frame(div, W, H, xr, yr, xlabel, ylabel){
+function frame(div, W, H, xr, yr, xlabel, ylabel, noY){
   const m={l:60,r:12,t:10,b:34}; const svg=el('svg',{width:W,height:H,viewBox:`0 0 ${W} ${H}`},div);
   const X=x=>m.l+(x-xr[0])/(xr[1]-xr[0]||1)*(W-m.l-m.r), Y=y=>H-m.b-(y-yr[0])/(yr[1]-yr[0]||1)*(H-m.t-m.b);
   for(const t of nice(xr[0],xr[1],8)){el('line',{x1:X(t),x2:X(t),y1:m.t,y2:H-m.b,stroke:'#eee'},svg);
     el('text',{x:X(t),y:H-m.b+14,'font-size':11,'text-anchor':'middle'},svg).textContent=t;}
-  for(const t of nice(yr[0],yr[1],5)){el('line',{x1:m.l,x2:W-m.r,y1:Y(t),y2:Y(t),stroke:'#eee'},svg);
+  for(const t of (noY?[]:nice(yr[0],yr[1],5))){el('line',{x1:m.l,x2:W-m.r,y1:Y(t),y2:Y(t),stroke:'#eee'},svg);
     el('text',{x:m.l-4,y:Y(t)+4,'font-size':11,'text-anchor':'end'},svg).textContent=t;}
   el('rect',{x:m.l,y:m.t,width:W-m.l-m.r,height:H-m.t-m.b,fill:'none',stroke:'#999'},svg);
   el('text',{x:(W+m.l)/2,y:H-4,'font-size':12,'text-anchor':'middle'},svg).textContent=xlabel;
@@ -74,7 +74,7 @@ const draw = {
   s.series.forEach((q,k)=>{el('path',{d:path(t,ys[k],f.X,f.Y),fill:'none',stroke:q.color,'stroke-width':q.width||1.2},f.svg);
     n+=ys[k].filter(Number.isFinite).length;}); return n;},
  flags(div, s){ const W=div.clientWidth||1000; const rows=s.flags; const H=36+22*Math.max(rows.length,1);
-  const t=D[s.x]; const f=frame(div,W,H,range([t]),[0,Math.max(rows.length,1)],s.xlabel,''); let n=0;
+  const t=D[s.x]; const f=frame(div,W,H,range([t]),[0,Math.max(rows.length,1)],s.xlabel,'',true); let n=0;
   rows.forEach((r,k)=>{ const yTop=f.Y(k+0.9), yBot=f.Y(k+0.1);
     el('text',{x:f.X(t[0])+4,y:(yTop+yBot)/2+4,'font-size':11,fill:'#333'},f.svg).textContent=r.name+' ('+r.count+')';
     for(const seg of r.segments){ el('rect',{x:f.X(seg[0]),y:yTop,width:Math.max(1,f.X(seg[1])-f.X(seg[0])),height:yBot-yTop,fill:r.color,opacity:0.7},f.svg); n++; }});
@@ -84,6 +84,10 @@ const draw = {
   if(!c.length) return 0; const f=frame(div,W,H,[edges[0],edges[edges.length-1]],[0,Math.max(...c)*1.08],s.xlabel,s.ylabel);
   let n=0; c.forEach((k,i)=>{ n+=k; el('rect',{x:f.X(edges[i])+0.5,y:f.Y(k),width:Math.max(1,f.X(edges[i+1])-f.X(edges[i])-1),
     height:f.Y(0)-f.Y(k),fill:s.color||'#4575b4'},f.svg); });
+  if(s.rug){ // one mark per log under the axis, linking to its page
+    for(const r of D[s.rug]){ const a=r.href?el('a',{href:r.href},f.svg):f.svg;
+      const m=el('circle',{cx:f.X(r.x),cy:f.Y(0)-5,r:4,fill:'#000',opacity:0.55},a);
+      el('title',{},m).textContent=r.label+': '+r.x.toFixed(4); } }
   return n;}
 };
 let plots=0;
@@ -222,10 +226,14 @@ def fleet_page(records: List[Dict[str, Any]], *, title: str = "sideslip fleet re
     rmse = [r.get("beta_rmse_deg") for r in records]
     vals = [x for x in rmse if isinstance(x, (int, float)) and math.isfinite(x)]
     ok = sum(1 for r in records if r.get("status") == "ok")
+    logs = [str(r["log"]).rstrip("/") for r in records]
+    base = os.path.commonpath(logs) if len(logs) > 1 else os.path.dirname(logs[0]) if logs else ""
+    if base in logs:
+        base = os.path.dirname(base)
     rows = []
     for r in sorted(records, key=lambda r: (r.get("status") == "ok",
                                             -(r.get("beta_rmse_deg") or 0.0))):
-        name = html.escape(os.path.basename(str(r["log"]).rstrip("/")) + " — " + str(r["log"]))
+        name = html.escape(os.path.relpath(str(r["log"]).rstrip("/"), base) if base else r["log"])
         link = f"<a href=\"{html.escape(r['report'])}\">{name}</a>" if r.get("report") else name
         x = r.get("beta_rmse_deg")
         rm = f"{x:.4f}" if isinstance(x, float) and math.isfinite(x) else ""
@@ -235,15 +243,22 @@ def fleet_page(records: List[Dict[str, Any]], *, title: str = "sideslip fleet re
             f"<td>{r.get('samples', '')}</td><td>{rm}</td><td>{r.get('rejected_frames', '')}</td>"
             f"<td>{r.get('valid_samples', '')}</td></tr>")
     med = f", median RMSE {np.median(vals):.4f}°" if vals else ""
-    meta = html.escape(f"{len(records)} logs, {ok} ok, {len(records) - ok} failed{med}")
+    meta = html.escape(f"{len(records)} logs under {base or '.'}: {ok} ok, "
+                       f"{len(records) - ok} failed{med}")
+    rug = [{"x": round(float(r["beta_rmse_deg"]), 7), "href": r.get("report") or "",
+            "label": os.path.relpath(str(r["log"]), base) if base else str(r["log"])}
+           for r in records if isinstance(r.get("beta_rmse_deg"), (int, float))
+           and math.isfinite(r["beta_rmse_deg"])]
     body = ["<h2>Per-log β RMSE (deg)</h2>",
             _plot({"kind": "hist", "edges": "rmse_edges", "counts": "rmse_counts",
-                   "xlabel": "β RMSE (deg)", "ylabel": "logs", "color": "#756bb1"}),
+                   "xlabel": "β RMSE (deg) — one dot per log, linked to its page", "ylabel": "logs",
+                   "color": "#756bb1", "rug": "rug"}),
             "<h2>Logs</h2><table><tr><th class=l>log</th><th class=l>status</th><th>samples</th>"
             "<th>β RMSE (deg)</th><th>rejected frames</th><th>valid samples</th></tr>",
             *rows, "</table>"]
     edges, counts = _histogram(np.asarray(vals, dtype=float), 30)
-    return _page(title, meta, "\n".join(body), {"rmse_edges": edges, "rmse_counts": counts})
+    return _page(title, meta, "\n".join(body), {"rmse_edges": edges, "rmse_counts": counts,
+                                                  "rug": rug})
 
 
 def _write(path: str, text: str) -> None:

@@ -130,3 +130,17 @@ def test_fleet_command_line(fleet_dir, tmp_path):
     recs = [json.loads(x) for x in (tmp_path / "s.csv.jsonl").read_text().splitlines()]
     assert len(recs) == 2 and all((tmp_path / "pages" / x["report"]).exists() for x in recs)
     assert (tmp_path / "pages" / "index.html").exists()
+
+
+def test_fleet_on_an_existing_scheduler(fleet_dir, tmp_path, client):
+    out = tmp_path / "s.csv"
+    r = subprocess.run([sys.executable, "-m", "sideslip.fleet", "--logs",
+                        str(fleet_dir / "drive2" / "can.log"), "--vehicle", str(VEHICLE),
+                        "--dbc", str(DBC), "--scheduler", client.scheduler.address,
+                        "--no-progress", "--output", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    rec = json.loads((tmp_path / "s.csv.jsonl").read_text())
+    # Ran on one of the fixture cluster's workers, not in a cluster of its own.
+    assert rec["status"] == "ok" and int(rec["worker"].split(":")[-1]) in client.run(
+        os.getpid).values()

@@ -11,7 +11,8 @@ add_library(sideslip_host STATIC
   host/csv_output.cpp
   host/can_drive.cpp
   host/simulator.cpp
-  host/calibration.cpp)
+  host/calibration.cpp
+  host/zoo.cpp)
 target_include_directories(sideslip_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sideslip_host PUBLIC sideslip_core sideslip_firmware sideslip_canlog
   sideslip_dbc_parser sideslip_dbc_generated tomlplusplus::tomlplusplus fmt::fmt)
@@ -28,6 +29,7 @@ add_executable(sideslip
   sideslip/cmd_calibrate.cpp
   sideslip/cmd_consistency.cpp
   sideslip/cmd_tune.cpp
+  sideslip/cmd_zoo.cpp
   sideslip/noise_overrides.cpp)
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)

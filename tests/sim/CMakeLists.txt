@@ -33,3 +33,19 @@ add_library(sim_offset_noexcept STATIC offset_noexcept_check.cpp)
 target_link_libraries(sim_offset_noexcept PRIVATE sideslip_core_strict)
 target_compile_options(sim_offset_noexcept PRIVATE -fno-exceptions -fno-rtti)
 sideslip_project_options(sim_offset_noexcept)
+
+# Vehicle zoo and safe calibration (docs/zoo.md, docs/calibration.md).
+add_executable(zoo_tests test_zoo.cpp test_safe_calibration.cpp)
+target_link_libraries(zoo_tests PRIVATE sideslip_host sideslip_core GTest::gtest_main)
+target_compile_definitions(zoo_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
+sideslip_project_options(zoo_tests)
+gtest_discover_tests(zoo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim)
+
+# A refused calibration exits 1, names the reason and writes nothing.
+add_test(NAME cli.calibrate_refusal_writes_nothing
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/calrefusal
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_calibrate_refusal.cmake)
+set_tests_properties(cli.calibrate_refusal_writes_nothing PROPERTIES LABELS sim)

@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "host/dataset.hpp"
 #include "host/vehicle_file.hpp"
@@ -56,5 +57,114 @@ double innovation_nll(const VehicleFile& v, const Dataset& d, std::size_t begin,
 
 NoiseFit fit_factor_noise(const VehicleFile& v, const Dataset& d, std::size_t begin,
                           std::size_t end);
+
+// ---------------------------------------------------------------------------
+// Safe calibration (`sideslip calibrate`, docs/calibration.md). The functions
+// above are the unregularised fits (kept: they made the shipped Stanford
+// files); calibrate() wraps them with physical bounds, a prior towards the
+// start values, standard errors, an informativeness measure, a held-out
+// validation and refusals.
+
+// Physical bounds and the prior (documented in docs/calibration.md).
+struct CalibrationPrior {
+  double log_stiffness_sigma{0.3};  // prior sigma of log C: the +-30 % a user's value is off
+  double log_inertia_sigma{0.2};    // prior sigma of log J_z: +-20 %
+  double stiffness_min_ratio{0.3};  // C within [0.3, 3] x the start value
+  double stiffness_max_ratio{3.0};
+  double dynamic_index_min{0.6};  // J_z / (m lf lr) within [0.6, 1.5]
+  double dynamic_index_max{1.5};
+  double steering_offset_sigma_rad{0.01};  // nuisance offsets (--fit-offsets), weak priors
+  double yaw_rate_offset_sigma_radps{0.01};
+  double lateral_accel_offset_sigma_mps2{0.3};
+};
+
+// Documented noise-sigma ranges of --fit-noise (docs/calibration.md): the
+// lower ends are what a production ESC sensor cluster plus the single-track
+// model's error can honestly claim; a_y >= 0.05 m/s^2 forbids the 1e-5 of
+// issue 12 that made the saturating smoother diverge.
+struct NoiseBounds {
+  double beta_dynamics_rad[2]{1e-5, 0.05};
+  double yaw_rate_dynamics_radps[2]{1e-4, 0.1};
+  double yaw_rate_meas_radps[2]{5e-4, 0.05};
+  double lateral_accel_mps2[2]{0.05, 3.0};
+};
+
+// Refusal thresholds (chosen on the zoo's training seeds, docs/calibration.md).
+struct CalibrationLimits {
+  double min_fused_duration_s{20.0};  // time above the estimator's min speed
+  double min_fast_duration_s{10.0};   // time at >= fast_speed_mps
+  double fast_speed_mps{10.0};
+  double min_lateral_accel_rms_mps2{0.5};     // "too straight" below
+  double linear_range_fraction_of_mu_g{0.6};  // |a_y| above this x mu g ...
+  double max_saturated_fraction{0.01};        // ... on more than this fraction of samples
+  double max_sideslip_rate_radps{0.1};        // |a_y/u - r| averaged over 0.5 s: spin / slide
+  double max_fisher_condition{1e6};           // of the data information (log parameters)
+  double max_se_over_prior{0.7};        // posterior SE / prior sigma: the drive taught nothing
+  double min_heldout_improvement{0.0};  // relative output-error cost decrease on the tail
+};
+
+struct CalibrationOptions {
+  bool fit_stiffness{true};
+  bool fit_inertia{false};
+  bool fit_offsets{false};
+  bool fit_noise{false};
+  std::size_t rows{0};               // use rows [0, rows); 0: the whole drive
+  double validation_fraction{0.25};  // of those, the tail held out for validation
+  double road_mu{1.0};               // for the linear-range check only
+  CalibrationPrior prior{};
+  NoiseBounds noise_bounds{};
+  CalibrationLimits limits{};
+};
+
+struct FittedValue {
+  std::string name;  // the vehicle-file key
+  double start{0};
+  double value{0};
+  double std_error{0};  // from the posterior information (Gauss-Newton), same unit
+  bool at_bound{false};
+};
+
+struct CalibrationResult {
+  bool refused{false};
+  std::string reason;   // why (refused), one line naming the criterion and the numbers
+  VehicleFile vehicle;  // the calibrated file (the start file when refused)
+  std::vector<FittedValue> values;
+  std::size_t fit_end{0};  // fit rows [0, fit_end), validation [fit_end, rows)
+  std::size_t rows{0};
+  double fisher_condition{0};
+  // Held-out output error (yaw-rate and a_y, no beta), start vs fitted:
+  double heldout_yaw_rms_start{0}, heldout_yaw_rms_fit{0};
+  double heldout_ay_rms_start{0}, heldout_ay_rms_fit{0};
+  double heldout_nll_start{0}, heldout_nll_fit{0};  // --fit-noise: innovation NLL on the tail
+  int iterations{0};
+};
+
+// Regularised, bounded output-error fit of [log Cf, log Cr, offsets, log J_z]
+// on rows [begin, end): returns the fitted values and standard errors.
+// Exposed for the tests (standard errors vs a finite-difference Hessian).
+struct RegularisedFit {
+  StiffnessFit fit;
+  std::vector<FittedValue> values;
+  double fisher_condition{0};
+  // MAP cost (half the sum of squared weighted residuals incl. prior) at the
+  // optimum as a function of the free parameters, for the Hessian test.
+  std::vector<double> theta;  // free parameters (log C, offsets, log J_z) at the optimum
+  double weight_yaw{0};       // channel weights at the optimum (1 / (RMS sqrt(tau)))
+  double weight_ay{0};
+};
+RegularisedFit fit_regularised(const VehicleFile& v, const Dataset& d, std::size_t begin,
+                               std::size_t end, const CalibrationOptions& o);
+// The MAP cost at free parameters theta (same order as RegularisedFit::theta),
+// with the channel weights frozen at the given ones.
+double regularised_cost(const VehicleFile& v, const Dataset& d, std::size_t begin, std::size_t end,
+                        const CalibrationOptions& o, const std::vector<double>& theta,
+                        double weight_yaw, double weight_ay);
+
+// fit_factor_noise within bounds (each sigma in its [min, max]).
+NoiseFit fit_factor_noise_bounded(const VehicleFile& v, const Dataset& d, std::size_t begin,
+                                  std::size_t end, const NoiseBounds& bounds);
+
+CalibrationResult calibrate(const VehicleFile& start, const Dataset& d,
+                            const CalibrationOptions& o);
 
 }  // namespace sideslip::host

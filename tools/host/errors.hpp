@@ -12,4 +12,11 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A command that declined to act on valid input (e.g. `calibrate` on a drive
+// that cannot be fitted safely): the CLI exits 1 with the reason, nothing written.
+class Refusal : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace sideslip::host

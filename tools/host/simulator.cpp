@@ -145,7 +145,7 @@ Path lane_change_path(double speed_mps) {
 // driven anticlockwise; long fast bends, a tighter hairpin-like end and an
 // S-bend. The reference speed keeps |a_y| <= ay_limit with braking and
 // acceleration limits (forward/backward passes over two laps).
-Path lap_path(double vmax_mps) {
+Path lap_path(double vmax_mps, double ay_limit) {
   Path p;
   const double r0 = 120.0;
   const int n = 8000;
@@ -191,7 +191,6 @@ Path lap_path(double vmax_mps) {
     const double lc = std::hypot(q.x[b] - q.x[a], q.y[b] - q.y[a]);
     kappa[i] = 2.0 * cross / (la * lb * lc);
   }
-  const double ay_limit = 5.5;
   q.speed.assign(total, vmax_mps);
   for (std::size_t i = 0; i < total; ++i) {
     const double k = std::fabs(kappa[i]);
@@ -408,7 +407,12 @@ SimulatedDrive simulate(const VehicleFile& vf, const ManoeuvreSpec& spec) {
       break;
     case ManoeuvreKind::kLap: {
       if (speed <= 0) speed = 35.0;
-      driver = std::make_unique<PathDriver>(lap_path(speed));
+      if (!(spec.lap_lateral_accel_mps2 >= 0.0 && spec.lap_lateral_accel_mps2 <= 15.0)) {
+        throw InputError(fmt::format("lap lateral acceleration {} is outside [0, 15] m/s^2",
+                                     spec.lap_lateral_accel_mps2));
+      }
+      driver = std::make_unique<PathDriver>(
+          lap_path(speed, spec.lap_lateral_accel_mps2 > 0.0 ? spec.lap_lateral_accel_mps2 : 5.5));
       if (duration <= 0) {
         const Path& p = driver->path();
         double lap_time = 0;

@@ -54,6 +54,9 @@ struct ManoeuvreSpec {
   double steer_amplitude_rad{0};  // road-wheel; 0: default (circle: initial steer)
   double steer_ramp_radps{-1};    // circle only; < 0: default ramp
   double duration_s{0};           // 0: default
+  // lap only: |a_y| the reference speed profile allows; 0: default 5.5 m/s^2
+  // (the zoo scales it to the car's friction, tools/host/zoo.hpp).
+  double lap_lateral_accel_mps2{0};
 };
 
 // Parses "circle" | "step-steer" | "sine-dwell" | "lane-change" | "lap".

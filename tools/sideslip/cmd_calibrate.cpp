@@ -1,5 +1,8 @@
-// sideslip calibrate: cornering stiffness (and optionally factor noise) from a
-// drive without the sideslip reference; fitted on the first rows only.
+// sideslip calibrate: cornering stiffness (optionally yaw inertia and factor
+// noise) from a drive without the sideslip reference, safely: bounded,
+// regularised towards the start values, validated on a held-out tail, and
+// refused (exit 1, nothing written) when the drive cannot support the fit
+// (docs/calibration.md).
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -21,6 +24,8 @@ struct CalibrateArgs {
   std::string output;
   double fit_fraction = 0.5;
   std::optional<std::size_t> fit_rows;
+  double validation_fraction = 0.25;
+  double road_mu = 1.0;
   bool fit_noise = false;
   bool keep_stiffness = false;
   bool fit_offsets = false;
@@ -28,7 +33,7 @@ struct CalibrateArgs {
 };
 
 void run(const CalibrateArgs& a) {
-  host::VehicleFile v = host::load_vehicle_file(a.vehicle);
+  const host::VehicleFile v = host::load_vehicle_file(a.vehicle);
   const host::Dataset d = host::load_dataset(a.dataset);
   if (!(a.fit_fraction > 0.0 && a.fit_fraction <= 1.0)) {
     throw host::InputError(
@@ -44,48 +49,44 @@ void run(const CalibrateArgs& a) {
     throw host::InputError(fmt::format(
         "option --fit-rows: {} is outside 100..{} (rows of the drive)", rows, d.size()));
   }
-  std::printf("calibrate: fitting on rows [0, %zu) of %zu (beta_true is not used)\n", rows,
-              d.size());
-  if (!a.keep_stiffness) {
-    const host::StiffnessFit f =
-        host::fit_cornering_stiffness(v, d, 0, rows, a.fit_offsets, a.fit_inertia);
-    std::printf(
-        "  output error: Cf %.1f -> %.1f N/rad (x%.3f), Cr %.1f -> %.1f N/rad (x%.3f), %d "
-        "iterations%s\n",
-        v.estimator.vehicle.cornering_stiffness_front_npr, f.cf_npr,
-        f.cf_npr / v.estimator.vehicle.cornering_stiffness_front_npr,
-        v.estimator.vehicle.cornering_stiffness_rear_npr, f.cr_npr,
-        f.cr_npr / v.estimator.vehicle.cornering_stiffness_rear_npr, f.iterations,
-        f.converged ? "" : " (iteration limit)");
-    std::printf("  residual RMS: yaw rate %.5f -> %.5f rad/s, a_y %.4f -> %.4f m/s^2\n",
-                f.initial_yaw_rate_rms_radps, f.yaw_rate_rms_radps,
-                f.initial_lateral_accel_rms_mps2, f.lateral_accel_rms_mps2);
-    if (a.fit_offsets) {
-      std::printf(
-          "  offsets (nuisance, not written): steering %.5f rad, yaw rate %.5f rad/s, a_y %.4f "
-          "m/s^2\n",
-          f.steering_offset_rad, f.yaw_rate_offset_radps, f.lateral_accel_offset_mps2);
-    }
-    if (a.fit_inertia) {
-      std::printf("  yaw inertia: %.1f -> %.1f kg m^2\n", v.estimator.vehicle.yaw_inertia_kgm2,
-                  f.yaw_inertia_kgm2);
-      v.estimator.vehicle.yaw_inertia_kgm2 = f.yaw_inertia_kgm2;
-    }
-    v.estimator.vehicle.cornering_stiffness_front_npr = f.cf_npr;
-    v.estimator.vehicle.cornering_stiffness_rear_npr = f.cr_npr;
+  host::CalibrationOptions o;
+  o.fit_stiffness = !a.keep_stiffness;
+  o.fit_inertia = a.fit_inertia;
+  o.fit_offsets = a.fit_offsets;
+  o.fit_noise = a.fit_noise;
+  o.rows = rows;
+  o.validation_fraction = a.validation_fraction;
+  o.road_mu = a.road_mu;
+  const host::CalibrationResult r = host::calibrate(v, d, o);
+  std::printf(
+      "calibrate: rows [0, %zu) of %zu: fit on [0, %zu), held-out validation [%zu, %zu) "
+      "(beta_true is not used)\n",
+      rows, d.size(), r.fit_end, r.fit_end, rows);
+  for (const host::FittedValue& f : r.values) {
+    std::printf("  %-30s %14.6g -> %14.6g  (SE %.3g, x%.3f)%s\n", f.name.c_str(), f.start, f.value,
+                f.std_error, f.start != 0.0 ? f.value / f.start : 0.0,
+                f.at_bound ? "  AT BOUND" : "");
   }
-  if (a.fit_noise) {
-    const host::NoiseFit n = host::fit_factor_noise(v, d, 0, rows);
-    std::printf(
-        "  innovation ML (%d evaluations, NLL/sample %.4f -> %.4f): sigma_beta_dyn %.3e rad, "
-        "sigma_r_dyn %.3e rad/s, sigma_yaw %.3e rad/s, sigma_ay %.3e m/s^2\n",
-        n.evaluations, n.initial_neg_log_likelihood, n.neg_log_likelihood,
-        n.noise.beta_dynamics_rad, n.noise.yaw_rate_dynamics_radps, n.noise.yaw_rate_meas_radps,
-        n.noise.lateral_accel_mps2);
-    v.estimator.noise = n.noise;
+  if (o.fit_stiffness && r.fisher_condition > 0) {
+    std::printf("  Fisher information condition (relative to the prior): %.3g, %d iterations\n",
+                r.fisher_condition, r.iterations);
   }
-  v.name += a.keep_stiffness ? " (noise calibrated)" : " (calibrated)";
-  host::write_text_file(a.output, host::to_toml(v));
+  if (o.fit_stiffness && r.heldout_yaw_rms_start > 0) {
+    std::printf(
+        "  held-out output error: yaw rate RMS %.5f -> %.5f rad/s, a_y RMS %.4f -> %.4f m/s^2\n",
+        r.heldout_yaw_rms_start, r.heldout_yaw_rms_fit, r.heldout_ay_rms_start,
+        r.heldout_ay_rms_fit);
+  }
+  if (o.fit_noise && r.heldout_nll_start != 0) {
+    std::printf("  held-out innovation NLL/sample: %.4f -> %.4f\n", r.heldout_nll_start,
+                r.heldout_nll_fit);
+  }
+  if (r.refused) {
+    throw host::Refusal(fmt::format("calibrate: {} (nothing written)", r.reason));
+  }
+  host::VehicleFile out = r.vehicle;
+  out.name += a.keep_stiffness ? " (noise calibrated)" : " (calibrated)";
+  host::write_text_file(a.output, host::to_toml(out));
   std::printf("  -> %s\n", a.output.c_str());
 }
 }  // namespace
@@ -93,20 +94,30 @@ void run(const CalibrateArgs& a) {
 void register_calibrate_command(CLI::App& app) {
   auto args = std::make_shared<CalibrateArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "calibrate", "Identify cornering stiffness (and noise) without the sideslip reference");
+      "calibrate",
+      "Identify cornering stiffness (and inertia, noise) without the sideslip reference; "
+      "refuses (exit 1) unsafe drives");
   cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file (start values)")->required();
-  cmd->add_option("--output", args->output, "vehicle TOML file to write")->required();
+  cmd->add_option("--output", args->output, "vehicle TOML file to write (only on success)")
+      ->required();
   cmd->add_option("--fit-fraction", args->fit_fraction,
-                  "fit on the first fraction of rows (default 0.5: rows [0, n/2))");
-  cmd->add_option("--fit-rows", args->fit_rows, "fit on rows [0, N) (overrides --fit-fraction)");
+                  "use the first fraction of rows (default 0.5: rows [0, n/2))");
+  cmd->add_option("--fit-rows", args->fit_rows, "use rows [0, N) (overrides --fit-fraction)");
+  cmd->add_option("--validation-fraction", args->validation_fraction,
+                  "tail of the used rows held out for validation (default 0.25)")
+      ->check(CLI::Range(0.05, 0.5));
+  cmd->add_option("--mu", args->road_mu,
+                  "road friction for the linear-range check (default 1.0: dry asphalt)")
+      ->check(CLI::Range(0.1, 2.0));
   cmd->add_flag("--fit-noise", args->fit_noise,
-                "also fit [factor_noise] by maximum likelihood of the innovations");
+                "also fit [factor_noise] by maximum likelihood of the innovations (bounded)");
   cmd->add_flag("--fit-offsets", args->fit_offsets,
                 "also fit constant steering, yaw-rate and a_y offsets as nuisance parameters");
-  cmd->add_flag("--fit-inertia", args->fit_inertia, "also fit the yaw inertia J_z");
+  cmd->add_flag("--fit-inertia", args->fit_inertia,
+                "also fit the yaw inertia J_z (dynamic index J_z/(m lf lr) within [0.6, 1.5])");
   cmd->add_flag("--keep-stiffness", args->keep_stiffness, "do not fit Cf, Cr");
   cmd->callback([args]() { run(*args); });
 }

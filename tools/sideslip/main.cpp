@@ -21,10 +21,14 @@ int main(int argc, char** argv) {
   sideslip::cli::register_calibrate_command(app);
   sideslip::cli::register_consistency_command(app);
   sideslip::cli::register_tune_command(app);
+  sideslip::cli::register_zoo_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const sideslip::host::Refusal& e) {
+    std::fprintf(stderr, "sideslip: refused: %s\n", e.what());
+    return 1;
   } catch (const sideslip::host::InputError& e) {
     std::fprintf(stderr, "sideslip: error: %s\n", e.what());
     return 2;

@@ -1,0 +1,90 @@
+// The vehicle zoo (`sideslip zoo`, docs/zoo.md): randomised vehicles from the
+// simulator, each driven through one of the five manoeuvres scaled to its
+// friction, scored against estimators that know only what a user knows (the
+// nominal linear [vehicle] values, with realistic errors, and no tyre shape).
+//
+// Seeds are split once, here: every setting, threshold and learned rule is
+// chosen on the training seeds; every reported figure is on the scored seeds.
+// A seed determines the vehicle, its sensors, the manoeuvre (seed mod 5), the
+// nominal errors and the calibration drive, and nothing else does.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "host/simulator.hpp"
+#include "host/vehicle_file.hpp"
+
+namespace sideslip::host {
+
+struct SeedRange {
+  std::uint64_t first;
+  std::uint64_t last;  // inclusive
+};
+// The one place the split is written (docs/zoo.md).
+constexpr SeedRange kZooTrainingSeeds{1000, 1199};
+constexpr SeedRange kZooScoredSeeds{2000, 2299};
+
+// A drive is discarded (not scored) when the car spins or slides out: the
+// simulator leaves its valid range (|beta| >= 20 deg, u <= 2 m/s) or the true
+// |beta| exceeds this at any sample.
+constexpr double kZooSpinBetaRad = 12.0 * 3.14159265358979323846 / 180.0;
+
+struct ZooCase {
+  std::uint64_t seed{0};
+  VehicleFile truth;     // the simulated car: [vehicle] true linear values, [tyre], sensors
+  VehicleFile nominal;   // what the estimators get: [vehicle] with errors, no [tyre]
+  double road_mu{0};     // the road's friction (axle mu scatter around it)
+  double nominal_mu{0};  // what the user believes (+-15 %): the saturating smoother's mu
+  ManoeuvreSpec manoeuvre;
+  ManoeuvreSpec calibration;  // a gentle lap of the same car (other sensor noise)
+  std::uint64_t calibration_sensor_seed{0};
+};
+
+// Deterministic in seed.
+ZooCase make_zoo_case(std::uint64_t seed);
+
+struct ZooEstimatorScore {
+  double beta_rmse_deg{0};
+  double within_2sigma_pct{0};
+  std::size_t confidently_wrong{0};  // samples with |beta_hat - beta| > 3 deg and a usable status
+  std::size_t samples{0};
+  std::size_t within_2sigma{0};
+};
+
+struct ZooDriveResult {
+  std::uint64_t seed{0};
+  std::string manoeuvre;
+  bool scored{false};
+  std::string discard_reason;
+  std::size_t samples{0};
+  double max_abs_beta_deg{0};
+  double max_abs_ay_mps2{0};
+  std::string calibration_status;         // "ok" or the refusal reason (stiffness)
+  std::string inertia_fit_status;         // "ok" or the refusal reason (stiffness + --fit-inertia)
+  std::string noise_fit_status;           // "ok" or the refusal reason (stiffness + --fit-noise)
+  std::vector<ZooEstimatorScore> scores;  // one per zoo_config_names()
+};
+
+struct ZooOptions {
+  bool calibrate{true};                // also the calibrated and noise-fitted configurations
+  std::filesystem::path write_drives;  // non-empty: write each drive's folder here
+};
+
+// Configurations scored on each drive (column order of drives.csv): the
+// estimator (kf, fgls = fixed-lag marginal lag 0, nonlinear = saturating lag
+// 0) and the vehicle file (nominal; _cal: `calibrate` (stiffness) on the
+// calibration drive; _cal_inertia: `calibrate --fit-inertia`; _noise:
+// `calibrate --fit-noise`). A refused calibration
+// writes nothing, so that configuration runs the nominal file.
+const std::vector<std::string>& zoo_config_names();
+
+ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options);
+
+// drives.csv (one row per drive) and summary.json over the scored drives.
+std::string format_zoo_csv(const std::vector<ZooDriveResult>& rows);
+std::string format_zoo_summary(const std::vector<ZooDriveResult>& rows);
+
+}  // namespace sideslip::host

@@ -1,0 +1,109 @@
+// sideslip zoo: generate the vehicle zoo deterministically, run the estimators
+// on each drive and write drives.csv + summary.json (docs/zoo.md).
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "host/csv_output.hpp"
+#include "host/zoo.hpp"
+#include "sideslip/commands.hpp"
+
+namespace sideslip::cli {
+
+namespace {
+struct ZooArgs {
+  std::string seeds = "scored";
+  std::string output;
+  bool write_drives = false;
+  bool no_calibrate = false;
+};
+
+host::SeedRange parse_seeds(const std::string& s) {
+  if (s == "scored") return host::kZooScoredSeeds;
+  if (s == "training") return host::kZooTrainingSeeds;
+  const std::size_t dash = s.find('-');
+  try {
+    std::size_t used = 0;
+    const std::string a = s.substr(0, dash);
+    const unsigned long long first = std::stoull(a, &used);
+    if (used != a.size()) throw std::invalid_argument(s);
+    unsigned long long last = first;
+    if (dash != std::string::npos) {
+      const std::string b = s.substr(dash + 1);
+      last = std::stoull(b, &used);
+      if (used != b.size()) throw std::invalid_argument(s);
+    }
+    if (last < first || last - first > 100000U) throw std::invalid_argument(s);
+    return {first, last};
+  } catch (const std::logic_error&) {
+    throw host::InputError(fmt::format(
+        "option --seeds: '{}' is not scored, training, N or FIRST-LAST (FIRST <= LAST)", s));
+  }
+}
+
+bool in_range(std::uint64_t s, host::SeedRange r) {
+  return s >= r.first && s <= r.last;
+}
+
+void run(const ZooArgs& a) {
+  const host::SeedRange range = parse_seeds(a.seeds);
+  const bool scored =
+      in_range(range.first, host::kZooScoredSeeds) || in_range(range.last, host::kZooScoredSeeds);
+  std::printf("zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
+              static_cast<unsigned long long>(range.last),
+              scored ? "scored: report only, choose nothing here" : "not scored");
+  host::ZooOptions opt;
+  opt.calibrate = !a.no_calibrate;
+  const std::filesystem::path out(a.output);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    throw host::InputError(
+        fmt::format("option --output: cannot create folder {}: {}", out.string(), ec.message()));
+  }
+  if (a.write_drives) opt.write_drives = out / "drives";
+  std::vector<host::ZooDriveResult> rows;
+  for (std::uint64_t s = range.first; s <= range.last; ++s) {
+    rows.push_back(host::run_zoo_drive(s, opt));
+    const host::ZooDriveResult& r = rows.back();
+    if (!r.scored) {
+      std::printf("  %llu %-11s discarded (%s)\n", static_cast<unsigned long long>(s),
+                  r.manoeuvre.c_str(), r.discard_reason.c_str());
+      continue;
+    }
+    std::string line = fmt::format("  {} {:<11}", s, r.manoeuvre);
+    for (std::size_t i = 0; i < r.scores.size(); ++i) {
+      line += fmt::format(" {}={:.3f}", host::zoo_config_names()[i], r.scores[i].beta_rmse_deg);
+    }
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  }
+  host::write_text_file(out / "drives.csv", host::format_zoo_csv(rows));
+  const std::string summary = host::format_zoo_summary(rows);
+  host::write_text_file(out / "summary.json", summary);
+  std::printf("%s-> %s\n", summary.c_str(), (out / "drives.csv").c_str());
+}
+}  // namespace
+
+void register_zoo_command(CLI::App& app) {
+  auto args = std::make_shared<ZooArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "zoo", "Randomised vehicles: generate the drives, run the estimators, score (docs/zoo.md)");
+  cmd->add_option("--seeds", args->seeds,
+                  "scored (2000-2299, the default) | training (1000-1199) | N | FIRST-LAST");
+  cmd->add_option("--output", args->output, "folder for drives.csv and summary.json")->required();
+  cmd->add_flag("--write-drives", args->write_drives,
+                "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");
+  cmd->add_flag("--no-calibrate", args->no_calibrate,
+                "score the nominal files only (no calibrated / noise-fitted configurations)");
+  cmd->callback([args]() { run(*args); });
+}
+
+}  // namespace sideslip::cli

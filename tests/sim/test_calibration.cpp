@@ -14,6 +14,7 @@
 #include "host/run_estimators.hpp"
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
+#include "sim_test_support.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -22,21 +23,10 @@ using sideslip::host::EstimatorKind;
 using sideslip::host::RunOptions;
 
 std::filesystem::path source(const char* rel) {
-  return std::filesystem::path(SIDESLIP_SOURCE_DIR) / rel;
+  return sideslip::test::source_path(rel);
 }
 
-// The demo sedan with tyres kept in their linear range: mu x3 and B / 3 keep
-// the slope B C mu Fz (the [vehicle] stiffness) but move saturation far away.
-sideslip::host::VehicleFile linear_sedan() {
-  auto v = sideslip::host::load_vehicle_file(source("vehicles/demo_sedan.toml"));
-  for (auto* a : {&v.tyre.front, &v.tyre.rear}) {
-    a->mu = 3.0;
-    a->b /= 3.0;
-    a->e = 0.0;
-  }
-  v.simulation.roll_gradient_radpmps2 = 0.0;
-  return v;
-}
+using sideslip::test::linear_sedan;
 
 TEST(Calibration, RecoversSimulatedStiffnessAndInertia) {
   const auto truth = linear_sedan();

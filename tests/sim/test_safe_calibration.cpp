@@ -14,25 +14,16 @@
 #include "host/dataset.hpp"
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
+#include "sim_test_support.hpp"
 
 namespace {
 
 namespace h = sideslip::host;
 
-std::filesystem::path source(const char* rel) {
-  return std::filesystem::path(SIDESLIP_SOURCE_DIR) / rel;
-}
+using sideslip::test::linear_sedan;
 
-// The demo sedan with tyres in their linear range (slope B C mu Fz kept).
-h::VehicleFile linear_sedan() {
-  auto v = h::load_vehicle_file(source("vehicles/demo_sedan.toml"));
-  for (auto* a : {&v.tyre.front, &v.tyre.rear}) {
-    a->mu = 3.0;
-    a->b /= 3.0;
-    a->e = 0.0;
-  }
-  v.simulation.roll_gradient_radpmps2 = 0.0;
-  return v;
+std::filesystem::path source(const char* rel) {
+  return sideslip::test::source_path(rel);
 }
 
 h::Dataset drive(const h::VehicleFile& car, h::ManoeuvreKind kind, double speed, double amp,

@@ -115,112 +115,6 @@ void output_error_rms(const VehicleFile& v, const Dataset& d, std::size_t begin,
   *ay_rms = std::sqrt(s.ay / n);
 }
 
-StiffnessFit fit_cornering_stiffness(const VehicleFile& v, const Dataset& d, std::size_t begin,
-                                     std::size_t end, bool fit_offsets, bool fit_inertia) {
-  StiffnessFit fit;
-  // theta = [log Cf, log Cr, steering offset, yaw-rate offset, a_y offset]
-  Eigen::VectorXd theta = Eigen::VectorXd::Zero(6);
-  theta(0) = std::log(v.estimator.vehicle.cornering_stiffness_front_npr);
-  theta(1) = std::log(v.estimator.vehicle.cornering_stiffness_rear_npr);
-  output_error_rms(v, d, begin, end, std::exp(theta(0)), std::exp(theta(1)),
-                   &fit.initial_yaw_rate_rms_radps, &fit.initial_lateral_accel_rms_mps2);
-  double lambda = 1e-3;
-  std::vector<double> r;
-  std::vector<double> rp;
-  std::vector<double> rm;
-  const double steps[6] = {1e-4, 1e-4, 1e-5, 1e-5, 1e-3, 1e-4};
-  std::vector<Eigen::Index> free = {0, 1};
-  if (fit_inertia) free.push_back(5);
-  if (fit_offsets) {
-    free.push_back(2);
-    free.push_back(3);
-    free.push_back(4);
-  }
-  const auto nfree = static_cast<Eigen::Index>(free.size());
-  auto channel_rms = [&](const Eigen::VectorXd& th, double* wy, double* wa) {
-    residuals(v, d, begin, end, th.data(), 1.0, 1.0, &rp);
-    double sy = 0, sa = 0;
-    for (std::size_t i = 0; i + 1 < rp.size(); i += 2) {
-      sy += rp[i] * rp[i];
-      sa += rp[i + 1] * rp[i + 1];
-    }
-    const double n = static_cast<double>(std::max<std::size_t>(rp.size() / 2, 1));
-    const double eps = std::numeric_limits<double>::min();
-    *wy = 1.0 / std::max(std::sqrt(sy / n), eps);
-    *wa = 1.0 / std::max(std::sqrt(sa / n), eps);
-  };
-  // Each iteration re-weights the channels by their residual RMS (concentrated
-  // likelihood), then takes one Levenberg-Marquardt step.
-  for (int it = 0; it < 80; ++it) {
-    double wy = 0;
-    double wa = 0;
-    channel_rms(theta, &wy, &wa);
-    residuals(v, d, begin, end, theta.data(), wy, wa, &r);
-    double cost = 0;
-    for (double x : r) cost += x * x;
-    Eigen::MatrixXd jac(static_cast<Eigen::Index>(r.size()), nfree);
-    for (Eigen::Index jj = 0; jj < nfree; ++jj) {
-      const Eigen::Index j = free[static_cast<std::size_t>(jj)];
-      Eigen::VectorXd tp = theta;
-      Eigen::VectorXd tm = theta;
-      tp(j) += steps[j];
-      tm(j) -= steps[j];
-      residuals(v, d, begin, end, tp.data(), wy, wa, &rp);
-      residuals(v, d, begin, end, tm.data(), wy, wa, &rm);
-      for (std::size_t i = 0; i < r.size(); ++i) {
-        jac(static_cast<Eigen::Index>(i), jj) = (rp[i] - rm[i]) / (2.0 * steps[j]);
-      }
-    }
-    const Eigen::Map<const Eigen::VectorXd> rv(r.data(), static_cast<Eigen::Index>(r.size()));
-    const Eigen::MatrixXd a = jac.transpose() * jac;
-    const Eigen::VectorXd g = jac.transpose() * rv;
-    bool accepted = false;
-    Eigen::VectorXd delta = Eigen::VectorXd::Zero(6);
-    for (int tries = 0; tries < 20 && !accepted; ++tries) {
-      Eigen::MatrixXd b = a;
-      for (Eigen::Index j = 0; j < nfree; ++j) b(j, j) *= 1.0 + lambda;
-      const Eigen::VectorXd step = -b.ldlt().solve(g);
-      for (Eigen::Index jj = 0; jj < nfree; ++jj)
-        delta(free[static_cast<std::size_t>(jj)]) = step(jj);
-      // Stiffness steps within a factor of e so the free-run model stays sane.
-      delta(0) = std::clamp(delta(0), -1.0, 1.0);
-      delta(1) = std::clamp(delta(1), -1.0, 1.0);
-      const Eigen::VectorXd trial = theta + delta;
-      residuals(v, d, begin, end, trial.data(), wy, wa, &rp);
-      double c2 = 0;
-      for (double x : rp) c2 += x * x;
-      if (c2 < cost) {
-        accepted = true;
-        lambda = std::max(lambda * 0.3, 1e-9);
-      } else {
-        lambda *= 10.0;
-      }
-    }
-    fit.iterations = it + 1;
-    if (!accepted) {
-      fit.converged = true;  // no descent left at this weighting
-      break;
-    }
-    theta += delta;
-    if (delta.cwiseAbs().maxCoeff() < 1e-7) {
-      fit.converged = true;
-      break;
-    }
-  }
-  fit.cf_npr = std::exp(theta(0));
-  fit.cr_npr = std::exp(theta(1));
-  fit.steering_offset_rad = theta(2);
-  fit.yaw_rate_offset_radps = theta(3);
-  fit.lateral_accel_offset_mps2 = theta(4);
-  fit.yaw_inertia_kgm2 = v.estimator.vehicle.yaw_inertia_kgm2 * std::exp(theta(5));
-  double wy = 0;
-  double wa = 0;
-  channel_rms(theta, &wy, &wa);
-  fit.yaw_rate_rms_radps = 1.0 / wy;
-  fit.lateral_accel_rms_mps2 = 1.0 / wa;
-  return fit;
-}
-
 double innovation_nll(const VehicleFile& v, const Dataset& d, std::size_t begin, std::size_t end,
                       const core::FactorNoise<double>& n) {
   const auto c =
@@ -486,7 +380,7 @@ std::vector<std::size_t> free_parameters(const CalibrationOptions& o) {
 // noise): each channel is weighted by 1 / (RMS sqrt(tau)), tau = (1 + rho) /
 // (1 - rho) the AR(1) integrated autocorrelation time, so the data count as
 // N / tau independent samples and the prior is not swamped by correlated ones.
-void channel_weights(const std::vector<double>& r, double* wy, double* wa) {
+void channel_weights(const std::vector<double>& r, bool with_tau, double* wy, double* wa) {
   double s[2] = {0, 0};
   double lag1[2] = {0, 0};
   const std::size_t n = r.size() / 2;
@@ -501,7 +395,7 @@ void channel_weights(const std::vector<double>& r, double* wy, double* wa) {
   for (std::size_t c = 0; c < 2; ++c) {
     const double eps = std::numeric_limits<double>::min();
     const double rho = s[c] > eps ? std::clamp(lag1[c] / s[c], 0.0, 0.999) : 0.0;
-    const double tau = (1.0 + rho) / (1.0 - rho);
+    const double tau = with_tau ? (1.0 + rho) / (1.0 - rho) : 1.0;
     const double rms = std::sqrt(s[c] / static_cast<double>(std::max<std::size_t>(n, 1)));
     w[c] = 1.0 / std::max(rms * std::sqrt(tau), eps);
   }
@@ -544,9 +438,21 @@ double regularised_cost(const VehicleFile& v, const Dataset& d, std::size_t begi
   return cost_of(r, b, free, th);
 }
 
-RegularisedFit fit_regularised(const VehicleFile& v, const Dataset& d, std::size_t begin,
-                               std::size_t end, const CalibrationOptions& o) {
-  const Box b = make_box(v, o.prior);
+namespace {
+
+// The output-error Levenberg-Marquardt fit. regularised: the safe fit (prior,
+// bounds, autocorrelation-aware weights, posterior information); otherwise
+// the plain maximum-likelihood fit of fit_cornering_stiffness.
+RegularisedFit output_error_fit(const VehicleFile& v, const Dataset& d, std::size_t begin,
+                                std::size_t end, const CalibrationOptions& o, bool regularised) {
+  Box b = make_box(v, o.prior);
+  if (!regularised) {
+    const double inf = std::numeric_limits<double>::infinity();
+    b.prior_sigma.fill(inf);
+    b.lo.fill(-inf);
+    b.hi.fill(inf);
+    b.prior_mean[5] = 0.0;
+  }
   const std::vector<std::size_t> free = free_parameters(o);
   const auto nfree = static_cast<Eigen::Index>(free.size());
   std::array<double, 6> th{};
@@ -584,7 +490,7 @@ RegularisedFit fit_regularised(const VehicleFile& v, const Dataset& d, std::size
   // Levenberg-Marquardt step on data + prior residuals within the box.
   for (int it = 0; it < 80; ++it) {
     residuals(v, d, begin, end, th.data(), 1.0, 1.0, &r);
-    channel_weights(r, &wy, &wa);
+    channel_weights(r, regularised, &wy, &wa);
     residuals(v, d, begin, end, th.data(), wy, wa, &r);
     const double cost = cost_of(r, b, free, th);
     jacobian(th, &jac);
@@ -608,7 +514,9 @@ RegularisedFit fit_regularised(const VehicleFile& v, const Dataset& d, std::size
       max_step = 0;
       for (Eigen::Index jj = 0; jj < nfree; ++jj) {
         const std::size_t j = free[static_cast<std::size_t>(jj)];
-        trial[j] = std::clamp(th[j] + std::clamp(step(jj), -1.0, 1.0), b.lo[j], b.hi[j]);
+        // Stiffness steps within a factor of e so the free-run model stays sane.
+        const double sj = j < 2 ? std::clamp(step(jj), -1.0, 1.0) : step(jj);
+        trial[j] = std::clamp(th[j] + sj, b.lo[j], b.hi[j]);
         max_step = std::max(max_step, std::fabs(trial[j] - th[j]));
       }
       residuals(v, d, begin, end, trial.data(), wy, wa, &rp);
@@ -630,9 +538,21 @@ RegularisedFit fit_regularised(const VehicleFile& v, const Dataset& d, std::size
       break;
     }
   }
-  // Posterior information at the optimum (weights frozen there).
+  fit.cf_npr = std::exp(th[0]);
+  fit.cr_npr = std::exp(th[1]);
+  fit.steering_offset_rad = th[2];
+  fit.yaw_rate_offset_radps = th[3];
+  fit.lateral_accel_offset_mps2 = th[4];
+  fit.yaw_inertia_kgm2 = v.estimator.vehicle.yaw_inertia_kgm2 * std::exp(th[5]);
   residuals(v, d, begin, end, th.data(), 1.0, 1.0, &r);
-  channel_weights(r, &wy, &wa);
+  if (!regularised) {
+    channel_weights(r, false, &wy, &wa);
+    fit.yaw_rate_rms_radps = 1.0 / wy;
+    fit.lateral_accel_rms_mps2 = 1.0 / wa;
+    return out;
+  }
+  // Posterior information at the optimum (weights frozen there).
+  channel_weights(r, regularised, &wy, &wa);
   residuals(v, d, begin, end, th.data(), wy, wa, &r);
   jacobian(th, &jac);
   const Eigen::MatrixXd info_data = jac.transpose() * jac;
@@ -686,15 +606,24 @@ RegularisedFit fit_regularised(const VehicleFile& v, const Dataset& d, std::size
   }
   out.weight_yaw = wy;
   out.weight_ay = wa;
-  fit.cf_npr = std::exp(th[0]);
-  fit.cr_npr = std::exp(th[1]);
-  fit.steering_offset_rad = th[2];
-  fit.yaw_rate_offset_radps = th[3];
-  fit.lateral_accel_offset_mps2 = th[4];
-  fit.yaw_inertia_kgm2 = vp.yaw_inertia_kgm2 * std::exp(th[5]);
   output_error_rms(v, d, begin, end, fit.cf_npr, fit.cr_npr, &fit.yaw_rate_rms_radps,
                    &fit.lateral_accel_rms_mps2);
   return out;
+}
+
+}  // namespace
+
+RegularisedFit fit_regularised(const VehicleFile& v, const Dataset& d, std::size_t begin,
+                               std::size_t end, const CalibrationOptions& o) {
+  return output_error_fit(v, d, begin, end, o, true);
+}
+
+StiffnessFit fit_cornering_stiffness(const VehicleFile& v, const Dataset& d, std::size_t begin,
+                                     std::size_t end, bool fit_offsets, bool fit_inertia) {
+  CalibrationOptions o;
+  o.fit_offsets = fit_offsets;
+  o.fit_inertia = fit_inertia;
+  return output_error_fit(v, d, begin, end, o, false).fit;
 }
 
 namespace {

@@ -89,7 +89,8 @@ struct NoiseBounds {
   double lateral_accel_mps2[2]{0.05, 3.0};
 };
 
-// Refusal thresholds (chosen on the zoo's training seeds, docs/calibration.md).
+// Refusal thresholds: a-priori engineering values, checked on the zoo's
+// training seeds only, never tuned on the scored ones (docs/calibration.md).
 struct CalibrationLimits {
   double min_fused_duration_s{20.0};  // time above the estimator's min speed
   double min_fast_duration_s{10.0};   // time at >= fast_speed_mps

@@ -233,6 +233,8 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
     cal_drive = simulate(ct, z.calibration);
     CalibrationOptions co;
     co.road_mu = z.nominal_mu;
+    co.fit_offsets = options.fit_offsets;
+    co.limits.min_heldout_improvement = options.min_heldout_improvement;
     const CalibrationResult c = calibrate(z.nominal, cal_drive.measured, co);
     res.calibration_status = c.refused ? c.reason : "ok";
     if (!c.refused) calibrated = c.vehicle;
@@ -240,9 +242,9 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
     const CalibrationResult cj = calibrate(z.nominal, cal_drive.measured, co);
     res.inertia_fit_status = cj.refused ? cj.reason : "ok";
     if (!cj.refused) calibrated_inertia = cj.vehicle;
-    CalibrationOptions no;
+    CalibrationOptions no = co;
+    no.fit_inertia = false;
     no.fit_noise = true;
-    no.road_mu = z.nominal_mu;
     const CalibrationResult cn = calibrate(z.nominal, cal_drive.measured, no);
     res.noise_fit_status = cn.refused ? cn.reason : "ok";
     if (!cn.refused) noise_fitted = cn.vehicle;
@@ -267,6 +269,8 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
     write_simulated_drive(dir, drive);
     write_text_file(dir / "nominal.toml", to_toml(z.nominal));
     write_text_file(dir / "truth.toml", to_toml(z.truth));
+    // The friction the user believes: --tyre-mu of the saturating smoother, --mu of calibrate.
+    write_text_file(dir / "nominal_mu.txt", fmt::format("{:.17g}\n", z.nominal_mu));
     if (options.calibrate) {
       write_simulated_drive(dir / "calibration", cal_drive);
       if (res.calibration_status == "ok") {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "host/calibration.hpp"
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
 
@@ -69,8 +70,10 @@ struct ZooDriveResult {
 };
 
 struct ZooOptions {
-  bool calibrate{true};                // also the calibrated and noise-fitted configurations
-  std::filesystem::path write_drives;  // non-empty: write each drive's folder here
+  bool calibrate{true};                 // also the calibrated and noise-fitted configurations
+  bool fit_offsets{false};              // calibrate --fit-offsets
+  double min_heldout_improvement{0.0};  // CalibrationLimits::min_heldout_improvement
+  std::filesystem::path write_drives;   // non-empty: write each drive's folder here
 };
 
 // Configurations scored on each drive (column order of drives.csv): the

@@ -23,6 +23,8 @@ struct ZooArgs {
   std::string output;
   bool write_drives = false;
   bool no_calibrate = false;
+  bool fit_offsets = false;
+  double min_heldout_improvement = 0.0;
 };
 
 host::SeedRange parse_seeds(const std::string& s) {
@@ -61,6 +63,8 @@ void run(const ZooArgs& a) {
               scored ? "scored: report only, choose nothing here" : "not scored");
   host::ZooOptions opt;
   opt.calibrate = !a.no_calibrate;
+  opt.fit_offsets = a.fit_offsets;
+  opt.min_heldout_improvement = a.min_heldout_improvement;
   const std::filesystem::path out(a.output);
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -103,6 +107,11 @@ void register_zoo_command(CLI::App& app) {
                 "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");
   cmd->add_flag("--no-calibrate", args->no_calibrate,
                 "score the nominal files only (no calibrated / noise-fitted configurations)");
+  cmd->add_flag("--fit-offsets", args->fit_offsets,
+                "calibrate with --fit-offsets (steering, yaw-rate, a_y offsets as nuisance)");
+  cmd->add_option("--min-heldout-improvement", args->min_heldout_improvement,
+                  "calibration: required relative decrease of the held-out output-error cost")
+      ->check(CLI::Range(0.0, 0.9));
   cmd->callback([args]() { run(*args); });
 }
 

@@ -761,10 +761,10 @@ CalibrationResult calibrate(const VehicleFile& start, const Dataset& d,
     res.vehicle = start;
     return res;
   };
-  std::string why = drive_refusal(start, d, rows, o);
-  if (!why.empty()) return refuse(why);
   res.fit_end = rows - static_cast<std::size_t>(
                            std::floor(o.validation_fraction * static_cast<double>(rows)));
+  std::string why = drive_refusal(start, d, rows, o);
+  if (!why.empty()) return refuse(why);
   VehicleFile v = start;
   const double dt = start.estimator.sample_period_s;
   if (o.fit_stiffness) {

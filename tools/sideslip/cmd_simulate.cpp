@@ -75,6 +75,9 @@ void register_simulate_command(CLI::App& app) {
   cmd->add_option("--steer-ramp-radps", args->spec.steer_ramp_radps,
                   "circle: road-wheel steering ramp rate");
   cmd->add_option("--duration-s", args->spec.duration_s, "duration; default per manoeuvre");
+  cmd->add_option("--lap-lateral-accel-mps2", args->spec.lap_lateral_accel_mps2,
+                  "lap: |a_y| the speed profile allows (default 5.5 m/s^2)")
+      ->check(CLI::Range(0.5, 15.0));
   cmd->add_option("--seed", args->seed, "override [simulation] seed");
   cmd->callback([args]() { run(*args); });
 }

@@ -24,6 +24,7 @@ add_executable(sideslip
   sideslip/cmd_eval.cpp
   sideslip/cmd_convert.cpp
   sideslip/cmd_dbc.cpp
+  sideslip/cmd_log.cpp
   sideslip/cmd_simulate.cpp
   sideslip/cmd_calibrate.cpp
   sideslip/cmd_consistency.cpp

@@ -85,3 +85,40 @@ set_tests_properties(canlog.selftest_full_roundtrip PROPERTIES FIXTURES_SETUP ca
 set_tests_properties(canlog.selftest_dump_matches PROPERTIES
   FIXTURES_REQUIRED canlog_full FIXTURES_SETUP canlog_full_dump)
 set_tests_properties(canlog.selftest_dump_compare PROPERTIES FIXTURES_REQUIRED canlog_full_dump)
+
+# Vector ASC/BLF: python-can (Debian 4.1) writes BLF and ASC, `sideslip log` reads them (format
+# by content) and python-can reads the result; sideslip writes ASC, python-can reads it; every
+# truncation and random corruption of the BLF is an error with a byte offset, never a crash.
+add_test(NAME canlog.vector_interop_python_can
+         COMMAND ${SIDESLIP_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/vector_interop_check.py
+                 $<TARGET_FILE:sideslip> ${CMAKE_CURRENT_BINARY_DIR}/vector_interop)
+set_tests_properties(canlog.vector_interop_python_can PROPERTIES TIMEOUT 600)
+
+# The Vector-log fuzzer's checks replayed over its seed corpus in every build (no libFuzzer).
+add_executable(test_fuzz_vector_log_replay ../fuzz/replay_main.cpp
+                                           ../fuzz/vector_log/fuzz_vector_log.cpp)
+target_link_libraries(test_fuzz_vector_log_replay PRIVATE sideslip_canlog)
+sideslip_project_options(test_fuzz_vector_log_replay)
+add_test(NAME canlog.fuzz_vector_log_corpus_replay
+         COMMAND test_fuzz_vector_log_replay ${CMAKE_SOURCE_DIR}/tests/fuzz/vector_log/corpus)
+
+# The Stanford lap through Vector ASC: converted to candump, rewritten as ASC by sideslip and by
+# python-can's ASCWriter; `sideslip estimate --log` on each ASC gives the candump run's CSV byte
+# for byte (ASC keeps the absolute time base in its "Begin Triggerblock" date).
+if(EXISTS "${SIDESLIP_STANFORD_DIR}/t.txt")
+  add_test(NAME canlog.stanford_lap_via_asc_identical
+           COMMAND sh -c "set -e; S=\"$1\"; D=\"$2\"; V=\"$3\"; B=\"$4\"; P=\"$5\"; W=\"$6\"
+mkdir -p \"$W\"; cd \"$W\"
+\"$S\" convert --dataset \"$D\" --dbc \"$B\" --vehicle \"$V\" --output lap.log
+\"$S\" log lap.log --to asc -o lap.asc
+\"$P\" -c 'import can
+with can.ASCWriter(\"lap_pycan.asc\") as w:
+    [w.on_message_received(m) for m in can.CanutilsLogReader(\"lap.log\")]'
+for f in lap.log lap.asc lap_pycan.asc; do \"$S\" estimate --log $f --dbc \"$B\" --vehicle \"$V\" --truth \"$D\" --output $f.csv | tail -1; done
+cmp lap.log.csv lap.asc.csv; cmp lap.log.csv lap_pycan.asc.csv; echo identical" sh
+                   $<TARGET_FILE:sideslip> ${SIDESLIP_STANFORD_DIR}
+                   ${PROJECT_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+                   ${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc ${SIDESLIP_SYSTEM_PYTHON3}
+                   ${CMAKE_CURRENT_BINARY_DIR}/stanford_asc)
+  set_tests_properties(canlog.stanford_lap_via_asc_identical PROPERTIES TIMEOUT 1200)
+endif()

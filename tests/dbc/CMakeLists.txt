@@ -35,11 +35,23 @@ add_test(NAME dbc.cli_text
                  -DEXPECT_RC=0
                  "-DEXPECT_OUT=0x130 ESC_YawRate standard dlc=8 cycle_time_ms=10 transmitter=ESC signals=4.  attributes E2EDataId=2608 GenMsgCycleTime=10.  ESC_YawRate_CRC start_bit=0 length=8 intel unsigned"
                  -P ${_run})
-add_test(NAME dbc.cli_error
+add_test(NAME dbc.cli_warning
          COMMAND ${CMAKE_COMMAND} -DCMD=${_drv}
                  "-DARGS=dbc;${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc"
+                 -DEXPECT_RC=0
+                 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: warning: signal 'Late' \\(start bit 56, length 16, Intel\\) does not fit in message 'Short' \\(DLC 8: 64 bits\\)"
+                 -P ${_run})
+add_test(NAME dbc.cli_json_warnings
+         COMMAND ${CMAKE_COMMAND} -DCMD=${_drv}
+                 "-DARGS=dbc;--json;${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc"
+                 -DEXPECT_RC=0
+                 "-DEXPECT_OUT=\"warnings\":\\[{\"line\":4,\"column\":2,\"kind\":\"signal_outside_message\""
+                 -P ${_run})
+add_test(NAME dbc.cli_error
+         COMMAND ${CMAKE_COMMAND} -DCMD=${_drv}
+                 "-DARGS=dbc;${CMAKE_CURRENT_SOURCE_DIR}/data/bad_byte_order.dbc"
                  -DEXPECT_RC=1
-                 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late' \\(start bit 56, length 16, Intel\\) does not fit in message 'Short' \\(DLC 8: 64 bits\\)"
+                 "-DEXPECT_ERR=bad_byte_order.dbc:3:17: expected byte order 0 \\(Motorola\\) or 1 \\(Intel\\)"
                  -P ${_run})
 add_test(NAME dbc.cli_missing_file
          COMMAND ${CMAKE_COMMAND} -DCMD=${_drv} "-DARGS=dbc;/nonexistent/x.dbc" -DEXPECT_RC=1
@@ -62,3 +74,21 @@ add_test(NAME dbc.dbcgen_reports_parse_errors
                  "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc;${CMAKE_CURRENT_BINARY_DIR}/x.hpp"
                  -DEXPECT_RC=1 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late'"
                  -P ${_run})
+
+# Real production-car DBCs (tests/dbc/corpus, commaai/opendbc, MIT): `sideslip dbc --dump` must
+# equal the structure dump canmatrix produced (checked in as *.canmatrix; regenerate with
+# `tests/dbc/corpus/dump_canmatrix.py --write tests/dbc/corpus/*.dbc`).
+file(GLOB _corpus_dbcs "${CMAKE_CURRENT_SOURCE_DIR}/corpus/*.dbc")
+foreach(_dbc IN LISTS _corpus_dbcs)
+  get_filename_component(_name "${_dbc}" NAME_WE)
+  add_test(NAME dbc.corpus.${_name}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/check_corpus.py
+                   ${_drv} ${_dbc})
+endforeach()
+add_test(NAME dbc.corpus_check_negative_control
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/check_corpus.py
+                 --negative-control ${_drv} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/vw_mqb.dbc)
+# The dump script itself reproduces the checked-in files (canmatrix from Debian).
+add_test(NAME dbc.corpus_canmatrix_dumps_reproduce
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/dump_canmatrix.py --check
+                 ${_corpus_dbcs})

@@ -254,21 +254,36 @@ const Bad kBad[] = {
     {"BO_ 1 M: 65 A\n", 1, 10, "DLC 65 exceeds 64 bytes"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|0@1+ (1,0) [0|0] \"\" A\n", 2, 2, "length 0 (must be 1..64)"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|65@1+ (1,0) [0|0] \"\" A\n", 2, 2, "length 65"},
-    {"BO_ 1 M: 2 A\n SG_ S : 3|13@0+ (1,0) [0|0] \"\" A\n", 2, 2,
-     "signal 'S' (start bit 3, length 13, Motorola) does not fit in message 'M' (DLC 2: 16 bits)"},
-    {"BO_ 1 M: 0 A\n SG_ S : 0|1@1+ (1,0) [0|0] \"\" A\n", 2, 2, "does not fit"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1e999,0) [0|0] \"\" A\n", 2, 18, "not a finite number"},
-    {"BO_ 1 M: 8 A\n SG_ S m0 : 0|8@1+ (1,0) [0|0] \"\" A\n", 2, 2, "has no multiplexor"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|16@1+ (1,0) [0|0] \"\" A\nSIG_VALTYPE_ 1 S : 1;\n", 2, 2,
      "is float (32 bits) but 16 bits long"},
-    {"BO_ 1 M: 8 A\n SG_ S : 0|32@1+ (1,0) [0|0] \"\" A\nSIG_VALTYPE_ 1 S : 3;\n", 3, 20,
-     "value type"},
     {"BO_ 1 M: 8 A\nBO_ 1 N: 8 A\n", 2, 1, "message ID 0x1 of 'N' already used by 'M'"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\n SG_ S : 8|8@1+ (1,0) [0|0] \"\" A\n", 3, 2,
      "signal 'S' appears twice"},
     {"BA_DEF_ BO_ \"X\" INT 0 10\nBA_ \"X\" BO_ 1 3;\n", 2, 1,
      "expected ';' at the end of BA_DEF_, got 'BA_'"},
     {"BA_DEF_ BO_ \"X\" LONG 0 10;\n", 1, 17, "unknown attribute type 'LONG'"},
+    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\nVAL_ 1 S 0 \"x\" 1 ;\n", 3, 18,
+     "expected the value's description"},
+    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\nVAL_ 1 S 0.5 \"x\" ;\n", 3, 10,
+     "expected an integer value"},
+    {"CM_ XX_ 1 \"x\";\n", 1, 5, "expected BU_, BO_, SG_, EV_ or a string after CM_"},
+    {"BO_ 1 M: 8 A\n SG_ S M : 0|8@1+ (1,0) [0|0] \"\" A\n SG_ T : 8|8@1+ (1,0) [0|0] \"\" A\n"
+     "SG_MUL_VAL_ 1 T S 1 1;\n",
+     4, 21, "expected '-' between the ends"},
+    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" ,\n", 2, 32, "expected a receiving node"},
+    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A,\n", 3, 1,
+     "expected a receiving node after ','"},
+};
+
+// What canmatrix/cantools read and merely warn about: read, with a warning at line:column.
+const Bad kWarn[] = {
+    {"BO_ 1 M: 2 A\n SG_ S : 3|13@0+ (1,0) [0|0] \"\" A\n", 2, 2,
+     "signal 'S' (start bit 3, length 13, Motorola) does not fit in message 'M' (DLC 2: 16 bits)"},
+    {"BO_ 1 M: 0 A\n SG_ S : 0|1@1+ (1,0) [0|0] \"\" A\n", 2, 2, "does not fit"},
+    {"BO_ 1 M: 8 A\n SG_ S m0 : 0|8@1+ (1,0) [0|0] \"\" A\n", 2, 2, "has no multiplexor"},
+    {"BO_ 1 M: 8 A\n SG_ S : 0|32@1+ (1,0) [0|0] \"\" A\nSIG_VALTYPE_ 1 S : 3;\n", 3, 20,
+     "value type"},
     {"BO_ 1 M: 8 A\nBA_ \"Nope\" BO_ 1 3;\n", 2, 5, "attribute \"Nope\" has no BA_DEF_"},
     {"BO_ 1 M: 8 A\nBA_DEF_ BO_ \"X\" INT 0 10;\nBA_ \"X\" BO_ 1 \"three\";\n", 3, 15,
      "attribute \"X\" expects a number"},
@@ -278,12 +293,7 @@ const Bad kBad[] = {
      "no message with ID 2"},
     {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\nVAL_ 1 T 0 \"x\" ;\n", 3, 8,
      "message 'M' has no signal 'T'"},
-    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\nVAL_ 1 S 0 \"x\" 1 ;\n", 3, 18,
-     "expected the value's description"},
-    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\nVAL_ 1 S 0.5 \"x\" ;\n", 3, 10,
-     "expected an integer value"},
     {"CM_ BU_ Nobody \"x\";\n", 1, 9, "no node 'Nobody'"},
-    {"CM_ XX_ 1 \"x\";\n", 1, 5, "expected BU_, BO_, SG_, EV_ or a string after CM_"},
     {"BA_DEF_DEF_ \"Undefined\" 1;\n", 1, 13, "default for undefined attribute"},
     {"BA_DEF_ \"A\" INT 0 1;\nBA_DEF_ \"A\" INT 0 1;\n", 2, 9, "defined twice"},
     {"BO_ 1 M: 8 A\n SG_ S M : 0|8@1+ (1,0) [0|0] \"\" A\n SG_ T : 8|8@1+ (1,0) [0|0] \"\" A\n"
@@ -292,14 +302,57 @@ const Bad kBad[] = {
     {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\n SG_ T : 8|8@1+ (1,0) [0|0] \"\" A\n"
      "SG_MUL_VAL_ 1 T S 1-1;\n",
      4, 17, "signal 'S' is not a multiplexor"},
-    {"BO_ 1 M: 8 A\n SG_ S M : 0|8@1+ (1,0) [0|0] \"\" A\n SG_ T : 8|8@1+ (1,0) [0|0] \"\" A\n"
-     "SG_MUL_VAL_ 1 T S 1 1;\n",
-     4, 21, "expected '-' between the ends"},
-    {"BO_ 3221225473 M: 8 A\n", 1, 5, "extended message ID 0x40000001 exceeds 29 bits"},
-    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" ,\n", 2, 32, "expected a receiving node"},
-    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A,\n", 3, 1,
-     "expected a receiving node after ','"},
+    {"BO_ 3221225473 M: 8 A\n", 1, 5, "flag bit 30 set (a pseudo message"},
+    {"BO_ 2047 M: 8 A\nBO_ 2048 N: 8 A\n", 2, 5,
+     "'N' ID 0x800 is above 0x7FF without the extended flag (bit 31); taken as a 29-bit ID"},
+    {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\nVAL_ 1 S 0 \"x\"", 3, 15, "missing ';'"},
+    {"BO_ 1 M: 8 7\n", 1, 12, "transmitter of message 'M' is the number 7"},
+    {"CM_ 1 \"x\";\n", 1, 5, "CM_ 1 without BO_"},
+    {"NEW_THING_ a b c;\n", 1, 1, "unknown keyword 'NEW_THING_'"},
+    {"CM_ SG_ 5 S \"x\";\n", 1, 11, "no message with ID 5 (BO_); comment dropped"},
+    {"SIG_VALTYPE_ 5 S : 1;\n", 1, 16, "no message with ID 5"},
 };
+
+TEST(DbcParser, ToleratedProblemsAreWarningsWithLineAndColumn) {
+  for (const Bad& b : kWarn) {
+    const dbc::ParseResult r = dbc::parse_dbc(b.text);
+    ASSERT_FALSE(r.error.has_value()) << b.text << "\n" << r.error->message;
+    ASSERT_FALSE(r.warnings.empty()) << b.text;
+    const dbc::ParseWarning& w = r.warnings.front();
+    EXPECT_EQ(w.location.line, b.line) << b.text << "\n" << w.message;
+    EXPECT_EQ(w.location.column, b.column) << b.text << "\n" << w.message;
+    EXPECT_NE(w.message.find(b.message_part), std::string::npos)
+        << b.text << "\n got: " << w.message;
+  }
+}
+
+TEST(DbcParser, SignalOutsideItsMessageIsKeptAndMarked) {
+  const dbc::ParseResult r = dbc::parse_dbc("BO_ 1 M: 2 A\n SG_ S : 3|13@0+ (1,0) [0|0] \"\" A\n");
+  ASSERT_TRUE(r.database.has_value());
+  EXPECT_FALSE(r.database->messages[0].signals[0].fits_message);
+  ASSERT_EQ(r.warnings.size(), 1U);
+  EXPECT_EQ(r.warnings[0].kind, dbc::WarningKind::kSignalOutsideMessage);
+  EXPECT_EQ(dbc::format_warning("x.dbc", r.warnings[0]).rfind("x.dbc:2:2: warning: signal 'S'", 0),
+            0U);
+}
+
+TEST(DbcParser, DoubledQuotesInsideStringsAreOneQuote) {
+  const dbc::Database db = parse_ok(
+      "BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" A\n"
+      "CM_ SG_ 1 S \"say \"\"quoted\"\" here\";\nCM_ BO_ 1 \"\"\"x\"\"\";\n");
+  EXPECT_EQ(db.messages[0].signals[0].comment, "say \"quoted\" here");
+  EXPECT_EQ(db.messages[0].signals[0].unit, "");
+  EXPECT_EQ(db.messages[0].comment, "\"x\"");
+}
+
+TEST(DbcParser, IndependentSignalPseudoMessageIsDroppedSilently) {
+  const dbc::ParseResult r = dbc::parse_dbc(
+      "BO_ 3221225472 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX\n"
+      " SG_ Lone : 0|8@1+ (1,0) [0|0] \"\" A\nCM_ SG_ 3221225472 Lone \"x\";\n");
+  ASSERT_TRUE(r.database.has_value());
+  EXPECT_TRUE(r.database->messages.empty());
+  EXPECT_TRUE(r.warnings.empty());
+}
 
 TEST(DbcParser, MalformedFilesNameLineAndColumn) {
   for (const Bad& b : kBad) {

@@ -16,3 +16,9 @@ target_link_libraries(test_fuzz_e2e_replay PRIVATE sideslip_hal)
 sideslip_project_options(test_fuzz_e2e_replay)
 add_test(NAME e2e.fuzz_corpus_replay
          COMMAND test_fuzz_e2e_replay ${CMAKE_SOURCE_DIR}/tests/fuzz/candump/corpus/fuzz_e2e_receiver)
+
+# AUTOSAR E2E CRC-8H2F / CRC-16 and the profile 2 / 5 CRC layouts (hal/.../e2e_autosar.hpp).
+add_executable(test_e2e_autosar e2e_autosar_test.cpp)
+target_link_libraries(test_e2e_autosar PRIVATE sideslip_hal GTest::gtest_main)
+sideslip_project_options(test_e2e_autosar)
+gtest_discover_tests(test_e2e_autosar)

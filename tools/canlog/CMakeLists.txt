@@ -1,7 +1,10 @@
-# candump log reader/writer (host only: exceptions, iostream and heap allowed).
-add_library(sideslip_canlog STATIC candump.cpp)
+# candump, Vector ASC and BLF log readers/writers (host only: exceptions, iostream and heap
+# allowed). BLF containers are zlib-compressed (Debian zlib1g-dev).
+find_package(ZLIB REQUIRED)
+find_package(fmt REQUIRED)
+add_library(sideslip_canlog STATIC candump.cpp vector_log.cpp)
 target_include_directories(sideslip_canlog PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(sideslip_canlog PUBLIC sideslip_hal)
+target_link_libraries(sideslip_canlog PUBLIC sideslip_hal PRIVATE ZLIB::ZLIB fmt::fmt)
 sideslip_project_options(sideslip_canlog)
 add_library(sideslip::canlog ALIAS sideslip_canlog)
 

@@ -1,7 +1,9 @@
 #include "dbc/dbc_format.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -205,7 +207,58 @@ std::string format_text(const Database& db) {
   return out;
 }
 
-std::string format_json(const Database& db) {
+const char* warning_kind_name(WarningKind kind) {
+  switch (kind) {
+    case WarningKind::kUndefinedReference:
+      return "undefined_reference";
+    case WarningKind::kAttribute:
+      return "attribute";
+    case WarningKind::kMultiplexing:
+      return "multiplexing";
+    case WarningKind::kIdFlags:
+      return "id_flags";
+    case WarningKind::kSignalOutsideMessage:
+      return "signal_outside_message";
+    case WarningKind::kUnknownKeyword:
+      return "unknown_keyword";
+    case WarningKind::kSyntax:
+      break;
+  }
+  return "syntax";
+}
+
+std::string format_structure(const Database& db) {
+  std::vector<const Message*> messages;
+  for (const Message& m : db.messages) messages.push_back(&m);
+  std::sort(messages.begin(), messages.end(), [](const Message* a, const Message* b) {
+    return a->extended != b->extended ? !a->extended : a->id < b->id;
+  });
+  std::string out;
+  for (const Message* m : messages) {
+    out += fmt::format("message 0x{:X} {} {} dlc={}\n", m->id, m->extended ? "ext" : "std", m->name,
+                       m->dlc);
+    std::vector<const Signal*> signals;
+    for (const Signal& s : m->signals) signals.push_back(&s);
+    std::sort(signals.begin(), signals.end(), [](const Signal* a, const Signal* b) {
+      return a->name != b->name ? a->name < b->name : a->start_bit < b->start_bit;
+    });
+    for (const Signal* s : signals) {
+      std::string mux = "-";
+      if (s->mux_role == MuxRole::kMultiplexor) mux = "M";
+      if (s->mux_role == MuxRole::kMultiplexed) mux = fmt::format("m{}", s->mux_value);
+      if (s->mux_role == MuxRole::kMultiplexedMultiplexor) mux = fmt::format("m{}M", s->mux_value);
+      if (s->extended_mux) {
+        mux += fmt::format("[{}:{}]", s->extended_mux->multiplexor, ranges_text(*s->extended_mux));
+      }
+      out += fmt::format("  signal {} start={} len={} {} {} factor={:.17g} offset={:.17g} mux={}\n",
+                         s->name, s->start_bit, s->length, order_name(s->byte_order),
+                         s->is_signed ? "signed" : "unsigned", s->factor, s->offset, mux);
+    }
+  }
+  return out;
+}
+
+std::string format_json(const Database& db, const std::vector<ParseWarning>& warnings) {
   std::string out = "{";
   out += fmt::format("\"version\":{},\"nodes\":[", json_string(db.version));
   for (std::size_t i = 0; i < db.nodes.size(); ++i) {
@@ -267,17 +320,38 @@ std::string format_json(const Database& db) {
     }
     out += "]}";
   }
+  out += "],\"warnings\":[";
+  for (std::size_t i = 0; i < warnings.size(); ++i) {
+    const ParseWarning& w = warnings[i];
+    out += fmt::format("{}{{\"line\":{},\"column\":{},\"kind\":\"{}\",\"message\":{}}}",
+                       i == 0 ? "" : ",", w.location.line, w.location.column,
+                       warning_kind_name(w.kind), json_string(w.message));
+  }
   out += "]}\n";
   return out;
 }
 
-int run_dbc_dump(const std::string& path, bool json, std::string* out, std::string* err) {
+int run_dbc_dump(const std::string& path, DumpMode mode, std::string* out, std::string* err) {
   const ParseResult r = parse_dbc_file(path);
+  err->clear();
+  if (mode != DumpMode::kJson || r.error) {
+    for (const ParseWarning& w : r.warnings) *err += format_warning(path, w) + "\n";
+  }
   if (r.error) {
-    *err = format_error(path, *r.error) + "\n";
+    *err += format_error(path, *r.error) + "\n";
     return 1;
   }
-  *out = json ? format_json(*r.database) : format_text(*r.database);
+  switch (mode) {
+    case DumpMode::kJson:
+      *out = format_json(*r.database, r.warnings);
+      break;
+    case DumpMode::kStructure:
+      *out = format_structure(*r.database);
+      break;
+    case DumpMode::kText:
+      *out = format_text(*r.database);
+      break;
+  }
   return 0;
 }
 

@@ -57,11 +57,17 @@ std::string format_error(const std::string& file, const ParseError& error) {
                      error.message);
 }
 
+std::string format_warning(const std::string& file, const ParseWarning& warning) {
+  return fmt::format("{}:{}:{}: warning: {}", file, warning.location.line, warning.location.column,
+                     warning.message);
+}
+
 namespace {
 
 // The pseudo message some editors use to hold signals that belong to no message.
 constexpr std::uint64_t kIndependentSignalsId = 0xC0000000ULL;
 constexpr std::uint32_t kExtendedFlag = 0x80000000U;
+constexpr std::uint32_t kPseudoFlag = 0x40000000U;  // Vector: pseudo message, no frame
 constexpr std::uint32_t kMaxDlc = 64U;
 
 enum class TokenKind : std::uint8_t { kIdent, kNumber, kString, kPunct, kEnd };
@@ -212,6 +218,13 @@ class Lexer {
     while (true) {
       if (pos_ >= text_.size()) fail(start, "unterminated string (missing closing '\"')");
       const unsigned char c = peek();
+      if (c == '"' && peek(1) == '"') {
+        // A doubled quote inside a string is one literal quote (canmatrix, CANdb++).
+        advance();
+        advance();
+        out.push_back('"');
+        continue;
+      }
       if (c == '"') {
         advance();
         return out;
@@ -245,6 +258,10 @@ std::pair<std::uint32_t, bool> normalize_id(std::uint64_t raw) {
   const auto v = static_cast<std::uint32_t>(raw);
   if ((v & kExtendedFlag) != 0U) return {v & ~kExtendedFlag, true};
   return {v, v > 0x7FFU};
+}
+
+bool is_pseudo_id(std::uint64_t raw) {
+  return raw <= 0xFFFFFFFFULL && (raw & kPseudoFlag) != 0U;
 }
 
 bool is_statement_keyword(const std::string& s) {
@@ -328,7 +345,13 @@ class Parser {
     return std::move(db_);
   }
 
+  std::vector<ParseWarning> take_warnings() { return std::move(warnings_); }
+
  private:
+  void warn(Location loc, WarningKind kind, std::string message) {
+    warnings_.push_back(ParseWarning{loc, kind, std::move(message)});
+  }
+
   // ---- token helpers ----
   const Token& peek(std::size_t ahead = 0) const {
     const std::size_t i = std::min(i_ + ahead, t_.size() - 1);
@@ -496,6 +519,10 @@ class Parser {
     } else if (k == "SG_MUL_VAL_") {
       extended_mux();
     } else {
+      if (!is_statement_keyword(k)) {
+        warn(kw.loc, WarningKind::kUnknownKeyword,
+             fmt::format("unknown keyword '{}'; skipped up to its ';'", k));
+      }
       skip_statement();
     }
   }
@@ -518,6 +545,12 @@ class Parser {
   std::vector<ValueDescription> value_pairs() {
     std::vector<ValueDescription> out;
     while (!peek_punct(';')) {
+      if (peek().kind == TokenKind::kEnd ||
+          (peek().kind == TokenKind::kIdent && is_statement_keyword(peek().text))) {
+        warn(peek().loc, WarningKind::kSyntax,
+             "missing ';' at the end of the value list; the list ends here");
+        return out;
+      }
       ValueDescription vd;
       vd.value = expect_int("an integer value or ';'");
       vd.description = expect_string("the value's description (a string)");
@@ -548,13 +581,32 @@ class Parser {
     expect_punct(':', "after the message name");
     const Location dlc_loc = peek().loc;
     const std::uint64_t dlc = expect_uint("the message length (DLC, bytes)");
-    m.transmitter = expect_ident("the transmitting node (or Vector__XXX)");
-    const bool independent = raw_id == kIndependentSignalsId;
+    if (peek().kind == TokenKind::kNumber) {
+      warn(peek().loc, WarningKind::kSyntax,
+           fmt::format("transmitter of message '{}' is the number {}, not a node name; kept as "
+                       "text",
+                       m.name, peek().text));
+      m.transmitter = next().text;
+    } else {
+      m.transmitter = expect_ident("the transmitting node (or Vector__XXX)");
+    }
+    if (raw_id > 0xFFFFFFFFULL) fail(id_loc, fmt::format("message ID {} exceeds 32 bits", raw_id));
+    const bool independent = is_pseudo_id(raw_id);
+    if (independent && raw_id != kIndependentSignalsId) {
+      warn(id_loc, WarningKind::kIdFlags,
+           fmt::format("message '{}' has ID 0x{:X} with flag bit 30 set (a pseudo message, no "
+                       "frame); dropped with its signals",
+                       m.name, raw_id));
+    }
     if (!independent) {
-      if (raw_id > 0xFFFFFFFFULL)
-        fail(id_loc, fmt::format("message ID {} exceeds 32 bits", raw_id));
       const auto [id, extended] = normalize_id(raw_id);
       m.extended = extended;
+      if (extended && (raw_id & kExtendedFlag) == 0U && id <= 0x1FFFFFFFU) {
+        warn(id_loc, WarningKind::kIdFlags,
+             fmt::format("message '{}' ID 0x{:X} is above 0x7FF without the extended flag (bit "
+                         "31); taken as a 29-bit ID",
+                         m.name, id));
+      }
       if (id > 0x1FFFFFFFU) {
         fail(id_loc, fmt::format("extended message ID 0x{:X} exceeds 29 bits", id));
       }
@@ -649,6 +701,11 @@ class Parser {
     c.ref.loc = peek().loc;
     if (peek().kind == TokenKind::kString) {
       c.ref.target = Target::kNetwork;
+    } else if (peek().kind == TokenKind::kNumber) {
+      warn(peek().loc, WarningKind::kSyntax,
+           fmt::format("CM_ {} without BO_: taken as the comment of message {}", peek().text,
+                       peek().text));
+      c.ref = message_or_signal_ref(false);
     } else {
       object_ref(&c.ref, "BU_, BO_, SG_, EV_ or a string after CM_");
     }
@@ -699,9 +756,7 @@ class Parser {
     }
     const Location name_loc = peek().loc;
     d.name = expect_string("the attribute name (a string)");
-    if (db_.find_attribute_definition(d.name) != nullptr) {
-      fail(name_loc, fmt::format("attribute \"{}\" is defined twice", d.name));
-    }
+    const bool twice = db_.find_attribute_definition(d.name) != nullptr;
     const std::string type = expect_ident("the attribute type INT, HEX, FLOAT, STRING or ENUM");
     if (type == "INT" || type == "HEX" || type == "FLOAT") {
       d.type = type == "INT" ? AttributeType::kInt
@@ -723,6 +778,11 @@ class Parser {
                                        type));
     }
     expect_punct(';', "at the end of BA_DEF_");
+    if (twice) {
+      warn(name_loc, WarningKind::kAttribute,
+           fmt::format("attribute \"{}\" is defined twice; the first definition is kept", d.name));
+      return;
+    }
     db_.attribute_definitions.push_back(std::move(d));
   }
 
@@ -761,6 +821,8 @@ class Parser {
   }
 
   // ---- resolution of references ----
+  // Every failed lookup below is a warning naming what was dropped (canmatrix and cantools read
+  // such files too); nullptr means "drop this item".
   Message* lookup_message(const PendingRef& r) {
     if (r.message_id > 0xFFFFFFFFULL) return nullptr;
     const auto [id, extended] = normalize_id(r.message_id);
@@ -770,28 +832,34 @@ class Parser {
     return nullptr;
   }
 
-  // nullptr only for references into the dropped pseudo message.
-  Message* message_of(const PendingRef& r) {
-    if (r.message_id == kIndependentSignalsId) return nullptr;
+  Message* message_of(const PendingRef& r, const char* what) {
+    if (is_pseudo_id(r.message_id)) return nullptr;  // pseudo messages are dropped silently
     Message* m = lookup_message(r);
-    if (m == nullptr) fail(r.loc, fmt::format("no message with ID {} (BO_)", r.message_id));
+    if (m == nullptr) {
+      warn(r.loc, WarningKind::kUndefinedReference,
+           fmt::format("no message with ID {} (BO_); {} dropped", r.message_id, what));
+    }
     return m;
   }
 
-  Signal* signal_of(const PendingRef& r) {
-    Message* m = message_of(r);
+  Signal* signal_of(const PendingRef& r, const char* what) {
+    Message* m = message_of(r, what);
     if (m == nullptr) return nullptr;
     for (Signal& s : m->signals) {
       if (s.name == r.name) return &s;
     }
-    fail(r.loc, fmt::format("message '{}' has no signal '{}'", m->name, r.name));
+    warn(r.loc, WarningKind::kUndefinedReference,
+         fmt::format("message '{}' has no signal '{}'; {} dropped", m->name, r.name, what));
+    return nullptr;
   }
 
-  Node* node_of(const PendingRef& r) {
+  Node* node_of(const PendingRef& r, const char* what) {
     for (Node& n : db_.nodes) {
       if (n.name == r.name) return &n;
     }
-    fail(r.loc, fmt::format("no node '{}' in BU_", r.name));
+    warn(r.loc, WarningKind::kUndefinedReference,
+         fmt::format("no node '{}' in BU_; {} dropped", r.name, what));
+    return nullptr;
   }
 
   static AttributeObject object_of(Target t) {
@@ -810,13 +878,16 @@ class Parser {
     return AttributeObject::kNetwork;
   }
 
-  static void check_value(const AttributeDefinition& d, const AttributeValue& v, Location loc) {
+  bool value_fits(const AttributeDefinition& d, const AttributeValue& v, Location loc) {
     const bool wants_string = d.type == AttributeType::kString;
     const bool either = d.type == AttributeType::kEnum;  // index or the enumerator's name
     if (!either && v.is_string != wants_string) {
-      fail(loc, fmt::format("attribute \"{}\" expects a {}", d.name,
-                            wants_string ? "string" : "number"));
+      warn(loc, WarningKind::kAttribute,
+           fmt::format("attribute \"{}\" expects a {}; value dropped", d.name,
+                       wants_string ? "string" : "number"));
+      return false;
     }
+    return true;
   }
 
   void resolve() {
@@ -824,11 +895,11 @@ class Parser {
       auto it = std::find_if(db_.attribute_definitions.begin(), db_.attribute_definitions.end(),
                              [&](const AttributeDefinition& d) { return d.name == p.name; });
       if (it == db_.attribute_definitions.end()) {
-        fail(p.name_loc,
-             fmt::format("default for undefined attribute \"{}\" (no BA_DEF_)", p.name));
+        warn(p.name_loc, WarningKind::kAttribute,
+             fmt::format("default for undefined attribute \"{}\" (no BA_DEF_); dropped", p.name));
+        continue;
       }
-      check_value(*it, p.value, p.name_loc);
-      it->default_value = std::move(p.value);
+      if (value_fits(*it, p.value, p.name_loc)) it->default_value = std::move(p.value);
     }
     for (PendingComment& c : comments_) {
       switch (c.ref.target) {
@@ -836,13 +907,13 @@ class Parser {
           db_.comment = std::move(c.text);
           break;
         case Target::kNode:
-          node_of(c.ref)->comment = std::move(c.text);
+          if (Node* n = node_of(c.ref, "comment")) n->comment = std::move(c.text);
           break;
         case Target::kMessage:
-          if (Message* m = message_of(c.ref)) m->comment = std::move(c.text);
+          if (Message* m = message_of(c.ref, "comment")) m->comment = std::move(c.text);
           break;
         case Target::kSignal:
-          if (Signal* s = signal_of(c.ref)) s->comment = std::move(c.text);
+          if (Signal* s = signal_of(c.ref, "comment")) s->comment = std::move(c.text);
           break;
         case Target::kEnvVar:
           break;  // environment variables are not modelled
@@ -850,25 +921,31 @@ class Parser {
     }
     for (PendingAttribute& a : attributes_) {
       const AttributeDefinition* d = db_.find_attribute_definition(a.name);
-      if (d == nullptr) fail(a.name_loc, fmt::format("attribute \"{}\" has no BA_DEF_", a.name));
-      if (d->object != object_of(a.ref.target)) {
-        fail(a.ref.loc,
-             fmt::format("attribute \"{}\" is not defined for this kind of object", a.name));
+      if (d == nullptr) {
+        warn(a.name_loc, WarningKind::kAttribute,
+             fmt::format("attribute \"{}\" has no BA_DEF_; value dropped", a.name));
+        continue;
       }
-      check_value(*d, a.value, a.value_loc);
+      if (d->object != object_of(a.ref.target)) {
+        warn(a.ref.loc, WarningKind::kAttribute,
+             fmt::format("attribute \"{}\" is not defined for this kind of object; value dropped",
+                         a.name));
+        continue;
+      }
+      if (!value_fits(*d, a.value, a.value_loc)) continue;
       Attributes* target = nullptr;
       switch (a.ref.target) {
         case Target::kNetwork:
           target = &db_.attributes;
           break;
         case Target::kNode:
-          target = &node_of(a.ref)->attributes;
+          if (Node* n = node_of(a.ref, "attribute")) target = &n->attributes;
           break;
         case Target::kMessage:
-          if (Message* m = message_of(a.ref)) target = &m->attributes;
+          if (Message* m = message_of(a.ref, "attribute")) target = &m->attributes;
           break;
         case Target::kSignal:
-          if (Signal* s = signal_of(a.ref)) target = &s->attributes;
+          if (Signal* s = signal_of(a.ref, "attribute")) target = &s->attributes;
           break;
         case Target::kEnvVar:
           break;
@@ -876,31 +953,45 @@ class Parser {
       if (target != nullptr) (*target)[a.name] = std::move(a.value);
     }
     for (PendingValues& v : values_) {
-      if (Signal* s = signal_of(v.ref)) s->value_descriptions = std::move(v.values);
+      if (Signal* s = signal_of(v.ref, "value descriptions (VAL_)")) {
+        s->value_descriptions = std::move(v.values);
+      }
     }
     for (PendingValType& v : valtypes_) {
-      Signal* s = signal_of(v.ref);
+      Signal* s = signal_of(v.ref, "value type (SIG_VALTYPE_)");
       if (s == nullptr) continue;
-      if (v.type > 2U) fail(v.type_loc, "expected value type 0 (integer), 1 (float) or 2 (double)");
+      if (v.type > 2U) {
+        warn(v.type_loc, WarningKind::kSyntax,
+             "expected value type 0 (integer), 1 (float) or 2 (double); SIG_VALTYPE_ dropped");
+        continue;
+      }
       s->value_type = v.type == 0U ? ValueType::kInteger
                                    : (v.type == 1U ? ValueType::kFloat32 : ValueType::kFloat64);
     }
     for (PendingExtMux& e : ext_mux_) {
-      Message* m = message_of(e.ref);
-      if (m == nullptr) continue;
-      Signal* s = signal_of(e.ref);
+      Signal* s = signal_of(e.ref, "multiplexer ranges (SG_MUL_VAL_)");
+      if (s == nullptr) continue;
+      const Message* m = message_of(e.ref, "multiplexer ranges (SG_MUL_VAL_)");
       const Signal* mux = m->find_signal(e.multiplexor);
       if (mux == nullptr) {
-        fail(e.multiplexor_loc,
-             fmt::format("message '{}' has no multiplexor signal '{}'", m->name, e.multiplexor));
+        warn(e.multiplexor_loc, WarningKind::kMultiplexing,
+             fmt::format("message '{}' has no multiplexor signal '{}'; SG_MUL_VAL_ dropped",
+                         m->name, e.multiplexor));
+        continue;
       }
       if (mux->mux_role != MuxRole::kMultiplexor &&
           mux->mux_role != MuxRole::kMultiplexedMultiplexor) {
-        fail(e.multiplexor_loc,
-             fmt::format("signal '{}' is not a multiplexor (M or m<n>M)", e.multiplexor));
+        warn(e.multiplexor_loc, WarningKind::kMultiplexing,
+             fmt::format("signal '{}' is not a multiplexor (M or m<n>M); SG_MUL_VAL_ dropped",
+                         e.multiplexor));
+        continue;
       }
-      for (const MuxRange& r : e.ranges) {
-        if (r.low > r.high) fail(e.multiplexor_loc, "multiplexer range low end above high end");
+      const bool ordered = std::all_of(e.ranges.begin(), e.ranges.end(),
+                                       [](const MuxRange& r) { return r.low <= r.high; });
+      if (!ordered) {
+        warn(e.multiplexor_loc, WarningKind::kMultiplexing,
+             "multiplexer range low end above high end; SG_MUL_VAL_ dropped");
+        continue;
       }
       if (!s->extended_mux) s->extended_mux = ExtendedMux{e.multiplexor, {}};
       s->extended_mux->ranges.insert(s->extended_mux->ranges.end(), e.ranges.begin(),
@@ -908,9 +999,9 @@ class Parser {
     }
   }
 
-  void validate() const {
+  void validate() {
     for (std::size_t i = 0; i < db_.messages.size(); ++i) {
-      const Message& m = db_.messages[i];
+      Message& m = db_.messages[i];
       for (std::size_t j = 0; j < i; ++j) {
         const Message& o = db_.messages[j];
         if (o.id == m.id && o.extended == m.extended) {
@@ -924,7 +1015,7 @@ class Parser {
                           s.mux_role == MuxRole::kMultiplexedMultiplexor;
       }
       for (std::size_t a = 0; a < m.signals.size(); ++a) {
-        const Signal& s = m.signals[a];
+        Signal& s = m.signals[a];
         for (std::size_t b = 0; b < a; ++b) {
           if (m.signals[b].name == s.name) {
             fail(s.location,
@@ -941,9 +1032,10 @@ class Parser {
                 ? std::uint64_t{s.start_bit} + s.length
                 : (std::uint64_t{s.start_bit} / 8U) * 8U + (7U - s.start_bit % 8U) + s.length;
         if (lsb_end > bits) {
-          fail(s.location,
+          s.fits_message = false;
+          warn(s.location, WarningKind::kSignalOutsideMessage,
                fmt::format("signal '{}' (start bit {}, length {}, {}) does not fit in message "
-                           "'{}' (DLC {}: {} bits)",
+                           "'{}' (DLC {}: {} bits); kept, but it cannot be decoded",
                            s.name, s.start_bit, s.length,
                            s.byte_order == ByteOrder::kLittleEndian ? "Intel" : "Motorola", m.name,
                            m.dlc, bits));
@@ -958,13 +1050,16 @@ class Parser {
         if ((s.mux_role == MuxRole::kMultiplexed ||
              s.mux_role == MuxRole::kMultiplexedMultiplexor) &&
             !has_multiplexor) {
-          fail(s.location, fmt::format("signal '{}' is multiplexed (m{}) but message '{}' has no "
-                                       "multiplexor (M)",
-                                       s.name, s.mux_value, m.name));
+          warn(s.location, WarningKind::kMultiplexing,
+               fmt::format("signal '{}' is multiplexed (m{}) but message '{}' has no "
+                           "multiplexor (M); kept as written",
+                           s.name, s.mux_value, m.name));
         }
       }
     }
   }
+
+  std::vector<ParseWarning> warnings_;
 
   std::vector<Token> t_;
   std::size_t i_{0};
@@ -981,12 +1076,20 @@ class Parser {
 
 ParseResult parse_dbc(std::string_view text) {
   ParseResult result;
+  std::vector<Token> tokens;
   try {
-    Parser parser(Lexer(text).run());
+    tokens = Lexer(text).run();
+  } catch (const Failure& f) {
+    result.error = f.error;
+    return result;
+  }
+  Parser parser(std::move(tokens));
+  try {
     result.database = parser.run();
   } catch (const Failure& f) {
     result.error = f.error;
   }
+  result.warnings = parser.take_warnings();
   return result;
 }
 

@@ -1,28 +1,43 @@
 // DBC (Vector CAN database) parser for real-world files. Host only.
 //
-// Grammar understood (one statement per keyword, free whitespace/newlines, CRLF, UTF-8 BOM):
+// Accepted grammar (one statement per keyword, free whitespace/newlines, CRLF, UTF-8 BOM):
 //   VERSION "text"
 //   NS_ : <indented names...>                       (names ignored)
 //   BS_ : [baud : btr1 , btr2]                       (ignored)
 //   BU_ : node*
 //   VAL_TABLE_ name (int "text")* ;
-//   BO_ id name : dlc transmitter                    (id bit 31 = extended 29-bit ID; an ID
-//                                                     above 0x7FF without it is taken as
-//                                                     extended too, as real-world files do)
+//   BO_ id name : dlc transmitter                    (transmitter: a name, or a number as some
+//                                                     generators write it -> warning)
 //     SG_ name [M | m<n> | m<n>M] : start|length@(0|1)(+|-) (factor,offset) [min|max] "unit"
 //         [receiver (, receiver)*]                   (blank-separated and missing accepted)
-//   CM_ ["text" | BU_ node "text" | BO_ id "text" | SG_ id signal "text" | EV_ name "text"] ;
+//   CM_ ["text" | BU_ node "text" | BO_ id "text" | SG_ id signal "text" | EV_ name "text"
+//        | id "text"] ;                              (bare id: message comment -> warning)
 //   BA_DEF_ [BU_|BO_|SG_|EV_] "name" (INT|HEX|FLOAT min max | STRING | ENUM "a" (, "b")*) ;
 //   BA_DEF_DEF_ "name" (number | "text") ;
 //   BA_ "name" [BU_ node | BO_ id | SG_ id signal | EV_ name] (number | "text") ;
-//   VAL_ id signal (int "text")* ;                    (VAL_ of environment variables skipped)
+//   VAL_ id signal (int "text")* ;                    (VAL_ of environment variables skipped;
+//                                                     a missing final ';' -> warning)
 //   SIG_VALTYPE_ id signal : (0|1|2) ;               (1 = IEEE float, 2 = IEEE double)
 //   SG_MUL_VAL_ id signal multiplexor lo-hi (, lo-hi)* ;
-// Any other keyword (EV_, BA_DEF_REL_, BU_SG_REL_, SGTYPE_, SIG_GROUP_, BO_TX_BU_, ...) is
-// skipped up to its ';'. Errors carry 1-based line:column (columns count bytes).
-// Checks after parsing: signals fit their message's DLC (<= 64 bytes), lengths 1..64, float
-// lengths 32/64, multiplexed signals have a multiplexor, IDs unique, references resolve.
-// The pseudo message VECTOR__INDEPENDENT_SIG_MSG (ID 0xC0000000) is dropped with its references.
+// Strings: \" and \\ are escapes, and a doubled quote "" inside a string is one quote (the form
+// canmatrix and CANdb++ write).
+// Message IDs: bit 31 flags a 29-bit ID. An ID above 0x7FF without it is taken as extended
+// (warning; cantools does the same, canmatrix drops such a message). Bit 30 marks a pseudo
+// message (VECTOR__INDEPENDENT_SIG_MSG is 0xC0000000): it is dropped with its references, with
+// a warning unless it is that standard pseudo message.
+// Known keywords that carry nothing for this model (EV_, BA_DEF_REL_, BU_SG_REL_, SGTYPE_,
+// SIG_GROUP_, BO_TX_BU_, ...) are skipped up to their ';'; an unknown keyword is skipped the same
+// way with a warning.
+// Errors (the file is rejected) carry 1-based line:column (columns count bytes): syntax that
+// cannot be read, IDs above 29 bits, DLC > 64, signal lengths outside 1..64, float lengths
+// other than 32/64, duplicate message IDs or signal names.
+// Warnings (the file is read, the item named is dropped or kept as stated) are what canmatrix
+// and cantools tolerate: references to undefined messages, signals, nodes or attributes in
+// CM_/VAL_/BA_/BA_DEF_DEF_/SIG_VALTYPE_/SG_MUL_VAL_ (dropped), attribute type mismatches
+// (dropped), attributes defined twice (first kept), multiplexed signals without a multiplexor
+// and SG_MUL_VAL_ naming a signal that is not one (kept as written / range dropped), a signal
+// that does not fit its message's DLC (kept, Signal::fits_message false: the run-time codec
+// refuses to map it), unflagged 29-bit IDs, bit-30 pseudo messages, unknown keywords.
 #pragma once
 
 #include <cstdint>
@@ -108,6 +123,7 @@ struct Signal {
   std::string comment;
   Attributes attributes;
   Location location;
+  bool fits_message{true};  // false: reaches past the DLC (kept with a warning, never decoded)
 };
 
 struct Message {
@@ -158,9 +174,28 @@ struct ParseError {
   std::string message;  // what was expected / what is wrong
 };
 
+// What canmatrix/cantools tolerate: the file is read; the message says what was dropped or how
+// the item was taken.
+enum class WarningKind : std::uint8_t {
+  kUndefinedReference,  // CM_/VAL_/BA_/SIG_VALTYPE_/SG_MUL_VAL_ naming an undefined object
+  kAttribute,           // attribute type mismatch, attribute defined twice, no BA_DEF_
+  kMultiplexing,        // multiplexed signal without multiplexor, bad SG_MUL_VAL_
+  kIdFlags,             // unflagged 29-bit ID, bit-30 pseudo message
+  kSignalOutsideMessage,
+  kSyntax,  // missing final ';', numeric transmitter, bare-ID comment
+  kUnknownKeyword,
+};
+
+struct ParseWarning {
+  Location location;
+  WarningKind kind{WarningKind::kSyntax};
+  std::string message;
+};
+
 struct ParseResult {
   std::optional<Database> database;
   std::optional<ParseError> error;
+  std::vector<ParseWarning> warnings;  // in file order (resolution warnings after syntax ones)
 };
 
 // Parses a whole DBC file's text. Never throws for bad input; the error names line:column.
@@ -171,5 +206,7 @@ ParseResult parse_dbc_file(const std::string& path);
 
 // "file:line:column: message" (the compiler-style form the CLI prints).
 std::string format_error(const std::string& file, const ParseError& error);
+// "file:line:column: warning: message".
+std::string format_warning(const std::string& file, const ParseWarning& warning);
 
 }  // namespace sideslip::dbc

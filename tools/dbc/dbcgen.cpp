@@ -371,6 +371,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", sideslip::dbc::format_error(input, *r.error).c_str());
     return 1;
   }
+  // The parser reads such a signal with a warning; generated code must never address it.
+  for (const sideslip::dbc::ParseWarning& w : r.warnings) {
+    if (w.kind == sideslip::dbc::WarningKind::kSignalOutsideMessage) {
+      std::fprintf(stderr, "%s\n",
+                   sideslip::dbc::format_error(input, {w.location, w.message}).c_str());
+      return 1;
+    }
+  }
   std::string text;
   try {
     text = generate(*r.database, base_name(input), ns);

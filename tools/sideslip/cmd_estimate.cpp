@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "canlog/candump.hpp"
+#include "canlog/vector_log.hpp"
 #include "host/can_drive.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
@@ -46,7 +47,8 @@ void print_rmse(const std::string& name, const std::vector<host::EstimateRow>& r
 // --log: the firmware application run offline over a candump log.
 void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   host::check_dbc_matches_build(a.dbc);
-  const canlog::ReadResult in = canlog::read_candump_file(a.log);
+  // candump, Vector ASC or BLF, chosen by content.
+  const canlog::ReadResult in = canlog::read_log(a.log);
   host::EcuRunOptions opt;
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
@@ -142,8 +144,11 @@ void register_estimate_command(CLI::App& app) {
   CLI::Option* dataset =
       cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
           ->check(CLI::ExistingDirectory);
-  CLI::Option* log = cmd->add_option("--log", args->log, "candump log (runs the ECU application)")
-                         ->excludes(dataset);
+  CLI::Option* log =
+      cmd->add_option(
+             "--log", args->log,
+             "CAN log: candump, Vector ASC or BLF, chosen by content (runs the ECU application)")
+          ->excludes(dataset);
   dataset->excludes(log);
   cmd->add_option("--dbc", args->dbc, "with --log: the bus DBC (must match this build)")
       ->needs(log);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "canlog/candump.hpp"
+#include "canlog/vector_log.hpp"
 #include "host/errors.hpp"
 #include "sideslip/commands.hpp"
 #include "sideslip/hal/linux/socketcan_port.hpp"
@@ -37,7 +38,8 @@ void sleep_until_ns(std::int64_t t_ns) {
 
 void run(const ReplayArgs& a) {
   if (!(a.speed > 0.0)) throw host::InputError("option --speed: must be > 0");
-  const canlog::ReadResult in = canlog::read_candump_file(a.log);
+  // candump, Vector ASC or BLF, chosen by content.
+  const canlog::ReadResult in = canlog::read_log(a.log);
   hal::socketcan::SocketCanConfig cfg;
   cfg.interface_name = a.iface.c_str();
   cfg.filter_count = 0;

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   sideslip::cli::register_eval_command(app);
   sideslip::cli::register_convert_command(app);
   sideslip::cli::register_dbc_command(app);
+  sideslip::cli::register_log_command(app);
 #ifdef SIDESLIP_HAVE_SOCKETCAN
   sideslip::cli::register_replay_command(app);
 #endif

@@ -14,6 +14,7 @@ void register_estimate_command(CLI::App& app);
 void register_eval_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
 void register_dbc_command(CLI::App& app);
+void register_log_command(CLI::App& app);
 void register_replay_command(CLI::App& app);  // Linux (SocketCAN) builds only
 void register_simulate_command(CLI::App& app);
 void register_calibrate_command(CLI::App& app);

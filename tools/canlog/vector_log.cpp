@@ -1,0 +1,717 @@
+// Vector ASC / BLF logs. Formats: see vector_log.hpp.
+#include "canlog/vector_log.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <ostream>
+#include <string>
+#include <system_error>
+
+#include <fmt/format.h>
+
+namespace sideslip::canlog {
+
+namespace {
+
+// ---------------------------------------------------------------- shared helpers
+
+bool starts_with(std::string_view s, std::string_view p) {
+  return s.size() >= p.size() && s.substr(0, p.size()) == p;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
+std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
+    const std::size_t b = i;
+    while (i < s.size() && s[i] != ' ' && s[i] != '\t') ++i;
+    if (i > b) out.push_back(s.substr(b, i - b));
+  }
+  return out;
+}
+
+bool parse_u64(std::string_view s, int base, std::uint64_t* v) {
+  if (s.empty()) return false;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), *v, base);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+// Seconds with up to 9 fractional digits -> microseconds (truncated), without floating point.
+bool parse_seconds_us(std::string_view s, std::int64_t* us) {
+  const std::size_t dot = s.find('.');
+  std::uint64_t whole = 0;
+  if (!parse_u64(s.substr(0, dot), 10, &whole) || whole > 1000000000000ULL) return false;
+  std::uint64_t frac_us = 0;
+  if (dot != std::string_view::npos) {
+    const std::string_view frac = s.substr(dot + 1);
+    if (frac.empty() || frac.size() > 9) return false;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const char c = i < frac.size() ? frac[i] : '0';
+      if (c < '0' || c > '9') return false;
+      frac_us = frac_us * 10U + static_cast<std::uint64_t>(c - '0');
+    }
+    for (std::size_t i = 6; i < frac.size(); ++i) {
+      if (frac[i] < '0' || frac[i] > '9') return false;
+    }
+  }
+  *us = static_cast<std::int64_t>(whole * 1000000ULL + frac_us);
+  return true;
+}
+
+std::uint8_t fd_dlc_to_len(std::uint32_t dlc) {
+  static constexpr std::array<std::uint8_t, 16> kLen{0, 1,  2,  3,  4,  5,  6,  7,
+                                                     8, 12, 16, 20, 24, 32, 48, 64};
+  return kLen[dlc & 0xFU];
+}
+
+std::uint8_t len_to_fd_dlc(std::uint8_t len) {
+  if (len <= 8) return len;
+  if (len <= 12) return 9;
+  if (len <= 16) return 10;
+  if (len <= 20) return 11;
+  if (len <= 24) return 12;
+  if (len <= 32) return 13;
+  if (len <= 48) return 14;
+  return 15;
+}
+
+std::string interface_for_channel(std::uint64_t channel_1_based) {
+  return fmt::format("can{}", channel_1_based == 0 ? 0 : channel_1_based - 1);
+}
+
+std::uint64_t channel_for_interface(const std::string& name) {
+  std::size_t i = name.size();
+  while (i > 0 && std::isdigit(static_cast<unsigned char>(name[i - 1])) != 0) --i;
+  std::uint64_t n = 0;
+  if (i == name.size() || !parse_u64(std::string_view(name).substr(i), 10, &n)) return 1;
+  return n + 1;
+}
+
+std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d);
+
+// "Wed Dec 16 05:03:30.955 pm 2026" (CANoe, python-can; am/pm optional, milliseconds optional)
+// -> microseconds since the epoch, the date taken as UTC. False if it does not parse.
+bool parse_asc_date(std::string_view text, std::int64_t* us) {
+  static const char* const kMonths[] = {"jan", "feb", "mar", "apr", "may", "jun",
+                                        "jul", "aug", "sep", "oct", "nov", "dec"};
+  const std::vector<std::string_view> w = split_ws(text);
+  if (w.size() < 5) return false;
+  unsigned month = 0;
+  for (unsigned i = 0; i < 12; ++i) {
+    if (w[1].size() == 3 && std::tolower(static_cast<unsigned char>(w[1][0])) == kMonths[i][0] &&
+        std::tolower(static_cast<unsigned char>(w[1][1])) == kMonths[i][1] &&
+        std::tolower(static_cast<unsigned char>(w[1][2])) == kMonths[i][2]) {
+      month = i + 1;
+    }
+  }
+  std::uint64_t day = 0;
+  std::uint64_t year = 0;
+  if (month == 0 || !parse_u64(w[2], 10, &day) || day < 1 || day > 31) return false;
+  const std::string_view clock = w[3];
+  std::uint64_t hh = 0;
+  std::uint64_t mm = 0;
+  std::int64_t sec_us = 0;
+  if (clock.size() < 8 || clock[2] != ':' || clock[5] != ':' ||
+      !parse_u64(clock.substr(0, 2), 10, &hh) || !parse_u64(clock.substr(3, 2), 10, &mm) ||
+      !parse_seconds_us(clock.substr(6), &sec_us) || hh > 23 || mm > 59) {
+    return false;
+  }
+  std::size_t year_index = 4;
+  if (w[4].size() == 2) {  // am / pm
+    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(w[4][0])));
+    if (hh < 1 || hh > 12 || (c != 'a' && c != 'p')) return false;
+    hh = (hh % 12U) + (c == 'p' ? 12U : 0U);
+    year_index = 5;
+  }
+  if (w.size() <= year_index || !parse_u64(w[year_index], 10, &year) || year < 1970 ||
+      year > 9999) {
+    return false;
+  }
+  const std::int64_t days =
+      days_from_civil(static_cast<std::int64_t>(year), month, static_cast<unsigned>(day));
+  *us = ((days * 24 + static_cast<std::int64_t>(hh)) * 60 + static_cast<std::int64_t>(mm)) *
+            60000000LL +
+        sec_us;
+  return true;
+}
+
+// ---------------------------------------------------------------- ASC
+
+class AscReader {
+ public:
+  AscReader(std::string_view text, const std::string& file) : text_(text), file_(file) {}
+
+  ReadResult run() {
+    ReadResult result;
+    std::size_t pos = 0;
+    std::size_t line_no = 0;
+    while (pos < text_.size()) {
+      std::size_t end = text_.find('\n', pos);
+      if (end == std::string_view::npos) end = text_.size();
+      ++line_no;
+      line(trim(text_.substr(pos, end - pos)), line_no, &result);
+      pos = end + 1;
+    }
+    return result;
+  }
+
+ private:
+  [[noreturn]] void fail(std::size_t line_no, const std::string& what) const {
+    throw LogParseError(fmt::format("{}:{}: {}", file_, line_no, what), line_no, 0);
+  }
+
+  void line(std::string_view s, std::size_t line_no, ReadResult* result) {
+    if (s.empty() || starts_with(s, "//")) return;
+    // The measurement start (absolute time base of the relative frame times): the
+    // "Begin Triggerblock <date>" line, else the "date <date>" header line.
+    if (starts_with(s, "Begin Triggerblock ")) {
+      std::int64_t base = 0;
+      if (parse_asc_date(s.substr(19), &base)) base_us_ = base;
+      return;
+    }
+    if (starts_with(s, "date ")) {
+      std::int64_t base = 0;
+      if (!have_frames_ && parse_asc_date(s.substr(5), &base)) base_us_ = base;
+      return;
+    }
+    if (starts_with(s, "base ")) {
+      const std::vector<std::string_view> w = split_ws(s);
+      for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+        if (w[i] == "base") base_ = w[i + 1] == "dec" ? 10 : 16;
+        if (w[i] == "timestamps") relative_ = w[i + 1] == "relative";
+      }
+      return;
+    }
+    const std::vector<std::string_view> w = split_ws(s);
+    std::int64_t t_us = 0;
+    if (w.size() < 3 || !parse_seconds_us(w[0], &t_us)) return;  // header/statistics lines
+    if (relative_) {
+      last_us_ += t_us;
+      t_us = last_us_;
+    }
+    t_us += base_us_;
+    if (w[1] == "CANFD") {
+      fd_frame(w, t_us, line_no, result);
+      return;
+    }
+    std::uint64_t channel = 0;
+    if (!parse_u64(w[1], 10, &channel)) return;  // other events ("Start of measurement", ...)
+    if (w[2] == "ErrorFrame") {
+      ++result->skipped_count;
+      return;
+    }
+    if (w.size() < 5 || (w[3] != "Rx" && w[3] != "Tx")) return;  // statistics, J1939, ...
+    LogFrame f;
+    f.timed.timestamp_us = t_us;
+    f.interface_name = interface_for_channel(channel);
+    f.direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
+    parse_id(w[2], &f.timed.frame, line_no);
+    if (w[4] == "r") {
+      f.timed.frame.remote = true;
+      std::uint64_t dlc = 0;
+      if (w.size() > 5 && parse_u64(w[5], base_, &dlc) && dlc <= 8) {
+        f.timed.frame.len = static_cast<std::uint8_t>(dlc);
+      }
+    } else if (w[4] == "d") {
+      std::uint64_t dlc = 0;
+      if (w.size() < 6 || !parse_u64(w[5], 16, &dlc) || dlc > 15) fail(line_no, "expected a DLC");
+      const std::size_t len = std::min<std::size_t>(dlc, 8);
+      if (w.size() < 6 + len) {
+        fail(line_no, fmt::format("DLC {} but {} data bytes", dlc, w.size() - 6));
+      }
+      f.timed.frame.len = static_cast<std::uint8_t>(len);
+      for (std::size_t i = 0; i < len; ++i) f.timed.frame.data[i] = parse_byte(w[6 + i], line_no);
+      if (dlc > 8) f.len8_dlc = static_cast<std::uint8_t>(dlc);
+    } else {
+      fail(line_no, fmt::format("expected 'd' or 'r' after the direction, got '{}'", w[4]));
+    }
+    result->frames.push_back(std::move(f));
+    have_frames_ = true;
+  }
+
+  void fd_frame(const std::vector<std::string_view>& w, std::int64_t t_us, std::size_t line_no,
+                ReadResult* result) {
+    // t CANFD ch dir id [name] brs esi dlc len bytes...
+    std::uint64_t channel = 0;
+    if (w.size() < 9 || !parse_u64(w[2], 10, &channel) || (w[3] != "Rx" && w[3] != "Tx")) {
+      fail(line_no, "expected 'CANFD <channel> <Rx|Tx> <id> ...'");
+    }
+    LogFrame f;
+    f.timed.timestamp_us = t_us;
+    f.interface_name = interface_for_channel(channel);
+    f.direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
+    parse_id(w[4], &f.timed.frame, line_no);
+    std::size_t i = 5;
+    if (w[i] != "0" && w[i] != "1") ++i;  // symbolic name
+    std::uint64_t brs = 0;
+    std::uint64_t esi = 0;
+    std::uint64_t dlc = 0;
+    std::uint64_t len = 0;
+    if (w.size() < i + 4 || !parse_u64(w[i], 10, &brs) || !parse_u64(w[i + 1], 10, &esi) ||
+        !parse_u64(w[i + 2], 16, &dlc) || !parse_u64(w[i + 3], 10, &len) || brs > 1 || esi > 1 ||
+        dlc > 15 || len > 64) {
+      fail(line_no, "expected '<brs> <esi> <dlc> <data length>' in a CANFD line");
+    }
+    i += 4;
+    if (w.size() < i + len) fail(line_no, fmt::format("data length {} but fewer bytes", len));
+    f.timed.frame.fd = true;
+    f.timed.frame.len = static_cast<std::uint8_t>(len);
+    f.timed.frame.fd_flags = static_cast<std::uint8_t>((brs != 0 ? hal::kCanFdFlagBrs : 0U) |
+                                                       (esi != 0 ? hal::kCanFdFlagEsi : 0U));
+    for (std::size_t k = 0; k < len; ++k) f.timed.frame.data[k] = parse_byte(w[i + k], line_no);
+    result->frames.push_back(std::move(f));
+  }
+
+  void parse_id(std::string_view s, hal::CanFrame* frame, std::size_t line_no) const {
+    bool extended = false;
+    if (!s.empty() && (s.back() == 'x' || s.back() == 'X')) {
+      extended = true;
+      s.remove_suffix(1);
+    }
+    std::uint64_t id = 0;
+    if (!parse_u64(s, base_, &id) || id > (extended ? hal::kCanExtendedIdMask : 0x7FFU)) {
+      fail(line_no, fmt::format("bad CAN ID '{}'", s));
+    }
+    frame->id = static_cast<std::uint32_t>(id);
+    frame->extended = extended;
+  }
+
+  std::uint8_t parse_byte(std::string_view s, std::size_t line_no) const {
+    std::uint64_t v = 0;
+    if (!parse_u64(s, base_, &v) || v > 255) fail(line_no, fmt::format("bad data byte '{}'", s));
+    return static_cast<std::uint8_t>(v);
+  }
+
+  std::string_view text_;
+  const std::string& file_;
+  int base_{16};
+  bool relative_{false};
+  bool have_frames_{false};
+  std::int64_t last_us_{0};
+  std::int64_t base_us_{0};
+};
+
+// ---------------------------------------------------------------- BLF
+
+constexpr std::size_t kFileHeaderMin = 144;
+constexpr std::size_t kObjBase = 16;
+constexpr std::uint32_t kLogContainer = 10;
+constexpr std::uint32_t kCanMessage = 1;
+constexpr std::uint32_t kCanMessage2 = 86;
+constexpr std::uint32_t kCanFdMessage = 100;
+constexpr std::uint32_t kCanFdMessage64 = 101;
+constexpr std::uint32_t kMaxContainer = 64U << 20U;  // uncompressed bytes per container
+
+std::uint16_t u16(const unsigned char* p) {
+  return static_cast<std::uint16_t>(p[0] | (p[1] << 8U));
+}
+std::uint32_t u32(const unsigned char* p) {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8U) |
+         (static_cast<std::uint32_t>(p[2]) << 16U) | (static_cast<std::uint32_t>(p[3]) << 24U);
+}
+std::uint64_t u64(const unsigned char* p) {
+  return static_cast<std::uint64_t>(u32(p)) | (static_cast<std::uint64_t>(u32(p + 4)) << 32U);
+}
+
+// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's algorithm).
+std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
+  y -= m <= 2 ? 1 : 0;
+  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
+  const auto yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m + (m > 2 ? static_cast<unsigned>(-3) : 9U)) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
+}
+
+class BlfReader {
+ public:
+  BlfReader(std::string_view bytes, const std::string& file)
+      : p_(reinterpret_cast<const unsigned char*>(bytes.data())), n_(bytes.size()), file_(file) {}
+
+  ReadResult run() {
+    if (n_ < kFileHeaderMin || std::memcmp(p_, "LOGG", 4) != 0) {
+      fail(0, n_ < 4 ? "file shorter than the BLF signature" : "no \"LOGG\" BLF file header");
+    }
+    const std::uint32_t header_size = u32(p_ + 4);
+    if (header_size < kFileHeaderMin || header_size > n_) {
+      fail(4, fmt::format("file header size {} outside 144..{}", header_size, n_));
+    }
+    start_us_ = systemtime_us(p_ + 40);  // start_timestamp: after 4s L 8B Q Q L L = 40 bytes
+    std::size_t pos = header_size;
+    while (pos < n_) {
+      if (n_ - pos < kObjBase) fail(pos, "truncated object header");
+      if (std::memcmp(p_ + pos, "LOBJ", 4) != 0) fail(pos, "expected \"LOBJ\" object signature");
+      const std::uint32_t size = u32(p_ + pos + 8);
+      const std::uint32_t type = u32(p_ + pos + 12);
+      if (size < kObjBase) fail(pos + 8, fmt::format("object size {} below 16", size));
+      if (size > n_ - pos) {
+        fail(pos + 8, fmt::format("object of {} bytes runs past the end of the file ({} left)",
+                                  size, n_ - pos));
+      }
+      if (type == kLogContainer) {
+        container(pos, size);
+      } else {
+        object(p_ + pos, size, pos, 0);
+      }
+      pos += size;
+      pos += std::min<std::size_t>(size % 4U, n_ - pos);  // padding (python-can writes it)
+    }
+    if (!tail_.empty()) {
+      fail(last_container_, fmt::format("{} bytes of a truncated object at the end of the last "
+                                        "container",
+                                        tail_.size()));
+    }
+    return std::move(result_);
+  }
+
+ private:
+  [[noreturn]] void fail(std::size_t offset, const std::string& what) const {
+    throw LogParseError(fmt::format("{}: byte offset {}: {}", file_, offset, what), 0, offset);
+  }
+
+  std::int64_t systemtime_us(const unsigned char* st) const {
+    const unsigned year = u16(st);
+    const unsigned month = u16(st + 2);
+    const unsigned day = u16(st + 6);
+    const unsigned hour = u16(st + 8);
+    const unsigned minute = u16(st + 10);
+    const unsigned second = u16(st + 12);
+    const unsigned ms = u16(st + 14);
+    if (year == 0 || month < 1 || month > 12 || day < 1 || day > 31 || hour > 23 || minute > 59 ||
+        second > 60 || ms > 999) {
+      return 0;  // no (or an invalid) start time: timestamps are relative
+    }
+    const std::int64_t days = days_from_civil(year, month, day);
+    return ((days * 24 + hour) * 60 + minute) * 60000000LL + second * 1000000LL + ms * 1000LL;
+  }
+
+  void container(std::size_t pos, std::uint32_t size) {
+    last_container_ = pos;
+    if (size < kObjBase + 16) fail(pos + 8, "LOG_CONTAINER smaller than its 32-byte header");
+    const unsigned char* c = p_ + pos + kObjBase;
+    const std::uint16_t method = u16(c);
+    const std::uint32_t uncompressed = u32(c + 8);
+    const unsigned char* data = c + 16;
+    const std::size_t data_size = size - kObjBase - 16;
+    std::string plain;
+    if (method == 0) {
+      plain.assign(reinterpret_cast<const char*>(data), data_size);
+    } else if (method == 2) {
+      if (uncompressed > kMaxContainer) {
+        fail(pos + kObjBase + 8, fmt::format("container claims {} uncompressed bytes (limit {})",
+                                             uncompressed, kMaxContainer));
+      }
+      plain.resize(uncompressed);
+      uLongf out_len = uncompressed;
+      const int rc = uncompress(reinterpret_cast<Bytef*>(plain.data()), &out_len, data,
+                                static_cast<uLong>(data_size));
+      if (rc != Z_OK) {
+        fail(pos + kObjBase + 16, fmt::format("zlib error {} in the container data", rc));
+      }
+      if (out_len != uncompressed) {
+        fail(pos + kObjBase + 8, fmt::format("container data inflates to {} bytes, header says {}",
+                                             out_len, uncompressed));
+      }
+    } else {
+      fail(pos + kObjBase, fmt::format("unknown container compression method {}", method));
+    }
+    tail_ += plain;
+    inner(pos);
+  }
+
+  // Objects inside the concatenated container data; an object cut at the end of a container
+  // continues in the next one.
+  void inner(std::size_t container_pos) {
+    const auto* d = reinterpret_cast<const unsigned char*>(tail_.data());
+    const std::size_t n = tail_.size();
+    std::size_t pos = 0;
+    while (true) {
+      // Padding between objects: the next "LOBJ" starts within 8 bytes (python-can's rule).
+      std::size_t found = n;
+      for (std::size_t k = pos; k < std::min(pos + 8, n) && k + 4 <= n; ++k) {
+        if (std::memcmp(d + k, "LOBJ", 4) == 0) {
+          found = k;
+          break;
+        }
+      }
+      if (found == n) {
+        if (n - pos >= 8 + 4) fail(container_pos, "no \"LOBJ\" signature inside the container");
+        break;  // padding or a signature cut by the container end
+      }
+      pos = found;
+      if (n - pos < kObjBase) break;
+      const std::uint32_t size = u32(d + pos + 8);
+      if (size < kObjBase) {
+        fail(container_pos,
+             fmt::format("object size {} below 16 (container data offset {})", size, pos));
+      }
+      if (size > n - pos) {
+        if (size > kMaxContainer) {
+          fail(container_pos, fmt::format("object size {} (container data offset {})", size, pos));
+        }
+        break;  // continues in the next container
+      }
+      object(d + pos, size, container_pos, pos);
+      pos += size;
+    }
+    tail_.erase(0, pos);
+  }
+
+  void object(const unsigned char* o, std::uint32_t size, std::size_t file_pos,
+              std::size_t inner_pos) {
+    const std::uint16_t header_version = u16(o + 6);
+    const std::uint32_t type = u32(o + 12);
+    if (type != kCanMessage && type != kCanMessage2 && type != kCanFdMessage &&
+        type != kCanFdMessage64) {
+      return;
+    }
+    std::size_t header = 0;
+    if (header_version == 1) {
+      header = kObjBase + 16;
+    } else if (header_version == 2) {
+      header = kObjBase + 24;
+    } else {
+      return;  // unknown header version: passed over, as python-can does
+    }
+    const auto need = [&](std::size_t bytes) {
+      if (size < header + bytes) {
+        fail(file_pos, fmt::format("object type {} of {} bytes too small for its {}-byte body "
+                                   "(container data offset {})",
+                                   type, size, header + bytes, inner_pos));
+      }
+    };
+    need(0);
+    const std::uint32_t flags = u32(o + kObjBase);
+    const std::uint64_t ts = u64(o + kObjBase + 8);  // same offset in header v1 and v2
+    const std::uint64_t ts_us = flags == 1U ? ts * 10U : ts / 1000U;
+    if (ts_us > static_cast<std::uint64_t>(INT64_MAX / 2)) {
+      fail(file_pos, "object timestamp out of range");
+    }
+    const unsigned char* b = o + header;
+    LogFrame f;
+    f.timed.timestamp_us = start_us_ + static_cast<std::int64_t>(ts_us);
+    hal::CanFrame& fr = f.timed.frame;
+    if (type == kCanMessage || type == kCanMessage2) {
+      need(16);
+      const std::uint16_t channel = u16(b);
+      const std::uint8_t msg_flags = b[2];
+      const std::uint8_t dlc = b[3];
+      const std::uint32_t id = u32(b + 4);
+      f.interface_name = interface_for_channel(channel);
+      f.direction = (msg_flags & 0x1U) != 0 ? Direction::tx : Direction::rx;
+      fr.extended = (id & 0x80000000U) != 0;
+      fr.id = id & (fr.extended ? hal::kCanExtendedIdMask : 0x7FFU);
+      fr.remote = (msg_flags & 0x80U) != 0;
+      fr.len = static_cast<std::uint8_t>(std::min<unsigned>(dlc, 8));
+      if (!fr.remote) std::memcpy(fr.data, b + 8, fr.len);
+      if (dlc > 8 && dlc <= 15 && !fr.remote) f.len8_dlc = dlc;
+    } else if (type == kCanFdMessage) {
+      need(84);
+      const std::uint16_t channel = u16(b);
+      const std::uint8_t msg_flags = b[2];
+      const std::uint8_t dlc = b[3];
+      const std::uint32_t id = u32(b + 4);
+      const std::uint8_t fd_flags = b[13];
+      const std::uint8_t valid = b[14];
+      if (valid > 64) fail(file_pos, fmt::format("CAN FD object with {} valid bytes", valid));
+      f.interface_name = interface_for_channel(channel);
+      f.direction = (msg_flags & 0x1U) != 0 ? Direction::tx : Direction::rx;
+      fr.extended = (id & 0x80000000U) != 0;
+      fr.id = id & (fr.extended ? hal::kCanExtendedIdMask : 0x7FFU);
+      fr.fd = (fd_flags & 0x1U) != 0;
+      fr.remote = !fr.fd && (msg_flags & 0x80U) != 0;
+      fr.fd_flags = static_cast<std::uint8_t>(((fd_flags & 0x2U) != 0 ? hal::kCanFdFlagBrs : 0U) |
+                                              ((fd_flags & 0x4U) != 0 ? hal::kCanFdFlagEsi : 0U));
+      if (!fr.fd) fr.fd_flags = 0;
+      const std::uint8_t len = fr.fd ? std::min(valid, fd_dlc_to_len(dlc))
+                                     : static_cast<std::uint8_t>(std::min<unsigned>(valid, 8));
+      fr.len = len;
+      if (!fr.remote) std::memcpy(fr.data, b + 20, len);
+    } else {  // kCanFdMessage64
+      need(40);
+      const std::uint8_t channel = b[0];
+      const std::uint8_t dlc = b[1];
+      const std::uint8_t valid = b[2];
+      const std::uint32_t id = u32(b + 4);
+      const std::uint32_t fd_flags = u32(b + 12);
+      const std::uint8_t direction = b[34];
+      if (valid > 64) fail(file_pos, fmt::format("CAN FD object with {} valid bytes", valid));
+      need(40U + valid);
+      f.interface_name = interface_for_channel(channel);
+      f.direction = direction != 0 ? Direction::tx : Direction::rx;
+      fr.extended = (id & 0x80000000U) != 0;
+      fr.id = id & (fr.extended ? hal::kCanExtendedIdMask : 0x7FFU);
+      fr.fd = (fd_flags & 0x1000U) != 0;
+      fr.remote = !fr.fd && (fd_flags & 0x10U) != 0;
+      if (fr.fd) {
+        fr.fd_flags =
+            static_cast<std::uint8_t>(((fd_flags & 0x2000U) != 0 ? hal::kCanFdFlagBrs : 0U) |
+                                      ((fd_flags & 0x4000U) != 0 ? hal::kCanFdFlagEsi : 0U));
+      }
+      const std::uint8_t len = fr.fd ? std::min(valid, fd_dlc_to_len(dlc))
+                                     : static_cast<std::uint8_t>(std::min<unsigned>(valid, 8));
+      fr.len = len;
+      if (!fr.remote) std::memcpy(fr.data, b + 40, len);
+    }
+    result_.frames.push_back(std::move(f));
+  }
+
+  const unsigned char* p_;
+  std::size_t n_;
+  const std::string& file_;
+  std::int64_t start_us_{0};
+  std::string tail_;
+  std::size_t last_container_{0};
+  ReadResult result_;
+};
+
+// ---------------------------------------------------------------- ASC writer
+
+std::string asc_date(std::int64_t us) {
+  static const char* const kDays[] = {"Thu", "Fri", "Sat", "Sun", "Mon", "Tue", "Wed"};
+  static const char* const kMonths[] = {"Jan", "Feb", "Mar", "Apr", "May", "Jun",
+                                        "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"};
+  const std::int64_t secs = us >= 0 ? us / 1000000 : 0;
+  std::int64_t days = secs / 86400;
+  const std::int64_t rem = secs % 86400;
+  const char* wday = kDays[days % 7];
+  // civil_from_days (H. Hinnant)
+  days += 719468;
+  const std::int64_t era = days / 146097;
+  const auto doe = static_cast<unsigned>(days - era * 146097);
+  const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const unsigned mp = (5 * doy + 2) / 153;
+  const unsigned d = doy - (153 * mp + 2) / 5 + 1;
+  const unsigned m = mp < 10 ? mp + 3 : mp - 9;
+  const std::int64_t y = static_cast<std::int64_t>(yoe) + era * 400 + (m <= 2 ? 1 : 0);
+  const auto hour = static_cast<int>(rem / 3600);
+  const int h12 = hour % 12 == 0 ? 12 : hour % 12;
+  return fmt::format("{} {} {:02d} {:02d}:{:02d}:{:02d}.{:03d} {} {}", wday, kMonths[m - 1], d, h12,
+                     static_cast<int>(rem / 60 % 60), static_cast<int>(rem % 60),
+                     static_cast<int>(us >= 0 ? us / 1000 % 1000 : 0), hour < 12 ? "am" : "pm", y);
+}
+
+}  // namespace
+
+LogFormat detect_log_format(std::string_view head) {
+  if (starts_with(head, "LOGG")) return LogFormat::kBlf;
+  if (starts_with(head, "\xEF\xBB\xBF")) head.remove_prefix(3);
+  std::size_t pos = 0;
+  while (pos < head.size()) {
+    std::size_t end = head.find('\n', pos);
+    if (end == std::string_view::npos) end = head.size();
+    const std::string_view line = trim(head.substr(pos, end - pos));
+    pos = end + 1;
+    if (line.empty() || starts_with(line, "#")) continue;
+    if (starts_with(line, "(")) return LogFormat::kCandump;
+    if (starts_with(line, "date ") || starts_with(line, "base ") || starts_with(line, "//") ||
+        starts_with(line, "Begin Triggerblock") || starts_with(line, "internal events")) {
+      return LogFormat::kAsc;
+    }
+    const std::vector<std::string_view> w = split_ws(line);
+    std::int64_t t = 0;
+    if (w.size() >= 3 && parse_seconds_us(w[0], &t)) return LogFormat::kAsc;
+    return LogFormat::kUnknown;
+  }
+  return LogFormat::kUnknown;
+}
+
+const char* log_format_name(LogFormat format) {
+  switch (format) {
+    case LogFormat::kCandump:
+      return "candump";
+    case LogFormat::kAsc:
+      return "asc";
+    case LogFormat::kBlf:
+      return "blf";
+    case LogFormat::kUnknown:
+      break;
+  }
+  return "unknown";
+}
+
+ReadResult read_asc(std::string_view text, const std::string& file_name) {
+  return AscReader(text, file_name).run();
+}
+
+ReadResult read_blf(std::string_view bytes, const std::string& file_name) {
+  return BlfReader(bytes, file_name).run();
+}
+
+ReadResult read_log(const std::string& path, LogFormat* format_out) {
+  const std::string bytes = read_text_file(path);
+  const LogFormat format = detect_log_format(std::string_view(bytes).substr(0, 4096));
+  if (format_out != nullptr) *format_out = format;
+  switch (format) {
+    case LogFormat::kBlf:
+      return read_blf(bytes, path);
+    case LogFormat::kAsc:
+      return read_asc(bytes, path);
+    case LogFormat::kCandump:
+      return read_candump(std::string_view(bytes), path);
+    case LogFormat::kUnknown:
+      break;
+  }
+  if (bytes.empty()) return read_candump(std::string_view(bytes), path);
+  throw LogParseError(
+      fmt::format("{}: not a candump, Vector ASC or BLF log (by its content)", path), 1, 0);
+}
+
+void write_asc(std::ostream& out, const std::vector<LogFrame>& frames) {
+  const std::int64_t t0 = frames.empty() ? 0 : frames.front().timed.timestamp_us;
+  const std::string date = asc_date(t0);
+  out << "date " << date << "\nbase hex  timestamps absolute\ninternal events logged\n"
+      << "// version 9.0.0\nBegin Triggerblock " << date << "\n   0.000000 Start of measurement\n";
+  for (const LogFrame& f : frames) {
+    const hal::CanFrame& fr = f.timed.frame;
+    if (fr.error) continue;  // not representable as data; candump error frames are dropped
+    const std::int64_t dt = f.timed.timestamp_us - t0;
+    const std::string t = fmt::format("{}.{:06d}", dt / 1000000, static_cast<int>(dt % 1000000));
+    const std::string id = fr.extended ? fmt::format("{:X}x", fr.id) : fmt::format("{:X}", fr.id);
+    const char* dir = f.direction == Direction::tx ? "Tx" : "Rx";
+    const std::uint64_t ch = channel_for_interface(f.interface_name);
+    std::string bytes;
+    for (std::size_t i = 0; i < fr.len; ++i) bytes += fmt::format(" {:02X}", fr.data[i]);
+    if (fr.fd) {
+      out << fmt::format(
+          "{:>11} CANFD {:>3} {:<4} {:>8}  {:>32} {} {} {:x} {:>2}{} {:>8} {:>4} "
+          "{:>8X} {:>8} {:>8} {:>8} {:>8} {:>8}\n",
+          t, ch, dir, id, "", (fr.fd_flags & hal::kCanFdFlagBrs) != 0 ? 1 : 0,
+          (fr.fd_flags & hal::kCanFdFlagEsi) != 0 ? 1 : 0, len_to_fd_dlc(fr.len), fr.len, bytes, 0,
+          0, 0x1000, 0, 0, 0, 0, 0);
+    } else if (fr.remote) {
+      out << fmt::format("{:>11} {}  {:<15} {:<4} r {:x}\n", t, ch, id, dir, fr.len);
+    } else {
+      const unsigned dlc = f.len8_dlc != 0 ? f.len8_dlc : fr.len;
+      out << fmt::format("{:>11} {}  {:<15} {:<4} d {:x}{}\n", t, ch, id, dir, dlc, bytes);
+    }
+  }
+  out << "End TriggerBlock\n";
+}
+
+void write_asc_file(const std::string& path, const std::vector<LogFrame>& frames) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", path));
+  write_asc(out, frames);
+  out.flush();
+  if (!out) throw std::runtime_error(fmt::format("{}: write error", path));
+}
+
+}  // namespace sideslip::canlog

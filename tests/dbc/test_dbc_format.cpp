@@ -23,11 +23,14 @@ line";
 )";
 
 TEST(DbcFormat, Text) {
-  // SIG_VALTYPE_ of the unknown signal "Fl" must fail: references are checked.
+  // SIG_VALTYPE_ of the unknown signal "Fl" is a warning at its line:column (references are
+  // checked; canmatrix and cantools also read such files) and is dropped.
   const dbc::ParseResult bad = dbc::parse_dbc(kSmall);
-  ASSERT_TRUE(bad.error.has_value());
-  EXPECT_EQ(bad.error->location.line, 6U);
-  EXPECT_EQ(bad.error->location.column, 25U);
+  ASSERT_FALSE(bad.error.has_value());
+  ASSERT_EQ(bad.warnings.size(), 1U);
+  EXPECT_EQ(bad.warnings[0].kind, dbc::WarningKind::kUndefinedReference);
+  EXPECT_EQ(bad.warnings[0].location.line, 6U);
+  EXPECT_EQ(bad.warnings[0].location.column, 25U);
 
   std::string text = kSmall;
   text.replace(text.find("SIG_VALTYPE_"), text.find("BA_DEF_") - text.find("SIG_VALTYPE_"), "");
@@ -62,7 +65,8 @@ TEST(DbcFormat, Text) {
             "\"signed\":true,\"value_type\":\"integer\",\"factor\":0.1,\"offset\":-5,"
             "\"minimum\":-10,\"maximum\":10,\"unit\":\"m/s\",\"receivers\":[\"ECU\"],"
             "\"multiplexing\":{\"role\":\"multiplexed\",\"value\":2,\"extended\":null},"
-            "\"values\":[],\"comment\":\"a \\\"quoted\\\"\\nline\",\"attributes\":{}}]}]}\n");
+            "\"values\":[],\"comment\":\"a "
+            "\\\"quoted\\\"\\nline\",\"attributes\":{}}]}],\"warnings\":[]}\n");
 }
 
 TEST(DbcFormat, JsonStringEscapesAndRepairsEncoding) {

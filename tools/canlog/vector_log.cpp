@@ -669,11 +669,9 @@ ReadResult read_log(const std::string& path, LogFormat* format_out) {
     case LogFormat::kUnknown:
       break;
   }
-  if (bytes.empty()) return read_candump(std::string_view(bytes), path);
-  throw LogParseError(
-      fmt::format("{}: not a candump, Vector ASC or BLF log (by its content)", path), 1, 0);
+  // Not recognisably ASC or BLF: read as candump, whose error names the first bad line:column.
+  return read_candump(std::string_view(bytes), path);
 }
-
 void write_asc(std::ostream& out, const std::vector<LogFrame>& frames) {
   const std::int64_t t0 = frames.empty() ? 0 : frames.front().timed.timestamp_us;
   const std::string date = asc_date(t0);

@@ -65,7 +65,8 @@ class LogParseError : public std::runtime_error {
 ReadResult read_asc(std::string_view text, const std::string& file_name);
 ReadResult read_blf(std::string_view bytes, const std::string& file_name);
 
-// The log reader every CLI path uses: reads the file, picks candump/ASC/BLF by content.
+// The log reader every CLI path uses: reads the file, picks candump/ASC/BLF by content (a file
+// that is neither ASC nor BLF is read as candump, so its error names the bad line:column).
 // Throws std::runtime_error (file), CandumpParseError or LogParseError.
 ReadResult read_log(const std::string& path, LogFormat* format_out = nullptr);
 

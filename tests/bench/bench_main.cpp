@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "canlog/candump.hpp"
+#include "canlog/vector_log.hpp"
 #include "dense_window.hpp"
 #include "host/can_drive.hpp"
 #include "host/dataset.hpp"
@@ -237,6 +238,7 @@ void bm_ldlt_assembly(benchmark::State& st) {
 struct PipelineData {
   std::vector<sideslip::canlog::LogFrame> frames;  // the converted lap
   std::string text;                                // the same as candump text
+  std::string asc;                                 // the same as Vector ASC text
   std::size_t samples{0};
 };
 
@@ -264,6 +266,9 @@ const PipelineData& pipeline_data() {
     std::ostringstream os;
     sideslip::canlog::write_candump(os, p.frames);
     p.text = os.str();
+    std::ostringstream as;
+    sideslip::canlog::write_asc(as, p.frames);
+    p.asc = as.str();
     p.samples = ds.size();
     return p;
   }();
@@ -282,7 +287,7 @@ struct PipelineRun {
   }
 };
 
-enum class PipelineSource { kFrames, kText };
+enum class PipelineSource { kFrames, kText, kAscText };
 
 template <PipelineSource kSource>
 void bm_pipeline(benchmark::State& st) {
@@ -295,10 +300,14 @@ void bm_pipeline(benchmark::State& st) {
     PipelineRun run{&app};
     if (kSource == PipelineSource::kFrames) {
       for (const auto& f : d.frames) run.feed(f.timed);
-    } else {  // parsed as the text streams by: no frame is stored
+    } else if (kSource == PipelineSource::kText) {
+      // parsed as the text streams by: no frame is stored
       sideslip::canlog::CandumpScanner scanner(d.text, "lap.log");
       sideslip::canlog::LogFrameView f;
       while (scanner.next(&f)) run.feed(f.timed);
+    } else {  // what `sideslip estimate --log lap.asc` does: read_asc into records, then feed
+      const auto r = sideslip::canlog::read_asc(d.asc, "lap.asc");
+      for (const auto& f : r.frames) run.feed(f.timed);
     }
     benchmark::DoNotOptimize(run.outputs);
   }
@@ -310,12 +319,13 @@ void bm_pipeline(benchmark::State& st) {
 // Parsing alone, per line of the converted lap: the zero-copy scanner, read_candump into
 // LogFrame records (what `sideslip estimate --log` does after reading the file), and the
 // getline parser the scanner replaced (tests/canlog/reference_candump.hpp).
-enum class ParseKind { kScanner, kReadCandump, kOldGetline };
+enum class ParseKind { kScanner, kReadCandump, kOldGetline, kReadAsc };
 
 template <ParseKind kKind>
 void bm_parse_candump(benchmark::State& st) {
   const PipelineData& d = pipeline_data();
-  const auto lines = static_cast<std::int64_t>(std::count(d.text.begin(), d.text.end(), '\n'));
+  const std::string& text = kKind == ParseKind::kReadAsc ? d.asc : d.text;
+  const auto lines = static_cast<std::int64_t>(std::count(text.begin(), text.end(), '\n'));
   for (auto _ : st) {
     std::uint64_t sum = 0;
     if (kKind == ParseKind::kScanner) {
@@ -325,6 +335,8 @@ void bm_parse_candump(benchmark::State& st) {
     } else if (kKind == ParseKind::kReadCandump) {
       const auto r = sideslip::canlog::read_candump(std::string_view(d.text), "lap.log");
       sum = r.frames.size();
+    } else if (kKind == ParseKind::kReadAsc) {
+      sum = sideslip::canlog::read_asc(d.asc, "lap.asc").frames.size();
     } else {
       std::istringstream in(d.text);
       sum = sideslip::canlog::reference::read_all(in, "lap.log").frames.size();
@@ -381,6 +393,9 @@ void register_all(std::int64_t max_n) {
   benchmark::RegisterBenchmark("pipeline/candump_text_to_estimate/double",
                                bm_pipeline<PipelineSource::kText>)
       ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("pipeline/asc_text_to_estimate/double",
+                               bm_pipeline<PipelineSource::kAscText>)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/candump_scanner/lap", bm_parse_candump<ParseKind::kScanner>)
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/read_candump_records/lap",
@@ -388,6 +403,8 @@ void register_all(std::int64_t max_n) {
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/old_getline_parser/lap",
                                bm_parse_candump<ParseKind::kOldGetline>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("parse/read_asc_records/lap", bm_parse_candump<ParseKind::kReadAsc>)
       ->Unit(benchmark::kMillisecond);
 
   // Batch sizes 1e3 .. max_n. N = 1e7 runs one iteration per repetition, and

@@ -123,4 +123,38 @@ TEST(CanFrameValid, FollowsTheCanAndCanFdRules) {
   EXPECT_FALSE(sideslip::hal::can_frame_valid(f));
 }
 
+// The trait itself, on types that are never used through the base (so no assertion fires): each
+// lacks one part of the contract. The build-level checks are can_port.rejects_* (CMakeLists.txt).
+struct NotDerived {
+  sideslip::hal::CanReceiveResult receive_impl(TimedCanFrame*, std::size_t, std::int32_t) {
+    return {};
+  }
+  CanStatus transmit_impl(const CanFrame&) { return CanStatus::kOk; }
+  sideslip::hal::CanBusStatus bus_status_impl() const { return {}; }
+};
+struct NoTransmit : CanPort<NoTransmit> {
+  sideslip::hal::CanReceiveResult receive_impl(TimedCanFrame*, std::size_t, std::int32_t) {
+    return {};
+  }
+  sideslip::hal::CanBusStatus bus_status_impl() const { return {}; }
+};
+struct WrongReceiveReturn : CanPort<WrongReceiveReturn> {
+  std::size_t receive_impl(TimedCanFrame*, std::size_t, std::int32_t) { return 0; }
+  CanStatus transmit_impl(const CanFrame&) { return CanStatus::kOk; }
+  sideslip::hal::CanBusStatus bus_status_impl() const { return {}; }
+};
+class PrivateImpl : public CanPort<PrivateImpl> {
+  sideslip::hal::CanReceiveResult receive_impl(TimedCanFrame*, std::size_t, std::int32_t) {
+    return {};
+  }
+  CanStatus transmit_impl(const CanFrame&) { return CanStatus::kOk; }
+  sideslip::hal::CanBusStatus bus_status_impl() const { return {}; }
+};
+static_assert(sideslip::hal::is_can_port_v<MemoryCanPort<2, 2>>);
+static_assert(!sideslip::hal::is_can_port_v<NotDerived>);
+static_assert(!sideslip::hal::is_can_port_v<NoTransmit>);
+static_assert(!sideslip::hal::is_can_port_v<WrongReceiveReturn>);
+static_assert(!sideslip::hal::is_can_port_v<PrivateImpl>);
+static_assert(!sideslip::hal::is_can_port_v<int>);
+
 }  // namespace

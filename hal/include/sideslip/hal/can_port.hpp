@@ -5,8 +5,9 @@
 //   template <class Port> void step(sideslip::hal::CanPort<Port>& can);
 // so each call is resolved at compile time (inlinable, no vtable, no RTTI) and
 // one binary links exactly one backend. The base only forwards to the derived
-// class's *_impl functions and fixes their signatures; is_can_port<T> lets a
-// template reject a type that does not provide them with a readable message.
+// class's *_impl functions and fixes their signatures; is_can_port<T> checks that a type
+// provides them (detection idiom) and the base static_asserts it, so a backend that does not
+// is rejected with a readable message (tests/can_port: can_port.rejects_* build bad backends).
 // Backends: hal/linux (SocketCAN); a target MCU driver provides the same three
 // functions.
 #pragma once
@@ -14,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include "sideslip/hal/can_frame.hpp"
 
@@ -115,7 +117,10 @@ struct CanReceiveResult {
   std::size_t count{0};  // frames written to the caller's buffer (valid even if status != kOk)
 };
 
-// CRTP base. Derived must provide:
+template <class T>
+struct is_can_port;
+
+// CRTP base. Derived must provide (public):
 //   CanReceiveResult receive_impl(TimedCanFrame* frames, std::size_t capacity,
 //                                 std::int32_t timeout_ms);
 //   CanStatus transmit_impl(const CanFrame& frame);
@@ -148,13 +153,63 @@ class CanPort {
   CanPort& operator=(CanPort&&) noexcept = default;
 
  private:
-  Derived& derived() { return static_cast<Derived&>(*this); }
-  const Derived& derived() const { return static_cast<const Derived&>(*this); }
+  // Every forwarding call goes through here, so a backend that lacks an *_impl function (or has
+  // one with another signature) is rejected with this message at its first use.
+  static constexpr void check_backend() {
+    static_assert(is_can_port<Derived>::value,
+                  "is_can_port: the backend must derive from CanPort<Backend> and provide public "
+                  "receive_impl(TimedCanFrame*, std::size_t, std::int32_t) -> CanReceiveResult, "
+                  "transmit_impl(const CanFrame&) -> CanStatus and "
+                  "bus_status_impl() const -> CanBusStatus");
+  }
+  Derived& derived() {
+    check_backend();
+    return static_cast<Derived&>(*this);
+  }
+  const Derived& derived() const {
+    check_backend();
+    return static_cast<const Derived&>(*this);
+  }
 };
 
-// True when T is a CanPort<T> backend.
+namespace detail {
+// Detection idiom (C++17 void_t): each trait is true only when the expression is well-formed on
+// T and returns exactly the type CanPort forwards. The calls are made on public members, so a
+// backend must declare its *_impl functions public (as SocketCanPort and MemoryCanPort do).
+template <class T, class = void>
+struct has_receive_impl : std::false_type {};
 template <class T>
-struct is_can_port : std::is_base_of<CanPort<T>, T> {};
+struct has_receive_impl<T, std::void_t<decltype(std::declval<T&>().receive_impl(
+                               std::declval<TimedCanFrame*>(), std::declval<std::size_t>(),
+                               std::declval<std::int32_t>()))>>
+    : std::is_same<decltype(std::declval<T&>().receive_impl(std::declval<TimedCanFrame*>(),
+                                                            std::declval<std::size_t>(),
+                                                            std::declval<std::int32_t>())),
+                   CanReceiveResult> {};
+
+template <class T, class = void>
+struct has_transmit_impl : std::false_type {};
+template <class T>
+struct has_transmit_impl<
+    T, std::void_t<decltype(std::declval<T&>().transmit_impl(std::declval<const CanFrame&>()))>>
+    : std::is_same<decltype(std::declval<T&>().transmit_impl(std::declval<const CanFrame&>())),
+                   CanStatus> {};
+
+// bus_status_impl must be callable on a const backend: CanPort::bus_status() is const.
+template <class T, class = void>
+struct has_bus_status_impl : std::false_type {};
+template <class T>
+struct has_bus_status_impl<T, std::void_t<decltype(std::declval<const T&>().bus_status_impl())>>
+    : std::is_same<decltype(std::declval<const T&>().bus_status_impl()), CanBusStatus> {};
+}  // namespace detail
+
+// True when T derives from CanPort<T> and provides the three *_impl functions with the
+// signatures above. Firmware templates static_assert it, so a backend that misses one fails
+// with the assertion's message instead of an instantiation error deep inside CanPort.
+template <class T>
+struct is_can_port
+    : std::conjunction<std::is_base_of<CanPort<T>, T>, detail::has_receive_impl<T>,
+                       detail::has_transmit_impl<T>, detail::has_bus_status_impl<T>> {};
 template <class T>
 constexpr bool is_can_port_v = is_can_port<T>::value;
 

@@ -37,14 +37,10 @@ if(SIDESLIP_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists
   add_subdirectory(tools)
 endif()
 if(NOT TARGET sideslip_dbc_generated)
-  # Without the host tools (cross builds) the generator is not built: the codec comes from the
-  # checked-in golden copy, which the host build tests byte-identical to the generator output
-  # (dbc.golden_generated_header).
-  configure_file(tests/dbc/golden/sideslip_dbc.hpp
-                 ${CMAKE_BINARY_DIR}/generated/sideslip/dbc/sideslip_dbc.hpp COPYONLY)
-  add_library(sideslip_dbc_generated INTERFACE)
-  target_include_directories(sideslip_dbc_generated INTERFACE ${CMAKE_BINARY_DIR}/generated)
-  target_link_libraries(sideslip_dbc_generated INTERFACE sideslip_hal)
+  # Without the host tools (cross builds) the generator is not built for the target: the codec is
+  # generated at build time from dbc/sideslip.dbc by a host build's sideslip-dbcgen, exactly as
+  # the host build does (cmake/HostDbcgen.cmake).
+  include(cmake/HostDbcgen.cmake)
 endif()
 if(SIDESLIP_BUILD_TESTS)
   enable_testing()

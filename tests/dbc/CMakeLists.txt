@@ -62,3 +62,17 @@ add_test(NAME dbc.dbcgen_reports_parse_errors
                  "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc;${CMAKE_CURRENT_BINARY_DIR}/x.hpp"
                  -DEXPECT_RC=1 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late'"
                  -P ${_run})
+# The E2E constants are generated only for the layout hal/e2e.hpp reads; anything else is an
+# error naming the message or signal (file:line:column).
+add_test(NAME dbc.dbcgen_rejects_e2e_message_without_crc
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_without_crc.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e1.hpp"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=e2e_without_crc.dbc:2:1: message 'Protected': E2EDataId 42 needs the E2E signal 'Protected_CRC'"
+                 -P ${_run})
+add_test(NAME dbc.dbcgen_rejects_misplaced_e2e_crc
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_crc_misplaced.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e2.hpp"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=e2e_crc_misplaced.dbc:3:2: signal 'Protected_CRC': the E2E layer reads it as 8 unsigned bits at byte 0, bit 0"
+                 -P ${_run})

@@ -249,6 +249,82 @@ void round_trip_every_message() {
   });
 }
 
+// E2E layout and the estimator-input map, as generated: the E2E descriptors are the messages'
+// CRC / counter signals of the DBC, the roles follow the cycle times, and to_input applies the
+// qualifiers and SI conversions that the ECU used to hand-code.
+TEST(GeneratedDbc, E2eConstantsComeFromTheDbc) {
+  const dbc::Database& db = project_dbc();
+  std::size_t protected_messages = 0;
+  bus::for_each_message([&](auto m) {
+    using M = decltype(m);
+    const dbc::Message* msg = db.find_message(M::kId, M::kExtended);
+    ASSERT_NE(msg, nullptr) << M::kName;
+    EXPECT_EQ(M::kE2eProtected, db.message_number(*msg, "E2EDataId", 0.0) != 0.0) << M::kName;
+    if constexpr (M::kE2eProtected) {
+      ++protected_messages;
+      EXPECT_EQ(std::string(M::kE2eCrcSignal), std::string(M::kName) + "_CRC");
+      EXPECT_EQ(std::string(M::kE2eCounterSignal), std::string(M::kName) + "_AliveCounter");
+      const dbc::Signal* crc = msg->find_signal(M::kE2eCrcSignal);
+      const dbc::Signal* ctr = msg->find_signal(M::kE2eCounterSignal);
+      ASSERT_NE(crc, nullptr);
+      ASSERT_NE(ctr, nullptr);
+      EXPECT_EQ(M::kE2eCrc.layout.start_bit, crc->start_bit);
+      EXPECT_EQ(M::kE2eCounter.layout.start_bit, ctr->start_bit);
+      EXPECT_EQ(M::kE2eCounter.layout.length, 4U);
+    }
+  });
+  EXPECT_EQ(protected_messages, 5U);
+}
+
+TEST(GeneratedDbc, InputMapRolesAndConversions) {
+  static_assert(bus::EscYawRate::kInputRole == bus::InputRole::kTrigger);
+  static_assert(bus::EscLateralAccel::kInputRole == bus::InputRole::kCycleWitness);
+  static_assert(bus::SasSteeringAngle::kInputRole == bus::InputRole::kCycleWitness);
+  static_assert(bus::EscVehicleSpeed::kInputRole == bus::InputRole::kPlain);  // 20 ms
+  std::size_t inputs = 0;
+  bus::for_each_input_message([&](auto m) {
+    EXPECT_EQ(static_cast<std::size_t>(decltype(m)::kInput), inputs) << decltype(m)::kName;
+    ++inputs;
+  });
+  EXPECT_EQ(inputs, bus::kEstimatorInputCount);
+
+  double si = -1.0;
+  bus::EscYawRate::Values<double> y;
+  y.yaw_rate_degps = 180.0;
+  ASSERT_TRUE(bus::EscYawRate::to_input(y, 1.0, &si));
+  EXPECT_DOUBLE_EQ(si, 3.14159265358979323846);
+  y.yaw_rate_qualifier = 1U;  // sensor not OK
+  EXPECT_FALSE(bus::EscYawRate::to_input(y, 1.0, &si));
+  y.yaw_rate_qualifier = 0U;
+  y.yaw_rate_status = hal::SignalStatus::kInvalid;
+  EXPECT_FALSE(bus::EscYawRate::to_input(y, 1.0, &si));
+
+  bus::SasSteeringAngle::Values<double> st;
+  st.steering_angle_deg = 90.0;
+  st.steering_angle_calibrated = true;
+  ASSERT_TRUE(bus::SasSteeringAngle::to_input(st, 15.0, &si));
+  EXPECT_DOUBLE_EQ(si, 3.14159265358979323846 / 2.0 / 15.0);  // road-wheel angle
+  st.steering_angle_calibrated = false;
+  EXPECT_FALSE(bus::SasSteeringAngle::to_input(st, 15.0, &si));
+
+  bus::EscVehicleSpeed::Values<double> sp;
+  sp.vehicle_speed_kph = 36.0;
+  sp.vehicle_direction = 1U;  // forward
+  ASSERT_TRUE(bus::EscVehicleSpeed::to_input(sp, 1.0, &si));
+  EXPECT_DOUBLE_EQ(si, 10.0);
+  sp.vehicle_direction = 2U;  // reverse: outside the model, fused as standstill
+  ASSERT_TRUE(bus::EscVehicleSpeed::to_input(sp, 1.0, &si));
+  EXPECT_EQ(si, 0.0);
+  sp.vehicle_direction = 3U;  // invalid
+  EXPECT_FALSE(bus::EscVehicleSpeed::to_input(sp, 1.0, &si));
+
+  bus::EscLateralAccel::Values<float> a;
+  a.lateral_accel_mps2 = 4.5F;
+  float sif = 0.0F;
+  ASSERT_TRUE(bus::EscLateralAccel::to_input(a, 1.0F, &sif));
+  EXPECT_EQ(sif, 4.5F);
+}
+
 TEST(GeneratedDbc, EveryMessageRoundTripsDouble) {
   round_trip_every_message<double>();
 }

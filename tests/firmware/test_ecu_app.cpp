@@ -4,6 +4,8 @@
 // DBC promises.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <vector>
 
@@ -12,6 +14,7 @@
 #include "host/metrics.hpp"
 #include "host/run_estimators.hpp"
 #include "sideslip/dbc/sideslip_dbc.hpp"
+#include "sideslip/firmware/ecu_app.hpp"
 #include "sideslip/hal/e2e.hpp"
 
 namespace {
@@ -96,6 +99,55 @@ TEST(Convert, EveryMessageAtItsCycleAndPhaseWithValidE2e) {
   }
 }
 
+// Every E2E verdict that rejects a frame lands in its own counter: a timeout or a bad E2E
+// configuration is not "initializing" (the verdicts of hal/e2e.hpp, one by one).
+TEST(EcuApp, EachE2eRejectionHasItsOwnCounter) {
+  using sideslip::firmware::EcuCounters;
+  using sideslip::hal::E2eStatus;
+  struct Case {
+    E2eStatus status;
+    std::uint32_t EcuCounters::*counter;
+  };
+  const Case cases[] = {
+      {E2eStatus::crc_error, &EcuCounters::rejected_crc},
+      {E2eStatus::counter_repeated, &EcuCounters::rejected_counter_repeated},
+      {E2eStatus::counter_jump, &EcuCounters::rejected_counter_jump},
+      {E2eStatus::wrong_length, &EcuCounters::rejected_length},
+      {E2eStatus::initializing, &EcuCounters::rejected_initializing},
+      {E2eStatus::timeout, &EcuCounters::rejected_timeout},
+      {E2eStatus::config_error, &EcuCounters::rejected_e2e_config},
+  };
+  const auto total = [](const EcuCounters& c) {
+    return c.rejected_crc + c.rejected_counter_repeated + c.rejected_counter_jump +
+           c.rejected_length + c.rejected_initializing + c.rejected_timeout + c.rejected_e2e_config;
+  };
+  for (const Case& k : cases) {
+    EcuCounters c;
+    EXPECT_TRUE(sideslip::firmware::count_e2e_rejection(k.status, &c));
+    EXPECT_EQ(c.*k.counter, 1U) << static_cast<int>(k.status);
+    EXPECT_EQ(total(c), 1U) << static_cast<int>(k.status);
+  }
+  EcuCounters c;
+  EXPECT_FALSE(sideslip::firmware::count_e2e_rejection(E2eStatus::ok, &c));
+  EXPECT_EQ(total(c), 0U);
+}
+
+// An E2E configuration the receivers would refuse is refused by configure() (before, every frame
+// came back config_error and was counted as "initializing").
+TEST(EcuApp, ConfigureRefusesAnInvalidE2eConfiguration) {
+  sideslip::firmware::EcuConfig<double> cfg;
+  cfg.estimator = ferrari().estimator;
+  sideslip::firmware::EcuApplication<double, 5> app;
+  ASSERT_EQ(app.configure(cfg), sideslip::core::kStatusOk);
+  for (const auto bad : {0, 1, 2}) {
+    auto b = cfg;
+    if (bad == 0) b.e2e_max_delta_counter = 0;
+    if (bad == 1) b.e2e_min_ok_frames = 0;
+    if (bad == 2) b.e2e_timeout_cycles = 0;
+    EXPECT_EQ(app.configure(b), sideslip::core::kStatusInvalidConfig) << bad;
+  }
+}
+
 TEST(EcuApp, BadCrcAndStuckCounterFramesAreRejectedAndCountedEstimateUnaffected) {
   const auto clean = sideslip::host::convert_to_frames(synthetic_dataset(600), ferrari());
   std::vector<LogFrame> faulty;
@@ -163,40 +215,86 @@ TEST(EcuApp, SilentYawRateTurnsDegradedWithinStalenessLimitAndRecovers) {
   EXPECT_LE(first_valid_after - t_resume, 50'000);  // E2E re-validation: 3 frames
 }
 
+// The CAN path against the text path, per sample, in two parts whose bounds come from the
+// DBC layout: (1) every input the ECU assembled from the frames is the text drive's value within
+// half a raw step of its signal (factor in bus units, converted to SI; the 20 ms speed message
+// holds its value for two cycles); (2) the ECU's estimate equals the host estimator run on those
+// assembled inputs (the same code in double: bit for bit). So the two paths differ only by the
+// bus's quantisation of the inputs, sample by sample.
 TEST(EcuApp, CanPathMatchesTextPathOnTheStanfordLap) {
   SIDESLIP_REQUIRE_STANFORD();
+  namespace bus = sideslip::bus;
   const Dataset d = sideslip::host::load_dataset(sideslip::test::stanford_dir());
   const VehicleFile v = ferrari();
   const auto frames = sideslip::host::convert_to_frames(d, v);
+  const double ratio = v.estimator.vehicle.steering_ratio;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  // Half a raw step in SI, with a relative 1e-12 for the unit conversions.
+  const auto half_lsb = [](double step_si, double value) {
+    return 0.5 * step_si + 1e-12 * std::abs(value);
+  };
+  const double yaw_step = bus::EscYawRate::kYawRate.factor * kDeg;    // rad/s
+  const double ay_step = bus::EscLateralAccel::kLateralAccel.factor;  // m/s^2
+  const double steer_step = bus::SasSteeringAngle::kSteeringAngle.factor * kDeg / ratio;
+  const double speed_step = bus::EscVehicleSpeed::kVehicleSpeed.factor / 3.6;  // m/s
+  const auto speed_every = static_cast<std::size_t>(
+      std::llround(bus::EscVehicleSpeed::kCycleTimeMs * 1e-3 / v.estimator.sample_period_s));
+  ASSERT_GE(speed_every, 1U);
   for (const auto mode :
        {sideslip::core::PriorMode::kPaper, sideslip::core::PriorMode::kMarginal}) {
-    sideslip::host::RunOptions text;
-    text.prior_mode = mode;
-    const auto text_rows = sideslip::host::run_estimator(v, d.samples<double>(), text);
     sideslip::host::EcuRunOptions can;
     can.prior_mode = mode;
     const auto r = sideslip::host::run_ecu_offline(v, frames, can, 0);
+    ASSERT_EQ(r.samples.size(), r.rows.size());
     const auto match = sideslip::host::match_rows_to_dataset(r.rows, d);
-    std::vector<double> bt;
-    std::vector<double> bc;
-    std::vector<double> truth;
     std::size_t missing = 0;
+    std::size_t compared = 0;
     for (std::size_t k = 0; k < d.size(); ++k) {
       if (match[k] < 0) {
         ++missing;
         continue;
       }
-      bt.push_back(text_rows[k].beta_rad);
-      bc.push_back(r.rows[static_cast<std::size_t>(match[k])].estimate.beta_rad);
-      truth.push_back(d.beta_true_rad[k]);
+      const auto& in = r.samples[static_cast<std::size_t>(match[k])];
+      if (r.rows[static_cast<std::size_t>(match[k])].stale_mask != 0U) continue;  // start-up
+      const std::size_t ks = k - k % speed_every;
+      ASSERT_LE(std::abs(in.yaw_rate_radps - d.yaw_rate_radps[k]),
+                half_lsb(yaw_step, d.yaw_rate_radps[k]))
+          << "sample " << k;
+      ASSERT_LE(std::abs(in.lateral_accel_mps2 - d.lateral_accel_mps2[k]),
+                half_lsb(ay_step, d.lateral_accel_mps2[k]))
+          << "sample " << k;
+      ASSERT_LE(std::abs(in.steering_angle_rad - d.steering_angle_rad[k]),
+                half_lsb(steer_step, d.steering_angle_rad[k]))
+          << "sample " << k;
+      ASSERT_LE(std::abs(in.speed_mps - d.speed_mps[ks]), half_lsb(speed_step, d.speed_mps[ks]))
+          << "sample " << k;
+      ++compared;
     }
     EXPECT_LE(missing, 3U);  // E2E start-up: the first frames validate the counters
-    const double rmse_text = 57.29577951308232 * sideslip::host::rms_error(bt, truth, 0, bt.size());
-    const double rmse_can = 57.29577951308232 * sideslip::host::rms_error(bc, truth, 0, bc.size());
-    EXPECT_LE(std::abs(rmse_text - rmse_can), 0.01);
+    EXPECT_GE(compared + 10U, d.size());
+
+    sideslip::host::RunOptions text;
+    text.prior_mode = mode;
+    text.lag = can.lag;
+    const auto on_bus_inputs = sideslip::host::run_estimator(v, r.samples, text);
+    ASSERT_EQ(on_bus_inputs.size(), r.rows.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < r.rows.size(); ++i) {
+      ASSERT_EQ(r.rows[i].estimate.beta_rad, on_bus_inputs[i].beta_rad) << "step " << i;
+      ASSERT_EQ(r.rows[i].estimate.beta_sigma_rad, on_bus_inputs[i].beta_sigma_rad) << "step " << i;
+    }
+    // For the record: how far the bus quantisation moves the estimate from the text path's.
+    const auto text_rows = sideslip::host::run_estimator(v, d.samples<double>(), text);
+    for (std::size_t k = 0; k < d.size(); ++k) {
+      if (match[k] >= 0) {
+        worst =
+            std::max(worst, std::abs(text_rows[k].beta_rad -
+                                     r.rows[static_cast<std::size_t>(match[k])].estimate.beta_rad));
+      }
+    }
     RecordProperty(
-        mode == sideslip::core::PriorMode::kPaper ? "paper_diff_deg" : "marginal_diff_deg",
-        std::to_string(rmse_can - rmse_text));
+        mode == sideslip::core::PriorMode::kPaper ? "paper_max_diff_deg" : "marginal_max_diff_deg",
+        std::to_string(worst / kDeg));
   }
 }
 

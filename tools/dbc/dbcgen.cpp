@@ -9,6 +9,15 @@
 // the layout, factor/offset, [min|max] and the reserved invalid raw value GenSigInvalidValue
 // (signal attribute; a signal without it has no invalid value). Not supported (error):
 // multiplexed signals, float/double signals, CAN FD lengths that no frame can have.
+//
+// Two tables below extend the DBC with what the ECU needs and a DBC cannot say, and the generator
+// emits both as code (so the firmware holds no per-message literals):
+//   kE2eSignals  the E2E layout convention: a message with a non-zero E2EDataId carries its CRC
+//                and alive counter in the signals named <Message>_<suffix> at the fixed places of
+//                hal/e2e.hpp (checked; an error names the signal)
+//   kInputMap    which signal feeds which estimator input, its conversion to SI, when a frame's
+//                value must not be used (qualifier signals), and the message's role in the
+//                10 ms cycle. One row per input; a new input or message is one more row.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -32,6 +41,66 @@ struct GenError {
   sideslip::dbc::Location location;
   std::string message;
 };
+
+// ---- E2E convention ------------------------------------------------------------------------
+struct E2eSignalRule {
+  const char* role;    // generated constant: kE2e<role>
+  const char* suffix;  // signal name = <Message>_<suffix>
+  std::uint32_t byte;  // hal/e2e.hpp layout: byte and bits the E2E layer reads
+  std::uint32_t lsb;   // lowest bit in that byte
+  std::uint32_t length;
+};
+constexpr E2eSignalRule kE2eSignals[] = {
+    {"Crc", "CRC", 0U, 0U, 8U},               // kE2eCrcByte: CRC-8 SAE J1850
+    {"Counter", "AliveCounter", 1U, 0U, 4U},  // low nibble of byte 1
+};
+
+// ---- Estimator input map --------------------------------------------------------------------
+// A condition on one signal of the message, as C++ on its decoded field ({} = the field).
+struct FieldCondition {
+  const char* signal;
+  const char* expression;
+};
+enum class InputRole { kTrigger, kCycleWitness, kPlain };
+struct InputMapRow {
+  const char* input;    // EstimatorInput enumerator (firmware/sample_assembler.hpp InputSignal
+                        // order: the rows are in that order)
+  const char* message;  // DBC message name
+  const char* signal;   // DBC signal with the value
+  const char* to_si;    // C++ giving the SI value: {value} = the signal's field, {ratio} = the
+                        // steering ratio, {signal:Name} = the field of another signal Name
+  std::vector<FieldCondition> reject;  // the value is not used when any holds (or status != ok)
+  bool trigger;  // the cycle's last message: its accepted frame triggers the estimator step
+};
+// Other inputs with the trigger's cycle time are cycle witnesses (a second frame of one since
+// the last step proves that the trigger was missed); the rest are plain (e.g. the 20 ms speed).
+const std::vector<InputMapRow>& input_map() {
+  static const std::vector<InputMapRow> rows = {
+      {"kYawRate",
+       "ESC_YawRate",
+       "YawRate",
+       "hal::degps_to_radps({value})",
+       {{"YawRateQualifier", "{} != 0U"}},
+       true},
+      {"kLateralAccel", "ESC_LateralAccel", "LateralAccel", "{value}", {}, false},
+      // Hand-wheel angle -> road-wheel angle through the steering ratio.
+      {"kSteeringAngle",
+       "SAS_SteeringAngle",
+       "SteeringAngle",
+       "hal::deg_to_rad({value}) / {ratio}",
+       {{"SteeringAngleCalibrated", "!{}"}},
+       false},
+      // Reverse driving is outside the model: treated as not fusable (speed 0); direction
+      // "Invalid" rejects the frame.
+      {"kSpeed",
+       "ESC_VehicleSpeed",
+       "VehicleSpeed",
+       "{signal:VehicleDirection} == 2U ? Scalar(0) : hal::kph_to_mps({value})",
+       {{"VehicleDirection", "{} == 3U"}},
+       false},
+  };
+  return rows;
+}
 
 bool is_upper(char c) {
   return c >= 'A' && c <= 'Z';
@@ -212,6 +281,152 @@ std::uint32_t whole_attribute(const Database& db, const Message& m, const char* 
   return static_cast<std::uint32_t>(v);
 }
 
+const SignalGen* find_gen(const std::vector<SignalGen>& sigs, const std::string& name) {
+  for (const SignalGen& g : sigs) {
+    if (g.signal->name == name) return &g;
+  }
+  return nullptr;
+}
+
+// Byte and lowest bit of a signal inside one byte, or false when it spans bytes.
+bool byte_position(const Signal& s, std::uint32_t* byte, std::uint32_t* lsb) {
+  const std::uint32_t in_byte = s.start_bit % 8U;
+  *byte = s.start_bit / 8U;
+  if (s.byte_order == sideslip::dbc::ByteOrder::kLittleEndian) {
+    *lsb = in_byte;  // Intel: the start bit is the LSB
+    return in_byte + s.length <= 8U;
+  }
+  if (in_byte + 1U < s.length) return false;  // Motorola: the start bit is the MSB
+  *lsb = in_byte + 1U - s.length;
+  return true;
+}
+
+// E2E constants: the CRC and counter descriptors the E2E layer uses (hal/e2e.hpp).
+void emit_e2e(const Message& m, std::uint32_t data_id, const std::vector<SignalGen>& sigs,
+              std::string* out) {
+  std::string& o = *out;
+  o += fmt::format("  static constexpr bool kE2eProtected = {};  // E2EDataId {}\n", data_id != 0U,
+                   data_id != 0U ? "set" : "0: not protected");
+  if (data_id == 0U) return;
+  for (const E2eSignalRule& rule : kE2eSignals) {
+    const std::string name = m.name + "_" + rule.suffix;
+    const SignalGen* g = find_gen(sigs, name);
+    if (g == nullptr) {
+      throw GenError{m.location, fmt::format("message '{}': E2EDataId {} needs the E2E signal "
+                                             "'{}' (byte {}, bits {}..{})",
+                                             m.name, data_id, name, rule.byte, rule.lsb,
+                                             rule.lsb + rule.length - 1U)};
+    }
+    std::uint32_t byte = 0;
+    std::uint32_t lsb = 0;
+    if (g->signal->length != rule.length || g->signal->is_signed ||
+        !byte_position(*g->signal, &byte, &lsb) || byte != rule.byte || lsb != rule.lsb) {
+      throw GenError{g->signal->location,
+                     fmt::format("signal '{}': the E2E layer reads it as {} unsigned bits at byte "
+                                 "{}, bit {} (hal/e2e.hpp)",
+                                 name, rule.length, rule.byte, rule.lsb)};
+    }
+    o += fmt::format("  static constexpr const char* kE2e{}Signal = \"{}\";\n", rule.role, name);
+    o += fmt::format("  static constexpr const hal::SignalDescriptor& kE2e{} = {};\n", rule.role,
+                     g->descriptor);
+  }
+}
+
+const InputMapRow* input_row(const Message& m) {
+  for (const InputMapRow& row : input_map()) {
+    if (m.name == row.message) return &row;
+  }
+  return nullptr;
+}
+
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at)) {
+    text.replace(at, from.size(), to);
+    at += to.size();
+  }
+  return text;
+}
+
+const InputMapRow& trigger_row(const Database& db) {
+  const InputMapRow* trigger = nullptr;
+  for (const InputMapRow& row : input_map()) {
+    if (row.trigger) trigger = &row;
+  }
+  if (trigger == nullptr) {
+    throw GenError{{}, "input map: no trigger message"};
+  }
+  bool found = false;
+  for (const Message& m : db.messages) found = found || m.name == trigger->message;
+  if (!found) {
+    throw GenError{
+        {}, fmt::format("input map: trigger message '{}' is not in the DBC", trigger->message)};
+  }
+  return *trigger;
+}
+
+// The estimator input of an input message: role, and the SI value of a decoded frame.
+void emit_input(const Database& db, const Message& m, const std::vector<SignalGen>& sigs,
+                std::string* out) {
+  const InputMapRow* row = input_row(m);
+  if (row == nullptr) return;
+  const SignalGen* value = find_gen(sigs, row->signal);
+  if (value == nullptr || value->type != "Scalar") {
+    throw GenError{m.location, fmt::format("input map: message '{}' has no scaled signal '{}' "
+                                           "for input {}",
+                                           m.name, row->signal, row->input)};
+  }
+  const InputMapRow& trigger = trigger_row(db);
+  std::string role = "kPlain";
+  if (row->trigger) {
+    role = "kTrigger";
+  } else {
+    for (const Message& t : db.messages) {
+      if (t.name == trigger.message &&
+          whole_attribute(db, t, "GenMsgCycleTime") == whole_attribute(db, m, "GenMsgCycleTime")) {
+        role = "kCycleWitness";
+      }
+    }
+  }
+  std::string reject = fmt::format("v.{}_status != hal::SignalStatus::kOk", value->base);
+  for (const FieldCondition& c : row->reject) {
+    const SignalGen* g = find_gen(sigs, c.signal);
+    if (g == nullptr) {
+      throw GenError{m.location,
+                     fmt::format("input map: message '{}' has no signal '{}'", m.name, c.signal)};
+    }
+    reject += " || " + replace_all(c.expression, "{}", "v." + g->field);
+  }
+  std::string si = replace_all(row->to_si, "{value}", "v." + value->field);
+  const bool uses_ratio = si.find("{ratio}") != std::string::npos;
+  si = replace_all(si, "{ratio}", "steering_ratio");
+  for (std::size_t at = si.find("{signal:"); at != std::string::npos; at = si.find("{signal:")) {
+    const std::size_t end = si.find('}', at);
+    const std::string name = si.substr(at + 8, end - at - 8);
+    const SignalGen* g = find_gen(sigs, name);
+    if (g == nullptr) {
+      throw GenError{m.location,
+                     fmt::format("input map: message '{}' has no signal '{}'", m.name, name)};
+    }
+    si.replace(at, end - at + 1, "v." + g->field);
+  }
+  std::string& o = *out;
+  o +=
+      fmt::format("\n  // Estimator input (sideslip-dbcgen input map): {} -> EstimatorInput::{}.\n",
+                  row->signal, row->input);
+  o += fmt::format("  static constexpr EstimatorInput kInput = EstimatorInput::{};\n", row->input);
+  o += fmt::format("  static constexpr InputRole kInputRole = InputRole::{};\n", role);
+  o += "  // The SI value for the estimator in *si, or false when this frame's value must not be "
+       "used.\n";
+  o += "  template <typename Scalar>\n";
+  o += fmt::format(
+      "  static constexpr bool to_input(const Values<Scalar>& v, Scalar {}, Scalar* "
+      "si) {{\n",
+      uses_ratio ? "steering_ratio" : "/*steering_ratio*/");
+  o += fmt::format("    if ({}) return false;\n", reject);
+  o += fmt::format("    *si = {};\n", si);
+  o += "    return true;\n  }\n";
+}
+
 void emit_message(const Database& db, const Message& m, std::string* out) {
   const std::vector<SignalGen> sigs = plan_signals(m);
   const std::string type = pascal(m.name);
@@ -230,8 +445,8 @@ void emit_message(const Database& db, const Message& m, std::string* out) {
   o += fmt::format("  static constexpr std::uint32_t kDlc = {}U;\n", m.dlc);
   o += fmt::format("  static constexpr std::uint32_t kCycleTimeMs = {}U;\n",
                    whole_attribute(db, m, "GenMsgCycleTime"));
-  o += fmt::format("  static constexpr std::uint32_t kE2eDataId = 0x{:04X}U;\n",
-                   whole_attribute(db, m, "E2EDataId"));
+  const std::uint32_t data_id = whole_attribute(db, m, "E2EDataId");
+  o += fmt::format("  static constexpr std::uint32_t kE2eDataId = 0x{:04X}U;\n", data_id);
   o += "\n";
   for (const SignalGen& g : sigs) {
     const Signal& s = *g.signal;
@@ -251,6 +466,7 @@ void emit_message(const Database& db, const Message& m, std::string* out) {
     for (std::size_t i = 0; i < sigs.size(); ++i) o += (i == 0 ? "" : ", ") + sigs[i].descriptor;
     o += "};\n";
   }
+  emit_e2e(m, data_id, sigs, &o);
   o += "\n  // Physical values in bus units; each signal has a status (see hal::SignalStatus).\n";
   o += "  template <typename Scalar>\n  struct Values {\n";
   for (const SignalGen& g : sigs) {
@@ -294,7 +510,9 @@ void emit_message(const Database& db, const Message& m, std::string* out) {
         integral ? "encode_integer" : "encode_signal", g.descriptor, g.field, g.base);
   }
   o += "    if (status == hal::EncodeStatus::kRejected) return status;\n";
-  o += "    *frame = f;\n    return status;\n  }\n};\n";
+  o += "    *frame = f;\n    return status;\n  }\n";
+  emit_input(db, m, sigs, &o);
+  o += "};\n";
 }
 
 std::string generate(const Database& db, const std::string& source_name, const std::string& ns) {
@@ -315,6 +533,9 @@ std::string generate(const Database& db, const std::string& source_name, const s
 //   M::decode<Scalar>(const hal::CanFrame&, M::Values<Scalar>*) -> hal::DecodeStatus
 //   M::encode<Scalar>(const M::Values<Scalar>&, hal::CanFrame*) -> hal::EncodeStatus
 //   for_each_message(f)      calls f(M{}) for every message, in DBC order
+//   M::kE2eProtected, kE2eCrc, kE2eCounter (+ kE2e*Signal names)  E2E layout (hal/e2e.hpp)
+//   M::kInput, kInputRole, to_input(values, steering_ratio, &si)   estimator input of M
+//   for_each_input_message(f) calls f(M{}) for every input message, in EstimatorInput order
 // CRC and alive counter are plain fields here: the E2E layer computes/checks them on the frame.
 // SI conversion for the estimator: sideslip/hal/bus_units.hpp (degps_to_radps, kph_to_mps, ...).
 // clang-format off
@@ -323,16 +544,48 @@ std::string generate(const Database& db, const std::string& source_name, const s
 #include <cstddef>
 #include <cstdint>
 
+#include "sideslip/hal/bus_units.hpp"
 #include "sideslip/hal/can_frame.hpp"
 #include "sideslip/hal/signal_codec.hpp"
 
 )";
   o += fmt::format("namespace {} {{\n", ns);
+  o += "\n// Estimator inputs, in the order of firmware/sample_assembler.hpp's InputSignal.\n";
+  o += "enum class EstimatorInput : std::uint8_t {\n";
+  for (std::size_t i = 0; i < input_map().size(); ++i) {
+    o += fmt::format("  {} = {},\n", input_map()[i].input, i);
+  }
+  o += "};\n";
+  o += fmt::format("constexpr std::size_t kEstimatorInputCount = {}U;\n", input_map().size());
+  o += "// kTrigger: its accepted frame ends the cycle (estimator step). kCycleWitness: same cycle "
+       "time;\n// a second frame since the last step proves the trigger was missed. kPlain: "
+       "neither.\n";
+  o += "enum class InputRole : std::uint8_t { kTrigger, kCycleWitness, kPlain };\n";
   for (const Message& m : db.messages) emit_message(db, m, &o);
   o += fmt::format("\nconstexpr std::size_t kMessageCount = {}U;\n\n", db.messages.size());
   o += "template <typename F>\nconstexpr void for_each_message(F&& f) {\n";
   for (const Message& m : db.messages) o += fmt::format("  f({}{{}});\n", pascal(m.name));
   if (db.messages.empty()) o += "  (void)f;\n";
+  o += "}\n\n";
+  o += "// Calls f(M{}) for every message that feeds an estimator input, in input order.\n";
+  o += "template <typename F>\nconstexpr void for_each_input_message(F&& f) {\n";
+  // A DBC without any input message (another bus) gets none; one with some must have all.
+  std::size_t present = 0;
+  for (const InputMapRow& row : input_map()) {
+    for (const Message& m : db.messages) present += m.name == row.message ? 1U : 0U;
+  }
+  for (const InputMapRow& row : input_map()) {
+    if (present == 0U) break;
+    bool found = false;
+    for (const Message& m : db.messages) found = found || m.name == row.message;
+    if (!found) {
+      throw GenError{{},
+                     fmt::format("input map: message '{}' (input {}) is not in the DBC",
+                                 row.message, row.input)};
+    }
+    o += fmt::format("  f({}{{}});\n", pascal(row.message));
+  }
+  if (present == 0U) o += "  (void)f;\n";
   o += "}\n\n";
   o += fmt::format("}}  // namespace {}\n", ns);
   return o;

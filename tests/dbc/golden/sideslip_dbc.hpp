@@ -13,6 +13,9 @@
 //   M::decode<Scalar>(const hal::CanFrame&, M::Values<Scalar>*) -> hal::DecodeStatus
 //   M::encode<Scalar>(const M::Values<Scalar>&, hal::CanFrame*) -> hal::EncodeStatus
 //   for_each_message(f)      calls f(M{}) for every message, in DBC order
+//   M::kE2eProtected, kE2eCrc, kE2eCounter (+ kE2e*Signal names)  E2E layout (hal/e2e.hpp)
+//   M::kInput, kInputRole, to_input(values, steering_ratio, &si)   estimator input of M
+//   for_each_input_message(f) calls f(M{}) for every input message, in EstimatorInput order
 // CRC and alive counter are plain fields here: the E2E layer computes/checks them on the frame.
 // SI conversion for the estimator: sideslip/hal/bus_units.hpp (degps_to_radps, kph_to_mps, ...).
 // clang-format off
@@ -21,10 +24,23 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "sideslip/hal/bus_units.hpp"
 #include "sideslip/hal/can_frame.hpp"
 #include "sideslip/hal/signal_codec.hpp"
 
 namespace sideslip::bus {
+
+// Estimator inputs, in the order of firmware/sample_assembler.hpp's InputSignal.
+enum class EstimatorInput : std::uint8_t {
+  kYawRate = 0,
+  kLateralAccel = 1,
+  kSteeringAngle = 2,
+  kSpeed = 3,
+};
+constexpr std::size_t kEstimatorInputCount = 4U;
+// kTrigger: its accepted frame ends the cycle (estimator step). kCycleWitness: same cycle time;
+// a second frame since the last step proves the trigger was missed. kPlain: neither.
+enum class InputRole : std::uint8_t { kTrigger, kCycleWitness, kPlain };
 
 // ESC_YawRate (0x130), sent by ESC. Yaw rate from the ESC sensor cluster.
 struct EscYawRate {
@@ -41,6 +57,11 @@ struct EscYawRate {
   static constexpr hal::SignalDescriptor kYawRate = hal::make_signal("YawRate", {16U, 16U, hal::ByteOrder::kLittleEndian, true}, 0.01, 0.0, -327.67, 327.67, true, -32768LL);
   static constexpr std::size_t kSignalCount = 4U;
   static constexpr hal::SignalDescriptor kSignals[kSignalCount] = {kCrc, kAliveCounter, kYawRateQualifier, kYawRate};
+  static constexpr bool kE2eProtected = true;  // E2EDataId set
+  static constexpr const char* kE2eCrcSignal = "ESC_YawRate_CRC";
+  static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
+  static constexpr const char* kE2eCounterSignal = "ESC_YawRate_AliveCounter";
+  static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -90,6 +111,17 @@ struct EscYawRate {
     *frame = f;
     return status;
   }
+
+  // Estimator input (sideslip-dbcgen input map): YawRate -> EstimatorInput::kYawRate.
+  static constexpr EstimatorInput kInput = EstimatorInput::kYawRate;
+  static constexpr InputRole kInputRole = InputRole::kTrigger;
+  // The SI value for the estimator in *si, or false when this frame's value must not be used.
+  template <typename Scalar>
+  static constexpr bool to_input(const Values<Scalar>& v, Scalar /*steering_ratio*/, Scalar* si) {
+    if (v.yaw_rate_status != hal::SignalStatus::kOk || v.yaw_rate_qualifier != 0U) return false;
+    *si = hal::degps_to_radps(v.yaw_rate_degps);
+    return true;
+  }
 };
 
 // ESC_LateralAccel (0x131), sent by ESC. Lateral and longitudinal acceleration from the ESC sensor cluster.
@@ -107,6 +139,11 @@ struct EscLateralAccel {
   static constexpr hal::SignalDescriptor kLongitudinalAccel = hal::make_signal("LongitudinalAccel", {39U, 16U, hal::ByteOrder::kBigEndian, true}, 0.01, 0.0, -50.0, 50.0, true, -32768LL);
   static constexpr std::size_t kSignalCount = 4U;
   static constexpr hal::SignalDescriptor kSignals[kSignalCount] = {kCrc, kAliveCounter, kLateralAccel, kLongitudinalAccel};
+  static constexpr bool kE2eProtected = true;  // E2EDataId set
+  static constexpr const char* kE2eCrcSignal = "ESC_LateralAccel_CRC";
+  static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
+  static constexpr const char* kE2eCounterSignal = "ESC_LateralAccel_AliveCounter";
+  static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -156,6 +193,17 @@ struct EscLateralAccel {
     *frame = f;
     return status;
   }
+
+  // Estimator input (sideslip-dbcgen input map): LateralAccel -> EstimatorInput::kLateralAccel.
+  static constexpr EstimatorInput kInput = EstimatorInput::kLateralAccel;
+  static constexpr InputRole kInputRole = InputRole::kCycleWitness;
+  // The SI value for the estimator in *si, or false when this frame's value must not be used.
+  template <typename Scalar>
+  static constexpr bool to_input(const Values<Scalar>& v, Scalar /*steering_ratio*/, Scalar* si) {
+    if (v.lateral_accel_status != hal::SignalStatus::kOk) return false;
+    *si = v.lateral_accel_mps2;
+    return true;
+  }
 };
 
 // SAS_SteeringAngle (0xC2), sent by SAS. Hand-wheel angle from the steering-angle sensor.
@@ -174,6 +222,11 @@ struct SasSteeringAngle {
   static constexpr hal::SignalDescriptor kSteeringAngleSpeed = hal::make_signal("SteeringAngleSpeed", {32U, 8U, hal::ByteOrder::kLittleEndian, false}, 4.0, 0.0, 0.0, 1016.0, true, 255LL);
   static constexpr std::size_t kSignalCount = 5U;
   static constexpr hal::SignalDescriptor kSignals[kSignalCount] = {kCrc, kAliveCounter, kSteeringAngleCalibrated, kSteeringAngle, kSteeringAngleSpeed};
+  static constexpr bool kE2eProtected = true;  // E2EDataId set
+  static constexpr const char* kE2eCrcSignal = "SAS_SteeringAngle_CRC";
+  static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
+  static constexpr const char* kE2eCounterSignal = "SAS_SteeringAngle_AliveCounter";
+  static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -228,6 +281,17 @@ struct SasSteeringAngle {
     *frame = f;
     return status;
   }
+
+  // Estimator input (sideslip-dbcgen input map): SteeringAngle -> EstimatorInput::kSteeringAngle.
+  static constexpr EstimatorInput kInput = EstimatorInput::kSteeringAngle;
+  static constexpr InputRole kInputRole = InputRole::kCycleWitness;
+  // The SI value for the estimator in *si, or false when this frame's value must not be used.
+  template <typename Scalar>
+  static constexpr bool to_input(const Values<Scalar>& v, Scalar steering_ratio, Scalar* si) {
+    if (v.steering_angle_status != hal::SignalStatus::kOk || !v.steering_angle_calibrated) return false;
+    *si = hal::deg_to_rad(v.steering_angle_deg) / steering_ratio;
+    return true;
+  }
 };
 
 // ESC_VehicleSpeed (0x1A0), sent by ESC. Vehicle reference speed from the ESC.
@@ -245,6 +309,11 @@ struct EscVehicleSpeed {
   static constexpr hal::SignalDescriptor kVehicleSpeed = hal::make_signal("VehicleSpeed", {23U, 16U, hal::ByteOrder::kBigEndian, false}, 0.01, 0.0, 0.0, 300.0, true, 65535LL);
   static constexpr std::size_t kSignalCount = 4U;
   static constexpr hal::SignalDescriptor kSignals[kSignalCount] = {kCrc, kAliveCounter, kVehicleDirection, kVehicleSpeed};
+  static constexpr bool kE2eProtected = true;  // E2EDataId set
+  static constexpr const char* kE2eCrcSignal = "ESC_VehicleSpeed_CRC";
+  static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
+  static constexpr const char* kE2eCounterSignal = "ESC_VehicleSpeed_AliveCounter";
+  static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -294,6 +363,17 @@ struct EscVehicleSpeed {
     *frame = f;
     return status;
   }
+
+  // Estimator input (sideslip-dbcgen input map): VehicleSpeed -> EstimatorInput::kSpeed.
+  static constexpr EstimatorInput kInput = EstimatorInput::kSpeed;
+  static constexpr InputRole kInputRole = InputRole::kPlain;
+  // The SI value for the estimator in *si, or false when this frame's value must not be used.
+  template <typename Scalar>
+  static constexpr bool to_input(const Values<Scalar>& v, Scalar /*steering_ratio*/, Scalar* si) {
+    if (v.vehicle_speed_status != hal::SignalStatus::kOk || v.vehicle_direction == 3U) return false;
+    *si = v.vehicle_direction == 2U ? Scalar(0) : hal::kph_to_mps(v.vehicle_speed_kph);
+    return true;
+  }
 };
 
 // SSE_SideslipEstimate (0x3E0), sent by SSE. Sideslip angle estimate of the SSE.
@@ -319,6 +399,11 @@ struct SseSideslipEstimate {
   static constexpr hal::SignalDescriptor kVehicleSpeedStale = hal::make_signal("VehicleSpeedStale", {63U, 1U, hal::ByteOrder::kLittleEndian, false}, 1.0, 0.0, 0.0, 1.0, false, 0LL);
   static constexpr std::size_t kSignalCount = 12U;
   static constexpr hal::SignalDescriptor kSignals[kSignalCount] = {kCrc, kAliveCounter, kEstimateState, kLowSpeedMode, kWindowRestarted, kSideslipAngle, kEstimatedYawRate, kSideslipAngleSigma, kYawRateStale, kLateralAccelStale, kSteeringAngleStale, kVehicleSpeedStale};
+  static constexpr bool kE2eProtected = true;  // E2EDataId set
+  static constexpr const char* kE2eCrcSignal = "SSE_SideslipEstimate_CRC";
+  static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
+  static constexpr const char* kE2eCounterSignal = "SSE_SideslipEstimate_AliveCounter";
+  static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -419,6 +504,15 @@ constexpr void for_each_message(F&& f) {
   f(SasSteeringAngle{});
   f(EscVehicleSpeed{});
   f(SseSideslipEstimate{});
+}
+
+// Calls f(M{}) for every message that feeds an estimator input, in input order.
+template <typename F>
+constexpr void for_each_input_message(F&& f) {
+  f(EscYawRate{});
+  f(EscLateralAccel{});
+  f(SasSteeringAngle{});
+  f(EscVehicleSpeed{});
 }
 
 }  // namespace sideslip::bus

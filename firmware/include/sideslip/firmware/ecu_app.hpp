@@ -44,6 +44,8 @@ struct EcuCounters {
   std::uint32_t rejected_counter_jump{0};
   std::uint32_t rejected_length{0};        // wrong DLC, remote or error frame
   std::uint32_t rejected_initializing{0};  // good frame while E2E re-validates
+  std::uint32_t rejected_timeout{0};       // E2E reported a timeout for the frame's message
+  std::uint32_t rejected_e2e_config{0};    // the message's E2E configuration is invalid
   std::uint32_t rejected_signal{0};        // invalid value, out of range or sensor qualifier
   std::uint32_t stale_signal_cycles{0};    // sum over cycles of stale input signals
   std::uint32_t timer_steps{0};            // steps taken by the timer (trigger missing)
@@ -72,21 +74,62 @@ struct EcuStep {
   bool by_timer{false};
 };
 
+// Counts one E2E verdict that rejects a frame in its own counter; false for kOk (accepted).
+constexpr bool count_e2e_rejection(hal::E2eStatus status, EcuCounters* c) {
+  switch (status) {
+    case hal::E2eStatus::ok:
+      return false;
+    case hal::E2eStatus::crc_error:
+      ++c->rejected_crc;
+      break;
+    case hal::E2eStatus::counter_repeated:
+      ++c->rejected_counter_repeated;
+      break;
+    case hal::E2eStatus::counter_jump:
+      ++c->rejected_counter_jump;
+      break;
+    case hal::E2eStatus::wrong_length:
+      ++c->rejected_length;
+      break;
+    case hal::E2eStatus::initializing:
+      ++c->rejected_initializing;
+      break;
+    case hal::E2eStatus::timeout:
+      ++c->rejected_timeout;
+      break;
+    case hal::E2eStatus::config_error:
+      ++c->rejected_e2e_config;
+      break;
+  }
+  return true;
+}
+
+// The generated input map (bus::EstimatorInput) and the assembler's signals are one list.
+static_assert(bus::kEstimatorInputCount == kInputSignalCount);
+static_assert(static_cast<int>(bus::EstimatorInput::kYawRate) ==
+              static_cast<int>(InputSignal::kYawRate));
+static_assert(static_cast<int>(bus::EstimatorInput::kLateralAccel) ==
+              static_cast<int>(InputSignal::kLateralAccel));
+static_assert(static_cast<int>(bus::EstimatorInput::kSteeringAngle) ==
+              static_cast<int>(InputSignal::kSteeringAngle));
+static_assert(static_cast<int>(bus::EstimatorInput::kSpeed) ==
+              static_cast<int>(InputSignal::kSpeed));
+
 template <typename Scalar, std::size_t WindowLength = 5>
 class EcuApplication {
  public:
   using Smoother = core::FixedLagSmoother<Scalar, WindowLength>;
 
-  EcuApplication()
-      : yaw_rx_(e2e_config<bus::EscYawRate>(2, 2, 3)),
-        ay_rx_(e2e_config<bus::EscLateralAccel>(2, 2, 3)),
-        steer_rx_(e2e_config<bus::SasSteeringAngle>(2, 2, 3)),
-        speed_rx_(e2e_config<bus::EscVehicleSpeed>(2, 2, 3)),
-        tx_(static_cast<std::uint16_t>(bus::SseSideslipEstimate::kE2eDataId)) {}
+  // Unconfigured (every frame ignored until configure()); the E2E receivers start from the
+  // EcuConfig defaults.
+  EcuApplication() : tx_(static_cast<std::uint16_t>(bus::SseSideslipEstimate::kE2eDataId)) {
+    set_receivers(EcuConfig<Scalar>{});
+  }
 
   // Returns kStatusOk, or kStatusInvalidConfig (smoother().check() names the field).
   core::Status configure(const EcuConfig<Scalar>& cfg) {
-    if (cfg.output_lag >= WindowLength || cfg.cycle_us <= 0 || cfg.silence_timeout_us <= 0) {
+    if (cfg.output_lag >= WindowLength || cfg.cycle_us <= 0 || cfg.silence_timeout_us <= 0 ||
+        !e2e_configs_valid(cfg)) {
       configured_ = false;
       return core::kStatusInvalidConfig;
     }
@@ -95,10 +138,7 @@ class EcuApplication {
     if (!configured_) return s;
     cfg_ = cfg;
     assembler_ = SampleAssembler<Scalar>(cfg.assembler);
-    yaw_rx_ = hal::E2eReceiver(e2e_config<bus::EscYawRate>(cfg));
-    ay_rx_ = hal::E2eReceiver(e2e_config<bus::EscLateralAccel>(cfg));
-    steer_rx_ = hal::E2eReceiver(e2e_config<bus::SasSteeringAngle>(cfg));
-    speed_rx_ = hal::E2eReceiver(e2e_config<bus::EscVehicleSpeed>(cfg));
+    set_receivers(cfg);
     steering_ratio_ = cfg.estimator.vehicle.steering_ratio;
     have_step_ = false;
     cycle_time_us_ = 0;
@@ -114,67 +154,18 @@ class EcuApplication {
       ++counters_.ignored_id;
       return false;
     }
-    if (frame.id == bus::EscYawRate::kId || frame.id == bus::EscLateralAccel::kId ||
-        frame.id == bus::SasSteeringAngle::kId || frame.id == bus::EscVehicleSpeed::kId) {
-      silent_ = false;  // the bus is alive again: frames drive the cycle
-    }
-    switch (frame.id) {
-      case bus::EscYawRate::kId: {
-        bus::EscYawRate::Values<Scalar> v;
-        if (!accept(&yaw_rx_, frame, &v)) return false;
-        if (v.yaw_rate_status != hal::SignalStatus::kOk || v.yaw_rate_qualifier != 0U) {
-          ++counters_.rejected_signal;
-          return false;
-        }
-        assembler_.update(InputSignal::kYawRate, hal::degps_to_radps(v.yaw_rate_degps),
-                          cycle_time_us_);
-        ++counters_.accepted;
-        return run_step(t_us, false, out, step);
+    // The input messages of the generated input map; any other ID is ignored.
+    bool known = false;
+    bool produced = false;
+    bus::for_each_input_message([&](auto message) {
+      using Message = decltype(message);
+      if (!known && frame.id == Message::kId) {
+        known = true;
+        produced = on_input<Message>(frame, t_us, out, step);
       }
-      case bus::EscLateralAccel::kId: {
-        bus::EscLateralAccel::Values<Scalar> v;
-        if (!accept(&ay_rx_, frame, &v)) return false;
-        const bool stepped = step_if_trigger_missed(&seen_lateral_accel_, out, step);
-        if (v.lateral_accel_status != hal::SignalStatus::kOk) {
-          ++counters_.rejected_signal;
-          return stepped;
-        }
-        assembler_.update(InputSignal::kLateralAccel, v.lateral_accel_mps2, cycle_time_us_);
-        ++counters_.accepted;
-        return stepped;
-      }
-      case bus::SasSteeringAngle::kId: {
-        bus::SasSteeringAngle::Values<Scalar> v;
-        if (!accept(&steer_rx_, frame, &v)) return false;
-        const bool stepped = step_if_trigger_missed(&seen_steering_, out, step);
-        if (v.steering_angle_status != hal::SignalStatus::kOk || !v.steering_angle_calibrated) {
-          ++counters_.rejected_signal;
-          return stepped;
-        }
-        // Hand-wheel angle -> road-wheel angle through the steering ratio.
-        assembler_.update(InputSignal::kSteeringAngle,
-                          hal::deg_to_rad(v.steering_angle_deg) / steering_ratio_, cycle_time_us_);
-        ++counters_.accepted;
-        return stepped;
-      }
-      case bus::EscVehicleSpeed::kId: {
-        bus::EscVehicleSpeed::Values<Scalar> v;
-        if (!accept(&speed_rx_, frame, &v)) return false;
-        // Reverse driving is outside the model: treat as not fusable (speed 0).
-        if (v.vehicle_speed_status != hal::SignalStatus::kOk || v.vehicle_direction == 3U) {
-          ++counters_.rejected_signal;
-          return false;
-        }
-        const Scalar u =
-            v.vehicle_direction == 2U ? Scalar(0) : hal::kph_to_mps(v.vehicle_speed_kph);
-        assembler_.update(InputSignal::kSpeed, u, cycle_time_us_);
-        ++counters_.accepted;
-        return false;
-      }
-      default:
-        ++counters_.ignored_id;
-        return false;
-    }
+    });
+    if (!known) ++counters_.ignored_id;
+    return produced;
   }
 
   // Call periodically with the platform clock (same time base as the frames).
@@ -196,54 +187,70 @@ class EcuApplication {
   const EcuCounters& counters() const { return counters_; }
   const Smoother& smoother() const { return smoother_; }
 
-  // E2E receiver diagnostics per input message.
-  const hal::E2eReceiver& yaw_rate_e2e() const { return yaw_rx_; }
-  const hal::E2eReceiver& lateral_accel_e2e() const { return ay_rx_; }
-  const hal::E2eReceiver& steering_e2e() const { return steer_rx_; }
-  const hal::E2eReceiver& speed_e2e() const { return speed_rx_; }
+  // E2E receiver diagnostics of the message that carries an input.
+  const hal::E2eReceiver& e2e(InputSignal input) const { return rx_[index_of(input)]; }
 
  private:
   template <typename Message>
-  static hal::E2eConfig e2e_config(std::uint8_t max_delta, std::uint8_t min_ok,
-                                   std::uint8_t timeout_cycles) {
+  static hal::E2eConfig e2e_config(const EcuConfig<Scalar>& cfg) {
     hal::E2eConfig c;
     c.data_id = static_cast<std::uint16_t>(Message::kE2eDataId);
     c.length = static_cast<std::uint8_t>(Message::kDlc);
-    c.max_delta_counter = max_delta;
-    c.min_ok_frames = min_ok;
-    c.timeout_us = static_cast<std::int64_t>(timeout_cycles) *
+    c.max_delta_counter = cfg.e2e_max_delta_counter;
+    c.min_ok_frames = cfg.e2e_min_ok_frames;
+    c.timeout_us = static_cast<std::int64_t>(cfg.e2e_timeout_cycles) *
                    static_cast<std::int64_t>(Message::kCycleTimeMs) * 1000;
     return c;
   }
   template <typename Message>
-  static hal::E2eConfig e2e_config(const EcuConfig<Scalar>& cfg) {
-    return e2e_config<Message>(cfg.e2e_max_delta_counter, cfg.e2e_min_ok_frames,
-                               cfg.e2e_timeout_cycles);
+  static constexpr std::size_t input_index() {
+    static_assert(Message::kE2eProtected, "every input message is E2E protected");
+    return static_cast<std::size_t>(Message::kInput);
+  }
+  void set_receivers(const EcuConfig<Scalar>& cfg) {
+    bus::for_each_input_message([&](auto message) {
+      using Message = decltype(message);
+      rx_[input_index<Message>()] = hal::E2eReceiver(e2e_config<Message>(cfg));
+    });
+  }
+  static bool e2e_configs_valid(const EcuConfig<Scalar>& cfg) {
+    bool ok = true;
+    bus::for_each_input_message([&](auto message) {
+      ok = ok && hal::e2e_config_valid(e2e_config<decltype(message)>(cfg));
+    });
+    return ok;
+  }
+
+  // One frame of an input message: E2E, decode, the generated conversion to the estimator
+  // input, and the message's role in the cycle (generated: trigger, cycle witness or plain).
+  template <typename Message>
+  bool on_input(const hal::CanFrame& frame, std::int64_t t_us, hal::CanFrame* out,
+                EcuStep<Scalar>* step) {
+    silent_ = false;  // the bus is alive again: frames drive the cycle
+    constexpr std::size_t i = input_index<Message>();
+    typename Message::template Values<Scalar> v;
+    if (!accept<Message>(&rx_[i], frame, &v)) return false;
+    bool stepped = false;
+    if constexpr (Message::kInputRole == bus::InputRole::kCycleWitness) {
+      stepped = step_if_trigger_missed(&seen_[i], out, step);
+    }
+    Scalar si{};
+    if (!Message::to_input(v, steering_ratio_, &si)) {
+      ++counters_.rejected_signal;
+      return stepped;
+    }
+    assembler_.update(static_cast<InputSignal>(i), si, cycle_time_us_);
+    ++counters_.accepted;
+    if constexpr (Message::kInputRole == bus::InputRole::kTrigger) {
+      return run_step(t_us, false, out, step);
+    }
+    return stepped;
   }
 
   // E2E check, then decode. Counts the reason of a rejection.
-  template <typename Values>
+  template <typename Message, typename Values>
   bool accept(hal::E2eReceiver* rx, const hal::CanFrame& frame, Values* v) {
-    switch (rx->on_frame(frame, cycle_time_us_)) {
-      case hal::E2eStatus::ok:
-        break;
-      case hal::E2eStatus::crc_error:
-        ++counters_.rejected_crc;
-        return false;
-      case hal::E2eStatus::counter_repeated:
-        ++counters_.rejected_counter_repeated;
-        return false;
-      case hal::E2eStatus::counter_jump:
-        ++counters_.rejected_counter_jump;
-        return false;
-      case hal::E2eStatus::wrong_length:
-        ++counters_.rejected_length;
-        return false;
-      default:
-        ++counters_.rejected_initializing;
-        return false;
-    }
-    using Message = typename MessageOf<Values>::type;
+    if (count_e2e_rejection(rx->on_frame(frame, cycle_time_us_), &counters_)) return false;
     const hal::DecodeStatus ds = Message::decode(frame, v);
     if (ds != hal::DecodeStatus::kOk && ds != hal::DecodeStatus::kSignalNotOk) {
       ++counters_.rejected_length;
@@ -251,25 +258,6 @@ class EcuApplication {
     }
     return true;
   }
-
-  template <typename V>
-  struct MessageOf;
-  template <typename S>
-  struct MessageOf<bus::EscYawRate::Values<S>> {
-    using type = bus::EscYawRate;
-  };
-  template <typename S>
-  struct MessageOf<bus::EscLateralAccel::Values<S>> {
-    using type = bus::EscLateralAccel;
-  };
-  template <typename S>
-  struct MessageOf<bus::SasSteeringAngle::Values<S>> {
-    using type = bus::SasSteeringAngle;
-  };
-  template <typename S>
-  struct MessageOf<bus::EscVehicleSpeed::Values<S>> {
-    using type = bus::EscVehicleSpeed;
-  };
 
   // A second frame of a 10 ms message since the last step: the trigger of the
   // previous cycle is missing, so take that cycle's step now, on the grid.
@@ -292,8 +280,7 @@ class EcuApplication {
 
   // Assigns every field of *step.
   bool run_step_into(std::int64_t t_us, bool by_timer, hal::CanFrame* out, EcuStep<Scalar>* step) {
-    seen_lateral_accel_ = false;
-    seen_steering_ = false;
+    for (bool& seen : seen_) seen = false;
     EcuStep<Scalar>& s = *step;
     s.by_timer = by_timer;
     s.input = assembler_.assemble(cycle_time_us_);
@@ -357,10 +344,7 @@ class EcuApplication {
   EcuConfig<Scalar> cfg_{};
   Smoother smoother_{};
   SampleAssembler<Scalar> assembler_{};
-  hal::E2eReceiver yaw_rx_;
-  hal::E2eReceiver ay_rx_;
-  hal::E2eReceiver steer_rx_;
-  hal::E2eReceiver speed_rx_;
+  hal::E2eReceiver rx_[kInputSignalCount];  // per input message, by InputSignal
   hal::E2eSender tx_;
   EcuCounters counters_{};
   Scalar steering_ratio_{1};
@@ -369,9 +353,8 @@ class EcuApplication {
   // staleness are judged on it, so they depend on the order of frames only.
   std::int64_t cycle_time_us_{0};
   bool have_step_{false};
-  bool seen_lateral_accel_{false};  // since the last step
-  bool seen_steering_{false};
-  bool silent_{false};  // stepping by the clock: no input frames for silence_timeout_us
+  bool seen_[kInputSignalCount]{};  // cycle witnesses: a frame since the last step
+  bool silent_{false};              // stepping by the clock: no input frames for silence_timeout_us
   bool configured_{false};
 };
 

@@ -204,6 +204,8 @@ class E2eReceiver {
  public:
   explicit constexpr E2eReceiver(const E2eConfig& config) noexcept
       : config_(config), config_ok_(e2e_config_valid(config)) {}
+  // The default E2eConfig (so that receivers can live in arrays and be configured later).
+  constexpr E2eReceiver() noexcept : E2eReceiver(E2eConfig{}) {}
 
   constexpr E2eStatus on_frame(const CanFrame& frame, std::int64_t now_us) noexcept {
     if (!config_ok_) return E2eStatus::config_error;

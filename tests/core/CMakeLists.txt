@@ -18,6 +18,7 @@ endif()
 add_executable(core_stanford_tests test_stanford.cpp)
 target_link_libraries(core_stanford_tests PRIVATE sideslip_core sideslip_host GTest::gtest_main)
 target_compile_definitions(core_stanford_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
+target_include_directories(core_stanford_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
 sideslip_project_options(core_stanford_tests)
 gtest_discover_tests(core_stanford_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "batch_streaming_checks.hpp"
+#include "golden_table.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
 #include "host/run_estimators.hpp"
@@ -61,7 +62,9 @@ sideslip::host::Scores run(const RunOptions& o) {
   return sideslip::host::score("", rows, lap().data.beta_true_rad, lap().data.yaw_rate_radps);
 }
 
-// The paper's / independent re-run's figures (dataset README, issue): whole lap.
+// The paper's / independent re-run's figures (dataset README, issue): whole lap. These come
+// from a different code path (the paper's MATLAB implementation, 3 decimals), so they keep an
+// absolute 0.005 deg (0.01 deg for the KF); this code's own figures are the golden table below.
 TEST(Stanford, ReproducesThePapersTable) {
   SIDESLIP_REQUIRE_STANFORD();
   auto runs = standard_runs();
@@ -77,33 +80,19 @@ TEST(Stanford, ReproducesThePapersTable) {
       1.69, 0.005);
 }
 
-// The checked-in expected table (tests/core/expected/stanford_rmse.csv, the
-// output of `sideslip eval`): every figure within 0.005 deg.
+// The checked-in expected table (tests/core/expected/stanford_rmse.csv): every figure within
+// a relative 1e-6 (golden_table.hpp; regenerate with SIDESLIP_UPDATE_EXPECTED=1).
 TEST(Stanford, MatchesCheckedInExpectedTable) {
   SIDESLIP_REQUIRE_STANFORD();
-  std::ifstream in(std::filesystem::path(SIDESLIP_SOURCE_DIR) /
-                   "tests/core/expected/stanford_rmse.csv");
-  ASSERT_TRUE(in) << "expected table missing";
-  std::string line;
-  std::getline(in, line);  // header
+  sideslip::test::GoldenTable table("tests/core/expected/stanford_rmse.csv",
+                                    "estimator,first_half_deg,second_half_deg,whole_deg");
   auto runs = standard_runs();
-  int checked = 0;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string name;
-    std::getline(ss, name, ',');
-    double f[3];
-    char comma = 0;
-    ss >> f[0] >> comma >> f[1] >> comma >> f[2];
+  for (const auto& name : table.keys()) {
     ASSERT_TRUE(runs.count(name)) << name;
     const auto s = run(runs[name]);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(s.beta_rmse_deg[static_cast<std::size_t>(i)], f[i], 0.005)
-          << name << " span " << i;
-    }
-    ++checked;
+    table.check(name, {s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2]});
   }
-  EXPECT_EQ(checked, 5);
+  EXPECT_EQ(table.keys().size(), 5U);
 }
 
 TEST(Stanford, MarginalModeIsExactOnRealWindows) {

@@ -5,7 +5,8 @@ endif()
 add_executable(sim_tests test_simulator.cpp test_calibration.cpp test_offset_smoother.cpp
   test_saturating_sim.cpp)
 target_link_libraries(sim_tests PRIVATE sideslip_host sideslip_core GTest::gtest_main)
-target_include_directories(sim_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)
+target_include_directories(sim_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/core
+                                             ${CMAKE_SOURCE_DIR}/tests/common)
 target_compile_definitions(sim_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
 sideslip_project_options(sim_tests)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim)

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "golden_table.hpp"
 #include "host/calibration.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
@@ -96,22 +97,11 @@ std::map<std::string, RunOptions> standard_runs() {
 }
 
 // Rows "name,first,second,whole" after a header.
-std::vector<std::pair<std::string, std::vector<double>>> read_table(const char* rel) {
-  std::ifstream in(source(rel));
-  EXPECT_TRUE(in) << rel;
-  std::vector<std::pair<std::string, std::vector<double>>> rows;
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string name;
-    std::getline(ss, name, ',');
-    std::vector<double> v;
-    std::string cell;
-    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
-    rows.emplace_back(name, v);
-  }
-  return rows;
+constexpr const char* kHalvesHeader = "estimator,first_half_deg,second_half_deg,whole_deg";
+
+// beta RMSE over the first half, the second (held-out) half and the whole drive.
+std::vector<double> halves(const sideslip::host::Scores& s) {
+  return {s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2]};
 }
 
 TEST(StanfordCalibrated, CalibrateOnFirstHalfReproducesTheShippedFile) {
@@ -142,17 +132,15 @@ TEST(StanfordCalibrated, MatchesCheckedInExpectedTableAndTargets) {
       sideslip::host::load_vehicle_file(source("vehicles/ferrari_250lm_calibrated.toml"));
   auto runs = standard_runs();
   std::map<std::string, sideslip::host::Scores> got;
-  int checked = 0;
-  for (const auto& [name, f] : read_table("tests/sim/expected/stanford_calibrated_rmse.csv")) {
+  sideslip::test::GoldenTable table("tests/sim/expected/stanford_calibrated_rmse.csv",
+                                    kHalvesHeader);
+  for (const auto& name : table.keys()) {
     ASSERT_TRUE(runs.count(name)) << name;
     const auto rows = sideslip::host::run_estimator(v, data.samples<double>(), runs[name]);
     got[name] = sideslip::host::score(name, rows, data.beta_true_rad, data.yaw_rate_radps);
-    for (std::size_t i = 0; i < 3; ++i) {
-      EXPECT_NEAR(got[name].beta_rmse_deg[i], f[i], 0.005) << name << " span " << i;
-    }
-    ++checked;
+    table.check(name, halves(got[name]));
   }
-  EXPECT_EQ(checked, 10);
+  EXPECT_EQ(table.keys().size(), 10U);
   // The targets on the held-out half: <= 0.50 deg at lag 0 and
   // <= 0.45 deg with a lag of at most 4 samples (lag 1 here).
   EXPECT_LE(got["fgls_marginal_lag0"].beta_rmse_deg[1], 0.50);
@@ -164,8 +152,9 @@ TEST(SimulatedDrives, MatchCheckedInExpectedTable) {
   const auto v = sideslip::host::load_vehicle_file(source("vehicles/demo_sedan.toml"));
   auto runs = standard_runs();
   std::map<std::string, sideslip::host::Dataset> drives;
-  int checked = 0;
-  for (const auto& [key, f] : read_table("tests/sim/expected/sim_rmse.csv")) {
+  sideslip::test::GoldenTable table("tests/sim/expected/sim_rmse.csv",
+                                    "manoeuvre:estimator,whole_deg");
+  for (const auto& key : table.keys()) {
     const std::string manoeuvre = key.substr(0, key.find(':'));
     const std::string est = key.substr(key.find(':') + 1);
     if (!drives.count(manoeuvre)) {
@@ -177,10 +166,9 @@ TEST(SimulatedDrives, MatchCheckedInExpectedTable) {
     ASSERT_TRUE(runs.count(est)) << est;
     const auto rows = sideslip::host::run_estimator(v, d.samples<double>(), runs[est]);
     const auto s = sideslip::host::score(est, rows, d.beta_true_rad, d.yaw_rate_radps);
-    EXPECT_NEAR(s.beta_rmse_deg[2], f[0], 0.005) << key;
-    ++checked;
+    table.check(key, {s.beta_rmse_deg[2]});
   }
-  EXPECT_EQ(checked, 25);
+  EXPECT_EQ(table.keys().size(), 25U);
 }
 
 }  // namespace
@@ -195,17 +183,14 @@ TEST(StanfordTuned, MatchesCheckedInExpectedTableAndTargets) {
   const auto v = sideslip::host::load_vehicle_file(source("vehicles/ferrari_250lm_tuned.toml"));
   auto runs = standard_runs();
   std::map<std::string, sideslip::host::Scores> got;
-  int checked = 0;
-  for (const auto& [name, f] : read_table("tests/sim/expected/stanford_tuned_rmse.csv")) {
+  sideslip::test::GoldenTable table("tests/sim/expected/stanford_tuned_rmse.csv", kHalvesHeader);
+  for (const auto& name : table.keys()) {
     ASSERT_TRUE(runs.count(name)) << name;
     const auto rows = sideslip::host::run_estimator(v, data.samples<double>(), runs[name]);
     got[name] = sideslip::host::score(name, rows, data.beta_true_rad, data.yaw_rate_radps);
-    for (std::size_t i = 0; i < 3; ++i) {
-      EXPECT_NEAR(got[name].beta_rmse_deg[i], f[i], 0.005) << name << " span " << i;
-    }
-    ++checked;
+    table.check(name, halves(got[name]));
   }
-  EXPECT_EQ(checked, 5);
+  EXPECT_EQ(table.keys().size(), 5U);
   EXPECT_LE(got["fgls_marginal_lag0"].beta_rmse_deg[1], 0.50);
   EXPECT_LE(got["fgls_marginal_lag4"].beta_rmse_deg[1], 0.45);
 }

@@ -264,4 +264,41 @@ TEST(VehicleFileTables, BadKeysAreNamed) {
   expect_error("[simulation]\nsteps = 1\n", "unknown key 'simulation.steps'");
 }
 
+// [nonlinear]: the saturating smoother's settings; each bad key named with file:line.
+TEST(VehicleFileTables, NonlinearTableIsValidatedAndNamed) {
+  expect_error("[nonlinear]\nstiffness_walk = 0\n",
+               "x.toml:10: key 'nonlinear.stiffness_walk' must be in [1e-9, 1]");
+  expect_error("[nonlinear]\ngauss_newton_iterations = 2.5\n",
+               "x.toml:10: key 'nonlinear.gauss_newton_iterations' must be an integer in [1, 8]");
+  expect_error("[nonlinear]\nlateral_accel_gain = 0.1\n",
+               "x.toml:10: key 'nonlinear.lateral_accel_gain' must be in [0.5, 2]");
+  expect_error("[nonlinear]\ntyre_mu = 0\n", "x.toml:10: key 'nonlinear.tyre_mu' must be in");
+  expect_error("[nonlinear]\n\nbeta_dynamics_rad = -1\n",
+               "x.toml:11: key 'nonlinear.beta_dynamics_rad'");
+  expect_error("[nonlinear]\nmu = 1\n", "x.toml:10: unknown key 'nonlinear.mu'");
+  expect_error("[nonlinear]\nforce_error_fraction = \"a\"\n",
+               "x.toml:10: key 'nonlinear.force_error_fraction' must be a number");
+}
+
+TEST(VehicleFileTables, NonlinearDefaultsAndRoundTrip) {
+  const auto v = sedan();
+  const auto& n = v;
+  ASSERT_TRUE(n.has_nonlinear);
+  EXPECT_EQ(n.nonlinear.lateral_accel_gain, 1.07);
+  EXPECT_FALSE(n.nonlinear.tyre_mu.has_value());
+  // Keys it does not set keep [factor_noise]'s values.
+  EXPECT_EQ(n.nonlinear.noise.initial_prior, n.estimator.noise.initial_prior);
+  EXPECT_EQ(n.nonlinear.noise.beta_dynamics_rad, 0.0002);
+  EXPECT_NE(n.estimator.noise.beta_dynamics_rad, 0.0002);  // the linear one is untouched
+  const std::string t = sideslip::host::to_toml(n);
+  const auto again = sideslip::host::parse_vehicle_toml(t, "rt.toml");
+  EXPECT_EQ(sideslip::host::to_toml(again), t);
+  EXPECT_EQ(again.nonlinear.stiffness_walk, 1e-5);
+  const auto ferrari = sideslip::host::load_vehicle_file(
+      std::filesystem::path(SIDESLIP_SOURCE_DIR) / "vehicles/ferrari_250lm_nonlinear.toml");
+  ASSERT_TRUE(ferrari.nonlinear.tyre_mu.has_value());
+  EXPECT_EQ(*ferrari.nonlinear.tyre_mu, 1.2);
+  EXPECT_EQ(ferrari.nonlinear.noise.lateral_accel_mps2, ferrari.estimator.noise.lateral_accel_mps2);
+}
+
 }  // namespace

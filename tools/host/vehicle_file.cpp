@@ -185,6 +185,56 @@ void read_simulator_tables(const toml::table& root, const std::string& label, Ve
   }
 }
 
+// [nonlinear]: the saturating-tyre smoother's settings and factor noise (its noise starts from
+// [factor_noise], so read after it). Errors name FILE:LINE and the key.
+void read_nonlinear_table(const toml::table& root, const std::string& label, VehicleFile* v) {
+  NonlinearSettings& n = v->nonlinear;
+  n.noise = v->estimator.noise;
+  const toml::table* t = sub_table(root, "nonlinear", label, false);
+  if (t == nullptr) return;
+  v->has_nonlinear = true;
+  double tyre_mu = std::nan("");
+  read_table(*t, "nonlinear", label,
+             {{"tyre_mu", &tyre_mu, false},
+              {"gauss_newton_iterations", &n.gauss_newton_iterations, false},
+              {"lateral_accel_gain", &n.lateral_accel_gain, false},
+              {"force_error_fraction", &n.force_error_fraction, false},
+              {"force_error_quadratic", &n.force_error_quadratic, false},
+              {"stiffness_walk", &n.stiffness_walk, false},
+              {"stiffness_initial", &n.stiffness_initial, false},
+              {"beta_dynamics_rad", &n.noise.beta_dynamics_rad, false},
+              {"yaw_rate_dynamics_radps", &n.noise.yaw_rate_dynamics_radps, false},
+              {"yaw_rate_meas_radps", &n.noise.yaw_rate_meas_radps, false},
+              {"lateral_accel_mps2", &n.noise.lateral_accel_mps2, false},
+              {"initial_prior", &n.noise.initial_prior, false},
+              {"window_prior", &n.noise.window_prior, false}});
+  const auto at = [&](const char* key) {
+    const toml::node* node = t->get(key);
+    return node != nullptr ? where(label, node->source())
+                           : fmt::format("{}:{}", label, t->source().begin.line);
+  };
+  const auto check = [&](bool ok, const char* key, const char* reason) {
+    if (!ok) throw InputError(fmt::format("{}: key 'nonlinear.{}' {}", at(key), key, reason));
+  };
+  if (t->get("tyre_mu") != nullptr) {
+    check(finite_in(tyre_mu, 0.05, 1e12), "tyre_mu", "must be in [0.05, 1e12]");
+    n.tyre_mu = tyre_mu;
+  }
+  check(finite_in(n.gauss_newton_iterations, 1.0, 8.0) &&
+            n.gauss_newton_iterations == std::floor(n.gauss_newton_iterations),
+        "gauss_newton_iterations", "must be an integer in [1, 8]");
+  check(finite_in(n.lateral_accel_gain, 0.5, 2.0), "lateral_accel_gain", "must be in [0.5, 2]");
+  check(finite_in(n.force_error_fraction, 0.0, 1.0), "force_error_fraction", "must be in [0, 1]");
+  check(finite_in(n.force_error_quadratic, 0.0, 1.0), "force_error_quadratic", "must be in [0, 1]");
+  check(finite_in(n.stiffness_walk, 1e-9, 1.0), "stiffness_walk", "must be in [1e-9, 1]");
+  check(finite_in(n.stiffness_initial, 1e-6, 10.0), "stiffness_initial", "must be in [1e-6, 10]");
+  const core::ParamCheck c = core::validate(n.noise);
+  if (!c.ok()) {
+    throw InputError(
+        fmt::format("{}: key 'nonlinear.{}' {}", at(c.bad_field), c.bad_field, c.reason));
+  }
+}
+
 }  // namespace
 
 VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_label) {
@@ -202,7 +252,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
     const std::string key(k.str());
     if (key != "name" && key != "sample_period_s" && key != "vehicle" && key != "factor_noise" &&
         key != "limits" && key != "kalman" && key != "tyre" && key != "simulation" &&
-        key != "sensors") {
+        key != "sensors" && key != "nonlinear") {
       throw InputError(fmt::format("{}: unknown key '{}'", where(file_label, node.source()), key));
     }
   }
@@ -268,6 +318,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
     }
   }
   read_simulator_tables(root, file_label, &v);
+  read_nonlinear_table(root, file_label, &v);
   // Physical plausibility: name the offending key.
   const core::ParamCheck veh_check = core::validate(est.vehicle);
   if (!veh_check.ok()) {
@@ -370,6 +421,23 @@ std::string to_toml(const VehicleFile& v) {
                        sp.channel->quantum, n.delay, sp.channel->delay_s, n.cycle,
                        sp.channel->cycle_s);
     }
+  }
+  if (v.has_nonlinear) {
+    const NonlinearSettings& n = v.nonlinear;
+    s += "\n[nonlinear]\n";
+    if (n.tyre_mu) s += fmt::format("tyre_mu = {:.17g}\n", *n.tyre_mu);
+    s += fmt::format("gauss_newton_iterations = {:.17g}\n", n.gauss_newton_iterations);
+    s += fmt::format("lateral_accel_gain = {:.17g}\n", n.lateral_accel_gain);
+    s += fmt::format("force_error_fraction = {:.17g}\n", n.force_error_fraction);
+    s += fmt::format("force_error_quadratic = {:.17g}\n", n.force_error_quadratic);
+    s += fmt::format("stiffness_walk = {:.17g}\n", n.stiffness_walk);
+    s += fmt::format("stiffness_initial = {:.17g}\n", n.stiffness_initial);
+    s += fmt::format("beta_dynamics_rad = {:.17g}\n", n.noise.beta_dynamics_rad);
+    s += fmt::format("yaw_rate_dynamics_radps = {:.17g}\n", n.noise.yaw_rate_dynamics_radps);
+    s += fmt::format("yaw_rate_meas_radps = {:.17g}\n", n.noise.yaw_rate_meas_radps);
+    s += fmt::format("lateral_accel_mps2 = {:.17g}\n", n.noise.lateral_accel_mps2);
+    s += fmt::format("initial_prior = {:.17g}\n", n.noise.initial_prior);
+    s += fmt::format("window_prior = {:.17g}\n", n.noise.window_prior);
   }
   return s;
 }

@@ -28,11 +28,20 @@
 //   for S in speed (_mps), lateral_accel (_mps2), yaw_rate (_radps), steering (_rad,
 //   road-wheel): S_noise_U (white Gaussian sigma), S_bias_U, S_quantum_U (0 = none),
 //   S_delay_s (transport delay), S_cycle_s (sensor cycle time, sample-and-hold)
+//   [nonlinear]                        (optional; the saturating-tyre smoother of
+//                                       estimate/eval/consistency --nonlinear/--adaptive)
+//   tyre_mu (default: [tyre] front_mu / rear_mu), gauss_newton_iterations (3, 1..8),
+//   lateral_accel_gain (1, 0.5..2), force_error_fraction (0, 0..1),
+//   force_error_quadratic (0, 0..1), stiffness_walk (1e-4, adaptive), stiffness_initial
+//   (0.1, adaptive), and its own factor noise beta_dynamics_rad, yaw_rate_dynamics_radps,
+//   yaw_rate_meas_radps, lateral_accel_mps2, initial_prior, window_prior (default: the
+//   [factor_noise] values). docs/settings.md documents every key.
 // Any unknown key, missing required key, wrong type or non-physical value is
 // an error naming FILE:LINE and the key.
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "host/errors.hpp"
@@ -79,6 +88,18 @@ struct SensorSettings {
   SensorChannel steering{};
 };
 
+// [nonlinear]: settings of the saturating-tyre smoother (core/nonlinear_smoother.hpp).
+struct NonlinearSettings {
+  std::optional<double> tyre_mu;      // peak force / static axle load; default [tyre] mu
+  double gauss_newton_iterations{3};  // integer 1..8
+  double lateral_accel_gain{1.0};     // accelerometer reading / true a_y (body roll)
+  double force_error_fraction{0.0};   // model mismatch k1: sigma grows with |a_y|
+  double force_error_quadratic{0.0};  // model mismatch k2: sigma grows with a_y^2 / g
+  double stiffness_walk{1e-4};        // adaptive: stiffness-scale random walk per sample
+  double stiffness_initial{0.1};      // adaptive: prior sigma on the scales (mean 1)
+  core::FactorNoise<double> noise{};  // its factor noise (default: [factor_noise])
+};
+
 struct VehicleFile {
   std::string name;
   core::EstimatorConfig<double> estimator{};
@@ -89,6 +110,8 @@ struct VehicleFile {
   SimulationSettings simulation{};
   bool has_sensors{false};
   SensorSettings sensors{};
+  bool has_nonlinear{false};
+  NonlinearSettings nonlinear{};
 };
 
 VehicleFile load_vehicle_file(const std::filesystem::path& file);

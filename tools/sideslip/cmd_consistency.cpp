@@ -26,7 +26,7 @@ struct ConsistencyArgs {
   std::string json;
   bool nonlinear = false;
   bool adaptive = false;
-  host::SaturatingOptions saturating;
+  SaturatingOverrides saturating;
   NoiseOverrides noise;
 };
 
@@ -56,8 +56,7 @@ Coverage coverage(const std::vector<host::EstimateRow>& rows, const std::vector<
 }
 
 void run(const ConsistencyArgs& a) {
-  host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
-  apply_noise_overrides(a.noise, &vehicle);
+  const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   const host::Dataset data = host::load_dataset(a.dataset);
   if (!data.has_beta_true()) {
     throw host::InputError(
@@ -81,16 +80,12 @@ void run(const ConsistencyArgs& a) {
   runs.emplace_back("batch", batch);
   for (const bool adapt : {false, true}) {
     if (!(adapt ? a.adaptive : a.nonlinear)) continue;
-    host::RunOptions n0;
-    n0.kind = host::EstimatorKind::kSaturating;
-    n0.window = a.window;
-    n0.saturating = a.saturating;
-    n0.saturating.adapt_stiffness = adapt;
-    n0.lag = 0;
     const char* name = adapt ? "adaptive" : "nonlinear";
-    runs.emplace_back(fmt::format("{} lag 0", name), n0);
-    n0.lag = a.window - 1;
-    runs.emplace_back(fmt::format("{} lag {}", name, a.window - 1), n0);
+    runs.emplace_back(fmt::format("{} lag 0", name),
+                      saturating_run(vehicles.saturating, a.saturating, adapt, 0, a.window));
+    runs.emplace_back(
+        fmt::format("{} lag {}", name, a.window - 1),
+        saturating_run(vehicles.saturating, a.saturating, adapt, a.window - 1, a.window));
   }
   std::printf("%-22s %6s | %-30s | %-30s | %-30s\n", "", "", "first half", "held-out second half",
               "whole");
@@ -98,20 +93,21 @@ void run(const ConsistencyArgs& a) {
               "in1s_%", "in2s_%", "NEES", "in1s_%", "in2s_%", "NEES", "in1s_%", "in2s_%", "NEES");
   std::string j = "{\n  \"estimators\": [\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    const auto rows = host::run_estimator(vehicle, data.samples<double>(), runs[i].second);
+    const auto rows = host::run_estimator(vehicles.for_run(runs[i].second), data.samples<double>(),
+                                          runs[i].second);
     double scale = a.sigma_scale;
     if (a.fit_scale) {
       // Inflation fitted on the first half only: mean NEES there becomes 1.
       scale = std::sqrt(coverage(rows, data.beta_true_rad, spans[0].begin, spans[0].end, 1.0).nees);
     }
     std::printf("%-22s %6.2f", runs[i].first.c_str(), scale);
-    j += fmt::format("    {{\"name\": \"{}\", \"sigma_scale\": {:.6f}", runs[i].first, scale);
+    j += fmt::format("    {{\"name\": \"{}\", \"sigma_scale\": {:.10g}", runs[i].first, scale);
     for (const host::Span& sp : spans) {
       const Coverage c = coverage(rows, data.beta_true_rad, sp.begin, sp.end, scale);
       std::printf(" | %9.1f %9.1f %9.2f", c.within1, c.within2, c.nees);
       j += fmt::format(
-          ", \"{}\": {{\"within_1sigma_pct\": {:.3f}, \"within_2sigma_pct\": {:.3f}, "
-          "\"mean_nees\": {:.4f}}}",
+          ", \"{}\": {{\"within_1sigma_pct\": {:.10g}, \"within_2sigma_pct\": {:.10g}, "
+          "\"mean_nees\": {:.10g}}}",
           sp.name, c.within1, c.within2, c.nees);
     }
     std::printf("\n");

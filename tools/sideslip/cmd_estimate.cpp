@@ -31,16 +31,27 @@ struct EstimateArgs {
   std::optional<std::size_t> lag;
   bool use_float = false;
   std::optional<double> offset_walk;
-  host::SaturatingOptions saturating;
+  SaturatingOverrides saturating;
   std::string output;
+  std::string json;
   NoiseOverrides noise;
 };
 
-void print_rmse(const std::string& name, const std::vector<host::EstimateRow>& rows,
-                const host::Dataset& truth) {
+// Prints the RMSE line and, with --json, writes the scores (docs/cli-json.md, `estimate`).
+void print_rmse(const EstimateArgs& a, const std::string& name,
+                const std::vector<host::EstimateRow>& rows, const host::Dataset& truth) {
   const host::Scores s = host::score(name, rows, truth.beta_true_rad, truth.yaw_rate_radps);
   std::printf("beta RMSE (deg): first half %.4f, second half %.4f, whole %.4f\n",
               s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2]);
+  if (a.json.empty()) return;
+  host::write_text_file(
+      a.json,
+      fmt::format("{{\n  \"estimator\": \"{}\",\n  \"samples\": {},\n  \"beta_rmse_deg\": "
+                  "{{\"first_half\": {:.10g}, \"second_half\": {:.10g}, \"whole\": {:.10g}}},\n"
+                  "  \"yaw_rate_rmse_dps\": {{\"first_half\": {:.10g}, \"second_half\": "
+                  "{:.10g}, \"whole\": {:.10g}}}\n}}\n",
+                  name, rows.size(), s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2],
+                  s.yaw_rate_rmse_dps[0], s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2]));
 }
 
 // --log: the firmware application run offline over a candump log.
@@ -103,36 +114,44 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
       in.frames.size(), c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
       c.rejected_counter_repeated, c.rejected_counter_jump, c.rejected_length,
       c.rejected_initializing, c.rejected_signal, a.output.c_str());
-  if (truth.has_beta_true()) print_rmse("log", rows, truth);
+  if (truth.has_beta_true()) {
+    print_rmse(a, "log", rows, truth);
+  } else if (!a.json.empty()) {
+    throw host::InputError("option --json: needs beta_true (--truth with beta_true.txt)");
+  }
 }
 
 void run(const EstimateArgs& a) {
-  host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
-  apply_noise_overrides(a.noise, &vehicle);
+  const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   if (!a.log.empty()) {
-    run_log(a, vehicle);
+    run_log(a, vehicles.linear);
     return;
   }
   const host::Dataset data = host::load_dataset(a.dataset);
+  const bool saturating = a.estimator == "nonlinear" || a.estimator == "adaptive";
   host::RunOptions opt;
+  if (saturating) {
+    opt = saturating_run(vehicles.saturating, a.saturating, a.estimator == "adaptive", 0, a.window);
+  }
   opt.kind = a.estimator == "kf"      ? host::EstimatorKind::kKalman
              : a.estimator == "batch" ? host::EstimatorKind::kBatch
-             : (a.estimator == "nonlinear" || a.estimator == "adaptive")
-                 ? host::EstimatorKind::kSaturating
-                 : host::EstimatorKind::kFixedLag;
-  opt.saturating = a.saturating;
-  opt.saturating.adapt_stiffness = a.estimator == "adaptive";
+             : saturating             ? host::EstimatorKind::kSaturating
+                                      : host::EstimatorKind::kFixedLag;
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
   opt.window = a.window;
   opt.lag = a.lag;
   opt.use_float = a.use_float;
   opt.offset_walk_mps2 = a.offset_walk;
-  const auto rows = host::run_estimator(vehicle, data.samples<double>(), opt);
+  const auto rows = host::run_estimator(vehicles.for_run(opt), data.samples<double>(), opt);
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),
               a.output.c_str());
-  if (data.has_beta_true()) print_rmse(host::describe(opt), rows, data);
+  if (data.has_beta_true()) {
+    print_rmse(a, host::describe(opt), rows, data);
+  } else if (!a.json.empty()) {
+    throw host::InputError(fmt::format("option --json: {}/beta_true.txt is missing", a.dataset));
+  }
 }
 }  // namespace
 
@@ -169,6 +188,9 @@ void register_estimate_command(CLI::App& app) {
                   "fgls: 3-state smoother with a random-walk a_y offset of this sigma per sample "
                   "(m/s^2; exact marginalisation)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
+  cmd->add_option(
+      "--json", args->json,
+      "also write the beta / yaw-rate RMSE as JSON (needs beta_true; docs/cli-json.md)");
   add_noise_overrides(cmd, &args->noise);
   add_saturating_options(cmd, &args->saturating);
   cmd->callback([args, dataset, log]() {

@@ -24,11 +24,11 @@ struct EvalArgs {
   std::optional<double> offset_walk;
   bool nonlinear = false;
   bool adaptive = false;
-  host::SaturatingOptions saturating;
+  SaturatingOverrides saturating;
   NoiseOverrides noise;
 };
 
-std::vector<host::RunOptions> standard_runs(const EvalArgs& a) {
+std::vector<host::RunOptions> standard_runs(const EvalArgs& a, const host::VehicleFile& sat) {
   const std::size_t window = a.window;
   const std::optional<double> offset_walk = a.offset_walk;
   std::vector<host::RunOptions> runs;
@@ -58,22 +58,14 @@ std::vector<host::RunOptions> standard_runs(const EvalArgs& a) {
   }
   for (const bool adapt : {false, true}) {
     if (!(adapt ? a.adaptive : a.nonlinear)) continue;
-    host::RunOptions n0;
-    n0.kind = host::EstimatorKind::kSaturating;
-    n0.window = window;
-    n0.saturating = a.saturating;
-    n0.saturating.adapt_stiffness = adapt;
-    n0.lag = 0;
-    runs.push_back(n0);
-    n0.lag = window - 1;
-    runs.push_back(n0);
+    runs.push_back(saturating_run(sat, a.saturating, adapt, 0, window));
+    runs.push_back(saturating_run(sat, a.saturating, adapt, window - 1, window));
   }
   return runs;
 }
 
 void run(const EvalArgs& a) {
-  host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
-  apply_noise_overrides(a.noise, &vehicle);
+  const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   const host::Dataset data = host::load_dataset(a.dataset);
   if (!data.has_beta_true()) {
     throw host::InputError(
@@ -82,8 +74,8 @@ void run(const EvalArgs& a) {
   const auto samples = data.samples<double>();
   const auto spans = host::evaluation_spans(data.size());
   std::vector<host::Scores> all;
-  for (const host::RunOptions& opt : standard_runs(a)) {
-    const auto rows = host::run_estimator(vehicle, samples, opt);
+  for (const host::RunOptions& opt : standard_runs(a, vehicles.saturating)) {
+    const auto rows = host::run_estimator(vehicles.for_run(opt), samples, opt);
     all.push_back(host::score(host::describe(opt), rows, data.beta_true_rad, data.yaw_rate_radps));
   }
   std::printf("%zu samples; halves: first [0, %zu), held-out second [%zu, %zu)\n", data.size(),
@@ -101,9 +93,9 @@ void run(const EvalArgs& a) {
     for (std::size_t i = 0; i < all.size(); ++i) {
       const host::Scores& s = all[i];
       j += fmt::format(
-          "    {{\"name\": \"{}\", \"beta_rmse_deg\": {{\"first_half\": {:.6f}, \"second_half\": "
-          "{:.6f}, \"whole\": {:.6f}}}, \"yaw_rate_rmse_dps\": {{\"first_half\": {:.6f}, "
-          "\"second_half\": {:.6f}, \"whole\": {:.6f}}}}}{}\n",
+          "    {{\"name\": \"{}\", \"beta_rmse_deg\": {{\"first_half\": {:.10g}, \"second_half\": "
+          "{:.10g}, \"whole\": {:.10g}}}, \"yaw_rate_rmse_dps\": {{\"first_half\": {:.10g}, "
+          "\"second_half\": {:.10g}, \"whole\": {:.10g}}}}}{}\n",
           s.estimator, s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2],
           s.yaw_rate_rmse_dps[0], s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2],
           i + 1 < all.size() ? "," : "");

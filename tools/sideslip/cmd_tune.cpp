@@ -2,11 +2,21 @@
 // `marginal` fixed-lag smoother at one lag on the FIRST rows of a drive with
 // beta_true (the tuning protocol). The rows after the fit range are cut off
 // before anything runs, so they cannot influence the result.
+//
+// --saturating nonlinear|adaptive --train DIR...: the saturating-tyre smoother's [nonlinear]
+// settings on TRAINING drives only (other drives than the scored ones, e.g. the seed-2
+// simulations of scripts/demo): coordinate search in log sigma (factors 2, sqrt 2, 2^(1/4)) over
+// its four factor sigmas and the two model-mismatch terms, and in additive steps (0.02, 0.01,
+// 0.005) over the a_y gain, minimising sum over drives of log(beta RMSE) + 4 (log mean NEES)^2 +
+// 5 per percentage point of 2-sigma coverage outside [91, 97] %. Writes the vehicle file with
+// the chosen [nonlinear] table.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -14,6 +24,7 @@
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
 #include "host/run_estimators.hpp"
+#include "host/saturating_settings.hpp"
 #include "sideslip/commands.hpp"
 
 namespace sideslip::cli {
@@ -26,9 +37,149 @@ struct TuneArgs {
   std::size_t window = 5;
   std::size_t lag = 0;
   std::optional<std::size_t> fit_rows;
+  std::string saturating;          // "", "nonlinear" or "adaptive"
+  std::vector<std::string> train;  // --saturating: the training drives
 };
 
+// ---- --saturating: the [nonlinear] settings on training drives --------------------------------
+struct DriveScore {
+  double rmse_deg{0}, within2_pct{0}, nees{0};
+};
+
+DriveScore score_drive(const std::vector<host::EstimateRow>& rows, const host::Dataset& d) {
+  double se = 0.0;
+  double nees = 0.0;
+  std::size_t in2 = 0;
+  std::size_t with_sigma = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const double e = rows[k].beta_rad - d.beta_true_rad[k];
+    se += e * e;
+    const double s = rows[k].beta_sigma_rad;
+    if (s > 0.0) {
+      ++with_sigma;
+      in2 += std::fabs(e) <= 2.0 * s ? 1U : 0U;
+      nees += (e / s) * (e / s);
+    }
+  }
+  DriveScore r;
+  r.rmse_deg = 57.29577951308232 * std::sqrt(se / static_cast<double>(rows.size()));
+  r.within2_pct =
+      with_sigma > 0 ? 100.0 * static_cast<double>(in2) / static_cast<double>(with_sigma) : 0.0;
+  r.nees = with_sigma > 0 ? nees / static_cast<double>(with_sigma) : 0.0;
+  return r;
+}
+
+// One searched setting: where it lives in [nonlinear] and how it steps.
+struct Axis {
+  const char* key;
+  double& (*field)(host::VehicleFile&);
+  bool additive;  // steps 0.02 / 2^level instead of factors
+};
+
+// Settings are used as 6 significant digits (what the written file keeps readable).
+double round6(double x) {
+  return std::stod(fmt::format("{:.6g}", x));
+}
+
+void run_saturating(const TuneArgs& a) {
+  if (a.train.empty()) throw host::InputError("option --train: at least one training drive");
+  host::VehicleFile v = host::load_vehicle_file(a.vehicle);
+  std::vector<host::Dataset> drives;
+  for (const std::string& dir : a.train) {
+    drives.push_back(host::load_dataset(dir));
+    if (!drives.back().has_beta_true()) {
+      throw host::InputError(fmt::format("{}/beta_true.txt:0: tune needs the reference", dir));
+    }
+  }
+  const bool adapt = a.saturating == "adaptive";
+  // Start: the ESC cluster's sensor noise plus margin (demo sedan [sensors]).
+  host::NonlinearSettings& n = v.nonlinear;
+  v.has_nonlinear = true;
+  n.noise.beta_dynamics_rad = 1e-4;
+  n.noise.yaw_rate_dynamics_radps = 1e-3;
+  n.noise.yaw_rate_meas_radps = 4.5e-3;
+  n.noise.lateral_accel_mps2 = 0.1;
+  n.force_error_fraction = 0.05;
+  n.force_error_quadratic = 0.05;
+  n.lateral_accel_gain = 1.05;
+  using F = host::VehicleFile;
+  const Axis axes[] = {
+      {"beta_dynamics_rad", [](F& f) -> double& { return f.nonlinear.noise.beta_dynamics_rad; },
+       false},
+      {"yaw_rate_dynamics_radps",
+       [](F& f) -> double& { return f.nonlinear.noise.yaw_rate_dynamics_radps; }, false},
+      {"yaw_rate_meas_radps", [](F& f) -> double& { return f.nonlinear.noise.yaw_rate_meas_radps; },
+       false},
+      {"lateral_accel_mps2", [](F& f) -> double& { return f.nonlinear.noise.lateral_accel_mps2; },
+       false},
+      {"force_error_fraction", [](F& f) -> double& { return f.nonlinear.force_error_fraction; },
+       false},
+      {"force_error_quadratic", [](F& f) -> double& { return f.nonlinear.force_error_quadratic; },
+       false},
+      {"lateral_accel_gain", [](F& f) -> double& { return f.nonlinear.lateral_accel_gain; }, true}};
+  std::vector<DriveScore> last;
+  auto cost = [&](const host::VehicleFile& cand, std::vector<DriveScore>* scores) {
+    host::VehicleFile r = cand;
+    for (const Axis& ax : axes) ax.field(r) = round6(ax.field(r));
+    const host::RunOptions opt = host::saturating_run(r, adapt, a.lag, a.window);
+    const host::VehicleFile sat = host::saturating_vehicle(r);
+    double j = 0.0;
+    scores->clear();
+    for (const host::Dataset& d : drives) {
+      const DriveScore s = score_drive(host::run_estimator(sat, d.samples<double>(), opt), d);
+      scores->push_back(s);
+      const double log_nees = std::log(std::max(s.nees, 1e-9));
+      j += std::log(s.rmse_deg) + 4.0 * log_nees * log_nees +
+           5.0 * std::max({0.0, 91.0 - s.within2_pct, s.within2_pct - 97.0});
+    }
+    return j;
+  };
+  double best = cost(v, &last);
+  int evals = 1;
+  std::printf("tune --saturating %s: %zu training drives, lag %zu; start cost %.4f\n",
+              a.saturating.c_str(), drives.size(), a.lag, best);
+  const double steps[] = {2.0, std::sqrt(2.0), std::pow(2.0, 0.25)};
+  for (int level = 0; level < 3; ++level) {
+    bool improved = true;
+    while (improved) {
+      improved = false;
+      for (const Axis& ax : axes) {
+        for (const double f : {steps[level], 1.0 / steps[level]}) {
+          double& x = ax.field(v);
+          const double old = x;
+          x = ax.additive ? old + (0.02 / std::pow(2.0, level)) * (f > 1.0 ? 1.0 : -1.0) : old * f;
+          std::vector<DriveScore> scores;
+          const double j = cost(v, &scores);
+          ++evals;
+          if (j < best - 1e-9) {
+            best = j;
+            last = scores;
+            improved = true;
+          } else {
+            x = old;
+          }
+        }
+      }
+    }
+  }
+  for (const Axis& ax : axes) ax.field(v) = round6(ax.field(v));
+  std::printf("  %d evaluations, cost %.4f; chosen:", evals, best);
+  for (const Axis& ax : axes) std::printf(" %s %.6g", ax.key, ax.field(v));
+  std::printf("\n");
+  for (std::size_t i = 0; i < drives.size(); ++i) {
+    std::printf("  %-40s beta RMSE %.4f deg  in2s %5.1f %%  NEES %.2f\n", a.train[i].c_str(),
+                last[i].rmse_deg, last[i].within2_pct, last[i].nees);
+  }
+  host::write_text_file(a.output, host::to_toml(v));
+  std::printf("  -> %s\n", a.output.c_str());
+}
+
 void run(const TuneArgs& a) {
+  if (!a.saturating.empty()) {
+    run_saturating(a);
+    return;
+  }
+  if (a.dataset.empty()) throw host::InputError("option --dataset: required (or --saturating)");
   host::VehicleFile v = host::load_vehicle_file(a.vehicle);
   host::Dataset d = host::load_dataset(a.dataset);
   if (!d.has_beta_true()) {
@@ -99,13 +250,18 @@ void register_tune_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "tune", "Factor-noise sigmas minimising the first-half beta RMSE (needs beta_true)");
   cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
-      ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file (start values)")->required();
   cmd->add_option("--output", args->output, "vehicle TOML file to write")->required();
   cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
   cmd->add_option("--lag", args->lag, "lag whose RMSE is minimised (default 0)");
   cmd->add_option("--fit-rows", args->fit_rows, "fit on rows [0, N) (default: first half, n/2)");
+  cmd->add_option("--saturating", args->saturating,
+                  "tune the saturating smoother's [nonlinear] settings instead (nonlinear | "
+                  "adaptive) on the --train drives")
+      ->check(CLI::IsMember({"nonlinear", "adaptive"}));
+  cmd->add_option("--train", args->train,
+                  "with --saturating: training drives (folders with beta_true), repeatable");
   cmd->callback([args]() { run(*args); });
 }
 

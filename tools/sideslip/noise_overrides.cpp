@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include "host/saturating_settings.hpp"
 #include "sideslip/commands.hpp"
 
 namespace sideslip::cli {
@@ -19,10 +20,11 @@ void add_noise_overrides(CLI::App* cmd, NoiseOverrides* o) {
                   "paper mode: sigma of the prior on each window's first state");
 }
 
-void add_saturating_options(CLI::App* cmd, host::SaturatingOptions* o) {
+void add_saturating_options(CLI::App* cmd, SaturatingOverrides* o) {
   cmd->add_option(
          "--tyre-mu", o->tyre_mu,
-         "saturating tyres: peak force / static axle load, both axles (default: [tyre] mu)")
+         "saturating tyres: peak force / static axle load, both axles (default: [nonlinear] "
+         "tyre_mu, else [tyre] mu)")
       ->check(CLI::Range(0.05, 1e12));
   cmd->add_option("--gn-iterations", o->gauss_newton_iterations,
                   "saturating tyres: Gauss-Newton iterations per step (1..8)")
@@ -58,6 +60,29 @@ void apply_noise_overrides(const NoiseOverrides& o, host::VehicleFile* v) {
   if (!c.ok()) {
     throw host::InputError(fmt::format("option --sigma-*: '{}' {}", c.bad_field, c.reason));
   }
+}
+
+RunVehicles load_run_vehicles(const std::string& path, const NoiseOverrides& noise) {
+  RunVehicles v;
+  v.linear = host::load_vehicle_file(path);
+  v.saturating = host::saturating_vehicle(v.linear);
+  apply_noise_overrides(noise, &v.linear);
+  apply_noise_overrides(noise, &v.saturating);
+  return v;
+}
+
+host::RunOptions saturating_run(const host::VehicleFile& v, const SaturatingOverrides& o,
+                                bool adapt_stiffness, std::size_t lag, std::size_t window) {
+  host::RunOptions r = host::saturating_run(v, adapt_stiffness, lag, window);
+  host::SaturatingOptions& s = r.saturating;
+  if (o.tyre_mu) s.tyre_mu = o.tyre_mu;
+  if (o.gauss_newton_iterations) s.gauss_newton_iterations = *o.gauss_newton_iterations;
+  if (o.stiffness_walk) s.stiffness_walk = *o.stiffness_walk;
+  if (o.stiffness_initial) s.stiffness_initial = *o.stiffness_initial;
+  if (o.lateral_accel_gain) s.lateral_accel_gain = *o.lateral_accel_gain;
+  if (o.force_error_fraction) s.force_error_fraction = *o.force_error_fraction;
+  if (o.force_error_quadratic) s.force_error_quadratic = *o.force_error_quadratic;
+  return r;
 }
 
 }  // namespace sideslip::cli

@@ -31,10 +31,34 @@ struct NoiseOverrides {
 };
 
 void add_noise_overrides(CLI::App* cmd, NoiseOverrides* o);
-// --tyre-mu, --gn-iterations, --stiffness-walk, --stiffness-initial of the
-// saturating-tyre smoother (core/nonlinear_smoother.hpp).
-void add_saturating_options(CLI::App* cmd, host::SaturatingOptions* o);
 // Applies the overrides and re-validates (throws InputError naming the option).
 void apply_noise_overrides(const NoiseOverrides& o, host::VehicleFile* v);
+
+// --tyre-mu, --gn-iterations, --stiffness-walk, ... of the saturating-tyre smoother
+// (core/nonlinear_smoother.hpp): each overrides the vehicle file's [nonlinear] key.
+struct SaturatingOverrides {
+  std::optional<double> tyre_mu;
+  std::optional<int> gauss_newton_iterations;
+  std::optional<double> stiffness_walk;
+  std::optional<double> stiffness_initial;
+  std::optional<double> lateral_accel_gain;
+  std::optional<double> force_error_fraction;
+  std::optional<double> force_error_quadratic;
+};
+void add_saturating_options(CLI::App* cmd, SaturatingOverrides* o);
+
+// The vehicle files of one run: `linear` for every estimator but the saturating one, which runs
+// with `saturating` ([nonlinear]'s factor noise); the --sigma-* overrides apply to both.
+struct RunVehicles {
+  host::VehicleFile linear;
+  host::VehicleFile saturating;
+  const host::VehicleFile& for_run(const host::RunOptions& o) const {
+    return o.kind == host::EstimatorKind::kSaturating ? saturating : linear;
+  }
+};
+RunVehicles load_run_vehicles(const std::string& path, const NoiseOverrides& noise);
+// The saturating run: [nonlinear]'s settings, then the command-line overrides.
+host::RunOptions saturating_run(const host::VehicleFile& v, const SaturatingOverrides& o,
+                                bool adapt_stiffness, std::size_t lag, std::size_t window);
 
 }  // namespace sideslip::cli

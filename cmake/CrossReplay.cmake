@@ -65,5 +65,13 @@ add_custom_target(sideslip_replay_reference ALL
   DEPENDS ${_rd}/host_double.log ${_rd}/host_float.log ${_rd}/replay_frames.cpp
           ${_rd}/replay_frames_empty.cpp)
 
+# The host references equal the frames checked in before the estimator refactor (issue 11), so
+# each target's replay_bitexact test (target == host) also holds the target to those frames.
+foreach(_scalar double float)
+  add_test(NAME cross.host_reference_matches_fixture_${_scalar}
+           COMMAND ${CMAKE_COMMAND} -E compare_files ${_rd}/host_${_scalar}.log
+                   ${PROJECT_SOURCE_DIR}/tests/cross/expected/ecu_frames_${_scalar}.log)
+endforeach()
+
 # Compares a program's stdout with a host reference: cmake -P cmake/RunAndCompare.cmake.
 set(SIDESLIP_RUN_AND_COMPARE "${PROJECT_SOURCE_DIR}/cmake/RunAndCompare.cmake")

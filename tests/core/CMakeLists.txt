@@ -2,7 +2,7 @@
 # are off, and run there under qemu-user.
 add_executable(core_tests
   test_batch_streaming.cpp
-  test_block_tridiagonal.cpp
+  test_block_ldlt.cpp
   test_factors.cpp
   test_nonlinear_smoother.cpp
   test_smoother.cpp)

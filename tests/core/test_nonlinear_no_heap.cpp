@@ -1,5 +1,5 @@
-// The saturating-tyre smoother (plain and adaptive, float and double) steps a
-// whole drive without one heap allocation: counting malloc/new replacements
+// The saturating-tyre smoother (plain in float and double, adaptive in double: float adaptive is
+// refused) steps a whole drive without one heap allocation: counting malloc/new replacements
 // (counting_allocator.hpp) and EIGEN_NO_MALLOC (sideslip_core_strict).
 // Not built under the sanitizers, which own these symbols themselves.
 #include <gtest/gtest.h>
@@ -54,7 +54,6 @@ TEST(SaturatingNoHeap, StepsASyntheticDriveWithoutAllocating) {
   EXPECT_EQ((count_allocations<double, false>(sd)), 0);
   EXPECT_EQ((count_allocations<float, false>(sf)), 0);
   EXPECT_EQ((count_allocations<double, true>(sd)), 0);
-  EXPECT_EQ((count_allocations<float, true>(sf)), 0);
 }
 
 }  // namespace

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -59,20 +58,21 @@ TEST(TyreModel, ForceSlopeAndPeak) {
   }
 }
 
-// The demo sedan (vehicles/demo_sedan.toml) with the given friction.
-EstimatorConfig<double> sedan_config() {
-  EstimatorConfig<double> c;
-  c.vehicle.mass_kg = 1500.0;
-  c.vehicle.yaw_inertia_kgm2 = 2500.0;
-  c.vehicle.cog_to_front_axle_m = 1.2;
-  c.vehicle.cog_to_rear_axle_m = 1.5;
-  c.vehicle.cornering_stiffness_front_npr = 131981.2;
-  c.vehicle.cornering_stiffness_rear_npr = 130428.4;
-  c.vehicle.steering_ratio = 16.0;
-  c.noise.lateral_accel_mps2 = 0.2;
-  c.noise.yaw_rate_meas_radps = 5e-3;
-  c.noise.beta_dynamics_rad = 5e-4;
-  c.noise.yaw_rate_dynamics_radps = 3e-3;
+// The demo sedan (vehicles/demo_sedan.toml), in double or float.
+template <typename Scalar = double>
+EstimatorConfig<Scalar> sedan_config() {
+  EstimatorConfig<Scalar> c;
+  c.vehicle.mass_kg = Scalar(1500.0);
+  c.vehicle.yaw_inertia_kgm2 = Scalar(2500.0);
+  c.vehicle.cog_to_front_axle_m = Scalar(1.2);
+  c.vehicle.cog_to_rear_axle_m = Scalar(1.5);
+  c.vehicle.cornering_stiffness_front_npr = Scalar(131981.2);
+  c.vehicle.cornering_stiffness_rear_npr = Scalar(130428.4);
+  c.vehicle.steering_ratio = Scalar(16.0);
+  c.noise.lateral_accel_mps2 = Scalar(0.2);
+  c.noise.yaw_rate_meas_radps = Scalar(5e-3);
+  c.noise.beta_dynamics_rad = Scalar(5e-4);
+  c.noise.yaw_rate_dynamics_radps = Scalar(3e-3);
   return c;
 }
 
@@ -316,17 +316,7 @@ double float_double_difference() {
   sc.front_mu = 0.6;
   sc.rear_mu = 0.6;
   const auto s = saturating_drive(3000, SaturatingModel<double>::make(cfg, sc));
-  EstimatorConfig<float> cf;
-  cf.vehicle.mass_kg = 1500.0F;
-  cf.vehicle.yaw_inertia_kgm2 = 2500.0F;
-  cf.vehicle.cog_to_front_axle_m = 1.2F;
-  cf.vehicle.cog_to_rear_axle_m = 1.5F;
-  cf.vehicle.cornering_stiffness_front_npr = 131981.2F;
-  cf.vehicle.cornering_stiffness_rear_npr = 130428.4F;
-  cf.noise.lateral_accel_mps2 = 0.2F;
-  cf.noise.yaw_rate_meas_radps = 5e-3F;
-  cf.noise.beta_dynamics_rad = 5e-4F;
-  cf.noise.yaw_rate_dynamics_radps = 3e-3F;
+  const EstimatorConfig<float> cf = sedan_config<float>();
   SaturatingConfig<float> scf;
   scf.front_mu = 0.6F;
   scf.rear_mu = 0.6F;
@@ -356,9 +346,25 @@ TEST(SaturatingSmoother, FloatAgreesWithDoubleOnASaturatingDrive) {
   const double plain = float_double_difference<false>();
   EXPECT_LT(plain, 1e-4);
   RecordProperty("max_beta_difference_rad", std::to_string(plain));
-  const double adaptive = float_double_difference<true>();
-  std::printf("float vs double max |beta| difference: plain %.3g rad, adaptive %.3g rad\n", plain,
-              adaptive);
+}
+
+// The adaptive smoother in float was measured 4.5e-3 rad of beta off its double twin (the
+// stiffness scales are weakly observable and float rounding moves them): it is refused at
+// configuration, naming the setting, instead of running with that error.
+TEST(SaturatingSmoother, FloatAdaptiveIsRefusedAtConfiguration) {
+  const EstimatorConfig<float> cf = sedan_config<float>();
+  SaturatingConfig<float> scf;
+  auto f = std::make_unique<SaturatingFixedLagSmoother<float, 5, true>>();
+  EXPECT_EQ(f->configure(cf, scf), kStatusInvalidConfig);
+  ASSERT_NE(f->check().bad_field, nullptr);
+  EXPECT_STREQ(f->check().bad_field, "adapt_stiffness");
+  const auto out = f->step(Sample<float>{20.0F, 0.01F, 0.5F, 0.02F});
+  EXPECT_NE(out.status & kStatusInvalidConfig, 0U);
+  // The same configuration in float without adaptation, and in double with it, is accepted.
+  auto plain = std::make_unique<SaturatingFixedLagSmoother<float, 5, false>>();
+  EXPECT_EQ(plain->configure(cf, scf), kStatusOk);
+  auto d = std::make_unique<SaturatingFixedLagSmoother<double, 5, true>>();
+  EXPECT_EQ(d->configure(sedan_config(), SaturatingConfig<double>{}), kStatusOk);
 }
 
 // With the stiffness scales pinned (tiny prior and walk sigmas), the adaptive

@@ -45,9 +45,7 @@ Sse simulate_output_error(const VehicleFile& v, const Dataset& d, std::size_t be
       running = true;
     } else {
       const core::Transition<double> t = core::discrete_transition(c, d.speed_mps[k - 1]);
-      const core::Vec2<double> fx = core::mul(t.f, x);
-      x(0) = fx(0) + t.g(0) * d.steering_angle_rad[k - 1];
-      x(1) = fx(1) + t.g(1) * d.steering_angle_rad[k - 1];
+      x = core::predict_state(t, x, d.steering_angle_rad[k - 1]);
     }
     const core::RowVec2<double> h = core::lateral_accel_row(c, u);
     const double ay =
@@ -90,9 +88,7 @@ void residuals(const VehicleFile& v, const Dataset& d, std::size_t begin, std::s
       running = true;
     } else {
       const core::Transition<double> t = core::discrete_transition(c, d.speed_mps[k - 1]);
-      const core::Vec2<double> fx = core::mul(t.f, x);
-      x(0) = fx(0) + t.g(0) * (d.steering_angle_rad[k - 1] - d_off);
-      x(1) = fx(1) + t.g(1) * (d.steering_angle_rad[k - 1] - d_off);
+      x = core::predict_state(t, x, d.steering_angle_rad[k - 1] - d_off);
     }
     const core::RowVec2<double> h = core::lateral_accel_row(c, u);
     const double ay =

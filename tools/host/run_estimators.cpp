@@ -1,6 +1,8 @@
 #include "host/run_estimators.hpp"
 
+#include <algorithm>
 #include <memory>
+#include <type_traits>
 #include <utility>
 
 #include <fmt/format.h>
@@ -40,89 +42,45 @@ void throw_config(const core::ParamCheck& c) {
                                c.reason ? c.reason : "is invalid"));
 }
 
-template <typename Scalar, std::size_t M>
-void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
-                   const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
-                   std::vector<EstimateRow>* rows) {
-  // The smoother is small; heap-allocate it only to keep host stacks modest
-  // for long windows.
-  auto s = std::make_unique<core::FixedLagSmoother<Scalar, M>>();
-  if (s->configure(cfg) != core::kStatusOk) throw_config(s->check());
-  for (std::size_t n = 0; n < samples.size(); ++n) {
-    const core::SmootherOutput<Scalar> out = s->step(samples[n]);
-    if (out.window_samples == 0) {
-      (*rows)[n] = row_of(out.newest, out.status);
-      continue;
-    }
-    const std::size_t deepest = std::min(lag, out.window_samples - 1);
-    for (std::size_t l = 0; l <= deepest; ++l) {
-      core::Estimate<Scalar> e;
-      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(e, out.status);
-    }
-  }
+// The estimate part of each smoother's readout (one field name per type).
+template <typename Scalar>
+const core::Estimate<Scalar>& estimate_of(const core::Estimate<Scalar>& e) {
+  return e;
+}
+template <typename Scalar>
+const core::Estimate<Scalar>& estimate_of(const core::OffsetEstimate<Scalar>& e) {
+  return e.estimate;
+}
+template <typename Scalar>
+const core::Estimate<Scalar>& estimate_of(const core::SaturatingEstimate<Scalar>& e) {
+  return e.estimate;
 }
 
-template <typename Scalar, std::size_t M>
-void run_offset(const core::EstimatorConfig<Scalar>& cfg, const core::OffsetNoise<Scalar>& on,
-                const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+// The one run loop of every fixed-lag smoother: after each step, rows n - lag .. n get the
+// window's estimates at lags 0 .. min(lag, window_samples - 1); with nothing fused (low speed)
+// estimate_at_lag(0) is the kinematic estimate and the step's status says so.
+template <typename Readout, typename Smoother, typename Scalar>
+void run_window(Smoother* s, const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
                 std::vector<EstimateRow>* rows) {
-  auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, M>>();
-  if (s->configure(cfg, on) != core::kStatusOk) throw_config(s->check());
   for (std::size_t n = 0; n < samples.size(); ++n) {
-    const core::OffsetSmootherOutput<Scalar> out = s->step(samples[n]);
+    const auto out = s->step(samples[n]);
     const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
     for (std::size_t l = 0; l <= deepest; ++l) {
-      core::OffsetEstimate<Scalar> e;
-      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(e.estimate, out.status);
+      Readout e;
+      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(estimate_of(e), out.status);
     }
   }
 }
 
-template <typename Scalar, std::size_t M = 1>
-void dispatch_offset(std::size_t window, const core::EstimatorConfig<Scalar>& cfg,
-                     const core::OffsetNoise<Scalar>& on,
-                     const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
-                     std::vector<EstimateRow>* rows) {
-  if constexpr (M <= kMaxWindow) {
+// Calls run(std::integral_constant<std::size_t, M>{}) for the runtime window length M in
+// 1..MaxM: the one place where a window length becomes a template argument.
+template <std::size_t MaxM, std::size_t M = 1, typename Run>
+void with_window(std::size_t window, Run&& run) {
+  if constexpr (M <= MaxM) {
     if (window == M) {
-      run_offset<Scalar, M>(cfg, on, samples, lag, rows);
+      run(std::integral_constant<std::size_t, M>{});
     } else {
-      dispatch_offset<Scalar, M + 1>(window, cfg, on, samples, lag, rows);
-    }
-  }
-}
-
-template <typename Scalar, std::size_t M, bool Adapt>
-void run_saturating(const core::EstimatorConfig<Scalar>& cfg,
-                    const core::SaturatingConfig<Scalar>& sc,
-                    const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
-                    std::vector<EstimateRow>* rows) {
-  auto s = std::make_unique<core::SaturatingFixedLagSmoother<Scalar, M, Adapt>>();
-  if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
-  for (std::size_t n = 0; n < samples.size(); ++n) {
-    const core::SaturatingOutput<Scalar> out = s->step(samples[n]);
-    const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
-    for (std::size_t l = 0; l <= deepest; ++l) {
-      core::SaturatingEstimate<Scalar> e;
-      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(e.estimate, out.status);
-    }
-  }
-}
-
-template <typename Scalar, std::size_t M = 1>
-void dispatch_saturating(std::size_t window, bool adapt, const core::EstimatorConfig<Scalar>& cfg,
-                         const core::SaturatingConfig<Scalar>& sc,
-                         const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
-                         std::vector<EstimateRow>* rows) {
-  if constexpr (M <= kMaxSaturatingWindow) {
-    if (window == M) {
-      if (adapt) {
-        run_saturating<Scalar, M, true>(cfg, sc, samples, lag, rows);
-      } else {
-        run_saturating<Scalar, M, false>(cfg, sc, samples, lag, rows);
-      }
-    } else {
-      dispatch_saturating<Scalar, M + 1>(window, adapt, cfg, sc, samples, lag, rows);
+      with_window<MaxM, M + 1>(window, std::forward<Run>(run));
     }
   }
 }
@@ -152,19 +110,6 @@ core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
   return sc;
 }
 
-template <typename Scalar, std::size_t M = 1>
-void dispatch_window(std::size_t window, const core::EstimatorConfig<Scalar>& cfg,
-                     const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
-                     std::vector<EstimateRow>* rows) {
-  if constexpr (M <= kMaxWindow) {
-    if (window == M) {
-      run_fixed_lag<Scalar, M>(cfg, samples, lag, rows);
-    } else {
-      dispatch_window<Scalar, M + 1>(window, cfg, samples, lag, rows);
-    }
-  }
-}
-
 template <typename Scalar>
 std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
                                    const std::vector<core::Sample<double>>& samples_d,
@@ -180,17 +125,44 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
         core::OffsetNoise<Scalar> on;
         on.offset_walk_mps2 = static_cast<Scalar>(*opt.offset_walk_mps2);
         on.offset_initial_mps2 = static_cast<Scalar>(opt.offset_initial_mps2);
-        dispatch_offset<Scalar>(opt.window, cfg, on, samples, lag, &rows);
+        with_window<kMaxWindow>(opt.window, [&](auto m) {
+          // Heap-allocated only to keep host stacks modest for long windows.
+          auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, decltype(m)::value>>();
+          if (s->configure(cfg, on) != core::kStatusOk) throw_config(s->check());
+          run_window<core::OffsetEstimate<Scalar>>(s.get(), samples, lag, &rows);
+        });
       } else {
-        dispatch_window<Scalar>(opt.window, cfg, samples, lag, &rows);
+        with_window<kMaxWindow>(opt.window, [&](auto m) {
+          auto s = std::make_unique<core::FixedLagSmoother<Scalar, decltype(m)::value>>();
+          if (s->configure(cfg) != core::kStatusOk) throw_config(s->check());
+          run_window<core::Estimate<Scalar>>(s.get(), samples, lag, &rows);
+        });
       }
       break;
     }
     case EstimatorKind::kSaturating: {
       const std::size_t lag = opt.lag.value_or(opt.window - 1);
-      dispatch_saturating<Scalar>(opt.window, opt.saturating.adapt_stiffness, cfg,
-                                  saturating_config<Scalar>(vehicle, opt.saturating), samples, lag,
-                                  &rows);
+      const core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
+      const auto run = [&](auto m, auto adapt) {
+        if constexpr (decltype(adapt)::value && !std::is_same_v<Scalar, double>) {
+          // core refuses it too (SaturatingFixedLagSmoother::configure); not instantiated here.
+          throw InputError(
+              "option --float: the adaptive smoother (--estimator adaptive, --adaptive) needs "
+              "double; in float its beta is off by ~4.5e-3 rad");
+        } else {
+          auto s = std::make_unique<core::SaturatingFixedLagSmoother<Scalar, decltype(m)::value,
+                                                                     decltype(adapt)::value>>();
+          if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
+          run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, &rows);
+        }
+      };
+      with_window<kMaxSaturatingWindow>(opt.window, [&](auto m) {
+        if (opt.saturating.adapt_stiffness) {
+          run(m, std::true_type{});
+        } else {
+          run(m, std::false_type{});
+        }
+      });
       break;
     }
     case EstimatorKind::kKalman: {

@@ -6,7 +6,7 @@
 
 #include <cstddef>
 
-#include "sideslip/core/block_tridiagonal.hpp"
+#include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/normal_equations.hpp"
 
 namespace sideslip::core {
@@ -17,10 +17,10 @@ struct BatchResult {
   std::size_t failed_sample{0};  // first sample of a failed segment (if any)
 };
 
-// Storage the caller provides: one cell per sample (the block LDL^T form of
-// block_tridiagonal.hpp: 9 scalars).
+// Storage the caller provides: one cell per sample (the 2x2 block LDL^T cell of
+// block_ldlt.hpp: 9 scalars).
 template <typename Scalar>
-using BatchCell = BlockLdltCell<Scalar>;
+using BatchCell = LdltCell<Scalar, 2>;
 
 template <typename Scalar>
 class BatchSmoother {
@@ -39,95 +39,23 @@ class BatchSmoother {
 
   // Solves samples[0..n). cells must hold at least n cells. Writes estimates[k]
   // (beta_sigma_rad from the marginal covariance when want_sigma) and, when
-  // sample_status is non-null, the status bits of each sample.
+  // sample_status is non-null, the status bits of each sample. The array form of
+  // solve_streaming(): one loop, the same results and the same failure behaviour.
   BatchResult<Scalar> solve(const Sample<Scalar>* samples, std::size_t n, BatchCell<Scalar>* cells,
                             std::size_t cell_capacity, Estimate<Scalar>* estimates,
                             Status* sample_status, bool want_sigma = true) const {
-    BatchResult<Scalar> res;
-    if (!configured_) {
-      res.status = kStatusInvalidConfig | kStatusNoEstimate;
-      return res;
-    }
-    if (cell_capacity < n) {
-      res.status = kStatusCapacityExceeded | kStatusNoEstimate;
-      return res;
-    }
-    InputGate<Scalar> gate;
-    std::size_t k = 0;
-    while (k < n) {
-      GatedSample<Scalar> gs = gate.gate(cfg_.limits, samples[k]);
-      if (!gs.fuse) {
-        write_kinematic(gs, &estimates[k]);
-        if (sample_status != nullptr) sample_status[k] = gs.status;
-        res.status |= gs.status;
-        ++k;
-        continue;
-      }
-      // A fused segment [begin, end): stream blocks through the cells.
-      const std::size_t begin = k;
-      SampleTerms<Scalar> prev_terms{};
-      bool ok = true;
-      InputGate<Scalar> lookahead = gate;
-      while (true) {
-        const SampleTerms<Scalar> t = sample_terms(model_, cfg_.noise, gs);
-        if (sample_status != nullptr) sample_status[k] = gs.status;
-        res.status |= gs.status;
-        // Does the segment continue past k?
-        GatedSample<Scalar> next{};
-        bool has_next = false;
-        if (k + 1 < n) {
-          lookahead = gate;
-          next = lookahead.gate(cfg_.limits, samples[k + 1]);
-          has_next = next.fuse;
-        }
-        ok = forward_block(t, has_next, k == begin ? nullptr : &prev_terms, cells, k);
-        if (!ok) break;
-        prev_terms = t;
-        if (!has_next) break;
-        gate = lookahead;
-        gs = next;
-        ++k;
-      }
-      if (!ok) {
-        // Report and leave the segment as no-estimate rather than garbage.
-        res.status |= kStatusNotPositiveDefinite | kStatusNoEstimate;
-        if (res.failed_sample == 0 && begin > 0) res.failed_sample = begin;
-        // Skip to the end of this segment.
-        while (k + 1 < n) {
-          GatedSample<Scalar> nx = gate.gate(cfg_.limits, samples[k + 1]);
-          if (!nx.fuse) break;
-          ++k;
-        }
-        for (std::size_t j = begin; j <= k; ++j) {
-          estimates[j] = Estimate<Scalar>{};
-          if (sample_status != nullptr) sample_status[j] |= kStatusNoEstimate;
-        }
-        ++k;
-        continue;
-      }
-      const std::size_t len = k - begin + 1;
-      ldlt_back_substitute(cells + begin, len);
-      for (std::size_t j = begin; j <= k; ++j) {
-        estimates[j].state.beta_rad = cells[j].y0;
-        estimates[j].state.yaw_rate_radps = cells[j].y1;
-        estimates[j].beta_sigma_rad = Scalar(0);
-      }
-      if (want_sigma) sigmas(cells + begin, len, estimates + begin);
-      ++k;
-    }
-    return res;
+    std::size_t next = 0;
+    return solve_streaming([samples, &next]() { return samples[next++]; }, n, cells, cell_capacity,
+                           estimates, sample_status, want_sigma);
   }
 
-  // Streaming form of solve(), for logs too long to hold their input: the forward pass pulls
-  // sample k from next_sample() (any functor returning Sample<Scalar>, called exactly n
-  // times, in order, k = 0 .. n-1), so per sample only cells[k] (the factor, 72 bytes in
-  // double) and estimates[k] (24) are stored: 96 bytes against solve()'s 128 with its input
-  // array. Back substitution and the covariance recursion run as one backward pass that
-  // writes the estimates directly. Every estimate, the result, and the status of every
-  // sample solve() defines are bit-identical to solve() (the same operations in the same
-  // order; tests/core/test_batch_streaming.cpp). One difference, in the failure case only: the
-  // samples of a segment that failed after the failing sample get their gate status plus
-  // kStatusNoEstimate here, where solve() only ORs kStatusNoEstimate into sample_status.
+  // The batch solve for logs too long to hold their input: the forward pass pulls sample k
+  // from next_sample() (any functor returning Sample<Scalar>, called exactly n times, in
+  // order, k = 0 .. n-1), so per sample only cells[k] (the factor, 72 bytes in double) and
+  // estimates[k] (24) are stored: 96 bytes against solve()'s 128 with its input array. Back
+  // substitution and the covariance recursion run as one backward pass that writes the
+  // estimates directly. A segment that fails (non-positive pivot) gets no estimate: every
+  // sample of it reports its gate status plus kStatusNoEstimate.
   template <typename Source>
   BatchResult<Scalar> solve_streaming(Source&& next_sample, std::size_t n, BatchCell<Scalar>* cells,
                                       std::size_t cell_capacity, Estimate<Scalar>* estimates,
@@ -226,54 +154,22 @@ class BatchSmoother {
     return ldlt_forward_next(&cells[k - 1], d, prev->dyn_cross, g, &cells[k]);
   }
 
-  // Back substitution (ldlt_back_substitute) and, when want_sigma, the covariance recursion
-  // (sigmas) in one backward sweep over the cells: the same operations in the same order per
-  // block, so the same bits, with one pass over the factor instead of two and x written to
-  // the estimates instead of back into the cells.
+  // Back substitution and, when want_sigma, the covariance recursion in one backward sweep
+  // over the cells (block_ldlt.hpp), x written to the estimates instead of back into the cells.
   static void back_pass(const BatchCell<Scalar>* cells, std::size_t n, Estimate<Scalar>* est,
                         bool want_sigma) {
-    const BatchCell<Scalar>& last = cells[n - 1];
-    Scalar x0 = last.w00 * last.y0 + last.w10 * last.y1;
-    Scalar x1 = last.w10 * last.y0 + last.w11 * last.y1;
-    est[n - 1].state.beta_rad = x0;
-    est[n - 1].state.yaw_rate_radps = x1;
-    est[n - 1].beta_sigma_rad = Scalar(0);
-    if (!want_sigma) {
-      for (std::size_t k = n - 1; k > 0; --k) {
-        const BatchCell<Scalar>& c = cells[k - 1];
-        const Scalar n0 = (c.w00 * c.y0 + c.w10 * c.y1) - (c.k00 * x0 + c.k10 * x1);
-        const Scalar n1 = (c.w10 * c.y0 + c.w11 * c.y1) - (c.k01 * x0 + c.k11 * x1);
-        x0 = n0;
-        x1 = n1;
-        est[k - 1].state.beta_rad = x0;
-        est[k - 1].state.yaw_rate_radps = x1;
-        est[k - 1].beta_sigma_rad = Scalar(0);
-      }
-      return;
-    }
-    Mat2<Scalar> sigma = ldlt_last_covariance(last);
-    est[n - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
-    for (std::size_t k = n - 1; k > 0; --k) {
-      const BatchCell<Scalar>& c = cells[k - 1];
-      const Scalar n0 = (c.w00 * c.y0 + c.w10 * c.y1) - (c.k00 * x0 + c.k10 * x1);
-      const Scalar n1 = (c.w10 * c.y0 + c.w11 * c.y1) - (c.k01 * x0 + c.k11 * x1);
-      x0 = n0;
-      x1 = n1;
-      sigma = ldlt_covariance_step(c, sigma);
-      est[k - 1].state.beta_rad = x0;
-      est[k - 1].state.yaw_rate_radps = x1;
-      est[k - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
-    }
-  }
-
-  // Marginal variances by the backward recursion, streamed so that no extra
-  // storage is needed (see ldlt_covariance_step).
-  static void sigmas(const BatchCell<Scalar>* cells, std::size_t n, Estimate<Scalar>* est) {
+    Scalar x[2];
+    ldlt_last_value(cells[n - 1], x);
     Mat2<Scalar> sigma = ldlt_last_covariance(cells[n - 1]);
-    est[n - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
-    for (std::size_t k = n - 1; k > 0; --k) {
-      sigma = ldlt_covariance_step(cells[k - 1], sigma);
-      est[k - 1].beta_sigma_rad = std::sqrt(sigma(0, 0));
+    for (std::size_t k = n; k-- > 0;) {
+      if (k + 1 < n) {
+        Scalar xn[2] = {x[0], x[1]};
+        ldlt_back_value(cells[k], xn, x);
+        if (want_sigma) sigma = ldlt_covariance_step(cells[k], sigma);
+      }
+      est[k].state.beta_rad = x[0];
+      est[k].state.yaw_rate_radps = x[1];
+      est[k].beta_sigma_rad = want_sigma ? std::sqrt(sigma(0, 0)) : Scalar(0);
     }
   }
 

@@ -1,6 +1,7 @@
-// The discrete linear single-track model of the paper (forward Euler) and its
-// factors as whitened residual rows with Jacobians (SymForce-style: fixed-size
-// outputs, each optional).
+// The discrete linear single-track model of the paper (forward Euler, eqs. 6a-6d of
+// ../shared/paper/sideslip-factor-graph.tex) and its factors (the residuals 7a-7d) as
+// whitened residual rows with Jacobians (SymForce-style: fixed-size outputs, each optional).
+// Every estimator that uses the linear model takes its factor math from here.
 #pragma once
 
 #include "sideslip/core/block2.hpp"
@@ -40,7 +41,7 @@ struct ModelConstants {
   }
 };
 
-// x_k = F x_{k-1} + G delta_{k-1}, evaluated at u_{k-1}.
+// x_k = F x_{k-1} + G delta_{k-1}, evaluated at u_{k-1} (paper eqs. 6a, 6b).
 template <typename Scalar>
 struct Transition {
   Mat2<Scalar> f;
@@ -61,7 +62,19 @@ Transition<Scalar> discrete_transition(const ModelConstants<Scalar>& c, Scalar s
   return t;
 }
 
-// Predicted lateral acceleration a_y = h x + (Cf/m) delta at u_k (paper eq. 5d).
+// One step of the model: F x + G delta (eqs. 6a, 6b), the prediction the Kalman filter and
+// the calibration's simulation share.
+template <typename Scalar>
+Vec2<Scalar> predict_state(const Transition<Scalar>& t, const Vec2<Scalar>& x,
+                           Scalar steering_rad) {
+  const Vec2<Scalar> fx = mul(t.f, x);
+  Vec2<Scalar> next;
+  next(0) = fx(0) + t.g(0) * steering_rad;
+  next(1) = fx(1) + t.g(1) * steering_rad;
+  return next;
+}
+
+// Predicted lateral acceleration a_y = h x + (Cf/m) delta at u_k (paper eq. 6d).
 template <typename Scalar>
 RowVec2<Scalar> lateral_accel_row(const ModelConstants<Scalar>& c, Scalar speed_mps) {
   RowVec2<Scalar> h;
@@ -78,7 +91,7 @@ Scalar kinematic_beta(const ModelConstants<Scalar>& c, Scalar steering_angle_rad
 
 // ---- Factors: whitened residuals e/sigma and their Jacobians -----------------
 
-// Dynamics factor k-1 -> k (paper eqs. 6a, 6b), whitened by sigma_beta, sigma_r.
+// Dynamics factor k-1 -> k (paper residuals 7a, 7b), whitened by sigma_beta, sigma_r.
 template <typename Scalar>
 void dynamics_factor(const ModelConstants<Scalar>& c, const Vec2<Scalar>& x_prev,
                      const Vec2<Scalar>& x_next, Scalar speed_prev_mps, Scalar steering_prev_rad,
@@ -103,7 +116,7 @@ void dynamics_factor(const ModelConstants<Scalar>& c, const Vec2<Scalar>& x_prev
   }
 }
 
-// Yaw-rate observation (paper eq. 6c): e = r_measured - r_k.
+// Yaw-rate observation (paper residual 7c): e = r_measured - r_k.
 template <typename Scalar>
 void yaw_rate_factor(const Vec2<Scalar>& x, Scalar yaw_rate_meas_radps, Scalar sigma_radps,
                      Scalar* residual, RowVec2<Scalar>* jac) {
@@ -115,7 +128,7 @@ void yaw_rate_factor(const Vec2<Scalar>& x, Scalar yaw_rate_meas_radps, Scalar s
   }
 }
 
-// Lateral-acceleration factor (paper eq. 6d):
+// Lateral-acceleration factor (paper residual 7d):
 // e = a_y + (Cf+Cr)/m beta + (Cf lf - Cr lr)/(m u) r - Cf/m delta.
 template <typename Scalar>
 void lateral_accel_factor(const ModelConstants<Scalar>& c, const Vec2<Scalar>& x,

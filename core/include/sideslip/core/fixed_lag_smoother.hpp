@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "sideslip/core/block_tridiagonal.hpp"
+#include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/normal_equations.hpp"
 
 namespace sideslip::core {
@@ -90,8 +90,16 @@ class FixedLagSmoother {
   }
 
   // Estimate of the sample `lag` steps before the newest one, from the last
-  // solve. Returns false if that sample is not in the window.
+  // solve. Returns false if that sample is not in the window. The readout
+  // convention of every fixed-lag smoother: with nothing fused (window empty),
+  // lag 0 is the last step's low-speed (kinematic) estimate, or zeros after a
+  // failed step; the step's status says which (kStatusLowSpeed / kStatusNoEstimate).
   bool estimate_at_lag(std::size_t lag, Estimate<Scalar>* e) const {
+    if (count_ == 0) {
+      if (lag != 0) return false;
+      *e = low_speed_;
+      return true;
+    }
     if (lag >= count_) return false;
     *e = estimate_of_block(count_ - 1 - lag);
     return true;
@@ -147,6 +155,7 @@ class FixedLagSmoother {
   void restart_window() {
     count_ = 0;
     head_ = 0;
+    low_speed_ = Estimate<Scalar>{};
     const Scalar w0 = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
     Scalar w = w0;
     if (cfg_.prior_mode == PriorMode::kPaper) {
@@ -176,24 +185,22 @@ class FixedLagSmoother {
       Vec2<Scalar> g0;
       g0(0) = prior_rhs_(0) + t0.own_rhs0;
       g0(1) = prior_rhs_(1) + t0.own_rhs1;
-      BlockLdltCell<Scalar> c0;
+      LdltCell<Scalar, 2> c0;
       if (ldlt_forward_first(a00, g0, &c0)) {
-        // Eliminating s_0 leaves on s_1 the prior (W - K S^T, g_1 - K g_0):
-        // exactly the next block of the forward elimination with D = W.
+        // Eliminating s_0 leaves on s_1 the prior (W - K S^T, g_1 - K g_0): the Schur step
+        // of the next block of the forward elimination with D = W.
         Vec2<Scalar> g1;
         g1(0) = t0.next_rhs0;
         g1(1) = t0.next_rhs1;
-        const Mat2<Scalar> s0 = t0.cross();
-        const Scalar k00 = s0(0, 0) * c0.w00 + s0(0, 1) * c0.w10;
-        const Scalar k01 = s0(0, 0) * c0.w10 + s0(0, 1) * c0.w11;
-        const Scalar k10 = s0(1, 0) * c0.w00 + s0(1, 1) * c0.w10;
-        const Scalar k11 = s0(1, 0) * c0.w10 + s0(1, 1) * c0.w11;
-        prior_info_(0, 0) = dyn_info_next_(0, 0) - (k00 * s0(0, 0) + k01 * s0(0, 1));
-        prior_info_(1, 0) = dyn_info_next_(1, 0) - (k10 * s0(0, 0) + k11 * s0(0, 1));
-        prior_info_(0, 1) = prior_info_(1, 0);
-        prior_info_(1, 1) = dyn_info_next_(1, 1) - (k10 * s0(1, 0) + k11 * s0(1, 1));
-        prior_rhs_(0) = g1(0) - (k00 * c0.y0 + k01 * c0.y1);
-        prior_rhs_(1) = g1(1) - (k10 * c0.y0 + k11 * c0.y1);
+        Scalar p[3];
+        Scalar y[2];
+        ldlt_schur(&c0, dyn_info_next_, t0.cross(), g1, p, y);
+        prior_info_(0, 0) = p[0];
+        prior_info_(1, 0) = p[1];
+        prior_info_(0, 1) = p[1];
+        prior_info_(1, 1) = p[2];
+        prior_rhs_(0) = y[0];
+        prior_rhs_(1) = y[1];
       } else {
         // Cannot happen for a window that solved; fall back to the initial prior.
         restart_prior_only();
@@ -219,7 +226,7 @@ class FixedLagSmoother {
   // the object.
   bool solve() {
     const std::size_t n = count_ + 1;
-    BlockLdltCell<Scalar> cells[kBlocks];
+    LdltCell<Scalar, 2> cells[kBlocks];
     for (std::size_t b = 0; b < n; ++b) {
       Mat2<Scalar> d;
       Vec2<Scalar> g;
@@ -252,19 +259,20 @@ class FixedLagSmoother {
     Mat2<Scalar> sigma = ldlt_last_covariance(cells[n - 1]);
     for (std::size_t b = n; b-- > 0;) {
       if (b + 1 < n) sigma = ldlt_covariance_step(cells[b], sigma);
-      if (!std::isfinite(cells[b].y0) || !std::isfinite(cells[b].y1) ||
+      if (!std::isfinite(cells[b].y[0]) || !std::isfinite(cells[b].y[1]) ||
           !(sigma(0, 0) >= Scalar(0))) {
         return false;
       }
-      x_[b](0) = cells[b].y0;
-      x_[b](1) = cells[b].y1;
+      x_[b](0) = cells[b].y[0];
+      x_[b](1) = cells[b].y[1];
       beta_sigma_[b] = std::sqrt(sigma(0, 0));
     }
     return true;
   }
 
-  void low_speed_output(const GatedSample<Scalar>& gs, SmootherOutput<Scalar>* out) const {
+  void low_speed_output(const GatedSample<Scalar>& gs, SmootherOutput<Scalar>* out) {
     const Estimate<Scalar> e = low_speed_estimate(model_, gs);
+    low_speed_ = e;
     out->newest = e;
     out->window_start = e;
     out->predicted = e;
@@ -281,6 +289,7 @@ class FixedLagSmoother {
   WindowTerms terms_[WindowLength]{};
   Vec2<Scalar> x_[kBlocks]{};
   Scalar beta_sigma_[kBlocks]{};
+  Estimate<Scalar> low_speed_{};  // the readout while the window is empty
   std::size_t head_{0};
   std::size_t count_{0};
   bool configured_{false};

@@ -111,9 +111,7 @@ class LinearKalmanFilter {
 
   void predict() {
     const Transition<Scalar> t = discrete_transition(model_, prev_speed_mps_);
-    const Vec2<Scalar> fx = mul(t.f, x_);
-    x_(0) = fx(0) + t.g(0) * prev_steering_rad_;
-    x_(1) = fx(1) + t.g(1) * prev_steering_rad_;
+    x_ = predict_state(t, x_, prev_steering_rad_);
     // P = F P F^T + Q
     const Mat2<Scalar> fp = mul(t.f, p_);
     Mat2<Scalar> fpft;

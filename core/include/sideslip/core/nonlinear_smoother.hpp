@@ -27,14 +27,14 @@
 
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "sideslip/core/bicycle_model.hpp"
+#include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/input_gate.hpp"
-#include "sideslip/core/offset_smoother.hpp"  // BlockChain: generic-block-size Cholesky
 #include "sideslip/core/status.hpp"
 #include "sideslip/core/tyre_model.hpp"
 
@@ -269,6 +269,11 @@ class SaturatingFixedLagSmoother {
   Status configure(const EstimatorConfig<Scalar>& cfg, const SaturatingConfig<Scalar>& sc) {
     check_ = validate(cfg);
     if (check_.ok()) check_ = validate(sc, MaxIterations);
+    if (check_.ok() && AdaptStiffness && !std::is_same_v<Scalar, double>) {
+      // Measured: float differs from double by 4.5e-3 rad of beta on a saturating drive
+      // (the stiffness scales are weakly observable; tests/core/test_nonlinear_smoother.cpp).
+      check_ = {"adapt_stiffness", "needs double: in float beta is off by ~4.5e-3 rad"};
+    }
     configured_ = check_.ok();
     if (!configured_) return kStatusInvalidConfig;
     cfg_ = cfg;
@@ -322,7 +327,8 @@ class SaturatingFixedLagSmoother {
     return out;
   }
 
-  // After a step: the estimate `lag` samples back (false if not in the window).
+  // After a step: the estimate `lag` samples back (false if not in the window); with the
+  // window empty, lag 0 is the low-speed estimate (FixedLagSmoother::estimate_at_lag).
   bool estimate_at_lag(std::size_t lag, SaturatingEstimate<Scalar>* e) const {
     if (count_ == 0) {
       if (lag != 0) return false;
@@ -449,6 +455,7 @@ class SaturatingFixedLagSmoother {
 
   void restart_window() {
     count_ = 0;
+    kinematic_ = {};  // readout while empty: zeros unless the step was low speed
     const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
     prior_info_.setZero();
     prior_info_(0, 0) = w;
@@ -471,21 +478,24 @@ class SaturatingFixedLagSmoother {
   // Gradient side of the prior at x: rhs - Info (x - point).
   Vec prior_gradient(const Vec& x) const { return prior_rhs_ - prior_info_ * (x - prior_point_); }
 
-  // Marginalise s_0 at the current estimates into an information prior on s_1.
+  // Marginalise s_0 at the current estimates into an information prior on s_1: the
+  // elimination of block 0 and the Schur step of block 1 (block_ldlt.hpp).
   void slide() {
     const Linearised l = linearise(samples_[0], x_[0], x_[1]);
     const Mat a00 = prior_info_ + l.own;
     const Vec g0 = prior_gradient(x_[0]) + l.own_g;
-    const Eigen::LLT<Mat> llt(a00);
-    if (llt.info() != Eigen::Success) {
+    LdltCell<Scalar, kN> c0;
+    if (!ldlt_forward_first(a00, g0, &c0)) {
       restart_window();
       return;
     }
-    const Mat ainv_st = llt.solve(l.cross.transpose());  // A00^{-1} S^T
-    Mat info = l.next - l.cross * ainv_st;
-    info = Scalar(0.5) * (info + info.transpose());
-    prior_rhs_ = l.next_g - ainv_st.transpose() * g0;
-    prior_info_ = info;
+    Scalar p[LdltCell<Scalar, kN>::kPacked];
+    Scalar y[kBlockDim<kN>];
+    ldlt_schur(&c0, l.next, l.cross, l.next_g, p, y);
+    for (int i = 0; i < kN; ++i) {
+      for (int j = 0; j < kN; ++j) prior_info_(i, j) = p[LdltCell<Scalar, kN>::at(i, j)];
+      prior_rhs_(i) = y[i];
+    }
     prior_point_ = x_[1];
     for (std::size_t b = 0; b + 1 < count_; ++b) samples_[b] = samples_[b + 1];
     for (std::size_t b = 0; b < count_; ++b) {
@@ -520,12 +530,10 @@ class SaturatingFixedLagSmoother {
         g[b + 1] += l.next_g;
         s[b] = l.cross;
       }
-      if (!chain_.solve(d, s, g, n, dx, cov)) return false;
+      LdltCell<Scalar, kN> cells[kBlocks];
+      if (!ldlt_solve_chain(d, s, g, n, cells, dx, cov)) return false;
       Scalar step = Scalar(0);
-      for (std::size_t b = 0; b < n; ++b) {
-        if (!dx[b].allFinite() || !(cov[b](0, 0) >= Scalar(0))) return false;
-        step = std::fmax(step, dx[b].cwiseAbs().maxCoeff());
-      }
+      for (std::size_t b = 0; b < n; ++b) step = std::fmax(step, dx[b].cwiseAbs().maxCoeff());
       for (std::size_t b = 0; b < n; ++b) {
         x_[b] += dx[b];
         cov_[b] = cov[b];
@@ -546,7 +554,6 @@ class SaturatingFixedLagSmoother {
   SaturatingNoise<Scalar> noise_{};
   ParamCheck check_{};
   InputGate<Scalar> gate_{};
-  BlockChain<Scalar, kN, kBlocks> chain_{};
   Mat prior_info_{};
   Vec prior_rhs_{};
   Vec prior_point_{};

@@ -8,8 +8,8 @@
 //   first state:      [0, 0, 0] with sigmas (initial_prior, initial_prior, sigma_b0)
 // The window and the exact marginalisation of the state leaving it are those
 // of FixedLagSmoother's `marginal` mode (lag 0 equals the batch solution of
-// all samples so far), on 3x3 blocks: a generic-block-size block-tridiagonal
-// Cholesky (BlockChain below) instead of the hand-written 2x2 one.
+// all samples so far), on 3x3 blocks of the same block LDL^T solver (block_ldlt.hpp).
+// The factor rows are bicycle_model.hpp's, with the offset's column appended.
 // Fixed capacities, no heap, no exceptions; statuses as status.hpp.
 #pragma once
 
@@ -17,10 +17,10 @@
 #include <cstddef>
 #include <limits>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "sideslip/core/bicycle_model.hpp"
+#include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/input_gate.hpp"
 #include "sideslip/core/status.hpp"
@@ -41,78 +41,6 @@ ParamCheck validate(const OffsetNoise<Scalar>& n) {
   }
   return {};
 }
-
-// Block-tridiagonal Cholesky on N x N blocks (generic size). H = L L^T with
-//   L_0 L_0^T = D_0, B_{j-1} = S_{j-1} L_{j-1}^{-T}, L_j L_j^T = D_j - B_{j-1} B_{j-1}^T.
-template <typename Scalar, int N, std::size_t Capacity>
-class BlockChain {
- public:
-  using Mat = Eigen::Matrix<Scalar, N, N>;
-  using Vec = Eigen::Matrix<Scalar, N, 1>;
-
-  // d[0..n), s[0..n-1) (s[j] = H(j+1, j)), g[0..n). Returns false on a non-positive pivot.
-  bool solve(const Mat* d, const Mat* s, const Vec* g, std::size_t n, Vec* x, Mat* cov) {
-    if (n == 0 || n > Capacity) return false;
-    for (std::size_t j = 0; j < n; ++j) {
-      Mat a = d[j];
-      Vec r = g[j];
-      if (j > 0) {
-        // B_{j-1} = S_{j-1} L_{j-1}^{-T}  <=>  L_{j-1} B^T = S^T
-        b_[j - 1] = l_[j - 1]
-                        .template triangularView<Eigen::Lower>()
-                        .solve(s[j - 1].transpose())
-                        .transpose();
-        a.noalias() -= b_[j - 1] * b_[j - 1].transpose();
-        r.noalias() -= b_[j - 1] * y_[j - 1];
-      }
-      if (!factor(a, &l_[j])) return false;
-      y_[j] = l_[j].template triangularView<Eigen::Lower>().solve(r);
-    }
-    // Back substitution L^T x = y.
-    x[n - 1] = l_[n - 1].transpose().template triangularView<Eigen::Upper>().solve(y_[n - 1]);
-    for (std::size_t k = n - 1; k > 0; --k) {
-      const Vec r = y_[k - 1] - b_[k - 1].transpose() * x[k];
-      x[k - 1] = l_[k - 1].transpose().template triangularView<Eigen::Upper>().solve(r);
-    }
-    // Marginal covariances: Sigma_j = (L_j L_j^T)^{-1} + G_j^T Sigma_{j+1} G_j, G_j = B_j L_j^{-1}.
-    cov[n - 1] = inverse(l_[n - 1]);
-    for (std::size_t k = n - 1; k > 0; --k) {
-      const Mat linv = l_[k - 1].template triangularView<Eigen::Lower>().solve(Mat::Identity());
-      const Mat gk = b_[k - 1] * linv;
-      cov[k - 1] = inverse(l_[k - 1]) + gk.transpose() * cov[k] * gk;
-    }
-    return true;
-  }
-
- private:
-  // Lower Cholesky written out so that a pivot below epsilon times its
-  // diagonal is reported rather than silently accepted.
-  static bool factor(const Mat& a, Mat* l) {
-    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-    l->setZero();
-    for (int j = 0; j < N; ++j) {
-      Scalar p = a(j, j);
-      for (int k = 0; k < j; ++k) p -= (*l)(j, k) * (*l)(j, k);
-      if (!(p > eps * a(j, j)) || !std::isfinite(p)) return false;
-      const Scalar ljj = std::sqrt(p);
-      (*l)(j, j) = ljj;
-      for (int i = j + 1; i < N; ++i) {
-        Scalar v = a(i, j);
-        for (int k = 0; k < j; ++k) v -= (*l)(i, k) * (*l)(j, k);
-        (*l)(i, j) = v / ljj;
-      }
-    }
-    return true;
-  }
-  static Mat inverse(const Mat& l) {
-    const Mat linv = l.template triangularView<Eigen::Lower>().solve(Mat::Identity());
-    return linv.transpose() * linv;
-  }
-
-  Mat l_[Capacity]{};
-  Mat b_[Capacity]{};
-  Vec y_[Capacity]{};
-};
 
 template <typename Scalar>
 struct OffsetEstimate {
@@ -194,7 +122,8 @@ class OffsetFixedLagSmoother {
     return out;
   }
 
-  // After a step: the estimate `lag` samples back (false if not in the window).
+  // After a step: the estimate `lag` samples back (false if not in the window); with the
+  // window empty, lag 0 is the low-speed estimate (FixedLagSmoother::estimate_at_lag).
   bool estimate_at_lag(std::size_t lag, OffsetEstimate<Scalar>* e) const {
     if (count_ == 0) {
       if (lag != 0) return false;
@@ -222,50 +151,46 @@ class OffsetFixedLagSmoother {
 
   std::size_t index(std::size_t k) const { return (head_ + k) % WindowLength; }
 
-  // Whitened rows linearised at x = 0 (the problem is linear): e = J x + e0.
+  // Whitened rows linearised at x = 0 (the problem is linear): e = J x + e0. The [beta, r]
+  // columns are bicycle_model.hpp's factors (7a-7d); the offset adds -w to the lateral-
+  // acceleration row and the random walk (b_k - b_{k-1}) / sigma_b.
   Terms terms(const GatedSample<Scalar>& gs) const {
     const Sample<Scalar>& s = gs.sample;
+    const Vec2<Scalar> zero = zero_vec2<Scalar>();
     Terms t;
     t.meas_info.setZero();
     t.meas_rhs.setZero();
     if (gs.use_yaw_rate) {
-      const Scalar w = Scalar(1) / cfg_.noise.yaw_rate_meas_radps;
-      Vec j = Vec::Zero();
-      j(1) = -w;
-      const Scalar e0 = w * s.yaw_rate_radps;
+      Scalar e0;
+      RowVec2<Scalar> j2;
+      yaw_rate_factor(zero, s.yaw_rate_radps, cfg_.noise.yaw_rate_meas_radps, &e0, &j2);
+      const Vec j(j2(0), j2(1), Scalar(0));
       t.meas_info.noalias() += j * j.transpose();
       t.meas_rhs -= j * e0;
     }
     if (gs.use_lateral_accel) {
-      const Scalar w = Scalar(1) / cfg_.noise.lateral_accel_mps2;
-      const RowVec2<Scalar> h = lateral_accel_row(model_, s.speed_mps);
-      Vec j;
-      j(0) = -w * h(0);
-      j(1) = -w * h(1);
-      j(2) = -w;
-      const Scalar e0 =
-          w * (s.lateral_accel_mps2 - model_.front_stiffness_over_mass * s.steering_angle_rad);
+      Scalar e0;
+      RowVec2<Scalar> j2;
+      lateral_accel_factor(model_, zero, s.lateral_accel_mps2, s.speed_mps, s.steering_angle_rad,
+                           cfg_.noise.lateral_accel_mps2, &e0, &j2);
+      const Vec j(j2(0), j2(1), -Scalar(1) / cfg_.noise.lateral_accel_mps2);
       t.meas_info.noalias() += j * j.transpose();
       t.meas_rhs -= j * e0;
     }
-    const Transition<Scalar> tr = discrete_transition(model_, s.speed_mps);
-    const Scalar wb = Scalar(1) / cfg_.noise.beta_dynamics_rad;
-    const Scalar wr = Scalar(1) / cfg_.noise.yaw_rate_dynamics_radps;
+    Vec2<Scalar> e2;
+    Mat2<Scalar> jp2;
+    Mat2<Scalar> jn2;
+    dynamics_factor(model_, zero, zero, s.speed_mps, s.steering_angle_rad,
+                    cfg_.noise.beta_dynamics_rad, cfg_.noise.yaw_rate_dynamics_radps, &e2, &jp2,
+                    &jn2);
     const Scalar wo = Scalar(1) / on_.offset_walk_mps2;
     Mat jp = Mat::Zero();
-    jp(0, 0) = -wb * tr.f(0, 0);
-    jp(0, 1) = -wb * tr.f(0, 1);
-    jp(1, 0) = -wr * tr.f(1, 0);
-    jp(1, 1) = -wr * tr.f(1, 1);
+    jp.template topLeftCorner<2, 2>() = jp2;
     jp(2, 2) = -wo;
     Mat jn = Mat::Zero();
-    jn(0, 0) = wb;
-    jn(1, 1) = wr;
+    jn.template topLeftCorner<2, 2>() = jn2;
     jn(2, 2) = wo;
-    Vec e0;
-    e0(0) = -wb * tr.g(0) * s.steering_angle_rad;
-    e0(1) = -wr * tr.g(1) * s.steering_angle_rad;
-    e0(2) = Scalar(0);
+    const Vec e0(e2(0), e2(1), Scalar(0));
     t.dyn_info_prev.noalias() = jp.transpose() * jp;
     t.dyn_cross.noalias() = jn.transpose() * jp;
     t.dyn_rhs_prev.noalias() = -(jp.transpose() * e0);
@@ -275,6 +200,7 @@ class OffsetFixedLagSmoother {
 
   void restart_window() {
     count_ = 0;
+    kinematic_ = {};  // readout while empty: zeros unless the step was low speed
     head_ = 0;
     const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
     const Scalar wo = Scalar(1) / (on_.offset_initial_mps2 * on_.offset_initial_mps2);
@@ -289,20 +215,23 @@ class OffsetFixedLagSmoother {
     }
   }
 
-  // Marginalise the oldest state (Schur complement) into the prior on the next.
+  // Marginalise the oldest state (Schur complement) into the prior on the next: the
+  // elimination of block 0 and the Schur step of block 1 (block_ldlt.hpp).
   void slide() {
     const Terms& t0 = terms_[index(0)];
-    Mat a00 = prior_info_ + t0.meas_info + t0.dyn_info_prev;
-    const Vec g0 = prior_rhs_ + t0.meas_rhs + t0.dyn_rhs_prev;
-    const Eigen::LLT<Mat> llt(a00);
-    if (llt.info() == Eigen::Success) {
-      const Mat ainv_st = llt.solve(t0.dyn_cross.transpose());  // A00^{-1} S^T
-      prior_info_ = dyn_info_next_ - t0.dyn_cross * ainv_st;
-      prior_info_ = Scalar(0.5) * (prior_info_ + prior_info_.transpose());
-      prior_rhs_ = t0.dyn_rhs_next - ainv_st.transpose() * g0;
-    } else {
+    const Mat a00 = prior_info_ + (t0.meas_info + t0.dyn_info_prev);
+    const Vec g0 = prior_rhs_ + (t0.meas_rhs + t0.dyn_rhs_prev);
+    LdltCell<Scalar, 3> c0;
+    if (!ldlt_forward_first(a00, g0, &c0)) {
       restart_window();
       return;
+    }
+    Scalar p[LdltCell<Scalar, 3>::kPacked];
+    Scalar y[3];
+    ldlt_schur(&c0, dyn_info_next_, t0.dyn_cross, t0.dyn_rhs_next, p, y);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) prior_info_(i, j) = p[LdltCell<Scalar, 3>::at(i, j)];
+      prior_rhs_(i) = y[i];
     }
     head_ = (head_ + 1) % WindowLength;
     --count_;
@@ -338,9 +267,9 @@ class OffsetFixedLagSmoother {
         g[b] += t.meas_rhs + t.dyn_rhs_prev;
       }
     }
-    if (!chain_.solve(d, s, g, n, x, cov)) return false;
+    LdltCell<Scalar, 3> cells[kBlocks];
+    if (!ldlt_solve_chain(d, s, g, n, cells, x, cov)) return false;
     for (std::size_t b = 0; b < n; ++b) {
-      if (!x[b].allFinite() || !(cov[b](0, 0) >= Scalar(0))) return false;
       x_[b] = x[b];
       cov_[b] = cov[b];
     }
@@ -352,7 +281,6 @@ class OffsetFixedLagSmoother {
   ModelConstants<Scalar> model_{};
   ParamCheck check_{};
   InputGate<Scalar> gate_{};
-  BlockChain<Scalar, 3, kBlocks> chain_{};
   Mat dyn_info_next_{};
   Mat prior_info_{};
   Vec prior_rhs_{};

@@ -2,7 +2,7 @@
 # are off, and run there under qemu-user.
 add_executable(core_tests
   test_batch_streaming.cpp
-  test_block_tridiagonal.cpp
+  test_block_ldlt.cpp
   test_factors.cpp
   test_nonlinear_smoother.cpp
   test_smoother.cpp)
@@ -15,7 +15,7 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 if(NOT TARGET sideslip_host)
   return()
 endif()
-add_executable(core_stanford_tests test_stanford.cpp)
+add_executable(core_stanford_tests test_stanford.cpp test_estimator_fixture.cpp)
 target_link_libraries(core_stanford_tests PRIVATE sideslip_core sideslip_host GTest::gtest_main)
 target_compile_definitions(core_stanford_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
 target_include_directories(core_stanford_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)

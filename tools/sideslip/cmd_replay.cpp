@@ -1,4 +1,4 @@
-// sideslip replay: send a candump log to a CAN interface with the log's own
+// sideslip replay: send a CAN log (candump, Vector ASC or BLF) to a CAN interface with the log's own
 // timing (or N times faster, or as fast as possible). Linux SocketCAN only.
 #include <cerrno>
 #include <cstdio>

@@ -1,5 +1,5 @@
-// sideslip replay: send a CAN log (candump, Vector ASC or BLF) to a CAN interface with the log's own
-// timing (or N times faster, or as fast as possible). Linux SocketCAN only.
+// sideslip replay: send a CAN log (candump, Vector ASC or BLF) to a CAN interface with the
+// log's own timing (or N times faster, or as fast as possible). Linux SocketCAN only.
 #include <cerrno>
 #include <cstdio>
 #include <ctime>

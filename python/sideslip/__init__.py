@@ -305,6 +305,11 @@ _LOG_READERS = {".log": "candump", ".candump": "candump", ".txt": "candump"}
 
 def _run_log(vehicle: Vehicle, path: str, dbc: str, estimator: str, window: int,
              lag: Optional[int], prior_mode: str, use_float: bool) -> Dict[str, Any]:
+    ext = os.path.splitext(path)[1].lower()
+    if ext in (".asc", ".blf"):
+        # Hook for issue 13 (ASC/BLF logs): the bus library's reader goes here.
+        raise InputError(f"{path}:0: {ext[1:].upper()} logs are not supported by this build "
+                         "(candump only; ASC/BLF arrive with the CAN-log issue)")
     return dict(_native.run_log(vehicle._native, path, dbc, estimator, int(window),
                                 None if lag is None else int(lag), prior_mode, bool(use_float)))
 
@@ -321,7 +326,7 @@ def read_log(
     prior_mode: str = "paper",
     use_float: bool = False,
 ) -> pd.DataFrame:
-    """Read a CAN log (candump, Vector ASC or BLF, chosen by content) through the ECU application offline.
+    """Read a CAN log (candump ``-l``/``-L`` text) through the ECU application offline.
 
     The frames are checked (E2E CRC, counters, DLC, signal validity) and assembled into
     one input sample per 10 ms cycle, exactly as ``sideslip estimate --log`` does.

@@ -10,7 +10,6 @@
 #include <fmt/format.h>
 
 #include "canlog/candump.hpp"
-#include "canlog/vector_log.hpp"
 #include "host/calibration.hpp"
 #include "host/can_drive.hpp"
 #include "host/csv_output.hpp"
@@ -32,8 +31,6 @@ auto guarded(F&& f) -> decltype(f()) {
   } catch (const host::InputError& e) {
     throw InputError(e.what());
   } catch (const canlog::CandumpParseError& e) {
-    throw InputError(e.what());
-  } catch (const canlog::LogParseError& e) {
     throw InputError(e.what());
   }
 }
@@ -242,8 +239,7 @@ LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string&
                const EstimateOptions& o) {
   return guarded([&] {
     host::check_dbc_matches_build(dbc_path);
-    // candump, Vector ASC or BLF, chosen by content (as `sideslip estimate --log`).
-    const canlog::ReadResult in = canlog::read_log(log_path);
+    const canlog::ReadResult in = canlog::read_candump_file(log_path);
     host::EcuRunOptions eo;
     eo.prior_mode = prior_mode_of(o.prior_mode);
     eo.window = o.window;

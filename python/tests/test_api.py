@@ -128,32 +128,11 @@ def test_read_log_inputs_match_the_drive(lane_change):
     assert "beta_rad" in with_est and "low_speed" in with_est
 
 
-def test_asc_and_blf_logs_equal_the_candump_log(lane_change, tmp_path):
-    # The CLI converts the candump log to ASC; python-can re-writes it as BLF. Read by content
-    # (the BLF is named .log on purpose), both give the candump log's inputs and estimate.
-    can = pytest.importorskip("can")
-    asc = tmp_path / "drive.asc"
-    r = run_cli("log", lane_change / "can.log", "--to", "asc", "-o", asc)
-    assert r.returncode == 0, r.stderr
-    blf = tmp_path / "drive_blf.log"
-    with can.BLFWriter(str(blf)) as w:
-        for msg in can.ASCReader(str(asc)):
-            w.on_message_received(msg)
-    v = sideslip.Vehicle.from_toml(VEHICLE)
-    ref = sideslip.read_log(lane_change / "can.log", DBC, vehicle=v)
-    via_asc = sideslip.read_log(asc, DBC, vehicle=v)
-    pd.testing.assert_frame_equal(via_asc, ref)
-    assert via_asc.attrs["counters"] == ref.attrs["counters"]
-    via_blf = sideslip.read_log(blf, DBC, vehicle=v)
-    # BLF stores timestamps relative to its start time: compare everything but t_s.
-    pd.testing.assert_frame_equal(via_blf.drop(columns=["t_s"]), ref.drop(columns=["t_s"]))
-    truncated = tmp_path / "truncated.blf"
-    truncated.write_bytes(blf.read_bytes()[:200])
-    with pytest.raises(sideslip.InputError, match="truncated"):
-        sideslip.read_log(truncated, DBC)
-
-
 def test_read_log_hooks_raise_clearly(lane_change, tmp_path):
+    asc = tmp_path / "x.asc"
+    asc.write_text("date Mon\n")
+    with pytest.raises(sideslip.InputError, match="ASC logs are not supported"):
+        sideslip.read_log(asc, DBC)
     with pytest.raises(sideslip.InputError, match="input maps"):
         sideslip.read_log(lane_change / "can.log", DBC, inputs="map.toml")
 

@@ -4,8 +4,12 @@
 //     of the whole lap: byte-identical output for the estimators whose arithmetic must not
 //     change (the linear fixed-lag smoother, KF, batch; double and float);
 //   - every 500th row at full precision (%.17g): compared at <= 1e-12 relative (absolute floor
-//     1e-15) for every estimator, which is the bound for the ones whose solver changed
-//     (offset and saturating smoothers: generic block LDL^T instead of a block Cholesky).
+//     1e-15) for the estimators whose arithmetic did not change and the nonlinear smoother;
+//     the offset smoother and the adaptive one (generic block LDL^T instead of a block
+//     Cholesky, whose different rounding the adaptive Gauss-Newton amplifies: 3e-9 relative
+//     measured at lag 4 in the RelWithDebInfo build) are held to the golden-table bound of issue
+//     11, 1e-6 relative with a 1e-9 floor (rad, rad/s: far below any sensor's quantum), while
+//     the block solver itself is checked against dense solves at 1e-10 (test_block_ldlt.cpp).
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>
@@ -37,11 +41,14 @@ using sideslip::host::RunOptions;
 constexpr std::size_t kEvery = 500;
 constexpr double kRelTol = 1e-12;
 constexpr double kAbsFloor = 1e-15;
+constexpr double kChangedSolverRelTol = 1e-6;
+constexpr double kChangedSolverAbsFloor = 1e-9;
 
 struct Variant {
   std::string name;
   RunOptions options;
-  bool bit_exact;  // digest must match (arithmetic unchanged by design)
+  bool bit_exact;               // digest must match (arithmetic unchanged by design)
+  bool changed_solver = false;  // compared at kChangedSolverRelTol (see the header comment)
 };
 
 std::vector<Variant> variants() {
@@ -75,7 +82,7 @@ std::vector<Variant> variants() {
   RunOptions offset;
   offset.prior_mode = sideslip::core::PriorMode::kMarginal;
   offset.offset_walk_mps2 = 1e-3;
-  v.push_back({"offset_lag4", offset, false});
+  v.push_back({"offset_lag4", offset, false, true});
   RunOptions sat;
   sat.kind = EstimatorKind::kSaturating;
   sat.saturating.tyre_mu = 1.2;
@@ -84,7 +91,7 @@ std::vector<Variant> variants() {
   RunOptions adapt = sat;
   adapt.saturating.adapt_stiffness = true;
   adapt.lag = 4;
-  v.push_back({"adaptive_lag4", adapt, false});
+  v.push_back({"adaptive_lag4", adapt, false, true});
   return v;
 }
 
@@ -117,8 +124,10 @@ std::vector<EstimateRow> run(const Variant& v) {
   return sideslip::host::run_estimator(vehicle, data.samples<double>(), v.options);
 }
 
-bool close(double got, double want) {
-  return std::fabs(got - want) <= kRelTol * std::fmax(std::fabs(got), std::fabs(want)) + kAbsFloor;
+bool close(double got, double want, bool changed_solver) {
+  const double rel = changed_solver ? kChangedSolverRelTol : kRelTol;
+  const double floor = changed_solver ? kChangedSolverAbsFloor : kAbsFloor;
+  return std::fabs(got - want) <= rel * std::fmax(std::fabs(got), std::fabs(want)) + floor;
 }
 
 TEST(Fixture, EveryHostEstimatorMatchesTheRecordedLap) {
@@ -177,8 +186,10 @@ TEST(Fixture, EveryHostEstimatorMatchesTheRecordedLap) {
     int bad = 0;
     for (const auto& [k, want] : exp) {
       const EstimateRow& got = rows[k];
-      if (!close(got.beta_rad, want.beta_rad) || !close(got.yaw_rate_radps, want.yaw_rate_radps) ||
-          !close(got.beta_sigma_rad, want.beta_sigma_rad) || got.status != want.status) {
+      const bool cs = v.changed_solver;
+      if (!close(got.beta_rad, want.beta_rad, cs) ||
+          !close(got.yaw_rate_radps, want.yaw_rate_radps, cs) ||
+          !close(got.beta_sigma_rad, want.beta_sigma_rad, cs) || got.status != want.status) {
         if (++bad <= 5) {
           ADD_FAILURE() << "sample " << k << ": got " << fmt::format("{:.17g}", got.beta_rad) << " "
                         << got.yaw_rate_radps << " " << got.beta_sigma_rad << " " << got.status

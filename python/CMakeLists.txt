@@ -31,7 +31,7 @@ if(SIDESLIP_BUILD_TESTS AND TARGET sideslip)
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python.pytest PROPERTIES
-    TIMEOUT 900 RUN_SERIAL TRUE
+    TIMEOUT 300 RUN_SERIAL TRUE
     ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};SIDESLIP_CLI=$<TARGET_FILE:sideslip>;SIDESLIP_SOURCE_DIR=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
   # The fleet benchmark's smoke run (4 logs, 1 worker); the measurement is scripts/bench-fleet.
   add_test(NAME python.bench_fleet_smoke

@@ -31,6 +31,7 @@ from . import _sideslip as _native
 
 __all__ = [
     "InputError",
+    "CalibrationRefused",
     "Vehicle",
     "STATUS_FLAGS",
     "decode_status",
@@ -48,6 +49,11 @@ InputError = _native.InputError
 InputError.__doc__ = (
     "Bad input (file, key, option, array): the message names what and where "
     "(FILE:LINE: key ...), as the CLI prints it."
+)
+CalibrationRefused = _native.CalibrationRefused
+CalibrationRefused.__doc__ = (
+    "calibrate refused the drive (the CLI's exit 1): too short, too straight, too slow, "
+    "saturated, not informative, or no held-out improvement; the message says which."
 )
 
 #: Status bit names (core/status.hpp) in bit order, as they appear as DataFrame columns.
@@ -210,7 +216,7 @@ def estimate(
     use_float: bool = False,
     ay_offset_walk: Optional[float] = None,
     tyre_mu: Optional[float] = None,
-    gauss_newton_iterations: int = 3,
+    gauss_newton_iterations: Optional[int] = None,
 ) -> pd.DataFrame:
     """Run one estimator over a whole drive (``sideslip estimate --dataset``).
 
@@ -230,7 +236,8 @@ def estimate(
     prior_mode : "paper" | "marginal"
     use_float : run the float instantiation (as on Cortex-M4F)
     ay_offset_walk : fgls only: 3-state smoother with a random-walk a_y offset (m/s^2)
-    tyre_mu, gauss_newton_iterations : nonlinear/adaptive settings
+    tyre_mu, gauss_newton_iterations : nonlinear/adaptive: override the vehicle file's
+        [nonlinear] table (default: its values, as the CLI)
 
     Returns
     -------
@@ -249,7 +256,8 @@ def estimate(
         vehicle._native, ta, sp, st, ay, yr, estimator, int(window),
         None if lag is None else int(lag), prior_mode, bool(use_float),
         None if ay_offset_walk is None else float(ay_offset_walk),
-        None if tyre_mu is None else float(tyre_mu), int(gauss_newton_iterations),
+        None if tyre_mu is None else float(tyre_mu),
+        None if gauss_newton_iterations is None else int(gauss_newton_iterations),
     )
     out = _rows_frame(ta, rows)
     if isinstance(t, pd.DataFrame) and "beta_true_rad" in t.columns:
@@ -420,16 +428,30 @@ def calibrate(
     keep_stiffness: bool = False,
     fit_offsets: bool = False,
     fit_inertia: bool = False,
+    validation_fraction: float = 0.25,
+    road_mu: float = 1.0,
 ) -> Tuple[Vehicle, Dict[str, float]]:
-    """Identify cornering stiffness (and optionally factor noise) without the sideslip
-    reference (``sideslip calibrate``), fitting on rows [0, fit_rows) only (default the
-    first half). Returns the calibrated vehicle (its :meth:`Vehicle.to_toml` is the
-    file the CLI writes) and the fit report (Cf, Cr, residual RMS, ..., rows_used)."""
+    """Identify cornering stiffness (and optionally yaw inertia, offsets, factor noise)
+    without the sideslip reference, safely, as ``sideslip calibrate``: bounded, regularised
+    towards the start values, validated on the held-out tail (``validation_fraction``) of
+    rows [0, fit_rows) (default the first half).
+
+    Returns the calibrated vehicle (its :meth:`Vehicle.to_toml` is the file the CLI
+    writes) and the report: per fitted vehicle-file key its value, ``<key>_start`` and
+    ``<key>_std_error``; ``fisher_condition``, the held-out output errors
+    (``heldout_*_start`` / ``heldout_*_fit``), ``iterations``, ``fit_end``, ``rows_used``.
+
+    Raises
+    ------
+    CalibrationRefused
+        when the drive cannot support the fit (the CLI's reason, e.g. "too short").
+    InputError
+        for an option out of range (``fit_fraction``, ``fit_rows``)."""
     ta, sp, yr, ay, st = _channels(t, speed, yaw_rate, lateral_accel, steering)
     native, rows_used, report = _native.calibrate(
         vehicle._native, ta, sp, st, ay, yr, float(fit_fraction),
         None if fit_rows is None else int(fit_rows), bool(fit_noise), bool(keep_stiffness),
-        bool(fit_offsets), bool(fit_inertia),
+        bool(fit_offsets), bool(fit_inertia), float(validation_fraction), float(road_mu),
     )
     rep = {str(k): float(v) for k, v in dict(report).items()}
     rep["rows_used"] = float(rows_used)

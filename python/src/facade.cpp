@@ -15,6 +15,7 @@
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/run_estimators.hpp"
+#include "host/saturating_settings.hpp"
 #include "host/vehicle_file.hpp"
 #include "sideslip/core/sideslip.hpp"
 #include "sideslip/core/status.hpp"
@@ -28,6 +29,8 @@ template <typename F>
 auto guarded(F&& f) -> decltype(f()) {
   try {
     return f();
+  } catch (const host::Refusal& e) {
+    throw CalibrationRefused(e.what());
   } catch (const host::InputError& e) {
     throw InputError(e.what());
   } catch (const canlog::CandumpParseError& e) {
@@ -100,7 +103,7 @@ core::PriorMode prior_mode_of(const std::string& s) {
 }
 
 // The option mapping of `sideslip estimate` (tools/sideslip/cmd_estimate.cpp).
-host::RunOptions run_options(const EstimateOptions& o) {
+host::RunOptions run_options(const host::VehicleFile& v, const EstimateOptions& o) {
   host::RunOptions opt;
   if (o.estimator == "fgls") {
     opt.kind = host::EstimatorKind::kFixedLag;
@@ -109,14 +112,15 @@ host::RunOptions run_options(const EstimateOptions& o) {
   } else if (o.estimator == "batch") {
     opt.kind = host::EstimatorKind::kBatch;
   } else if (o.estimator == "nonlinear" || o.estimator == "adaptive") {
-    opt.kind = host::EstimatorKind::kSaturating;
+    // As `sideslip estimate`: the vehicle file's [nonlinear] settings, then the overrides.
+    opt = host::saturating_run(v, o.estimator == "adaptive", 0, o.window);
+    if (o.tyre_mu) opt.saturating.tyre_mu = o.tyre_mu;
+    if (o.gauss_newton_iterations)
+      opt.saturating.gauss_newton_iterations = *o.gauss_newton_iterations;
   } else {
     throw InputError(fmt::format(
         "option estimator: '{}' is not one of fgls, kf, batch, nonlinear, adaptive", o.estimator));
   }
-  opt.saturating.tyre_mu = o.tyre_mu;
-  opt.saturating.gauss_newton_iterations = o.gauss_newton_iterations;
-  opt.saturating.adapt_stiffness = o.estimator == "adaptive";
   opt.prior_mode = prior_mode_of(o.prior_mode);
   opt.window = o.window;
   opt.lag = o.lag;
@@ -231,7 +235,13 @@ void write_dataset(const std::string& dir, const Inputs& in) {
 Rows estimate(const Vehicle& v, const Inputs& in, const EstimateOptions& o) {
   return guarded([&] {
     const host::Dataset d = to_dataset(in);
-    return to_rows(host::run_estimator(v.file(), d.samples<double>(), run_options(o)));
+    const host::RunOptions opt = run_options(v.file(), o);
+    // The saturating smoother runs with [nonlinear]'s factor noise, as in the CLI.
+    if (opt.kind == host::EstimatorKind::kSaturating) {
+      return to_rows(
+          host::run_estimator(host::saturating_vehicle(v.file()), d.samples<double>(), opt));
+    }
+    return to_rows(host::run_estimator(v.file(), d.samples<double>(), opt));
   });
 }
 
@@ -252,7 +262,7 @@ LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string&
     }
     if (o.estimator != "fgls") {
       // As the CLI: kf and batch run on the samples the ECU assembled.
-      host::RunOptions ro = run_options(o);
+      host::RunOptions ro = run_options(v.file(), o);
       ro.prior_mode = core::PriorMode::kPaper;
       const auto est = host::run_estimator(v.file(), r.samples, ro);
       for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
@@ -312,59 +322,38 @@ std::string format_csv(const std::vector<double>& t_s, const Rows& rows,
 
 CalibrateResult calibrate(const Vehicle& vehicle, const Inputs& in, const CalibrateOptions& o) {
   return guarded([&] {
-    host::VehicleFile v = vehicle.file();
     const host::Dataset d = to_dataset(in);
-    if (!(o.fit_fraction > 0.0 && o.fit_fraction <= 1.0)) {
-      throw InputError(fmt::format("option --fit-fraction: {} is outside (0, 1]", o.fit_fraction));
-    }
-    // As `sideslip calibrate` (tools/sideslip/cmd_calibrate.cpp): the first half by default.
-    std::size_t rows =
-        o.fit_fraction == 0.5
-            ? d.size() / 2
-            : static_cast<std::size_t>(std::floor(o.fit_fraction * static_cast<double>(d.size())));
-    if (o.fit_rows) rows = *o.fit_rows;
-    if (rows < 100 || rows > d.size()) {
-      throw InputError(fmt::format("option --fit-rows: {} is outside 100..{} (rows of the drive)",
-                                   rows, d.size()));
-    }
+    host::CalibrationOptions co;
+    co.fit_stiffness = !o.keep_stiffness;
+    co.fit_inertia = o.fit_inertia;
+    co.fit_offsets = o.fit_offsets;
+    co.fit_noise = o.fit_noise;
+    co.rows = host::calibration_rows(d.size(), o.fit_fraction, o.fit_rows);
+    co.validation_fraction = o.validation_fraction;
+    co.road_mu = o.road_mu;
+    const host::CalibrationResult r = host::calibrate(vehicle.file(), d, co);
+    // The CLI's message (tools/sideslip/cmd_calibrate.cpp).
+    if (r.refused) throw host::Refusal(fmt::format("calibrate: {} (nothing written)", r.reason));
     std::vector<std::pair<std::string, double>> report;
-    if (!o.keep_stiffness) {
-      const host::StiffnessFit f =
-          host::fit_cornering_stiffness(v, d, 0, rows, o.fit_offsets, o.fit_inertia);
-      report = {{"cf_npr", f.cf_npr},
-                {"cr_npr", f.cr_npr},
-                {"yaw_rate_rms_radps", f.yaw_rate_rms_radps},
-                {"lateral_accel_rms_mps2", f.lateral_accel_rms_mps2},
-                {"initial_yaw_rate_rms_radps", f.initial_yaw_rate_rms_radps},
-                {"initial_lateral_accel_rms_mps2", f.initial_lateral_accel_rms_mps2},
-                {"iterations", static_cast<double>(f.iterations)},
-                {"converged", f.converged ? 1.0 : 0.0}};
-      if (o.fit_offsets) {
-        report.emplace_back("steering_offset_rad", f.steering_offset_rad);
-        report.emplace_back("yaw_rate_offset_radps", f.yaw_rate_offset_radps);
-        report.emplace_back("lateral_accel_offset_mps2", f.lateral_accel_offset_mps2);
-      }
-      if (o.fit_inertia) {
-        report.emplace_back("yaw_inertia_kgm2", f.yaw_inertia_kgm2);
-        v.estimator.vehicle.yaw_inertia_kgm2 = f.yaw_inertia_kgm2;
-      }
-      v.estimator.vehicle.cornering_stiffness_front_npr = f.cf_npr;
-      v.estimator.vehicle.cornering_stiffness_rear_npr = f.cr_npr;
+    for (const host::FittedValue& f : r.values) {
+      report.emplace_back(f.name, f.value);
+      report.emplace_back(f.name + "_start", f.start);
+      report.emplace_back(f.name + "_std_error", f.std_error);
     }
-    if (o.fit_noise) {
-      const host::NoiseFit n = host::fit_factor_noise(v, d, 0, rows);
-      report.emplace_back("neg_log_likelihood", n.neg_log_likelihood);
-      report.emplace_back("initial_neg_log_likelihood", n.initial_neg_log_likelihood);
-      report.emplace_back("beta_dynamics_rad", n.noise.beta_dynamics_rad);
-      report.emplace_back("yaw_rate_dynamics_radps", n.noise.yaw_rate_dynamics_radps);
-      report.emplace_back("yaw_rate_meas_radps", n.noise.yaw_rate_meas_radps);
-      report.emplace_back("lateral_accel_mps2", n.noise.lateral_accel_mps2);
-      v.estimator.noise = n.noise;
-    }
+    report.emplace_back("fisher_condition", r.fisher_condition);
+    report.emplace_back("heldout_yaw_rate_rms_start_radps", r.heldout_yaw_rms_start);
+    report.emplace_back("heldout_yaw_rate_rms_fit_radps", r.heldout_yaw_rms_fit);
+    report.emplace_back("heldout_lateral_accel_rms_start_mps2", r.heldout_ay_rms_start);
+    report.emplace_back("heldout_lateral_accel_rms_fit_mps2", r.heldout_ay_rms_fit);
+    report.emplace_back("heldout_nll_start", r.heldout_nll_start);
+    report.emplace_back("heldout_nll_fit", r.heldout_nll_fit);
+    report.emplace_back("iterations", static_cast<double>(r.iterations));
+    report.emplace_back("fit_end", static_cast<double>(r.fit_end));
+    host::VehicleFile v = r.vehicle;
     v.name += o.keep_stiffness ? " (noise calibrated)" : " (calibrated)";
     // Through TOML, as the CLI's output file is what the next run reads.
     Vehicle out = Vehicle::from_toml(host::to_toml(v), "<calibrated>");
-    return CalibrateResult{out, rows, report};
+    return CalibrateResult{out, co.rows, report};
   });
 }
 

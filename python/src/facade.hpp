@@ -24,6 +24,12 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// `sideslip calibrate` refused the drive (exit 1 in the CLI): the reason, nothing fitted.
+class CalibrationRefused : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 // A vehicle file, parsed and validated (immutable once made).
 class Vehicle {
  public:
@@ -60,8 +66,9 @@ struct EstimateOptions {
   std::string prior_mode{"paper"};  // paper | marginal
   bool use_float{false};
   std::optional<double> ay_offset_walk_mps2;  // fgls: 3-state offset smoother
-  std::optional<double> tyre_mu;              // nonlinear/adaptive: overrides [tyre]
-  int gauss_newton_iterations{3};
+  // nonlinear/adaptive: override the vehicle file's [nonlinear] settings when set.
+  std::optional<double> tyre_mu;
+  std::optional<int> gauss_newton_iterations;
 };
 
 struct Rows {
@@ -101,15 +108,20 @@ struct CalibrateOptions {
   bool keep_stiffness{false};
   bool fit_offsets{false};
   bool fit_inertia{false};
+  double validation_fraction{0.25};  // tail of the used rows held out for validation
+  double road_mu{1.0};               // for the linear-range check
 };
 
 struct CalibrateResult {
   Vehicle vehicle;
   std::size_t rows_used{0};
-  std::vector<std::pair<std::string, double>> report;  // fitted values and residuals
+  // Per fitted key: value, start, std_error; and the fit's diagnostics (fisher_condition,
+  // held-out errors, iterations, fit_end).
+  std::vector<std::pair<std::string, double>> report;
 };
 
-// `sideslip calibrate`: the same fit, the same vehicle TOML.
+// `sideslip calibrate`: the same safe fit (host::calibrate), the same vehicle TOML; throws
+// CalibrationRefused with the CLI's reason when the drive cannot support the fit.
 CalibrateResult calibrate(const Vehicle& v, const Inputs& in, const CalibrateOptions& o);
 
 // Status bits (core/status.hpp) by name, and the "must not be used" mask.

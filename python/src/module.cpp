@@ -69,7 +69,8 @@ py::dict rows_dict(const f::Rows& r) {
 f::EstimateOptions make_options(const std::string& estimator, std::size_t window,
                                 std::optional<std::size_t> lag, const std::string& prior_mode,
                                 bool use_float, std::optional<double> ay_offset_walk_mps2,
-                                std::optional<double> tyre_mu, int gauss_newton_iterations) {
+                                std::optional<double> tyre_mu,
+                                std::optional<int> gauss_newton_iterations) {
   f::EstimateOptions o;
   o.estimator = estimator;
   o.window = window;
@@ -90,7 +91,8 @@ py::tuple step_tuple(const f::StepResult& r) {
 
 PYBIND11_MODULE(_sideslip, m) {
   m.doc() = "sideslip native module (tools/host through python/src/facade.cpp)";
-  py::register_exception<f::InputError>(m, "InputError", PyExc_ValueError);
+  const auto input_error = py::register_exception<f::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<f::CalibrationRefused>(m, "CalibrationRefused", input_error.ptr());
 
   py::class_<f::Vehicle>(m, "Vehicle")
       .def_static("from_file", &f::Vehicle::from_file, py::arg("path"))
@@ -129,7 +131,7 @@ PYBIND11_MODULE(_sideslip, m) {
          const DoubleArray& steering, const DoubleArray& lateral_accel, const DoubleArray& yaw_rate,
          const std::string& estimator, std::size_t window, std::optional<std::size_t> lag,
          const std::string& prior_mode, bool use_float, std::optional<double> ay_offset_walk_mps2,
-         std::optional<double> tyre_mu, int gauss_newton_iterations) {
+         std::optional<double> tyre_mu, std::optional<int> gauss_newton_iterations) {
         const f::Inputs in = make_inputs(t, speed, steering, lateral_accel, yaw_rate, std::nullopt);
         const f::EstimateOptions o =
             make_options(estimator, window, lag, prior_mode, use_float, ay_offset_walk_mps2,
@@ -214,7 +216,8 @@ PYBIND11_MODULE(_sideslip, m) {
       [](const f::Vehicle& v, const DoubleArray& t, const DoubleArray& speed,
          const DoubleArray& steering, const DoubleArray& lateral_accel, const DoubleArray& yaw_rate,
          double fit_fraction, std::optional<std::size_t> fit_rows, bool fit_noise,
-         bool keep_stiffness, bool fit_offsets, bool fit_inertia) {
+         bool keep_stiffness, bool fit_offsets, bool fit_inertia, double validation_fraction,
+         double road_mu) {
         const f::Inputs in = make_inputs(t, speed, steering, lateral_accel, yaw_rate, std::nullopt);
         f::CalibrateOptions o;
         o.fit_fraction = fit_fraction;
@@ -223,6 +226,8 @@ PYBIND11_MODULE(_sideslip, m) {
         o.keep_stiffness = keep_stiffness;
         o.fit_offsets = fit_offsets;
         o.fit_inertia = fit_inertia;
+        o.validation_fraction = validation_fraction;
+        o.road_mu = road_mu;
         std::optional<f::CalibrateResult> r;
         {
           py::gil_scoped_release nogil;
@@ -235,7 +240,7 @@ PYBIND11_MODULE(_sideslip, m) {
       py::arg("vehicle"), py::arg("t"), py::arg("speed"), py::arg("steering"),
       py::arg("lateral_accel"), py::arg("yaw_rate"), py::arg("fit_fraction"), py::arg("fit_rows"),
       py::arg("fit_noise"), py::arg("keep_stiffness"), py::arg("fit_offsets"),
-      py::arg("fit_inertia"));
+      py::arg("fit_inertia"), py::arg("validation_fraction"), py::arg("road_mu"));
 
   m.def("status_bits", &f::status_bits);
   m.attr("STATUS_INVALID_MASK") = f::status_invalid_mask();

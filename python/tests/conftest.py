@@ -24,6 +24,19 @@ def cli() -> str:
     return _cli()
 
 
+def assert_same_text(got: str, want: str, what: str = "text") -> None:
+    """Equality of two long texts, reported as the first differing line.
+
+    pytest's own diff of two multi-megabyte strings takes longer than the test's time limit."""
+    if got == want:
+        return
+    g, w = got.splitlines(), want.splitlines()
+    for i, (a, b) in enumerate(zip(g, w)):
+        if a != b:
+            pytest.fail(f"{what} differs at line {i + 1}:\n  got  {a!r}\n  want {b!r}", pytrace=False)
+    pytest.fail(f"{what}: {len(g)} lines, want {len(w)} (equal up to the shorter)", pytrace=False)
+
+
 def run_cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([_cli(), *map(str, args)], capture_output=True, text=True, check=False)
 
@@ -47,6 +60,12 @@ def simulate(out: Path, manoeuvre: str, seed: int = 1, duration_s=None) -> Path:
 def lane_change(sim_root) -> Path:
     """A simulated double lane change (text drive with beta_true + can.log)."""
     return simulate(sim_root / "lane-change", "lane-change")
+
+
+@pytest.fixture(scope="session")
+def gentle_circle(sim_root) -> Path:
+    """25 s of the ramp-steer circle: |a_y| <= 4.3 m/s^2, linear enough for calibrate to fit."""
+    return simulate(sim_root / "gentle-circle", "circle", duration_s=25)
 
 
 @pytest.fixture(scope="session")

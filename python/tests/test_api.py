@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 import sideslip
-from conftest import DBC, VEHICLE, run_cli
+from conftest import DBC, VEHICLE, assert_same_text, run_cli
 
 
 def _python_csv(df: pd.DataFrame) -> str:
@@ -63,8 +63,8 @@ def test_estimate_equals_cli_bit_for_bit(lane_change, tmp_path, estimator, extra
     drive = sideslip.load_dataset(lane_change)
     df = sideslip.estimate(v, drive, estimator=estimator, **_kwargs(extra))
     assert len(df) == len(drive) > 1000
-    assert _python_csv(df) == cli_text
-    assert sideslip.format_csv(df) == cli_text
+    assert_same_text(_python_csv(df), cli_text, "python CSV vs CLI")
+    assert_same_text(sideslip.format_csv(df), cli_text, "format_csv vs CLI")
 
 
 def test_estimate_from_numpy_arrays_equals_dataframe(lane_change):
@@ -104,7 +104,7 @@ def test_estimate_log_equals_cli(lane_change, tmp_path, estimator):
         r = run_cli(*args)
         assert r.returncode == 0, r.stderr
         df = sideslip.estimate_log(v, log, DBC, truth, estimator=estimator)
-        assert _python_csv(df) == out.read_text()
+        assert_same_text(_python_csv(df), out.read_text(), "python CSV vs CLI")
         assert f"{df.attrs['counters']['accepted']} accepted" in r.stdout
 
 
@@ -207,15 +207,31 @@ def test_smoother_streams_the_batch_numbers(lane_change):
     assert s.at_lag(m) is None
 
 
-def test_calibrate_writes_the_cli_file(lane_change, tmp_path):
+def test_calibrate_writes_the_cli_file(gentle_circle, tmp_path):
+    out = tmp_path / "cal.toml"
+    # The whole drive (25 s): its first half is shorter than the 20 s calibrate requires.
+    r = run_cli("calibrate", "--dataset", gentle_circle, "--vehicle", VEHICLE, "--fit-fraction", 1,
+                "--output", out)
+    assert r.returncode == 0, r.stderr
+    d = sideslip.load_dataset(gentle_circle)
+    v, fit = sideslip.calibrate(sideslip.Vehicle.from_toml(VEHICLE), d, fit_fraction=1.0)
+    assert v.to_toml() == out.read_text()
+    assert fit["rows_used"] == len(d)
+    # The CLI prints "  <key>  start -> value  (SE ...)" per fitted value.
+    for key in ("cornering_stiffness_front_npr", "cornering_stiffness_rear_npr"):
+        line = next(ln for ln in r.stdout.splitlines() if ln.split()[:1] == [key])
+        assert f"{fit[key]:.6g}" in line and f"SE {fit[key + '_std_error']:.3g}" in line
+    assert fit["fisher_condition"] > 0
+
+
+def test_calibrate_refuses_what_the_cli_refuses(lane_change, tmp_path):
     out = tmp_path / "cal.toml"
     r = run_cli("calibrate", "--dataset", lane_change, "--vehicle", VEHICLE, "--output", out)
-    assert r.returncode == 0, r.stderr
-    v, fit = sideslip.calibrate(sideslip.Vehicle.from_toml(VEHICLE),
-                                sideslip.load_dataset(lane_change))
-    assert v.to_toml() == out.read_text()
-    assert fit["rows_used"] == len(sideslip.load_dataset(lane_change)) // 2
-    assert f"{fit['cf_npr']:.1f} N/rad" in r.stdout
+    assert r.returncode == 1 and not out.exists()
+    with pytest.raises(sideslip.CalibrationRefused) as e:
+        sideslip.calibrate(sideslip.Vehicle.from_toml(VEHICLE), sideslip.load_dataset(lane_change))
+    assert str(e.value) in r.stderr and "too short" in str(e.value)
+    assert isinstance(e.value, sideslip.InputError)
 
 
 def test_gil_is_released_while_a_drive_runs(lap):

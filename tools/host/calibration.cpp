@@ -738,6 +738,23 @@ std::array<double, 4> noise_std_errors(const VehicleFile& v, const Dataset& d, s
 
 }  // namespace
 
+std::size_t calibration_rows(std::size_t drive_rows, double fit_fraction,
+                             const std::optional<std::size_t>& fit_rows) {
+  if (!(fit_fraction > 0.0 && fit_fraction <= 1.0)) {
+    throw InputError(fmt::format("option --fit-fraction: {} is outside (0, 1]", fit_fraction));
+  }
+  std::size_t rows =
+      fit_fraction == 0.5
+          ? drive_rows / 2
+          : static_cast<std::size_t>(std::floor(fit_fraction * static_cast<double>(drive_rows)));
+  if (fit_rows) rows = *fit_rows;
+  if (rows < 100 || rows > drive_rows) {
+    throw InputError(fmt::format("option --fit-rows: {} is outside 100..{} (rows of the drive)",
+                                 rows, drive_rows));
+  }
+  return rows;
+}
+
 CalibrationResult calibrate(const VehicleFile& start, const Dataset& d,
                             const CalibrationOptions& o) {
   CalibrationResult res;

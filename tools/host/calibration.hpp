@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -164,6 +165,12 @@ double regularised_cost(const VehicleFile& v, const Dataset& d, std::size_t begi
 // fit_factor_noise within bounds (each sigma in its [min, max]).
 NoiseFit fit_factor_noise_bounded(const VehicleFile& v, const Dataset& d, std::size_t begin,
                                   std::size_t end, const NoiseBounds& bounds);
+
+// The rows `sideslip calibrate` uses, [0, result): with fit_fraction 0.5 exactly the first
+// half [0, n/2) (the evaluation's first span), else floor(fraction * n); fit_rows overrides.
+// Throws InputError naming --fit-fraction / --fit-rows when out of range.
+std::size_t calibration_rows(std::size_t drive_rows, double fit_fraction,
+                             const std::optional<std::size_t>& fit_rows);
 
 CalibrationResult calibrate(const VehicleFile& start, const Dataset& d,
                             const CalibrationOptions& o);

@@ -35,20 +35,7 @@ struct CalibrateArgs {
 void run(const CalibrateArgs& a) {
   const host::VehicleFile v = host::load_vehicle_file(a.vehicle);
   const host::Dataset d = host::load_dataset(a.dataset);
-  if (!(a.fit_fraction > 0.0 && a.fit_fraction <= 1.0)) {
-    throw host::InputError(
-        fmt::format("option --fit-fraction: {} is outside (0, 1]", a.fit_fraction));
-  }
-  // Default: the first half [0, n/2), exactly the evaluation's first span.
-  std::size_t rows =
-      a.fit_fraction == 0.5
-          ? d.size() / 2
-          : static_cast<std::size_t>(std::floor(a.fit_fraction * static_cast<double>(d.size())));
-  if (a.fit_rows) rows = *a.fit_rows;
-  if (rows < 100 || rows > d.size()) {
-    throw host::InputError(fmt::format(
-        "option --fit-rows: {} is outside 100..{} (rows of the drive)", rows, d.size()));
-  }
+  const std::size_t rows = host::calibration_rows(d.size(), a.fit_fraction, a.fit_rows);
   host::CalibrationOptions o;
   o.fit_stiffness = !a.keep_stiffness;
   o.fit_inertia = a.fit_inertia;

@@ -31,10 +31,18 @@ add_executable(sideslip
   sideslip/cmd_consistency.cpp
   sideslip/cmd_tune.cpp
   sideslip/cmd_zoo.cpp
+  sideslip/cmd_report.cpp
   sideslip/noise_overrides.cpp)
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)
 sideslip_project_options(sideslip)
+# `sideslip report` runs the Python package's report module: with the package built here, this
+# build's copy (python/CMakeLists.txt puts it in ${CMAKE_BINARY_DIR}/python).
+target_compile_definitions(sideslip PRIVATE SIDESLIP_PYTHON="/usr/bin/python3")
+if(SIDESLIP_BUILD_PYTHON)
+  target_compile_definitions(sideslip PRIVATE
+    SIDESLIP_PYTHON_PACKAGE_DIR="${CMAKE_BINARY_DIR}/python")
+endif()
 if(TARGET sideslip_hal_linux)
   target_sources(sideslip PRIVATE sideslip/cmd_replay.cpp)
   target_link_libraries(sideslip PRIVATE sideslip_hal_linux)

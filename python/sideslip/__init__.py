@@ -308,16 +308,9 @@ cornering_stiffness_rear_npr = 130000.0
 steering_ratio = 16.0
 """
 
-_LOG_READERS = {".log": "candump", ".candump": "candump", ".txt": "candump"}
-
-
 def _run_log(vehicle: Vehicle, path: str, dbc: str, estimator: str, window: int,
              lag: Optional[int], prior_mode: str, use_float: bool) -> Dict[str, Any]:
-    ext = os.path.splitext(path)[1].lower()
-    if ext in (".asc", ".blf"):
-        # Hook for issue 13 (ASC/BLF logs): the bus library's reader goes here.
-        raise InputError(f"{path}:0: {ext[1:].upper()} logs are not supported by this build "
-                         "(candump only; ASC/BLF arrive with the CAN-log issue)")
+    # The format (candump, ASC, BLF) is chosen by content in C++ (canlog::read_log).
     return dict(_native.run_log(vehicle._native, path, dbc, estimator, int(window),
                                 None if lag is None else int(lag), prior_mode, bool(use_float)))
 
@@ -334,7 +327,8 @@ def read_log(
     prior_mode: str = "paper",
     use_float: bool = False,
 ) -> pd.DataFrame:
-    """Read a CAN log (candump ``-l``/``-L`` text) through the ECU application offline.
+    """Read a CAN log (candump ``-l``/``-L`` text, Vector ASC or BLF, chosen by content as
+    the CLI does) through the ECU application offline.
 
     The frames are checked (E2E CRC, counters, DLC, signal validity) and assembled into
     one input sample per 10 ms cycle, exactly as ``sideslip estimate --log`` does.
@@ -346,7 +340,8 @@ def read_log(
     input was stale), ``stale_mask``, ``estimate_state``; with ``vehicle`` also the
     estimate columns of :func:`estimate` (``estimator`` fgls runs in the ECU; kf and
     batch run on the assembled samples). ``df.attrs["counters"]`` holds the ECU frame
-    counters (accepted, rejected_crc, ...) and ``df.attrs["frames"]`` the frame count.
+    counters (accepted, rejected_crc, ...), ``df.attrs["frames"]`` the frame count and
+    ``df.attrs["format"]`` the log format read ("candump", "asc" or "blf").
     """
     if inputs is not None:
         raise InputError(f"{os.fspath(inputs)}:0: input maps (inputs=) are not supported by "
@@ -363,6 +358,7 @@ def read_log(
         df = pd.concat([df, est], axis=1)
     df.attrs["counters"] = dict(r["counters"])
     df.attrs["frames"] = int(r["frames"])
+    df.attrs["format"] = str(r["format"])
     return df
 
 

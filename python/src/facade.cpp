@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "canlog/candump.hpp"
+#include "canlog/vector_log.hpp"
 #include "host/calibration.hpp"
 #include "host/can_drive.hpp"
 #include "host/csv_output.hpp"
@@ -34,6 +35,8 @@ auto guarded(F&& f) -> decltype(f()) {
   } catch (const host::InputError& e) {
     throw InputError(e.what());
   } catch (const canlog::CandumpParseError& e) {
+    throw InputError(e.what());
+  } catch (const canlog::LogParseError& e) {
     throw InputError(e.what());
   }
 }
@@ -249,7 +252,18 @@ LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string&
                const EstimateOptions& o) {
   return guarded([&] {
     host::check_dbc_matches_build(dbc_path);
-    const canlog::ReadResult in = canlog::read_candump_file(log_path);
+    // As `sideslip estimate --log`: candump, ASC or BLF, chosen by content.
+    canlog::LogFormat format = canlog::LogFormat::kUnknown;
+    canlog::ReadResult in;
+    try {
+      in = canlog::read_log(log_path, &format);
+    } catch (const canlog::CandumpParseError&) {
+      throw;
+    } catch (const canlog::LogParseError&) {
+      throw;
+    } catch (const std::runtime_error& e) {  // the file itself (missing, unreadable)
+      throw InputError(e.what());
+    }
     host::EcuRunOptions eo;
     eo.prior_mode = prior_mode_of(o.prior_mode);
     eo.window = o.window;
@@ -269,6 +283,7 @@ LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string&
     }
     LogRun out;
     out.frames = in.frames.size();
+    out.format = canlog::log_format_name(format);
     const std::size_t n = r.rows.size();
     std::vector<host::EstimateRow> rows(n);
     out.inputs.t_s.resize(n);

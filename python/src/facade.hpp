@@ -88,6 +88,7 @@ struct LogRun {
   std::vector<std::uint8_t> stale_mask;
   std::vector<std::uint8_t> estimate_state;
   std::size_t frames{0};
+  std::string format;  // candump | asc | blf (by content, as the CLI)
   std::vector<std::pair<std::string, std::uint64_t>> counters;  // the ECU's frame counters
 };
 

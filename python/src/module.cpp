@@ -166,6 +166,7 @@ PYBIND11_MODULE(_sideslip, m) {
         d["stale_mask"] = to_array(run.stale_mask);
         d["estimate_state"] = to_array(run.estimate_state);
         d["frames"] = run.frames;
+        d["format"] = run.format;
         py::dict counters;
         for (const auto& [name, value] : run.counters) counters[py::str(name)] = value;
         d["counters"] = counters;

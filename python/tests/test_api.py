@@ -128,13 +128,48 @@ def test_read_log_inputs_match_the_drive(lane_change):
     assert "beta_rad" in with_est and "low_speed" in with_est
 
 
-def test_read_log_hooks_raise_clearly(lane_change, tmp_path):
-    asc = tmp_path / "x.asc"
-    asc.write_text("date Mon\n")
-    with pytest.raises(sideslip.InputError, match="ASC logs are not supported"):
-        sideslip.read_log(asc, DBC)
+def _rewrite_with_python_can(src, dst):
+    """The candump log re-written by python-can (an independent writer) as ASC or BLF."""
+    import can  # Debian python3-can
+
+    writer = can.ASCWriter(str(dst)) if dst.suffix == ".asc" else can.BLFWriter(str(dst))
+    with writer:
+        for msg in can.LogReader(str(src)):
+            writer.on_message_received(msg)
+    return dst
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".blf"])
+def test_read_log_asc_and_blf_equal_candump(lane_change, tmp_path, suffix):
+    log = lane_change / "can.log"
+    ref = sideslip.read_log(log, DBC, vehicle=sideslip.Vehicle.from_toml(VEHICLE))
+    other = _rewrite_with_python_can(log, tmp_path / f"can{suffix}")
+    df = sideslip.read_log(other, DBC, vehicle=sideslip.Vehicle.from_toml(VEHICLE))
+    assert ref.attrs["format"] == "candump" and df.attrs["format"] == suffix[1:]
+    assert df.attrs["frames"] == ref.attrs["frames"] > 1000
+    assert df.attrs["counters"] == ref.attrs["counters"]
+    # Same frames at the same relative times: the same inputs and estimates bit for bit.
+    cols = [c for c in ref.columns if c != "t_s"]
+    pd.testing.assert_frame_equal(df[cols], ref[cols], check_exact=True)
+    t, t_ref = df["t_s"].to_numpy(), ref["t_s"].to_numpy()
+    # Within one microsecond: python-can's BLF writer rounds a float timestamp to integer
+    # time units (a 1 us step was measured on some frames); ASC is exact to the microsecond.
+    assert np.abs((t - t[0]) - (t_ref - t_ref[0])).max() <= 1e-6 + 1e-9
+
+
+def test_truncated_blf_names_its_byte_offset(lane_change, tmp_path):
+    blf = _rewrite_with_python_can(lane_change / "can.log", tmp_path / "can.blf")
+    cut = tmp_path / "cut.blf"
+    cut.write_bytes(blf.read_bytes()[: blf.stat().st_size // 2])
+    with pytest.raises(sideslip.InputError, match=r"cut\.blf.*(byte|offset)"):
+        sideslip.read_log(cut, DBC)
+
+
+def test_read_log_hooks_raise_clearly(lane_change):
     with pytest.raises(sideslip.InputError, match="input maps"):
         sideslip.read_log(lane_change / "can.log", DBC, inputs="map.toml")
+    with pytest.raises(sideslip.InputError, match="cannot open"):
+        sideslip.read_log(lane_change / "missing.log", DBC)
 
 
 def test_candump_error_names_file_line_column(tmp_path):

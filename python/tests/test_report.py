@@ -11,7 +11,7 @@ import pytest
 
 import sideslip
 from sideslip import report
-from conftest import DBC, VEHICLE
+from conftest import DBC, VEHICLE, run_cli
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 
@@ -81,6 +81,21 @@ def test_drive_page_from_log_command(lane_change, tmp_path):
     assert rc == 0
     n, points = check_page(page)
     assert n == 7 and min(points) > 0
+
+
+def test_cli_report_command_writes_the_same_page(lane_change, tmp_path):
+    # `sideslip report` hands its arguments to this module: the same page, byte for byte.
+    cli_page, py_page = tmp_path / "cli.html", tmp_path / "py.html"
+    args = ["drive", "--vehicle", str(VEHICLE), "--dataset", str(lane_change)]
+    r = run_cli("report", *args, "--output", cli_page)
+    assert r.returncode == 0, r.stderr
+    assert report.main([*args, "--output", str(py_page)]) == 0
+    assert cli_page.read_bytes() == py_page.read_bytes()
+    n, points = check_page(cli_page)
+    assert n >= 1 and min(points) > 0
+    bad = run_cli("report", "drive", "--vehicle", str(tmp_path / "none.toml"), "--dataset",
+                  str(lane_change), "--output", tmp_path / "x.html")
+    assert bad.returncode == 2 and "none.toml" in bad.stderr and not (tmp_path / "x.html").exists()
 
 
 def test_fleet_page(tmp_path, lane_change):

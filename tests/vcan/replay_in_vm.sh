@@ -37,6 +37,15 @@ stop() {  # after the ECU has drained its receive queue (its counters stop movin
     prev=$cur
   done
   kill -TERM "$ecu_pid"; wait "$ecu_pid"; echo "ecu_rc=$?" >>"$work/$1.ecu.err"
+  # candump writes text and falls behind at --max: its socket still queues frames when the ECU
+  # is done. Stop it only when its capture has stopped growing (else the tail is lost).
+  local size=-1 now
+  for _ in $(seq 1200); do
+    sleep 0.5
+    now=$(stat -c %s "$cap_dir/$1.capture.log")
+    [[ "$now" == "$size" ]] && break
+    size=$now
+  done
   kill -TERM "$cap" 2>/dev/null; wait "$cap" 2>/dev/null
   cp "$cap_dir/$1.capture.log" "$work/"
   { cat /proc/net/softnet_stat; ip -s link show vcan0; } >"$work/$1.netstat.txt" 2>&1

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   sideslip::cli::register_consistency_command(app);
   sideslip::cli::register_tune_command(app);
   sideslip::cli::register_zoo_command(app);
+  sideslip::cli::register_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

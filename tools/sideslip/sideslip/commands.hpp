@@ -21,6 +21,7 @@ void register_calibrate_command(CLI::App& app);
 void register_consistency_command(CLI::App& app);
 void register_tune_command(CLI::App& app);
 void register_zoo_command(CLI::App& app);
+void register_report_command(CLI::App& app);
 
 // --sigma-* options that override the vehicle file's [factor_noise].
 struct NoiseOverrides {

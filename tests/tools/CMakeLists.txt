@@ -2,7 +2,7 @@
 if(NOT TARGET sideslip_host)
   return()
 endif()
-add_executable(tools_tests test_inputs.cpp)
+add_executable(tools_tests test_inputs.cpp test_input_map.cpp)
 target_link_libraries(tools_tests PRIVATE sideslip_host GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
 sideslip_project_options(tools_tests)
@@ -45,3 +45,40 @@ add_test(NAME cli.ecu_frames_match_fixture
     -P ${CMAKE_SOURCE_DIR}/tests/cross/ecu_frames_fixture.cmake)
 set_tests_properties(cli.ecu_frames_match_fixture PROPERTIES LABELS tools
   SKIP_REGULAR_EXPRESSION "SKIPPED:")
+
+# The input map (tools/host/input_map.hpp, docs/input-map.md) on a second bus layout.
+# BOUND_DEG, |beta RMSE via car_b - beta RMSE of the text drive|: |RMSE_a - RMSE_b| <= RMS(beta_a -
+# beta_b) (Minkowski), and beta moves with each input by at most its steady-state single-track
+# sensitivity times the input's quantisation error. That error is half car_b's LSB plus half
+# dbc/sideslip.dbc's LSB (the transcoded frames are quantised again; where both grids coincide the
+# second term is zero). demo_sedan (m 1500 kg, lf 1.2 m, lr 1.5 m, L 2.7 m, C_r 130428 N/rad,
+# ratio 16), speeds above 10 m/s, yaw rate below 0.7 rad/s:
+#   steering  0.05 deg / 16 (same 0.1 deg grid in both)   x |dbeta/ddelta| <= lr/L < 1   0.0031 deg
+#   a_y       0.0005 g + 0.005 m/s^2 = 0.0099 m/s^2       x m lf / (C_r L) = 0.0051 rad per m/s^2
+#                                                                                          0.0029 deg
+#   yaw rate  0.005 deg/s (same 0.01 grid)                x lr / v <= 0.15 s             0.0008 deg
+#   speed     0.015625 + 0.005 km/h = 0.0057 m/s          x lr r / v^2 <= 0.0105 s/m     0.0034 deg
+# Sum 0.0102 deg; doubled (the smoother's gain over its window may exceed the steady-state one):
+# 0.02 deg.
+add_test(NAME cli.input_map_second_layout_matches_text_drive
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
+    -DDBC=${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_b.dbc
+    -DMAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_b.toml
+    -DBOUND_DEG=0.02
+    -DSIDESLIP_DBC=${CMAKE_SOURCE_DIR}/dbc/sideslip.dbc
+    -DSELF_MAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/sideslip_self.toml
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
+add_test(NAME cli.input_map_bad_input_names_map_line_and_dbc
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
+    -DDBC=${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_b.dbc
+    -DMAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_b.toml
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_bad
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_bad.cmake)
+set_tests_properties(cli.input_map_second_layout_matches_text_drive
+  cli.input_map_bad_input_names_map_line_and_dbc PROPERTIES LABELS tools)

@@ -1,11 +1,15 @@
 // sideslip convert: a Stanford-layout text drive -> a candump log via the DBC.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "canlog/candump.hpp"
 #include "host/can_drive.hpp"
 #include "host/dataset.hpp"
+#include "host/input_map.hpp"
 #include "host/vehicle_file.hpp"
 #include "sideslip/commands.hpp"
 
@@ -15,16 +19,32 @@ namespace {
 struct ConvertArgs {
   std::string dataset;
   std::string dbc;
+  std::string inputs;
   std::string vehicle;
   std::string output;
   host::ConvertOptions options;
 };
 
 void run(const ConvertArgs& a) {
-  host::check_dbc_matches_build(a.dbc);
+  // --inputs: the car's own layout, encoded at run time; else this build's dbc/sideslip.dbc.
+  std::optional<host::InputMap> map;
+  if (a.inputs.empty()) {
+    host::check_dbc_matches_build(a.dbc);
+  } else {
+    map = host::load_input_map(a.inputs, a.dbc);
+  }
   const host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
   const host::Dataset data = host::load_dataset(a.dataset);
-  const auto frames = host::convert_to_frames(data, vehicle, a.options);
+  std::vector<canlog::LogFrame> frames;
+  std::size_t saturated = 0;
+  if (map) {
+    host::MappedConvertResult mapped =
+        host::convert_to_mapped_frames(data, vehicle, *map, a.options);
+    frames = std::move(mapped.frames);
+    saturated = mapped.saturated_values;
+  } else {
+    frames = host::convert_to_frames(data, vehicle, a.options);
+  }
   const std::string tmp = a.output + ".tmp";
   canlog::write_candump_file(tmp, frames);
   if (std::rename(tmp.c_str(), a.output.c_str()) != 0) {
@@ -32,6 +52,9 @@ void run(const ConvertArgs& a) {
   }
   std::printf("convert: %zu samples -> %zu frames -> %s\n", data.size(), frames.size(),
               a.output.c_str());
+  if (saturated != 0) {
+    std::printf("convert: %zu values clamped to the DBC's range or field width\n", saturated);
+  }
 }
 }  // namespace
 
@@ -41,7 +64,12 @@ void register_convert_command(CLI::App& app) {
   cmd->add_option("--dataset", args->dataset, "folder in the Stanford text layout")
       ->required()
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--dbc", args->dbc, "the bus DBC (must match this build's codec)")->required();
+  cmd->add_option("--dbc", args->dbc,
+                  "the bus DBC (must match this build's codec, unless --inputs maps it)")
+      ->required();
+  cmd->add_option("--inputs", args->inputs,
+                  "input map (TOML) naming the DBC's signals: encode into that layout "
+                  "(docs/input-map.md)");
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML (steering ratio, sample period)")
       ->required();
   cmd->add_option("--output", args->output, "candump log to write")->required();

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -11,6 +12,7 @@
 #include "host/can_drive.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
+#include "host/input_map.hpp"
 #include "host/metrics.hpp"
 #include "host/run_estimators.hpp"
 #include "sideslip/commands.hpp"
@@ -22,6 +24,7 @@ struct EstimateArgs {
   std::string dataset;
   std::string log;
   std::string dbc;
+  std::string inputs;
   std::string truth;
   std::string output_log;
   std::size_t transmit_lag = 0;
@@ -57,7 +60,13 @@ void print_rmse(const EstimateArgs& a, const std::string& name,
 
 // --log: the firmware application run offline over a candump log.
 void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
-  host::check_dbc_matches_build(a.dbc);
+  // --inputs: the car's own layout, decoded at run time; else this build's dbc/sideslip.dbc.
+  std::optional<host::InputMap> map;
+  if (a.inputs.empty()) {
+    host::check_dbc_matches_build(a.dbc);
+  } else {
+    map = host::load_input_map(a.inputs, a.dbc);
+  }
   // candump, Vector ASC or BLF, chosen by content.
   const canlog::ReadResult in = canlog::read_log(a.log);
   host::EcuRunOptions opt;
@@ -66,7 +75,10 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   opt.window = a.window;
   opt.lag = a.lag;
   opt.use_float = a.use_float;
-  host::EcuRunResult r = host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
+  host::EcuRunResult r =
+      map ? host::run_ecu_offline(vehicle, host::transcode_to_bus_layout(*map, in.frames, vehicle),
+                                  opt, a.transmit_lag)
+          : host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
   if (a.estimator == "nonlinear" || a.estimator == "adaptive") {
     throw host::InputError("option --estimator: " + a.estimator +
                            " runs from --dataset only (the ECU application runs fgls)");
@@ -169,7 +181,11 @@ void register_estimate_command(CLI::App& app) {
              "CAN log: candump, Vector ASC or BLF, chosen by content (runs the ECU application)")
           ->excludes(dataset);
   dataset->excludes(log);
-  cmd->add_option("--dbc", args->dbc, "with --log: the bus DBC (must match this build)")
+  cmd->add_option("--dbc", args->dbc,
+                  "with --log: the bus DBC (must match this build, unless --inputs maps it)")
+      ->needs(log);
+  cmd->add_option("--inputs", args->inputs,
+                  "with --log: input map (TOML) naming the car DBC's signals (docs/input-map.md)")
       ->needs(log);
   cmd->add_option("--truth", args->truth, "with --log: text drive the log came from (beta_true)")
       ->needs(log)

@@ -1,0 +1,56 @@
+# sideslip convert / estimate --inputs on a second bus layout (tests/tools/input_map/car_b.dbc:
+# offset-binary yaw rate without a unit, right-positive lateral acceleration in g, hand-wheel
+# angle in "Deg" as magnitude + sign bit, speed as the mean of two wheel speeds in km/h).
+# A simulated lap is converted into that layout and estimated from it; its beta RMSE must equal
+# the text drive's (estimate --dataset) within BOUND_DEG, derived in tests/tools/CMakeLists.txt.
+file(REMOVE_RECURSE "${WORK}")
+function(run what)
+  execute_process(COMMAND "${SIDESLIP}" ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${what} failed (${rc}): ${err}")
+  endif()
+  message(STATUS "${what}: ${out}")
+  set(last_out "${out}" PARENT_SCOPE)
+endfunction()
+run(simulate simulate --vehicle "${VEHICLE}" --manoeuvre lap --duration-s 60
+    --output "${WORK}/sim")
+run(text estimate --dataset "${WORK}/sim" --vehicle "${VEHICLE}" --output "${WORK}/text.csv"
+    --json "${WORK}/text.json")
+run(convert convert --dataset "${WORK}/sim" --dbc "${DBC}" --inputs "${MAP}"
+    --vehicle "${VEHICLE}" --output "${WORK}/car.log")
+if(last_out MATCHES "clamped")
+  message(FATAL_ERROR "the simulated lap left car_b's range: ${last_out}")
+endif()
+run(car estimate --log "${WORK}/car.log" --dbc "${DBC}" --inputs "${MAP}" --vehicle "${VEHICLE}"
+    --truth "${WORK}/sim" --output "${WORK}/car.csv" --json "${WORK}/car.json")
+# Only the E2E start-up (min good frames) may reject transcoded frames.
+if(NOT last_out MATCHES "rejected: crc 0, counter repeated 0, counter jump 0, length 0, initializing [0-9]+, signal 0")
+  message(FATAL_ERROR "the ECU rejected transcoded frames: ${last_out}")
+endif()
+file(READ "${WORK}/text.json" text_json)
+file(READ "${WORK}/car.json" car_json)
+string(JSON text_rmse GET "${text_json}" beta_rmse_deg whole)
+string(JSON car_rmse GET "${car_json}" beta_rmse_deg whole)
+execute_process(
+  COMMAND "${PYTHON}" -c
+    "import sys; a, b, bound = map(float, sys.argv[1:]); d = abs(a - b); print(f'beta RMSE text {a:.6f} deg, car_b {b:.6f} deg, |difference| {d:.6f} deg, bound {bound} deg'); sys.exit(0 if d <= bound else 1)"
+    "${text_rmse}" "${car_rmse}" "${BOUND_DEG}"
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+message(STATUS "${out}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "beta RMSE through car_b differs from the text drive's beyond the bound: ${out}")
+endif()
+# dbc/sideslip.dbc through its own signals as a map (the run-time codec) gives the same CSV, byte
+# for byte, as the generated codec's path.
+run(own_layout convert --dataset "${WORK}/sim" --dbc "${SIDESLIP_DBC}" --vehicle "${VEHICLE}"
+    --output "${WORK}/own.log")
+run(generated estimate --log "${WORK}/own.log" --dbc "${SIDESLIP_DBC}" --vehicle "${VEHICLE}"
+    --truth "${WORK}/sim" --output "${WORK}/own_generated.csv")
+run(runtime estimate --log "${WORK}/own.log" --dbc "${SIDESLIP_DBC}" --inputs "${SELF_MAP}"
+    --vehicle "${VEHICLE}" --truth "${WORK}/sim" --output "${WORK}/own_runtime.csv")
+file(SHA256 "${WORK}/own_generated.csv" hg)
+file(SHA256 "${WORK}/own_runtime.csv" hr)
+if(NOT hg STREQUAL hr)
+  message(FATAL_ERROR "the self map's run-time path differs from the generated codec's")
+endif()

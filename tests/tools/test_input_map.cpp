@@ -1,0 +1,206 @@
+// The input map and its run-time codec (tools/host/input_map.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "canlog/candump.hpp"
+#include "canlog/vector_log.hpp"
+#include "host/can_drive.hpp"
+#include "host/csv_output.hpp"
+#include "host/errors.hpp"
+#include "host/input_map.hpp"
+#include "host/vehicle_file.hpp"
+#include "sideslip/dbc/sideslip_dbc.hpp"
+
+namespace sideslip::host {
+namespace {
+
+const std::string kSource = SIDESLIP_SOURCE_DIR;
+const std::string kSideslipDbc = kSource + "/dbc/sideslip.dbc";
+const std::string kSelfMap = kSource + "/tests/tools/input_map/sideslip_self.toml";
+const std::string kCarDbc = kSource + "/tests/tools/input_map/car_b.dbc";
+const std::string kCarMap = kSource + "/tests/tools/input_map/car_b.toml";
+const std::string kVehicle = kSource + "/vehicles/demo_sedan.toml";
+
+bool same_bits(double a, double b) {
+  std::uint64_t x = 0;
+  std::uint64_t y = 0;
+  std::memcpy(&x, &a, sizeof x);
+  std::memcpy(&y, &b, sizeof y);
+  return x == y;
+}
+
+// A drive sweeping every input over most of its range, with values off the DBC grids.
+Dataset sweep_drive(std::size_t n) {
+  Dataset d;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * 0.01;
+    const double s = std::sin(0.7 * t) + 0.3 * std::sin(5.3 * t);
+    d.t_s.push_back(t);
+    d.speed_mps.push_back(0.5 + 40.0 * (0.5 + 0.5 * std::sin(0.11 * t + 0.4)));
+    d.yaw_rate_radps.push_back(0.6 * s);
+    d.lateral_accel_mps2.push_back(14.0 * std::cos(0.9 * t) * s);
+    d.steering_angle_rad.push_back(0.3 * std::sin(1.3 * t + 0.2));
+  }
+  return d;
+}
+
+// Every frame of a converted (generated-codec) log, read back from the file, decodes through the
+// run-time path with the self map to the same physical values and estimator inputs, bit for bit.
+TEST(InputMap, SelfMapDecodesBitExactLikeTheGeneratedCodec) {
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(kSelfMap, kSideslipDbc);
+  const Dataset d = sweep_drive(6000);
+  const auto path = std::filesystem::temp_directory_path() / "sideslip_self_map.log";
+  canlog::write_candump_file(path.string(), convert_to_frames(d, v));
+  const canlog::ReadResult log = canlog::read_log(path.string());
+  std::filesystem::remove(path);
+  const double ratio = v.estimator.vehicle.steering_ratio;
+  std::size_t compared[kMappedInputCount] = {};
+  for (const canlog::LogFrame& lf : log.frames) {
+    const hal::CanFrame& f = lf.timed.frame;
+    bus::for_each_input_message([&](auto message) {
+      using M = decltype(message);
+      if (f.id != M::kId) return;
+      typename M::template Values<double> gv;
+      // kSignalNotOk: another signal of the frame is invalid (ESC_LateralAccel's longitudinal
+      // acceleration), which the ECU accepts as well.
+      const hal::DecodeStatus ds = M::decode(f, &gv);
+      ASSERT_TRUE(ds == hal::DecodeStatus::kOk || ds == hal::DecodeStatus::kSignalNotOk);
+      const auto i = static_cast<MappedInput>(static_cast<int>(M::kInput));
+      const InputBinding& b = map.binding(i);
+      double generated = 0.0;
+      if constexpr (M::kInput == bus::EstimatorInput::kYawRate) generated = gv.yaw_rate_degps;
+      if constexpr (M::kInput == bus::EstimatorInput::kLateralAccel) {
+        generated = gv.lateral_accel_mps2;
+      }
+      if constexpr (M::kInput == bus::EstimatorInput::kSteeringAngle) {
+        generated = gv.steering_angle_deg;
+      }
+      if constexpr (M::kInput == bus::EstimatorInput::kSpeed) generated = gv.vehicle_speed_kph;
+      double runtime = 0.0;
+      ASSERT_TRUE(decode_physical(b.values.front(), f, &runtime));
+      EXPECT_TRUE(same_bits(runtime, generated))
+          << M::kName << ": " << runtime << " vs " << generated;
+      double si_generated = 0.0;
+      double si_runtime = 0.0;
+      ASSERT_TRUE(M::to_input(gv, ratio, &si_generated));
+      ASSERT_TRUE(decode_input(b, f, ratio, &si_runtime));
+      EXPECT_TRUE(same_bits(si_runtime, si_generated))
+          << M::kName << ": " << si_runtime << " vs " << si_generated;
+      ++compared[static_cast<std::size_t>(i)];
+    });
+  }
+  EXPECT_EQ(compared[0], d.size());
+  EXPECT_EQ(compared[1], d.size());
+  EXPECT_EQ(compared[2], d.size());
+  EXPECT_EQ(compared[3], d.size() / 2);  // speed every 20 ms
+}
+
+// Hand-built ESP12 / SAS11 / WHL_SPD11 payloads of car_b.dbc, values worked out by hand.
+TEST(InputMap, SecondLayoutDecodesHandBuiltFrames) {
+  const InputMap map = load_input_map(kCarMap, kCarDbc);
+  hal::CanFrame esp;
+  esp.id = 0x220;
+  esp.len = 8;
+  // YAW_RATE: Intel, bits 40..52, raw 4095 + 1000 = 5095 -> 10.00 deg/s.
+  esp.data[5] = 0xE7;  // 5095 = 0x13E7
+  esp.data[6] = 0x13;
+  // LAT_ACCEL: Motorola MSB at bit 23, 12 bits signed: raw -500 = 0xE0C -> byte 2 = 0xE0, byte 3
+  // high nibble 0xC. -0.5 g right-positive = +0.5 g left = 4.903325 m/s^2 after invert.
+  esp.data[2] = 0xE0;
+  esp.data[3] = 0xC0;
+  double si = 0.0;
+  ASSERT_TRUE(decode_input(map.binding(MappedInput::kYawRate), esp, 16.0, &si));
+  EXPECT_NEAR(si, 10.0 * 3.14159265358979323846 / 180.0, 1e-12);
+  ASSERT_TRUE(decode_input(map.binding(MappedInput::kLateralAccel), esp, 16.0, &si));
+  EXPECT_NEAR(si, 0.5 * 9.80665, 1e-12);
+  esp.data[0] = 1;  // YAW_RATE_STAT not 0: the yaw rate is unusable
+  EXPECT_FALSE(decode_input(map.binding(MappedInput::kYawRate), esp, 16.0, &si));
+
+  hal::CanFrame sas;
+  sas.id = 0x2B0;
+  sas.len = 5;
+  sas.data[0] = 0xE8;  // SAS_Angle raw 1000 = 100.0 deg, SAS_Sign (bit 15) = 1: negative
+  sas.data[1] = 0x83;
+  ASSERT_TRUE(decode_input(map.binding(MappedInput::kSteeringAngle), sas, 16.0, &si));
+  EXPECT_NEAR(si, -100.0 * 3.14159265358979323846 / 180.0 / 16.0, 1e-12);
+
+  hal::CanFrame whl;
+  whl.id = 0x386;
+  whl.len = 8;
+  whl.data[4] = 0x80;  // RL raw 3200 = 0xC80 = 100 km/h
+  whl.data[5] = 0x0C;
+  whl.data[6] = 0x80;  // RR raw 3456 = 0xD80 = 108 km/h
+  whl.data[7] = 0x0D;
+  ASSERT_TRUE(decode_input(map.binding(MappedInput::kSpeed), whl, 16.0, &si));
+  EXPECT_NEAR(si, 104.0 / 3.6, 1e-12);
+  whl.id = 0x387;  // another message: not this input
+  EXPECT_FALSE(decode_input(map.binding(MappedInput::kSpeed), whl, 16.0, &si));
+}
+
+// Encoding into car_b's layout and decoding back returns each input within half its LSB.
+TEST(InputMap, SecondLayoutRoundTripsWithinHalfAnLsb) {
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(kCarMap, kCarDbc);
+  Dataset d = sweep_drive(3000);
+  for (double& a : d.lateral_accel_mps2) a *= 0.9;  // inside +-2.047 g
+  for (double& r : d.yaw_rate_radps) r *= 0.8;      // inside +-40.95 deg/s
+  const MappedConvertResult c = convert_to_mapped_frames(d, v, map);
+  EXPECT_EQ(c.saturated_values, 0U);
+  ASSERT_EQ(c.frames.size(), 3 * d.size());  // ESP12, SAS11, WHL_SPD11 per sample
+  const double ratio = v.estimator.vehicle.steering_ratio;
+  const double deg = 3.14159265358979323846 / 180.0;
+  const double half_lsb[kMappedInputCount] = {0.005 * deg, 0.0005 * 9.80665, 0.05 * deg / ratio,
+                                              0.015625 / 3.6};
+  const double* truth[kMappedInputCount] = {d.yaw_rate_radps.data(), d.lateral_accel_mps2.data(),
+                                            d.steering_angle_rad.data(), d.speed_mps.data()};
+  std::size_t decoded = 0;
+  for (std::size_t n = 0; n < c.frames.size(); ++n) {
+    const std::size_t k = n / 3;
+    for (std::size_t i = 0; i < kMappedInputCount; ++i) {
+      double si = 0.0;
+      if (!decode_input(map.bindings[i], c.frames[n].timed.frame, ratio, &si)) continue;
+      EXPECT_LE(std::fabs(si - truth[i][k]), half_lsb[i] * (1 + 1e-9)) << "input " << i;
+      ++decoded;
+    }
+  }
+  EXPECT_EQ(decoded, 4 * d.size());
+}
+
+TEST(InputMap, UnitsAreCaseInsensitiveAndMustFitTheQuantity) {
+  const auto dir = std::filesystem::temp_directory_path() / "sideslip_map_units";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "m.toml").string();
+  auto write = [&](const std::string& yaw_unit) {
+    write_text_file(path, "[yaw_rate]\nmessage = \"ESP12\"\nsignal = \"YAW_RATE\"\nunit = \"" +
+                              yaw_unit +
+                              "\"\n[lateral_accel]\nmessage = \"ESP12\"\nsignal = \"LAT_ACCEL\"\n"
+                              "[steering_angle]\nmessage = \"SAS11\"\nsignal = \"SAS_Angle\"\n"
+                              "position = \"road_wheel\"\n[speed]\nmessage = \"WHL_SPD11\"\n"
+                              "signal = \"WHL_SPD_FL\"\n");
+  };
+  write("RAD/S");
+  EXPECT_DOUBLE_EQ(load_input_map(path, kCarDbc).binding(MappedInput::kYawRate).si_per_unit, 1.0);
+  write("Deg/S");
+  EXPECT_DOUBLE_EQ(load_input_map(path, kCarDbc).binding(MappedInput::kYawRate).si_per_unit,
+                   3.14159265358979323846 / 180.0);
+  write("km/h");
+  try {
+    load_input_map(path, kCarDbc);
+    ADD_FAILURE() << "km/h accepted for a yaw rate";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.toml:4: [yaw_rate]: unit 'km/h' does not fit"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("car_b.dbc"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sideslip::host

@@ -1,0 +1,572 @@
+#include "host/input_map.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "dbc/dbc_parser.hpp"
+#include "host/errors.hpp"
+#include "sideslip/dbc/sideslip_dbc.hpp"
+#include "sideslip/hal/bus_units.hpp"
+#include "sideslip/hal/e2e.hpp"
+
+namespace sideslip::host {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kStandardGravity = 9.80665;  // m/s^2 per g
+
+enum class Dimension : std::uint8_t { kAngularRate, kAcceleration, kAngle, kSpeed };
+
+struct Unit {
+  const char* name;
+  Dimension dimension;
+  double si_per_unit;
+};
+
+// Units by name (compared case-insensitively).
+constexpr Unit kUnits[] = {
+    {"deg/s", Dimension::kAngularRate, kPi / 180.0},
+    {"rad/s", Dimension::kAngularRate, 1.0},
+    {"m/s^2", Dimension::kAcceleration, 1.0},
+    {"g", Dimension::kAcceleration, kStandardGravity},
+    {"km/h", Dimension::kSpeed, 1.0 / 3.6},
+    {"m/s", Dimension::kSpeed, 1.0},
+    {"mph", Dimension::kSpeed, 0.44704},
+    {"deg", Dimension::kAngle, kPi / 180.0},
+    {"rad", Dimension::kAngle, 1.0},
+};
+
+const char* dimension_name(Dimension d) {
+  switch (d) {
+    case Dimension::kAngularRate:
+      return "an angular rate (deg/s, rad/s)";
+    case Dimension::kAcceleration:
+      return "an acceleration (m/s^2, g)";
+    case Dimension::kAngle:
+      return "an angle (deg, rad)";
+    case Dimension::kSpeed:
+      return "a speed (km/h, m/s, mph)";
+  }
+  return "";
+}
+
+struct InputSpec {
+  const char* table;
+  Dimension dimension;
+};
+constexpr InputSpec kInputs[kMappedInputCount] = {
+    {"yaw_rate", Dimension::kAngularRate},
+    {"lateral_accel", Dimension::kAcceleration},
+    {"steering_angle", Dimension::kAngle},
+    {"speed", Dimension::kSpeed},
+};
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+const Unit* find_unit(const std::string& name) {
+  const std::string l = lower(name);
+  for (const Unit& u : kUnits) {
+    if (l == u.name) return &u;
+  }
+  return nullptr;
+}
+
+// Resolves one table of the map; every error names map:line and the DBC.
+class Resolver {
+ public:
+  Resolver(const std::string& map_path, const std::string& dbc_path, const dbc::Database& db)
+      : map_(map_path), dbc_(dbc_path), db_(db) {}
+
+  [[noreturn]] void fail(const toml::node& at, const std::string& what) const {
+    throw InputError(fmt::format("{}:{}: {} (DBC {})", map_, at.source().begin.line, what, dbc_));
+  }
+
+  std::string string_key(const toml::table& t, const std::string& table, const char* key,
+                         bool required) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) {
+      if (required) fail(t, fmt::format("[{}]: missing key '{}'", table, key));
+      return {};
+    }
+    if (!n->is_string()) fail(*n, fmt::format("[{}]: key '{}' must be a string", table, key));
+    return std::string(*n->value<std::string>());
+  }
+
+  std::int64_t integer_key(const toml::table& t, const std::string& table, const char* key,
+                           std::int64_t fallback) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return fallback;
+    if (!n->is_integer()) fail(*n, fmt::format("[{}]: key '{}' must be an integer", table, key));
+    return *n->value<std::int64_t>();
+  }
+
+  bool bool_key(const toml::table& t, const std::string& table, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return false;
+    if (!n->is_boolean()) fail(*n, fmt::format("[{}]: key '{}' must be true or false", table, key));
+    return *n->value<bool>();
+  }
+
+  const dbc::Message& message(const toml::table& t, const std::string& table) const {
+    const toml::node* n = t.get("message");
+    if (n == nullptr) fail(t, fmt::format("[{}]: missing key 'message'", table));
+    const dbc::Message* m = nullptr;
+    std::string label;
+    if (n->is_integer()) {
+      const std::int64_t id = *n->value<std::int64_t>();
+      label = fmt::format("0x{:X}", id);
+      if (id >= 0 && id <= 0x1FFFFFFF) m = by_id(static_cast<std::uint32_t>(id));
+    } else if (n->is_string()) {
+      label = *n->value<std::string>();
+      if (label.size() > 2 && label[0] == '0' && (label[1] == 'x' || label[1] == 'X')) {
+        std::uint32_t id = 0;
+        std::istringstream is(label.substr(2));
+        if (is >> std::hex >> id && is.eof()) m = by_id(id);
+      } else {
+        for (const dbc::Message& cand : db_.messages) {
+          if (cand.name == label) m = &cand;
+        }
+      }
+    } else {
+      fail(*n, fmt::format("[{}]: key 'message' must be a name or an ID", table));
+    }
+    if (m == nullptr) fail(*n, fmt::format("[{}]: message '{}' is not in the DBC", table, label));
+    return *m;
+  }
+
+  MappedSignal signal(const toml::node& at, const std::string& table, const dbc::Message& m,
+                      const std::string& name) const {
+    const dbc::Signal* s = m.find_signal(name);
+    if (s == nullptr) {
+      fail(at, fmt::format("[{}]: message '{}' has no signal '{}'", table, m.name, name));
+    }
+    if (!s->fits_message || s->value_type != dbc::ValueType::kInteger ||
+        s->mux_role == dbc::MuxRole::kMultiplexed ||
+        s->mux_role == dbc::MuxRole::kMultiplexedMultiplexor) {
+      fail(at, fmt::format("[{}]: signal '{}.{}' cannot be mapped (multiplexed, IEEE float or "
+                           "outside the message's DLC)",
+                           table, m.name, name));
+    }
+    MappedSignal out;
+    out.name = s->name;
+    hal::SignalLayout l;
+    l.start_bit = static_cast<std::uint16_t>(s->start_bit);
+    l.length = static_cast<std::uint8_t>(s->length);
+    l.byte_order = s->byte_order == dbc::ByteOrder::kBigEndian ? hal::ByteOrder::kBigEndian
+                                                               : hal::ByteOrder::kLittleEndian;
+    l.is_signed = s->is_signed;
+    out.descriptor =
+        hal::make_signal("", l, s->factor, s->offset, s->minimum, s->maximum, false, 0);
+    return out;
+  }
+
+  std::string dbc_unit(const dbc::Message& m, const std::string& name) const {
+    const dbc::Signal* s = m.find_signal(name);
+    return s != nullptr ? s->unit : std::string();
+  }
+
+ private:
+  const dbc::Message* by_id(std::uint32_t id) const {
+    const dbc::Message* m = db_.find_message(id, false);
+    return m != nullptr ? m : db_.find_message(id, true);
+  }
+
+  std::string map_;
+  std::string dbc_;
+  const dbc::Database& db_;
+};
+
+InputBinding resolve(const Resolver& r, const toml::table& t, MappedInput input) {
+  const InputSpec& spec = kInputs[static_cast<std::size_t>(input)];
+  const std::string table = spec.table;
+  std::set<std::string> allowed = {"message",     "signal",        "unit",         "invert",
+                                   "sign_signal", "sign_negative", "valid_signal", "valid_value"};
+  if (input == MappedInput::kSteeringAngle) allowed.insert("position");
+  if (input == MappedInput::kSpeed) allowed.insert("signals");
+  for (const auto& [k, node] : t) {
+    if (allowed.count(std::string(k.str())) == 0) {
+      r.fail(node, fmt::format("[{}]: unknown key '{}'", table, k.str()));
+    }
+  }
+  InputBinding b;
+  b.input = input;
+  const dbc::Message& m = r.message(t, table);
+  b.message_name = m.name;
+  b.message_id = m.id;
+  b.extended = m.extended;
+  b.dlc = m.dlc;
+  // The value signal(s): signal = "...", or for [speed] signals = [...] (their mean).
+  const toml::node* one = t.get("signal");
+  const toml::node* many = t.get("signals");
+  if (one != nullptr && many != nullptr) {
+    r.fail(*many, fmt::format("[{}]: give 'signal' or 'signals', not both", table));
+  }
+  const toml::node* unit_at = t.get("unit");
+  std::string dbc_unit;
+  if (many != nullptr) {
+    const toml::array* a = many->as_array();
+    if (a == nullptr || a->empty()) {
+      r.fail(*many, fmt::format("[{}]: 'signals' must be a non-empty list of names", table));
+    }
+    for (const toml::node& e : *a) {
+      if (!e.is_string()) r.fail(e, fmt::format("[{}]: 'signals' must hold names", table));
+      const std::string name = *e.value<std::string>();
+      b.values.push_back(r.signal(e, table, m, name));
+      const std::string u = r.dbc_unit(m, name);
+      if (unit_at == nullptr && b.values.size() > 1 && lower(u) != lower(dbc_unit)) {
+        r.fail(e, fmt::format("[{}]: signals '{}' and '{}' have different DBC units; give 'unit'",
+                              table, b.values.front().name, name));
+      }
+      if (b.values.size() == 1) dbc_unit = u;
+    }
+  } else {
+    if (one == nullptr) r.fail(t, fmt::format("[{}]: missing key 'signal'", table));
+    const std::string name = r.string_key(t, table, "signal", true);
+    b.values.push_back(r.signal(*one, table, m, name));
+    dbc_unit = r.dbc_unit(m, name);
+  }
+  // The unit: the map's, else the DBC's; it must be one of ours and fit the quantity.
+  const std::string unit_name = r.string_key(t, table, "unit", false);
+  const toml::node& unit_where = unit_at != nullptr ? *unit_at : (one != nullptr ? *one : *many);
+  const std::string unit = unit_at != nullptr ? unit_name : dbc_unit;
+  if (unit.empty()) {
+    r.fail(unit_where, fmt::format("[{}]: signal '{}.{}' has no unit in the DBC; give 'unit'",
+                                   table, m.name, b.values.front().name));
+  }
+  const Unit* u = find_unit(unit);
+  if (u == nullptr) {
+    r.fail(unit_where,
+           fmt::format("[{}]: unknown unit '{}'{} (known: deg/s, rad/s, m/s^2, g, km/h, m/s, mph, "
+                       "deg, rad)",
+                       table, unit, unit_at != nullptr ? "" : " (from the DBC; give 'unit')"));
+  }
+  if (u->dimension != spec.dimension) {
+    r.fail(unit_where, fmt::format("[{}]: unit '{}' does not fit: {} is {}", table, unit, table,
+                                   dimension_name(spec.dimension)));
+  }
+  b.si_per_unit = u->si_per_unit;
+  b.invert = r.bool_key(t, table, "invert");
+  if (const toml::node* n = t.get("sign_signal")) {
+    b.sign = r.signal(*n, table, m, r.string_key(t, table, "sign_signal", true));
+    b.sign_negative = r.integer_key(t, table, "sign_negative", 1);
+  } else if (const toml::node* sn = t.get("sign_negative")) {
+    r.fail(*sn, fmt::format("[{}]: 'sign_negative' needs 'sign_signal'", table));
+  }
+  if (const toml::node* n = t.get("valid_signal")) {
+    b.valid = r.signal(*n, table, m, r.string_key(t, table, "valid_signal", true));
+    b.valid_value = r.integer_key(t, table, "valid_value", 0);
+  } else if (const toml::node* vn = t.get("valid_value")) {
+    r.fail(*vn, fmt::format("[{}]: 'valid_value' needs 'valid_signal'", table));
+  }
+  if (input == MappedInput::kSteeringAngle) {
+    const std::string pos = r.string_key(t, table, "position", true);
+    if (pos == "hand_wheel") {
+      b.position = SteeringPosition::kHandWheel;
+    } else if (pos == "road_wheel") {
+      b.position = SteeringPosition::kRoadWheel;
+    } else {
+      r.fail(*t.get("position"),
+             fmt::format("[{}]: position '{}' must be hand_wheel or road_wheel", table, pos));
+    }
+  }
+  return b;
+}
+
+std::int64_t raw_integer(const MappedSignal& s, const hal::CanFrame& f, bool* ok) {
+  std::int64_t v = 0;
+  const hal::SignalStatus st =
+      hal::decode_integer(s.descriptor, f.data, static_cast<std::size_t>(f.len), &v);
+  *ok = st != hal::SignalStatus::kLayoutError;
+  return v;
+}
+
+bool is_message(const InputBinding& b, const hal::CanFrame& f) {
+  return f.id == b.message_id && f.extended == b.extended && !f.remote && !f.error;
+}
+
+}  // namespace
+
+InputMap load_input_map(const std::string& map_path, const std::string& dbc_path) {
+  const dbc::ParseResult pr = dbc::parse_dbc_file(dbc_path);
+  if (pr.error) throw InputError(dbc::format_error(dbc_path, *pr.error));
+  std::ifstream in(map_path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}:0: cannot read the input map", map_path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  toml::table root;
+  try {
+    root = toml::parse(text.str(), map_path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: {}", map_path, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  const Resolver r(map_path, dbc_path, *pr.database);
+  for (const auto& [k, node] : root) {
+    bool known = false;
+    for (const InputSpec& s : kInputs) known = known || k.str() == s.table;
+    if (!known) r.fail(node, fmt::format("unknown table or key '{}'", k.str()));
+    if (!node.is_table()) r.fail(node, fmt::format("'{}' must be a table", k.str()));
+  }
+  InputMap map;
+  map.map_path = map_path;
+  map.dbc_path = dbc_path;
+  for (std::size_t i = 0; i < kMappedInputCount; ++i) {
+    const toml::table* t = root[kInputs[i].table].as_table();
+    if (t == nullptr) {
+      throw InputError(
+          fmt::format("{}:0: missing table [{}] (DBC {})", map_path, kInputs[i].table, dbc_path));
+    }
+    map.bindings[i] = resolve(r, *t, static_cast<MappedInput>(i));
+  }
+  return map;
+}
+
+bool decode_physical(const MappedSignal& s, const hal::CanFrame& frame, double* value) {
+  const hal::SignalStatus st =
+      hal::decode_signal(s.descriptor, frame.data, static_cast<std::size_t>(frame.len), value);
+  return st == hal::SignalStatus::kOk;
+}
+
+bool decode_input(const InputBinding& b, const hal::CanFrame& frame, double steering_ratio,
+                  double* si) {
+  if (!is_message(b, frame) || static_cast<std::size_t>(frame.len) < b.dlc) return false;
+  bool ok = true;
+  if (b.valid && raw_integer(*b.valid, frame, &ok) != b.valid_value) return false;
+  double sum = 0.0;
+  for (const MappedSignal& s : b.values) {
+    double v = 0.0;
+    if (!decode_physical(s, frame, &v)) return false;
+    sum += v;
+  }
+  double value = b.values.size() == 1 ? sum : sum / static_cast<double>(b.values.size());
+  if (b.sign && raw_integer(*b.sign, frame, &ok) == b.sign_negative) value = -value;
+  if (!ok) return false;
+  if (b.invert) value = -value;
+  value *= b.si_per_unit;
+  if (b.input == MappedInput::kSteeringAngle && b.position == SteeringPosition::kHandWheel) {
+    value /= steering_ratio;
+  }
+  *si = value;
+  return true;
+}
+
+namespace {
+
+// The sideslip.dbc frame of one input (the generated codec), E2E-protected by its own sender.
+struct BusLayoutWriter {
+  hal::E2eSender yaw{static_cast<std::uint16_t>(bus::EscYawRate::kE2eDataId)};
+  hal::E2eSender ay{static_cast<std::uint16_t>(bus::EscLateralAccel::kE2eDataId)};
+  hal::E2eSender steer{static_cast<std::uint16_t>(bus::SasSteeringAngle::kE2eDataId)};
+  hal::E2eSender speed{static_cast<std::uint16_t>(bus::EscVehicleSpeed::kE2eDataId)};
+  double prev_swa_deg{0.0};
+
+  // usable false: the value goes out as the signal's invalid value (the ECU rejects it).
+  hal::CanFrame write(MappedInput input, double si, bool usable, double ratio, double dt) {
+    hal::CanFrame f;
+    const hal::SignalStatus request = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
+    switch (input) {
+      case MappedInput::kYawRate: {
+        bus::EscYawRate::Values<double> v;
+        v.yaw_rate_degps = hal::radps_to_degps(si);
+        v.yaw_rate_status = request;
+        bus::EscYawRate::encode(v, &f);
+        yaw.protect(&f);
+        break;
+      }
+      case MappedInput::kLateralAccel: {
+        bus::EscLateralAccel::Values<double> v;
+        v.lateral_accel_mps2 = si;
+        v.lateral_accel_status = request;
+        v.longitudinal_accel_status = hal::SignalStatus::kInvalid;  // not an estimator input
+        bus::EscLateralAccel::encode(v, &f);
+        ay.protect(&f);
+        break;
+      }
+      case MappedInput::kSteeringAngle: {
+        bus::SasSteeringAngle::Values<double> v;
+        // The bus carries the hand-wheel angle; the ECU divides by the steering ratio again.
+        const double swa_deg = hal::rad_to_deg(si * ratio);
+        v.steering_angle_deg = swa_deg;
+        v.steering_angle_status = request;
+        v.steering_angle_calibrated = true;
+        v.steering_angle_speed_degps = usable ? std::fabs(swa_deg - prev_swa_deg) / dt : 0.0;
+        if (usable) prev_swa_deg = swa_deg;
+        bus::SasSteeringAngle::encode(v, &f);
+        steer.protect(&f);
+        break;
+      }
+      case MappedInput::kSpeed: {
+        bus::EscVehicleSpeed::Values<double> v;
+        v.vehicle_speed_kph = hal::mps_to_kph(si);
+        v.vehicle_direction = si > 0.0 ? 1U : 0U;
+        v.vehicle_speed_status = request;
+        bus::EscVehicleSpeed::encode(v, &f);
+        speed.protect(&f);
+        break;
+      }
+    }
+    return f;
+  }
+};
+
+// Order of the inputs inside one car frame: the yaw rate last (it triggers the ECU's step).
+constexpr MappedInput kFrameOrder[kMappedInputCount] = {
+    MappedInput::kSpeed, MappedInput::kSteeringAngle, MappedInput::kLateralAccel,
+    MappedInput::kYawRate};
+
+}  // namespace
+
+std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
+                                                      const std::vector<canlog::LogFrame>& frames,
+                                                      const VehicleFile& v) {
+  const double ratio = v.estimator.vehicle.steering_ratio;
+  const double dt = v.estimator.sample_period_s;
+  BusLayoutWriter w;
+  std::vector<canlog::LogFrame> out;
+  out.reserve(frames.size() * 2);
+  for (const canlog::LogFrame& lf : frames) {
+    for (MappedInput input : kFrameOrder) {
+      const InputBinding& b = map.binding(input);
+      if (!is_message(b, lf.timed.frame)) continue;
+      double si = 0.0;
+      const bool usable = decode_input(b, lf.timed.frame, ratio, &si);
+      canlog::LogFrame o;
+      o.interface_name = lf.interface_name;
+      o.timed.timestamp_us = lf.timed.timestamp_us;
+      o.timed.frame = w.write(input, usable ? si : 0.0, usable, ratio, dt);
+      out.push_back(o);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// The dataset's value of one input in SI (road-wheel angle for steering).
+double dataset_value(const Dataset& d, MappedInput input, std::size_t k) {
+  switch (input) {
+    case MappedInput::kYawRate:
+      return d.yaw_rate_radps[k];
+    case MappedInput::kLateralAccel:
+      return d.lateral_accel_mps2[k];
+    case MappedInput::kSteeringAngle:
+      return d.steering_angle_rad[k];
+    case MappedInput::kSpeed:
+      return d.speed_mps[k];
+  }
+  return 0.0;
+}
+
+std::int64_t phase_us(const ConvertOptions& o, MappedInput input) {
+  switch (input) {
+    case MappedInput::kYawRate:
+      return o.yaw_rate_phase_us;
+    case MappedInput::kLateralAccel:
+      return o.lateral_accel_phase_us;
+    case MappedInput::kSteeringAngle:
+      return o.steering_phase_us;
+    case MappedInput::kSpeed:
+      return o.speed_phase_us;
+  }
+  return 0;
+}
+
+// Writes one binding's value (SI) into the frame; counts clamped fields.
+void encode_input(const InputBinding& b, double si, double ratio, hal::CanFrame* f,
+                  std::size_t* saturated, std::size_t row) {
+  double value = si;
+  if (b.input == MappedInput::kSteeringAngle && b.position == SteeringPosition::kHandWheel) {
+    value *= ratio;
+  }
+  value /= b.si_per_unit;
+  if (b.invert) value = -value;
+  const std::size_t len = static_cast<std::size_t>(f->len);
+  auto count = [&](hal::SignalStatus st, const std::string& name) {
+    if (st == hal::SignalStatus::kSaturated) ++*saturated;
+    if (st != hal::SignalStatus::kOk && st != hal::SignalStatus::kSaturated) {
+      throw InputError(fmt::format("row {}: {}.{} could not be encoded (non-finite value)", row + 1,
+                                   b.message_name, name));
+    }
+  };
+  if (b.sign) {
+    const bool negative = value < 0.0;
+    value = std::fabs(value);
+    const std::int64_t positive = b.sign_negative == 0 ? 1 : 0;
+    count(hal::encode_integer(b.sign->descriptor, negative ? b.sign_negative : positive,
+                              hal::SignalStatus::kOk, f->data, len),
+          b.sign->name);
+  }
+  for (const MappedSignal& s : b.values) {
+    count(hal::encode_signal(s.descriptor, value, hal::SignalStatus::kOk, f->data, len), s.name);
+  }
+  if (b.valid) {
+    count(hal::encode_integer(b.valid->descriptor, b.valid_value, hal::SignalStatus::kOk, f->data,
+                              len),
+          b.valid->name);
+  }
+}
+
+}  // namespace
+
+MappedConvertResult convert_to_mapped_frames(const Dataset& d, const VehicleFile& v,
+                                             const InputMap& map, const ConvertOptions& o) {
+  // The mapped messages, each with the inputs it carries (in kFrameOrder) and its phase: that of
+  // its latest input, so a message carrying the yaw rate comes last in the cycle.
+  struct Group {
+    const InputBinding* first;
+    std::vector<MappedInput> inputs;
+    std::int64_t phase_us;
+  };
+  std::vector<Group> groups;
+  for (MappedInput input : kFrameOrder) {
+    const InputBinding& b = map.binding(input);
+    auto same = [&](const Group& g) {
+      return g.first->message_id == b.message_id && g.first->extended == b.extended;
+    };
+    auto it = std::find_if(groups.begin(), groups.end(), same);
+    if (it == groups.end()) {
+      groups.push_back(Group{&b, {input}, phase_us(o, input)});
+    } else {
+      it->inputs.push_back(input);
+      it->phase_us = std::max(it->phase_us, phase_us(o, input));
+    }
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const Group& a, const Group& b) { return a.phase_us < b.phase_us; });
+  const double ratio = v.estimator.vehicle.steering_ratio;
+  MappedConvertResult res;
+  res.frames.reserve(d.size() * groups.size());
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const std::int64_t t0 = static_cast<std::int64_t>(std::llround(d.t_s[k] * 1e6));
+    for (const Group& g : groups) {
+      canlog::LogFrame lf;
+      lf.interface_name = o.interface_name;
+      lf.timed.timestamp_us = t0 + g.phase_us;
+      hal::CanFrame& f = lf.timed.frame;
+      f.id = g.first->message_id;
+      f.extended = g.first->extended;
+      f.len = static_cast<std::uint8_t>(g.first->dlc);
+      f.fd = g.first->dlc > 8;
+      for (MappedInput input : g.inputs) {
+        encode_input(map.binding(input), dataset_value(d, input, k), ratio, &f,
+                     &res.saturated_values, k);
+      }
+      res.frames.push_back(lf);
+    }
+  }
+  return res;
+}
+
+}  // namespace sideslip::host

@@ -1,0 +1,93 @@
+// The input map: which message and signal of a car's own DBC carries each estimator input
+// (docs/input-map.md), and the run-time codec that decodes / encodes those signals on the host.
+//
+// The codec builds hal::SignalDescriptor values from the parsed DBC at run time and calls the
+// same hal::decode_signal / encode_signal the generated codec inlines, so a signal decodes to the
+// same bits either way (tests/tools/test_input_map.cpp checks it against dbc/sideslip.dbc).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "canlog/candump.hpp"
+#include "host/can_drive.hpp"
+#include "host/dataset.hpp"
+#include "host/vehicle_file.hpp"
+#include "sideslip/hal/can_frame.hpp"
+#include "sideslip/hal/signal_codec.hpp"
+
+namespace sideslip::host {
+
+enum class MappedInput : std::uint8_t { kYawRate = 0, kLateralAccel, kSteeringAngle, kSpeed };
+constexpr std::size_t kMappedInputCount = 4;
+
+enum class SteeringPosition : std::uint8_t { kHandWheel, kRoadWheel };
+
+// One DBC signal as the run-time codec uses it (the descriptor's name points into `name`).
+struct MappedSignal {
+  std::string name;
+  hal::SignalDescriptor descriptor{};
+};
+
+// Where one estimator input lives on the car's bus.
+struct InputBinding {
+  MappedInput input{MappedInput::kYawRate};
+  std::string message_name;
+  std::uint32_t message_id{0};
+  bool extended{false};
+  std::size_t dlc{0};
+  std::vector<MappedSignal> values;  // one signal, or several averaged ([speed] signals)
+  double si_per_unit{1.0};           // the map's (or DBC's) unit -> SI
+  bool invert{false};                // the car's sign is opposite to ISO 8855
+  std::optional<MappedSignal> sign;  // magnitude + separate sign bit
+  std::int64_t sign_negative{1};     // sign raw value meaning negative
+  std::optional<MappedSignal> valid;
+  std::int64_t valid_value{0};  // valid raw value; any other means the value is not usable
+  SteeringPosition position{SteeringPosition::kHandWheel};  // [steering_angle] only
+};
+
+struct InputMap {
+  std::string map_path;
+  std::string dbc_path;
+  std::array<InputBinding, kMappedInputCount> bindings{};
+
+  const InputBinding& binding(MappedInput i) const { return bindings[static_cast<std::size_t>(i)]; }
+};
+
+// Reads the map and resolves it against the DBC. Throws InputError naming the map's file:line and
+// the DBC (unknown key or unit, a message or signal the DBC lacks, a unit that does not fit).
+InputMap load_input_map(const std::string& map_path, const std::string& dbc_path);
+
+// The physical value (the DBC's scaling, bus units, before unit, sign and invert) of one signal.
+// False when the field does not fit the frame or the raw value is outside the DBC range.
+bool decode_physical(const MappedSignal& s, const hal::CanFrame& frame, double* value);
+
+// The binding's estimator input in SI (road-wheel angle for steering, divided by steering_ratio
+// when the map gives a hand-wheel angle). False when the frame is not the binding's message or
+// its value must not be used (validity signal, range, layout).
+bool decode_input(const InputBinding& b, const hal::CanFrame& frame, double steering_ratio,
+                  double* si);
+
+// estimate --log --inputs: each frame of the car's layout that carries mapped inputs becomes the
+// frames of dbc/sideslip.dbc that carry the same inputs (E2E-protected, yaw rate last), so the
+// ECU application (run_ecu_offline) does sample assembly, staleness and triggering unchanged.
+// A value the map marks unusable goes out as the invalid value, which the ECU rejects and counts.
+std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
+                                                      const std::vector<canlog::LogFrame>& frames,
+                                                      const VehicleFile& v);
+
+struct MappedConvertResult {
+  std::vector<canlog::LogFrame> frames;
+  std::size_t saturated_values{0};  // values clamped to the car DBC's range or field
+};
+
+// convert --inputs: the text drive in the car's layout, one frame per mapped message and sample
+// at the phase of its latest input (ConvertOptions). Signals the map does not name are zero.
+MappedConvertResult convert_to_mapped_frames(const Dataset& d, const VehicleFile& v,
+                                             const InputMap& map, const ConvertOptions& o = {});
+
+}  // namespace sideslip::host

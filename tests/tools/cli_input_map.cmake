@@ -15,6 +15,15 @@ function(run what)
 endfunction()
 run(simulate simulate --vehicle "${VEHICLE}" --manoeuvre lap --duration-s 60
     --output "${WORK}/sim")
+# The bound's derivation assumes speeds above 10 m/s and |yaw rate| below 0.7 rad/s.
+execute_process(
+  COMMAND "${PYTHON}" -c
+    "import sys; v = [float(x) for x in open(sys.argv[1])]; r = [abs(float(x)) for x in open(sys.argv[2])]; print(f'speed >= {min(v)} m/s, |yaw rate| <= {max(r)} rad/s'); sys.exit(0 if min(v) > 10 and max(r) < 0.7 else 1)"
+    "${WORK}/sim/vx.txt" "${WORK}/sim/yawRate.txt"
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the simulated lap leaves the bound's assumptions: ${out}")
+endif()
 run(text estimate --dataset "${WORK}/sim" --vehicle "${VEHICLE}" --output "${WORK}/text.csv"
     --json "${WORK}/text.json")
 run(convert convert --dataset "${WORK}/sim" --dbc "${DBC}" --inputs "${MAP}"
@@ -53,4 +62,13 @@ file(SHA256 "${WORK}/own_generated.csv" hg)
 file(SHA256 "${WORK}/own_runtime.csv" hr)
 if(NOT hg STREQUAL hr)
   message(FATAL_ERROR "the self map's run-time path differs from the generated codec's")
+endif()
+# The same car_b log rewritten as Vector ASC (read_log chooses by content) gives the same CSV.
+run(asc log "${WORK}/car.log" --to asc -o "${WORK}/car.asc")
+run(car_asc estimate --log "${WORK}/car.asc" --dbc "${DBC}" --inputs "${MAP}"
+    --vehicle "${VEHICLE}" --truth "${WORK}/sim" --output "${WORK}/car_asc.csv")
+file(SHA256 "${WORK}/car.csv" hc)
+file(SHA256 "${WORK}/car_asc.csv" ha)
+if(NOT hc STREQUAL ha)
+  message(FATAL_ERROR "the ASC copy of the car_b log gave another estimate")
 endif()

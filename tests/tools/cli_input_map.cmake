@@ -13,17 +13,21 @@ function(run what)
   message(STATUS "${what}: ${out}")
   set(last_out "${out}" PARENT_SCOPE)
 endfunction()
+# A float check in Python (CMake has integer math only): fails with `why` unless the code exits 0.
+function(check why code)
+  execute_process(COMMAND "${PYTHON}" -c "import sys\n${code}" ${ARGN} RESULT_VARIABLE rc
+                  OUTPUT_VARIABLE out)
+  message(STATUS "${out}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${why}: ${out}")
+  endif()
+endfunction()
 run(simulate simulate --vehicle "${VEHICLE}" --manoeuvre lap --duration-s 60
     --output "${WORK}/sim")
 # The bound's derivation assumes speeds above 10 m/s and |yaw rate| below 0.7 rad/s.
-execute_process(
-  COMMAND "${PYTHON}" -c
-    "import sys; v = [float(x) for x in open(sys.argv[1])]; r = [abs(float(x)) for x in open(sys.argv[2])]; print(f'speed >= {min(v)} m/s, |yaw rate| <= {max(r)} rad/s'); sys.exit(0 if min(v) > 10 and max(r) < 0.7 else 1)"
-    "${WORK}/sim/vx.txt" "${WORK}/sim/yawRate.txt"
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the simulated lap leaves the bound's assumptions: ${out}")
-endif()
+check("the simulated lap leaves the bound's assumptions"
+  "v = [float(x) for x in open(sys.argv[1])]; r = [abs(float(x)) for x in open(sys.argv[2])]; print(f'speed >= {min(v)} m/s, |yaw rate| <= {max(r)} rad/s'); sys.exit(0 if min(v) > 10 and max(r) < 0.7 else 1)"
+  "${WORK}/sim/vx.txt" "${WORK}/sim/yawRate.txt")
 run(text estimate --dataset "${WORK}/sim" --vehicle "${VEHICLE}" --output "${WORK}/text.csv"
     --json "${WORK}/text.json")
 run(convert convert --dataset "${WORK}/sim" --dbc "${DBC}" --inputs "${MAP}"
@@ -41,15 +45,9 @@ file(READ "${WORK}/text.json" text_json)
 file(READ "${WORK}/car.json" car_json)
 string(JSON text_rmse GET "${text_json}" beta_rmse_deg whole)
 string(JSON car_rmse GET "${car_json}" beta_rmse_deg whole)
-execute_process(
-  COMMAND "${PYTHON}" -c
-    "import sys; a, b, bound = map(float, sys.argv[1:]); d = abs(a - b); print(f'beta RMSE text {a:.6f} deg, car_b {b:.6f} deg, |difference| {d:.6f} deg, bound {bound} deg'); sys.exit(0 if d <= bound else 1)"
-    "${text_rmse}" "${car_rmse}" "${BOUND_DEG}"
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
-message(STATUS "${out}")
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "beta RMSE through car_b differs from the text drive's beyond the bound: ${out}")
-endif()
+check("beta RMSE through car_b differs from the text drive's beyond the bound"
+  "a, b, bound = map(float, sys.argv[1:]); d = abs(a - b); print(f'beta RMSE text {a:.6f} deg, car_b {b:.6f} deg, |difference| {d:.6f} deg, bound {bound} deg'); sys.exit(0 if d <= bound else 1)"
+  "${text_rmse}" "${car_rmse}" "${BOUND_DEG}")
 # dbc/sideslip.dbc through its own signals as a map (the run-time codec) gives the same CSV, byte
 # for byte, as the generated codec's path.
 run(own_layout convert --dataset "${WORK}/sim" --dbc "${SIDESLIP_DBC}" --vehicle "${VEHICLE}"
@@ -58,17 +56,17 @@ run(generated estimate --log "${WORK}/own.log" --dbc "${SIDESLIP_DBC}" --vehicle
     --truth "${WORK}/sim" --output "${WORK}/own_generated.csv")
 run(runtime estimate --log "${WORK}/own.log" --dbc "${SIDESLIP_DBC}" --inputs "${SELF_MAP}"
     --vehicle "${VEHICLE}" --truth "${WORK}/sim" --output "${WORK}/own_runtime.csv")
-file(SHA256 "${WORK}/own_generated.csv" hg)
-file(SHA256 "${WORK}/own_runtime.csv" hr)
-if(NOT hg STREQUAL hr)
-  message(FATAL_ERROR "the self map's run-time path differs from the generated codec's")
-endif()
+function(same_file a b why)
+  file(SHA256 "${a}" ha)
+  file(SHA256 "${b}" hb)
+  if(NOT ha STREQUAL hb)
+    message(FATAL_ERROR "${why}")
+  endif()
+endfunction()
+same_file("${WORK}/own_generated.csv" "${WORK}/own_runtime.csv"
+  "the self map's run-time path differs from the generated codec's")
 # The same car_b log rewritten as Vector ASC (read_log chooses by content) gives the same CSV.
 run(asc log "${WORK}/car.log" --to asc -o "${WORK}/car.asc")
 run(car_asc estimate --log "${WORK}/car.asc" --dbc "${DBC}" --inputs "${MAP}"
     --vehicle "${VEHICLE}" --truth "${WORK}/sim" --output "${WORK}/car_asc.csv")
-file(SHA256 "${WORK}/car.csv" hc)
-file(SHA256 "${WORK}/car_asc.csv" ha)
-if(NOT hc STREQUAL ha)
-  message(FATAL_ERROR "the ASC copy of the car_b log gave another estimate")
-endif()
+same_file("${WORK}/car.csv" "${WORK}/car_asc.csv" "the ASC copy of the car_b log gave another estimate")

@@ -67,10 +67,27 @@ add_test(NAME cli.input_map_second_layout_matches_text_drive
     -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
     -DDBC=${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_b.dbc
     -DMAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_b.toml
+    -DLAYOUT=car_b
     -DBOUND_DEG=0.02
     -DSIDESLIP_DBC=${CMAKE_SOURCE_DIR}/dbc/sideslip.dbc
     -DSELF_MAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/sideslip_self.toml
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
+# The Hyundai/Kia C-CAN layout of the DBC corpus (tests/tools/input_map/hyundai_kia_generic.toml).
+# Its bound, derived as car_b's above: yaw rate 0.01 deg/s (offset -40.95, on the same grid as
+# dbc/sideslip.dbc) 0.0008 deg; a_y 0.01 m/s^2 (offset -10.23, same grid): 0.005 m/s^2 x 0.0051
+# rad per m/s^2 = 0.0015 deg; steering 0.1 deg hand-wheel (same grid) 0.0031 deg; speed as car_b
+# 0.0034 deg. Sum 0.0088 deg, doubled: 0.018 deg.
+add_test(NAME cli.input_map_hyundai_layout_matches_text_drive
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
+    -DDBC=${CMAKE_SOURCE_DIR}/tests/dbc/corpus/hyundai_kia_generic.dbc
+    -DMAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/hyundai_kia_generic.toml
+    -DLAYOUT=hyundai_kia_generic
+    -DBOUND_DEG=0.018
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_hyundai
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
 add_test(NAME cli.input_map_bad_input_names_map_line_and_dbc
   COMMAND ${CMAKE_COMMAND}
@@ -81,4 +98,5 @@ add_test(NAME cli.input_map_bad_input_names_map_line_and_dbc
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_bad
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_bad.cmake)
 set_tests_properties(cli.input_map_second_layout_matches_text_drive
+  cli.input_map_hyundai_layout_matches_text_drive
   cli.input_map_bad_input_names_map_line_and_dbc PROPERTIES LABELS tools)

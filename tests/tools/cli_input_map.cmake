@@ -1,8 +1,7 @@
-# sideslip convert / estimate --inputs on a second bus layout (tests/tools/input_map/car_b.dbc:
-# offset-binary yaw rate without a unit, right-positive lateral acceleration in g, hand-wheel
-# angle in "Deg" as magnitude + sign bit, speed as the mean of two wheel speeds in km/h).
-# A simulated lap is converted into that layout and estimated from it; its beta RMSE must equal
-# the text drive's (estimate --dataset) within BOUND_DEG, derived in tests/tools/CMakeLists.txt.
+# sideslip convert / estimate --inputs on another bus layout (DBC + MAP, named LAYOUT): a simulated
+# lap is converted into that layout and estimated from it; its beta RMSE must equal the text
+# drive's (estimate --dataset) within BOUND_DEG, derived in tests/tools/CMakeLists.txt. With
+# SELF_MAP, also dbc/sideslip.dbc through its own signals against the generated codec's path.
 file(REMOVE_RECURSE "${WORK}")
 function(run what)
   execute_process(COMMAND "${SIDESLIP}" ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
@@ -33,7 +32,7 @@ run(text estimate --dataset "${WORK}/sim" --vehicle "${VEHICLE}" --output "${WOR
 run(convert convert --dataset "${WORK}/sim" --dbc "${DBC}" --inputs "${MAP}"
     --vehicle "${VEHICLE}" --output "${WORK}/car.log")
 if(last_out MATCHES "clamped")
-  message(FATAL_ERROR "the simulated lap left car_b's range: ${last_out}")
+  message(FATAL_ERROR "the simulated lap left ${LAYOUT}'s range: ${last_out}")
 endif()
 run(car estimate --log "${WORK}/car.log" --dbc "${DBC}" --inputs "${MAP}" --vehicle "${VEHICLE}"
     --truth "${WORK}/sim" --output "${WORK}/car.csv" --json "${WORK}/car.json")
@@ -45,9 +44,24 @@ file(READ "${WORK}/text.json" text_json)
 file(READ "${WORK}/car.json" car_json)
 string(JSON text_rmse GET "${text_json}" beta_rmse_deg whole)
 string(JSON car_rmse GET "${car_json}" beta_rmse_deg whole)
-check("beta RMSE through car_b differs from the text drive's beyond the bound"
-  "a, b, bound = map(float, sys.argv[1:]); d = abs(a - b); print(f'beta RMSE text {a:.6f} deg, car_b {b:.6f} deg, |difference| {d:.6f} deg, bound {bound} deg'); sys.exit(0 if d <= bound else 1)"
+check("beta RMSE through ${LAYOUT} differs from the text drive's beyond the bound"
+  "a, b, bound = map(float, sys.argv[1:]); d = abs(a - b); print(f'beta RMSE text {a:.6f} deg, ${LAYOUT} {b:.6f} deg, |difference| {d:.6f} deg, bound {bound} deg'); sys.exit(0 if d <= bound else 1)"
   "${text_rmse}" "${car_rmse}" "${BOUND_DEG}")
+function(same_file a b why)
+  file(SHA256 "${a}" ha)
+  file(SHA256 "${b}" hb)
+  if(NOT ha STREQUAL hb)
+    message(FATAL_ERROR "${why}")
+  endif()
+endfunction()
+# The same log rewritten as Vector ASC (read_log chooses by content) gives the same CSV.
+run(asc log "${WORK}/car.log" --to asc -o "${WORK}/car.asc")
+run(car_asc estimate --log "${WORK}/car.asc" --dbc "${DBC}" --inputs "${MAP}"
+    --vehicle "${VEHICLE}" --truth "${WORK}/sim" --output "${WORK}/car_asc.csv")
+same_file("${WORK}/car.csv" "${WORK}/car_asc.csv" "the ASC copy of the ${LAYOUT} log gave another estimate")
+if(NOT SELF_MAP)
+  return()
+endif()
 # dbc/sideslip.dbc through its own signals as a map (the run-time codec) gives the same CSV, byte
 # for byte, as the generated codec's path.
 run(own_layout convert --dataset "${WORK}/sim" --dbc "${SIDESLIP_DBC}" --vehicle "${VEHICLE}"
@@ -56,17 +70,5 @@ run(generated estimate --log "${WORK}/own.log" --dbc "${SIDESLIP_DBC}" --vehicle
     --truth "${WORK}/sim" --output "${WORK}/own_generated.csv")
 run(runtime estimate --log "${WORK}/own.log" --dbc "${SIDESLIP_DBC}" --inputs "${SELF_MAP}"
     --vehicle "${VEHICLE}" --truth "${WORK}/sim" --output "${WORK}/own_runtime.csv")
-function(same_file a b why)
-  file(SHA256 "${a}" ha)
-  file(SHA256 "${b}" hb)
-  if(NOT ha STREQUAL hb)
-    message(FATAL_ERROR "${why}")
-  endif()
-endfunction()
 same_file("${WORK}/own_generated.csv" "${WORK}/own_runtime.csv"
   "the self map's run-time path differs from the generated codec's")
-# The same car_b log rewritten as Vector ASC (read_log chooses by content) gives the same CSV.
-run(asc log "${WORK}/car.log" --to asc -o "${WORK}/car.asc")
-run(car_asc estimate --log "${WORK}/car.asc" --dbc "${DBC}" --inputs "${MAP}"
-    --vehicle "${VEHICLE}" --truth "${WORK}/sim" --output "${WORK}/car_asc.csv")
-same_file("${WORK}/car.csv" "${WORK}/car_asc.csv" "the ASC copy of the car_b log gave another estimate")

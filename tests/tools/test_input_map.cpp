@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "canlog/candump.hpp"
 #include "canlog/vector_log.hpp"
@@ -172,6 +173,45 @@ TEST(InputMap, SecondLayoutRoundTripsWithinHalfAnLsb) {
   EXPECT_EQ(decoded, 4 * d.size());
 }
 
+// Transcoding: a usable car_b value becomes the dbc/sideslip.dbc frame the ECU decodes to the same
+// input (within sideslip.dbc's half LSB); a value its validity signal marks unusable goes out as
+// the invalid value, which the generated to_input() refuses.
+TEST(InputMap, TranscodingKeepsValuesAndMarksUnusableOnesInvalid) {
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(kCarMap, kCarDbc);
+  canlog::LogFrame lf;
+  lf.timed.timestamp_us = 7000;
+  hal::CanFrame& esp = lf.timed.frame;
+  esp.id = 0x220;
+  esp.len = 8;
+  esp.data[5] = 0xE7;  // YAW_RATE 10.00 deg/s
+  esp.data[6] = 0x13;
+  esp.data[2] = 0xE0;  // LAT_ACCEL -0.5 g, inverted: +4.903325 m/s^2
+  esp.data[3] = 0xC0;
+  std::vector<canlog::LogFrame> out = transcode_to_bus_layout(map, {lf}, v);
+  ASSERT_EQ(out.size(), 2U);
+  EXPECT_EQ(out[0].timed.frame.id, bus::EscLateralAccel::kId);  // the trigger (yaw rate) last
+  EXPECT_EQ(out[1].timed.frame.id, bus::EscYawRate::kId);
+  EXPECT_EQ(out[1].timed.timestamp_us, 7000);
+  bus::EscLateralAccel::Values<double> ay;
+  bus::EscLateralAccel::decode(out[0].timed.frame, &ay);
+  double si = 0.0;
+  ASSERT_TRUE(bus::EscLateralAccel::to_input(ay, 16.0, &si));
+  EXPECT_NEAR(si, 4.903325, 0.005);
+  bus::EscYawRate::Values<double> yaw;
+  ASSERT_EQ(bus::EscYawRate::decode(out[1].timed.frame, &yaw), hal::DecodeStatus::kOk);
+  ASSERT_TRUE(bus::EscYawRate::to_input(yaw, 16.0, &si));
+  EXPECT_NEAR(si, 10.0 * 3.14159265358979323846 / 180.0, 1e-9);
+  esp.data[0] = 2;  // YAW_RATE_STAT not 0
+  out = transcode_to_bus_layout(map, {lf}, v);
+  ASSERT_EQ(out.size(), 2U);
+  bus::EscYawRate::decode(out[1].timed.frame, &yaw);
+  EXPECT_EQ(yaw.yaw_rate_status, hal::SignalStatus::kInvalid);
+  EXPECT_FALSE(bus::EscYawRate::to_input(yaw, 16.0, &si));
+  lf.timed.frame.id = 0x221;  // not a mapped message: nothing goes to the ECU
+  EXPECT_TRUE(transcode_to_bus_layout(map, {lf}, v).empty());
+}
+
 TEST(InputMap, UnitsAreCaseInsensitiveAndMustFitTheQuantity) {
   const auto dir = std::filesystem::temp_directory_path() / "sideslip_map_units";
   std::filesystem::create_directories(dir);
@@ -189,6 +229,8 @@ TEST(InputMap, UnitsAreCaseInsensitiveAndMustFitTheQuantity) {
   write("Deg/S");
   EXPECT_DOUBLE_EQ(load_input_map(path, kCarDbc).binding(MappedInput::kYawRate).si_per_unit,
                    3.14159265358979323846 / 180.0);
+  write("rad");  // an angle is not an angular rate
+  EXPECT_THROW(load_input_map(path, kCarDbc), InputError);
   write("km/h");
   try {
     load_input_map(path, kCarDbc);

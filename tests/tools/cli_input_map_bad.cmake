@@ -22,6 +22,7 @@ set(cases
   "no_sign_signal|sign_signal = \"SAS_Sign\"|sign_signal = \"SAS_Sgn\"|17: \\[steering_angle\\]: message 'SAS11' has no signal 'SAS_Sgn'"
   "no_speed_signal|\"WHL_SPD_RR\"|\"WHL_SPD_RX\"|23: \\[speed\\]: message 'WHL_SPD11' has no signal 'WHL_SPD_RX'"
   "unknown_key|invert = true|inverted = true|12: \\[lateral_accel\\]: unknown key 'inverted'"
+  "valid_value_too_wide|valid_value = 0|valid_value = 4|7: \\[yaw_rate\\]: valid_value = 4 does not fit signal 'YAW_RATE_STAT' \\(2 bits, unsigned\\)"
   "bad_position|position = \"hand_wheel\"|position = \"column\"|19: \\[steering_angle\\]: position 'column'")
 foreach(c IN LISTS cases)
   string(REPLACE "|" ";" parts "${c}")

@@ -136,7 +136,7 @@ class Resolver {
         if (is >> std::hex >> id && is.eof()) m = by_id(id);
       } else {
         for (const dbc::Message& cand : db_.messages) {
-          if (cand.name == label) m = &cand;
+          if (m == nullptr && cand.name == label) m = &cand;
         }
       }
     } else {
@@ -170,6 +170,24 @@ class Resolver {
     out.descriptor =
         hal::make_signal("", l, s->factor, s->offset, s->minimum, s->maximum, false, 0);
     return out;
+  }
+
+  // The raw value `key` of an integer signal (valid_value, sign_negative) must fit its field.
+  std::int64_t raw_key_value(const toml::table& t, const std::string& table, const char* key,
+                             std::int64_t fallback, const MappedSignal& s) const {
+    const std::int64_t v = integer_key(t, table, key, fallback);
+    const hal::SignalLayout& l = s.descriptor.layout;
+    const bool fits =
+        l.length >= 63U || (l.is_signed ? v >= -(std::int64_t{1} << (l.length - 1U)) &&
+                                              v < (std::int64_t{1} << (l.length - 1U))
+                                        : v >= 0 && v < (std::int64_t{1} << l.length));
+    if (!fits) {
+      const toml::node* n = t.get(key);
+      fail(n != nullptr ? *n : static_cast<const toml::node&>(t),
+           fmt::format("[{}]: {} = {} does not fit signal '{}' ({} bits, {})", table, key, v,
+                       s.name, l.length, l.is_signed ? "signed" : "unsigned"));
+    }
+    return v;
   }
 
   std::string dbc_unit(const dbc::Message& m, const std::string& name) const {
@@ -260,13 +278,13 @@ InputBinding resolve(const Resolver& r, const toml::table& t, MappedInput input)
   b.invert = r.bool_key(t, table, "invert");
   if (const toml::node* n = t.get("sign_signal")) {
     b.sign = r.signal(*n, table, m, r.string_key(t, table, "sign_signal", true));
-    b.sign_negative = r.integer_key(t, table, "sign_negative", 1);
+    b.sign_negative = r.raw_key_value(t, table, "sign_negative", 1, *b.sign);
   } else if (const toml::node* sn = t.get("sign_negative")) {
     r.fail(*sn, fmt::format("[{}]: 'sign_negative' needs 'sign_signal'", table));
   }
   if (const toml::node* n = t.get("valid_signal")) {
     b.valid = r.signal(*n, table, m, r.string_key(t, table, "valid_signal", true));
-    b.valid_value = r.integer_key(t, table, "valid_value", 0);
+    b.valid_value = r.raw_key_value(t, table, "valid_value", 0, *b.valid);
   } else if (const toml::node* vn = t.get("valid_value")) {
     r.fail(*vn, fmt::format("[{}]: 'valid_value' needs 'valid_signal'", table));
   }
@@ -284,12 +302,10 @@ InputBinding resolve(const Resolver& r, const toml::table& t, MappedInput input)
   return b;
 }
 
-std::int64_t raw_integer(const MappedSignal& s, const hal::CanFrame& f, bool* ok) {
-  std::int64_t v = 0;
-  const hal::SignalStatus st =
-      hal::decode_integer(s.descriptor, f.data, static_cast<std::size_t>(f.len), &v);
-  *ok = st != hal::SignalStatus::kLayoutError;
-  return v;
+// The raw integer of a qualifier or sign signal; false when it does not fit the frame.
+bool raw_integer(const MappedSignal& s, const hal::CanFrame& f, std::int64_t* value) {
+  return hal::decode_integer(s.descriptor, f.data, static_cast<std::size_t>(f.len), value) !=
+         hal::SignalStatus::kLayoutError;
 }
 
 bool is_message(const InputBinding& b, const hal::CanFrame& f) {
@@ -342,8 +358,8 @@ bool decode_physical(const MappedSignal& s, const hal::CanFrame& frame, double* 
 bool decode_input(const InputBinding& b, const hal::CanFrame& frame, double steering_ratio,
                   double* si) {
   if (!is_message(b, frame) || static_cast<std::size_t>(frame.len) < b.dlc) return false;
-  bool ok = true;
-  if (b.valid && raw_integer(*b.valid, frame, &ok) != b.valid_value) return false;
+  std::int64_t raw = 0;
+  if (b.valid && (!raw_integer(*b.valid, frame, &raw) || raw != b.valid_value)) return false;
   double sum = 0.0;
   for (const MappedSignal& s : b.values) {
     double v = 0.0;
@@ -351,8 +367,10 @@ bool decode_input(const InputBinding& b, const hal::CanFrame& frame, double stee
     sum += v;
   }
   double value = b.values.size() == 1 ? sum : sum / static_cast<double>(b.values.size());
-  if (b.sign && raw_integer(*b.sign, frame, &ok) == b.sign_negative) value = -value;
-  if (!ok) return false;
+  if (b.sign) {
+    if (!raw_integer(*b.sign, frame, &raw)) return false;
+    if (raw == b.sign_negative) value = -value;
+  }
   if (b.invert) value = -value;
   value *= b.si_per_unit;
   if (b.input == MappedInput::kSteeringAngle && b.position == SteeringPosition::kHandWheel) {

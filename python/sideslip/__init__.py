@@ -308,10 +308,13 @@ cornering_stiffness_rear_npr = 130000.0
 steering_ratio = 16.0
 """
 
-def _run_log(vehicle: Vehicle, path: str, dbc: str, estimator: str, window: int,
-             lag: Optional[int], prior_mode: str, use_float: bool) -> Dict[str, Any]:
+def _run_log(vehicle: Vehicle, path: str, dbc: str, inputs: Optional[Union[str, os.PathLike]],
+             estimator: str, window: int, lag: Optional[int], prior_mode: str,
+             use_float: bool) -> Dict[str, Any]:
     # The format (candump, ASC, BLF) is chosen by content in C++ (canlog::read_log).
-    return dict(_native.run_log(vehicle._native, path, dbc, estimator, int(window),
+    return dict(_native.run_log(vehicle._native, path, dbc,
+                                None if inputs is None else os.fspath(inputs),
+                                estimator, int(window),
                                 None if lag is None else int(lag), prior_mode, bool(use_float)))
 
 
@@ -332,29 +335,32 @@ def read_log(
 
     The frames are checked (E2E CRC, counters, DLC, signal validity) and assembled into
     one input sample per 10 ms cycle, exactly as ``sideslip estimate --log`` does.
-    ``dbc`` must describe the codec this build was generated from (else InputError
-    naming file:line:column). ``inputs`` (a map from bus signals to estimator inputs)
-    is the hook for the CAN-log issue: not supported yet.
+    Without ``inputs``, ``dbc`` must describe the codec this build was generated from
+    (dbc/sideslip.dbc; else InputError naming file:line:column). With ``inputs`` (an input
+    map TOML, docs/input-map.md) ``dbc`` is the car's own DBC and the map names which of its
+    signals are the estimator's inputs, decoded at run time as ``sideslip estimate --log
+    --inputs``. A map with ``position = "hand_wheel"`` steering needs ``vehicle`` (its
+    steering ratio); without one a ratio of 16 is assumed.
 
     Returns a DataFrame with one row per ECU step: :data:`INPUT_COLUMNS` (NaN where the
     input was stale), ``stale_mask``, ``estimate_state``; with ``vehicle`` also the
-    estimate columns of :func:`estimate` (``estimator`` fgls runs in the ECU; kf and
+    estimate columns of :func:`estimate` (its ``yaw_rate_radps`` as ``yaw_rate_est_radps``,
+    the input keeping its name) (``estimator`` fgls runs in the ECU; kf and
     batch run on the assembled samples). ``df.attrs["counters"]`` holds the ECU frame
     counters (accepted, rejected_crc, ...), ``df.attrs["frames"]`` the frame count and
     ``df.attrs["format"]`` the log format read ("candump", "asc" or "blf").
     """
-    if inputs is not None:
-        raise InputError(f"{os.fspath(inputs)}:0: input maps (inputs=) are not supported by "
-                         "this build; the log must carry dbc/sideslip.dbc's messages")
     v = vehicle if vehicle is not None else Vehicle.from_toml_string(_DECODE_ONLY_VEHICLE,
                                                                      "<decode-only vehicle>")
-    r = _run_log(v, os.fspath(path), os.fspath(dbc), estimator, window, lag, prior_mode,
+    r = _run_log(v, os.fspath(path), os.fspath(dbc), inputs, estimator, window, lag, prior_mode,
                  use_float)
     df = pd.DataFrame({k: r[k] for k in INPUT_COLUMNS})
     df["stale_mask"] = r["stale_mask"]
     df["estimate_state"] = r["estimate_state"]
     if vehicle is not None:
         est = _rows_frame(r["t_s"], r["rows"]).drop(columns=["t_s"])
+        # The estimated yaw rate beside the measured input of the same name.
+        est = est.rename(columns={"yaw_rate_radps": "yaw_rate_est_radps"})
         df = pd.concat([df, est], axis=1)
     df.attrs["counters"] = dict(r["counters"])
     df.attrs["frames"] = int(r["frames"])
@@ -368,20 +374,21 @@ def estimate_log(
     dbc: Union[str, os.PathLike],
     truth: Optional[Union[str, os.PathLike, pd.DataFrame]] = None,
     *,
+    inputs: Optional[Union[str, os.PathLike]] = None,
     estimator: str = "fgls",
     window: int = 5,
     lag: Optional[int] = None,
     prior_mode: str = "paper",
     use_float: bool = False,
 ) -> pd.DataFrame:
-    """``sideslip estimate --log PATH --dbc DBC [--truth DIR]`` as a DataFrame.
+    """``sideslip estimate --log PATH --dbc DBC [--inputs MAP] [--truth DIR]`` as a DataFrame.
 
     Without ``truth``: one row per ECU step (t_s, estimate columns). With ``truth`` (a
     text-drive folder or a :func:`load_dataset` DataFrame): one row per drive sample,
     matched by time as the CLI does (unmatched rows: zeros with ``no_estimate``), plus
     beta_true_rad. ``attrs`` as in :func:`read_log`.
     """
-    r = _run_log(vehicle, os.fspath(path), os.fspath(dbc), estimator, window, lag,
+    r = _run_log(vehicle, os.fspath(path), os.fspath(dbc), inputs, estimator, window, lag,
                  prior_mode, use_float)
     rows = r["rows"]
     if truth is None:

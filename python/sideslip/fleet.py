@@ -78,7 +78,7 @@ def process_log(log: str, vehicle_toml: str, vehicle_label: str, dbc: Optional[s
         if os.path.isdir(log):
             rec["kind"] = "dataset"
             drive = sideslip.load_dataset(log)
-            df = sideslip.estimate(v, drive, **options)
+            df = sideslip.estimate(v, drive, **{k: o for k, o in options.items() if k != "inputs"})
             rec["frames"] = 0
             rec["rejected_frames"] = 0
             rec["counters"] = {}
@@ -88,13 +88,14 @@ def process_log(log: str, vehicle_toml: str, vehicle_label: str, dbc: Optional[s
             if dbc is None:
                 raise sideslip.InputError(f"{log}:0: a candump log needs --dbc")
             opts = {k: options[k] for k in ("estimator", "window", "lag", "prior_mode",
-                                            "use_float") if k in options}
+                                            "use_float", "inputs") if k in options}
             df = sideslip.estimate_log(v, log, dbc, tdir, **opts)
             c = df.attrs["counters"]
             rec["frames"] = df.attrs["frames"]
             rec["rejected_frames"] = int(sum(n for k, n in c.items() if k.startswith("rejected")))
             rec["counters"] = c
-            inputs = sideslip.read_log(log, dbc) if report_dir else None
+            inputs = (sideslip.read_log(log, dbc, options.get("inputs"), vehicle=v)
+                      if report_dir else None)
         rec["samples"] = int(len(df))
         t = df["t_s"].to_numpy()
         rec["duration_s"] = float(t[-1] - t[0]) if len(t) > 1 else 0.0
@@ -266,7 +267,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("--logs", required=True, help="folder or glob of candump logs / text drives")
     p.add_argument("--vehicle", required=True, help="vehicle TOML file")
     p.add_argument("--dbc", help="bus DBC (candump logs; must match this build)")
-    p.add_argument("--inputs", help="input map (not supported by this build: CAN-log issue)")
+    p.add_argument("--inputs", help="input map onto the car's own DBC given as --dbc "
+                                    "(docs/input-map.md)")
     p.add_argument("--truth", help="'sibling' (beta_true.txt next to each log) or a folder "
                                    "holding one text drive per log stem")
     p.add_argument("--scheduler", help="existing Dask scheduler, e.g. tcp://HOST:8786 "
@@ -282,14 +284,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("--task-delay-s", type=float, default=0.0, help=argparse.SUPPRESS)
     p.add_argument("--output", required=True, help="summary CSV (JSON lines in OUTPUT.jsonl)")
     a = p.parse_args(argv)
-    if a.inputs:
-        p.error("--inputs: input maps are not supported by this build (candump logs carrying "
-                "dbc/sideslip.dbc's messages, or text drives)")
+    if a.inputs and not a.dbc:
+        p.error("--inputs needs --dbc (the car's DBC the map refers to)")
     logs = discover(a.logs)
     if not logs:
         p.error(f"--logs {a.logs}: no logs found")
     options = {"estimator": a.estimator, "window": a.window, "lag": a.lag,
                "prior_mode": a.prior_mode}
+    if a.inputs:
+        options["inputs"] = os.path.abspath(a.inputs)  # part of the re-run fingerprint
     t0 = time.perf_counter()
     recs = run(logs, a.vehicle, a.output, dbc=a.dbc, truth=a.truth, options=options,
                scheduler=a.scheduler, workers=a.workers, report_dir=a.report_dir,

@@ -15,6 +15,7 @@
 #include "host/can_drive.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
+#include "host/input_map.hpp"
 #include "host/run_estimators.hpp"
 #include "host/saturating_settings.hpp"
 #include "host/vehicle_file.hpp"
@@ -249,9 +250,16 @@ Rows estimate(const Vehicle& v, const Inputs& in, const EstimateOptions& o) {
 }
 
 LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string& dbc_path,
-               const EstimateOptions& o) {
+               const std::optional<std::string>& inputs_path, const EstimateOptions& o) {
   return guarded([&] {
-    host::check_dbc_matches_build(dbc_path);
+    // As `sideslip estimate --log [--inputs]`: the car's own layout through the input map,
+    // else this build's dbc/sideslip.dbc.
+    std::optional<host::InputMap> map;
+    if (inputs_path) {
+      map = host::load_input_map(*inputs_path, dbc_path);
+    } else {
+      host::check_dbc_matches_build(dbc_path);
+    }
     // As `sideslip estimate --log`: candump, ASC or BLF, chosen by content.
     canlog::LogFormat format = canlog::LogFormat::kUnknown;
     canlog::ReadResult in;
@@ -269,7 +277,10 @@ LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string&
     eo.window = o.window;
     eo.lag = o.lag;
     eo.use_float = o.use_float;
-    host::EcuRunResult r = host::run_ecu_offline(v.file(), in.frames, eo, 0);
+    host::EcuRunResult r =
+        map ? host::run_ecu_offline(v.file(),
+                                    host::transcode_to_bus_layout(*map, in.frames, v.file()), eo, 0)
+            : host::run_ecu_offline(v.file(), in.frames, eo, 0);
     if (o.estimator == "nonlinear" || o.estimator == "adaptive") {
       throw InputError("option --estimator: " + o.estimator +
                        " runs from --dataset only (the ECU application runs fgls)");

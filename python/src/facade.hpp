@@ -92,8 +92,10 @@ struct LogRun {
   std::vector<std::pair<std::string, std::uint64_t>> counters;  // the ECU's frame counters
 };
 
+// inputs_path: an input map (docs/input-map.md) onto the car's own DBC `dbc_path`; without it
+// the log must carry this build's dbc/sideslip.dbc.
 LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string& dbc_path,
-               const EstimateOptions& o);
+               const std::optional<std::string>& inputs_path, const EstimateOptions& o);
 
 // Per dataset row, the index of the log step it matches (or -1); as `--truth`.
 std::vector<long> match_log_rows(const LogRun& run, const Inputs& dataset);

@@ -152,14 +152,15 @@ PYBIND11_MODULE(_sideslip, m) {
   m.def(
       "run_log",
       [](const f::Vehicle& v, const std::string& log_path, const std::string& dbc_path,
-         const std::string& estimator, std::size_t window, std::optional<std::size_t> lag,
-         const std::string& prior_mode, bool use_float) {
+         const std::optional<std::string>& inputs_path, const std::string& estimator,
+         std::size_t window, std::optional<std::size_t> lag, const std::string& prior_mode,
+         bool use_float) {
         const f::EstimateOptions o = make_options(estimator, window, lag, prior_mode, use_float,
                                                   std::nullopt, std::nullopt, 3);
         f::LogRun run;
         {
           py::gil_scoped_release nogil;
-          run = f::run_log(v, log_path, dbc_path, o);
+          run = f::run_log(v, log_path, dbc_path, inputs_path, o);
         }
         py::dict d = inputs_dict(run.inputs);
         d["rows"] = rows_dict(run.rows);
@@ -172,8 +173,9 @@ PYBIND11_MODULE(_sideslip, m) {
         d["counters"] = counters;
         return d;
       },
-      py::arg("vehicle"), py::arg("log_path"), py::arg("dbc_path"), py::arg("estimator"),
-      py::arg("window"), py::arg("lag"), py::arg("prior_mode"), py::arg("use_float"));
+      py::arg("vehicle"), py::arg("log_path"), py::arg("dbc_path"), py::arg("inputs_path"),
+      py::arg("estimator"), py::arg("window"), py::arg("lag"), py::arg("prior_mode"),
+      py::arg("use_float"));
 
   m.def(
       "match_log_rows",

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 import sideslip
-from conftest import DBC, VEHICLE, assert_same_text, run_cli
+from conftest import DBC, SOURCE_DIR, VEHICLE, assert_same_text, run_cli
 
 
 def _python_csv(df: pd.DataFrame) -> str:
@@ -165,9 +165,36 @@ def test_truncated_blf_names_its_byte_offset(lane_change, tmp_path):
         sideslip.read_log(cut, DBC)
 
 
-def test_read_log_hooks_raise_clearly(lane_change):
-    with pytest.raises(sideslip.InputError, match="input maps"):
-        sideslip.read_log(lane_change / "can.log", DBC, inputs="map.toml")
+CAR_B = SOURCE_DIR / "tests" / "tools" / "input_map"
+
+
+def test_input_map_log_equals_cli(lane_change, tmp_path):
+    # The drive in another car's layout (tests/tools/input_map/car_b.*), decoded at run time.
+    log = tmp_path / "car_b.log"
+    r = run_cli("convert", "--dataset", lane_change, "--dbc", CAR_B / "car_b.dbc", "--inputs",
+                CAR_B / "car_b.toml", "--vehicle", VEHICLE, "--output", log)
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "cli.csv"
+    r = run_cli("estimate", "--log", log, "--dbc", CAR_B / "car_b.dbc", "--inputs",
+                CAR_B / "car_b.toml", "--vehicle", VEHICLE, "--truth", lane_change,
+                "--output", out)
+    assert r.returncode == 0, r.stderr
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    df = sideslip.estimate_log(v, log, CAR_B / "car_b.dbc", lane_change,
+                               inputs=CAR_B / "car_b.toml")
+    assert_same_text(_python_csv(df), out.read_text(), "python CSV vs CLI (--inputs)")
+    ins = sideslip.read_log(log, CAR_B / "car_b.dbc", CAR_B / "car_b.toml", vehicle=v)
+    assert ins.attrs["counters"]["rejected_signal"] == 0
+    assert ins["yaw_rate_radps"].notna().mean() > 0.99 and "yaw_rate_est_radps" in ins
+
+
+def test_input_map_errors_name_the_map_line(lane_change, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((CAR_B / "car_b.toml").read_text().replace('unit = "deg/s"', 'unit = "furlong"', 1))
+    assert bad.read_text() != (CAR_B / "car_b.toml").read_text()
+    with pytest.raises(sideslip.InputError) as e:
+        sideslip.read_log(lane_change / "can.log", CAR_B / "car_b.dbc", bad)
+    assert f"{bad}:" in str(e.value) and "furlong" in str(e.value)
     with pytest.raises(sideslip.InputError, match="cannot open"):
         sideslip.read_log(lane_change / "missing.log", DBC)
 

@@ -13,9 +13,9 @@ import pytest
 
 import sideslip
 from sideslip import fleet
-from conftest import DBC, VEHICLE, simulate
+from conftest import DBC, SOURCE_DIR, VEHICLE, run_cli, simulate
 
-distributed = pytest.importorskip("distributed")
+import distributed  # noqa: E402,F401 - Debian python3-distributed (scripts/setup-deps); no skip
 
 
 @pytest.fixture(scope="module")
@@ -130,6 +130,35 @@ def test_fleet_command_line(fleet_dir, tmp_path):
     recs = [json.loads(x) for x in (tmp_path / "s.csv.jsonl").read_text().splitlines()]
     assert len(recs) == 2 and all((tmp_path / "pages" / x["report"]).exists() for x in recs)
     assert (tmp_path / "pages" / "index.html").exists()
+
+
+def test_fleet_with_an_input_map(fleet_dir, tmp_path):
+    # Logs in another car's layout (tests/tools/input_map/car_b.*), decoded through the map.
+    maps = SOURCE_DIR / "tests" / "tools" / "input_map"
+    logs = tmp_path / "car_b"
+    for i in (0, 1):
+        # The text drive beside the log is the reference (--truth sibling).
+        shutil.copytree(fleet_dir / f"drive{i}", logs / f"drive{i}")
+        r = run_cli("convert", "--dataset", fleet_dir / f"drive{i}", "--dbc", maps / "car_b.dbc",
+                    "--inputs", maps / "car_b.toml", "--vehicle", VEHICLE, "--output",
+                    logs / f"drive{i}" / "can.log")
+        assert r.returncode == 0, r.stderr
+    out = tmp_path / "s.csv"
+    r = subprocess.run([sys.executable, "-m", "sideslip.fleet", "--logs",
+                        str(logs / "drive*" / "can.log"), "--vehicle", str(VEHICLE),
+                        "--dbc", str(maps / "car_b.dbc"), "--inputs", str(maps / "car_b.toml"),
+                        "--truth", "sibling", "--workers", "1", "--no-progress",
+                        "--output", str(out)], capture_output=True, text=True, timeout=120)
+    recs = [json.loads(x) for x in (tmp_path / "s.csv.jsonl").read_text().splitlines()]
+    assert r.returncode == 0, (r.stdout, [x["error"] for x in recs])
+    assert [x["status"] for x in recs] == ["ok", "ok"]
+    # The same numbers as the logs in this build's own layout.
+    ref = fleet.run([str(fleet_dir / f"drive{i}" / "can.log") for i in (0, 1)], str(VEHICLE),
+                    str(tmp_path / "ref.csv"), dbc=str(DBC), truth="sibling",
+                    options={"estimator": "fgls"}, workers=1, progress=False)
+    for a, b in zip(recs, ref):
+        assert a["samples"] == b["samples"]
+        assert abs(a["beta_rmse_deg"] - b["beta_rmse_deg"]) < 0.02  # car_b's bound (tests/tools)
 
 
 def test_fleet_on_an_existing_scheduler(fleet_dir, tmp_path, client):

@@ -89,6 +89,23 @@ add_test(NAME cli.input_map_hyundai_layout_matches_text_drive
     -DBOUND_DEG=0.018
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_hyundai
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
+# The VW MQB layout of the DBC corpus (tests/tools/input_map/vw_mqb.toml), AUTOSAR E2E profile 2
+# on ESP_02, LWI_01 and ESP_21. Its bound, derived as car_b's above: a_y 0.01 g (not on the
+# simulator's grid): 0.005 g + 0.005 m/s^2 = 0.054 m/s^2 x 0.0051 rad per m/s^2 = 0.0159 deg;
+# steering 0.1 deg hand-wheel magnitude + sign (same grid) 0.0031 deg; yaw rate 0.01 deg/s
+# magnitude + sign (same grid) 0.0008 deg; speed 0.01 km/h: 0.0028 m/s x 0.0105 s/m = 0.0017 deg.
+# Sum 0.0215 deg, doubled: 0.043 deg.
+add_test(NAME cli.input_map_vw_mqb_layout_matches_text_drive
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
+    -DDBC=${CMAKE_SOURCE_DIR}/tests/dbc/corpus/vw_mqb.dbc
+    -DMAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/vw_mqb.toml
+    -DLAYOUT=vw_mqb
+    -DBOUND_DEG=0.043
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_vw_mqb
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
 add_test(NAME cli.input_map_bad_input_names_map_line_and_dbc
   COMMAND ${CMAKE_COMMAND}
     -DSIDESLIP=$<TARGET_FILE:sideslip>
@@ -98,5 +115,5 @@ add_test(NAME cli.input_map_bad_input_names_map_line_and_dbc
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_bad
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_bad.cmake)
 set_tests_properties(cli.input_map_second_layout_matches_text_drive
-  cli.input_map_hyundai_layout_matches_text_drive
+  cli.input_map_hyundai_layout_matches_text_drive cli.input_map_vw_mqb_layout_matches_text_drive
   cli.input_map_bad_input_names_map_line_and_dbc PROPERTIES LABELS tools)

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -242,6 +244,150 @@ TEST(InputMap, UnitsAreCaseInsensitiveAndMustFitTheQuantity) {
     EXPECT_NE(std::string(e.what()).find("car_b.dbc"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sideslip::host
+
+namespace sideslip::host {
+namespace {
+
+const std::string kVwDbc = kSource + "/tests/dbc/corpus/vw_mqb.dbc";
+const std::string kVwMap = kSource + "/tests/tools/input_map/vw_mqb.toml";
+
+// CRC-8H2F bit by bit (poly 0x2F, init 0xFF, xor-out 0xFF), as AUTOSAR's CRC library specifies
+// it: independent of the table in hal/e2e_autosar.hpp.
+std::uint8_t crc8h2f_bitwise(const std::vector<std::uint8_t>& bytes) {
+  std::uint8_t crc = 0xFF;
+  for (std::uint8_t b : bytes) {
+    crc = static_cast<std::uint8_t>(crc ^ b);
+    for (int i = 0; i < 8; ++i) {
+      const unsigned wide = crc;
+      crc = (wide & 0x80U) != 0U ? static_cast<std::uint8_t>((wide << 1U) ^ 0x2FU)
+                                 : static_cast<std::uint8_t>(wide << 1U);
+    }
+  }
+  return static_cast<std::uint8_t>(crc ^ 0xFFU);
+}
+
+// E2E profile 2 as E2E_P02 defines it: bytes 1..7, then DataIDList[counter].
+std::uint8_t p02_expected(const hal::CanFrame& f, std::uint8_t data_id) {
+  std::vector<std::uint8_t> bytes(f.data + 1, f.data + f.len);
+  bytes.push_back(data_id);
+  return crc8h2f_bitwise(bytes);
+}
+
+std::uint8_t vw_data_id(std::uint32_t id, unsigned counter) {
+  static constexpr std::uint8_t kEsp21[16] = {0xB4, 0xEF, 0xF8, 0x49, 0x1E, 0xE5, 0xC2, 0xC0,
+                                              0x97, 0x19, 0x3C, 0xC9, 0xF1, 0x98, 0xD6, 0x61};
+  return id == 0x101 ? 0xAA : id == 0x86 ? 0x86 : kEsp21[counter];
+}
+
+TEST(InputMapE2e, VwMqbConvertWritesProfile2CountersAndCrcs) {
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(kVwMap, kVwDbc);
+  ASSERT_EQ(map.e2e.size(), 3U);
+  const MappedConvertResult r = convert_to_mapped_frames(sweep_drive(200), v, map);
+  ASSERT_EQ(r.frames.size(), 600U);  // ESP_21, LWI_01, ESP_02 per sample
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    const hal::CanFrame& f = r.frames[i].timed.frame;
+    const unsigned counter = f.data[1] & 0x0FU;
+    EXPECT_EQ(counter, (i / 3) % 16) << "frame " << i;
+    EXPECT_EQ(f.data[0], p02_expected(f, vw_data_id(f.id, counter))) << "frame " << i;
+    std::uint32_t c = 0;
+    EXPECT_EQ(check_e2e(*map.protection(f.id, false), f, &c), E2eFrameCheck::kOk);
+  }
+}
+
+// CRC faults and repeated counters in the car's profile-2 frames reach the ECU's E2E receivers as
+// the same faults, so they are rejected and counted as on dbc/sideslip.dbc.
+TEST(InputMapE2e, VwMqbFaultsAreRejectedAndCountedByTheEcu) {
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(kVwMap, kVwDbc);
+  std::vector<canlog::LogFrame> frames = convert_to_mapped_frames(sweep_drive(3000), v, map).frames;
+  const EcuRunResult clean = run_ecu_offline(v, transcode_to_bus_layout(map, frames, v), {});
+  std::size_t crc_faults = 0;
+  std::size_t repeats = 0;
+  std::size_t esp02_seen = 0;
+  const hal::CanFrame* previous_esp02 = nullptr;
+  bool previous_corrupt = false;
+  for (canlog::LogFrame& lf : frames) {
+    hal::CanFrame& f = lf.timed.frame;
+    if (f.id != 0x101) continue;
+    ++esp02_seen;
+    const bool corrupt = esp02_seen % 97 == 0;
+    if (corrupt) {
+      f.data[5] = static_cast<std::uint8_t>(f.data[5] ^ 0x10U);  // a bit flipped on the bus
+      ++crc_faults;
+    } else if (esp02_seen % 89 == 0 && previous_esp02 != nullptr && !previous_corrupt) {
+      const std::int64_t t = lf.timed.timestamp_us;
+      f = *previous_esp02;  // the sender repeated its last frame (same counter, valid CRC)
+      lf.timed.timestamp_us = t;
+      ++repeats;
+    }
+    previous_esp02 = &f;
+    previous_corrupt = corrupt;
+  }
+  ASSERT_GT(crc_faults, 20U);
+  ASSERT_GT(repeats, 20U);
+  std::uint32_t c = 0;
+  std::size_t bad_seen = 0;
+  for (const canlog::LogFrame& lf : frames) {
+    const E2eBinding* e = map.protection(lf.timed.frame.id, false);
+    bad_seen += check_e2e(*e, lf.timed.frame, &c) == E2eFrameCheck::kBadCrc ? 1U : 0U;
+  }
+  EXPECT_EQ(bad_seen, crc_faults);
+  const EcuRunResult faulty = run_ecu_offline(v, transcode_to_bus_layout(map, frames, v), {});
+  // ESP_02 carries two inputs: each fault reaches two of the ECU's receivers.
+  EXPECT_EQ(faulty.counters.rejected_crc - clean.counters.rejected_crc, 2 * crc_faults);
+  EXPECT_EQ(faulty.counters.rejected_counter_repeated - clean.counters.rejected_counter_repeated,
+            2 * repeats);
+  EXPECT_EQ(clean.counters.rejected_crc, 0U);
+  EXPECT_EQ(clean.counters.rejected_counter_repeated, 0U);
+}
+
+TEST(InputMapE2e, BadProfilesNameTheMapLineAndTheDbc) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sideslip_e2e_maps";
+  std::filesystem::create_directories(dir);
+  std::ifstream in(kVwMap);
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  struct Case {
+    std::string from, to, expect;
+  };
+  const Case cases[] = {
+      {"profile = \"autosar-p2\"\ncounter_signal = \"COUNTER\"\ncrc_signal = \"CHECKSUM\"\n"
+       "data_ids = [0xAA",
+       "profile = \"autosar-p1\"\ncounter_signal = \"COUNTER\"\ncrc_signal = \"CHECKSUM\"\n"
+       "data_ids = [0xAA",
+       "'autosar-p1' is not supported"},
+      {"profile = \"autosar-p2\"", "profile = \"autosar-p9\"", "unknown profile 'autosar-p9'"},
+      {"crc_signal = \"CHECKSUM\"", "crc_signal = \"CHECKSUMX\"", "has no signal 'CHECKSUMX'"},
+      {"crc_signal = \"CHECKSUM\"", "crc_signal = \"ESP_Gierrate\"", "needs the CRC in bits 0..7"},
+      {"data_ids = [0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA,\n",
+       "data_ids = [0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA,\n", "16 integers 0..255"},
+      {"[e2e.ESP_21]", "[e2e.ESP_05]", "carries no mapped input"},
+      {"[e2e.ESP_21]", "[e2e.NO_SUCH]", "message 'NO_SUCH' is not in the DBC"},
+      {"counter_signal = \"COUNTER\"", "counter_signal = \"COUNTER\"\nfoo = 1",
+       "unknown key 'foo'"},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    const std::size_t at = good.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    std::string text = good;
+    text.replace(at, c.from.size(), c.to);
+    const std::string path = (dir / ("bad" + std::to_string(i++) + ".toml")).string();
+    std::ofstream(path) << text;
+    try {
+      (void)load_input_map(path, kVwDbc);
+      ADD_FAILURE() << "accepted: " << c.to;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path + ":"), std::string::npos) << what;
+      EXPECT_NE(what.find(c.expect), std::string::npos) << what;
+      EXPECT_NE(what.find("vw_mqb.dbc"), std::string::npos) << what;
+    }
+  }
 }
 
 }  // namespace

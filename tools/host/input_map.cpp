@@ -1,9 +1,11 @@
 #include "host/input_map.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -15,6 +17,7 @@
 #include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/hal/bus_units.hpp"
 #include "sideslip/hal/e2e.hpp"
+#include "sideslip/hal/e2e_autosar.hpp"
 
 namespace sideslip::host {
 
@@ -130,20 +133,25 @@ class Resolver {
       if (id >= 0 && id <= 0x1FFFFFFF) m = by_id(static_cast<std::uint32_t>(id));
     } else if (n->is_string()) {
       label = *n->value<std::string>();
-      if (label.size() > 2 && label[0] == '0' && (label[1] == 'x' || label[1] == 'X')) {
-        std::uint32_t id = 0;
-        std::istringstream is(label.substr(2));
-        if (is >> std::hex >> id && is.eof()) m = by_id(id);
-      } else {
-        for (const dbc::Message& cand : db_.messages) {
-          if (m == nullptr && cand.name == label) m = &cand;
-        }
-      }
+      m = lookup(label);
     } else {
       fail(*n, fmt::format("[{}]: key 'message' must be a name or an ID", table));
     }
     if (m == nullptr) fail(*n, fmt::format("[{}]: message '{}' is not in the DBC", table, label));
     return *m;
+  }
+
+  // A message by name or by ID written as "0x101".
+  const dbc::Message* lookup(const std::string& label) const {
+    if (label.size() > 2 && label[0] == '0' && (label[1] == 'x' || label[1] == 'X')) {
+      std::uint32_t id = 0;
+      std::istringstream is(label.substr(2));
+      return is >> std::hex >> id && is.eof() ? by_id(id) : nullptr;
+    }
+    for (const dbc::Message& cand : db_.messages) {
+      if (cand.name == label) return &cand;
+    }
+    return nullptr;
   }
 
   MappedSignal signal(const toml::node& at, const std::string& table, const dbc::Message& m,
@@ -302,6 +310,113 @@ InputBinding resolve(const Resolver& r, const toml::table& t, MappedInput input)
   return b;
 }
 
+// One [e2e.MESSAGE] table: the profile, its counter/CRC signals (checked against the profile's
+// fixed layout) and data IDs.
+E2eBinding resolve_e2e(const Resolver& r, const std::string& label, const toml::table& t,
+                       const InputMap& map) {
+  const std::string table = "e2e." + label;
+  const dbc::Message* m = r.lookup(label);
+  if (m == nullptr) r.fail(t, fmt::format("[{}]: message '{}' is not in the DBC", table, label));
+  E2eBinding e;
+  e.message_name = m->name;
+  e.message_id = m->id;
+  e.extended = m->extended;
+  e.dlc = m->dlc;
+  bool mapped = false;
+  for (const InputBinding& b : map.bindings) {
+    mapped = mapped || (b.message_id == e.message_id && b.extended == e.extended);
+  }
+  if (!mapped) r.fail(t, fmt::format("[{}]: message '{}' carries no mapped input", table, m->name));
+  for (const auto& [k, node] : t) {
+    const std::string key(k.str());
+    if (key != "profile" && key != "counter_signal" && key != "crc_signal" && key != "data_ids") {
+      r.fail(node, fmt::format("[{}]: unknown key '{}'", table, key));
+    }
+  }
+  const std::string profile = r.string_key(t, table, "profile", true);
+  const toml::node& at = *t.get("profile");
+  if (profile == "none") return e;
+  if (profile == "counter") {
+    e.profile = E2eProfile::kCounter;
+  } else if (profile == "autosar-p2") {
+    e.profile = E2eProfile::kAutosarP2;
+  } else if (profile == "autosar-p5") {
+    e.profile = E2eProfile::kAutosarP5;
+  } else if (profile == "autosar-p1") {
+    r.fail(at, fmt::format("[{}]: profile 'autosar-p1' is not supported yet (none, counter, "
+                           "autosar-p2, autosar-p5)",
+                           table));
+  } else {
+    r.fail(at, fmt::format("[{}]: unknown profile '{}' (none, counter, autosar-p2, autosar-p5)",
+                           table, profile));
+  }
+  auto named_signal = [&](const char* key) {
+    const std::string name = r.string_key(t, table, key, true);
+    MappedSignal sig = r.signal(*t.get(key), table, *m, name);
+    if (sig.descriptor.layout.is_signed) {
+      r.fail(*t.get(key), fmt::format("[{}]: {} '{}' must be unsigned", table, key, name));
+    }
+    return sig;
+  };
+  e.counter = named_signal("counter_signal");
+  const hal::SignalLayout& cl = e.counter.descriptor.layout;
+  const bool little = cl.byte_order == hal::ByteOrder::kLittleEndian;
+  if (e.profile == E2eProfile::kCounter) {
+    if (t.get("crc_signal") != nullptr || t.get("data_ids") != nullptr) {
+      r.fail(t, fmt::format("[{}]: profile 'counter' takes counter_signal only", table));
+    }
+    return e;
+  }
+  e.crc = named_signal("crc_signal");
+  const hal::SignalLayout& rl = e.crc->descriptor.layout;
+  const toml::node* ids_node = t.get("data_ids");
+  if (ids_node == nullptr) r.fail(t, fmt::format("[{}]: missing key 'data_ids'", table));
+  const toml::array* ids = ids_node->as_array();
+  std::vector<std::int64_t> values;
+  if (ids != nullptr) {
+    for (const toml::node& n : *ids) {
+      if (!n.is_integer()) break;
+      values.push_back(*n.value<std::int64_t>());
+    }
+  }
+  const bool ids_ok = ids != nullptr && values.size() == ids->size();
+  if (e.profile == E2eProfile::kAutosarP2) {
+    // E2E_P02: CRC in byte 0, counter in the low nibble of byte 1; 16 data IDs of one byte.
+    if (rl.byte_order != hal::ByteOrder::kLittleEndian || rl.start_bit != 0 || rl.length != 8 ||
+        !little || cl.start_bit != 8 || cl.length != 4 || e.dlc < 2) {
+      r.fail(at, fmt::format("[{}]: autosar-p2 needs the CRC in bits 0..7 and the counter in "
+                             "bits 8..11 (Intel); '{}' and '{}' are not there",
+                             table, e.crc->name, e.counter.name));
+    }
+    bool bytes = ids_ok && values.size() == 16;
+    for (std::int64_t v : values) bytes = bytes && v >= 0 && v <= 0xFF;
+    if (!bytes) {
+      r.fail(*ids_node, fmt::format("[{}]: autosar-p2 needs data_ids = 16 integers 0..255 "
+                                    "(DataIDList, one per counter value)",
+                                    table));
+    }
+    for (std::size_t i = 0; i < 16; ++i) e.data_id_list[i] = static_cast<std::uint8_t>(values[i]);
+  } else {
+    // E2E_P05: 16-bit CRC little-endian at a byte offset, the 8-bit counter in the next byte.
+    const bool crc_ok =
+        rl.byte_order == hal::ByteOrder::kLittleEndian && rl.length == 16 && rl.start_bit % 8 == 0;
+    const std::size_t off = rl.start_bit / 8U;
+    if (!crc_ok || !little || cl.length != 8 || cl.start_bit != (off + 2U) * 8U ||
+        e.dlc < off + 3U) {
+      r.fail(at, fmt::format("[{}]: autosar-p5 needs a 16-bit Intel CRC on a byte boundary and "
+                             "the 8-bit counter in the byte after it; '{}' and '{}' are not so",
+                             table, e.crc->name, e.counter.name));
+    }
+    if (!ids_ok || values.size() != 1 || values[0] < 0 || values[0] > 0xFFFF) {
+      r.fail(*ids_node,
+             fmt::format("[{}]: autosar-p5 needs data_ids = [one integer 0..65535]", table));
+    }
+    e.crc_offset = off;
+    e.data_id = static_cast<std::uint16_t>(values[0]);
+  }
+  return e;
+}
+
 // The raw integer of a qualifier or sign signal; false when it does not fit the frame.
 bool raw_integer(const MappedSignal& s, const hal::CanFrame& f, std::int64_t* value) {
   return hal::decode_integer(s.descriptor, f.data, static_cast<std::size_t>(f.len), value) !=
@@ -330,7 +445,7 @@ InputMap load_input_map(const std::string& map_path, const std::string& dbc_path
   }
   const Resolver r(map_path, dbc_path, *pr.database);
   for (const auto& [k, node] : root) {
-    bool known = false;
+    bool known = k.str() == "e2e";
     for (const InputSpec& s : kInputs) known = known || k.str() == s.table;
     if (!known) r.fail(node, fmt::format("unknown table or key '{}'", k.str()));
     if (!node.is_table()) r.fail(node, fmt::format("'{}' must be a table", k.str()));
@@ -345,6 +460,17 @@ InputMap load_input_map(const std::string& map_path, const std::string& dbc_path
           fmt::format("{}:0: missing table [{}] (DBC {})", map_path, kInputs[i].table, dbc_path));
     }
     map.bindings[i] = resolve(r, *t, static_cast<MappedInput>(i));
+  }
+  if (const toml::table* e2e = root["e2e"].as_table()) {
+    for (const auto& [k, node] : *e2e) {
+      if (!node.is_table()) r.fail(node, fmt::format("[e2e]: '{}' must be a table", k.str()));
+      E2eBinding b = resolve_e2e(r, std::string(k.str()), *node.as_table(), map);
+      if (map.protection(b.message_id, b.extended) != nullptr) {
+        r.fail(node,
+               fmt::format("[e2e.{}]: message '{}' is protected twice", k.str(), b.message_name));
+      }
+      if (b.profile != E2eProfile::kNone) map.e2e.push_back(b);
+    }
   }
   return map;
 }
@@ -382,17 +508,29 @@ bool decode_input(const InputBinding& b, const hal::CanFrame& frame, double stee
 
 namespace {
 
+bool raw_counter(const E2eBinding& e, const hal::CanFrame& f, std::uint32_t* counter) {
+  std::int64_t v = 0;
+  if (!raw_integer(e.counter, f, &v)) return false;
+  *counter = static_cast<std::uint32_t>(v);
+  return true;
+}
+
 // The sideslip.dbc frame of one input (the generated codec), E2E-protected by its own sender.
 struct BusLayoutWriter {
-  hal::E2eSender yaw{static_cast<std::uint16_t>(bus::EscYawRate::kE2eDataId)};
-  hal::E2eSender ay{static_cast<std::uint16_t>(bus::EscLateralAccel::kE2eDataId)};
-  hal::E2eSender steer{static_cast<std::uint16_t>(bus::SasSteeringAngle::kE2eDataId)};
-  hal::E2eSender speed{static_cast<std::uint16_t>(bus::EscVehicleSpeed::kE2eDataId)};
+  std::array<std::uint8_t, kMappedInputCount> next_counter{};  // of unprotected car messages
   double prev_swa_deg{0.0};
 
   // usable false: the value goes out as the signal's invalid value (the ECU rejects it).
-  hal::CanFrame write(MappedInput input, double si, bool usable, double ratio, double dt) {
+  // car_counter: the protected car frame's counter (carried over mod 16), else our own sequence;
+  // corrupt: the car frame failed its CRC, so this frame fails ours.
+  hal::CanFrame write(MappedInput input, double si, bool usable, double ratio, double dt,
+                      std::optional<std::uint32_t> car_counter, bool corrupt) {
     hal::CanFrame f;
+    std::uint8_t& next = next_counter[static_cast<std::size_t>(input)];
+    const std::uint8_t counter =
+        car_counter ? static_cast<std::uint8_t>(*car_counter & hal::kE2eCounterMask) : next;
+    next = static_cast<std::uint8_t>((counter + 1U) & hal::kE2eCounterMask);
+    std::uint16_t data_id = 0;
     const hal::SignalStatus request = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
     switch (input) {
       case MappedInput::kYawRate: {
@@ -400,7 +538,7 @@ struct BusLayoutWriter {
         v.yaw_rate_degps = hal::radps_to_degps(si);
         v.yaw_rate_status = request;
         bus::EscYawRate::encode(v, &f);
-        yaw.protect(&f);
+        data_id = static_cast<std::uint16_t>(bus::EscYawRate::kE2eDataId);
         break;
       }
       case MappedInput::kLateralAccel: {
@@ -409,7 +547,7 @@ struct BusLayoutWriter {
         v.lateral_accel_status = request;
         v.longitudinal_accel_status = hal::SignalStatus::kInvalid;  // not an estimator input
         bus::EscLateralAccel::encode(v, &f);
-        ay.protect(&f);
+        data_id = static_cast<std::uint16_t>(bus::EscLateralAccel::kE2eDataId);
         break;
       }
       case MappedInput::kSteeringAngle: {
@@ -422,7 +560,7 @@ struct BusLayoutWriter {
         v.steering_angle_speed_degps = usable ? std::fabs(swa_deg - prev_swa_deg) / dt : 0.0;
         if (usable) prev_swa_deg = swa_deg;
         bus::SasSteeringAngle::encode(v, &f);
-        steer.protect(&f);
+        data_id = static_cast<std::uint16_t>(bus::SasSteeringAngle::kE2eDataId);
         break;
       }
       case MappedInput::kSpeed: {
@@ -431,10 +569,13 @@ struct BusLayoutWriter {
         v.vehicle_direction = si > 0.0 ? 1U : 0U;
         v.vehicle_speed_status = request;
         bus::EscVehicleSpeed::encode(v, &f);
-        speed.protect(&f);
+        data_id = static_cast<std::uint16_t>(bus::EscVehicleSpeed::kE2eDataId);
         break;
       }
     }
+    hal::e2e_protect(&f, data_id, counter);
+    // A single flipped bit in the CRC-covered payload: CRC-8 detects every one.
+    if (corrupt) f.data[f.len - 1U] = static_cast<std::uint8_t>(f.data[f.len - 1U] ^ 0x01U);
     return f;
   }
 };
@@ -446,6 +587,48 @@ constexpr MappedInput kFrameOrder[kMappedInputCount] = {
 
 }  // namespace
 
+E2eFrameCheck check_e2e(const E2eBinding& e, const hal::CanFrame& frame, std::uint32_t* counter) {
+  *counter = 0;
+  if (e.profile == E2eProfile::kNone) return E2eFrameCheck::kOk;
+  if (static_cast<std::size_t>(frame.len) != e.dlc || !raw_counter(e, frame, counter)) {
+    return E2eFrameCheck::kBadLength;
+  }
+  const std::size_t len = frame.len;
+  switch (e.profile) {
+    case E2eProfile::kNone:
+    case E2eProfile::kCounter:
+      return E2eFrameCheck::kOk;
+    case E2eProfile::kAutosarP2:
+      return frame.data[0] == hal::e2e_p02_crc(frame.data, len, e.data_id_list)
+                 ? E2eFrameCheck::kOk
+                 : E2eFrameCheck::kBadCrc;
+    case E2eProfile::kAutosarP5: {
+      const auto crc = static_cast<std::uint16_t>(frame.data[e.crc_offset] |
+                                                  (frame.data[e.crc_offset + 1U] << 8U));
+      return crc == hal::e2e_p05_crc(frame.data, len, e.crc_offset, e.data_id)
+                 ? E2eFrameCheck::kOk
+                 : E2eFrameCheck::kBadCrc;
+    }
+  }
+  return E2eFrameCheck::kOk;
+}
+
+void protect_e2e(const E2eBinding& e, std::uint32_t counter, hal::CanFrame* frame) {
+  if (e.profile == E2eProfile::kNone) return;
+  const std::size_t len = frame->len;
+  const std::uint8_t bits = e.counter.descriptor.layout.length;
+  const std::uint64_t mask = bits >= 32U ? 0xFFFFFFFFU : (std::uint64_t{1} << bits) - 1U;
+  hal::encode_integer(e.counter.descriptor, static_cast<std::int64_t>(counter & mask),
+                      hal::SignalStatus::kOk, frame->data, len);
+  if (e.profile == E2eProfile::kAutosarP2) {
+    frame->data[0] = hal::e2e_p02_crc(frame->data, len, e.data_id_list);
+  } else if (e.profile == E2eProfile::kAutosarP5) {
+    const std::uint16_t crc = hal::e2e_p05_crc(frame->data, len, e.crc_offset, e.data_id);
+    frame->data[e.crc_offset] = static_cast<std::uint8_t>(crc & 0xFFU);
+    frame->data[e.crc_offset + 1U] = static_cast<std::uint8_t>(crc >> 8U);
+  }
+}
+
 std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
                                                       const std::vector<canlog::LogFrame>& frames,
                                                       const VehicleFile& v) {
@@ -455,15 +638,24 @@ std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
   std::vector<canlog::LogFrame> out;
   out.reserve(frames.size() * 2);
   for (const canlog::LogFrame& lf : frames) {
+    const hal::CanFrame& cf = lf.timed.frame;
+    const E2eBinding* e2e = map.protection(cf.id, cf.extended);
+    std::optional<std::uint32_t> counter;
+    bool corrupt = false;
+    if (e2e != nullptr && !cf.remote && !cf.error) {
+      std::uint32_t c = 0;
+      corrupt = check_e2e(*e2e, cf, &c) != E2eFrameCheck::kOk;
+      counter = c;
+    }
     for (MappedInput input : kFrameOrder) {
       const InputBinding& b = map.binding(input);
-      if (!is_message(b, lf.timed.frame)) continue;
+      if (!is_message(b, cf)) continue;
       double si = 0.0;
-      const bool usable = decode_input(b, lf.timed.frame, ratio, &si);
+      const bool usable = decode_input(b, cf, ratio, &si);
       canlog::LogFrame o;
       o.interface_name = lf.interface_name;
       o.timed.timestamp_us = lf.timed.timestamp_us;
-      o.timed.frame = w.write(input, usable ? si : 0.0, usable, ratio, dt);
+      o.timed.frame = w.write(input, usable ? si : 0.0, usable, ratio, dt, counter, corrupt);
       out.push_back(o);
     }
   }
@@ -580,6 +772,9 @@ MappedConvertResult convert_to_mapped_frames(const Dataset& d, const VehicleFile
       for (MappedInput input : g.inputs) {
         encode_input(map.binding(input), dataset_value(d, input, k), ratio, &f,
                      &res.saturated_values, k);
+      }
+      if (const E2eBinding* e2e = map.protection(f.id, f.extended)) {
+        protect_e2e(*e2e, static_cast<std::uint32_t>(k), &f);
       }
       res.frames.push_back(lf);
     }

@@ -50,10 +50,37 @@ struct InputBinding {
   SteeringPosition position{SteeringPosition::kHandWheel};  // [steering_angle] only
 };
 
+// End-to-end protection of one of the car's messages ([e2e.MESSAGE] in the map).
+enum class E2eProfile : std::uint8_t { kNone, kCounter, kAutosarP2, kAutosarP5 };
+
+struct E2eBinding {
+  std::string message_name;
+  std::uint32_t message_id{0};
+  bool extended{false};
+  std::size_t dlc{0};
+  E2eProfile profile{E2eProfile::kNone};
+  MappedSignal counter;                         // every profile but none
+  std::optional<MappedSignal> crc;              // autosar-p2 (byte 0), autosar-p5 (16 bits)
+  std::array<std::uint8_t, 16> data_id_list{};  // autosar-p2: DataIDList[counter]
+  std::uint16_t data_id{0};                     // autosar-p5
+  std::size_t crc_offset{0};                    // autosar-p5: byte of the CRC's low byte
+};
+
+// The outcome of a car frame's own protection (checked before its inputs are used).
+enum class E2eFrameCheck : std::uint8_t { kOk, kBadCrc, kBadLength };
+
 struct InputMap {
   std::string map_path;
   std::string dbc_path;
   std::array<InputBinding, kMappedInputCount> bindings{};
+  std::vector<E2eBinding> e2e;  // the protected messages among the mapped ones
+
+  const E2eBinding* protection(std::uint32_t id, bool extended) const {
+    for (const E2eBinding& e : e2e) {
+      if (e.message_id == id && e.extended == extended) return &e;
+    }
+    return nullptr;
+  }
 
   const InputBinding& binding(MappedInput i) const { return bindings[static_cast<std::size_t>(i)]; }
 };
@@ -72,10 +99,18 @@ bool decode_physical(const MappedSignal& s, const hal::CanFrame& frame, double* 
 bool decode_input(const InputBinding& b, const hal::CanFrame& frame, double steering_ratio,
                   double* si);
 
+// The frame's CRC against its profile (kOk for none/counter), and its counter (0 without one).
+E2eFrameCheck check_e2e(const E2eBinding& e, const hal::CanFrame& frame, std::uint32_t* counter);
+// Writes counter and CRC into a frame whose signals are already encoded (convert).
+void protect_e2e(const E2eBinding& e, std::uint32_t counter, hal::CanFrame* frame);
+
 // estimate --log --inputs: each frame of the car's layout that carries mapped inputs becomes the
 // frames of dbc/sideslip.dbc that carry the same inputs (E2E-protected, yaw rate last), so the
 // ECU application (run_ecu_offline) does sample assembly, staleness and triggering unchanged.
 // A value the map marks unusable goes out as the invalid value, which the ECU rejects and counts.
+// A protected car message ([e2e.*]) carries its own counter (mod 16) into the frames it becomes,
+// and a frame whose CRC or length fails its profile goes out with a failing CRC: the ECU's E2E
+// receivers then reject and count repeated counters, jumps and bad CRCs as on dbc/sideslip.dbc.
 std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
                                                       const std::vector<canlog::LogFrame>& frames,
                                                       const VehicleFile& v);

@@ -28,8 +28,9 @@ constexpr std::array<std::uint8_t, 256> make_crc8_table(std::uint8_t poly) noexc
   for (std::size_t i = 0; i < 256; ++i) {
     auto crc = static_cast<std::uint8_t>(i);
     for (int bit = 0; bit < 8; ++bit) {
-      crc = ((crc & 0x80U) != 0U) ? static_cast<std::uint8_t>((crc << 1U) ^ poly)
-                                  : static_cast<std::uint8_t>(crc << 1U);
+      const unsigned wide = crc;  // shift in unsigned: no signed promotion
+      crc = ((wide & 0x80U) != 0U) ? static_cast<std::uint8_t>((wide << 1U) ^ poly)
+                                   : static_cast<std::uint8_t>(wide << 1U);
     }
     table[i] = crc;
   }
@@ -41,8 +42,9 @@ constexpr std::array<std::uint16_t, 256> make_crc16_ccitt_table() noexcept {
   for (std::size_t i = 0; i < 256; ++i) {
     auto crc = static_cast<std::uint16_t>(i << 8U);
     for (int bit = 0; bit < 8; ++bit) {
-      crc = ((crc & 0x8000U) != 0U) ? static_cast<std::uint16_t>((crc << 1U) ^ 0x1021U)
-                                    : static_cast<std::uint16_t>(crc << 1U);
+      const unsigned wide = crc;  // shift in unsigned: no signed promotion
+      crc = ((wide & 0x8000U) != 0U) ? static_cast<std::uint16_t>((wide << 1U) ^ 0x1021U)
+                                     : static_cast<std::uint16_t>(wide << 1U);
     }
     table[i] = crc;
   }
@@ -72,9 +74,10 @@ constexpr std::uint16_t kCrc16CcittInit = 0xFFFFU;
 constexpr std::uint16_t crc16_ccitt_update(std::uint16_t crc, const std::uint8_t* data,
                                            std::size_t len) noexcept {
   for (std::size_t i = 0; i < len; ++i) {
+    const unsigned wide = crc;
     crc = static_cast<std::uint16_t>(
-        static_cast<std::uint16_t>(crc << 8U) ^
-        detail::kCrc16CcittTable[static_cast<std::uint8_t>((crc >> 8U) ^ data[i])]);
+        ((wide << 8U) & 0xFFFFU) ^
+        detail::kCrc16CcittTable[static_cast<std::uint8_t>((wide >> 8U) ^ data[i])]);
   }
   return crc;
 }

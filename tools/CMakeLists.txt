@@ -37,9 +37,9 @@ add_executable(sideslip
 target_include_directories(sideslip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sideslip)
 target_link_libraries(sideslip PRIVATE sideslip_host CLI11::CLI11)
 sideslip_project_options(sideslip)
-# `sideslip report` runs the Python package's report module: with the package built here, this
-# build's copy (python/CMakeLists.txt puts it in ${CMAKE_BINARY_DIR}/python).
-target_compile_definitions(sideslip PRIVATE SIDESLIP_PYTHON="/usr/bin/python3")
+# `sideslip report` runs the Python package's report module (/usr/bin/python3, cmd_report.cpp):
+# with the package built here, this build's copy (python/CMakeLists.txt puts it in
+# ${CMAKE_BINARY_DIR}/python).
 if(SIDESLIP_BUILD_PYTHON)
   target_compile_definitions(sideslip PRIVATE
     SIDESLIP_PYTHON_PACKAGE_DIR="${CMAKE_BINARY_DIR}/python")

@@ -367,6 +367,8 @@ TEST(InputMapE2e, BadProfilesNameTheMapLineAndTheDbc) {
        "data_ids = [0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA,\n", "16 integers 0..255"},
       {"[e2e.ESP_21]", "[e2e.ESP_05]", "carries no mapped input"},
       {"[e2e.ESP_21]", "[e2e.NO_SUCH]", "message 'NO_SUCH' is not in the DBC"},
+      {"counter_signal = \"COUNTER\"", "counter_signal = \"ESP_QBit_Gierrate\"",
+       "fewer than 4 bits"},
       {"counter_signal = \"COUNTER\"", "counter_signal = \"COUNTER\"\nfoo = 1",
        "unknown key 'foo'"},
   };

@@ -361,6 +361,14 @@ E2eBinding resolve_e2e(const Resolver& r, const std::string& label, const toml::
   e.counter = named_signal("counter_signal");
   const hal::SignalLayout& cl = e.counter.descriptor.layout;
   const bool little = cl.byte_order == hal::ByteOrder::kLittleEndian;
+  // The car's counter is carried mod 16 into the ECU's 4-bit counters (transcode_to_bus_layout):
+  // a narrower counter would wrap early there and read as a jump.
+  if (cl.length < 4) {
+    r.fail(*t.get("counter_signal"),
+           fmt::format("[{}]: counter '{}' has {} bits; counters of fewer than 4 bits are not "
+                       "supported",
+                       table, e.counter.name, cl.length));
+  }
   if (e.profile == E2eProfile::kCounter) {
     if (t.get("crc_signal") != nullptr || t.get("data_ids") != nullptr) {
       r.fail(t, fmt::format("[{}]: profile 'counter' takes counter_signal only", table));

@@ -15,7 +15,8 @@ sideslip_project_options(socketcan_unit_test)
 gtest_discover_tests(socketcan_unit_test DISCOVERY_MODE PRE_TEST)
 
 add_executable(vcan_socketcan_test vcan_socketcan_test.cpp)
-target_link_libraries(vcan_socketcan_test PRIVATE sideslip_hal_linux GTest::gtest)
+find_package(Threads REQUIRED)
+target_link_libraries(vcan_socketcan_test PRIVATE sideslip_hal_linux GTest::gtest Threads::Threads)
 sideslip_project_options(vcan_socketcan_test)
 add_test(NAME vcan_socketcan
   COMMAND "${CMAKE_SOURCE_DIR}/scripts/vcan-run" -- "$<TARGET_FILE:vcan_socketcan_test>")

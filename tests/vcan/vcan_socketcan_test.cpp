@@ -12,10 +12,12 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sideslip/hal/can_port.hpp"
@@ -333,13 +335,15 @@ TEST_F(VcanTest, ReceiveBufferOverflowIsCounted) {
   EXPECT_EQ(got + rx.bus_status().rx_dropped, static_cast<std::size_t>(kSent));
 }
 
-// A token-bucket qdisc on vcan0 (1000 B/s, 16 frames of queue) makes the
-// kernel answer ENOBUFS like a busy controller would.
+// A token-bucket qdisc on vcan0 (1 B/s, 16 frames of queue) makes the kernel
+// answer ENOBUFS like a busy controller would. The rate is so low that the queue
+// never drains by itself during a test (one 16-byte frame per 16 s): a full
+// queue stays full until the test removes the qdisc.
 class VcanTxQueueTest : public VcanTest {
  protected:
   void SetUp() override {
     VcanTest::SetUp();
-    const int rc = std::system("tc qdisc replace dev vcan0 root tbf rate 8kbit burst 64 limit 256");
+    const int rc = std::system("tc qdisc replace dev vcan0 root tbf rate 8bit burst 64 limit 256");
     ASSERT_EQ(rc, 0) << "tc qdisc ... tbf failed (needs CAP_NET_ADMIN and sch_tbf)";
   }
   void TearDown() override {
@@ -367,15 +371,26 @@ TEST_F(VcanTxQueueTest, FullQueueIsWouldBlockAfterBoundedRetryThenRecovers) {
       << filler.last_error();
   EXPECT_EQ(filler.bus_status().state, CanBusState::kErrorActive);  // not an interface error
 
-  // With retries spaced 40 ms apart the bucket frees a slot (one 16-byte frame
-  // per 16 ms) and the frame goes out on a retry.
+  // The queue is still full, so the retrier's first attempt is refused for sure;
+  // a thread frees the queue (removes the qdisc) while the retrier waits between
+  // attempts, and a retry goes out. (With a draining bucket the slot could free
+  // before the first attempt: it did under ASan in the VM, 0 retries.)
   sc::SocketCanConfig patient = config_for();
-  patient.tx_retry_count = 5;
-  patient.tx_retry_wait_us = 40000;
+  patient.tx_retry_count = 100;  // 100 x 20 ms: time enough for tc in a TCG VM
+  patient.tx_retry_wait_us = 20000;
   sc::SocketCanPort retrier;
   ASSERT_EQ(retrier.open(patient), CanStatus::kOk) << retrier.last_error();
-  ASSERT_EQ(retrier.transmit(make_frame(0x11, 8, 0)), CanStatus::kOk) << retrier.last_error();
-  EXPECT_EQ(retrier.bus_status().tx_retries, 1U);
+  ASSERT_EQ(filler.transmit(make_frame(0x10, 8, 0)), CanStatus::kWouldBlock)
+      << "the queue drained by itself; the test cannot show a retry";
+  std::thread release([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    (void)std::system("tc qdisc del dev vcan0 root");
+  });
+  const CanStatus retried = retrier.transmit(make_frame(0x11, 8, 0));
+  release.join();
+  ASSERT_EQ(retried, CanStatus::kOk) << retrier.last_error();
+  EXPECT_GE(retrier.bus_status().tx_retries, 1U);
+  EXPECT_LE(retrier.bus_status().tx_retries, 100U);
   EXPECT_EQ(retrier.bus_status().tx_would_block, 0U);
 }
 

@@ -383,7 +383,9 @@ std::vector<std::pair<std::string, std::uint32_t>> status_bits() {
           {"warming_up", core::kStatusWarmingUp},
           {"no_estimate", core::kStatusNoEstimate},
           {"invalid_config", core::kStatusInvalidConfig},
-          {"capacity_exceeded", core::kStatusCapacityExceeded}};
+          {"capacity_exceeded", core::kStatusCapacityExceeded},
+          {"model_mismatch", core::kStatusModelMismatch},
+          {"diverged", core::kStatusDiverged}};
 }
 
 std::uint32_t status_invalid_mask() {

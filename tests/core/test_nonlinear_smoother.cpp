@@ -320,6 +320,11 @@ double float_double_difference() {
   SaturatingConfig<float> scf;
   scf.front_mu = 0.6F;
   scf.rear_mu = 0.6F;
+  // The synthetic car spins (|beta| past the monitor's 0.5 rad divergence bound) on purpose:
+  // this test compares the arithmetic of float and double, without the safety layer
+  // (tested in tests/sim/test_consistency_monitor.cpp).
+  sc.monitor.enabled = false;
+  scf.monitor.enabled = false;
   auto d = std::make_unique<SaturatingFixedLagSmoother<double, 5, Adapt>>();
   auto f = std::make_unique<SaturatingFixedLagSmoother<float, 5, Adapt>>();
   EXPECT_EQ(d->configure(cfg, sc), kStatusOk);

@@ -3,7 +3,7 @@ if(NOT TARGET sideslip_host OR NOT TARGET sideslip)
   return()
 endif()
 add_executable(sim_tests test_simulator.cpp test_calibration.cpp test_offset_smoother.cpp
-  test_saturating_sim.cpp)
+  test_saturating_sim.cpp test_consistency_monitor.cpp)
 target_link_libraries(sim_tests PRIVATE sideslip_host sideslip_core GTest::gtest_main)
 target_include_directories(sim_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/core
                                              ${CMAKE_SOURCE_DIR}/tests/common)

@@ -64,6 +64,11 @@ void run_window(Smoother* s, const std::vector<core::Sample<Scalar>>& samples, s
                 std::vector<EstimateRow>* rows) {
   for (std::size_t n = 0; n < samples.size(); ++n) {
     const auto out = s->step(samples[n]);
+    if ((out.status & core::kStatusDiverged) != 0U) {
+      // The rows the diverged window last wrote keep its numbers: mark them too.
+      for (std::size_t l = 1; l <= std::min(lag, n); ++l)
+        (*rows)[n - l].status |= core::kStatusDiverged;
+    }
     const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
     for (std::size_t l = 0; l <= deepest; ++l) {
       Readout e;

@@ -22,11 +22,21 @@
 // marginalised (Schur complement) at its current estimate into an
 // information prior on the next one, stored with its linearisation point.
 // For a linear model this is exact, and the smoother equals the linear one.
+// Safety (docs/consistency-monitor.md): every Gauss-Newton step must lower the
+// window cost (backtracking line search, step halved up to kLineSearchHalvings
+// times, else the iteration stops at the last accepted point); a window whose
+// solution is non-finite or has |beta| above divergence_beta_rad is flagged
+// kStatusDiverged and restarted on the linear tyre model for fallback_samples
+// steps; a consistency monitor (windowed NIS of the yaw-rate and a_y
+// innovations against a chi-square bound, and a plausibility gate on |beta|
+// and on its drift against the kinematic rate a_y/u - r) sets
+// kStatusModelMismatch and inflates sigma_beta.
 // Fixed capacities, no heap, no exceptions, no virtual calls.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <type_traits>
 
 #include <Eigen/Core>
@@ -39,6 +49,36 @@
 #include "sideslip/core/tyre_model.hpp"
 
 namespace sideslip::core {
+
+// Consistency monitor and divergence detection of the saturating smoother
+// (docs/consistency-monitor.md: the rules and on what data the values were chosen).
+template <typename Scalar>
+struct SaturatingMonitorConfig {
+  bool enabled{true};
+  // NIS of the newest sample's measurement innovations, summed over the last
+  // nis_window_samples fused steps, against the chi-square quantile of that many degrees of
+  // freedom at the one-sided normal quantile nis_z (Wilson-Hilferty).
+  int nis_window_samples{100};
+  Scalar nis_z{Scalar(3.09)};  // P(false alarm) ~ 1e-3 per step for a consistent model
+  // Plausibility of beta through the rear slip angle it implies, alpha_r = -beta + lr r / u
+  // (single-track kinematics): |alpha_r| <= beta_bound_base_rad + beta_bound_per_g_rad |a_y|/g
+  // (a rear axle of at least 10 /rad per unit load, plus a margin).
+  Scalar beta_bound_base_rad{Scalar(0.03)};
+  Scalar beta_bound_per_g_rad{Scalar(0.10)};
+  // Over the NIS window: |(beta_now - beta_then) - sum dt (a_y/(gain u) - r)|
+  //   <= beta_drift_margin_rad + beta_drift_fraction sum dt |a_y/(gain u)|.
+  Scalar beta_drift_margin_rad{Scalar(0.02)};
+  Scalar beta_drift_fraction{Scalar(0.1)};
+  // While mismatched, sigma_beta is at least max(floor, fraction |beta|): the model's own band
+  // is not trusted; at fraction 0.5 the 2-sigma band reaches beta = 0.
+  Scalar mismatch_sigma_floor_rad{Scalar(0.035)};
+  Scalar mismatch_sigma_fraction{Scalar(0.5)};
+  // |beta| of any window state beyond this: diverged (a car at 0.5 rad is spinning; the
+  // run-off along the flat of tanh passes it).
+  Scalar divergence_beta_rad{Scalar(0.5)};
+  // After a divergence, this many steps on the linear tyre model (mu -> 1e12).
+  int fallback_samples{100};
+};
 
 template <typename Scalar>
 struct SaturatingConfig {
@@ -62,7 +102,11 @@ struct SaturatingConfig {
   // Both 0: the constant sigmas of EstimatorConfig::noise.
   Scalar force_error_fraction{Scalar(0)};   // k1
   Scalar force_error_quadratic{Scalar(0)};  // k2
+  SaturatingMonitorConfig<Scalar> monitor{};
 };
+
+// Capacity of the monitor's ring buffers (nis_window_samples <= this).
+constexpr int kMonitorCapacity = 400;
 
 template <typename Scalar>
 ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
@@ -90,7 +134,49 @@ ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
         c.lateral_accel_gain <= Scalar(2))) {
     return {"lateral_accel_gain", "must be in [0.5, 2]"};
   }
+  const SaturatingMonitorConfig<Scalar>& mc = c.monitor;
+  if (mc.nis_window_samples < 1 || mc.nis_window_samples > kMonitorCapacity) {
+    return {"nis_window_samples", "must be in 1..400"};
+  }
+  const auto in = [](Scalar v, Scalar lo, Scalar hi) {
+    return std::isfinite(v) && v >= lo && v <= hi;
+  };
+  if (!in(mc.nis_z, Scalar(0), Scalar(10))) return {"nis_z", "must be in [0, 10]"};
+  if (!in(mc.beta_bound_base_rad, Scalar(0), Scalar(1.5))) {
+    return {"beta_bound_base_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.beta_bound_per_g_rad, Scalar(0), Scalar(1.5))) {
+    return {"beta_bound_per_g_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.beta_drift_margin_rad, Scalar(0), Scalar(1.5))) {
+    return {"beta_drift_margin_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.beta_drift_fraction, Scalar(0), Scalar(10))) {
+    return {"beta_drift_fraction", "must be in [0, 10]"};
+  }
+  if (!in(mc.mismatch_sigma_floor_rad, Scalar(0), Scalar(1.5))) {
+    return {"mismatch_sigma_floor_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.mismatch_sigma_fraction, Scalar(0), Scalar(10))) {
+    return {"mismatch_sigma_fraction", "must be in [0, 10]"};
+  }
+  if (!in(mc.divergence_beta_rad, Scalar(0.1), Scalar(3.2))) {
+    return {"divergence_beta_rad", "must be in [0.1, 3.2]"};
+  }
+
+  if (mc.fallback_samples < 0 || mc.fallback_samples > 100000) {
+    return {"fallback_samples", "must be in 0..100000"};
+  }
   return {};
+}
+
+// Chi-square quantile of `dof` degrees of freedom at the one-sided normal quantile z
+// (Wilson-Hilferty: within 1 % of the exact value from dof 3 on at z ~ 3).
+template <typename Scalar>
+Scalar chi_square_bound(Scalar dof, Scalar z) {
+  const Scalar c = Scalar(2) / (Scalar(9) * dof);
+  const Scalar t = Scalar(1) - c + z * std::sqrt(c);
+  return dof * t * t * t;
 }
 
 // Physical constants of the nonlinear factors, computed once.
@@ -244,12 +330,24 @@ struct SaturatingEstimate {
   Scalar rear_stiffness_scale{1};
 };
 
-template <typename Scalar>
+template <typename Scalar, int MaxIterations = 8>
 struct SaturatingOutput {
   Status status{kStatusNoEstimate};
   std::size_t window_samples{0};
   int iterations{0};    // Gauss-Newton iterations run this step
-  Scalar last_step{0};  // max |dx| of the last iteration (convergence check)
+  Scalar last_step{0};  // max |dx| of the last accepted step (convergence check)
+  // Window cost (half the sum of squared whitened residuals plus the prior's) before the
+  // first iteration, cost[0], and after each accepted one, cost[1..accepted_steps].
+  Scalar cost[static_cast<std::size_t>(MaxIterations) + 1U]{};
+  int accepted_steps{0};
+  int halvings{0};            // line-search halvings this step (all iterations)
+  bool step_rejected{false};  // an iteration found no lower cost along its step
+  // Consistency monitor at this step.
+  Scalar nis_window{0};       // NIS summed over the monitor window
+  Scalar nis_dof{0};          // its degrees of freedom
+  Scalar nis_bound{0};        // chi-square bound at those degrees of freedom
+  Scalar sigma_inflation{1};  // factor on sigma_beta (>= 1)
+  Scalar sigma_floor_rad{0};  // added in quadrature to sigma_beta (gate violation size)
 };
 
 template <typename Scalar, std::size_t WindowLength = 5, bool AdaptStiffness = false,
@@ -262,6 +360,8 @@ class SaturatingFixedLagSmoother {
   static constexpr int kN = AdaptStiffness ? 4 : 2;
   static constexpr std::size_t kBlocks = WindowLength + 1;
   static constexpr int kMaxIterations = MaxIterations;
+  static constexpr int kLineSearchHalvings = 6;
+  using Output = SaturatingOutput<Scalar, MaxIterations>;
   using Mat = Eigen::Matrix<Scalar, kN, kN>;
   using Vec = Eigen::Matrix<Scalar, kN, 1>;
   using Row = Eigen::Matrix<Scalar, 1, kN>;
@@ -280,6 +380,10 @@ class SaturatingFixedLagSmoother {
     sc_ = sc;
     model_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
     sat_ = SaturatingModel<Scalar>::make(cfg, sc);
+    SaturatingConfig<Scalar> lin = sc;
+    lin.front_mu = Scalar(1e12);  // tanh(C a / D) D = C a to rounding: the linear model
+    lin.rear_mu = Scalar(1e12);
+    sat_linear_ = SaturatingModel<Scalar>::make(cfg, lin);
     noise_.beta_dynamics_rad = cfg.noise.beta_dynamics_rad;
     noise_.yaw_rate_dynamics_radps = cfg.noise.yaw_rate_dynamics_radps;
     noise_.stiffness_walk = sc.stiffness_walk;
@@ -294,36 +398,54 @@ class SaturatingFixedLagSmoother {
   void reset() {
     gate_.reset();
     restart_window();
+    reset_monitor();
+    fallback_left_ = 0;
   }
 
-  SaturatingOutput<Scalar> step(const Sample<Scalar>& in) {
-    SaturatingOutput<Scalar> out;
+  Output step(const Sample<Scalar>& in) {
+    Output out;
     if (!configured_) {
       out.status = kStatusInvalidConfig | kStatusNoEstimate;
       return out;
     }
     const GatedSample<Scalar> gs = gate_.gate(cfg_.limits, in);
     out.status = gs.status;
+    sigma_inflation_ = Scalar(1);
+    sigma_floor_rad_ = Scalar(0);
     if (!gs.fuse) {
       restart_window();
+      reset_monitor();
       kinematic_.estimate = low_speed_estimate(model_, gs);
       return out;
     }
+    if (fallback_left_ > 0) --fallback_left_;
     if (count_ == WindowLength) slide();
     append(gs);
-    if (!gauss_newton(&out)) {
+    const Scalar nis_sample = innovation_nis(&nis_dof_sample_);
+    GaussNewton r = gauss_newton(&out);
+    if (r == GaussNewton::kDiverged) {
+      // Restart on the linear tyre model (it cannot run off along a flat tanh).
+      out.status |= kStatusDiverged | kStatusRestarted;
+      fallback_left_ = sc_.monitor.fallback_samples;
+      restart_window();
+      append(gs);
+      r = gauss_newton(&out);
+    }
+    if (r == GaussNewton::kNotPositiveDefinite) {
       // Never emit garbage: restart from the initial prior with this sample.
       out.status |= kStatusNotPositiveDefinite | kStatusRestarted;
       restart_window();
       append(gs);
-      if (!gauss_newton(&out)) {
-        restart_window();
-        out.status |= kStatusNoEstimate;
-        return out;
-      }
+      r = gauss_newton(&out);
+    }
+    if (r != GaussNewton::kOk) {
+      restart_window();
+      out.status |= kStatusNoEstimate | (r == GaussNewton::kDiverged ? kStatusDiverged : 0U);
+      return out;
     }
     if (count_ < WindowLength) out.status |= kStatusWarmingUp;
     out.window_samples = count_;
+    if (sc_.monitor.enabled) monitor(gs, nis_sample, &out);
     return out;
   }
 
@@ -339,7 +461,9 @@ class SaturatingFixedLagSmoother {
     const std::size_t b = count_ - 1 - lag;
     e->estimate.state.beta_rad = x_[b](0);
     e->estimate.state.yaw_rate_radps = x_[b](1);
-    e->estimate.beta_sigma_rad = std::sqrt(cov_[b](0, 0));
+    // Inflated by the monitor's verdict of the last step (1 and 0 when consistent).
+    const Scalar sd = std::sqrt(cov_[b](0, 0)) * sigma_inflation_;
+    e->estimate.beta_sigma_rad = std::sqrt(sd * sd + sigma_floor_rad_ * sigma_floor_rad_);
     if constexpr (AdaptStiffness) {
       e->front_stiffness_scale = x_[b](2);
       e->rear_stiffness_scale = x_[b](3);
@@ -349,7 +473,17 @@ class SaturatingFixedLagSmoother {
 
   std::size_t window_samples() const { return count_; }
 
+  // Read access for independent checks of the cost (tests): window states x_0..x_count
+  // and the information prior on x_0 (cost 0.5 d^T Info d - rhs^T d, d = x_0 - point).
+  const Vec& window_state(std::size_t b) const { return x_[b]; }
+  const Mat& prior_information() const { return prior_info_; }
+  const Vec& prior_rhs() const { return prior_rhs_; }
+  const Vec& prior_point() const { return prior_point_; }
+  bool in_linear_fallback() const { return fallback_left_ > 0; }
+
  private:
+  enum class GaussNewton { kOk, kNotPositiveDefinite, kDiverged };
+
   struct Stored {
     Scalar speed_mps{0};
     Scalar steering_rad{0};
@@ -368,6 +502,9 @@ class SaturatingFixedLagSmoother {
     Vec next_g;
     Mat cross;  // on (b+1, b): J_next^T J_prev
   };
+
+  // The tyre model in use: the saturating one, or the linear one after a divergence.
+  const SaturatingModel<Scalar>& tyres() const { return fallback_left_ > 0 ? sat_linear_ : sat_; }
 
   // The sigmas of sample s's factors (force_error_fraction above).
   SaturatingNoise<Scalar> sample_noise(const Stored& s) const {
@@ -405,7 +542,7 @@ class SaturatingFixedLagSmoother {
     if (s.use_lateral_accel) {
       Scalar e;
       Row j;
-      saturating_lateral_accel_factor<Scalar, kN>(sat_, xb, s.lateral_accel_mps2, s.speed_mps,
+      saturating_lateral_accel_factor<Scalar, kN>(tyres(), xb, s.lateral_accel_mps2, s.speed_mps,
                                                   s.steering_rad, noise.lateral_accel_mps2, &e, &j);
       l.own.noalias() += j.transpose() * j;
       l.own_g.noalias() -= j.transpose() * e;
@@ -413,7 +550,7 @@ class SaturatingFixedLagSmoother {
     Vec e;
     Mat jp;
     Mat jn;
-    saturating_dynamics_factor<Scalar, kN>(sat_, noise, xb, xn, s.speed_mps, s.steering_rad, &e,
+    saturating_dynamics_factor<Scalar, kN>(tyres(), noise, xb, xn, s.speed_mps, s.steering_rad, &e,
                                            &jp, &jn);
     l.own.noalias() += jp.transpose() * jp;
     l.own_g.noalias() -= jp.transpose() * e;
@@ -427,8 +564,8 @@ class SaturatingFixedLagSmoother {
   Vec predict(const Vec& x, const Stored& s) const {
     const Vec zero = Vec::Zero();
     Vec e;
-    saturating_dynamics_factor<Scalar, kN>(sat_, noise_, x, zero, s.speed_mps, s.steering_rad, &e,
-                                           nullptr, nullptr);
+    saturating_dynamics_factor<Scalar, kN>(tyres(), noise_, x, zero, s.speed_mps, s.steering_rad,
+                                           &e, nullptr, nullptr);
     // e = W (0 - f(x)) -> f(x) = -e / w
     Vec p;
     p(0) = -e(0) * noise_.beta_dynamics_rad;
@@ -505,13 +642,64 @@ class SaturatingFixedLagSmoother {
     --count_;
   }
 
-  bool gauss_newton(SaturatingOutput<Scalar>* out) {
+  // Half the squared whitened residuals of sample s's factors at (xb, xn).
+  Scalar sample_cost(const Stored& s, const Vec& xb, const Vec& xn) const {
+    const SaturatingNoise<Scalar> noise = sample_noise(s);
+    Scalar c = Scalar(0);
+    if (s.use_yaw_rate) {
+      const Scalar e = (s.yaw_rate_radps - xb(1)) / noise.yaw_rate_meas_radps;
+      c += e * e;
+    }
+    if (s.use_lateral_accel) {
+      Scalar e;
+      saturating_lateral_accel_factor<Scalar, kN>(tyres(), xb, s.lateral_accel_mps2, s.speed_mps,
+                                                  s.steering_rad, noise.lateral_accel_mps2, &e,
+                                                  nullptr);
+      c += e * e;
+    }
+    Vec e;
+    saturating_dynamics_factor<Scalar, kN>(tyres(), noise, xb, xn, s.speed_mps, s.steering_rad, &e,
+                                           nullptr, nullptr);
+    c += e.squaredNorm();
+    return Scalar(0.5) * c;
+  }
+
+  // The cost whose gradient is -g of the normal equations: prior + every factor.
+  Scalar window_cost(const Vec* x) const {
+    const Vec d = x[0] - prior_point_;
+    Scalar c = Scalar(0.5) * d.dot(prior_info_ * d) - prior_rhs_.dot(d);
+    for (std::size_t b = 0; b < count_; ++b) c += sample_cost(samples_[b], x[b], x[b + 1]);
+    return c;
+  }
+
+  // Non-finite: as a failed factorisation; |beta| beyond the bound: diverged.
+  GaussNewton check_window(const Vec* x, std::size_t n) const {
+    for (std::size_t b = 0; b < n; ++b) {
+      if (!x[b].allFinite()) return GaussNewton::kNotPositiveDefinite;
+    }
+    if (!sc_.monitor.enabled) return GaussNewton::kOk;
+    for (std::size_t b = 0; b < n; ++b) {
+      if (std::fabs(x[b](0)) > sc_.monitor.divergence_beta_rad) return GaussNewton::kDiverged;
+    }
+    return GaussNewton::kOk;
+  }
+
+  GaussNewton gauss_newton(Output* out) {
     const std::size_t n = count_ + 1;
     Mat d[kBlocks];
     Mat s[kBlocks];
     Vec g[kBlocks];
     Vec dx[kBlocks];
     Mat cov[kBlocks];
+    Vec trial[kBlocks];
+    // Rounding slack of the descent test: a step that changes the cost by rounding only is
+    // accepted, so an exactly linear model keeps the plain Gauss-Newton iterates.
+    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+    Scalar cost = window_cost(x_);
+    out->cost[0] = cost;
+    out->accepted_steps = 0;
+    out->halvings = 0;
+    out->step_rejected = false;
     for (int it = 0; it < sc_.gauss_newton_iterations; ++it) {
       for (std::size_t b = 0; b < kBlocks; ++b) {
         d[b].setZero();
@@ -531,26 +719,194 @@ class SaturatingFixedLagSmoother {
         s[b] = l.cross;
       }
       LdltCell<Scalar, kN> cells[kBlocks];
-      if (!ldlt_solve_chain(d, s, g, n, cells, dx, cov)) return false;
-      Scalar step = Scalar(0);
-      for (std::size_t b = 0; b < n; ++b) step = std::fmax(step, dx[b].cwiseAbs().maxCoeff());
-      for (std::size_t b = 0; b < n; ++b) {
-        x_[b] += dx[b];
-        cov_[b] = cov[b];
-      }
+      if (!ldlt_solve_chain(d, s, g, n, cells, dx, cov)) return GaussNewton::kNotPositiveDefinite;
+      for (std::size_t b = 0; b < n; ++b) cov_[b] = cov[b];
       out->iterations = it + 1;
+      const Scalar slack = Scalar(64) * eps * std::fmax(std::fabs(cost), Scalar(1));
+      Scalar t = Scalar(1);
+      bool accepted = false;
+      for (int h = 0; h <= kLineSearchHalvings; ++h) {
+        for (std::size_t b = 0; b < n; ++b) trial[b] = x_[b] + t * dx[b];
+        const Scalar c = window_cost(trial);
+        if (std::isfinite(c) && c <= cost + slack) {
+          accepted = true;
+          cost = c;
+          break;
+        }
+        t *= Scalar(0.5);
+        ++out->halvings;
+      }
+      if (!accepted) {
+        // No lower cost along the Gauss-Newton direction: stay at the last accepted point.
+        out->step_rejected = true;
+        break;
+      }
+      Scalar step = Scalar(0);
+      for (std::size_t b = 0; b < n; ++b) {
+        step = std::fmax(step, t * dx[b].cwiseAbs().maxCoeff());
+        x_[b] = trial[b];
+      }
+      ++out->accepted_steps;
+      out->cost[out->accepted_steps] = cost;
       out->last_step = step;
     }
-    for (std::size_t b = 0; b < n; ++b) {
-      if (!x_[b].allFinite()) return false;
-    }
-    return true;
+    return check_window(x_, n);
   }
+
+  void reset_monitor() {
+    mon_head_ = 0;
+    mon_filled_ = 0;
+  }
+
+  // NIS of the newest sample's yaw-rate and a_y innovations against the state predicted by
+  // the previous solve (x and cov of block count_-1 before this step's iterations):
+  // v^T (H P H^T + R)^-1 v. 0 with *dof = 0 when there is no prediction (window start).
+  Scalar innovation_nis(int* dof) const {
+    *dof = 0;
+    if (count_ < 2) return Scalar(0);
+    const std::size_t b = count_ - 1;
+    const Stored& st = samples_[b];
+    const SaturatingNoise<Scalar> noise = sample_noise(st);
+    const Vec& x = x_[b];
+    const Mat& p = cov_[b];
+    Scalar v[2] = {Scalar(0), Scalar(0)};
+    Row h[2] = {Row::Zero(), Row::Zero()};
+    Scalar r[2] = {Scalar(0), Scalar(0)};
+    int m = 0;
+    if (st.use_yaw_rate) {
+      v[m] = st.yaw_rate_radps - x(1);
+      h[m](1) = Scalar(1);
+      r[m] = noise.yaw_rate_meas_radps * noise.yaw_rate_meas_radps;
+      ++m;
+    }
+    if (st.use_lateral_accel) {
+      Scalar e;
+      Row j;
+      saturating_lateral_accel_factor<Scalar, kN>(tyres(), x, st.lateral_accel_mps2, st.speed_mps,
+                                                  st.steering_rad, Scalar(1), &e, &j);
+      v[m] = e;
+      h[m] = -j;
+      r[m] = noise.lateral_accel_mps2 * noise.lateral_accel_mps2;
+      ++m;
+    }
+    if (m == 0) return Scalar(0);
+    const Scalar tiny = std::numeric_limits<Scalar>::min();
+    if (m == 1) {
+      const Scalar s00 = h[0].dot(p * h[0].transpose()) + r[0];
+      if (!(s00 > tiny)) return Scalar(0);
+      *dof = 1;
+      return v[0] * v[0] / s00;
+    }
+    const Scalar s00 = h[0].dot(p * h[0].transpose()) + r[0];
+    const Scalar s11 = h[1].dot(p * h[1].transpose()) + r[1];
+    const Scalar s01 = h[0].dot(p * h[1].transpose());
+    const Scalar det = s00 * s11 - s01 * s01;
+    if (!(det > tiny) || !(s00 > tiny)) return Scalar(0);
+    *dof = 2;
+    return (s11 * v[0] * v[0] - Scalar(2) * s01 * v[0] * v[1] + s00 * v[1] * v[1]) / det;
+  }
+
+  // The consistency monitor after a successful step: windowed NIS and the plausibility gate
+  // on the lag-0 estimate. Sets kStatusModelMismatch and the sigma inflation.
+  void monitor(const GatedSample<Scalar>& gs, Scalar nis_sample, Output* out) {
+    const SaturatingMonitorConfig<Scalar>& mc = sc_.monitor;
+    const Scalar beta = x_[count_ - 1](0);
+    const Scalar u = gs.sample.speed_mps;
+    const Scalar ay =
+        gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 / sat_.lateral_accel_gain : Scalar(0);
+    const Scalar r = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : x_[count_ - 1](1);
+    const Scalar dt = sat_.dt_s;
+    MonitorCell c;
+    c.nis = std::isfinite(nis_sample) ? nis_sample : Scalar(0);
+    c.dof = nis_dof_sample_;
+    if (count_ >= 2) {
+      // The newest transition's whitened dynamics residuals after the fit: the yaw-moment and
+      // slip balance that the measurements alone cannot check (post-fit, so conservative).
+      const std::size_t b = count_ - 2;
+      Vec e;
+      saturating_dynamics_factor<Scalar, kN>(tyres(), sample_noise(samples_[b]), x_[b], x_[b + 1],
+                                             samples_[b].speed_mps, samples_[b].steering_rad, &e,
+                                             nullptr, nullptr);
+      const Scalar r2 = e(0) * e(0) + e(1) * e(1);
+      if (std::isfinite(r2)) {
+        c.nis += r2;
+        c.dof += 2;
+      }
+    }
+    c.beta_rad = beta;
+    c.kinematic_rate_radps = ay / u - r;
+    c.kinematic_abs_radps = std::fabs(ay / u);
+    const int cap = mc.nis_window_samples;
+    mon_[mon_head_] = c;
+    mon_head_ = (mon_head_ + 1) % cap;
+    if (mon_filled_ < cap) ++mon_filled_;
+    // Sums over the window, oldest first (recomputed: no drift of a running sum).
+    Scalar nis = Scalar(0);
+    Scalar dof = Scalar(0);
+    Scalar kin = Scalar(0);
+    Scalar kin_abs = Scalar(0);
+    const int oldest = (mon_head_ - mon_filled_ + cap) % cap;
+    for (int k = 0; k < mon_filled_; ++k) {
+      const MonitorCell& m = mon_[(oldest + k) % cap];
+      nis += m.nis;
+      dof += Scalar(m.dof);
+      // beta_now - beta_oldest integrates the rates of the steps after the oldest.
+      if (k > 0) {
+        kin += dt * m.kinematic_rate_radps;
+        kin_abs += dt * m.kinematic_abs_radps;
+      }
+    }
+    out->nis_window = nis;
+    out->nis_dof = dof;
+    Scalar inflation = Scalar(1);
+    Scalar floor_rad = Scalar(0);
+    bool mismatch = false;
+    if (dof > Scalar(0)) {
+      out->nis_bound = chi_square_bound(dof, mc.nis_z);
+      if (nis > out->nis_bound) {
+        mismatch = true;
+        inflation = std::sqrt(nis / dof);
+      }
+    }
+    const Scalar rear_slip = -beta + sat_.lr_m * x_[count_ - 1](1) / u;
+    const Scalar bound = mc.beta_bound_base_rad +
+                         mc.beta_bound_per_g_rad * std::fabs(ay) / Scalar(kStandardGravityMps2);
+    if (std::fabs(rear_slip) > bound) {
+      mismatch = true;
+      floor_rad = std::fmax(floor_rad, std::fabs(rear_slip) - bound);
+    }
+    if (mon_filled_ > 1) {
+      const Scalar drift = (beta - mon_[oldest].beta_rad) - kin;
+      const Scalar allowed = mc.beta_drift_margin_rad + mc.beta_drift_fraction * kin_abs;
+      if (std::fabs(drift) > allowed) {
+        mismatch = true;
+        floor_rad = std::fmax(floor_rad, std::fabs(drift));
+      }
+    }
+    if (mismatch) {
+      out->status |= kStatusModelMismatch;
+      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_floor_rad);
+      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta));
+    }
+    sigma_inflation_ = inflation;
+    sigma_floor_rad_ = floor_rad;
+    out->sigma_inflation = inflation;
+    out->sigma_floor_rad = floor_rad;
+  }
+
+  struct MonitorCell {
+    Scalar nis{0};
+    int dof{0};
+    Scalar beta_rad{0};
+    Scalar kinematic_rate_radps{0};  // a_y/(gain u) - r
+    Scalar kinematic_abs_radps{0};   // |a_y/(gain u)|
+  };
 
   EstimatorConfig<Scalar> cfg_{};
   SaturatingConfig<Scalar> sc_{};
   ModelConstants<Scalar> model_{};
   SaturatingModel<Scalar> sat_{};
+  SaturatingModel<Scalar> sat_linear_{};
   SaturatingNoise<Scalar> noise_{};
   ParamCheck check_{};
   InputGate<Scalar> gate_{};
@@ -562,6 +918,13 @@ class SaturatingFixedLagSmoother {
   Mat cov_[kBlocks]{};
   SaturatingEstimate<Scalar> kinematic_{};
   std::size_t count_{0};
+  MonitorCell mon_[kMonitorCapacity]{};
+  int mon_head_{0};
+  int mon_filled_{0};
+  int nis_dof_sample_{0};
+  int fallback_left_{0};
+  Scalar sigma_inflation_{1};
+  Scalar sigma_floor_rad_{0};
   bool configured_{false};
 };
 

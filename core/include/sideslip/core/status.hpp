@@ -19,13 +19,18 @@ enum StatusBit : std::uint32_t {
   kStatusNoEstimate = 1U << 8U,            // nothing valid to report (output is zero)
   kStatusInvalidConfig = 1U << 9U,         // configuration failed validation
   kStatusCapacityExceeded = 1U << 10U,     // caller storage too small
+  kStatusModelMismatch = 1U << 11U,        // consistency monitor failed; sigma inflated
+  kStatusDiverged = 1U << 12U,             // Gauss-Newton diverged; window restarted
 };
 
 using Status = std::uint32_t;
 
-// Bits that mean "this estimate must not be used".
-constexpr Status kStatusInvalidMask =
-    kStatusNotPositiveDefinite | kStatusNoEstimate | kStatusInvalidConfig | kStatusCapacityExceeded;
+// Bits that mean "this estimate must not be used". Model mismatch is one of them: the
+// monitor fires when the data contradict the model's own uncertainty, so the number may be
+// wrong by more than any band the model can state (docs/consistency-monitor.md).
+constexpr Status kStatusInvalidMask = kStatusNotPositiveDefinite | kStatusNoEstimate |
+                                      kStatusInvalidConfig | kStatusCapacityExceeded |
+                                      kStatusModelMismatch | kStatusDiverged;
 
 constexpr bool is_valid(Status s) {
   return (s & kStatusInvalidMask) == 0U;

@@ -1,0 +1,270 @@
+// The saturating smoother's safety net (core/nonlinear_smoother.hpp, docs/consistency-monitor.md):
+// Gauss-Newton step acceptance, divergence detection with the linear fallback, and the
+// consistency monitor (windowed NIS, plausibility gate, sigma inflation), on simulated drives.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "host/run_estimators.hpp"
+#include "host/saturating_settings.hpp"
+#include "host/simulator.hpp"
+#include "host/vehicle_file.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
+#include "sideslip/core/status.hpp"
+
+namespace {
+
+using sideslip::core::EstimatorConfig;
+using sideslip::core::Sample;
+using sideslip::core::SaturatingConfig;
+using sideslip::core::SaturatingFixedLagSmoother;
+using sideslip::core::Status;
+using Smoother = SaturatingFixedLagSmoother<double, 5>;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+sideslip::host::VehicleFile vehicle(const char* rel) {
+  return sideslip::host::load_vehicle_file(std::filesystem::path(SIDESLIP_SOURCE_DIR) / rel);
+}
+
+// The case of issue 12: a noise-fitted file claiming sigma_ay = 1e-5 m/s^2 (the other factor
+// sigmas as a noise fit writes them for this car).
+sideslip::host::VehicleFile noise_fitted_hatchback() {
+  sideslip::host::VehicleFile v = vehicle("tests/sim/vehicles/test_hatchback.toml");
+  v.estimator.noise.beta_dynamics_rad = 2e-4;
+  v.estimator.noise.yaw_rate_dynamics_radps = 2e-3;
+  v.estimator.noise.yaw_rate_meas_radps = 4e-3;
+  v.estimator.noise.lateral_accel_mps2 = 1e-5;
+  return v;
+}
+
+sideslip::host::Dataset drive(const sideslip::host::VehicleFile& v, const char* manoeuvre) {
+  sideslip::host::ManoeuvreSpec spec;
+  spec.kind = sideslip::host::parse_manoeuvre(manoeuvre);
+  return sideslip::host::simulate(v, spec).measured;
+}
+
+SaturatingConfig<double> saturating(const sideslip::host::VehicleFile& v, bool monitor) {
+  SaturatingConfig<double> sc;
+  sc.front_mu = v.tyre.front.mu;
+  sc.rear_mu = v.tyre.rear.mu;
+  sc.monitor.enabled = monitor;
+  return sc;
+}
+
+struct MonitoredRun {
+  std::vector<double> beta_rad;
+  std::vector<double> sigma_rad;
+  std::vector<Status> status;
+};
+
+// Lag-0 readout of every step.
+MonitoredRun run(const sideslip::host::VehicleFile& v, const sideslip::host::Dataset& d,
+                 const SaturatingConfig<double>& sc) {
+  auto s = std::make_unique<Smoother>();
+  EXPECT_EQ(s->configure(v.estimator, sc), sideslip::core::kStatusOk);
+  MonitoredRun r;
+  for (const Sample<double>& q : d.samples<double>()) {
+    const auto out = s->step(q);
+    sideslip::core::SaturatingEstimate<double> e;
+    EXPECT_TRUE(s->estimate_at_lag(0, &e));
+    EXPECT_TRUE(std::isfinite(e.estimate.state.beta_rad));
+    EXPECT_TRUE(std::isfinite(e.estimate.beta_sigma_rad));
+    r.beta_rad.push_back(e.estimate.state.beta_rad);
+    r.sigma_rad.push_back(e.estimate.beta_sigma_rad);
+    r.status.push_back(out.status);
+  }
+  return r;
+}
+
+struct Counts {
+  std::size_t wrong{0};          // |error| > 3 deg
+  std::size_t wrong_usable{0};   // ... with a status that says usable
+  std::size_t wrong_covered{0};  // ... within 2 sigma
+  std::size_t mismatch{0};
+  std::size_t diverged{0};
+};
+
+Counts count(const MonitoredRun& r, const std::vector<double>& truth) {
+  Counts c;
+  for (std::size_t k = 0; k < r.beta_rad.size(); ++k) {
+    const double err = std::fabs(r.beta_rad[k] - truth[k]);
+    if ((r.status[k] & sideslip::core::kStatusModelMismatch) != 0U) ++c.mismatch;
+    if ((r.status[k] & sideslip::core::kStatusDiverged) != 0U) ++c.diverged;
+    if (err <= 3.0 * kDeg) continue;
+    ++c.wrong;
+    if (sideslip::core::is_valid(r.status[k])) ++c.wrong_usable;
+    if (err <= 2.0 * r.sigma_rad[k]) ++c.wrong_covered;
+  }
+  return c;
+}
+
+TEST(ConsistencyMonitor, DivergedAndMismatchBitsAreNotUsable) {
+  EXPECT_FALSE(sideslip::core::is_valid(sideslip::core::kStatusModelMismatch));
+  EXPECT_FALSE(sideslip::core::is_valid(sideslip::core::kStatusDiverged));
+  EXPECT_EQ(sideslip::core::kStatusModelMismatch, 1U << 11U);
+  EXPECT_EQ(sideslip::core::kStatusDiverged, 1U << 12U);
+}
+
+// Issue 12's failure: with sigma_ay = 1e-5 the smoother without the monitor runs off on the
+// hatchback's ramp-steer circle and says usable; with it, no wrong sample is usable.
+TEST(ConsistencyMonitor, NoiseFittedFileNeverConfidentlyWrong) {
+  const auto v = noise_fitted_hatchback();
+  const auto d = drive(v, "circle");
+  const Counts off = count(run(v, d, saturating(v, false)), d.beta_true_rad);
+  // The failure reproduces without the monitor (measured: 613 samples, all usable).
+  EXPECT_GT(off.wrong, 100U);
+  EXPECT_EQ(off.wrong_usable, off.wrong);
+
+  const MonitoredRun on_run = run(v, d, saturating(v, true));
+  const Counts on = count(on_run, d.beta_true_rad);
+  EXPECT_EQ(on.wrong_usable, 0U);
+  EXPECT_GE(on.diverged, 1U);  // the run-off is detected and the window restarted
+  EXPECT_GT(on.mismatch, 0U);
+  // Where it is wrong, the inflated band covers the error on most samples (measured 0.90).
+  ASSERT_GT(on.wrong, 0U);
+  EXPECT_GE(static_cast<double>(on.wrong_covered) / static_cast<double>(on.wrong), 0.8)
+      << on.wrong_covered << " of " << on.wrong;
+  RecordProperty("wrong", static_cast<int>(on.wrong));
+  RecordProperty("wrong_covered", static_cast<int>(on.wrong_covered));
+}
+
+// Half the squared whitened residuals of the window, from the factor functions and the
+// smoother's prior (force-error terms off, so the sigmas are the constant ones).
+double independent_cost(const Smoother& s, const EstimatorConfig<double>& cfg,
+                        const SaturatingConfig<double>& sc, const std::vector<Sample<double>>& in,
+                        std::size_t last, std::size_t n) {
+  const auto model = sideslip::core::SaturatingModel<double>::make(cfg, sc);
+  sideslip::core::SaturatingNoise<double> noise{};
+  noise.beta_dynamics_rad = cfg.noise.beta_dynamics_rad;
+  noise.yaw_rate_dynamics_radps = cfg.noise.yaw_rate_dynamics_radps;
+  noise.stiffness_walk = sc.stiffness_walk;
+  noise.yaw_rate_meas_radps = cfg.noise.yaw_rate_meas_radps;
+  noise.lateral_accel_mps2 = cfg.noise.lateral_accel_mps2;
+  const Eigen::Vector2d d0 = s.window_state(0) - s.prior_point();
+  double c = 0.5 * d0.dot(s.prior_information() * d0) - s.prior_rhs().dot(d0);
+  for (std::size_t b = 0; b < n; ++b) {
+    const Sample<double>& q = in[last + 1 - n + b];
+    const Eigen::Vector2d& x = s.window_state(b);
+    const double ey = (q.yaw_rate_radps - x(1)) / noise.yaw_rate_meas_radps;
+    double ea = 0;
+    sideslip::core::saturating_lateral_accel_factor<double, 2>(
+        model, x, q.lateral_accel_mps2, q.speed_mps, q.steering_angle_rad, noise.lateral_accel_mps2,
+        &ea, nullptr);
+    Eigen::Vector2d ed;
+    sideslip::core::saturating_dynamics_factor<double, 2>(model, noise, x, s.window_state(b + 1),
+                                                          q.speed_mps, q.steering_angle_rad, &ed,
+                                                          nullptr, nullptr);
+    c += 0.5 * (ey * ey + ea * ea + ed.squaredNorm());
+  }
+  return c;
+}
+
+// Every accepted Gauss-Newton step lowers the window cost (to rounding), the reported cost is
+// the cost an independent evaluation finds, and the line search is exercised on this drive.
+TEST(ConsistencyMonitor, EveryAcceptedGaussNewtonStepLowersTheCost) {
+  const auto v = noise_fitted_hatchback();
+  const auto d = drive(v, "circle");
+  const auto samples = d.samples<double>();
+  SaturatingConfig<double> sc = saturating(v, true);
+  sc.gauss_newton_iterations = 8;
+  auto s = std::make_unique<Smoother>();
+  ASSERT_EQ(s->configure(v.estimator, sc), sideslip::core::kStatusOk);
+  std::size_t halvings = 0;
+  std::size_t checked = 0;
+  std::size_t since_restart = 0;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const auto out = s->step(samples[k]);
+    since_restart = (out.status & sideslip::core::kStatusRestarted) != 0U ? 1 : since_restart + 1;
+    if (out.window_samples == 0) continue;
+    for (int i = 0; i < out.accepted_steps; ++i) {
+      const double slack = 64.0 * 2.220446049250313e-16 * std::fmax(std::fabs(out.cost[i]), 1.0);
+      ASSERT_LE(out.cost[i + 1], out.cost[i] + slack) << "step " << k << " iteration " << i;
+    }
+    halvings += static_cast<std::size_t>(out.halvings);
+    // The saturating model in use and every window sample fused since the last restart.
+    if (s->in_linear_fallback() || since_restart < out.window_samples) continue;
+    const double ref = independent_cost(*s, v.estimator, sc, samples, k, out.window_samples);
+    ASSERT_NEAR(out.cost[out.accepted_steps], ref, 1e-9 * std::fmax(std::fabs(ref), 1.0))
+        << "step " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, samples.size() / 2);
+  EXPECT_GT(halvings, 0U);  // steps were shortened: the acceptance test is not vacuous
+}
+
+// The demo sedan as the CLI runs `--estimator nonlinear --lag 0` (its [nonlinear] settings), on
+// the scored seed-1 drives (the monitor's thresholds were chosen on the seed-2 drives and the
+// Stanford first half): with the nominal file the mismatch bit never fires (measured 0 of
+// 12705 samples); with the stiffness x 0.3 the estimate is wrong by up to 15 deg, the monitor
+// fires on most samples, sigma is inflated there, and almost no wrong sample stays usable
+// (measured 26 of 6955, all on the lap: a stiffness error inside the physical range leaves r
+// and a_y consistent, so no monitor on them can see it; docs/consistency-monitor.md).
+TEST(ConsistencyMonitor, RareOnNominalFileFiresOnWrongStiffness) {
+  const auto nominal = vehicle("vehicles/demo_sedan.toml");
+  auto wrong = nominal;
+  wrong.estimator.vehicle.cornering_stiffness_front_npr *= 0.3;
+  wrong.estimator.vehicle.cornering_stiffness_rear_npr *= 0.3;
+  const auto opt = sideslip::host::saturating_run(nominal, false, 0);
+  std::size_t samples = 0;
+  std::size_t nominal_mismatch = 0;
+  std::size_t wrong_mismatch = 0;
+  std::size_t wrong_big = 0;
+  std::size_t wrong_big_usable = 0;
+  for (const char* m : {"circle", "step-steer", "sine-dwell", "lane-change", "lap"}) {
+    const auto d = drive(nominal, m);
+    for (const bool bad_file : {false, true}) {
+      const auto v = sideslip::host::saturating_vehicle(bad_file ? wrong : nominal);
+      const auto rows = sideslip::host::run_estimator(v, d.samples<double>(), opt);
+      MonitoredRun r;
+      for (const auto& row : rows) {
+        r.beta_rad.push_back(row.beta_rad);
+        r.sigma_rad.push_back(row.beta_sigma_rad);
+        r.status.push_back(row.status);
+      }
+      const Counts c = count(r, d.beta_true_rad);
+      if (!bad_file) {
+        samples += rows.size();
+        nominal_mismatch += c.mismatch;
+        EXPECT_EQ(c.wrong, 0U) << m;
+        continue;
+      }
+      wrong_mismatch += c.mismatch;
+      wrong_big += c.wrong;
+      wrong_big_usable += c.wrong_usable;
+      // Sigma is inflated where the bit is set: above the model's own band.
+      double flagged = 0;
+      double clean = 0;
+      std::size_t nf = 0;
+      std::size_t nc = 0;
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        if ((r.status[k] & sideslip::core::kStatusModelMismatch) != 0U) {
+          flagged += r.sigma_rad[k];
+          ++nf;
+        } else {
+          clean += r.sigma_rad[k];
+          ++nc;
+        }
+      }
+      ASSERT_GT(nf, 0U) << m;
+      if (nc > 0) {
+        EXPECT_GT(flagged / static_cast<double>(nf), 2.0 * clean / static_cast<double>(nc)) << m;
+      }
+    }
+  }
+  RecordProperty("nominal_mismatch", static_cast<int>(nominal_mismatch));
+  RecordProperty("wrong_mismatch", static_cast<int>(wrong_mismatch));
+  RecordProperty("wrong_big", static_cast<int>(wrong_big));
+  RecordProperty("wrong_big_usable", static_cast<int>(wrong_big_usable));
+  EXPECT_EQ(nominal_mismatch, 0U);
+  EXPECT_GT(static_cast<double>(wrong_mismatch) / static_cast<double>(samples), 0.5);
+  EXPECT_GT(wrong_big, 1000U);
+  EXPECT_LT(static_cast<double>(wrong_big_usable) / static_cast<double>(wrong_big), 0.01)
+      << wrong_big_usable << " of " << wrong_big;
+}
+
+}  // namespace

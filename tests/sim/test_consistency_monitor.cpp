@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <vector>
@@ -34,12 +35,7 @@ sideslip::host::VehicleFile vehicle(const char* rel) {
 // The case of issue 12: a noise-fitted file claiming sigma_ay = 1e-5 m/s^2 (the other factor
 // sigmas as a noise fit writes them for this car).
 sideslip::host::VehicleFile noise_fitted_hatchback() {
-  sideslip::host::VehicleFile v = vehicle("tests/sim/vehicles/test_hatchback.toml");
-  v.estimator.noise.beta_dynamics_rad = 2e-4;
-  v.estimator.noise.yaw_rate_dynamics_radps = 2e-3;
-  v.estimator.noise.yaw_rate_meas_radps = 4e-3;
-  v.estimator.noise.lateral_accel_mps2 = 1e-5;
-  return v;
+  return vehicle("tests/sim/vehicles/test_hatchback_noise_fitted.toml");
 }
 
 sideslip::host::Dataset drive(const sideslip::host::VehicleFile& v, const char* manoeuvre) {
@@ -116,7 +112,7 @@ TEST(ConsistencyMonitor, NoiseFittedFileNeverConfidentlyWrong) {
   const auto v = noise_fitted_hatchback();
   const auto d = drive(v, "circle");
   const Counts off = count(run(v, d, saturating(v, false)), d.beta_true_rad);
-  // The failure reproduces without the monitor (measured: 613 samples, all usable).
+  // The failure reproduces without the monitor (measured: 608 samples, all usable).
   EXPECT_GT(off.wrong, 100U);
   EXPECT_EQ(off.wrong_usable, off.wrong);
 
@@ -125,12 +121,15 @@ TEST(ConsistencyMonitor, NoiseFittedFileNeverConfidentlyWrong) {
   EXPECT_EQ(on.wrong_usable, 0U);
   EXPECT_GE(on.diverged, 1U);  // the run-off is detected and the window restarted
   EXPECT_GT(on.mismatch, 0U);
-  // Where it is wrong, the inflated band covers the error on most samples (measured 0.90).
+  // Where it is wrong, the inflated band covers the error on most samples (measured: all 243).
   ASSERT_GT(on.wrong, 0U);
   EXPECT_GE(static_cast<double>(on.wrong_covered) / static_cast<double>(on.wrong), 0.8)
       << on.wrong_covered << " of " << on.wrong;
-  RecordProperty("wrong", static_cast<int>(on.wrong));
-  RecordProperty("wrong_covered", static_cast<int>(on.wrong_covered));
+  std::printf(
+      "noise-fitted hatchback circle: monitor off: %zu samples > 3 deg, %zu usable; on: %zu > 3 "
+      "deg, %zu usable, %zu within 2 sigma; %zu diverged, %zu mismatch of %zu steps\n",
+      off.wrong, off.wrong_usable, on.wrong, on.wrong_usable, on.wrong_covered, on.diverged,
+      on.mismatch, on_run.status.size());
 }
 
 // Half the squared whitened residuals of the window, from the factor functions and the
@@ -193,6 +192,8 @@ TEST(ConsistencyMonitor, EveryAcceptedGaussNewtonStepLowersTheCost) {
         << "step " << k;
     ++checked;
   }
+  std::printf("step acceptance: %zu steps checked against the independent cost, %zu halvings\n",
+              checked, halvings);
   EXPECT_GT(checked, samples.size() / 2);
   EXPECT_GT(halvings, 0U);  // steps were shortened: the acceptance test is not vacuous
 }
@@ -202,7 +203,7 @@ TEST(ConsistencyMonitor, EveryAcceptedGaussNewtonStepLowersTheCost) {
 // Stanford first half): with the nominal file the mismatch bit never fires (measured 0 of
 // 12705 samples); with the stiffness x 0.3 the estimate is wrong by up to 15 deg, the monitor
 // fires on most samples, sigma is inflated there, and almost no wrong sample stays usable
-// (measured 26 of 6955, all on the lap: a stiffness error inside the physical range leaves r
+// (measured 26 of 6865, all on the lap: a stiffness error inside the physical range leaves r
 // and a_y consistent, so no monitor on them can see it; docs/consistency-monitor.md).
 TEST(ConsistencyMonitor, RareOnNominalFileFiresOnWrongStiffness) {
   const auto nominal = vehicle("vehicles/demo_sedan.toml");
@@ -256,10 +257,10 @@ TEST(ConsistencyMonitor, RareOnNominalFileFiresOnWrongStiffness) {
       }
     }
   }
-  RecordProperty("nominal_mismatch", static_cast<int>(nominal_mismatch));
-  RecordProperty("wrong_mismatch", static_cast<int>(wrong_mismatch));
-  RecordProperty("wrong_big", static_cast<int>(wrong_big));
-  RecordProperty("wrong_big_usable", static_cast<int>(wrong_big_usable));
+  std::printf(
+      "demo sedan seed 1, 5 drives, %zu samples: nominal file: %zu mismatch; stiffness x 0.3: "
+      "%zu mismatch, %zu samples > 3 deg, %zu of them usable\n",
+      samples, nominal_mismatch, wrong_mismatch, wrong_big, wrong_big_usable);
   EXPECT_EQ(nominal_mismatch, 0U);
   EXPECT_GT(static_cast<double>(wrong_mismatch) / static_cast<double>(samples), 0.5);
   EXPECT_GT(wrong_big, 1000U);

@@ -4,12 +4,13 @@
 //     of the whole lap: byte-identical output for the estimators whose arithmetic must not
 //     change (the linear fixed-lag smoother, KF, batch; double and float);
 //   - every 500th row at full precision (%.17g): compared at <= 1e-12 relative (absolute floor
-//     1e-15) for the estimators whose arithmetic did not change and the nonlinear smoother;
-//     the offset smoother and the adaptive one (generic block LDL^T instead of a block
-//     Cholesky, whose different rounding the adaptive Gauss-Newton amplifies: 3e-9 relative
-//     measured at lag 4 in the RelWithDebInfo build) are held to the golden-table bound of issue
-//     11, 1e-6 relative with a 1e-9 floor (rad, rad/s: far below any sensor's quantum), while
-//     the block solver itself is checked against dense solves at 1e-10 (test_block_ldlt.cpp).
+//     1e-15) for the estimators whose arithmetic did not change; the nonlinear smoother (its
+//     step acceptance since issue 12, see variants()), the offset smoother and the adaptive one
+//     (generic block LDL^T instead of a block Cholesky, whose different rounding the adaptive
+//     Gauss-Newton amplifies: 3e-9 relative measured at lag 4 in the RelWithDebInfo build) are held
+//     to the golden-table bound of issue 11, 1e-6 relative with a 1e-9 floor (rad, rad/s: far below
+//     any sensor's quantum), while the block solver itself is checked against dense solves at 1e-10
+//     (test_block_ldlt.cpp).
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>
@@ -87,7 +88,11 @@ std::vector<Variant> variants() {
   sat.kind = EstimatorKind::kSaturating;
   sat.saturating.tyre_mu = 1.2;
   sat.lag = 0;
-  v.push_back({"nonlinear_lag0", sat, false});
+  // Since the Gauss-Newton step acceptance (issue 12, docs/consistency-monitor.md) a full step
+  // that raises the window cost is halved or refused, so the iterate differs where plain
+  // Gauss-Newton overshot: measured 3e-9 relative at sample 52500 (beta and sigma_beta), every
+  // other recorded row at <= 1e-12. Held to the changed-solver bound; the record is the old one.
+  v.push_back({"nonlinear_lag0", sat, false, true});
   RunOptions adapt = sat;
   adapt.saturating.adapt_stiffness = true;
   adapt.lag = 4;

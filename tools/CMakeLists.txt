@@ -7,6 +7,9 @@ add_library(sideslip_host STATIC
   host/dataset.cpp
   host/vehicle_file.cpp
   host/run_estimators.cpp
+  host/run_fixed_lag.cpp
+  host/run_saturating.cpp
+  host/run_adaptive.cpp
   host/metrics.cpp
   host/csv_output.cpp
   host/can_drive.cpp

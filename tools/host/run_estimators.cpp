@@ -1,15 +1,10 @@
 #include "host/run_estimators.hpp"
 
-#include <algorithm>
-#include <memory>
 #include <type_traits>
-#include <utility>
 
 #include <fmt/format.h>
 
-#include "sideslip/core/nonlinear_smoother.hpp"
-#include "sideslip/core/offset_smoother.hpp"
-#include "sideslip/core/sideslip.hpp"
+#include "host/run_estimators_detail.hpp"
 
 namespace sideslip::host {
 
@@ -27,149 +22,38 @@ std::vector<core::Sample<Scalar>> convert(const std::vector<core::Sample<double>
   return out;
 }
 
-template <typename Scalar>
-EstimateRow row_of(const core::Estimate<Scalar>& e, core::Status status) {
-  EstimateRow r;
-  r.beta_rad = static_cast<double>(e.state.beta_rad);
-  r.yaw_rate_radps = static_cast<double>(e.state.yaw_rate_radps);
-  r.beta_sigma_rad = static_cast<double>(e.beta_sigma_rad);
-  r.status = status;
-  return r;
-}
-
-void throw_config(const core::ParamCheck& c) {
-  throw InputError(fmt::format("configuration: '{}' {}", c.bad_field ? c.bad_field : "?",
-                               c.reason ? c.reason : "is invalid"));
-}
-
-// The estimate part of each smoother's readout (one field name per type).
-template <typename Scalar>
-const core::Estimate<Scalar>& estimate_of(const core::Estimate<Scalar>& e) {
-  return e;
-}
-template <typename Scalar>
-const core::Estimate<Scalar>& estimate_of(const core::OffsetEstimate<Scalar>& e) {
-  return e.estimate;
-}
-template <typename Scalar>
-const core::Estimate<Scalar>& estimate_of(const core::SaturatingEstimate<Scalar>& e) {
-  return e.estimate;
-}
-
-// The one run loop of every fixed-lag smoother: after each step, rows n - lag .. n get the
-// window's estimates at lags 0 .. min(lag, window_samples - 1); with nothing fused (low speed)
-// estimate_at_lag(0) is the kinematic estimate and the step's status says so.
-template <typename Readout, typename Smoother, typename Scalar>
-void run_window(Smoother* s, const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
-                std::vector<EstimateRow>* rows) {
-  for (std::size_t n = 0; n < samples.size(); ++n) {
-    const auto out = s->step(samples[n]);
-    if ((out.status & core::kStatusDiverged) != 0U) {
-      // The rows the diverged window last wrote keep its numbers: mark them too.
-      for (std::size_t l = 1; l <= std::min(lag, n); ++l)
-        (*rows)[n - l].status |= core::kStatusDiverged;
-    }
-    const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
-    for (std::size_t l = 0; l <= deepest; ++l) {
-      Readout e;
-      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(estimate_of(e), out.status);
-    }
-  }
-}
-
-// Calls run(std::integral_constant<std::size_t, M>{}) for the runtime window length M in
-// 1..MaxM: the one place where a window length becomes a template argument.
-template <std::size_t MaxM, std::size_t M = 1, typename Run>
-void with_window(std::size_t window, Run&& run) {
-  if constexpr (M <= MaxM) {
-    if (window == M) {
-      run(std::integral_constant<std::size_t, M>{});
-    } else {
-      with_window<MaxM, M + 1>(window, std::forward<Run>(run));
-    }
-  }
-}
-
-template <typename Scalar>
-core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
-                                                 const SaturatingOptions& o) {
-  core::SaturatingConfig<Scalar> sc;
-  if (o.tyre_mu) {
-    sc.front_mu = static_cast<Scalar>(*o.tyre_mu);
-    sc.rear_mu = static_cast<Scalar>(*o.tyre_mu);
-  } else if (vehicle.has_tyre) {
-    sc.front_mu = static_cast<Scalar>(vehicle.tyre.front.mu);
-    sc.rear_mu = static_cast<Scalar>(vehicle.tyre.rear.mu);
-  } else {
-    throw InputError(fmt::format(
-        "vehicle file '{}': no [tyre] table for the saturating-tyre smoother's friction "
-        "coefficient (add one or pass --tyre-mu)",
-        vehicle.name));
-  }
-  sc.gauss_newton_iterations = o.gauss_newton_iterations;
-  sc.stiffness_walk = static_cast<Scalar>(o.stiffness_walk);
-  sc.stiffness_initial = static_cast<Scalar>(o.stiffness_initial);
-  sc.lateral_accel_gain = static_cast<Scalar>(o.lateral_accel_gain);
-  sc.force_error_fraction = static_cast<Scalar>(o.force_error_fraction);
-  sc.force_error_quadratic = static_cast<Scalar>(o.force_error_quadratic);
-  return sc;
-}
-
+// The fixed-lag families run in their own translation units (run_fixed_lag.cpp,
+// run_saturating.cpp, run_adaptive.cpp); the Kalman filter and the batch run here.
 template <typename Scalar>
 std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
                                    const std::vector<core::Sample<double>>& samples_d,
                                    const RunOptions& opt) {
+  using detail::row_of;
+  using detail::throw_config;
   core::EstimatorConfig<Scalar> cfg = estimator_config_as<Scalar>(vehicle.estimator);
   cfg.prior_mode = opt.prior_mode;
   const std::vector<core::Sample<Scalar>> samples = convert<Scalar>(samples_d);
   std::vector<EstimateRow> rows(samples.size());
   switch (opt.kind) {
-    case EstimatorKind::kFixedLag: {
-      const std::size_t lag = opt.lag.value_or(opt.window - 1);
+    case EstimatorKind::kFixedLag:
       if (opt.offset_walk_mps2) {
-        core::OffsetNoise<Scalar> on;
-        on.offset_walk_mps2 = static_cast<Scalar>(*opt.offset_walk_mps2);
-        on.offset_initial_mps2 = static_cast<Scalar>(opt.offset_initial_mps2);
-        with_window<kMaxWindow>(opt.window, [&](auto m) {
-          // Heap-allocated only to keep host stacks modest for long windows.
-          auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, decltype(m)::value>>();
-          if (s->configure(cfg, on) != core::kStatusOk) throw_config(s->check());
-          run_window<core::OffsetEstimate<Scalar>>(s.get(), samples, lag, &rows);
-        });
+        detail::run_offset<Scalar>(cfg, samples, opt, &rows);
       } else {
-        with_window<kMaxWindow>(opt.window, [&](auto m) {
-          auto s = std::make_unique<core::FixedLagSmoother<Scalar, decltype(m)::value>>();
-          if (s->configure(cfg) != core::kStatusOk) throw_config(s->check());
-          run_window<core::Estimate<Scalar>>(s.get(), samples, lag, &rows);
-        });
+        detail::run_fixed_lag<Scalar>(cfg, samples, opt, &rows);
       }
       break;
-    }
-    case EstimatorKind::kSaturating: {
-      const std::size_t lag = opt.lag.value_or(opt.window - 1);
-      const core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
-      const auto run = [&](auto m, auto adapt) {
-        if constexpr (decltype(adapt)::value && !std::is_same_v<Scalar, double>) {
-          // core refuses it too (SaturatingFixedLagSmoother::configure); not instantiated here.
-          throw InputError(
-              "option --float: the adaptive smoother (--estimator adaptive, --adaptive) needs "
-              "double; in float its beta is off by ~4.5e-3 rad");
-        } else {
-          auto s = std::make_unique<core::SaturatingFixedLagSmoother<Scalar, decltype(m)::value,
-                                                                     decltype(adapt)::value>>();
-          if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
-          run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, &rows);
-        }
-      };
-      with_window<kMaxSaturatingWindow>(opt.window, [&](auto m) {
-        if (opt.saturating.adapt_stiffness) {
-          run(m, std::true_type{});
-        } else {
-          run(m, std::false_type{});
-        }
-      });
+    case EstimatorKind::kSaturating:
+      if (!opt.saturating.adapt_stiffness) {
+        detail::run_saturating<Scalar>(vehicle, cfg, samples, opt, &rows);
+      } else if constexpr (std::is_same_v<Scalar, double>) {
+        detail::run_adaptive(vehicle, cfg, samples, opt, &rows);
+      } else {
+        // core refuses it too (SaturatingFixedLagSmoother::configure); not instantiated.
+        throw InputError(
+            "option --float: the adaptive smoother (--estimator adaptive, --adaptive) needs "
+            "double; in float its beta is off by ~4.5e-3 rad");
+      }
       break;
-    }
     case EstimatorKind::kKalman: {
       core::LinearKalmanFilter<Scalar> kf;
       if (kf.configure(cfg, kalman_config_as<Scalar>(vehicle.kalman)) != core::kStatusOk) {

@@ -763,7 +763,8 @@ class SaturatingFixedLagSmoother {
   // v^T (H P H^T + R)^-1 v. 0 with *dof = 0 when there is no prediction (window start).
   Scalar innovation_nis(int* dof) const {
     *dof = 0;
-    if (count_ < 2) return Scalar(0);
+    // A window of one never holds a prediction (and GCC's -Warray-bounds cannot see count_ <= 1).
+    if (WindowLength < 2 || count_ < 2) return Scalar(0);
     const std::size_t b = count_ - 1;
     const Stored& st = samples_[b];
     const SaturatingNoise<Scalar> noise = sample_noise(st);

@@ -1,0 +1,107 @@
+// Internal to run_estimators*.cpp: the shared run loop and the per-family runners.
+// Each family is explicitly instantiated in its own translation unit
+// (run_fixed_lag.cpp, run_saturating.cpp, run_adaptive.cpp): together they are ~110
+// smoother instantiations (window 1..20 or 1..10, float and double), which in one
+// file made the slowest compile of the build by far and serialised it.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "host/run_estimators.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
+#include "sideslip/core/sideslip.hpp"
+
+namespace sideslip::host::detail {
+
+template <typename Scalar>
+EstimateRow row_of(const core::Estimate<Scalar>& e, core::Status status) {
+  EstimateRow r;
+  r.beta_rad = static_cast<double>(e.state.beta_rad);
+  r.yaw_rate_radps = static_cast<double>(e.state.yaw_rate_radps);
+  r.beta_sigma_rad = static_cast<double>(e.beta_sigma_rad);
+  r.status = status;
+  return r;
+}
+
+[[noreturn]] inline void throw_config(const core::ParamCheck& c) {
+  throw InputError(fmt::format("configuration: '{}' {}", c.bad_field ? c.bad_field : "?",
+                               c.reason ? c.reason : "is invalid"));
+}
+
+// The estimate part of each smoother's readout: the plain estimate, or the
+// `estimate` member of a richer readout (offset, saturating).
+template <typename Scalar>
+const core::Estimate<Scalar>& estimate_of(const core::Estimate<Scalar>& e) {
+  return e;
+}
+template <typename Readout>
+const auto& estimate_of(const Readout& e) {
+  return e.estimate;
+}
+
+// The one run loop of every fixed-lag smoother: after each step, rows n - lag .. n get the
+// window's estimates at lags 0 .. min(lag, window_samples - 1); with nothing fused (low speed)
+// estimate_at_lag(0) is the kinematic estimate and the step's status says so.
+template <typename Readout, typename Smoother, typename Scalar>
+void run_window(Smoother* s, const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
+                std::vector<EstimateRow>* rows) {
+  for (std::size_t n = 0; n < samples.size(); ++n) {
+    const auto out = s->step(samples[n]);
+    if ((out.status & core::kStatusDiverged) != 0U) {
+      // The rows the diverged window last wrote keep its numbers: mark them too.
+      for (std::size_t l = 1; l <= std::min(lag, n); ++l)
+        (*rows)[n - l].status |= core::kStatusDiverged;
+    }
+    const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
+    for (std::size_t l = 0; l <= deepest; ++l) {
+      Readout e;
+      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(estimate_of(e), out.status);
+    }
+  }
+}
+
+// Calls run(std::integral_constant<std::size_t, M>{}) for the runtime window length M in
+// 1..MaxM: the one place where a window length becomes a template argument.
+template <std::size_t MaxM, std::size_t M = 1, typename Run>
+void with_window(std::size_t window, Run&& run) {
+  if constexpr (M <= MaxM) {
+    if (window == M) {
+      run(std::integral_constant<std::size_t, M>{});
+    } else {
+      with_window<MaxM, M + 1>(window, std::forward<Run>(run));
+    }
+  }
+}
+
+// The runners: each fills rows (one per sample) for options already checked by
+// run_estimator (window, lag); a configuration the smoother refuses throws InputError.
+template <typename Scalar>
+void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
+                   const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
+                   std::vector<EstimateRow>* rows);
+template <typename Scalar>
+void run_offset(const core::EstimatorConfig<Scalar>& cfg,
+                const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
+                std::vector<EstimateRow>* rows);
+// The saturating-tyre smoother with fixed stiffness (adapt_stiffness false).
+template <typename Scalar>
+void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
+                    const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
+                    std::vector<EstimateRow>* rows);
+// The adaptive-stiffness variant: double only (core refuses float too).
+void run_adaptive(const VehicleFile& vehicle, const core::EstimatorConfig<double>& cfg,
+                  const std::vector<core::Sample<double>>& samples, const RunOptions& opt,
+                  std::vector<EstimateRow>* rows);
+
+// The saturating smoother's settings from the vehicle's [tyre] table and the options.
+template <typename Scalar>
+core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
+                                                 const SaturatingOptions& o);
+
+}  // namespace sideslip::host::detail

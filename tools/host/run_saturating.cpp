@@ -1,0 +1,59 @@
+// The saturating-tyre Gauss-Newton smoother of run_estimator with fixed stiffness, window
+// 1..10, float and double (run_estimators_detail.hpp says why this is its own file).
+#include <memory>
+
+#include "host/run_estimators_detail.hpp"
+
+namespace sideslip::host::detail {
+
+template <typename Scalar>
+core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
+                                                 const SaturatingOptions& o) {
+  core::SaturatingConfig<Scalar> sc;
+  if (o.tyre_mu) {
+    sc.front_mu = static_cast<Scalar>(*o.tyre_mu);
+    sc.rear_mu = static_cast<Scalar>(*o.tyre_mu);
+  } else if (vehicle.has_tyre) {
+    sc.front_mu = static_cast<Scalar>(vehicle.tyre.front.mu);
+    sc.rear_mu = static_cast<Scalar>(vehicle.tyre.rear.mu);
+  } else {
+    throw InputError(fmt::format(
+        "vehicle file '{}': no [tyre] table for the saturating-tyre smoother's friction "
+        "coefficient (add one or pass --tyre-mu)",
+        vehicle.name));
+  }
+  sc.gauss_newton_iterations = o.gauss_newton_iterations;
+  sc.stiffness_walk = static_cast<Scalar>(o.stiffness_walk);
+  sc.stiffness_initial = static_cast<Scalar>(o.stiffness_initial);
+  sc.lateral_accel_gain = static_cast<Scalar>(o.lateral_accel_gain);
+  sc.force_error_fraction = static_cast<Scalar>(o.force_error_fraction);
+  sc.force_error_quadratic = static_cast<Scalar>(o.force_error_quadratic);
+  return sc;
+}
+
+template <typename Scalar>
+void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
+                    const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
+                    std::vector<EstimateRow>* rows) {
+  const std::size_t lag = opt.lag.value_or(opt.window - 1);
+  const core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
+  with_window<kMaxSaturatingWindow>(opt.window, [&](auto m) {
+    auto s =
+        std::make_unique<core::SaturatingFixedLagSmoother<Scalar, decltype(m)::value, false>>();
+    if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
+    run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, rows);
+  });
+}
+
+template core::SaturatingConfig<float> saturating_config<float>(const VehicleFile&,
+                                                                const SaturatingOptions&);
+template core::SaturatingConfig<double> saturating_config<double>(const VehicleFile&,
+                                                                  const SaturatingOptions&);
+template void run_saturating<float>(const VehicleFile&, const core::EstimatorConfig<float>&,
+                                    const std::vector<core::Sample<float>>&, const RunOptions&,
+                                    std::vector<EstimateRow>*);
+template void run_saturating<double>(const VehicleFile&, const core::EstimatorConfig<double>&,
+                                     const std::vector<core::Sample<double>>&, const RunOptions&,
+                                     std::vector<EstimateRow>*);
+
+}  // namespace sideslip::host::detail

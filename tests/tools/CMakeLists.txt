@@ -73,7 +73,7 @@ add_test(NAME cli.input_map_second_layout_matches_text_drive
     -DSELF_MAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/sideslip_self.toml
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
-# The Hyundai/Kia C-CAN layout of the DBC corpus (tests/tools/input_map/hyundai_kia_generic.toml).
+# The shipped Hyundai/Kia C-CAN layout (vehicles/can/hyundai_kia_generic.{dbc,toml}).
 # Its bound, derived as car_b's above: yaw rate 0.01 deg/s (offset -40.95, on the same grid as
 # dbc/sideslip.dbc) 0.0008 deg; a_y 0.01 m/s^2 (offset -10.23, same grid): 0.005 m/s^2 x 0.0051
 # rad per m/s^2 = 0.0015 deg; steering 0.1 deg hand-wheel (same grid) 0.0031 deg; speed as car_b
@@ -83,13 +83,13 @@ add_test(NAME cli.input_map_hyundai_layout_matches_text_drive
     -DSIDESLIP=$<TARGET_FILE:sideslip>
     -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
     -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
-    -DDBC=${CMAKE_SOURCE_DIR}/tests/dbc/corpus/hyundai_kia_generic.dbc
-    -DMAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/hyundai_kia_generic.toml
+    -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.dbc
+    -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.toml
     -DLAYOUT=hyundai_kia_generic
     -DBOUND_DEG=0.018
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_hyundai
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
-# The VW MQB layout of the DBC corpus (tests/tools/input_map/vw_mqb.toml), AUTOSAR E2E profile 2
+# The shipped VW MQB layout (vehicles/can/vw_mqb.{dbc,toml}), AUTOSAR E2E profile 2
 # on ESP_02, LWI_01 and ESP_21. Its bound, derived as car_b's above: a_y 0.01 g (not on the
 # simulator's grid): 0.005 g + 0.005 m/s^2 = 0.054 m/s^2 x 0.0051 rad per m/s^2 = 0.0159 deg;
 # steering 0.1 deg hand-wheel magnitude + sign (same grid) 0.0031 deg; yaw rate 0.01 deg/s
@@ -100,8 +100,8 @@ add_test(NAME cli.input_map_vw_mqb_layout_matches_text_drive
     -DSIDESLIP=$<TARGET_FILE:sideslip>
     -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
     -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/demo_sedan.toml
-    -DDBC=${CMAKE_SOURCE_DIR}/tests/dbc/corpus/vw_mqb.dbc
-    -DMAP=${CMAKE_CURRENT_SOURCE_DIR}/input_map/vw_mqb.toml
+    -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.dbc
+    -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.toml
     -DLAYOUT=vw_mqb
     -DBOUND_DEG=0.043
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_vw_mqb

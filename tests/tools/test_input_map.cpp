@@ -252,8 +252,8 @@ TEST(InputMap, UnitsAreCaseInsensitiveAndMustFitTheQuantity) {
 namespace sideslip::host {
 namespace {
 
-const std::string kVwDbc = kSource + "/tests/dbc/corpus/vw_mqb.dbc";
-const std::string kVwMap = kSource + "/tests/tools/input_map/vw_mqb.toml";
+const std::string kVwDbc = kSource + "/vehicles/can/vw_mqb.dbc";
+const std::string kVwMap = kSource + "/vehicles/can/vw_mqb.toml";
 
 // CRC-8H2F bit by bit (poly 0x2F, init 0xFF, xor-out 0xFF), as AUTOSAR's CRC library specifies
 // it: independent of the table in hal/e2e_autosar.hpp.

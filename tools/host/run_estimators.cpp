@@ -44,9 +44,9 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       break;
     case EstimatorKind::kSaturating:
       if (!opt.saturating.adapt_stiffness) {
-        detail::run_saturating<Scalar>(vehicle, cfg, samples, opt, &rows);
+        detail::run_saturating<Scalar, false>(vehicle, cfg, samples, opt, &rows);
       } else if constexpr (std::is_same_v<Scalar, double>) {
-        detail::run_adaptive(vehicle, cfg, samples, opt, &rows);
+        detail::run_saturating<double, true>(vehicle, cfg, samples, opt, &rows);
       } else {
         // core refuses it too (SaturatingFixedLagSmoother::configure); not instantiated.
         throw InputError(

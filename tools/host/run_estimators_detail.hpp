@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <memory>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -89,19 +90,40 @@ template <typename Scalar>
 void run_offset(const core::EstimatorConfig<Scalar>& cfg,
                 const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                 std::vector<EstimateRow>* rows);
-// The saturating-tyre smoother with fixed stiffness (adapt_stiffness false).
-template <typename Scalar>
-void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
-                    const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
-                    std::vector<EstimateRow>* rows);
-// The adaptive-stiffness variant: double only (core refuses float too).
-void run_adaptive(const VehicleFile& vehicle, const core::EstimatorConfig<double>& cfg,
-                  const std::vector<core::Sample<double>>& samples, const RunOptions& opt,
-                  std::vector<EstimateRow>* rows);
-
-// The saturating smoother's settings from the vehicle's [tyre] table and the options.
+// The saturating smoother's settings from the vehicle's [tyre] table and the options
+// (run_saturating.cpp).
 template <typename Scalar>
 core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
                                                  const SaturatingOptions& o);
+
+// The saturating-tyre smoother, with fixed stiffness (kAdapt false: run_saturating.cpp, float and
+// double) or adapting it online (kAdapt true: run_adaptive.cpp, double only; core refuses float).
+template <typename Scalar, bool kAdapt>
+void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
+                    const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
+                    std::vector<EstimateRow>* rows) {
+  const std::size_t lag = opt.lag.value_or(opt.window - 1);
+  const core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
+  with_window<kMaxSaturatingWindow>(opt.window, [&](auto m) {
+    auto s =
+        std::make_unique<core::SaturatingFixedLagSmoother<Scalar, decltype(m)::value, kAdapt>>();
+    if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
+    run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, rows);
+  });
+}
+
+// Instantiated once each, in the files named above (not in every includer).
+extern template void run_saturating<float, false>(const VehicleFile&,
+                                                  const core::EstimatorConfig<float>&,
+                                                  const std::vector<core::Sample<float>>&,
+                                                  const RunOptions&, std::vector<EstimateRow>*);
+extern template void run_saturating<double, false>(const VehicleFile&,
+                                                   const core::EstimatorConfig<double>&,
+                                                   const std::vector<core::Sample<double>>&,
+                                                   const RunOptions&, std::vector<EstimateRow>*);
+extern template void run_saturating<double, true>(const VehicleFile&,
+                                                  const core::EstimatorConfig<double>&,
+                                                  const std::vector<core::Sample<double>>&,
+                                                  const RunOptions&, std::vector<EstimateRow>*);
 
 }  // namespace sideslip::host::detail

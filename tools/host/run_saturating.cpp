@@ -1,7 +1,5 @@
 // The saturating-tyre Gauss-Newton smoother of run_estimator with fixed stiffness, window
 // 1..10, float and double (run_estimators_detail.hpp says why this is its own file).
-#include <memory>
-
 #include "host/run_estimators_detail.hpp"
 
 namespace sideslip::host::detail {
@@ -31,29 +29,16 @@ core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
   return sc;
 }
 
-template <typename Scalar>
-void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
-                    const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
-                    std::vector<EstimateRow>* rows) {
-  const std::size_t lag = opt.lag.value_or(opt.window - 1);
-  const core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
-  with_window<kMaxSaturatingWindow>(opt.window, [&](auto m) {
-    auto s =
-        std::make_unique<core::SaturatingFixedLagSmoother<Scalar, decltype(m)::value, false>>();
-    if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
-    run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, rows);
-  });
-}
-
 template core::SaturatingConfig<float> saturating_config<float>(const VehicleFile&,
                                                                 const SaturatingOptions&);
 template core::SaturatingConfig<double> saturating_config<double>(const VehicleFile&,
                                                                   const SaturatingOptions&);
-template void run_saturating<float>(const VehicleFile&, const core::EstimatorConfig<float>&,
-                                    const std::vector<core::Sample<float>>&, const RunOptions&,
-                                    std::vector<EstimateRow>*);
-template void run_saturating<double>(const VehicleFile&, const core::EstimatorConfig<double>&,
-                                     const std::vector<core::Sample<double>>&, const RunOptions&,
-                                     std::vector<EstimateRow>*);
+template void run_saturating<float, false>(const VehicleFile&, const core::EstimatorConfig<float>&,
+                                           const std::vector<core::Sample<float>>&,
+                                           const RunOptions&, std::vector<EstimateRow>*);
+template void run_saturating<double, false>(const VehicleFile&,
+                                            const core::EstimatorConfig<double>&,
+                                            const std::vector<core::Sample<double>>&,
+                                            const RunOptions&, std::vector<EstimateRow>*);
 
 }  // namespace sideslip::host::detail

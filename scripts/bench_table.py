@@ -179,6 +179,8 @@ PIPELINE_ROWS = [
      "pipeline/frames_to_estimate/double"),
     ("candump text → parse (CandumpScanner, streamed) → the same",
      "pipeline/candump_text_to_estimate/double"),
+    ("Vector ASC text → `read_asc` into records → the same (`sideslip estimate --log lap.asc`)",
+     "pipeline/asc_text_to_estimate/double"),
 ]
 # Parser rows: (label, benchmark name); each benchmark has a "lines" counter.
 PARSE_ROWS = [
@@ -187,6 +189,15 @@ PARSE_ROWS = [
     ("`read_candump` into `LogFrame` records (what `sideslip estimate --log` does)",
      "parse/read_candump_records/lap"),
     ("the getline parser it replaced (test reference)", "parse/old_getline_parser/lap"),
+    ("`read_asc` into `LogFrame` records (the lap as Vector ASC text)",
+     "parse/read_asc_records/lap"),
+]
+# Decode rows: (label, benchmark name); each benchmark has a "frames" counter.
+DECODE_ROWS = [
+    ("generated codec (`sideslip-dbcgen`, what the ECU runs): decode + to_input",
+     "decode/generated_codec/lap"),
+    ("run-time input map (`--inputs`, the same layout): binding lookup + decode_input",
+     "decode/input_map_runtime/lap"),
 ]
 # Stack rows: (.ci root key, label, JSON context key of the painted figure).
 STACK_ROWS = [
@@ -285,7 +296,7 @@ def section_parse(doc, runs, stack):
     """Candump parsing alone."""
     L = []
     add = L.append
-    add("Parsing alone, the same lap as candump text in memory (CPU time):")
+    add("Parsing alone, the same lap as candump (or Vector ASC) text in memory (CPU time):")
     add("")
     add("| parser | per lap | per line |")
     add("|---|---|---|")
@@ -296,6 +307,28 @@ def section_parse(doc, runs, stack):
             add(f"| {label} | not run | — |")
         else:
             add(f"| {label} | {t / 1e6:.2f} ms | {t / lines:.1f} ns |")
+    add("")
+    return L
+
+
+def section_decode(doc, runs, stack):
+    """Frame decoding: generated codec against the run-time input map."""
+    L = []
+    add = L.append
+    add("Decoding each frame of the converted lap to its estimator input (SI), CPU time; both "
+        "paths give the same bits (`InputMap.SelfMapDecodesBitExactLikeTheGeneratedCodec`):")
+    add("")
+    add("| decoder | per lap | per frame | × generated |")
+    add("|---|---|---|---|")
+    base = get(runs, DECODE_ROWS[0][1])
+    for label, name in DECODE_ROWS:
+        t = get(runs, name)
+        frames = counter(doc, name, "frames")
+        if t is None or not frames:
+            add(f"| {label} | not run | — | — |")
+        else:
+            ratio = f"{t / base:.2f}" if base else "—"
+            add(f"| {label} | {t / 1e6:.2f} ms | {t / frames:.1f} ns | {ratio} |")
     add("")
     return L
 
@@ -534,6 +567,16 @@ def section_targets(doc, runs, stack):
             rate = 55001 / (t * 1e-9)
             add(f"| host pipeline from {label} ≥ 2 million samples/s (lap < 27.5 ms) | "
                 f"{t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | {verdict(rate >= 2e6)} |")
+    t = get(runs, "pipeline/asc_text_to_estimate/double")
+    if t is not None:
+        rate = 55001 / (t * 1e-9)
+        add(f"| host pipeline from Vector ASC text ≥ 1 million samples/s (lap < 55 ms) | "
+            f"{t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | {verdict(rate >= 1e6)} |")
+    g = get(runs, "decode/generated_codec/lap")
+    m = get(runs, "decode/input_map_runtime/lap")
+    if g is not None and m is not None:
+        add(f"| run-time input map ≤ 2 × the generated codec per frame (same run) | "
+            f"{m / g:.2f} × | {verdict(m <= 2 * g)} |")
     st = int(ctx.get("sizeof FixedLagSmoother<double, 5>", 0))
     add(f"| estimator state ≤ 1 KiB (`FixedLagSmoother<double, 5>`) | {st} bytes | "
         f"{verdict(st <= 1024)} |")
@@ -541,7 +584,8 @@ def section_targets(doc, runs, stack):
     return L
 
 
-SECTIONS = [section_intro, section_step, section_pipeline, section_parse, section_flops,
+SECTIONS = [section_intro, section_step, section_pipeline, section_parse, section_decode,
+            section_flops,
             section_batch, section_streaming, section_window, section_memory, section_targets]
 
 

@@ -29,6 +29,7 @@
 #include "dense_window.hpp"
 #include "host/can_drive.hpp"
 #include "host/dataset.hpp"
+#include "host/input_map.hpp"
 #include "host/vehicle_file.hpp"
 #include "reference_candump.hpp"
 #include "sideslip/core/sideslip.hpp"
@@ -347,6 +348,59 @@ void bm_parse_candump(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * lines);
 }
 
+// Decoding one frame to its estimator input (SI), per frame of the converted lap: the codec
+// dbcgen generates from dbc/sideslip.dbc (what the ECU runs: decode + to_input) against the
+// run-time input map (tests/tools/input_map/sideslip_self.toml, the same layout; what
+// `sideslip estimate --inputs` runs: find the frame's binding, decode_input). Both give the same
+// bits (InputMap.SelfMapDecodesBitExactLikeTheGeneratedCodec); issue 13 asks the run-time path
+// to cost at most 2x the generated one.
+enum class DecodeKind { kGenerated, kRuntimeMap };
+
+template <DecodeKind kKind>
+void bm_decode_input(benchmark::State& st) {
+  namespace h = sideslip::host;
+  const PipelineData& d = pipeline_data();
+  const std::filesystem::path src = SIDESLIP_SOURCE_DIR;
+  static const h::InputMap map =
+      h::load_input_map((src / "tests/tools/input_map/sideslip_self.toml").string(),
+                        (src / "dbc/sideslip.dbc").string());
+  constexpr double kRatio = 15.0;
+  for (auto _ : st) {
+    double sum = 0.0;
+    std::size_t used = 0;
+    for (const auto& lf : d.frames) {
+      const sideslip::hal::CanFrame& f = lf.timed.frame;
+      double si = 0.0;
+      if constexpr (kKind == DecodeKind::kGenerated) {
+        sideslip::bus::for_each_input_message([&](auto message) {
+          using M = decltype(message);
+          if (f.id != M::kId || f.extended) return;
+          typename M::template Values<double> v;
+          const sideslip::hal::DecodeStatus ds = M::decode(f, &v);
+          if ((ds == sideslip::hal::DecodeStatus::kOk ||
+               ds == sideslip::hal::DecodeStatus::kSignalNotOk) &&
+              M::to_input(v, kRatio, &si)) {
+            sum += si;
+            ++used;
+          }
+        });
+      } else {
+        for (const h::InputBinding& b : map.bindings) {
+          if (f.id != b.message_id || f.extended != b.extended) continue;
+          if (h::decode_input(b, f, kRatio, &si)) {
+            sum += si;
+            ++used;
+          }
+        }
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+    benchmark::DoNotOptimize(used);
+  }
+  st.counters["frames"] = static_cast<double>(d.frames.size());
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(d.frames.size()));
+}
+
 // ---- Registration ----------------------------------------------------------------
 
 template <typename S, std::size_t M, PriorMode Mode>
@@ -405,6 +459,12 @@ void register_all(std::int64_t max_n) {
                                bm_parse_candump<ParseKind::kOldGetline>)
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/read_asc_records/lap", bm_parse_candump<ParseKind::kReadAsc>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("decode/generated_codec/lap",
+                               bm_decode_input<DecodeKind::kGenerated>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("decode/input_map_runtime/lap",
+                               bm_decode_input<DecodeKind::kRuntimeMap>)
       ->Unit(benchmark::kMillisecond);
 
   // Batch sizes 1e3 .. max_n. N = 1e7 runs one iteration per repetition, and

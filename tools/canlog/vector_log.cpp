@@ -34,15 +34,22 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split_ws(std::string_view s) {
-  std::vector<std::string_view> out;
+// The words of s into *out (cleared first): a reader passes the same vector for every line,
+// so after the first lines no line allocates.
+void split_ws(std::string_view s, std::vector<std::string_view>* out) {
+  out->clear();
   std::size_t i = 0;
   while (i < s.size()) {
     while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
     const std::size_t b = i;
     while (i < s.size() && s[i] != ' ' && s[i] != '\t') ++i;
-    if (i > b) out.push_back(s.substr(b, i - b));
+    if (i > b) out->push_back(s.substr(b, i - b));
   }
+}
+
+std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  split_ws(s, &out);
   return out;
 }
 
@@ -191,14 +198,16 @@ class AscReader {
       return;
     }
     if (starts_with(s, "base ")) {
-      const std::vector<std::string_view> w = split_ws(s);
+      split_ws(s, &words_);
+      const std::vector<std::string_view>& w = words_;
       for (std::size_t i = 0; i + 1 < w.size(); ++i) {
         if (w[i] == "base") base_ = w[i + 1] == "dec" ? 10 : 16;
         if (w[i] == "timestamps") relative_ = w[i + 1] == "relative";
       }
       return;
     }
-    const std::vector<std::string_view> w = split_ws(s);
+    split_ws(s, &words_);
+    const std::vector<std::string_view>& w = words_;
     std::int64_t t_us = 0;
     if (w.size() < 3 || !parse_seconds_us(w[0], &t_us)) return;  // header/statistics lines
     if (relative_) {
@@ -305,6 +314,7 @@ class AscReader {
   bool have_frames_{false};
   std::int64_t last_us_{0};
   std::int64_t base_us_{0};
+  std::vector<std::string_view> words_;  // the current line's words (split_ws), reused
 };
 
 // ---------------------------------------------------------------- BLF

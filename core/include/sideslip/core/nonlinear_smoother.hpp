@@ -440,7 +440,8 @@ class SaturatingFixedLagSmoother {
     }
     if (r != GaussNewton::kOk) {
       restart_window();
-      out.status |= kStatusNoEstimate | (r == GaussNewton::kDiverged ? kStatusDiverged : 0U);
+      out.status |= kStatusNoEstimate;
+      if (r == GaussNewton::kDiverged) out.status |= kStatusDiverged;
       return out;
     }
     if (count_ < WindowLength) out.status |= kStatusWarmingUp;

@@ -16,7 +16,8 @@ add_library(sideslip_host STATIC
   host/simulator.cpp
   host/calibration.cpp
   host/zoo.cpp
-  host/input_map.cpp)
+  host/input_map.cpp
+  host/car_layout_header.cpp)
 target_include_directories(sideslip_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sideslip_host PUBLIC sideslip_core sideslip_firmware sideslip_canlog
   sideslip_dbc_parser sideslip_dbc_generated tomlplusplus::tomlplusplus fmt::fmt)

@@ -1,7 +1,10 @@
 // AUTOSAR E2E CRCs (hal/include/sideslip/hal/e2e_autosar.hpp) against the check values and test
 // vectors of the AUTOSAR SWS CRC Library tables (CRC-8H2F and CRC-16 CCITT), and the profile 2
 // / 5 CRC placement against an independent bit-by-bit computation (values computed once with a
-// bitwise Python CRC and written here).
+// bitwise Python CRC and written here). Profile 1's values come from a bitwise Python model of
+// the AUTOSAR library call chain itself (Crc_CalculateCRC8: init 0xFF, xor-out 0xFF, a later call
+// un-XORs its start value; P01: data ID with start value 0xFF and IsFirstCall FALSE, the bytes
+// before and after the CRC, then CRC ^ 0xFF), not of the shortcut e2e_p01_crc takes.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -73,6 +76,22 @@ TEST(E2eAutosar, Profile5CrcSkipsItsOwnBytesAndAppendsTheDataIdLittleEndian) {
   frame[1] = 0xEE;
   EXPECT_EQ(hal::e2e_p05_crc(frame, sizeof frame, 0, 0x1234), 0xF4DFU);
   EXPECT_NE(hal::e2e_p05_crc(frame, sizeof frame, 0, 0x3412), 0xF4DFU);
+}
+
+TEST(E2eAutosar, Profile1CrcFollowsTheLibraryCallChainInEveryDataIdMode) {
+  std::uint8_t frame[] = {0x00, 0x03, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66};
+  using Mode = hal::E2eP01DataIdMode;
+  EXPECT_EQ(hal::e2e_p01_crc(frame, sizeof frame, 0, 0x1234, Mode::kBoth, 3), 0x7AU);
+  EXPECT_EQ(hal::e2e_p01_crc(frame, sizeof frame, 0, 0x1234, Mode::kLow, 3), 0x21U);
+  EXPECT_EQ(hal::e2e_p01_crc(frame, sizeof frame, 0, 0x1234, Mode::kAlt, 3), 0xD1U);  // odd: high
+  EXPECT_EQ(hal::e2e_p01_crc(frame, sizeof frame, 0, 0x1234, Mode::kNibble, 3), 0x5DU);
+  frame[0] = 0xAB;  // the CRC byte itself is not covered
+  EXPECT_EQ(hal::e2e_p01_crc(frame, sizeof frame, 0, 0x1234, Mode::kBoth, 3), 0x7AU);
+  frame[1] = 0x02;  // alt with an even counter: the low byte
+  EXPECT_EQ(hal::e2e_p01_crc(frame, sizeof frame, 0, 0x1234, Mode::kAlt, 2), 0x7CU);
+  // A CRC in the middle: the bytes before it, then after it.
+  const std::uint8_t mid[] = {0x11, 0x22, 0x00, 0x05, 0x44};
+  EXPECT_EQ(hal::e2e_p01_crc(mid, sizeof mid, 2, 0x0A5C, Mode::kBoth, 5), 0x65U);
 }
 
 }  // namespace

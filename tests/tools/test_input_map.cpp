@@ -18,6 +18,7 @@
 #include "host/input_map.hpp"
 #include "host/vehicle_file.hpp"
 #include "sideslip/dbc/sideslip_dbc.hpp"
+#include "sideslip/hal/e2e_autosar.hpp"
 
 namespace sideslip::host {
 namespace {
@@ -346,6 +347,57 @@ TEST(InputMapE2e, VwMqbFaultsAreRejectedAndCountedByTheEcu) {
   EXPECT_EQ(clean.counters.rejected_counter_repeated, 0U);
 }
 
+// The VW map with ESP_02 under AUTOSAR profile 1 instead (data ID 0x1234, both bytes): the
+// counter runs 0..14, convert writes the CRC the library call chain gives, and the ECU sees
+// neither a jump at the wrap nor a fault on a clean drive; CRC faults are rejected and counted.
+TEST(InputMapE2e, Profile1CountersWrapAtFourteenAndFaultsAreCounted) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sideslip_e2e_p1";
+  std::filesystem::create_directories(dir);
+  std::ifstream in(kVwMap);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from =
+      "[e2e.ESP_02]\nprofile = \"autosar-p2\"\ncounter_signal = \"COUNTER\"\n"
+      "crc_signal = \"CHECKSUM\"\ndata_ids = [0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA,\n"
+      "            0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA]";
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(),
+               "[e2e.ESP_02]\nprofile = \"autosar-p1\"\ndata_id_mode = \"both\"\n"
+               "counter_signal = \"COUNTER\"\ncrc_signal = \"CHECKSUM\"\ndata_ids = [0x1234]");
+  const std::string path = (dir / "vw_p1.toml").string();
+  std::ofstream(path) << text;
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(path, kVwDbc);
+  std::vector<canlog::LogFrame> frames = convert_to_mapped_frames(sweep_drive(3000), v, map).frames;
+  std::size_t esp02 = 0;
+  for (const canlog::LogFrame& lf : frames) {
+    const hal::CanFrame& f = lf.timed.frame;
+    if (f.id != 0x101) continue;
+    const unsigned counter = f.data[1] & 0x0FU;
+    ASSERT_EQ(counter, esp02 % 15) << "ESP_02 frame " << esp02;
+    ASSERT_EQ(f.data[0], hal::e2e_p01_crc(f.data, f.len, 0, 0x1234, hal::E2eP01DataIdMode::kBoth,
+                                          static_cast<std::uint8_t>(counter)));
+    ++esp02;
+  }
+  ASSERT_GT(esp02, 200U);  // many wraps of the 0..14 counter
+  const EcuRunResult clean = run_ecu_offline(v, transcode_to_bus_layout(map, frames, v), {});
+  EXPECT_EQ(clean.counters.rejected_crc, 0U);
+  EXPECT_EQ(clean.counters.rejected_counter_jump, 0U);
+  EXPECT_EQ(clean.counters.rejected_counter_repeated, 0U);
+  std::size_t faults = 0;
+  std::size_t seen = 0;
+  for (canlog::LogFrame& lf : frames) {
+    hal::CanFrame& f = lf.timed.frame;
+    if (f.id != 0x101 || ++seen % 101 != 0) continue;
+    f.data[4] = static_cast<std::uint8_t>(f.data[4] ^ 0x04U);
+    ++faults;
+  }
+  ASSERT_GT(faults, 20U);
+  const EcuRunResult faulty = run_ecu_offline(v, transcode_to_bus_layout(map, frames, v), {});
+  // ESP_02 carries two inputs: each fault reaches two of the ECU's receivers.
+  EXPECT_EQ(faulty.counters.rejected_crc, 2 * faults);
+}
+
 TEST(InputMapE2e, BadProfilesNameTheMapLineAndTheDbc) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sideslip_e2e_maps";
   std::filesystem::create_directories(dir);
@@ -359,7 +411,14 @@ TEST(InputMapE2e, BadProfilesNameTheMapLineAndTheDbc) {
        "data_ids = [0xAA",
        "profile = \"autosar-p1\"\ncounter_signal = \"COUNTER\"\ncrc_signal = \"CHECKSUM\"\n"
        "data_ids = [0xAA",
-       "'autosar-p1' is not supported"},
+       "autosar-p1 needs data_ids = [one integer 0..65535]"},
+      {"profile = \"autosar-p2\"\ncounter_signal = \"COUNTER\"\ncrc_signal = \"CHECKSUM\"\n"
+       "data_ids = [0xAA",
+       "profile = \"autosar-p1\"\ndata_id_mode = \"odd\"\ncounter_signal = \"COUNTER\"\n"
+       "crc_signal = \"CHECKSUM\"\ndata_ids = [0xAA",
+       "data_id_mode 'odd' must be both, alt, low or nibble"},
+      {"profile = \"autosar-p2\"", "profile = \"autosar-p2\"\ndata_id_mode = \"both\"",
+       "data_id_mode and data_id_nibble_signal belong to autosar-p1"},
       {"profile = \"autosar-p2\"", "profile = \"autosar-p9\"", "unknown profile 'autosar-p9'"},
       {"crc_signal = \"CHECKSUM\"", "crc_signal = \"CHECKSUMX\"", "has no signal 'CHECKSUMX'"},
       {"crc_signal = \"CHECKSUM\"", "crc_signal = \"ESP_Gierrate\"", "needs the CRC in bits 0..7"},

@@ -307,7 +307,56 @@ InputBinding resolve(const Resolver& r, const toml::table& t, MappedInput input)
              fmt::format("[{}]: position '{}' must be hand_wheel or road_wheel", table, pos));
     }
   }
+  if (b.values.size() > firmware::kCarMaxValueSignals) {
+    r.fail(*many, fmt::format("[{}]: at most {} signals are averaged", table,
+                              firmware::kCarMaxValueSignals));
+  }
+  firmware::CarInputBinding& c = b.car;
+  c.message_id = b.message_id;
+  c.extended = b.extended;
+  c.dlc = static_cast<std::uint8_t>(b.dlc);
+  for (const MappedSignal& v : b.values) c.values[c.value_count++] = v.descriptor;
+  c.si_per_unit = b.si_per_unit;
+  c.invert = b.invert;
+  c.has_sign = b.sign.has_value();
+  if (b.sign) c.sign = b.sign->descriptor;
+  c.sign_negative = b.sign_negative;
+  c.has_valid = b.valid.has_value();
+  if (b.valid) c.valid = b.valid->descriptor;
+  c.valid_value = b.valid_value;
+  c.hand_wheel = b.position == SteeringPosition::kHandWheel;
   return b;
+}
+
+firmware::CarE2eProfile car_profile(E2eProfile p) {
+  switch (p) {
+    case E2eProfile::kNone:
+      return firmware::CarE2eProfile::kNone;
+    case E2eProfile::kCounter:
+      return firmware::CarE2eProfile::kCounter;
+    case E2eProfile::kAutosarP1:
+      return firmware::CarE2eProfile::kAutosarP1;
+    case E2eProfile::kAutosarP2:
+      return firmware::CarE2eProfile::kAutosarP2;
+    case E2eProfile::kAutosarP5:
+      return firmware::CarE2eProfile::kAutosarP5;
+  }
+  return firmware::CarE2eProfile::kNone;
+}
+
+void fill_car_e2e(E2eBinding* e) {
+  firmware::CarE2eBinding& c = e->car;
+  c.message_id = e->message_id;
+  c.extended = e->extended;
+  c.dlc = static_cast<std::uint8_t>(e->dlc);
+  c.profile = car_profile(e->profile);
+  c.counter = e->counter.descriptor;
+  if (e->crc) c.crc = e->crc->descriptor;
+  c.data_id_list = e->data_id_list;
+  c.data_id = e->data_id;
+  c.crc_offset = static_cast<std::uint8_t>(e->crc_offset);
+  c.p1_mode = e->p1_mode;
+  if (e->p1_nibble) c.p1_nibble = e->p1_nibble->descriptor;
 }
 
 // One [e2e.MESSAGE] table: the profile, its counter/CRC signals (checked against the profile's
@@ -329,7 +378,8 @@ E2eBinding resolve_e2e(const Resolver& r, const std::string& label, const toml::
   if (!mapped) r.fail(t, fmt::format("[{}]: message '{}' carries no mapped input", table, m->name));
   for (const auto& [k, node] : t) {
     const std::string key(k.str());
-    if (key != "profile" && key != "counter_signal" && key != "crc_signal" && key != "data_ids") {
+    if (key != "profile" && key != "counter_signal" && key != "crc_signal" && key != "data_ids" &&
+        key != "data_id_mode" && key != "data_id_nibble_signal") {
       r.fail(node, fmt::format("[{}]: unknown key '{}'", table, key));
     }
   }
@@ -343,12 +393,16 @@ E2eBinding resolve_e2e(const Resolver& r, const std::string& label, const toml::
   } else if (profile == "autosar-p5") {
     e.profile = E2eProfile::kAutosarP5;
   } else if (profile == "autosar-p1") {
-    r.fail(at, fmt::format("[{}]: profile 'autosar-p1' is not supported yet (none, counter, "
-                           "autosar-p2, autosar-p5)",
-                           table));
+    e.profile = E2eProfile::kAutosarP1;
   } else {
-    r.fail(at, fmt::format("[{}]: unknown profile '{}' (none, counter, autosar-p2, autosar-p5)",
+    r.fail(at, fmt::format("[{}]: unknown profile '{}' (none, counter, autosar-p1, autosar-p2, "
+                           "autosar-p5)",
                            table, profile));
+  }
+  if (e.profile != E2eProfile::kAutosarP1 &&
+      (t.get("data_id_mode") != nullptr || t.get("data_id_nibble_signal") != nullptr)) {
+    r.fail(t,
+           fmt::format("[{}]: data_id_mode and data_id_nibble_signal belong to autosar-p1", table));
   }
   auto named_signal = [&](const char* key) {
     const std::string name = r.string_key(t, table, key, true);
@@ -373,6 +427,7 @@ E2eBinding resolve_e2e(const Resolver& r, const std::string& label, const toml::
     if (t.get("crc_signal") != nullptr || t.get("data_ids") != nullptr) {
       r.fail(t, fmt::format("[{}]: profile 'counter' takes counter_signal only", table));
     }
+    fill_car_e2e(&e);
     return e;
   }
   e.crc = named_signal("crc_signal");
@@ -388,7 +443,55 @@ E2eBinding resolve_e2e(const Resolver& r, const std::string& label, const toml::
     }
   }
   const bool ids_ok = ids != nullptr && values.size() == ids->size();
-  if (e.profile == E2eProfile::kAutosarP2) {
+  if (e.profile == E2eProfile::kAutosarP1) {
+    // E2E_P01: an 8-bit CRC in one whole byte, a 4-bit counter on a nibble; one 16-bit data ID.
+    const std::string mode = r.string_key(t, table, "data_id_mode", false);
+    if (mode.empty() || mode == "both") {
+      e.p1_mode = hal::E2eP01DataIdMode::kBoth;
+    } else if (mode == "alt") {
+      e.p1_mode = hal::E2eP01DataIdMode::kAlt;
+    } else if (mode == "low") {
+      e.p1_mode = hal::E2eP01DataIdMode::kLow;
+    } else if (mode == "nibble") {
+      e.p1_mode = hal::E2eP01DataIdMode::kNibble;
+    } else {
+      r.fail(*t.get("data_id_mode"),
+             fmt::format("[{}]: data_id_mode '{}' must be both, alt, low or nibble", table, mode));
+    }
+    const bool crc_byte =
+        rl.length == 8 && (rl.byte_order == hal::ByteOrder::kLittleEndian ? rl.start_bit % 8 == 0
+                                                                          : rl.start_bit % 8 == 7);
+    const bool counter_nibble =
+        cl.length == 4 && (little ? cl.start_bit % 4 == 0 : cl.start_bit % 4 == 3);
+    if (!crc_byte || !counter_nibble) {
+      r.fail(at, fmt::format("[{}]: autosar-p1 needs an 8-bit CRC filling one byte and a 4-bit "
+                             "counter on a nibble; '{}' and '{}' are not so",
+                             table, e.crc->name, e.counter.name));
+    }
+    if (!ids_ok || values.size() != 1 || values[0] < 0 || values[0] > 0xFFFF) {
+      r.fail(*ids_node,
+             fmt::format("[{}]: autosar-p1 needs data_ids = [one integer 0..65535]", table));
+    }
+    e.crc_offset = rl.start_bit / 8U;
+    e.data_id = static_cast<std::uint16_t>(values[0]);
+    if (e.p1_mode == hal::E2eP01DataIdMode::kNibble) {
+      if (t.get("data_id_nibble_signal") == nullptr) {
+        r.fail(t, fmt::format("[{}]: data_id_mode 'nibble' needs data_id_nibble_signal", table));
+      }
+      e.p1_nibble = named_signal("data_id_nibble_signal");
+      if (e.p1_nibble->descriptor.layout.length != 4) {
+        r.fail(*t.get("data_id_nibble_signal"),
+               fmt::format("[{}]: data_id_nibble_signal '{}' must have 4 bits", table,
+                           e.p1_nibble->name));
+      }
+      if (e.data_id > 0x0FFF) {
+        r.fail(*ids_node, fmt::format("[{}]: nibble mode carries data IDs up to 0x0FFF", table));
+      }
+    } else if (t.get("data_id_nibble_signal") != nullptr) {
+      r.fail(*t.get("data_id_nibble_signal"),
+             fmt::format("[{}]: data_id_nibble_signal needs data_id_mode = 'nibble'", table));
+    }
+  } else if (e.profile == E2eProfile::kAutosarP2) {
     // E2E_P02: CRC in byte 0, counter in the low nibble of byte 1; 16 data IDs of one byte.
     if (rl.byte_order != hal::ByteOrder::kLittleEndian || rl.start_bit != 0 || rl.length != 8 ||
         !little || cl.start_bit != 8 || cl.length != 4 || e.dlc < 2) {
@@ -422,17 +525,36 @@ E2eBinding resolve_e2e(const Resolver& r, const std::string& label, const toml::
     e.crc_offset = off;
     e.data_id = static_cast<std::uint16_t>(values[0]);
   }
+  fill_car_e2e(&e);
   return e;
 }
 
-// The raw integer of a qualifier or sign signal; false when it does not fit the frame.
-bool raw_integer(const MappedSignal& s, const hal::CanFrame& f, std::int64_t* value) {
-  return hal::decode_integer(s.descriptor, f.data, static_cast<std::size_t>(f.len), value) !=
-         hal::SignalStatus::kLayoutError;
-}
-
-bool is_message(const InputBinding& b, const hal::CanFrame& f) {
-  return f.id == b.message_id && f.extended == b.extended && !f.remote && !f.error;
+// [output]: id = 0x... (and extended = true for a 29-bit ID) moves the estimate frame off
+// dbc/sideslip.dbc's 0x3E0, e.g. where the car's bus already uses that ID. It must not be an ID
+// the map reads.
+void resolve_output(const Resolver& r, const toml::table& t, InputMap* map) {
+  for (const auto& [k, node] : t) {
+    if (k.str() != "id" && k.str() != "extended") {
+      r.fail(node, fmt::format("[output]: unknown key '{}'", k.str()));
+    }
+  }
+  const toml::node* id_node = t.get("id");
+  if (id_node == nullptr) r.fail(t, "[output]: missing key 'id'");
+  const bool extended = r.bool_key(t, "output", "extended");
+  const std::int64_t id = r.integer_key(t, "output", "id", 0);
+  const std::int64_t limit = extended ? 0x1FFFFFFF : 0x7FF;
+  if (id < 0 || id > limit) {
+    r.fail(*id_node, fmt::format("[output]: id {:#x} does not fit a {} ID", id,
+                                 extended ? "29-bit" : "11-bit"));
+  }
+  for (const InputBinding& b : map->bindings) {
+    if (b.message_id == static_cast<std::uint32_t>(id) && b.extended == extended) {
+      r.fail(*id_node, fmt::format("[output]: id {:#x} is the mapped input message '{}'", id,
+                                   b.message_name));
+    }
+  }
+  map->output_id = static_cast<std::uint32_t>(id);
+  map->output_extended = extended;
 }
 
 }  // namespace
@@ -453,7 +575,7 @@ InputMap load_input_map(const std::string& map_path, const std::string& dbc_path
   }
   const Resolver r(map_path, dbc_path, *pr.database);
   for (const auto& [k, node] : root) {
-    bool known = k.str() == "e2e";
+    bool known = k.str() == "e2e" || k.str() == "output";
     for (const InputSpec& s : kInputs) known = known || k.str() == s.table;
     if (!known) r.fail(node, fmt::format("unknown table or key '{}'", k.str()));
     if (!node.is_table()) r.fail(node, fmt::format("'{}' must be a table", k.str()));
@@ -480,6 +602,15 @@ InputMap load_input_map(const std::string& map_path, const std::string& dbc_path
       if (b.profile != E2eProfile::kNone) map.e2e.push_back(b);
     }
   }
+  if (map.e2e.size() > firmware::kCarMaxE2eMessages) {
+    throw InputError(fmt::format("{}:0: at most {} messages can be protected (DBC {})", map_path,
+                                 firmware::kCarMaxE2eMessages, dbc_path));
+  }
+  if (const toml::table* out = root["output"].as_table()) resolve_output(r, *out, &map);
+  for (std::size_t i = 0; i < kMappedInputCount; ++i) map.layout.inputs[i] = map.bindings[i].car;
+  for (const E2eBinding& e : map.e2e) map.layout.e2e[map.layout.e2e_count++] = e.car;
+  map.layout.output_id = map.output_id;
+  map.layout.output_extended = map.output_extended;
   return map;
 }
 
@@ -491,179 +622,32 @@ bool decode_physical(const MappedSignal& s, const hal::CanFrame& frame, double* 
 
 bool decode_input(const InputBinding& b, const hal::CanFrame& frame, double steering_ratio,
                   double* si) {
-  if (!is_message(b, frame) || static_cast<std::size_t>(frame.len) < b.dlc) return false;
-  std::int64_t raw = 0;
-  if (b.valid && (!raw_integer(*b.valid, frame, &raw) || raw != b.valid_value)) return false;
-  double sum = 0.0;
-  for (const MappedSignal& s : b.values) {
-    double v = 0.0;
-    if (!decode_physical(s, frame, &v)) return false;
-    sum += v;
-  }
-  double value = b.values.size() == 1 ? sum : sum / static_cast<double>(b.values.size());
-  if (b.sign) {
-    if (!raw_integer(*b.sign, frame, &raw)) return false;
-    if (raw == b.sign_negative) value = -value;
-  }
-  if (b.invert) value = -value;
-  value *= b.si_per_unit;
-  if (b.input == MappedInput::kSteeringAngle && b.position == SteeringPosition::kHandWheel) {
-    value /= steering_ratio;
-  }
-  *si = value;
-  return true;
+  return firmware::car_decode_input(b.car, b.input, frame, steering_ratio, si);
 }
-
-namespace {
-
-bool raw_counter(const E2eBinding& e, const hal::CanFrame& f, std::uint32_t* counter) {
-  std::int64_t v = 0;
-  if (!raw_integer(e.counter, f, &v)) return false;
-  *counter = static_cast<std::uint32_t>(v);
-  return true;
-}
-
-// The sideslip.dbc frame of one input (the generated codec), E2E-protected by its own sender.
-struct BusLayoutWriter {
-  std::array<std::uint8_t, kMappedInputCount> next_counter{};  // of unprotected car messages
-  double prev_swa_deg{0.0};
-
-  // usable false: the value goes out as the signal's invalid value (the ECU rejects it).
-  // car_counter: the protected car frame's counter (carried over mod 16), else our own sequence;
-  // corrupt: the car frame failed its CRC, so this frame fails ours.
-  hal::CanFrame write(MappedInput input, double si, bool usable, double ratio, double dt,
-                      std::optional<std::uint32_t> car_counter, bool corrupt) {
-    hal::CanFrame f;
-    std::uint8_t& next = next_counter[static_cast<std::size_t>(input)];
-    const std::uint8_t counter =
-        car_counter ? static_cast<std::uint8_t>(*car_counter & hal::kE2eCounterMask) : next;
-    next = static_cast<std::uint8_t>((counter + 1U) & hal::kE2eCounterMask);
-    std::uint16_t data_id = 0;
-    const hal::SignalStatus request = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
-    switch (input) {
-      case MappedInput::kYawRate: {
-        bus::EscYawRate::Values<double> v;
-        v.yaw_rate_degps = hal::radps_to_degps(si);
-        v.yaw_rate_status = request;
-        bus::EscYawRate::encode(v, &f);
-        data_id = static_cast<std::uint16_t>(bus::EscYawRate::kE2eDataId);
-        break;
-      }
-      case MappedInput::kLateralAccel: {
-        bus::EscLateralAccel::Values<double> v;
-        v.lateral_accel_mps2 = si;
-        v.lateral_accel_status = request;
-        v.longitudinal_accel_status = hal::SignalStatus::kInvalid;  // not an estimator input
-        bus::EscLateralAccel::encode(v, &f);
-        data_id = static_cast<std::uint16_t>(bus::EscLateralAccel::kE2eDataId);
-        break;
-      }
-      case MappedInput::kSteeringAngle: {
-        bus::SasSteeringAngle::Values<double> v;
-        // The bus carries the hand-wheel angle; the ECU divides by the steering ratio again.
-        const double swa_deg = hal::rad_to_deg(si * ratio);
-        v.steering_angle_deg = swa_deg;
-        v.steering_angle_status = request;
-        v.steering_angle_calibrated = true;
-        v.steering_angle_speed_degps = usable ? std::fabs(swa_deg - prev_swa_deg) / dt : 0.0;
-        if (usable) prev_swa_deg = swa_deg;
-        bus::SasSteeringAngle::encode(v, &f);
-        data_id = static_cast<std::uint16_t>(bus::SasSteeringAngle::kE2eDataId);
-        break;
-      }
-      case MappedInput::kSpeed: {
-        bus::EscVehicleSpeed::Values<double> v;
-        v.vehicle_speed_kph = hal::mps_to_kph(si);
-        v.vehicle_direction = si > 0.0 ? 1U : 0U;
-        v.vehicle_speed_status = request;
-        bus::EscVehicleSpeed::encode(v, &f);
-        data_id = static_cast<std::uint16_t>(bus::EscVehicleSpeed::kE2eDataId);
-        break;
-      }
-    }
-    hal::e2e_protect(&f, data_id, counter);
-    // A single flipped bit in the CRC-covered payload: CRC-8 detects every one.
-    if (corrupt) f.data[f.len - 1U] = static_cast<std::uint8_t>(f.data[f.len - 1U] ^ 0x01U);
-    return f;
-  }
-};
-
-// Order of the inputs inside one car frame: the yaw rate last (it triggers the ECU's step).
-constexpr MappedInput kFrameOrder[kMappedInputCount] = {
-    MappedInput::kSpeed, MappedInput::kSteeringAngle, MappedInput::kLateralAccel,
-    MappedInput::kYawRate};
-
-}  // namespace
 
 E2eFrameCheck check_e2e(const E2eBinding& e, const hal::CanFrame& frame, std::uint32_t* counter) {
-  *counter = 0;
-  if (e.profile == E2eProfile::kNone) return E2eFrameCheck::kOk;
-  if (static_cast<std::size_t>(frame.len) != e.dlc || !raw_counter(e, frame, counter)) {
-    return E2eFrameCheck::kBadLength;
-  }
-  const std::size_t len = frame.len;
-  switch (e.profile) {
-    case E2eProfile::kNone:
-    case E2eProfile::kCounter:
-      return E2eFrameCheck::kOk;
-    case E2eProfile::kAutosarP2:
-      return frame.data[0] == hal::e2e_p02_crc(frame.data, len, e.data_id_list)
-                 ? E2eFrameCheck::kOk
-                 : E2eFrameCheck::kBadCrc;
-    case E2eProfile::kAutosarP5: {
-      const auto crc = static_cast<std::uint16_t>(frame.data[e.crc_offset] |
-                                                  (frame.data[e.crc_offset + 1U] << 8U));
-      return crc == hal::e2e_p05_crc(frame.data, len, e.crc_offset, e.data_id)
-                 ? E2eFrameCheck::kOk
-                 : E2eFrameCheck::kBadCrc;
-    }
-  }
-  return E2eFrameCheck::kOk;
+  return firmware::car_check_e2e(e.car, frame, counter);
 }
 
 void protect_e2e(const E2eBinding& e, std::uint32_t counter, hal::CanFrame* frame) {
-  if (e.profile == E2eProfile::kNone) return;
-  const std::size_t len = frame->len;
-  const std::uint8_t bits = e.counter.descriptor.layout.length;
-  const std::uint64_t mask = bits >= 32U ? 0xFFFFFFFFU : (std::uint64_t{1} << bits) - 1U;
-  hal::encode_integer(e.counter.descriptor, static_cast<std::int64_t>(counter & mask),
-                      hal::SignalStatus::kOk, frame->data, len);
-  if (e.profile == E2eProfile::kAutosarP2) {
-    frame->data[0] = hal::e2e_p02_crc(frame->data, len, e.data_id_list);
-  } else if (e.profile == E2eProfile::kAutosarP5) {
-    const std::uint16_t crc = hal::e2e_p05_crc(frame->data, len, e.crc_offset, e.data_id);
-    frame->data[e.crc_offset] = static_cast<std::uint8_t>(crc & 0xFFU);
-    frame->data[e.crc_offset + 1U] = static_cast<std::uint8_t>(crc >> 8U);
-  }
+  firmware::car_protect_e2e(e.car, counter, frame);
 }
 
 std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
                                                       const std::vector<canlog::LogFrame>& frames,
                                                       const VehicleFile& v) {
-  const double ratio = v.estimator.vehicle.steering_ratio;
-  const double dt = v.estimator.sample_period_s;
-  BusLayoutWriter w;
+  firmware::CarBusTranscoder transcoder(&map.layout, v.estimator.vehicle.steering_ratio,
+                                        v.estimator.sample_period_s);
   std::vector<canlog::LogFrame> out;
   out.reserve(frames.size() * 2);
+  hal::CanFrame written[firmware::kCarInputCount];
   for (const canlog::LogFrame& lf : frames) {
-    const hal::CanFrame& cf = lf.timed.frame;
-    const E2eBinding* e2e = map.protection(cf.id, cf.extended);
-    std::optional<std::uint32_t> counter;
-    bool corrupt = false;
-    if (e2e != nullptr && !cf.remote && !cf.error) {
-      std::uint32_t c = 0;
-      corrupt = check_e2e(*e2e, cf, &c) != E2eFrameCheck::kOk;
-      counter = c;
-    }
-    for (MappedInput input : kFrameOrder) {
-      const InputBinding& b = map.binding(input);
-      if (!is_message(b, cf)) continue;
-      double si = 0.0;
-      const bool usable = decode_input(b, cf, ratio, &si);
+    const std::size_t n = transcoder.transcode(lf.timed.frame, written);
+    for (std::size_t i = 0; i < n; ++i) {
       canlog::LogFrame o;
       o.interface_name = lf.interface_name;
       o.timed.timestamp_us = lf.timed.timestamp_us;
-      o.timed.frame = w.write(input, usable ? si : 0.0, usable, ratio, dt, counter, corrupt);
+      o.timed.frame = written[i];
       out.push_back(o);
     }
   }
@@ -671,6 +655,9 @@ std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
 }
 
 namespace {
+
+// Order of the inputs inside one car frame: the yaw rate last.
+constexpr const auto& kFrameOrder = firmware::kCarFrameOrder;
 
 // The dataset's value of one input in SI (road-wheel angle for steering).
 double dataset_value(const Dataset& d, MappedInput input, std::size_t k) {

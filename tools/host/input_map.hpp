@@ -17,13 +17,14 @@
 #include "host/can_drive.hpp"
 #include "host/dataset.hpp"
 #include "host/vehicle_file.hpp"
+#include "sideslip/firmware/car_bus.hpp"
 #include "sideslip/hal/can_frame.hpp"
 #include "sideslip/hal/signal_codec.hpp"
 
 namespace sideslip::host {
 
-enum class MappedInput : std::uint8_t { kYawRate = 0, kLateralAccel, kSteeringAngle, kSpeed };
-constexpr std::size_t kMappedInputCount = 4;
+using MappedInput = firmware::CarInput;  // kYawRate, kLateralAccel, kSteeringAngle, kSpeed
+constexpr std::size_t kMappedInputCount = firmware::kCarInputCount;
 
 enum class SteeringPosition : std::uint8_t { kHandWheel, kRoadWheel };
 
@@ -48,10 +49,11 @@ struct InputBinding {
   std::optional<MappedSignal> valid;
   std::int64_t valid_value{0};  // valid raw value; any other means the value is not usable
   SteeringPosition position{SteeringPosition::kHandWheel};  // [steering_angle] only
+  firmware::CarInputBinding car{};  // the same, as the portable decoder takes it (car_bus.hpp)
 };
 
 // End-to-end protection of one of the car's messages ([e2e.MESSAGE] in the map).
-enum class E2eProfile : std::uint8_t { kNone, kCounter, kAutosarP2, kAutosarP5 };
+enum class E2eProfile : std::uint8_t { kNone, kCounter, kAutosarP1, kAutosarP2, kAutosarP5 };
 
 struct E2eBinding {
   std::string message_name;
@@ -59,21 +61,30 @@ struct E2eBinding {
   bool extended{false};
   std::size_t dlc{0};
   E2eProfile profile{E2eProfile::kNone};
-  MappedSignal counter;                         // every profile but none
-  std::optional<MappedSignal> crc;              // autosar-p2 (byte 0), autosar-p5 (16 bits)
+  MappedSignal counter;             // every profile but none
+  std::optional<MappedSignal> crc;  // autosar-p1 (8 bits), autosar-p2 (byte 0), autosar-p5 (16)
   std::array<std::uint8_t, 16> data_id_list{};  // autosar-p2: DataIDList[counter]
-  std::uint16_t data_id{0};                     // autosar-p5
-  std::size_t crc_offset{0};                    // autosar-p5: byte of the CRC's low byte
+  std::uint16_t data_id{0};                     // autosar-p1, autosar-p5
+  std::size_t crc_offset{0};                    // autosar-p1/p5: byte of the CRC (low byte)
+  hal::E2eP01DataIdMode p1_mode{hal::E2eP01DataIdMode::kBoth};  // autosar-p1
+  std::optional<MappedSignal> p1_nibble;  // autosar-p1 nibble mode: the data ID nibble signal
+  firmware::CarE2eBinding car{};          // the same, as the portable checker takes it
 };
 
 // The outcome of a car frame's own protection (checked before its inputs are used).
-enum class E2eFrameCheck : std::uint8_t { kOk, kBadCrc, kBadLength };
+using E2eFrameCheck = firmware::CarE2eCheck;
 
 struct InputMap {
   std::string map_path;
   std::string dbc_path;
   std::array<InputBinding, kMappedInputCount> bindings{};
   std::vector<E2eBinding> e2e;  // the protected messages among the mapped ones
+  // [output]: the ID the estimate frame (dbc/sideslip.dbc's SSE_SideslipEstimate) goes out with.
+  std::uint32_t output_id{bus::SseSideslipEstimate::kId};
+  bool output_extended{false};
+  // All of the above as the portable gateway takes it (firmware/car_bus.hpp): the host run-time
+  // path and the generated firmware layout run the same code on it.
+  firmware::CarLayout layout{};
 
   const E2eBinding* protection(std::uint32_t id, bool extended) const {
     for (const E2eBinding& e : e2e) {

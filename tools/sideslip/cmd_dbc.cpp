@@ -1,16 +1,23 @@
 // sideslip dbc: print what the DBC parser understood (the `cantools dump` of this project).
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 
 #include "dbc/dbc_format.hpp"
+#include "host/car_layout_header.hpp"
+#include "host/errors.hpp"
+#include "host/input_map.hpp"
 #include "sideslip/commands.hpp"
 
 namespace sideslip::cli {
 
 void register_dbc_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
-      "dbc", "Print every message and signal of a DBC file as parsed (like `cantools dump`)");
+      "dbc",
+      "Print every message and signal of a DBC file as parsed (like `cantools dump`), or emit "
+      "the firmware car layout of an input map onto it");
   // Shared with the callback, which runs after parsing when the options are filled in.
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
@@ -21,7 +28,39 @@ void register_dbc_command(CLI::App& app) {
                 "Print the canonical structure dump (messages, IDs, DLC, signal layout, scaling, "
                 "multiplexing) that tests/dbc/corpus compares with canmatrix")
       ->excludes("--json");
-  cmd->callback([file, json, dump]() {
+  auto inputs = std::make_shared<std::string>();
+  auto emit = std::make_shared<std::string>();
+  auto name = std::make_shared<std::string>();
+  cmd->add_option("--inputs", *inputs,
+                  "Input map onto this DBC's signals (docs/input-map.md); with --emit-car-layout");
+  cmd->add_option("--emit-car-layout", *emit,
+                  "Write the map's firmware car layout header (sideslip/car/car_layout.hpp) here "
+                  "instead of printing the DBC; needs --inputs")
+      ->needs("--inputs")
+      ->excludes("--json")
+      ->excludes("--dump");
+  cmd->add_option("--layout-name", *name,
+                  "kLayoutName of the emitted header (default: the map's file name without "
+                  ".toml)")
+      ->needs("--emit-car-layout");
+  cmd->callback([file, json, dump, inputs, emit, name]() {
+    if (!emit->empty()) {
+      const host::InputMap map = host::load_input_map(*inputs, *file);
+      const std::string layout_name =
+          name->empty() ? std::filesystem::path(*inputs).stem().string() : *name;
+      const std::string text = host::car_layout_header(map, layout_name);
+      // Written beside the target, then renamed: a build never sees half a header.
+      const std::string tmp = *emit + ".tmp";
+      {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        out << text;
+        if (!out.flush()) throw host::InputError(tmp + ":0: cannot write the car layout header");
+      }
+      if (std::rename(tmp.c_str(), emit->c_str()) != 0) {
+        throw host::InputError(*emit + ":0: cannot rename the written header into place");
+      }
+      return;
+    }
     std::string out;
     std::string err;
     using sideslip::dbc::DumpMode;

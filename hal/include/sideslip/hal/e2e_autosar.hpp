@@ -19,6 +19,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "sideslip/hal/e2e.hpp"
+
 namespace sideslip::hal {
 
 namespace detail {
@@ -92,6 +94,43 @@ constexpr std::uint8_t e2e_p02_crc(const std::uint8_t* frame, std::size_t len,
   std::uint8_t crc = crc8h2f_update(kCrc8H2FInit, frame + 1, len - 1);
   crc = crc8h2f_update(crc, &data_id_list[counter], 1);
   return crc8h2f_final(crc);
+}
+
+// Profile 1 (E2E_P01): CRC-8 SAE J1850 (poly 0x1D) in one byte at `crc_offset` bytes, a 4-bit
+// counter 0..14. The AUTOSAR library call chain (Crc_CalculateCRC8 with start value 0xFF and
+// IsFirstCall = FALSE, then CRC ^ 0xFF) amounts to poly 0x1D with register init 0x00 and no
+// final XOR over: the data ID bytes the mode selects, then the frame without its CRC byte.
+// Data ID modes: both (low byte, then high byte), alt (low byte for an even counter, high byte
+// for an odd one), low (low byte only), nibble (low byte, then 0x00; the high byte's low nibble is
+// sent in the frame and checked by the caller).
+enum class E2eP01DataIdMode : std::uint8_t { kBoth = 0, kAlt, kLow, kNibble };
+
+// (crc8_sae_j1850_update: the running CRC-8 SAE J1850 of hal/e2e.hpp.)
+// Profile 1: the CRC the byte at crc_offset must carry (len > crc_offset).
+constexpr std::uint8_t e2e_p01_crc(const std::uint8_t* frame, std::size_t len,
+                                   std::size_t crc_offset, std::uint16_t data_id,
+                                   E2eP01DataIdMode mode, std::uint8_t counter) noexcept {
+  const std::uint8_t lo = static_cast<std::uint8_t>(data_id & 0xFFU);
+  const std::uint8_t hi = static_cast<std::uint8_t>(data_id >> 8U);
+  std::uint8_t id[2] = {lo, hi};
+  std::size_t id_len = 2;
+  switch (mode) {
+    case E2eP01DataIdMode::kBoth:
+      break;
+    case E2eP01DataIdMode::kAlt:
+      id[0] = (counter % 2U) == 0U ? lo : hi;
+      id_len = 1;
+      break;
+    case E2eP01DataIdMode::kLow:
+      id_len = 1;
+      break;
+    case E2eP01DataIdMode::kNibble:
+      id[1] = 0U;
+      break;
+  }
+  std::uint8_t crc = crc8_sae_j1850_update(0x00U, id, id_len);
+  crc = crc8_sae_j1850_update(crc, frame, crc_offset);
+  return crc8_sae_j1850_update(crc, frame + crc_offset + 1, len - crc_offset - 1);
 }
 
 // Profile 5: the CRC the two bytes at crc_offset must carry (len >= crc_offset + 2).

@@ -175,8 +175,19 @@ class Resolver {
     l.byte_order = s->byte_order == dbc::ByteOrder::kBigEndian ? hal::ByteOrder::kBigEndian
                                                                : hal::ByteOrder::kLittleEndian;
     l.is_signed = s->is_signed;
-    out.descriptor =
-        hal::make_signal("", l, s->factor, s->offset, s->minimum, s->maximum, false, 0);
+    // The DBC's reserved invalid raw value (GenSigInvalidValue, as sideslip-dbcgen reads it):
+    // convert writes it for a value it had to clamp when the layout has no qualifier signal.
+    bool has_invalid = false;
+    std::int64_t invalid_raw = 0;
+    const auto inv = s->attributes.find("GenSigInvalidValue");
+    if (inv != s->attributes.end() && !inv->second.is_string &&
+        inv->second.number == std::floor(inv->second.number) &&
+        std::fabs(inv->second.number) < 9.2e18) {
+      has_invalid = true;
+      invalid_raw = static_cast<std::int64_t>(inv->second.number);
+    }
+    out.descriptor = hal::make_signal("", l, s->factor, s->offset, s->minimum, s->maximum,
+                                      has_invalid, invalid_raw);
     return out;
   }
 
@@ -701,9 +712,25 @@ std::int64_t phase_us(const ConvertOptions& o, MappedInput input) {
   return 0;
 }
 
-// Writes one binding's value (SI) into the frame; counts clamped fields.
-void encode_input(const InputBinding& b, double si, double ratio, hal::CanFrame* f,
-                  std::size_t* saturated, std::size_t row) {
+// A raw value of the binding's qualifier other than valid_value: the qualifier's own invalid
+// value when its DBC reserves one, else 1 (0 when valid_value is not 0; -1 for a signed 1-bit
+// field, which holds only 0 and -1).
+std::int64_t not_valid_raw(const InputBinding& b) {
+  const hal::SignalDescriptor& q = b.valid->descriptor;
+  if (q.has_invalid && q.invalid_raw != b.valid_value) return q.invalid_raw;
+  if (b.valid_value != 0) return 0;
+  return q.layout.is_signed && q.layout.length == 1U ? -1 : 1;
+}
+
+// Writes one binding's value (SI) into the frame; counts clamped fields. A value the layout
+// cannot carry is clamped and, as the car's ESC would send it, marked unusable: the binding's
+// qualifier (valid_signal) gets a value other than valid_value; without a qualifier, each clamped
+// value signal gets the DBC's invalid value (GenSigInvalidValue) if it has one. Returns kFlagged
+// when the sample was so marked, kClamped when it was clamped with no way to mark it.
+enum class Encoded : std::uint8_t { kInRange, kFlagged, kClamped };
+
+Encoded encode_input(const InputBinding& b, double si, double ratio, hal::CanFrame* f,
+                     std::size_t* saturated, std::size_t row) {
   double value = si;
   if (b.input == MappedInput::kSteeringAngle && b.position == SteeringPosition::kHandWheel) {
     value *= ratio;
@@ -717,6 +744,7 @@ void encode_input(const InputBinding& b, double si, double ratio, hal::CanFrame*
       throw InputError(fmt::format("row {}: {}.{} could not be encoded (non-finite value)", row + 1,
                                    b.message_name, name));
     }
+    return st == hal::SignalStatus::kSaturated;
   };
   if (b.sign) {
     const bool negative = value < 0.0;
@@ -726,14 +754,35 @@ void encode_input(const InputBinding& b, double si, double ratio, hal::CanFrame*
                               hal::SignalStatus::kOk, f->data, len),
           b.sign->name);
   }
+  bool clamped = false;
+  bool marked_invalid = false;
   for (const MappedSignal& s : b.values) {
-    count(hal::encode_signal(s.descriptor, value, hal::SignalStatus::kOk, f->data, len), s.name);
+    if (!count(hal::encode_signal(s.descriptor, value, hal::SignalStatus::kOk, f->data, len),
+               s.name)) {
+      continue;
+    }
+    clamped = true;
+    if (!b.valid && s.descriptor.has_invalid) {
+      count(hal::encode_signal(s.descriptor, 0.0, hal::SignalStatus::kInvalid, f->data, len),
+            s.name);
+      marked_invalid = true;
+    }
   }
   if (b.valid) {
-    count(hal::encode_integer(b.valid->descriptor, b.valid_value, hal::SignalStatus::kOk, f->data,
-                              len),
-          b.valid->name);
+    // The qualifier's invalid value needs the kInvalid request (kOk would step off it).
+    const hal::SignalStatus st =
+        !clamped ? hal::encode_integer(b.valid->descriptor, b.valid_value, hal::SignalStatus::kOk,
+                                       f->data, len)
+        : b.valid->descriptor.has_invalid && not_valid_raw(b) == b.valid->descriptor.invalid_raw
+            ? hal::encode_integer(b.valid->descriptor, std::int64_t{0}, hal::SignalStatus::kInvalid,
+                                  f->data, len)
+            : hal::encode_integer(b.valid->descriptor, not_valid_raw(b), hal::SignalStatus::kOk,
+                                  f->data, len);
+    count(st, b.valid->name);
+    marked_invalid = clamped;
   }
+  if (!clamped) return Encoded::kInRange;
+  return marked_invalid ? Encoded::kFlagged : Encoded::kClamped;
 }
 
 }  // namespace
@@ -778,8 +827,11 @@ MappedConvertResult convert_to_mapped_frames(const Dataset& d, const VehicleFile
       f.len = static_cast<std::uint8_t>(g.first->dlc);
       f.fd = g.first->dlc > 8;
       for (MappedInput input : g.inputs) {
-        encode_input(map.binding(input), dataset_value(d, input, k), ratio, &f,
-                     &res.saturated_values, k);
+        const Encoded e = encode_input(map.binding(input), dataset_value(d, input, k), ratio, &f,
+                                       &res.saturated_values, k);
+        const auto i = static_cast<std::size_t>(input);
+        if (e == Encoded::kFlagged) ++res.flagged_samples[i];
+        if (e == Encoded::kClamped) ++res.clamped_unflagged_samples[i];
       }
       if (const E2eBinding* e2e = map.protection(f.id, f.extended)) {
         protect_e2e(*e2e, static_cast<std::uint32_t>(k), &f);

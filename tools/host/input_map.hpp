@@ -118,10 +118,17 @@ std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
 struct MappedConvertResult {
   std::vector<canlog::LogFrame> frames;
   std::size_t saturated_values{0};  // values clamped to the car DBC's range or field
+  // Per input (MappedInput): samples clamped and marked unusable in the frame as the layout marks
+  // them (qualifier not valid_value, else the signal's GenSigInvalidValue), and samples clamped
+  // that the layout has no way to mark (they go out as the clamped value).
+  std::array<std::size_t, kMappedInputCount> flagged_samples{};
+  std::array<std::size_t, kMappedInputCount> clamped_unflagged_samples{};
 };
 
 // convert --inputs: the text drive in the car's layout, one frame per mapped message and sample
 // at the phase of its latest input (ConvertOptions). Signals the map does not name are zero.
+// A value outside the layout's range is clamped and flagged as the ESC would (see
+// MappedConvertResult), so decode_input refuses it.
 MappedConvertResult convert_to_mapped_frames(const Dataset& d, const VehicleFile& v,
                                              const InputMap& map, const ConvertOptions& o = {});
 

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "canlog/candump.hpp"
 #include "host/can_drive.hpp"
 #include "host/dataset.hpp"
@@ -37,11 +39,25 @@ void run(const ConvertArgs& a) {
   const host::Dataset data = host::load_dataset(a.dataset);
   std::vector<canlog::LogFrame> frames;
   std::size_t saturated = 0;
+  std::string flagged;
   if (map) {
     host::MappedConvertResult mapped =
         host::convert_to_mapped_frames(data, vehicle, *map, a.options);
     frames = std::move(mapped.frames);
     saturated = mapped.saturated_values;
+    // MappedInput order.
+    constexpr const char* kNames[host::kMappedInputCount] = {"yaw_rate", "lateral_accel",
+                                                             "steering_angle", "speed"};
+    std::string unflagged;
+    for (std::size_t i = 0; i < host::kMappedInputCount; ++i) {
+      flagged += fmt::format("{}{} {}", i == 0 ? "" : ", ", kNames[i], mapped.flagged_samples[i]);
+      if (mapped.clamped_unflagged_samples[i] != 0) {
+        unflagged += fmt::format(" {} {}", kNames[i], mapped.clamped_unflagged_samples[i]);
+      }
+    }
+    if (!unflagged.empty()) {
+      flagged += "; clamped without a qualifier or invalid value to flag them:" + unflagged;
+    }
   } else {
     frames = host::convert_to_frames(data, vehicle, a.options);
   }
@@ -54,6 +70,11 @@ void run(const ConvertArgs& a) {
               a.output.c_str());
   if (saturated != 0) {
     std::printf("convert: %zu values clamped to the DBC's range or field width\n", saturated);
+  }
+  if (map) {
+    // Printed always, so a test can read zeros as well.
+    std::printf("convert: samples flagged unusable (out of the layout's range): %s\n",
+                flagged.c_str());
   }
 }
 }  // namespace

@@ -106,6 +106,66 @@ add_test(NAME cli.input_map_vw_mqb_layout_matches_text_drive
     -DBOUND_DEG=0.043
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/input_map_vw_mqb
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map.cmake)
+# The Stanford lap (vehicles/ferrari_250lm.toml) in both shipped layouts
+# (tests/tools/cli_input_map_stanford.cmake): its 1.69 g leaves Hyundai's LAT_ACCEL (-10.23 ..
+# 10.24 m/s^2) and VW's ESP_Querbeschleunigung (+-1.27 g); its 34 deg/s, 370 deg hand-wheel and
+# 220 km/h fit both. convert flags the clipped samples (the qualifier, valid_signal, set to not
+# valid) and the ECU rejects them: it holds the last accepted a_y while younger than its staleness
+# limit (firmware/include/sideslip/firmware/sample_assembler.hpp: 30 ms at a 10 ms cycle, so
+# HOLD_SAMPLES 2) and then the estimator drops the a_y factor. The reference is the text drive
+# treated the same way (held values, then a_y 1000 m/s^2, beyond the input gate), so both runs use
+# the same values and drop the same factors and differ only by quantisation. Bound, derived as car_b's above for
+# the 250 LM (m 982 kg, lf 1.33 m, lr 1.07 m, L 2.40 m, C_r 1.2e5 N/rad, ratio 13.529) on the lap
+# (speed >= 16.48 m/s, |r| <= 0.596 rad/s: dataset README and its files):
+#   a_y sensitivity m lf / (C_r L) = 0.004535 rad per m/s^2; yaw rate lr / v <= 0.0649 s;
+#   speed lr r / v^2 <= 0.002348 s/m; steering |dbeta/ddelta| <= lr/L < 1.
+# Hyundai: steering 0.1 deg hand-wheel on dbc/sideslip.dbc's grid: 0.05 / 13.529 = 0.0037 deg;
+#   a_y 0.01 m/s^2 (offset -10.23, same grid): 0.005 x 0.004535 = 0.0013 deg; yaw rate 0.01 deg/s
+#   (offset -40.95, same grid): 0.005 x 0.0649 = 0.0003 deg; speed 0.03125 km/h wheels + 0.01 km/h:
+#   0.0057 m/s x 0.002348 = 0.0008 deg. Sum 0.0061 deg, doubled: 0.013 deg (rounded up).
+# VW: a_y 0.01 g (off the grid): 0.005 g + 0.005 m/s^2 = 0.054 m/s^2 x 0.004535 = 0.0140 deg;
+#   steering 0.1 deg magnitude + sign (same grid) 0.0037 deg; yaw rate 0.0003 deg; speed 0.01 km/h
+#   (same grid) 0.0014 m/s x 0.002348 = 0.0002 deg. Sum 0.0182 deg, doubled: 0.037 deg.
+# Also: python-can's ASC and BLF copies give the same CSV, and (VW) profile-2 faults injected
+# into ESP_02 (0x101) are rejected and counted.
+if(EXISTS "${SIDESLIP_STANFORD_DIR}/t.txt")
+  add_test(NAME cli.input_map_hyundai_stanford_lap_flags_clipped_and_matches_text
+    COMMAND ${CMAKE_COMMAND}
+      -DSIDESLIP=$<TARGET_FILE:sideslip>
+      -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+      -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/stanford_layout_check.py
+      -DDATASET=${SIDESLIP_STANFORD_DIR}
+      -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+      -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.dbc
+      -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.toml
+      -DLAYOUT=hyundai_kia_generic
+      -DAY_SIGNAL=LAT_ACCEL
+      -DAY_SI_PER_UNIT=1
+      -DBOUND_DEG=0.013
+      -DHOLD_SAMPLES=2
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/stanford_hyundai
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_stanford.cmake)
+  add_test(NAME cli.input_map_vw_mqb_stanford_lap_flags_clipped_matches_text_counts_e2e
+    COMMAND ${CMAKE_COMMAND}
+      -DSIDESLIP=$<TARGET_FILE:sideslip>
+      -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+      -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/stanford_layout_check.py
+      -DDATASET=${SIDESLIP_STANFORD_DIR}
+      -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+      -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.dbc
+      -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.toml
+      -DLAYOUT=vw_mqb
+      -DAY_SIGNAL=ESP_Querbeschleunigung
+      -DAY_SI_PER_UNIT=9.80665
+      -DBOUND_DEG=0.037
+      -DHOLD_SAMPLES=2
+      -DE2E_ID=101
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/stanford_vw_mqb
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_stanford.cmake)
+  set_tests_properties(cli.input_map_hyundai_stanford_lap_flags_clipped_and_matches_text
+    cli.input_map_vw_mqb_stanford_lap_flags_clipped_matches_text_counts_e2e
+    PROPERTIES LABELS tools TIMEOUT 300)
+endif()
 add_test(NAME cli.input_map_bad_input_names_map_line_and_dbc
   COMMAND ${CMAKE_COMMAND}
     -DSIDESLIP=$<TARGET_FILE:sideslip>

@@ -1,6 +1,7 @@
 // The input map and its run-time codec (tools/host/input_map.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -147,6 +148,53 @@ TEST(InputMap, SecondLayoutDecodesHandBuiltFrames) {
 }
 
 // Encoding into car_b's layout and decoding back returns each input within half its LSB.
+// A value the layout cannot carry goes out flagged, as the ESC would send it: the qualifier set
+// to its invalid value (self map: YawRateQualifier, GenSigInvalidValue 3), or without a
+// qualifier the value signal's GenSigInvalidValue (LateralAccel -32768); decode_input refuses
+// exactly those frames.
+TEST(InputMap, ClampedValuesGoOutFlaggedAndAreRefused) {
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(kSelfMap, kSideslipDbc);
+  Dataset d = sweep_drive(200);
+  for (double& a : d.lateral_accel_mps2) a = std::clamp(a, -40.0, 40.0);  // inside +-50 m/s^2
+  d.lateral_accel_mps2[10] = 80.0;                                        // outside
+  d.yaw_rate_radps[20] = 7.0;  // 401 deg/s, outside +-327.67
+  const MappedConvertResult c = convert_to_mapped_frames(d, v, map);
+  const auto ay = static_cast<std::size_t>(MappedInput::kLateralAccel);
+  const auto yr = static_cast<std::size_t>(MappedInput::kYawRate);
+  EXPECT_EQ(c.flagged_samples[ay], 1U);
+  EXPECT_EQ(c.flagged_samples[yr], 1U);
+  EXPECT_EQ(c.flagged_samples[static_cast<std::size_t>(MappedInput::kSpeed)], 0U);
+  for (std::size_t n : c.clamped_unflagged_samples) EXPECT_EQ(n, 0U);
+  const double ratio = v.estimator.vehicle.steering_ratio;
+  std::size_t refused[kMappedInputCount] = {};
+  for (const canlog::LogFrame& lf : c.frames) {
+    const std::size_t row = static_cast<std::size_t>(lf.timed.timestamp_us / 10000);
+    for (std::size_t i : {ay, yr}) {
+      const InputBinding& b = map.bindings[i];
+      if (lf.timed.frame.id != b.message_id) continue;
+      double si = 0.0;
+      const bool ok = decode_input(b, lf.timed.frame, ratio, &si);
+      const std::size_t bad_row = i == ay ? 10U : 20U;
+      EXPECT_EQ(ok, row != bad_row) << "input " << i << " row " << row;
+      if (ok) continue;
+      ++refused[i];
+      std::int64_t raw = 0;
+      if (i == yr) {
+        ASSERT_EQ(hal::decode_integer(b.valid->descriptor, lf.timed.frame.data, 8U, &raw),
+                  hal::SignalStatus::kInvalid);
+        EXPECT_EQ(raw, 3);
+      } else {
+        ASSERT_EQ(hal::decode_integer(b.values[0].descriptor, lf.timed.frame.data, 8U, &raw),
+                  hal::SignalStatus::kInvalid);
+        EXPECT_EQ(raw, -32768);
+      }
+    }
+  }
+  EXPECT_EQ(refused[ay], 1U);
+  EXPECT_EQ(refused[yr], 1U);
+}
+
 TEST(InputMap, SecondLayoutRoundTripsWithinHalfAnLsb) {
   const VehicleFile v = load_vehicle_file(kVehicle);
   const InputMap map = load_input_map(kCarMap, kCarDbc);

@@ -19,6 +19,11 @@ if(SIDESLIP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "-DCMAKE_CXX_COMPILER=clang++ or use scripts/run-fuzz")
 endif()
 # Off by default so that dev/ci builds stay fast; the `bench` preset turns it on.
+# The car's own bus (docs/input-map.md): both set, sideslip-ecu and the bare-metal images compile
+# in the car layout generated from this input map onto this DBC (cmake/CarLayout.cmake); both
+# empty, they speak dbc/sideslip.dbc.
+set(SIDESLIP_CAR_DBC "" CACHE FILEPATH "The car's DBC for the firmware's car layout (with SIDESLIP_CAR_INPUT_MAP)")
+set(SIDESLIP_CAR_INPUT_MAP "" CACHE FILEPATH "Input map onto SIDESLIP_CAR_DBC for the firmware's car layout")
 option(SIDESLIP_BUILD_BENCHMARKS "Build the Google Benchmark suite (tests/bench)" OFF)
 # The Python package (python/): on for native host builds with tests; the sanitizer and
 # fuzz builds leave it out (an ASan-instrumented module would need libasan preloaded).
@@ -43,6 +48,13 @@ endif()
 add_subdirectory(core)
 add_subdirectory(hal)
 add_subdirectory(firmware)
+include(cmake/CarLayout.cmake)
+if(SIDESLIP_CAR_DBC OR SIDESLIP_CAR_INPUT_MAP)
+  if(NOT SIDESLIP_CAR_DBC OR NOT SIDESLIP_CAR_INPUT_MAP)
+    message(FATAL_ERROR "SIDESLIP_CAR_DBC and SIDESLIP_CAR_INPUT_MAP go together (got DBC "
+                        "'${SIDESLIP_CAR_DBC}', map '${SIDESLIP_CAR_INPUT_MAP}')")
+  endif()
+endif()
 if(SIDESLIP_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
   add_subdirectory(tools)
 endif()

@@ -8,6 +8,28 @@ target_compile_definitions(tools_tests PRIVATE ${SIDESLIP_TEST_DEFINES})
 sideslip_project_options(tools_tests)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
 
+# The firmware's generated car layout against the run-time map (test_car_layout.cpp), once per
+# layout: the shipped VW MQB map (AUTOSAR profile 2) and car_p1 (profile 1 in three data ID modes,
+# an [output] ID).
+foreach(_layout vw_mqb car_p1)
+  if(_layout STREQUAL "vw_mqb")
+    set(_dbc "${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.dbc")
+    set(_map "${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.toml")
+  else()
+    set(_dbc "${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_p1.dbc")
+    set(_map "${CMAKE_CURRENT_SOURCE_DIR}/input_map/car_p1.toml")
+  endif()
+  sideslip_car_layout(sideslip_car_layout_test_${_layout} "${_dbc}" "${_map}")
+  add_executable(car_layout_tests_${_layout} test_car_layout.cpp)
+  target_link_libraries(car_layout_tests_${_layout} PRIVATE sideslip_host
+    sideslip_car_layout_test_${_layout} GTest::gtest_main)
+  target_compile_definitions(car_layout_tests_${_layout} PRIVATE ${SIDESLIP_TEST_DEFINES}
+    SIDESLIP_TEST_CAR_DBC="${_dbc}" SIDESLIP_TEST_CAR_MAP="${_map}")
+  sideslip_project_options(car_layout_tests_${_layout})
+  gtest_discover_tests(car_layout_tests_${_layout} TEST_PREFIX "${_layout}." DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS tools)
+endforeach()
+
 # CLI behaviour: determinism (two runs, byte-identical CSV) and exit codes.
 add_test(NAME cli.estimate_is_deterministic
   COMMAND ${CMAKE_COMMAND}

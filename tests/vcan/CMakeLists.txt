@@ -33,10 +33,21 @@ set_tests_properties(vcan_run_script PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE
 # `sideslip estimate --log`, no frame lost at log rate and at --max, latency,
 # E2E faults, a silent yaw rate and vcan0 deleted/re-created (issue 4).
 if(TARGET sideslip-ecu AND TARGET sideslip)
+  # The same ECU built with the shipped VW MQB car layout (cmake/CarLayout.cmake), as
+  # -DSIDESLIP_CAR_DBC=vehicles/can/vw_mqb.dbc -DSIDESLIP_CAR_INPUT_MAP=vehicles/can/vw_mqb.toml
+  # builds sideslip-ecu.
+  find_package(CLI11 REQUIRED)
+  sideslip_car_layout(sideslip_car_layout_vcan_vw_mqb "${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.dbc"
+                      "${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.toml")
+  add_executable(sideslip-ecu-vw-mqb ${CMAKE_SOURCE_DIR}/tools/ecu/sideslip_ecu.cpp)
+  target_link_libraries(sideslip-ecu-vw-mqb PRIVATE sideslip_host sideslip_hal_linux CLI11::CLI11
+                        sideslip_car_layout_vcan_vw_mqb)
+  sideslip_project_options(sideslip-ecu-vw-mqb)
   add_test(NAME vcan_replay_stanford
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/replay_through_vcan.sh" "${CMAKE_SOURCE_DIR}"
             "$<TARGET_FILE:sideslip>" "$<TARGET_FILE:sideslip-ecu>"
-            "${CMAKE_CURRENT_BINARY_DIR}/replay" "${SIDESLIP_STANFORD_DIR}")
+            "${CMAKE_CURRENT_BINARY_DIR}/replay" "${SIDESLIP_STANFORD_DIR}"
+            "$<TARGET_FILE:sideslip-ecu-vw-mqb>")
   set_tests_properties(vcan_replay_stanford PROPERTIES LABELS vcan TIMEOUT 1200
                        RESOURCE_LOCK vcan0)
 endif()

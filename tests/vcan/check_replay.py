@@ -41,6 +41,11 @@ def make_logs(work):
     t0 = lap[0][0]
     excerpt = [x for x in lap if x[0] < t0 + 20_000_000]
     write(work + "/excerpt.log", excerpt)
+    try:  # the lap in the VW MQB layout (vw_lap.log), for the VW-layout ECU build
+        vw = parse(work + "/vw_lap.log")
+        write(work + "/vw.log", [x for x in vw if x[0] < vw[0][0] + 20_000_000])
+    except FileNotFoundError:
+        pass
     faults, bad, dup = [], 0, 0
     gap = (t0 + 5_000_000, t0 + 5_500_000)
     for i, x in enumerate(excerpt):
@@ -75,7 +80,9 @@ def outputs(frames):
     return [x for x in frames if x[2] == OUT_ID]
 
 
-def compare(work, name):
+def compare(work, name, frames_per_input=None):
+    """frames_per_input: ID -> frames of dbc/sideslip.dbc the ECU's car layout makes of one frame
+    of that ID (the application counts those); None: the log is in dbc/sideslip.dbc."""
     log = parse(work + "/%s.log" % name)
     cap = parse(work + "/%s.capture.log" % name)
     live = outputs(cap)
@@ -84,9 +91,11 @@ def compare(work, name):
     check(len(inputs) == len(log), "%s: candump saw every input frame (%d of %d)"
           % (name, len(inputs), len(log)))
     c = counters(work + "/%s.ecu.err" % name)
-    check(bool(c) and c[-1]["received"] == len(log),
+    expect = len(log) if frames_per_input is None else sum(
+        frames_per_input.get(x[2], 0) for x in log)
+    check(bool(c) and c[-1]["received"] == expect,
           "%s: the ECU received every input frame (%s of %d)"
-          % (name, c[-1]["received"] if c else "?", len(log)))
+          % (name, c[-1]["received"] if c else "?", expect))
     # After the log ends the bus is silent: the ECU goes on stepping by its clock
     # and must say its estimate is not usable (EstimateState 2); before that, every
     # output must equal the offline run.
@@ -167,6 +176,18 @@ def main_check(work):
     check(len(c) >= 3 and c[2]["transmitted"] > c[1]["transmitted"] > 0,
           "iface: transmitting again after the interface returned (%s)"
           % [x.get("transmitted") for x in c])
+    # The VW-MQB-layout ECU build (firmware/car_bus.hpp on the generated car layout) on the lap's
+    # first 20 s in that layout: its outputs equal `sideslip estimate --log --inputs` bit for bit.
+    # ESP_02 (0x101) carries yaw rate and lateral acceleration: two application frames each.
+    import os
+    if os.path.exists(work + "/vw.log"):
+        compare(work, "vw", {"101": 2, "086": 1, "86": 1, "0FD": 1, "FD": 1})
+        c = counters(work + "/vw.ecu.err")
+        check(bool(c) and c[-1]["crc"] == 0 and c[-1]["counter_jump"] == 0,
+              "vw: no E2E rejection on the clean VW log (crc %s, counter_jump %s)"
+              % (c[-1]["crc"] if c else "?", c[-1]["counter_jump"] if c else "?"))
+    else:
+        check(False, "vw: the VW-layout run is missing (replay_through_vcan.sh ECU_VW)")
     if failures:
         print("%d passed, %d failed" % (0, len(failures)))
         sys.exit(1)

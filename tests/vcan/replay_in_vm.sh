@@ -6,7 +6,7 @@
 # set to 2 s: under emulation the sender can stall for more than the default
 # 100 ms, which is a property of the VM, not of the bus.
 set -uo pipefail
-work=$1 sideslip=$2 ecu=$3 vehicle=$4
+work=$1 sideslip=$2 ecu=$3 vehicle=$4 ecu_vw=${5:-}
 ip link set up vcan0 2>/dev/null || true
 # Receive buffers large enough for a whole lap sent at --max (SO_RCVBUF is capped by this).
 sysctl -q -w net.core.rmem_max=268435456 || echo "replay_in_vm: cannot raise rmem_max" >&2
@@ -15,10 +15,10 @@ sysctl -q -w net.core.netdev_max_backlog=262144 || echo "replay_in_vm: cannot ra
 
 # Captures go to local disk first: a capture written over 9p stalls candump.
 cap_dir=$(mktemp -d)
-start() {  # start NAME: capture and ECU for scenario NAME
+start() {  # start NAME [ECU]: capture and ECU (default: the dbc/sideslip.dbc build) for NAME
   candump -L -r 268435456 vcan0 >"$cap_dir/$1.capture.log" 2>"$work/$1.candump.err" &
   cap=$!
-  "$ecu" --iface vcan0 --vehicle "$vehicle" --prior-mode marginal --lag 0 \
+  "${2:-$ecu}" --iface vcan0 --vehicle "$vehicle" --prior-mode marginal --lag 0 \
     --rcvbuf 268435456 --silence-timeout-ms 2000 2>"$work/$1.ecu.err" &
   ecu_pid=$!
   for _ in $(seq 100); do  # until the ECU listens
@@ -86,4 +86,10 @@ kill -USR1 "$ecu_pid"; sleep 3
 kill -USR1 "$ecu_pid"; sleep 0.3
 wait "$rp"; echo "replay_rc=$?" >>"$work/iface.replay.txt"
 stop iface
+# 6. The VW-MQB-layout ECU build on the lap's first 20 s in that layout.
+if [[ -n $ecu_vw ]]; then
+  start vw "$ecu_vw"
+  "$sideslip" replay "$work/vw.log" --iface vcan0 >"$work/vw.replay.txt" 2>&1
+  stop vw
+fi
 exit 0

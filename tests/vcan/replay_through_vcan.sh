@@ -5,9 +5,13 @@
 # scripts/vcan-run (natively or in the VM), then checks the assertions with
 # check_replay.py. Any failed assertion fails the test.
 #
-# Usage: replay_through_vcan.sh SOURCE_DIR SIDESLIP SIDESLIP_ECU WORK_DIR DATASET_DIR
+# With SIDESLIP_ECU_VW (sideslip-ecu built with the VW MQB car layout), also the lap's first 20 s
+# in that layout through it, against `sideslip estimate --log --inputs`.
+#
+# Usage: replay_through_vcan.sh SOURCE_DIR SIDESLIP SIDESLIP_ECU WORK_DIR DATASET_DIR [SIDESLIP_ECU_VW]
 set -euo pipefail
-src=$1 sideslip=$2 ecu=$3 work=$4 data=$5
+src=$1 sideslip=$2 ecu=$3 work=$4 data=$5 ecu_vw=${6:-}
+vw_dbc=$src/vehicles/can/vw_mqb.dbc vw_map=$src/vehicles/can/vw_mqb.toml
 vehicle=$src/vehicles/ferrari_250lm.toml
 dbc=$src/dbc/sideslip.dbc
 py=/usr/bin/python3
@@ -18,7 +22,16 @@ fi
 rm -rf "$work"
 mkdir -p "$work"
 "$sideslip" convert --dataset "$data" --dbc "$dbc" --vehicle "$vehicle" --output "$work/lap.log"
+if [[ -n $ecu_vw ]]; then
+  "$sideslip" convert --dataset "$data" --dbc "$vw_dbc" --inputs "$vw_map" --vehicle "$vehicle" \
+    --output "$work/vw_lap.log"
+fi
 "$py" "$src/tests/vcan/check_replay.py" make-logs "$work"
+if [[ -n $ecu_vw ]]; then
+  "$sideslip" estimate --log "$work/vw.log" --dbc "$vw_dbc" --inputs "$vw_map" --vehicle "$vehicle" \
+    --prior-mode marginal --transmit-lag 0 --output "$work/vw.offline.csv" \
+    --output-log "$work/vw.offline.log" >"$work/vw.offline.txt"
+fi
 for name in excerpt lap faults; do
   "$sideslip" estimate --log "$work/$name.log" --dbc "$dbc" --vehicle "$vehicle" \
     --prior-mode marginal --transmit-lag 0 --output "$work/$name.offline.csv" \
@@ -26,5 +39,5 @@ for name in excerpt lap faults; do
 done
 SIDESLIP_VCAN_WRITABLE=$work SIDESLIP_VCAN_TIMEOUT=${SIDESLIP_VCAN_TIMEOUT:-900} \
   SIDESLIP_VCAN_VM_MEM=${SIDESLIP_VCAN_VM_MEM:-2048} \
-  "$src/scripts/vcan-run" -- "$src/tests/vcan/replay_in_vm.sh" "$work" "$sideslip" "$ecu" "$vehicle"
+  "$src/scripts/vcan-run" -- "$src/tests/vcan/replay_in_vm.sh" "$work" "$sideslip" "$ecu" "$vehicle" "$ecu_vw"
 "$py" "$src/tests/vcan/check_replay.py" check "$work"

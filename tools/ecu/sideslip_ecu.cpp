@@ -5,7 +5,10 @@
 // frame every cycle. Counters of received, rejected (by reason), stale and
 // transmitted frames are printed at exit and on SIGUSR1. SIGINT/SIGTERM stop
 // it cleanly. An interface that goes down or disappears is reported and
-// re-opened when it returns.
+// re-opened when it returns. Built with a car layout (SIDESLIP_CAR_DBC /
+// SIDESLIP_CAR_INPUT_MAP, cmake/CarLayout.cmake) it listens to that car's own messages instead and
+// hands them to the application through firmware::CarBusEcu, exactly as `sideslip estimate --log
+// --inputs` does offline.
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -19,6 +22,10 @@
 #include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/firmware/ecu_app.hpp"
 #include "sideslip/hal/linux/socketcan_port.hpp"
+#if defined(SIDESLIP_CAR_LAYOUT)
+#include "sideslip/car/car_layout.hpp"
+#include "sideslip/firmware/car_bus.hpp"
+#endif
 
 namespace {
 
@@ -40,6 +47,80 @@ std::int64_t now_us() {
 }
 
 using App = sideslip::firmware::EcuApplication<double, 5>;
+
+// The bus the application listens on: the car's own layout compiled in, or dbc/sideslip.dbc.
+class BusFront {
+ public:
+  BusFront(double steering_ratio, double cycle_s)
+#if defined(SIDESLIP_CAR_LAYOUT)
+      : car_(&sideslip::car::kLayout, steering_ratio, cycle_s)
+#endif
+  {
+    static_cast<void>(steering_ratio);
+    static_cast<void>(cycle_s);
+  }
+
+  static const char* name() {
+#if defined(SIDESLIP_CAR_LAYOUT)
+    return sideslip::car::kLayoutName;
+#else
+    return "sideslip.dbc";
+#endif
+  }
+
+  // Receive only the input messages.
+  static void add_filters(sideslip::hal::socketcan::SocketCanConfig& pc) {
+    namespace hal = sideslip::hal;
+#if defined(SIDESLIP_CAR_LAYOUT)
+    const sideslip::firmware::CarLayout& l = sideslip::car::kLayout;
+    for (std::size_t i = 0; i < l.inputs.size(); ++i) {
+      const sideslip::firmware::CarInputBinding& b = l.inputs[i];
+      bool seen = false;  // one filter per message (ESP_02 carries two inputs)
+      for (std::size_t k = 0; k < i; ++k) {
+        seen =
+            seen || (l.inputs[k].message_id == b.message_id && l.inputs[k].extended == b.extended);
+      }
+      if (!seen) {
+        hal::socketcan::add_filter(pc, b.message_id,
+                                   b.extended ? hal::kCanExtendedIdMask : hal::kCanStandardIdMask,
+                                   b.extended);
+      }
+    }
+#else
+    namespace bus = sideslip::bus;
+    for (std::uint32_t id : {bus::EscYawRate::kId, bus::EscLateralAccel::kId,
+                             bus::SasSteeringAngle::kId, bus::EscVehicleSpeed::kId}) {
+      hal::socketcan::add_filter(pc, id, hal::kCanStandardIdMask, false);
+    }
+#endif
+  }
+
+  template <typename Emit>
+  void on_frame(App* app, const sideslip::hal::CanFrame& f, std::int64_t t_us, Emit&& emit) {
+#if defined(SIDESLIP_CAR_LAYOUT)
+    car_.on_frame(app, f, t_us, emit);
+#else
+    sideslip::hal::CanFrame out;
+    while (app->on_timer(t_us, &out)) emit(out);
+    if (app->on_frame(f, t_us, &out)) emit(out);
+#endif
+  }
+
+  template <typename Emit>
+  void on_timer(App* app, std::int64_t now, Emit&& emit) {
+#if defined(SIDESLIP_CAR_LAYOUT)
+    car_.on_timer(app, now, emit);
+#else
+    sideslip::hal::CanFrame out;
+    while (app->on_timer(now, &out)) emit(out);
+#endif
+  }
+
+ private:
+#if defined(SIDESLIP_CAR_LAYOUT)
+  sideslip::firmware::CarBusEcu<App> car_;
+#endif
+};
 
 void print_counters(const App& app, const sideslip::hal::socketcan::SocketCanPort& port,
                     std::uint32_t tx_failed) {
@@ -79,11 +160,8 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
   sideslip::hal::socketcan::SocketCanConfig pc;
   pc.interface_name = iface.c_str();
   pc.receive_buffer_bytes = rcvbuf_bytes;
-  namespace bus = sideslip::bus;
-  for (std::uint32_t id : {bus::EscYawRate::kId, bus::EscLateralAccel::kId,
-                           bus::SasSteeringAngle::kId, bus::EscVehicleSpeed::kId}) {
-    sideslip::hal::socketcan::add_filter(pc, id, sideslip::hal::kCanStandardIdMask, false);
-  }
+  BusFront::add_filters(pc);
+  BusFront front(vehicle.estimator.vehicle.steering_ratio, vehicle.estimator.sample_period_s);
   sideslip::hal::socketcan::SocketCanPort port;
   const sideslip::hal::CanStatus os = port.open(pc);
   if (os != sideslip::hal::CanStatus::kOk && os != sideslip::hal::CanStatus::kInterfaceLost) {
@@ -94,8 +172,9 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
   std::signal(SIGUSR1, on_report);
-  std::fprintf(stderr, "sideslip-ecu: running on %s (prior mode %s, transmit lag %zu)\n",
-               iface.c_str(), prior_mode.c_str(), lag);
+  std::fprintf(stderr,
+               "sideslip-ecu: running on %s (bus layout %s, prior mode %s, transmit lag %zu)\n",
+               iface.c_str(), BusFront::name(), prior_mode.c_str(), lag);
   bool lost = os == sideslip::hal::CanStatus::kInterfaceLost;
   if (lost)
     std::fprintf(stderr, "sideslip-ecu: %s: interface lost: %s\n", iface.c_str(),
@@ -116,16 +195,11 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
       lost = now_lost;
     }
     for (std::size_t i = 0; i < r.count; ++i) {
-      sideslip::hal::CanFrame out;
-      while (app->on_timer(frames[i].timestamp_us, &out)) send(out);
-      if (app->on_frame(frames[i].frame, frames[i].timestamp_us, &out)) send(out);
+      front.on_frame(app.get(), frames[i].frame, frames[i].timestamp_us, send);
     }
     // The clock only matters when the bus is silent: never step by the clock
     // while frames are queued (a late ECU would otherwise invent cycles).
-    sideslip::hal::CanFrame out;
-    if (r.count == 0) {
-      while (app->on_timer(now_us(), &out)) send(out);
-    }
+    if (r.count == 0) front.on_timer(app.get(), now_us(), send);
     if (g_report != 0) {
       g_report = 0;
       print_counters(*app, port, tx_failed);

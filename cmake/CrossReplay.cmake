@@ -34,10 +34,19 @@ set(_cli "${SIDESLIP_HOST_SIDESLIP}")
 file(MAKE_DIRECTORY "${_rd}")
 set(SIDESLIP_REPLAY_DIR "${_rd}")
 
+# With a car layout (SIDESLIP_CAR_DBC / SIDESLIP_CAR_INPUT_MAP) the lap is encoded in the car's
+# own layout and the reference decodes it through the same input map (firmware/car_bus.hpp).
+set(_layout_args "")
+set(_layout_deps "")
+if(SIDESLIP_CAR_INPUT_MAP)
+  set(_dbc "${SIDESLIP_CAR_DBC}")
+  set(_layout_args --inputs "${SIDESLIP_CAR_INPUT_MAP}")
+  set(_layout_deps "${SIDESLIP_CAR_INPUT_MAP}")
+endif()
 add_custom_command(OUTPUT ${_rd}/lap.log
-  COMMAND ${_cli} convert --dataset ${SIDESLIP_STANFORD_DIR} --dbc ${_dbc}
+  COMMAND ${_cli} convert --dataset ${SIDESLIP_STANFORD_DIR} --dbc ${_dbc} ${_layout_args}
           --vehicle ${SIDESLIP_VEHICLE_FILE} --output ${_rd}/lap.log
-  DEPENDS ${_cli} ${_dbc} ${SIDESLIP_VEHICLE_FILE} ${SIDESLIP_STANFORD_DIR}/t.txt
+  DEPENDS ${_cli} ${_dbc} ${_layout_deps} ${SIDESLIP_VEHICLE_FILE} ${SIDESLIP_STANFORD_DIR}/t.txt
   COMMENT "sideslip convert: Stanford lap -> replay/lap.log" VERBATIM)
 add_custom_command(OUTPUT ${_rd}/excerpt.log ${_rd}/replay_frames.cpp ${_rd}/replay_calibration.hpp
   COMMAND ${SIDESLIP_REPLAY_PYTHON3} ${_gen} --log ${_rd}/lap.log --frames ${SIDESLIP_REPLAY_FRAMES}
@@ -55,10 +64,10 @@ foreach(_scalar double float)
     set(_flag --float)
   endif()
   add_custom_command(OUTPUT ${_rd}/host_${_scalar}.log
-    COMMAND ${_cli} estimate --log ${_rd}/excerpt.log --dbc ${_dbc}
+    COMMAND ${_cli} estimate --log ${_rd}/excerpt.log --dbc ${_dbc} ${_layout_args}
             --vehicle ${SIDESLIP_VEHICLE_FILE} ${_flag} --output ${_rd}/host_${_scalar}.csv
             --output-log ${_rd}/host_${_scalar}.log
-    DEPENDS ${_cli} ${_rd}/excerpt.log
+    DEPENDS ${_cli} ${_rd}/excerpt.log ${_layout_deps}
     COMMENT "Host reference (x86-64 ${_scalar}): replay/host_${_scalar}.log" VERBATIM)
 endforeach()
 add_custom_target(sideslip_replay_reference ALL
@@ -68,6 +77,9 @@ add_custom_target(sideslip_replay_reference ALL
 # The host references equal the frames checked in before the estimator refactor (issue 11), so
 # each target's replay_bitexact test (target == host) also holds the target to those frames.
 foreach(_scalar double float)
+  if(SIDESLIP_CAR_INPUT_MAP)
+    break()  # the fixture is of dbc/sideslip.dbc
+  endif()
   add_test(NAME cross.host_reference_matches_fixture_${_scalar}
            COMMAND ${CMAKE_COMMAND} -E compare_files ${_rd}/host_${_scalar}.log
                    ${PROJECT_SOURCE_DIR}/tests/cross/expected/ecu_frames_${_scalar}.log)

@@ -42,6 +42,12 @@ target_compile_definitions(sideslip_baremetal_app PRIVATE
 target_compile_options(sideslip_baremetal_app PRIVATE -fstack-usage -fcallgraph-info=su
                        -Wstack-usage=2048)
 sideslip_project_options(sideslip_baremetal_app)
+# On a car's own bus (SIDESLIP_CAR_DBC / SIDESLIP_CAR_INPUT_MAP): the generated car layout in front
+# of the application; the replay data is then the lap in that layout (cmake/CrossReplay.cmake).
+if(SIDESLIP_CAR_INPUT_MAP)
+  sideslip_car_layout(sideslip_car_layout "${SIDESLIP_CAR_DBC}" "${SIDESLIP_CAR_INPUT_MAP}")
+  target_link_libraries(sideslip_baremetal_app PUBLIC sideslip_car_layout)
+endif()
 # replay_calibration.hpp is generated together with the frames.
 set_source_files_properties(main.cpp PROPERTIES OBJECT_DEPENDS
                             ${SIDESLIP_REPLAY_DIR}/replay_calibration.hpp)

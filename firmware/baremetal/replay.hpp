@@ -12,6 +12,10 @@
 #include "replay_calibration.hpp"  // generated from the vehicle file
 #include "replay_frames.hpp"
 #include "sideslip/firmware/ecu_app.hpp"
+#if defined(SIDESLIP_CAR_LAYOUT)
+#include "sideslip/car/car_layout.hpp"  // the build's car layout (cmake/CarLayout.cmake)
+#include "sideslip/firmware/car_bus.hpp"
+#endif
 
 // Marker functions around the measured regions; the instruction counter
 // (scripts/firmware-budget) finds them by symbol in the qemu trace. noinline and
@@ -143,6 +147,26 @@ ReplayResult replay(Write write, std::size_t frame_limit, bool measure_step) {
     write(line.c_str());
   };
   hal::CanFrame f;  // the bus driver's receive buffer
+#if defined(SIDESLIP_CAR_LAYOUT)
+  // The car's own frames: through CarBusEcu, as `sideslip estimate --log --inputs` runs them.
+  static firmware::CarBusEcu<App> front(&car::kLayout, calibration::k_steering_ratio,
+                                        calibration::k_sample_period_s);
+  for (std::size_t i = 0; i < n; ++i) {
+    const ReplayFrame& rf = kReplayFrames[i];
+    f.id = rf.id;
+    f.len = rf.len;
+    for (std::size_t k = 0; k < hal::kCanMaxPayload; ++k) f.data[k] = k < rf.len ? rf.data[k] : 0U;
+    front.on_frame(
+        &app, f, rf.t_us,
+        [&](const hal::CanFrame& o) {
+          out = o;
+          emit();
+        },
+        &step);
+    ++r.frames;
+  }
+  return r;
+#endif
   for (std::size_t i = 0; i < n; ++i) {
     const ReplayFrame& rf = kReplayFrames[i];
     f.id = rf.id;

@@ -345,21 +345,23 @@ class CarBusEcu {
   constexpr CarBusEcu(const CarLayout* layout, double steering_ratio, double cycle_s)
       : layout_(layout), transcoder_(layout, steering_ratio, cycle_s) {}
 
+  // With `step`, each emit() sees the step that produced its frame in *step.
   template <typename Emit>
-  void on_frame(App* app, const hal::CanFrame& f, std::int64_t t_us, Emit&& emit) {
+  void on_frame(App* app, const hal::CanFrame& f, std::int64_t t_us, Emit&& emit,
+                typename App::Step* step = nullptr) {
     hal::CanFrame frames[kCarInputCount];
     const std::size_t n = transcoder_.transcode(f, frames);
     hal::CanFrame out;
     for (std::size_t i = 0; i < n; ++i) {
-      while (app->on_timer(t_us, &out)) emit(relabel(&out));
-      if (app->on_frame(frames[i], t_us, &out)) emit(relabel(&out));
+      while (app->on_timer(t_us, &out, step)) emit(relabel(&out));
+      if (app->on_frame(frames[i], t_us, &out, step)) emit(relabel(&out));
     }
   }
 
   template <typename Emit>
-  void on_timer(App* app, std::int64_t now_us, Emit&& emit) {
+  void on_timer(App* app, std::int64_t now_us, Emit&& emit, typename App::Step* step = nullptr) {
     hal::CanFrame out;
-    while (app->on_timer(now_us, &out)) emit(relabel(&out));
+    while (app->on_timer(now_us, &out, step)) emit(relabel(&out));
   }
 
  private:

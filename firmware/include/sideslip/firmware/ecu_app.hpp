@@ -119,6 +119,7 @@ template <typename Scalar, std::size_t WindowLength = 5>
 class EcuApplication {
  public:
   using Smoother = core::FixedLagSmoother<Scalar, WindowLength>;
+  using Step = EcuStep<Scalar>;
 
   // Unconfigured (every frame ignored until configure()); the E2E receivers start from the
   // EcuConfig defaults.

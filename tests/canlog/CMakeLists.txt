@@ -122,3 +122,11 @@ cmp lap.log.csv lap.asc.csv; cmp lap.log.csv lap_pycan.asc.csv; echo identical" 
                    ${CMAKE_CURRENT_BINARY_DIR}/stanford_asc)
   set_tests_properties(canlog.stanford_lap_via_asc_identical PROPERTIES TIMEOUT 1200)
 endif()
+
+# Vector ASC: the zero-copy AscScanner against the reader it replaced (reference_asc.hpp).
+find_package(fmt REQUIRED)
+add_executable(test_canlog_asc asc_agreement_test.cpp)
+target_link_libraries(test_canlog_asc PRIVATE sideslip_canlog fmt::fmt GTest::gtest_main)
+target_compile_definitions(test_canlog_asc PRIVATE ${SIDESLIP_TEST_DEFINES})
+sideslip_project_options(test_canlog_asc)
+gtest_discover_tests(test_canlog_asc DISCOVERY_TIMEOUT 60)

@@ -6,13 +6,12 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <ostream>
 #include <string>
-#include <system_error>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -53,10 +52,37 @@ std::vector<std::string_view> split_ws(std::string_view s) {
   return out;
 }
 
+// Digit values by table lookup (-1: not a hex digit): one load per byte.
+constexpr std::array<std::int8_t, 256> make_digit_table() {
+  std::array<std::int8_t, 256> t{};
+  for (std::size_t c = 0; c < 256; ++c) t[c] = -1;
+  for (std::size_t c = '0'; c <= '9'; ++c) t[c] = static_cast<std::int8_t>(c - '0');
+  for (std::size_t c = 'A'; c <= 'F'; ++c) t[c] = static_cast<std::int8_t>(c - 'A' + 10);
+  for (std::size_t c = 'a'; c <= 'f'; ++c) t[c] = static_cast<std::int8_t>(c - 'a' + 10);
+  return t;
+}
+constexpr std::array<std::int8_t, 256> kDigit = make_digit_table();
+
+int digit(char c) {
+  return kDigit[static_cast<unsigned char>(c)];
+}
+
+// What std::from_chars(s, v, base) accepts when it must consume all of s (base 10 or 16): one
+// or more digits of the base, no sign, no prefix, the value within 64 bits. *v is written only
+// on success.
 bool parse_u64(std::string_view s, int base, std::uint64_t* v) {
   if (s.empty()) return false;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *v, base);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+  const auto b = static_cast<std::uint64_t>(base);
+  std::uint64_t acc = 0;
+  for (const char c : s) {
+    const int d = digit(c);
+    if (d < 0 || d >= base) return false;
+    const auto du = static_cast<std::uint64_t>(d);
+    if (acc > (UINT64_MAX - du) / b) return false;  // out of range
+    acc = acc * b + du;
+  }
+  *v = acc;
+  return true;
 }
 
 // Seconds with up to 9 fractional digits -> microseconds (truncated), without floating point.
@@ -158,164 +184,7 @@ bool parse_asc_date(std::string_view text, std::int64_t* us) {
   return true;
 }
 
-// ---------------------------------------------------------------- ASC
-
-class AscReader {
- public:
-  AscReader(std::string_view text, const std::string& file) : text_(text), file_(file) {}
-
-  ReadResult run() {
-    ReadResult result;
-    std::size_t pos = 0;
-    std::size_t line_no = 0;
-    while (pos < text_.size()) {
-      std::size_t end = text_.find('\n', pos);
-      if (end == std::string_view::npos) end = text_.size();
-      ++line_no;
-      line(trim(text_.substr(pos, end - pos)), line_no, &result);
-      pos = end + 1;
-    }
-    return result;
-  }
-
- private:
-  [[noreturn]] void fail(std::size_t line_no, const std::string& what) const {
-    throw LogParseError(fmt::format("{}:{}: {}", file_, line_no, what), line_no, 0);
-  }
-
-  void line(std::string_view s, std::size_t line_no, ReadResult* result) {
-    if (s.empty() || starts_with(s, "//")) return;
-    // The measurement start (absolute time base of the relative frame times): the
-    // "Begin Triggerblock <date>" line, else the "date <date>" header line.
-    if (starts_with(s, "Begin Triggerblock ")) {
-      std::int64_t base = 0;
-      if (parse_asc_date(s.substr(19), &base)) base_us_ = base;
-      return;
-    }
-    if (starts_with(s, "date ")) {
-      std::int64_t base = 0;
-      if (!have_frames_ && parse_asc_date(s.substr(5), &base)) base_us_ = base;
-      return;
-    }
-    if (starts_with(s, "base ")) {
-      split_ws(s, &words_);
-      const std::vector<std::string_view>& w = words_;
-      for (std::size_t i = 0; i + 1 < w.size(); ++i) {
-        if (w[i] == "base") base_ = w[i + 1] == "dec" ? 10 : 16;
-        if (w[i] == "timestamps") relative_ = w[i + 1] == "relative";
-      }
-      return;
-    }
-    split_ws(s, &words_);
-    const std::vector<std::string_view>& w = words_;
-    std::int64_t t_us = 0;
-    if (w.size() < 3 || !parse_seconds_us(w[0], &t_us)) return;  // header/statistics lines
-    if (relative_) {
-      last_us_ += t_us;
-      t_us = last_us_;
-    }
-    t_us += base_us_;
-    if (w[1] == "CANFD") {
-      fd_frame(w, t_us, line_no, result);
-      return;
-    }
-    std::uint64_t channel = 0;
-    if (!parse_u64(w[1], 10, &channel)) return;  // other events ("Start of measurement", ...)
-    if (w[2] == "ErrorFrame") {
-      ++result->skipped_count;
-      return;
-    }
-    if (w.size() < 5 || (w[3] != "Rx" && w[3] != "Tx")) return;  // statistics, J1939, ...
-    LogFrame f;
-    f.timed.timestamp_us = t_us;
-    f.interface_name = interface_for_channel(channel);
-    f.direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
-    parse_id(w[2], &f.timed.frame, line_no);
-    if (w[4] == "r") {
-      f.timed.frame.remote = true;
-      std::uint64_t dlc = 0;
-      if (w.size() > 5 && parse_u64(w[5], base_, &dlc) && dlc <= 8) {
-        f.timed.frame.len = static_cast<std::uint8_t>(dlc);
-      }
-    } else if (w[4] == "d") {
-      std::uint64_t dlc = 0;
-      if (w.size() < 6 || !parse_u64(w[5], 16, &dlc) || dlc > 15) fail(line_no, "expected a DLC");
-      const std::size_t len = std::min<std::size_t>(dlc, 8);
-      if (w.size() < 6 + len) {
-        fail(line_no, fmt::format("DLC {} but {} data bytes", dlc, w.size() - 6));
-      }
-      f.timed.frame.len = static_cast<std::uint8_t>(len);
-      for (std::size_t i = 0; i < len; ++i) f.timed.frame.data[i] = parse_byte(w[6 + i], line_no);
-      if (dlc > 8) f.len8_dlc = static_cast<std::uint8_t>(dlc);
-    } else {
-      fail(line_no, fmt::format("expected 'd' or 'r' after the direction, got '{}'", w[4]));
-    }
-    result->frames.push_back(std::move(f));
-    have_frames_ = true;
-  }
-
-  void fd_frame(const std::vector<std::string_view>& w, std::int64_t t_us, std::size_t line_no,
-                ReadResult* result) {
-    // t CANFD ch dir id [name] brs esi dlc len bytes...
-    std::uint64_t channel = 0;
-    if (w.size() < 9 || !parse_u64(w[2], 10, &channel) || (w[3] != "Rx" && w[3] != "Tx")) {
-      fail(line_no, "expected 'CANFD <channel> <Rx|Tx> <id> ...'");
-    }
-    LogFrame f;
-    f.timed.timestamp_us = t_us;
-    f.interface_name = interface_for_channel(channel);
-    f.direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
-    parse_id(w[4], &f.timed.frame, line_no);
-    std::size_t i = 5;
-    if (w[i] != "0" && w[i] != "1") ++i;  // symbolic name
-    std::uint64_t brs = 0;
-    std::uint64_t esi = 0;
-    std::uint64_t dlc = 0;
-    std::uint64_t len = 0;
-    if (w.size() < i + 4 || !parse_u64(w[i], 10, &brs) || !parse_u64(w[i + 1], 10, &esi) ||
-        !parse_u64(w[i + 2], 16, &dlc) || !parse_u64(w[i + 3], 10, &len) || brs > 1 || esi > 1 ||
-        dlc > 15 || len > 64) {
-      fail(line_no, "expected '<brs> <esi> <dlc> <data length>' in a CANFD line");
-    }
-    i += 4;
-    if (w.size() < i + len) fail(line_no, fmt::format("data length {} but fewer bytes", len));
-    f.timed.frame.fd = true;
-    f.timed.frame.len = static_cast<std::uint8_t>(len);
-    f.timed.frame.fd_flags = static_cast<std::uint8_t>((brs != 0 ? hal::kCanFdFlagBrs : 0U) |
-                                                       (esi != 0 ? hal::kCanFdFlagEsi : 0U));
-    for (std::size_t k = 0; k < len; ++k) f.timed.frame.data[k] = parse_byte(w[i + k], line_no);
-    result->frames.push_back(std::move(f));
-  }
-
-  void parse_id(std::string_view s, hal::CanFrame* frame, std::size_t line_no) const {
-    bool extended = false;
-    if (!s.empty() && (s.back() == 'x' || s.back() == 'X')) {
-      extended = true;
-      s.remove_suffix(1);
-    }
-    std::uint64_t id = 0;
-    if (!parse_u64(s, base_, &id) || id > (extended ? hal::kCanExtendedIdMask : 0x7FFU)) {
-      fail(line_no, fmt::format("bad CAN ID '{}'", s));
-    }
-    frame->id = static_cast<std::uint32_t>(id);
-    frame->extended = extended;
-  }
-
-  std::uint8_t parse_byte(std::string_view s, std::size_t line_no) const {
-    std::uint64_t v = 0;
-    if (!parse_u64(s, base_, &v) || v > 255) fail(line_no, fmt::format("bad data byte '{}'", s));
-    return static_cast<std::uint8_t>(v);
-  }
-
-  std::string_view text_;
-  const std::string& file_;
-  int base_{16};
-  bool relative_{false};
-  bool have_frames_{false};
-  std::int64_t last_us_{0};
-  std::int64_t base_us_{0};
-  std::vector<std::string_view> words_;  // the current line's words (split_ws), reused
-};
+// ---------------------------------------------------------------- ASC: see AscScanner below
 
 // ---------------------------------------------------------------- BLF
 
@@ -620,6 +489,210 @@ std::string asc_date(std::int64_t us) {
 
 }  // namespace
 
+// ---------------------------------------------------------------- ASC
+
+// The words of one (trimmed) line, split as far as a caller asks: has(n) is "the line has at
+// least n words" (the old reader's w.size() >= n over the whole line) and splits only up to the
+// n-th word. No allocation: the longest prefix any caller asks for is a CAN FD line's
+// 10 fields + 64 data bytes.
+class AscScanner::Words {
+ public:
+  static constexpr std::size_t kMax = 80;
+
+  explicit Words(std::string_view s) : p_(s.data()), end_(s.data() + s.size()) {}
+
+  bool has(std::size_t n) {
+    while (n_ < n) {
+      if (!split_next()) return false;
+    }
+    return true;
+  }
+  // The number of words split so far: after has(n) returned false, the number on the line.
+  std::size_t count() const noexcept { return n_; }
+  std::string_view operator[](std::size_t i) const noexcept { return w_[i]; }  // i < count()
+
+ private:
+  bool split_next() {
+    while (p_ != end_ && (*p_ == ' ' || *p_ == '\t')) ++p_;
+    if (p_ == end_ || n_ == kMax) return false;
+    const char* const b = p_;
+    while (p_ != end_ && *p_ != ' ' && *p_ != '\t') ++p_;
+    w_[n_++] = std::string_view(b, static_cast<std::size_t>(p_ - b));
+    return true;
+  }
+
+  const char* p_;
+  const char* end_;
+  std::size_t n_{0};
+  std::array<std::string_view, kMax> w_;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+};
+
+AscScanner::AscScanner(std::string_view text, std::string file_name)
+    : text_(text), file_name_(std::move(file_name)) {}
+
+void AscScanner::fail(const std::string& what) const {
+  throw LogParseError(fmt::format("{}:{}: {}", file_name_, line_number_, what), line_number_, 0);
+}
+
+std::string_view AscScanner::interface_for_channel(std::uint64_t channel_1_based) {
+  if (last_name_.empty() || channel_1_based != last_channel_) {
+    auto it = names_.find(channel_1_based);
+    if (it == names_.end()) {
+      it = names_
+               .emplace(channel_1_based,
+                        fmt::format("can{}", channel_1_based == 0 ? 0 : channel_1_based - 1))
+               .first;
+    }
+    last_channel_ = channel_1_based;
+    last_name_ = it->second;  // the map's nodes do not move: the view stays valid
+  }
+  return last_name_;
+}
+
+bool AscScanner::next(LogFrameView* out) {
+  const char* const data = text_.data();
+  const std::size_t size = text_.size();
+  while (pos_ < size) {
+    const void* lf = std::memchr(data + pos_, '\n', size - pos_);
+    const std::size_t end =
+        lf == nullptr ? size : static_cast<std::size_t>(static_cast<const char*>(lf) - data);
+    const std::string_view raw(data + pos_, end - pos_);
+    pos_ = end + 1;
+    ++line_number_;
+    if (line(trim(raw), out)) return true;
+  }
+  return false;
+}
+
+bool AscScanner::line(std::string_view s, LogFrameView* out) {
+  if (s.empty() || starts_with(s, "//")) return false;
+  // The measurement start (absolute time base of the relative frame times): the
+  // "Begin Triggerblock <date>" line, else the "date <date>" header line.
+  if (starts_with(s, "Begin Triggerblock ")) {
+    std::int64_t base = 0;
+    if (parse_asc_date(s.substr(19), &base)) base_us_ = base;
+    return false;
+  }
+  if (starts_with(s, "date ")) {
+    std::int64_t base = 0;
+    if (!have_frames_ && parse_asc_date(s.substr(5), &base)) base_us_ = base;
+    return false;
+  }
+  if (starts_with(s, "base ")) {
+    const std::vector<std::string_view> w = split_ws(s);  // header line: once per file
+    for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+      if (w[i] == "base") base_ = w[i + 1] == "dec" ? 10 : 16;
+      if (w[i] == "timestamps") relative_ = w[i + 1] == "relative";
+    }
+    return false;
+  }
+  Words w(s);
+  std::int64_t t_us = 0;
+  if (!w.has(3) || !parse_seconds_us(w[0], &t_us)) return false;  // header/statistics lines
+  // Two's-complement sums (the times are at most 1e18 each; a log of absurd relative times
+  // wraps instead of overflowing a signed integer).
+  if (relative_) {
+    last_us_ = static_cast<std::int64_t>(static_cast<std::uint64_t>(last_us_) +
+                                         static_cast<std::uint64_t>(t_us));
+    t_us = last_us_;
+  }
+  t_us = static_cast<std::int64_t>(static_cast<std::uint64_t>(t_us) +
+                                   static_cast<std::uint64_t>(base_us_));
+  if (w[1] == "CANFD") {
+    *out = LogFrameView{};
+    out->timed.timestamp_us = t_us;
+    fd_frame(w, out);
+    return true;
+  }
+  std::uint64_t channel = 0;
+  if (!parse_u64(w[1], 10, &channel)) return false;  // other events ("Start of measurement", ...)
+  if (w[2] == "ErrorFrame") {
+    ++skipped_count_;
+    return false;
+  }
+  if (!w.has(5) || (w[3] != "Rx" && w[3] != "Tx")) return false;  // statistics, J1939, ...
+  *out = LogFrameView{};
+  out->timed.timestamp_us = t_us;
+  out->interface_name = interface_for_channel(channel);
+  out->direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
+  hal::CanFrame& fr = out->timed.frame;
+  parse_id(w[2], &fr);
+  if (w[4] == "r") {
+    fr.remote = true;
+    std::uint64_t dlc = 0;
+    if (w.has(6) && parse_u64(w[5], base_, &dlc) && dlc <= 8) {
+      fr.len = static_cast<std::uint8_t>(dlc);
+    }
+  } else if (w[4] == "d") {
+    std::uint64_t dlc = 0;
+    if (!w.has(6) || !parse_u64(w[5], 16, &dlc) || dlc > 15) fail("expected a DLC");
+    const std::size_t len = std::min<std::size_t>(dlc, 8);
+    if (!w.has(6 + len)) fail(fmt::format("DLC {} but {} data bytes", dlc, w.count() - 6));
+    fr.len = static_cast<std::uint8_t>(len);
+    for (std::size_t i = 0; i < len; ++i) fr.data[i] = parse_byte(w[6 + i]);
+    if (dlc > 8) out->len8_dlc = static_cast<std::uint8_t>(dlc);
+  } else {
+    fail(fmt::format("expected 'd' or 'r' after the direction, got '{}'", w[4]));
+  }
+  have_frames_ = true;
+  return true;
+}
+
+void AscScanner::fd_frame(Words& w, LogFrameView* out) {
+  // t CANFD ch dir id [name] brs esi dlc len bytes...
+  std::uint64_t channel = 0;
+  if (!w.has(9) || !parse_u64(w[2], 10, &channel) || (w[3] != "Rx" && w[3] != "Tx")) {
+    fail("expected 'CANFD <channel> <Rx|Tx> <id> ...'");
+  }
+  out->interface_name = interface_for_channel(channel);
+  out->direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
+  hal::CanFrame& fr = out->timed.frame;
+  parse_id(w[4], &fr);
+  std::size_t i = 5;
+  if (w[i] != "0" && w[i] != "1") ++i;  // symbolic name
+  std::uint64_t brs = 0;
+  std::uint64_t esi = 0;
+  std::uint64_t dlc = 0;
+  std::uint64_t len = 0;
+  if (!w.has(i + 4) || !parse_u64(w[i], 10, &brs) || !parse_u64(w[i + 1], 10, &esi) ||
+      !parse_u64(w[i + 2], 16, &dlc) || !parse_u64(w[i + 3], 10, &len) || brs > 1 || esi > 1 ||
+      dlc > 15 || len > 64) {
+    fail("expected '<brs> <esi> <dlc> <data length>' in a CANFD line");
+  }
+  i += 4;
+  if (!w.has(i + len)) fail(fmt::format("data length {} but fewer bytes", len));
+  fr.fd = true;
+  fr.len = static_cast<std::uint8_t>(len);
+  fr.fd_flags = static_cast<std::uint8_t>((brs != 0 ? hal::kCanFdFlagBrs : 0U) |
+                                          (esi != 0 ? hal::kCanFdFlagEsi : 0U));
+  for (std::size_t k = 0; k < len; ++k) fr.data[k] = parse_byte(w[i + k]);
+}
+
+void AscScanner::parse_id(std::string_view s, hal::CanFrame* frame) const {
+  bool extended = false;
+  if (!s.empty() && (s.back() == 'x' || s.back() == 'X')) {
+    extended = true;
+    s.remove_suffix(1);
+  }
+  std::uint64_t id = 0;
+  if (!parse_u64(s, base_, &id) || id > (extended ? hal::kCanExtendedIdMask : 0x7FFU)) {
+    fail(fmt::format("bad CAN ID '{}'", s));
+  }
+  frame->id = static_cast<std::uint32_t>(id);
+  frame->extended = extended;
+}
+
+std::uint8_t AscScanner::parse_byte(std::string_view s) const {
+  if (s.size() == 2 && base_ == 16) {  // the common case: two hex digits
+    const int hi = digit(s[0]);
+    const int lo = digit(s[1]);
+    if (hi >= 0 && lo >= 0) return static_cast<std::uint8_t>((hi << 4) | lo);
+  }
+  std::uint64_t v = 0;
+  if (!parse_u64(s, base_, &v) || v > 255) fail(fmt::format("bad data byte '{}'", s));
+  return static_cast<std::uint8_t>(v);
+}
+
 LogFormat detect_log_format(std::string_view head) {
   if (starts_with(head, "LOGG")) return LogFormat::kBlf;
   if (starts_with(head, "\xEF\xBB\xBF")) head.remove_prefix(3);
@@ -658,7 +731,22 @@ const char* log_format_name(LogFormat format) {
 }
 
 ReadResult read_asc(std::string_view text, const std::string& file_name) {
-  return AscReader(text, file_name).run();
+  AscScanner scanner(text, file_name);
+  ReadResult result;
+  // At most one frame per line, and a frame line has at least 11 bytes with its LF
+  // ("0 1 0 Rx r\n"): one allocation for the frames, bounded by the text size.
+  const auto lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  result.frames.reserve(std::min(lines, text.size() / 11 + 1));
+  LogFrameView view;
+  while (scanner.next(&view)) {
+    LogFrame& f = result.frames.emplace_back();
+    f.timed = view.timed;
+    f.interface_name.assign(view.interface_name.data(), view.interface_name.size());
+    f.len8_dlc = view.len8_dlc;
+    f.direction = view.direction;
+  }
+  result.skipped_count = scanner.skipped_count();
+  return result;
 }
 
 ReadResult read_blf(std::string_view bytes, const std::string& file_name) {

@@ -36,6 +36,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "canlog/candump.hpp"
@@ -60,6 +61,43 @@ class LogParseError : public std::runtime_error {
  private:
   std::size_t line_;
   std::size_t byte_offset_;
+};
+
+// Zero-copy ASC reader over a whole log held in memory (a file read in one go): the lines are
+// scanned in place, no allocation per line, the interface name of each channel made once. This
+// is the one ASC parser (read_asc and read_log use it). next() fills *out with the next frame and
+// returns true, or returns false at the end of the text; a malformed frame line throws
+// LogParseError ("<file>:<line>: <what>"). out->interface_name points into the scanner: valid
+// while the scanner lives (and is not moved).
+class AscScanner {
+ public:
+  AscScanner(std::string_view text, std::string file_name);
+  bool next(LogFrameView* out);
+  std::size_t line_number() const noexcept { return line_number_; }      // of the last line read
+  std::size_t skipped_count() const noexcept { return skipped_count_; }  // ErrorFrame lines
+
+ private:
+  class Words;
+  bool line(std::string_view s, LogFrameView* out);
+  void fd_frame(Words& w, LogFrameView* out);
+  void parse_id(std::string_view s, hal::CanFrame* frame) const;
+  std::uint8_t parse_byte(std::string_view s) const;
+  std::string_view interface_for_channel(std::uint64_t channel_1_based);
+  [[noreturn]] void fail(const std::string& what) const;
+
+  std::string_view text_;
+  std::size_t pos_{0};
+  std::string file_name_;
+  std::size_t line_number_{0};
+  std::size_t skipped_count_{0};
+  int base_{16};
+  bool relative_{false};
+  bool have_frames_{false};
+  std::int64_t last_us_{0};
+  std::int64_t base_us_{0};
+  std::unordered_map<std::uint64_t, std::string> names_;  // channel -> "can<N-1>"
+  std::uint64_t last_channel_{0};
+  std::string_view last_name_;  // names_[last_channel_], or empty before the first frame
 };
 
 ReadResult read_asc(std::string_view text, const std::string& file_name);

@@ -77,9 +77,10 @@ bool parse_u64(std::string_view s, int base, std::uint64_t* v) {
   for (const char c : s) {
     const int d = digit(c);
     if (d < 0 || d >= base) return false;
-    const auto du = static_cast<std::uint64_t>(d);
-    if (acc > (UINT64_MAX - du) / b) return false;  // out of range
-    acc = acc * b + du;
+    if (__builtin_mul_overflow(acc, b, &acc) ||
+        __builtin_add_overflow(acc, static_cast<std::uint64_t>(d), &acc)) {
+      return false;  // out of range
+    }
   }
   *v = acc;
   return true;
@@ -491,6 +492,8 @@ std::string asc_date(std::int64_t us) {
 
 // ---------------------------------------------------------------- ASC
 
+constexpr bool kBigEndian = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
+
 // The words of one (trimmed) line, split as far as a caller asks: has(n) is "the line has at
 // least n words" (the old reader's w.size() >= n over the whole line) and splits only up to the
 // n-th word. No allocation: the longest prefix any caller asks for is a CAN FD line's
@@ -509,23 +512,77 @@ class AscScanner::Words {
   }
   // The number of words split so far: after has(n) returned false, the number on the line.
   std::size_t count() const noexcept { return n_; }
-  std::string_view operator[](std::size_t i) const noexcept { return w_[i]; }  // i < count()
+  std::string_view operator[](std::size_t i) const noexcept {  // i < count()
+    return std::string_view(w_[i].p, w_[i].n);
+  }
 
  private:
+  // Separators are ' ' and '\t' only. Eight bytes at a time while they lie inside the line
+  // (no branch per byte), then byte by byte.
+  static constexpr std::uint64_t kOnes = 0x0101010101010101ULL;
+  static constexpr std::uint64_t kHigh = 0x8080808080808080ULL;
+  static constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7FULL;
+  // High bit of each byte of x that is not zero (exact per byte: no carry between bytes).
+  static std::uint64_t nonzero(std::uint64_t x) { return (((x & kLow7) + kLow7) | x) & kHigh; }
+  // High bit of each byte of x that is not a separator.
+  static std::uint64_t not_separator(std::uint64_t x) {
+    return nonzero(x ^ (kOnes * ' ')) & nonzero(x ^ (kOnes * '\t'));
+  }
+  static bool is_separator(char c) { return c == ' ' || c == '\t'; }
+  static std::uint64_t load(const char* p) {
+    std::uint64_t x = 0;
+    std::memcpy(&x, p, sizeof x);
+    if constexpr (kBigEndian) x = __builtin_bswap64(x);  // byte 0 in the low bits
+    return x;
+  }
+  static std::size_t first_set_byte(std::uint64_t mask) {
+    return static_cast<std::size_t>(__builtin_ctzll(mask)) / 8U;
+  }
+
   bool split_next() {
-    while (p_ != end_ && (*p_ == ' ' || *p_ == '\t')) ++p_;
+    while (end_ - p_ >= 8) {  // skip separators
+      const std::uint64_t m = not_separator(load(p_));
+      if (m != 0) {
+        p_ += first_set_byte(m);
+        break;
+      }
+      p_ += 8;
+    }
+    while (p_ != end_ && is_separator(*p_)) ++p_;
     if (p_ == end_ || n_ == kMax) return false;
     const char* const b = p_;
-    while (p_ != end_ && *p_ != ' ' && *p_ != '\t') ++p_;
-    w_[n_++] = std::string_view(b, static_cast<std::size_t>(p_ - b));
+    bool found = false;
+    while (end_ - p_ >= 8) {  // the word: up to the next separator
+      const std::uint64_t m = ~not_separator(load(p_)) & kHigh;
+      if (m != 0) {
+        p_ += first_set_byte(m);
+        found = true;
+        break;
+      }
+      p_ += 8;
+    }
+    if (!found) {
+      while (p_ != end_ && !is_separator(*p_)) ++p_;
+    }
+    w_[n_++] = Span{b, static_cast<std::size_t>(p_ - b)};
     return true;
   }
 
+  struct Span {  // trivial, so that the array below is not cleared for every line
+    const char* p;
+    std::size_t n;
+  };
   const char* p_;
   const char* end_;
   std::size_t n_{0};
-  std::array<std::string_view, kMax> w_;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+  Span w_[kMax];  // NOLINT(cppcoreguidelines-pro-type-member-init,*-avoid-c-arrays): [0, n_) set
 };
+
+// s == lit with the literal's length known at compile time (an inlined compare, no memcmp call).
+template <std::size_t N>
+bool is(std::string_view s, const char (&lit)[N]) {
+  return s.size() == N - 1 && std::memcmp(s.data(), lit, N - 1) == 0;
+}
 
 AscScanner::AscScanner(std::string_view text, std::string file_name)
     : text_(text), file_name_(std::move(file_name)) {}
@@ -565,24 +622,29 @@ bool AscScanner::next(LogFrameView* out) {
 }
 
 bool AscScanner::line(std::string_view s, LogFrameView* out) {
-  if (s.empty() || starts_with(s, "//")) return false;
+  if (s.empty()) return false;
+  // Only "//", "Begin Triggerblock ", "date " and "base " lines are headers: a frame line
+  // (starting with its time) passes the four tests below on its first byte.
+  const char c0 = s[0];
+  const bool header = c0 == '/' || c0 == 'B' || c0 == 'd' || c0 == 'b';
+  if (header && starts_with(s, "//")) return false;
   // The measurement start (absolute time base of the relative frame times): the
   // "Begin Triggerblock <date>" line, else the "date <date>" header line.
-  if (starts_with(s, "Begin Triggerblock ")) {
+  if (header && starts_with(s, "Begin Triggerblock ")) {
     std::int64_t base = 0;
     if (parse_asc_date(s.substr(19), &base)) base_us_ = base;
     return false;
   }
-  if (starts_with(s, "date ")) {
+  if (header && starts_with(s, "date ")) {
     std::int64_t base = 0;
     if (!have_frames_ && parse_asc_date(s.substr(5), &base)) base_us_ = base;
     return false;
   }
-  if (starts_with(s, "base ")) {
+  if (header && starts_with(s, "base ")) {
     const std::vector<std::string_view> w = split_ws(s);  // header line: once per file
     for (std::size_t i = 0; i + 1 < w.size(); ++i) {
-      if (w[i] == "base") base_ = w[i + 1] == "dec" ? 10 : 16;
-      if (w[i] == "timestamps") relative_ = w[i + 1] == "relative";
+      if (is(w[i], "base")) base_ = is(w[i + 1], "dec") ? 10 : 16;
+      if (is(w[i], "timestamps")) relative_ = is(w[i + 1], "relative");
     }
     return false;
   }
@@ -598,7 +660,7 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
   }
   t_us = static_cast<std::int64_t>(static_cast<std::uint64_t>(t_us) +
                                    static_cast<std::uint64_t>(base_us_));
-  if (w[1] == "CANFD") {
+  if (is(w[1], "CANFD")) {
     *out = LogFrameView{};
     out->timed.timestamp_us = t_us;
     fd_frame(w, out);
@@ -606,24 +668,24 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
   }
   std::uint64_t channel = 0;
   if (!parse_u64(w[1], 10, &channel)) return false;  // other events ("Start of measurement", ...)
-  if (w[2] == "ErrorFrame") {
+  if (is(w[2], "ErrorFrame")) {
     ++skipped_count_;
     return false;
   }
-  if (!w.has(5) || (w[3] != "Rx" && w[3] != "Tx")) return false;  // statistics, J1939, ...
+  if (!w.has(5) || (!is(w[3], "Rx") && !is(w[3], "Tx"))) return false;  // statistics, J1939, ...
   *out = LogFrameView{};
   out->timed.timestamp_us = t_us;
   out->interface_name = interface_for_channel(channel);
-  out->direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
+  out->direction = is(w[3], "Rx") ? Direction::rx : Direction::tx;
   hal::CanFrame& fr = out->timed.frame;
   parse_id(w[2], &fr);
-  if (w[4] == "r") {
+  if (is(w[4], "r")) {
     fr.remote = true;
     std::uint64_t dlc = 0;
     if (w.has(6) && parse_u64(w[5], base_, &dlc) && dlc <= 8) {
       fr.len = static_cast<std::uint8_t>(dlc);
     }
-  } else if (w[4] == "d") {
+  } else if (is(w[4], "d")) {
     std::uint64_t dlc = 0;
     if (!w.has(6) || !parse_u64(w[5], 16, &dlc) || dlc > 15) fail("expected a DLC");
     const std::size_t len = std::min<std::size_t>(dlc, 8);
@@ -641,15 +703,15 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
 void AscScanner::fd_frame(Words& w, LogFrameView* out) {
   // t CANFD ch dir id [name] brs esi dlc len bytes...
   std::uint64_t channel = 0;
-  if (!w.has(9) || !parse_u64(w[2], 10, &channel) || (w[3] != "Rx" && w[3] != "Tx")) {
+  if (!w.has(9) || !parse_u64(w[2], 10, &channel) || (!is(w[3], "Rx") && !is(w[3], "Tx"))) {
     fail("expected 'CANFD <channel> <Rx|Tx> <id> ...'");
   }
   out->interface_name = interface_for_channel(channel);
-  out->direction = w[3] == "Rx" ? Direction::rx : Direction::tx;
+  out->direction = is(w[3], "Rx") ? Direction::rx : Direction::tx;
   hal::CanFrame& fr = out->timed.frame;
   parse_id(w[4], &fr);
   std::size_t i = 5;
-  if (w[i] != "0" && w[i] != "1") ++i;  // symbolic name
+  if (!is(w[i], "0") && !is(w[i], "1")) ++i;  // symbolic name
   std::uint64_t brs = 0;
   std::uint64_t esi = 0;
   std::uint64_t dlc = 0;
@@ -733,10 +795,16 @@ const char* log_format_name(LogFormat format) {
 ReadResult read_asc(std::string_view text, const std::string& file_name) {
   AscScanner scanner(text, file_name);
   ReadResult result;
-  // At most one frame per line, and a frame line has at least 11 bytes with its LF
-  // ("0 1 0 Rx r\n"): one allocation for the frames, bounded by the text size.
-  const auto lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
-  result.frames.reserve(std::min(lines, text.size() / 11 + 1));
+  // At most one frame per line: the lines of the first 64 KiB scaled to the whole text (one
+  // allocation for a log of even line lengths, without a pass over all of it), and never more
+  // than a frame per 11 bytes (the shortest frame line with its LF is "0 1 0 Rx r\n").
+  const std::size_t sample = std::min<std::size_t>(text.size(), 64U << 10U);
+  const auto sample_lines =
+      static_cast<std::size_t>(std::count(text.begin(), text.begin() + sample, '\n')) + 1;
+  const std::uint64_t estimate =
+      sample == 0 ? 0 : static_cast<std::uint64_t>(sample_lines) * text.size() / sample + 16;
+  result.frames.reserve(
+      static_cast<std::size_t>(std::min<std::uint64_t>(estimate, text.size() / 11 + 1)));
   LogFrameView view;
   while (scanner.next(&view)) {
     LogFrame& f = result.frames.emplace_back();

@@ -288,7 +288,7 @@ struct PipelineRun {
   }
 };
 
-enum class PipelineSource { kFrames, kText, kAscText };
+enum class PipelineSource { kFrames, kText, kAscText, kAscScanner };
 
 template <PipelineSource kSource>
 void bm_pipeline(benchmark::State& st) {
@@ -306,6 +306,11 @@ void bm_pipeline(benchmark::State& st) {
       sideslip::canlog::CandumpScanner scanner(d.text, "lap.log");
       sideslip::canlog::LogFrameView f;
       while (scanner.next(&f)) run.feed(f.timed);
+    } else if (kSource == PipelineSource::kAscScanner) {
+      // the ASC text parsed as it streams by, as candump_text above: no frame is stored
+      sideslip::canlog::AscScanner scanner(d.asc, "lap.asc");
+      sideslip::canlog::LogFrameView f;
+      while (scanner.next(&f)) run.feed(f.timed);
     } else {  // what `sideslip estimate --log lap.asc` does: read_asc into records, then feed
       const auto r = sideslip::canlog::read_asc(d.asc, "lap.asc");
       for (const auto& f : r.frames) run.feed(f.timed);
@@ -320,12 +325,13 @@ void bm_pipeline(benchmark::State& st) {
 // Parsing alone, per line of the converted lap: the zero-copy scanner, read_candump into
 // LogFrame records (what `sideslip estimate --log` does after reading the file), and the
 // getline parser the scanner replaced (tests/canlog/reference_candump.hpp).
-enum class ParseKind { kScanner, kReadCandump, kOldGetline, kReadAsc };
+enum class ParseKind { kScanner, kReadCandump, kOldGetline, kReadAsc, kAscScanner };
 
 template <ParseKind kKind>
 void bm_parse_candump(benchmark::State& st) {
   const PipelineData& d = pipeline_data();
-  const std::string& text = kKind == ParseKind::kReadAsc ? d.asc : d.text;
+  const std::string& text =
+      kKind == ParseKind::kReadAsc || kKind == ParseKind::kAscScanner ? d.asc : d.text;
   const auto lines = static_cast<std::int64_t>(std::count(text.begin(), text.end(), '\n'));
   for (auto _ : st) {
     std::uint64_t sum = 0;
@@ -336,6 +342,10 @@ void bm_parse_candump(benchmark::State& st) {
     } else if (kKind == ParseKind::kReadCandump) {
       const auto r = sideslip::canlog::read_candump(std::string_view(d.text), "lap.log");
       sum = r.frames.size();
+    } else if (kKind == ParseKind::kAscScanner) {
+      sideslip::canlog::AscScanner scanner(d.asc, "lap.asc");
+      sideslip::canlog::LogFrameView f;
+      while (scanner.next(&f)) sum += f.timed.frame.id + f.timed.frame.data[0];
     } else if (kKind == ParseKind::kReadAsc) {
       sum = sideslip::canlog::read_asc(d.asc, "lap.asc").frames.size();
     } else {
@@ -450,6 +460,9 @@ void register_all(std::int64_t max_n) {
   benchmark::RegisterBenchmark("pipeline/asc_text_to_estimate/double",
                                bm_pipeline<PipelineSource::kAscText>)
       ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("pipeline/asc_scanner_to_estimate/double",
+                               bm_pipeline<PipelineSource::kAscScanner>)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/candump_scanner/lap", bm_parse_candump<ParseKind::kScanner>)
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/read_candump_records/lap",
@@ -459,6 +472,8 @@ void register_all(std::int64_t max_n) {
                                bm_parse_candump<ParseKind::kOldGetline>)
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/read_asc_records/lap", bm_parse_candump<ParseKind::kReadAsc>)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("parse/asc_scanner/lap", bm_parse_candump<ParseKind::kAscScanner>)
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("decode/generated_codec/lap",
                                bm_decode_input<DecodeKind::kGenerated>)

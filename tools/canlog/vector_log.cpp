@@ -494,86 +494,73 @@ std::string asc_date(std::int64_t us) {
 
 constexpr bool kBigEndian = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
 
-// The words of one (trimmed) line, split as far as a caller asks: has(n) is "the line has at
-// least n words" (the old reader's w.size() >= n over the whole line) and splits only up to the
-// n-th word. No allocation: the longest prefix any caller asks for is a CAN FD line's
-// 10 fields + 64 data bytes.
+// The words of one (trimmed) line: the first kMax of them, split when the line is read, from a
+// bit mask of its separators (' ' and '\t' only) made 8 bytes at a time -- no branch per byte.
+// has(n) is the old reader's w.size() >= n over the whole line (every caller asks for at most
+// a CAN FD line's 10 fields + 64 data bytes), count() the number of words (exact below kMax).
 class AscScanner::Words {
  public:
   static constexpr std::size_t kMax = 80;
 
-  explicit Words(std::string_view s) : p_(s.data()), end_(s.data() + s.size()) {}
+  explicit Words(std::string_view s) { split(s.data(), s.data() + s.size()); }
 
-  bool has(std::size_t n) {
-    while (n_ < n) {
-      if (!split_next()) return false;
-    }
-    return true;
-  }
-  // The number of words split so far: after has(n) returned false, the number on the line.
+  bool has(std::size_t n) const noexcept { return n_ >= n; }
   std::size_t count() const noexcept { return n_; }
   std::string_view operator[](std::size_t i) const noexcept {  // i < count()
     return std::string_view(w_[i].p, w_[i].n);
   }
 
  private:
-  // Separators are ' ' and '\t' only. Eight bytes at a time while they lie inside the line
-  // (no branch per byte), then byte by byte.
   static constexpr std::uint64_t kOnes = 0x0101010101010101ULL;
   static constexpr std::uint64_t kHigh = 0x8080808080808080ULL;
   static constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7FULL;
-  // High bit of each byte of x that is not zero (exact per byte: no carry between bytes).
-  static std::uint64_t nonzero(std::uint64_t x) { return (((x & kLow7) + kLow7) | x) & kHigh; }
-  // High bit of each byte of x that is not a separator.
-  static std::uint64_t not_separator(std::uint64_t x) {
-    return nonzero(x ^ (kOnes * ' ')) & nonzero(x ^ (kOnes * '\t'));
-  }
-  static bool is_separator(char c) { return c == ' ' || c == '\t'; }
-  static std::uint64_t load(const char* p) {
+  // High bit of each byte of x that is zero (exact per byte: no carry between bytes).
+  static std::uint64_t zero_bytes(std::uint64_t x) { return ~(((x & kLow7) + kLow7) | x) & kHigh; }
+  // Bit i set when byte i of the 8 at p is a separator.
+  static std::uint64_t separators8(const char* p) {
     std::uint64_t x = 0;
     std::memcpy(&x, p, sizeof x);
     if constexpr (kBigEndian) x = __builtin_bswap64(x);  // byte 0 in the low bits
-    return x;
-  }
-  static std::size_t first_set_byte(std::uint64_t mask) {
-    return static_cast<std::size_t>(__builtin_ctzll(mask)) / 8U;
+    const std::uint64_t high = zero_bytes(x ^ (kOnes * ' ')) | zero_bytes(x ^ (kOnes * '\t'));
+    // The high bit of byte k (bit 8k+7) to bit 56+k, no two products overlapping.
+    return (high >> 7U) * 0x0102040810204080ULL >> 56U;
   }
 
-  bool split_next() {
-    while (end_ - p_ >= 8) {  // skip separators
-      const std::uint64_t m = not_separator(load(p_));
-      if (m != 0) {
-        p_ += first_set_byte(m);
-        break;
+  void split(const char* b, const char* e) {
+    bool in_word = false;  // the byte before the block is part of a word
+    const char* start = b;
+    for (const char* block = b; block < e; block += 64) {
+      const auto len = static_cast<std::size_t>(std::min<std::ptrdiff_t>(e - block, 64));
+      std::uint64_t sep = 0;
+      std::size_t i = 0;
+      for (; i + 8 <= len; i += 8) sep |= separators8(block + i) << i;
+      for (; i < len; ++i) {
+        if (block[i] == ' ' || block[i] == '\t') sep |= std::uint64_t{1} << i;
       }
-      p_ += 8;
-    }
-    while (p_ != end_ && is_separator(*p_)) ++p_;
-    if (p_ == end_ || n_ == kMax) return false;
-    const char* const b = p_;
-    bool found = false;
-    while (end_ - p_ >= 8) {  // the word: up to the next separator
-      const std::uint64_t m = ~not_separator(load(p_)) & kHigh;
-      if (m != 0) {
-        p_ += first_set_byte(m);
-        found = true;
-        break;
+      if (len < 64) sep |= ~std::uint64_t{0} << len;  // past the end: ends the last word
+      const std::uint64_t word = ~sep;
+      const std::uint64_t prev = (word << 1U) | (in_word ? 1U : 0U);
+      std::uint64_t edges = (word & ~prev) | (sep & prev);  // word starts and word ends, in turn
+      while (edges != 0) {
+        const char* at = block + __builtin_ctzll(edges);
+        edges &= edges - 1;
+        if (!in_word) {
+          start = at;
+          in_word = true;
+        } else {
+          in_word = false;
+          if (n_ == kMax) return;
+          w_[n_++] = Span{start, static_cast<std::size_t>(at - start)};
+        }
       }
-      p_ += 8;
     }
-    if (!found) {
-      while (p_ != end_ && !is_separator(*p_)) ++p_;
-    }
-    w_[n_++] = Span{b, static_cast<std::size_t>(p_ - b)};
-    return true;
+    if (in_word && n_ < kMax) w_[n_++] = Span{start, static_cast<std::size_t>(e - start)};
   }
 
   struct Span {  // trivial, so that the array below is not cleared for every line
     const char* p;
     std::size_t n;
   };
-  const char* p_;
-  const char* end_;
   std::size_t n_{0};
   Span w_[kMax];  // NOLINT(cppcoreguidelines-pro-type-member-init,*-avoid-c-arrays): [0, n_) set
 };
@@ -700,7 +687,7 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
   return true;
 }
 
-void AscScanner::fd_frame(Words& w, LogFrameView* out) {
+void AscScanner::fd_frame(const Words& w, LogFrameView* out) {
   // t CANFD ch dir id [name] brs esi dlc len bytes...
   std::uint64_t channel = 0;
   if (!w.has(9) || !parse_u64(w[2], 10, &channel) || (!is(w[3], "Rx") && !is(w[3], "Tx"))) {

@@ -79,7 +79,7 @@ class AscScanner {
  private:
   class Words;
   bool line(std::string_view s, LogFrameView* out);
-  void fd_frame(Words& w, LogFrameView* out);
+  void fd_frame(const Words& w, LogFrameView* out);
   void parse_id(std::string_view s, hal::CanFrame* frame) const;
   std::uint8_t parse_byte(std::string_view s) const;
   std::string_view interface_for_channel(std::uint64_t channel_1_based);

@@ -196,7 +196,8 @@ PARSE_ROWS = [
 DECODE_ROWS = [
     ("generated codec (`sideslip-dbcgen`, what the ECU runs): decode + to_input",
      "decode/generated_codec/lap"),
-    ("run-time input map (`--inputs`, the same layout): binding lookup + decode_input",
+    ("run-time input map (`--inputs`, the same layout): its `CarLayout` built from the DBC at "
+     "run time, binding lookup + `car_decode_input` (as `CarBusTranscoder` runs it)",
      "decode/input_map_runtime/lap"),
 ]
 # Stack rows: (.ci root key, label, JSON context key of the painted figure).

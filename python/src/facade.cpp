@@ -277,10 +277,8 @@ LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string&
     eo.window = o.window;
     eo.lag = o.lag;
     eo.use_float = o.use_float;
-    host::EcuRunResult r =
-        map ? host::run_ecu_offline(v.file(),
-                                    host::transcode_to_bus_layout(*map, in.frames, v.file()), eo, 0)
-            : host::run_ecu_offline(v.file(), in.frames, eo, 0);
+    host::EcuRunResult r = map ? host::run_ecu_on_car_bus(*map, in.frames, v.file(), eo, 0)
+                               : host::run_ecu_offline(v.file(), in.frames, eo, 0);
     if (o.estimator == "nonlinear" || o.estimator == "adaptive") {
       throw InputError("option --estimator: " + o.estimator +
                        " runs from --dataset only (the ECU application runs fgls)");

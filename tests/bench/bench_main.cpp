@@ -361,9 +361,9 @@ void bm_parse_candump(benchmark::State& st) {
 // Decoding one frame to its estimator input (SI), per frame of the converted lap: the codec
 // dbcgen generates from dbc/sideslip.dbc (what the ECU runs: decode + to_input) against the
 // run-time input map (tests/tools/input_map/sideslip_self.toml, the same layout; what
-// `sideslip estimate --inputs` runs: find the frame's binding, decode_input). Both give the same
-// bits (InputMap.SelfMapDecodesBitExactLikeTheGeneratedCodec); issue 13 asks the run-time path
-// to cost at most 2x the generated one.
+// `sideslip estimate --inputs` runs: its CarLayout, find the frame's binding, car_decode_input).
+// Both give the same bits (InputMap.SelfMapDecodesBitExactLikeTheGeneratedCodec); issue 13 asks the
+// run-time path to cost at most 2x the generated one.
 enum class DecodeKind { kGenerated, kRuntimeMap };
 
 template <DecodeKind kKind>
@@ -395,9 +395,14 @@ void bm_decode_input(benchmark::State& st) {
           }
         });
       } else {
-        for (const h::InputBinding& b : map.bindings) {
+        // As firmware::CarBusTranscoder runs it for `estimate --log --inputs`: the map's
+        // CarLayout (built at run time from the DBC), car_decode_input per mapped input.
+        const sideslip::firmware::CarLayout& layout = map.layout;
+        for (std::size_t i = 0; i < layout.inputs.size(); ++i) {
+          const sideslip::firmware::CarInputBinding& b = layout.inputs[i];
           if (f.id != b.message_id || f.extended != b.extended) continue;
-          if (h::decode_input(b, f, kRatio, &si)) {
+          if (sideslip::firmware::car_decode_input(b, static_cast<sideslip::firmware::CarInput>(i),
+                                                   f, kRatio, &si)) {
             sum += si;
             ++used;
           }

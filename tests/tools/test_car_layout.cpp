@@ -105,18 +105,12 @@ struct Transmitted {
   firmware::EcuCounters counters{};
 };
 
-// What `sideslip estimate --log --inputs` transmits (cmd_estimate: run_ecu_offline over the
-// transcoded frames, output frames given the map's output ID).
+// What `sideslip estimate --log --inputs` transmits (cmd_estimate: run_ecu_on_car_bus).
 Transmitted host_run(const InputMap& map, const VehicleFile& v,
                      const std::vector<canlog::LogFrame>& car) {
-  const EcuRunResult r = run_ecu_offline(v, transcode_to_bus_layout(map, car, v), {});
+  const EcuRunResult r = run_ecu_on_car_bus(map, car, v, {}, 0);
   Transmitted t;
-  for (const canlog::LogFrame& f : r.output_frames) {
-    hal::CanFrame o = f.timed.frame;
-    o.id = map.layout.output_id;
-    o.extended = map.layout.output_extended;
-    t.frames.push_back(o);
-  }
+  for (const canlog::LogFrame& f : r.output_frames) t.frames.push_back(f.timed.frame);
   t.counters = r.counters;
   return t;
 }

@@ -665,6 +665,17 @@ std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
   return out;
 }
 
+EcuRunResult run_ecu_on_car_bus(const InputMap& map, const std::vector<canlog::LogFrame>& frames,
+                                const VehicleFile& v, const EcuRunOptions& o,
+                                std::size_t transmit_lag) {
+  EcuRunResult r = run_ecu_offline(v, transcode_to_bus_layout(map, frames, v), o, transmit_lag);
+  for (canlog::LogFrame& f : r.output_frames) {
+    f.timed.frame.id = map.layout.output_id;
+    f.timed.frame.extended = map.layout.output_extended;
+  }
+  return r;
+}
+
 namespace {
 
 // Order of the inputs inside one car frame: the yaw rate last.

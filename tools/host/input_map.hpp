@@ -126,6 +126,12 @@ std::vector<canlog::LogFrame> transcode_to_bus_layout(const InputMap& map,
                                                       const std::vector<canlog::LogFrame>& frames,
                                                       const VehicleFile& v);
 
+// estimate --log --inputs: transcode_to_bus_layout, run_ecu_offline, and the output frames given
+// the map's [output] ID, as firmware::CarBusEcu sends them on the car's bus.
+EcuRunResult run_ecu_on_car_bus(const InputMap& map, const std::vector<canlog::LogFrame>& frames,
+                                const VehicleFile& v, const EcuRunOptions& o,
+                                std::size_t transmit_lag);
+
 struct MappedConvertResult {
   std::vector<canlog::LogFrame> frames;
   std::size_t saturated_values{0};  // values clamped to the car DBC's range or field

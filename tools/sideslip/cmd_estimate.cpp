@@ -76,16 +76,8 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   opt.lag = a.lag;
   opt.use_float = a.use_float;
   host::EcuRunResult r =
-      map ? host::run_ecu_offline(vehicle, host::transcode_to_bus_layout(*map, in.frames, vehicle),
-                                  opt, a.transmit_lag)
+      map ? host::run_ecu_on_car_bus(*map, in.frames, vehicle, opt, a.transmit_lag)
           : host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
-  if (map) {
-    // The map's [output] ID (default 0x3E0), as firmware::CarBusEcu sends it on the car's bus.
-    for (canlog::LogFrame& f : r.output_frames) {
-      f.timed.frame.id = map->layout.output_id;
-      f.timed.frame.extended = map->layout.output_extended;
-    }
-  }
   if (a.estimator == "nonlinear" || a.estimator == "adaptive") {
     throw host::InputError("option --estimator: " + a.estimator +
                            " runs from --dataset only (the ECU application runs fgls)");

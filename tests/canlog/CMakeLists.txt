@@ -105,23 +105,23 @@ add_test(NAME canlog.fuzz_vector_log_corpus_replay
 # The Stanford lap through Vector ASC: converted to candump, rewritten as ASC by sideslip and by
 # python-can's ASCWriter; `sideslip estimate --log` on each ASC gives the candump run's CSV byte
 # for byte (ASC keeps the absolute time base in its "Begin Triggerblock" date).
-if(EXISTS "${SIDESLIP_STANFORD_DIR}/t.txt")
-  add_test(NAME canlog.stanford_lap_via_asc_identical
-           COMMAND sh -c "set -e; S=\"$1\"; D=\"$2\"; V=\"$3\"; B=\"$4\"; P=\"$5\"; W=\"$6\"
+# Registered whether or not the lap is there: without it the test fails and says so (the data
+# is required, never a silent skip).
+add_test(NAME canlog.stanford_lap_via_asc_identical
+         COMMAND sh -c "set -e; S=\"$1\"; D=\"$2\"; V=\"$3\"; B=\"$4\"; P=\"$5\"; W=\"$6\"
 mkdir -p \"$W\"; cd \"$W\"
 \"$S\" convert --dataset \"$D\" --dbc \"$B\" --vehicle \"$V\" --output lap.log
 \"$S\" log lap.log --to asc -o lap.asc
 \"$P\" -c 'import can
 with can.ASCWriter(\"lap_pycan.asc\") as w:
-    [w.on_message_received(m) for m in can.CanutilsLogReader(\"lap.log\")]'
+  [w.on_message_received(m) for m in can.CanutilsLogReader(\"lap.log\")]'
 for f in lap.log lap.asc lap_pycan.asc; do \"$S\" estimate --log $f --dbc \"$B\" --vehicle \"$V\" --truth \"$D\" --output $f.csv | tail -1; done
 cmp lap.log.csv lap.asc.csv; cmp lap.log.csv lap_pycan.asc.csv; echo identical" sh
-                   $<TARGET_FILE:sideslip> ${SIDESLIP_STANFORD_DIR}
-                   ${PROJECT_SOURCE_DIR}/vehicles/ferrari_250lm.toml
-                   ${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc ${SIDESLIP_SYSTEM_PYTHON3}
-                   ${CMAKE_CURRENT_BINARY_DIR}/stanford_asc)
-  set_tests_properties(canlog.stanford_lap_via_asc_identical PROPERTIES TIMEOUT 1200)
-endif()
+                 $<TARGET_FILE:sideslip> ${SIDESLIP_STANFORD_DIR}
+                 ${PROJECT_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+                 ${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc ${SIDESLIP_SYSTEM_PYTHON3}
+                 ${CMAKE_CURRENT_BINARY_DIR}/stanford_asc)
+set_tests_properties(canlog.stanford_lap_via_asc_identical PROPERTIES TIMEOUT 1200)
 
 # Vector ASC: the zero-copy AscScanner against the reader it replaced (reference_asc.hpp).
 find_package(fmt REQUIRED)

@@ -150,44 +150,44 @@ add_test(NAME cli.input_map_vw_mqb_layout_matches_text_drive
 #   (same grid) 0.0014 m/s x 0.002348 = 0.0002 deg. Sum 0.0182 deg, doubled: 0.037 deg.
 # Also: python-can's ASC and BLF copies give the same CSV, and (VW) profile-2 faults injected
 # into ESP_02 (0x101) are rejected and counted.
-if(EXISTS "${SIDESLIP_STANFORD_DIR}/t.txt")
-  add_test(NAME cli.input_map_hyundai_stanford_lap_flags_clipped_and_matches_text
-    COMMAND ${CMAKE_COMMAND}
-      -DSIDESLIP=$<TARGET_FILE:sideslip>
-      -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
-      -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/stanford_layout_check.py
-      -DDATASET=${SIDESLIP_STANFORD_DIR}
-      -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
-      -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.dbc
-      -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.toml
-      -DLAYOUT=hyundai_kia_generic
-      -DAY_SIGNAL=LAT_ACCEL
-      -DAY_SI_PER_UNIT=1
-      -DBOUND_DEG=0.013
-      -DHOLD_SAMPLES=2
-      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/stanford_hyundai
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_stanford.cmake)
-  add_test(NAME cli.input_map_vw_mqb_stanford_lap_flags_clipped_matches_text_counts_e2e
-    COMMAND ${CMAKE_COMMAND}
-      -DSIDESLIP=$<TARGET_FILE:sideslip>
-      -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
-      -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/stanford_layout_check.py
-      -DDATASET=${SIDESLIP_STANFORD_DIR}
-      -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
-      -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.dbc
-      -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.toml
-      -DLAYOUT=vw_mqb
-      -DAY_SIGNAL=ESP_Querbeschleunigung
-      -DAY_SI_PER_UNIT=9.80665
-      -DBOUND_DEG=0.037
-      -DHOLD_SAMPLES=2
-      -DE2E_ID=101
-      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/stanford_vw_mqb
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_stanford.cmake)
-  set_tests_properties(cli.input_map_hyundai_stanford_lap_flags_clipped_and_matches_text
-    cli.input_map_vw_mqb_stanford_lap_flags_clipped_matches_text_counts_e2e
-    PROPERTIES LABELS tools TIMEOUT 300)
-endif()
+# Registered whether or not the lap is there: without it the test fails and says so (the data
+# is required, never a silent skip).
+add_test(NAME cli.input_map_hyundai_stanford_lap_flags_clipped_and_matches_text
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/stanford_layout_check.py
+    -DDATASET=${SIDESLIP_STANFORD_DIR}
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+    -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.dbc
+    -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/hyundai_kia_generic.toml
+    -DLAYOUT=hyundai_kia_generic
+    -DAY_SIGNAL=LAT_ACCEL
+    -DAY_SI_PER_UNIT=1
+    -DBOUND_DEG=0.013
+    -DHOLD_SAMPLES=2
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/stanford_hyundai
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_stanford.cmake)
+add_test(NAME cli.input_map_vw_mqb_stanford_lap_flags_clipped_matches_text_counts_e2e
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/stanford_layout_check.py
+    -DDATASET=${SIDESLIP_STANFORD_DIR}
+    -DVEHICLE=${CMAKE_SOURCE_DIR}/vehicles/ferrari_250lm.toml
+    -DDBC=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.dbc
+    -DMAP=${CMAKE_SOURCE_DIR}/vehicles/can/vw_mqb.toml
+    -DLAYOUT=vw_mqb
+    -DAY_SIGNAL=ESP_Querbeschleunigung
+    -DAY_SI_PER_UNIT=9.80665
+    -DBOUND_DEG=0.037
+    -DHOLD_SAMPLES=2
+    -DE2E_ID=101
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/stanford_vw_mqb
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_input_map_stanford.cmake)
+set_tests_properties(cli.input_map_hyundai_stanford_lap_flags_clipped_and_matches_text
+  cli.input_map_vw_mqb_stanford_lap_flags_clipped_matches_text_counts_e2e
+  PROPERTIES LABELS tools TIMEOUT 300)
 add_test(NAME cli.input_map_bad_input_names_map_line_and_dbc
   COMMAND ${CMAKE_COMMAND}
     -DSIDESLIP=$<TARGET_FILE:sideslip>

@@ -3,15 +3,7 @@
 # drive's (estimate --dataset) within BOUND_DEG, derived in tests/tools/CMakeLists.txt. With
 # SELF_MAP, also dbc/sideslip.dbc through its own signals against the generated codec's path.
 file(REMOVE_RECURSE "${WORK}")
-function(run what)
-  execute_process(COMMAND "${SIDESLIP}" ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
-                  ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "${what} failed (${rc}): ${err}")
-  endif()
-  message(STATUS "${what}: ${out}")
-  set(last_out "${out}" PARENT_SCOPE)
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/cli_run.cmake")
 # A float check in Python (CMake has integer math only): fails with `why` unless the code exits 0.
 function(check why code)
   execute_process(COMMAND "${PYTHON}" -c "import sys\n${code}" ${ARGN} RESULT_VARIABLE rc

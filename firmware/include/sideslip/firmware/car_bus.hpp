@@ -97,30 +97,33 @@ struct CarLayout {
 // The outcome of a car frame's own protection (checked before its inputs are used).
 enum class CarE2eCheck : std::uint8_t { kOk, kBadCrc, kBadLength };
 
-SIDESLIP_CODEC_INLINE constexpr bool is_car_message(const CarInputBinding& b, const hal::CanFrame& f) {
+SIDESLIP_CODEC_INLINE constexpr bool is_car_message(const CarInputBinding& b,
+                                                    const hal::CanFrame& f) {
   return f.id == b.message_id && f.extended == b.extended && !f.remote && !f.error;
 }
 
 // Inlined like the codec (SIDESLIP_CODEC_INLINE): out of line, the calls cost as much as the
 // decoding on the host's run-time path (decode/input_map_runtime in tests/bench).
 // The raw integer of a qualifier, sign or counter signal; false when it does not fit the frame.
-SIDESLIP_CODEC_INLINE constexpr bool car_raw_integer(const hal::SignalDescriptor& s, const hal::CanFrame& f,
-                               std::int64_t* value) {
+SIDESLIP_CODEC_INLINE constexpr bool car_raw_integer(const hal::SignalDescriptor& s,
+                                                     const hal::CanFrame& f, std::int64_t* value) {
   return hal::decode_integer(s, f.data, static_cast<std::size_t>(f.len), value) !=
          hal::SignalStatus::kLayoutError;
 }
 
 // The physical value of one signal (the DBC's scaling); false when the field does not fit the
 // frame, or the raw value is the invalid one or outside the DBC range.
-SIDESLIP_CODEC_INLINE constexpr bool car_physical(const hal::SignalDescriptor& s, const hal::CanFrame& f, double* v) {
+SIDESLIP_CODEC_INLINE constexpr bool car_physical(const hal::SignalDescriptor& s,
+                                                  const hal::CanFrame& f, double* v) {
   return hal::decode_signal(s, f.data, static_cast<std::size_t>(f.len), v) ==
          hal::SignalStatus::kOk;
 }
 
 // The binding's estimator input in SI (road-wheel angle for steering). False when the frame is
 // not the binding's message or its value must not be used (qualifier, range, layout).
-SIDESLIP_CODEC_INLINE constexpr bool car_decode_input(const CarInputBinding& b, CarInput input, const hal::CanFrame& f,
-                                double steering_ratio, double* si) {
+SIDESLIP_CODEC_INLINE constexpr bool car_decode_input(const CarInputBinding& b, CarInput input,
+                                                      const hal::CanFrame& f, double steering_ratio,
+                                                      double* si) {
   if (!is_car_message(b, f) || static_cast<std::size_t>(f.len) < b.dlc) return false;
   std::int64_t raw = 0;
   if (b.has_valid && (!car_raw_integer(b.valid, f, &raw) || raw != b.valid_value)) return false;

@@ -12,6 +12,14 @@ target_include_directories(ecu_replay PRIVATE ${PROJECT_SOURCE_DIR}/firmware/bar
                                               ${SIDESLIP_REPLAY_DIR})
 target_link_libraries(ecu_replay PRIVATE sideslip_firmware sideslip_core_strict
                                          sideslip_dbc_generated)
+# On a car's own bus (SIDESLIP_CAR_DBC / SIDESLIP_CAR_INPUT_MAP) the replay data are the lap in
+# that layout (cmake/CrossReplay.cmake): the replay loop then runs it through the car layout.
+if(SIDESLIP_CAR_INPUT_MAP)
+  if(NOT TARGET sideslip_car_layout)
+    sideslip_car_layout(sideslip_car_layout "${SIDESLIP_CAR_DBC}" "${SIDESLIP_CAR_INPUT_MAP}")
+  endif()
+  target_link_libraries(ecu_replay PRIVATE sideslip_car_layout)
+endif()
 target_compile_options(ecu_replay PRIVATE -fno-exceptions -fno-rtti)
 sideslip_project_options(ecu_replay)
 set_source_files_properties(ecu_replay_main.cpp PROPERTIES OBJECT_DEPENDS

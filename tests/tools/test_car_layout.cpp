@@ -200,6 +200,7 @@ TEST_F(CarLayoutLap, WithE2eFaultsBothRejectAndCountTheSame) {
   const Transmitted host = host_run(*map_, v_, car_);
   const Transmitted fw = firmware_run(v_, car_);
   EXPECT_GT(host.counters.rejected_crc, 0U);
+  EXPECT_GT(host.counters.rejected_counter_repeated, 0U);
   expect_same(host, fw);
 }
 

@@ -263,6 +263,40 @@ TEST(InputMap, TranscodingKeepsValuesAndMarksUnusableOnesInvalid) {
   EXPECT_TRUE(transcode_to_bus_layout(map, {lf}, v).empty());
 }
 
+// A value the car's layout carries but dbc/sideslip.dbc's signal cannot (a 790 deg hand-wheel
+// angle: SteeringAngle spans +-780 deg) goes to the ECU as unusable, not clamped into a good one.
+TEST(InputMap, TranscodingMarksValuesBeyondTheEcuLayoutUnusable) {
+  const VehicleFile v = load_vehicle_file(kVehicle);
+  const InputMap map = load_input_map(kCarMap, kCarDbc);
+  const InputBinding& b = map.binding(MappedInput::kSteeringAngle);
+  auto frame_with = [&](double hand_wheel_deg) {
+    canlog::LogFrame lf;
+    lf.timed.timestamp_us = 3000;
+    hal::CanFrame& f = lf.timed.frame;
+    f.id = b.message_id;
+    f.len = static_cast<std::uint8_t>(b.dlc);
+    EXPECT_EQ(hal::encode_signal(b.values.front().descriptor, hand_wheel_deg,
+                                 hal::SignalStatus::kOk, f.data, f.len),
+              hal::SignalStatus::kOk);
+    return lf;
+  };
+  for (const double deg : {779.0, 790.0}) {
+    const std::vector<canlog::LogFrame> out = transcode_to_bus_layout(map, {frame_with(deg)}, v);
+    ASSERT_EQ(out.size(), 1U);
+    bus::SasSteeringAngle::Values<double> sas;
+    bus::SasSteeringAngle::decode(out[0].timed.frame, &sas);
+    double si = 0.0;
+    EXPECT_EQ(bus::SasSteeringAngle::to_input(sas, v.estimator.vehicle.steering_ratio, &si),
+              deg < 780.0)
+        << deg << " deg";
+    if (deg < 780.0) {
+      EXPECT_NEAR(sas.steering_angle_deg, deg, 0.051);
+    } else {
+      EXPECT_EQ(sas.steering_angle_status, hal::SignalStatus::kInvalid);
+    }
+  }
+}
+
 TEST(InputMap, UnitsAreCaseInsensitiveAndMustFitTheQuantity) {
   const auto dir = std::filesystem::temp_directory_path() / "sideslip_map_units";
   std::filesystem::create_directories(dir);
@@ -444,6 +478,34 @@ TEST(InputMapE2e, Profile1CountersWrapAtFourteenAndFaultsAreCounted) {
   const EcuRunResult faulty = run_ecu_offline(v, transcode_to_bus_layout(map, frames, v), {});
   // ESP_02 carries two inputs: each fault reaches two of the ECU's receivers.
   EXPECT_EQ(faulty.counters.rejected_crc, 2 * faults);
+  // The unwrapped counter still shows repeats and lost frames across the 14 -> 0 wrap: ESP_02's
+  // frames with counter 13 and 14 of one round dropped (a jump of 3 to the next 0), and later one
+  // frame sent twice.
+  std::vector<canlog::LogFrame> lossy;
+  std::size_t round_seen = 0;
+  bool dropped = false;
+  bool repeated = false;
+  for (const canlog::LogFrame& lf : convert_to_mapped_frames(sweep_drive(3000), v, map).frames) {
+    const hal::CanFrame& f = lf.timed.frame;
+    if (f.id == 0x101) {
+      const unsigned c = f.data[1] & 0x0FU;
+      if (c == 0) ++round_seen;
+      if (round_seen == 20 && (c == 13 || c == 14)) {
+        dropped = true;
+        continue;
+      }
+      if (round_seen == 40 && c == 5 && !repeated) {
+        lossy.push_back(lf);
+        repeated = true;
+      }
+    }
+    lossy.push_back(lf);
+  }
+  ASSERT_TRUE(dropped && repeated);
+  const EcuRunResult lost = run_ecu_offline(v, transcode_to_bus_layout(map, lossy, v), {});
+  EXPECT_EQ(lost.counters.rejected_counter_jump, 2U);
+  EXPECT_EQ(lost.counters.rejected_counter_repeated, 2U);
+  EXPECT_EQ(lost.counters.rejected_crc, 0U);
 }
 
 TEST(InputMapE2e, BadProfilesNameTheMapLineAndTheDbc) {

@@ -43,9 +43,19 @@ if(TARGET sideslip-ecu AND TARGET sideslip)
   target_link_libraries(sideslip-ecu-vw-mqb PRIVATE sideslip_host sideslip_hal_linux CLI11::CLI11
                         sideslip_car_layout_vcan_vw_mqb)
   sideslip_project_options(sideslip-ecu-vw-mqb)
+  # The dbc/sideslip.dbc scenarios need the ECU on that layout: sideslip-ecu, unless this build
+  # gave it a car layout (SIDESLIP_CAR_INPUT_MAP); then a plain build of the same program.
+  set(_own_ecu sideslip-ecu)
+  if(SIDESLIP_CAR_INPUT_MAP)
+    add_executable(sideslip-ecu-own-layout ${CMAKE_SOURCE_DIR}/tools/ecu/sideslip_ecu.cpp)
+    target_link_libraries(sideslip-ecu-own-layout PRIVATE sideslip_host sideslip_hal_linux
+                          CLI11::CLI11)
+    sideslip_project_options(sideslip-ecu-own-layout)
+    set(_own_ecu sideslip-ecu-own-layout)
+  endif()
   add_test(NAME vcan_replay_stanford
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/replay_through_vcan.sh" "${CMAKE_SOURCE_DIR}"
-            "$<TARGET_FILE:sideslip>" "$<TARGET_FILE:sideslip-ecu>"
+            "$<TARGET_FILE:sideslip>" "$<TARGET_FILE:${_own_ecu}>"
             "${CMAKE_CURRENT_BINARY_DIR}/replay" "${SIDESLIP_STANFORD_DIR}"
             "$<TARGET_FILE:sideslip-ecu-vw-mqb>")
   set_tests_properties(vcan_replay_stanford PROPERTIES LABELS vcan TIMEOUT 1200

@@ -618,6 +618,15 @@ InputMap load_input_map(const std::string& map_path, const std::string& dbc_path
                                  firmware::kCarMaxE2eMessages, dbc_path));
   }
   if (const toml::table* out = root["output"].as_table()) resolve_output(r, *out, &map);
+  // The default 0x3E0 too: the estimate must not go out with the ID of a mapped input message.
+  for (const InputBinding& b : map.bindings) {
+    if (b.message_id == map.output_id && b.extended == map.output_extended) {
+      throw InputError(
+          fmt::format("{}:0: the estimate's ID {:#x} is the mapped input message "
+                      "'{}' (DBC {}); move it with [output] id = ...",
+                      map_path, map.output_id, b.message_name, dbc_path));
+    }
+  }
   for (std::size_t i = 0; i < kMappedInputCount; ++i) map.layout.inputs[i] = map.bindings[i].car;
   for (const E2eBinding& e : map.e2e) map.layout.e2e[map.layout.e2e_count++] = e.car;
   map.layout.output_id = map.output_id;

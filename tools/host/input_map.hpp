@@ -28,7 +28,7 @@ constexpr std::size_t kMappedInputCount = firmware::kCarInputCount;
 
 enum class SteeringPosition : std::uint8_t { kHandWheel, kRoadWheel };
 
-// One DBC signal as the run-time codec uses it (the descriptor's name points into `name`).
+// One DBC signal as the run-time codec uses it (the descriptor itself is unnamed: "").
 struct MappedSignal {
   std::string name;
   hal::SignalDescriptor descriptor{};

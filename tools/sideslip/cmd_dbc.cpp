@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -31,8 +32,9 @@ void register_dbc_command(CLI::App& app) {
   auto inputs = std::make_shared<std::string>();
   auto emit = std::make_shared<std::string>();
   auto name = std::make_shared<std::string>();
-  cmd->add_option("--inputs", *inputs,
-                  "Input map onto this DBC's signals (docs/input-map.md); with --emit-car-layout");
+  CLI::Option* inputs_opt = cmd->add_option(
+      "--inputs", *inputs,
+      "Input map onto this DBC's signals (docs/input-map.md); with --emit-car-layout");
   cmd->add_option("--emit-car-layout", *emit,
                   "Write the map's firmware car layout header (sideslip/car/car_layout.hpp) here "
                   "instead of printing the DBC; needs --inputs")
@@ -43,12 +45,27 @@ void register_dbc_command(CLI::App& app) {
                   "kLayoutName of the emitted header (default: the map's file name without "
                   ".toml)")
       ->needs("--emit-car-layout");
+  inputs_opt->needs("--emit-car-layout");
   cmd->callback([file, json, dump, inputs, emit, name]() {
     if (!emit->empty()) {
       const host::InputMap map = host::load_input_map(*inputs, *file);
       const std::string layout_name =
           name->empty() ? std::filesystem::path(*inputs).stem().string() : *name;
+      // kLayoutName is a C++ string literal in the header.
+      if (layout_name.empty() ||
+          layout_name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                        "0123456789_-.") != std::string::npos) {
+        throw host::InputError("option --layout-name: '" + layout_name +
+                               "' must be letters, digits, '_', '-' or '.'");
+      }
       const std::string text = host::car_layout_header(map, layout_name);
+      {
+        // Unchanged content is not rewritten: a relinked CLI does not recompile the firmware.
+        std::ifstream old(*emit, std::ios::binary);
+        const std::string current((std::istreambuf_iterator<char>(old)),
+                                  std::istreambuf_iterator<char>());
+        if (old && current == text) return;
+      }
       // Written beside the target, then renamed: a build never sees half a header.
       const std::string tmp = *emit + ".tmp";
       {
@@ -57,6 +74,7 @@ void register_dbc_command(CLI::App& app) {
         if (!out.flush()) throw host::InputError(tmp + ":0: cannot write the car layout header");
       }
       if (std::rename(tmp.c_str(), emit->c_str()) != 0) {
+        std::remove(tmp.c_str());
         throw host::InputError(*emit + ":0: cannot rename the written header into place");
       }
       return;

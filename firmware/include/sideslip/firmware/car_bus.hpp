@@ -186,7 +186,9 @@ constexpr CarE2eCheck car_check_e2e(const CarE2eBinding& e, const hal::CanFrame&
 // Writes counter and CRC into a frame whose signals are already encoded (the sender side, used by
 // `sideslip convert` and the tests). Profile 1 takes the counter mod 15.
 constexpr void car_protect_e2e(const CarE2eBinding& e, std::uint32_t counter, hal::CanFrame* f) {
-  if (e.profile == CarE2eProfile::kNone) return;
+  // Only a frame of the message's length: the CRC offsets below are inside it (load_input_map
+  // and the generated layout check the layout against the DLC).
+  if (e.profile == CarE2eProfile::kNone || f->len != e.dlc) return;
   const std::size_t len = f->len;
   const std::uint8_t bits = e.counter.layout.length;
   const std::uint64_t mask = bits >= 32U ? 0xFFFFFFFFU : (std::uint64_t{1} << bits) - 1U;
@@ -267,7 +269,17 @@ class CarBusTranscoder {
     return s.out;
   }
 
-  // usable false: the value goes out as the signal's invalid value (the ECU rejects it).
+  // True when `value` (bus units) fits the dbc/sideslip.dbc signal d without clamping: a car
+  // layout may span more (VW's hand-wheel angle to 800 deg, wheel speeds to 655 km/h) and a
+  // clamped value must not reach the ECU as a good one.
+  static bool fits(const hal::SignalDescriptor& d, double value) {
+    std::uint8_t scratch[hal::kCanFdMaxPayload] = {};
+    return hal::encode_signal(d, value, hal::SignalStatus::kOk, scratch, sizeof scratch) ==
+           hal::SignalStatus::kOk;
+  }
+
+  // usable false: the value goes out as the signal's invalid value (the ECU rejects it), also
+  // when dbc/sideslip.dbc's signal cannot carry it.
   hal::CanFrame write(CarInput input, double si, bool usable, bool have_counter,
                       std::uint8_t car_counter, bool corrupt) {
     hal::CanFrame f;
@@ -275,12 +287,12 @@ class CarBusTranscoder {
     const std::uint8_t counter = have_counter ? car_counter : next;
     next = static_cast<std::uint8_t>((counter + 1U) & hal::kE2eCounterMask);
     std::uint16_t data_id = 0;
-    const hal::SignalStatus request = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
     switch (input) {
       case CarInput::kYawRate: {
         bus::EscYawRate::Values<double> v;
         v.yaw_rate_degps = hal::radps_to_degps(si);
-        v.yaw_rate_status = request;
+        usable = usable && fits(bus::EscYawRate::kYawRate, v.yaw_rate_degps);
+        v.yaw_rate_status = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
         bus::EscYawRate::encode(v, &f);
         data_id = static_cast<std::uint16_t>(bus::EscYawRate::kE2eDataId);
         break;
@@ -288,7 +300,8 @@ class CarBusTranscoder {
       case CarInput::kLateralAccel: {
         bus::EscLateralAccel::Values<double> v;
         v.lateral_accel_mps2 = si;
-        v.lateral_accel_status = request;
+        usable = usable && fits(bus::EscLateralAccel::kLateralAccel, si);
+        v.lateral_accel_status = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
         v.longitudinal_accel_status = hal::SignalStatus::kInvalid;  // not an estimator input
         bus::EscLateralAccel::encode(v, &f);
         data_id = static_cast<std::uint16_t>(bus::EscLateralAccel::kE2eDataId);
@@ -299,8 +312,9 @@ class CarBusTranscoder {
         // The bus carries the hand-wheel angle; the ECU divides by the steering ratio again.
         const double swa_deg = hal::rad_to_deg(si * ratio_);
         const double change = swa_deg - prev_swa_deg_;
+        usable = usable && fits(bus::SasSteeringAngle::kSteeringAngle, swa_deg);
         v.steering_angle_deg = swa_deg;
-        v.steering_angle_status = request;
+        v.steering_angle_status = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
         v.steering_angle_calibrated = true;
         v.steering_angle_speed_degps = usable ? (change < 0.0 ? -change : change) / dt_ : 0.0;
         if (usable) prev_swa_deg_ = swa_deg;
@@ -311,8 +325,9 @@ class CarBusTranscoder {
       case CarInput::kSpeed: {
         bus::EscVehicleSpeed::Values<double> v;
         v.vehicle_speed_kph = hal::mps_to_kph(si);
-        v.vehicle_direction = si > 0.0 ? 1U : 0U;
-        v.vehicle_speed_status = request;
+        v.vehicle_direction = si > 0.0 ? 1U : 0U;  // a negative speed does not fit: unusable
+        usable = usable && fits(bus::EscVehicleSpeed::kVehicleSpeed, v.vehicle_speed_kph);
+        v.vehicle_speed_status = usable ? hal::SignalStatus::kOk : hal::SignalStatus::kInvalid;
         bus::EscVehicleSpeed::encode(v, &f);
         data_id = static_cast<std::uint16_t>(bus::EscVehicleSpeed::kE2eDataId);
         break;

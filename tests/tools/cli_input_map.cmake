@@ -39,13 +39,6 @@ string(JSON car_rmse GET "${car_json}" beta_rmse_deg whole)
 check("beta RMSE through ${LAYOUT} differs from the text drive's beyond the bound"
   "a, b, bound = map(float, sys.argv[1:]); d = abs(a - b); print(f'beta RMSE text {a:.6f} deg, ${LAYOUT} {b:.6f} deg, |difference| {d:.6f} deg, bound {bound} deg'); sys.exit(0 if d <= bound else 1)"
   "${text_rmse}" "${car_rmse}" "${BOUND_DEG}")
-function(same_file a b why)
-  file(SHA256 "${a}" ha)
-  file(SHA256 "${b}" hb)
-  if(NOT ha STREQUAL hb)
-    message(FATAL_ERROR "${why}")
-  endif()
-endfunction()
 # The same log rewritten as Vector ASC (read_log chooses by content) gives the same CSV.
 run(asc log "${WORK}/car.log" --to asc -o "${WORK}/car.asc")
 run(car_asc estimate --log "${WORK}/car.asc" --dbc "${DBC}" --inputs "${MAP}"

@@ -148,6 +148,14 @@ const std::vector<std::string>& corner_lines() {
       "\r0.5 1 100 Rx d 1 01",
       "0.5 1 100\rRx d 1 01",
       "0.6 1 100 Rx d 2 01\r02",
+      // The one-pass path for classic frames: runs of blanks longer than its 8-byte steps, blanks
+      // past the line's end (trimmed), a DLC with its bytes missing behind trailing blanks.
+      "0.61 1 100                    Rx   d 2 01 02",
+      "0.62 1 100 Rx d 0                   ",
+      "0.63 1 100 Rx d 2 01\t \t 02",
+      "0.64 1 1A0 Rx d 1                   ",
+      "0.65 1 1A0 Rx d 2 01                   ",
+      "0.66 1 1A0x Rx d 8 01 02 03 04 05 06 07 08 09",
       "Begin Triggerblock Mon Jan 01 11:59:59 am 2024",
       "Begin Triggerblock Mon Jan 01 12:00:00.5 pm 2024",
       "Begin Triggerblock garbage",

@@ -510,7 +510,6 @@ class AscScanner::Words {
     return std::string_view(w_[i].p, w_[i].n);
   }
 
- private:
   static constexpr std::uint64_t kOnes = 0x0101010101010101ULL;
   static constexpr std::uint64_t kHigh = 0x8080808080808080ULL;
   static constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7FULL;
@@ -526,6 +525,7 @@ class AscScanner::Words {
     return (high >> 7U) * 0x0102040810204080ULL >> 56U;
   }
 
+ private:
   void split(const char* b, const char* e) {
     bool in_word = false;  // the byte before the block is part of a word
     const char* start = b;
@@ -635,18 +635,11 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
     }
     return false;
   }
+  if (c0 >= '0' && c0 <= '9' && classic_frame(s, out)) return true;
   Words w(s);
   std::int64_t t_us = 0;
   if (!w.has(3) || !parse_seconds_us(w[0], &t_us)) return false;  // header/statistics lines
-  // Two's-complement sums (the times are at most 1e18 each; a log of absurd relative times
-  // wraps instead of overflowing a signed integer).
-  if (relative_) {
-    last_us_ = static_cast<std::int64_t>(static_cast<std::uint64_t>(last_us_) +
-                                         static_cast<std::uint64_t>(t_us));
-    t_us = last_us_;
-  }
-  t_us = static_cast<std::int64_t>(static_cast<std::uint64_t>(t_us) +
-                                   static_cast<std::uint64_t>(base_us_));
+  t_us = absolute_us(t_us);
   if (is(w[1], "CANFD")) {
     *out = LogFrameView{};
     out->timed.timestamp_us = t_us;
@@ -683,6 +676,117 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
   } else {
     fail(fmt::format("expected 'd' or 'r' after the direction, got '{}'", w[4]));
   }
+  have_frames_ = true;
+  return true;
+}
+
+std::int64_t AscScanner::absolute_us(std::int64_t t_us) {
+  // Two's-complement sums (the times are at most 1e18 each; a log of absurd relative times
+  // wraps instead of overflowing a signed integer).
+  if (relative_) {
+    last_us_ = static_cast<std::int64_t>(static_cast<std::uint64_t>(last_us_) +
+                                         static_cast<std::uint64_t>(t_us));
+    t_us = last_us_;
+  }
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(t_us) +
+                                   static_cast<std::uint64_t>(base_us_));
+}
+
+// The line every logger writes most, "<s>.<frac> <channel> <hex id>[x] Rx|Tx d <dlc 0..8>
+// <dlc two-digit hex bytes> [anything]", read in one pass without splitting the line into words
+// (the split costs more than the rest of the pipeline's parsing). Anything else -- another base,
+// a remote or CAN FD frame, a DLC above 8, an odd token, an ID out of range -- returns false
+// without touching the scanner's state, and the general path below reads the line (and names
+// its error). tests/canlog/asc_agreement_test.cpp holds both paths to the reference reader.
+bool AscScanner::classic_frame(std::string_view s, LogFrameView* out) {
+  if (base_ != 16) return false;
+  const char* p = s.data();
+  const char* const e = p + s.size();
+  const auto sep = [&e](const char* q) { return q < e && (*q == ' ' || *q == '\t'); };
+  // One or more separators, else nullptr; 8 bytes at a time (the ID column is space-padded)
+  // while they lie inside the text: bytes past the line's end are its trimmed blanks and the LF,
+  // and the result is clamped to the line.
+  const char* const limit = text_.data() + text_.size();
+  const auto skip = [&](const char* q) -> const char* {
+    if (!sep(q)) return nullptr;
+    ++q;
+    if (!sep(q)) return q;  // the usual single blank (between data bytes)
+    for (; q + 8 <= limit; q += 8) {
+      const std::uint64_t non_separators = ~Words::separators8(q) & 0xFFU;
+      if (non_separators != 0) {
+        q += __builtin_ctzll(non_separators);
+        return q < e ? q : e;
+      }
+    }
+    while (sep(q)) ++q;
+    return q < e ? q : e;
+  };
+  const auto dec = [](char c) { return static_cast<unsigned>(c) - '0' < 10U; };
+  // Time: 1..13 whole digits (parse_seconds_us allows up to 1e12), '.', 1..9 fraction digits.
+  std::uint64_t whole = 0;
+  const char* start = p;
+  while (p < e && dec(*p)) whole = whole * 10U + static_cast<std::uint64_t>(*p++ - '0');
+  if (p - start > 13 || whole > 1000000000000ULL || p == e || *p != '.') return false;
+  ++p;
+  start = p;
+  std::uint64_t frac_us = 0;
+  while (p < e && dec(*p)) {
+    if (p - start < 6) frac_us = frac_us * 10U + static_cast<std::uint64_t>(*p - '0');
+    ++p;
+  }
+  const std::ptrdiff_t frac_digits = p - start;
+  if (frac_digits == 0 || frac_digits > 9) return false;
+  for (std::ptrdiff_t k = frac_digits; k < 6; ++k) frac_us *= 10U;
+  // Channel: decimal.
+  if ((p = skip(p)) == nullptr) return false;
+  std::uint64_t channel = 0;
+  start = p;
+  while (p < e && dec(*p)) channel = channel * 10U + static_cast<std::uint64_t>(*p++ - '0');
+  if (p == start || p - start > 9) return false;
+  // ID: 1..8 hex digits, 'x' or 'X' for an extended one.
+  if ((p = skip(p)) == nullptr) return false;
+  std::uint64_t id = 0;
+  start = p;
+  for (int d = 0; p < e && (d = digit(*p)) >= 0; ++p) id = (id << 4U) | static_cast<unsigned>(d);
+  if (p == start || p - start > 8) return false;
+  const bool extended = p < e && (*p == 'x' || *p == 'X');
+  if (extended) ++p;
+  if (id > (extended ? hal::kCanExtendedIdMask : 0x7FFU)) return false;
+  // Direction, 'd', DLC.
+  if ((p = skip(p)) == nullptr || e - p < 2 || (p[0] != 'R' && p[0] != 'T') || p[1] != 'x') {
+    return false;
+  }
+  const bool rx = p[0] == 'R';
+  if ((p = skip(p + 2)) == nullptr || p == e || *p != 'd') return false;
+  if ((p = skip(p + 1)) == nullptr || p == e || !dec(*p) || *p > '8') return false;
+  const auto len = static_cast<std::size_t>(*p++ - '0');
+  if (p < e && !sep(p)) return false;
+  std::uint8_t bytes[8] = {};
+  for (std::size_t i = 0; i < len; ++i) {
+    if ((p = skip(p)) == nullptr || e - p < 2) return false;
+    const int hi = digit(p[0]);
+    const int lo = digit(p[1]);
+    p += 2;
+    if (hi < 0 || lo < 0 || (p < e && !sep(p))) return false;
+    bytes[i] = static_cast<std::uint8_t>((hi << 4) | lo);
+  }
+  // Accepted: the rest of the line (Length, BitCount, ...) is not read, as on the general path.
+  // Every field set one by one: `*out = LogFrameView{}` costs as much as the parsing above.
+  static_assert(sizeof(LogFrameView) == 112, "a field was added: set it below");
+  out->timed.timestamp_us = absolute_us(static_cast<std::int64_t>(whole * 1000000ULL + frac_us));
+  hal::CanFrame& fr = out->timed.frame;
+  fr.id = static_cast<std::uint32_t>(id);
+  fr.len = static_cast<std::uint8_t>(len);
+  fr.extended = extended;
+  fr.remote = false;
+  fr.fd = false;
+  fr.error = false;
+  fr.fd_flags = 0;
+  std::memcpy(fr.data, bytes, sizeof bytes);
+  std::memset(fr.data + sizeof bytes, 0, sizeof fr.data - sizeof bytes);
+  out->interface_name = interface_for_channel(channel);
+  out->len8_dlc = 0;
+  out->direction = rx ? Direction::rx : Direction::tx;
   have_frames_ = true;
   return true;
 }

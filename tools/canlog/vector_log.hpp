@@ -79,6 +79,8 @@ class AscScanner {
  private:
   class Words;
   bool line(std::string_view s, LogFrameView* out);
+  bool classic_frame(std::string_view s, LogFrameView* out);
+  std::int64_t absolute_us(std::int64_t t_us);
   void fd_frame(const Words& w, LogFrameView* out);
   void parse_id(std::string_view s, hal::CanFrame* frame) const;
   std::uint8_t parse_byte(std::string_view s) const;

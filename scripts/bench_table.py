@@ -179,6 +179,8 @@ PIPELINE_ROWS = [
      "pipeline/frames_to_estimate/double"),
     ("candump text → parse (CandumpScanner, streamed) → the same",
      "pipeline/candump_text_to_estimate/double"),
+    ("Vector ASC text → parse (AscScanner, streamed) → the same",
+     "pipeline/asc_scanner_to_estimate/double"),
     ("Vector ASC text → `read_asc` into records → the same (`sideslip estimate --log lap.asc`)",
      "pipeline/asc_text_to_estimate/double"),
 ]
@@ -189,6 +191,8 @@ PARSE_ROWS = [
     ("`read_candump` into `LogFrame` records (what `sideslip estimate --log` does)",
      "parse/read_candump_records/lap"),
     ("the getline parser it replaced (test reference)", "parse/old_getline_parser/lap"),
+    ("`AscScanner` (the lap as Vector ASC text; zero-copy views, streamed)",
+     "parse/asc_scanner/lap"),
     ("`read_asc` into `LogFrame` records (the lap as Vector ASC text)",
      "parse/read_asc_records/lap"),
 ]
@@ -568,11 +572,20 @@ def section_targets(doc, runs, stack):
             rate = 55001 / (t * 1e-9)
             add(f"| host pipeline from {label} ≥ 2 million samples/s (lap < 27.5 ms) | "
                 f"{t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | {verdict(rate >= 2e6)} |")
-    t = get(runs, "pipeline/asc_text_to_estimate/double")
-    if t is not None:
-        rate = 55001 / (t * 1e-9)
-        add(f"| host pipeline from Vector ASC text ≥ 1 million samples/s (lap < 55 ms) | "
-            f"{t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | {verdict(rate >= 1e6)} |")
+    for label, name in [("streamed (`AscScanner`)", "pipeline/asc_scanner_to_estimate/double"),
+                        ("read into records (`sideslip estimate --log`)",
+                         "pipeline/asc_text_to_estimate/double")]:
+        t = get(runs, name)
+        if t is not None:
+            rate = 55001 / (t * 1e-9)
+            add(f"| host pipeline from Vector ASC text, {label}, ≥ 1 million samples/s "
+                f"(lap < 55 ms) | {t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | "
+                f"{verdict(rate >= 1e6)} |")
+    t = get(runs, "pipeline/asc_scanner_to_estimate/double")
+    f = get(runs, "pipeline/frames_to_estimate/double")
+    if t is not None and f is not None:
+        add(f"| … the same streamed ASC pipeline / frames in memory (same run: what parsing "
+            f"adds; machine speed cancels) | {t / f:.2f} × | (no target) |")
     g = get(runs, "decode/generated_codec/lap")
     m = get(runs, "decode/input_map_runtime/lap")
     if g is not None and m is not None:

@@ -730,6 +730,11 @@ bool AscScanner::classic_frame(std::string_view s, LogFrameView* out) {
   ++p;
   start = p;
   std::uint64_t frac_us = 0;
+  if (e - p > 6 && dec(p[0]) && dec(p[1]) && dec(p[2]) && dec(p[3]) && dec(p[4]) && dec(p[5]) &&
+      !dec(p[6])) {  // the usual six digits, unrolled
+    for (int k = 0; k < 6; ++k) frac_us = frac_us * 10U + static_cast<std::uint64_t>(p[k] - '0');
+    p += 6;
+  }
   while (p < e && dec(*p)) {
     if (p - start < 6) frac_us = frac_us * 10U + static_cast<std::uint64_t>(*p - '0');
     ++p;
@@ -763,6 +768,15 @@ bool AscScanner::classic_frame(std::string_view s, LogFrameView* out) {
   if (p < e && !sep(p)) return false;
   std::uint8_t bytes[8] = {};
   for (std::size_t i = 0; i < len; ++i) {
+    if (e - p >= 3 && p[0] == ' ' &&
+        (e - p == 3 || p[3] == ' ')) {  // " XX" then a blank or the end
+      const int hi = digit(p[1]);
+      const int lo = digit(p[2]);
+      if (hi < 0 || lo < 0) return false;
+      bytes[i] = static_cast<std::uint8_t>((hi << 4) | lo);
+      p += 3;
+      continue;
+    }
     if ((p = skip(p)) == nullptr || e - p < 2) return false;
     const int hi = digit(p[0]);
     const int lo = digit(p[1]);

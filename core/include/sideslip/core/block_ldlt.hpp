@@ -47,13 +47,17 @@ inline constexpr std::size_t kBlockDim = static_cast<std::size_t>(N);
 // One eliminated block: W_j (symmetric, lower triangle packed row by row), K_j (written when
 // block j+1 is eliminated) and g'_j (overwritten by x_j in back substitution). 9 scalars for
 // N = 2 (72 bytes in double: the batch's per-sample storage).
+// No default member initialisers, on purpose: the elimination writes every field of a cell
+// before it reads it (w and y when block j is eliminated, k when block j+1 is), and zeroing the
+// fixed-lag window's six stack cells on every step was ~300 of the Cortex-M4F's 1,730
+// instructions per step (newlib memset). `LdltCell c{}` (or a std::vector) still zeroes.
 template <typename Scalar, int N>
 struct LdltCell {
   static_assert(N >= 1 && N <= 8, "block size is small and fixed");
   static constexpr std::size_t kPacked = static_cast<std::size_t>(N * (N + 1) / 2);
-  Scalar w[kPacked]{};  // W_j = P_j^{-1}, element (i, j <= i) at i (i + 1) / 2 + j
-  Scalar k[kBlockDim<N>][kBlockDim<N>]{};  // K_j = S_j W_j
-  Scalar y[kBlockDim<N>]{};                // g'_j, then x_j
+  Scalar w[kPacked];                     // W_j = P_j^{-1}, element (i, j <= i) at i (i + 1) / 2 + j
+  Scalar k[kBlockDim<N>][kBlockDim<N>];  // K_j = S_j W_j
+  Scalar y[kBlockDim<N>];                // g'_j, then x_j
 
   static constexpr int at(int i, int j) {
     return i >= j ? i * (i + 1) / 2 + j : j * (j + 1) / 2 + i;

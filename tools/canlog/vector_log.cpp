@@ -786,7 +786,11 @@ bool AscScanner::classic_frame(std::string_view s, LogFrameView* out) {
   }
   // Accepted: the rest of the line (Length, BitCount, ...) is not read, as on the general path.
   // Every field set one by one: `*out = LogFrameView{}` costs as much as the parsing above.
-  static_assert(sizeof(LogFrameView) == 112, "a field was added: set it below");
+  // The guard is written from the members, not as a number, so that it holds on 32-bit hosts
+  // too: the frame, the name's view, and len8_dlc + direction padded to the frame's alignment.
+  static_assert(sizeof(LogFrameView) == sizeof(hal::TimedCanFrame) + sizeof(std::string_view) +
+                                            alignof(hal::TimedCanFrame),
+                "a field was added to LogFrameView: set it below");
   out->timed.timestamp_us = absolute_us(static_cast<std::int64_t>(whole * 1000000ULL + frac_us));
   hal::CanFrame& fr = out->timed.frame;
   fr.id = static_cast<std::uint32_t>(id);

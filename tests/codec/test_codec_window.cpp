@@ -245,3 +245,104 @@ TEST(CodecWindow, EncodeRoundingAndClampsFoldedAndRuntime) {
 }
 
 }  // namespace
+
+// ---- decode_frame_signal / decode_frame_integer (FrameWindow) against the pointer codec ----
+// The run-time input map decodes through each descriptor's FrameWindow (firmware/car_bus.hpp);
+// it must give decode_signal()'s and decode_integer()'s status and bits for every layout, every
+// payload length, and whatever the frame holds past its length.
+
+TEST(CodecFrameWindow, HandComputedWindows) {
+  // Intel 16|16: bytes 2..3; 4 bytes needed; the word from byte 2 is not shifted.
+  hal::FrameWindow w = hal::frame_window({16, 16, ByteOrder::kLittleEndian, false});
+  EXPECT_EQ(w.needed_bytes, 4U);
+  EXPECT_TRUE(w.word32);
+  EXPECT_EQ(w.first_byte, 2U);
+  EXPECT_EQ(w.shift, 0U);
+  // Motorola 23|16 (MSB = bit 7 of byte 2): the field is the top half of the word from byte 2.
+  w = hal::frame_window({23, 16, ByteOrder::kBigEndian, false});
+  EXPECT_EQ(w.needed_bytes, 4U);
+  EXPECT_EQ(w.first_byte, 2U);
+  EXPECT_EQ(w.shift, 16U);
+  // Motorola 13|2 (bits 5..4 of byte 1): 32 - 2 (offset from the MSB) - 2 = 28.
+  w = hal::frame_window({13, 2, ByteOrder::kBigEndian, false});
+  EXPECT_EQ(w.needed_bytes, 2U);
+  EXPECT_EQ(w.first_byte, 1U);
+  EXPECT_EQ(w.shift, 28U);
+  // Intel 7|26 spans 5 bytes: no 32-bit word, but 5 bytes needed.
+  w = hal::frame_window({7, 26, ByteOrder::kLittleEndian, false});
+  EXPECT_FALSE(w.word32);
+  EXPECT_EQ(w.needed_bytes, 5U);
+  // Intel 480|32 (bytes 60..63): the last word of a CAN FD payload.
+  w = hal::frame_window({480, 32, ByteOrder::kLittleEndian, false});
+  EXPECT_TRUE(w.word32);
+  EXPECT_EQ(w.first_byte, 60U);
+  EXPECT_EQ(w.needed_bytes, 64U);
+  // Intel 500|12 (bytes 62..63): a word from byte 62 would leave CanFrame::data.
+  w = hal::frame_window({500, 12, ByteOrder::kLittleEndian, false});
+  EXPECT_FALSE(w.word32);
+  EXPECT_EQ(w.needed_bytes, 64U);
+  // Invalid: no bits, more than 64, past any payload.
+  EXPECT_EQ(hal::frame_window({0, 0, ByteOrder::kLittleEndian, false}).needed_bytes, 0xFFU);
+  EXPECT_EQ(hal::frame_window({0, 65, ByteOrder::kLittleEndian, false}).needed_bytes, 0xFFU);
+  EXPECT_EQ(hal::frame_window({510, 8, ByteOrder::kLittleEndian, false}).needed_bytes, 0xFFU);
+  // make_signal derives it.
+  EXPECT_EQ(kBusSignals[1].d.window.shift, 16U);
+  EXPECT_EQ(kBusSignals[6].d.window.needed_bytes, 8U);
+}
+
+namespace {
+
+void compare_frame_paths(ByteOrder order, bool is_signed, std::uint64_t seed) {
+  Rng rng{seed};
+  constexpr std::uint8_t kLens[] = {0, 1, 3, 7, 8, 12, 32, 48, 63, 64};
+  unsigned compared_ok = 0;
+  for (unsigned start = 0; start < 8U * hal::kCanFdMaxPayload; ++start) {
+    for (unsigned length = 0; length <= 65U; ++length) {
+      const hal::SignalLayout l{static_cast<std::uint16_t>(start),
+                                static_cast<std::uint8_t>(length), order, is_signed};
+      // Scaling, range and invalid value drawn at random: the frame path must classify alike.
+      const double factor = (rng.next() % 2U == 0U) ? 0.01 : -0.5;
+      const double offset = static_cast<double>(rng.next() % 200U) - 100.0;
+      const double lo = static_cast<double>(rng.next() % 1000U) - 500.0;
+      const hal::SignalDescriptor d =
+          hal::make_signal("s", l, factor, offset, lo, lo + 300.0, rng.next() % 2U == 0U,
+                           static_cast<std::int64_t>(rng.next() % 8U));
+      for (std::uint8_t len : kLens) {
+        hal::CanFrame f;
+        f.len = len;
+        f.fd = len > 8U;
+        for (std::uint8_t& b : f.data) b = static_cast<std::uint8_t>(rng.next());  // also past len
+        double v_ptr = -1.0;
+        double v_frame = -2.0;
+        const SignalStatus s_ptr = hal::decode_signal(d, f.data, len, &v_ptr);
+        const SignalStatus s_frame = hal::decode_frame_signal(d, f, &v_frame);
+        ASSERT_EQ(s_frame, s_ptr) << start << "|" << length << " len " << int{len};
+        std::int64_t i_ptr = -1;
+        std::int64_t i_frame = -2;
+        ASSERT_EQ(hal::decode_frame_integer(d, f, &i_frame),
+                  hal::decode_integer(d, f.data, len, &i_ptr));
+        if (s_ptr == SignalStatus::kLayoutError) continue;
+        ASSERT_EQ(std::memcmp(&v_frame, &v_ptr, sizeof(double)), 0) << start << "|" << length;
+        ASSERT_EQ(i_frame, i_ptr) << start << "|" << length;
+        ++compared_ok;
+      }
+    }
+  }
+  // Layouts that fit some of the lengths above: not a vacuous comparison.
+  EXPECT_GT(compared_ok, 100000U);
+}
+
+}  // namespace
+
+TEST(CodecFrameWindow, IntelUnsignedEqualsPointerCodec) {
+  compare_frame_paths(ByteOrder::kLittleEndian, false, 0xF00D0001U);
+}
+TEST(CodecFrameWindow, IntelSignedEqualsPointerCodec) {
+  compare_frame_paths(ByteOrder::kLittleEndian, true, 0xF00D0002U);
+}
+TEST(CodecFrameWindow, MotorolaUnsignedEqualsPointerCodec) {
+  compare_frame_paths(ByteOrder::kBigEndian, false, 0xF00D0003U);
+}
+TEST(CodecFrameWindow, MotorolaSignedEqualsPointerCodec) {
+  compare_frame_paths(ByteOrder::kBigEndian, true, 0xF00D0004U);
+}

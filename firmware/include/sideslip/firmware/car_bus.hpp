@@ -103,20 +103,19 @@ SIDESLIP_CODEC_INLINE constexpr bool is_car_message(const CarInputBinding& b,
 }
 
 // Inlined like the codec (SIDESLIP_CODEC_INLINE): out of line, the calls cost as much as the
-// decoding on the host's run-time path (decode/input_map_runtime in tests/bench).
+// decoding on the host's run-time path (decode/input_map_runtime in tests/bench). The layout is
+// read through each descriptor's FrameWindow (make_signal derives it), not recomputed per frame.
 // The raw integer of a qualifier, sign or counter signal; false when it does not fit the frame.
 SIDESLIP_CODEC_INLINE constexpr bool car_raw_integer(const hal::SignalDescriptor& s,
                                                      const hal::CanFrame& f, std::int64_t* value) {
-  return hal::decode_integer(s, f.data, static_cast<std::size_t>(f.len), value) !=
-         hal::SignalStatus::kLayoutError;
+  return hal::decode_frame_integer(s, f, value) != hal::SignalStatus::kLayoutError;
 }
 
 // The physical value of one signal (the DBC's scaling); false when the field does not fit the
 // frame, or the raw value is the invalid one or outside the DBC range.
 SIDESLIP_CODEC_INLINE constexpr bool car_physical(const hal::SignalDescriptor& s,
                                                   const hal::CanFrame& f, double* v) {
-  return hal::decode_signal(s, f.data, static_cast<std::size_t>(f.len), v) ==
-         hal::SignalStatus::kOk;
+  return hal::decode_frame_signal(s, f, v) == hal::SignalStatus::kOk;
 }
 
 // The binding's estimator input in SI (road-wheel angle for steering). False when the frame is

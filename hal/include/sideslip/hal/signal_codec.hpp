@@ -60,6 +60,17 @@ enum class SignalStatus : std::uint8_t {
   kNoInvalidValue,  // encode: kInvalid requested but the signal has no invalid value
 };
 
+// Where a field sits in a frame's payload, derived once by make_signal(). The generated codec's
+// constexpr descriptors let the compiler fold layout_fits() and window32() away; a descriptor built
+// at run time (an input map, tools/host/input_map.cpp) would redo them for every frame without it
+// (decode_frame_signal() below).
+struct FrameWindow {
+  std::uint8_t needed_bytes{0xFFU};  // payload bytes the field needs; 0xFF: the layout is invalid
+  std::uint8_t first_byte{0};        // word32: the first of the 4 bytes read
+  std::uint8_t shift{0};             // word32: right shift of that 32-bit word to the field's LSB
+  bool word32{false};  // the field lies in the 4 bytes from first_byte, all inside CanFrame::data
+};
+
 // Constant description of one signal; built with make_signal() so the raw range is derived once.
 struct SignalDescriptor {
   const char* name{""};
@@ -76,6 +87,7 @@ struct SignalDescriptor {
   std::uint64_t invalid_bits{0};
   float factor_f{1.0F};  // factor/offset rounded to float once (no double math on an M4F)
   float offset_f{0.0F};
+  FrameWindow window{};
 };
 
 // The descriptor's factor / offset in the Scalar the caller computes in.
@@ -368,6 +380,27 @@ SIDESLIP_CODEC_INLINE constexpr std::uint64_t scalar_to_key(Scalar r, const Sign
   return static_cast<std::uint64_t>(r);
 }
 
+// The field's FrameWindow (needed_bytes 0xFF for a length of 0 or over 64 bits).
+constexpr FrameWindow frame_window(const SignalLayout& layout) {
+  FrameWindow w{};
+  if (layout.length == 0U || layout.length > 64U) return w;
+  const unsigned lin = layout.byte_order == ByteOrder::kLittleEndian
+                           ? layout.start_bit
+                           : codec_detail::motorola_linear(layout.start_bit);
+  const unsigned end_bytes = (lin + layout.length + 7U) / 8U;  // as layout_fits() counts
+  if (end_bytes > kCanFdMaxPayload) return w;                  // fits no payload
+  w.needed_bytes = static_cast<std::uint8_t>(end_bytes);
+  const unsigned offset = lin % 8U;  // Intel: from the byte's LSB; Motorola: from its MSB
+  const unsigned first = lin / 8U;
+  if (offset + layout.length <= 32U && first + 4U <= kCanFdMaxPayload) {
+    w.word32 = true;
+    w.first_byte = static_cast<std::uint8_t>(first);
+    w.shift = static_cast<std::uint8_t>(
+        layout.byte_order == ByteOrder::kLittleEndian ? offset : 32U - offset - layout.length);
+  }
+  return w;
+}
+
 // Builds a descriptor, deriving the raw range from the physical DBC range once.
 constexpr SignalDescriptor make_signal(const char* name, SignalLayout layout, double factor,
                                        double offset, double minimum, double maximum,
@@ -384,6 +417,7 @@ constexpr SignalDescriptor make_signal(const char* name, SignalLayout layout, do
   d.factor_f = static_cast<float>(factor);
   d.offset_f = static_cast<float>(offset);
   if (layout.length == 0U || layout.length > 64U) return d;  // layout_fits() rejects it later
+  d.window = frame_window(layout);
   d.key_min = key_lowest(layout);
   d.key_max = key_highest(layout);
   d.invalid_bits = static_cast<std::uint64_t>(invalid_raw) & codec_detail::low_mask(layout.length);
@@ -411,16 +445,13 @@ SIDESLIP_CODEC_INLINE constexpr SignalStatus classify_raw(const SignalDescriptor
   return SignalStatus::kOk;
 }
 
-// Decodes one signal to its physical value (bus units). *value is written unless kLayoutError.
+namespace codec_detail {
+
+// The physical value (bus units) and status of a field's raw bits: the second half of
+// decode_signal() and decode_frame_signal().
 template <typename Scalar>
-SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_signal(const SignalDescriptor& d,
-                                                           const std::uint8_t* data,
-                                                           std::size_t len, Scalar* value) {
-  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
-  std::uint64_t bits = 0U;
-  if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
-    return SignalStatus::kLayoutError;
-  }
+SIDESLIP_CODEC_INLINE constexpr SignalStatus physical_from_bits(const SignalDescriptor& d,
+                                                                std::uint64_t bits, Scalar* value) {
   // Fields up to 32 bits convert through 32-bit integers: same value, and a single VCVT on a
   // Cortex-M4F instead of a 64-bit library call.
   Scalar raw{};
@@ -436,6 +467,54 @@ SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_signal(const SignalDescripto
   return classify_raw(d, bits);
 }
 
+// The integer and status of a field's raw bits: the second half of decode_integer() and
+// decode_frame_integer().
+template <typename T>
+SIDESLIP_CODEC_INLINE constexpr SignalStatus integer_from_bits(const SignalDescriptor& d,
+                                                               std::uint64_t bits, T* value) {
+  if (d.layout.is_signed) {
+    *value = static_cast<T>(sign_extend(bits, d.layout.length));
+  } else {
+    *value = static_cast<T>(bits);
+  }
+  return classify_raw(d, bits);
+}
+
+// The field's raw bits read through its FrameWindow: what extract_raw() gives for the frame's
+// payload, and false where extract_raw() is false. A word32 field reads the 4 bytes from
+// first_byte, also past len: the bytes outside the field are shifted or masked away.
+SIDESLIP_CODEC_INLINE constexpr bool frame_raw(const SignalDescriptor& d, const CanFrame& f,
+                                               std::uint64_t* bits) {
+  const FrameWindow& w = d.window;
+  if (f.len < w.needed_bytes) return false;  // 0xFF (an invalid layout) exceeds every length
+  if (!w.word32) return extract_raw(f.data, f.len, d.layout, bits);
+  const std::uint8_t* p = f.data + w.first_byte;
+  const std::uint32_t b0 = p[0];
+  const std::uint32_t b1 = p[1];
+  const std::uint32_t b2 = p[2];
+  const std::uint32_t b3 = p[3];
+  const std::uint32_t word = d.layout.byte_order == ByteOrder::kLittleEndian
+                                 ? (b0 | (b1 << 8U) | (b2 << 16U) | (b3 << 24U))
+                                 : ((b0 << 24U) | (b1 << 16U) | (b2 << 8U) | b3);
+  *bits = (word >> w.shift) & low_mask32(d.layout.length);
+  return true;
+}
+
+}  // namespace codec_detail
+
+// Decodes one signal to its physical value (bus units). *value is written unless kLayoutError.
+template <typename Scalar>
+SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_signal(const SignalDescriptor& d,
+                                                           const std::uint8_t* data,
+                                                           std::size_t len, Scalar* value) {
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
+  std::uint64_t bits = 0U;
+  if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
+    return SignalStatus::kLayoutError;
+  }
+  return codec_detail::physical_from_bits(d, bits, value);
+}
+
 // Decodes an integer-valued signal (factor 1, offset 0: counters, CRCs, flags, enums) into T.
 // The caller (generated code) picks a T wide enough for the field.
 template <typename T>
@@ -447,12 +526,29 @@ SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_integer(const SignalDescript
   if (value == nullptr || !extract_raw(data, len, d.layout, &bits)) {
     return SignalStatus::kLayoutError;
   }
-  if (d.layout.is_signed) {
-    *value = static_cast<T>(sign_extend(bits, d.layout.length));
-  } else {
-    *value = static_cast<T>(bits);
-  }
-  return classify_raw(d, bits);
+  return codec_detail::integer_from_bits(d, bits, value);
+}
+
+// decode_signal() of a frame's payload through the descriptor's FrameWindow: the same status and
+// value (tests/codec/test_codec_window.cpp), without recomputing the layout per frame. For
+// descriptors built at run time (firmware/car_bus.hpp); the generated codec folds its own.
+template <typename Scalar>
+SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_frame_signal(const SignalDescriptor& d,
+                                                                 const CanFrame& f, Scalar* value) {
+  static_assert(std::is_floating_point<Scalar>::value, "Scalar must be floating point");
+  std::uint64_t bits = 0U;
+  if (value == nullptr || !codec_detail::frame_raw(d, f, &bits)) return SignalStatus::kLayoutError;
+  return codec_detail::physical_from_bits(d, bits, value);
+}
+
+// decode_integer() of a frame's payload through the descriptor's FrameWindow.
+template <typename T>
+SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_frame_integer(const SignalDescriptor& d,
+                                                                  const CanFrame& f, T* value) {
+  static_assert(std::is_integral<T>::value, "T must be an integer type");
+  std::uint64_t bits = 0U;
+  if (value == nullptr || !codec_detail::frame_raw(d, f, &bits)) return SignalStatus::kLayoutError;
+  return codec_detail::integer_from_bits(d, bits, value);
 }
 
 namespace codec_detail {

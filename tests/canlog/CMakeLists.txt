@@ -3,7 +3,7 @@ if(NOT TARGET sideslip_canlog)
   return()  # host tools are off (SIDESLIP_BUILD_TOOLS=OFF)
 endif()
 
-add_executable(test_canlog candump_test.cpp candump_agreement_test.cpp)
+add_executable(test_canlog candump_test.cpp candump_agreement_test.cpp log_stream_test.cpp)
 target_link_libraries(test_canlog PRIVATE sideslip_canlog GTest::gtest_main)
 target_compile_definitions(test_canlog PRIVATE ${SIDESLIP_TEST_DEFINES})
 sideslip_project_options(test_canlog)

@@ -128,8 +128,10 @@ void check_dbc_matches_build(const std::string& dbc_path) {
 
 namespace {
 
-template <typename Scalar, std::size_t M>
-EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
+// for_each_frame(fn) calls fn(const hal::TimedCanFrame&) for every frame of the log, in order;
+// frames_hint: about how many (for reserving the rows).
+template <typename Scalar, std::size_t M, typename ForEachFrame>
+EcuRunResult run_typed(const VehicleFile& v, ForEachFrame for_each_frame, std::size_t frames_hint,
                        std::size_t lag, std::size_t transmit_lag, core::PriorMode mode) {
   firmware::EcuConfig<Scalar> cfg;
   cfg.estimator = estimator_config_as<Scalar>(v.estimator);
@@ -143,7 +145,7 @@ EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>
         "--lag)");
   }
   EcuRunResult res;
-  res.rows.reserve(frames.size() / 3);
+  res.rows.reserve(frames_hint / 3);
   auto record = [&](const firmware::EcuStep<Scalar>& step, const hal::CanFrame& out,
                     std::int64_t t_us) {
     canlog::LogFrame lf;
@@ -179,21 +181,23 @@ EcuRunResult run_typed(const VehicleFile& v, const std::vector<canlog::LogFrame>
       if (app->smoother().estimate_at_lag(l, &e)) fill(n - l, e);
     }
   };
-  for (const canlog::LogFrame& f : frames) {
+  for_each_frame([&](const hal::TimedCanFrame& f) {
     hal::CanFrame out;
     firmware::EcuStep<Scalar> step;
-    const std::int64_t t = f.timed.timestamp_us;
+    const std::int64_t t = f.timestamp_us;
     while (app->on_timer(t, &out, &step)) record(step, out, step.input.time_us);
-    if (app->on_frame(f.timed.frame, t, &out, &step)) record(step, out, step.input.time_us);
-  }
+    if (app->on_frame(f.frame, t, &out, &step)) record(step, out, step.input.time_us);
+  });
   res.counters = app->counters();
   return res;
 }
 
 }  // namespace
 
-EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
-                             const EcuRunOptions& o, std::size_t transmit_lag) {
+namespace {
+
+// The lag the CSV rows are written at, after checking the options against the build.
+std::size_t checked_lag(const EcuRunOptions& o, std::size_t transmit_lag) {
   // The firmware is built for one window length; the offline run is that build.
   if (o.window != kEcuWindow) {
     throw InputError(
@@ -205,8 +209,37 @@ EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::Log
   if (lag >= o.window || transmit_lag >= o.window) {
     throw InputError(fmt::format("option --lag: must be below the window length {}", o.window));
   }
-  return o.use_float ? run_typed<float, kEcuWindow>(v, frames, lag, transmit_lag, o.prior_mode)
-                     : run_typed<double, kEcuWindow>(v, frames, lag, transmit_lag, o.prior_mode);
+  return lag;
+}
+
+template <typename ForEachFrame>
+EcuRunResult run_either(const VehicleFile& v, ForEachFrame for_each_frame, std::size_t frames_hint,
+                        const EcuRunOptions& o, std::size_t transmit_lag) {
+  const std::size_t lag = checked_lag(o, transmit_lag);
+  return o.use_float ? run_typed<float, kEcuWindow>(v, for_each_frame, frames_hint, lag,
+                                                    transmit_lag, o.prior_mode)
+                     : run_typed<double, kEcuWindow>(v, for_each_frame, frames_hint, lag,
+                                                     transmit_lag, o.prior_mode);
+}
+
+}  // namespace
+
+EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
+                             const EcuRunOptions& o, std::size_t transmit_lag) {
+  const auto each = [&frames](auto&& fn) {
+    for (const canlog::LogFrame& f : frames) fn(f.timed);
+  };
+  return run_either(v, each, frames.size(), o, transmit_lag);
+}
+
+EcuRunResult run_ecu_offline(const VehicleFile& v, canlog::LogStream* frames,
+                             const EcuRunOptions& o, std::size_t transmit_lag) {
+  const auto each = [frames](auto&& fn) {
+    while (const std::vector<hal::TimedCanFrame>* batch = frames->next_batch()) {
+      for (const hal::TimedCanFrame& f : *batch) fn(f);
+    }
+  };
+  return run_either(v, each, 0, o, transmit_lag);
 }
 
 std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const Dataset& d) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "canlog/candump.hpp"
+#include "canlog/log_stream.hpp"
 #include "host/dataset.hpp"
 #include "host/run_estimators.hpp"
 #include "host/vehicle_file.hpp"
@@ -64,6 +65,11 @@ struct EcuRunResult {
 // on_timer() then on_frame() for every frame, in order. The transmitted lag
 // is 0 unless transmit_lag is given (the CSV lag is options.lag).
 EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::LogFrame>& frames,
+                             const EcuRunOptions& options, std::size_t transmit_lag = 0);
+// The same over a log parsed on its reader thread as the run goes (`sideslip estimate --log`):
+// the same result as over read_log()'s frames. The stream's parse error propagates (after the
+// frames before it have run; the result is then not returned).
+EcuRunResult run_ecu_offline(const VehicleFile& v, canlog::LogStream* frames,
                              const EcuRunOptions& options, std::size_t transmit_lag = 0);
 
 // Matches step rows to the text drive by time (the sample whose time is the

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "canlog/candump.hpp"
+#include "canlog/log_stream.hpp"
 #include "canlog/vector_log.hpp"
 #include "host/can_drive.hpp"
 #include "host/csv_output.hpp"
@@ -67,17 +68,26 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   } else {
     map = host::load_input_map(a.inputs, a.dbc);
   }
-  // candump, Vector ASC or BLF, chosen by content.
-  const canlog::ReadResult in = canlog::read_log(a.log);
   host::EcuRunOptions opt;
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
   opt.window = a.window;
   opt.lag = a.lag;
   opt.use_float = a.use_float;
-  host::EcuRunResult r =
-      map ? host::run_ecu_on_car_bus(*map, in.frames, vehicle, opt, a.transmit_lag)
-          : host::run_ecu_offline(vehicle, in.frames, opt, a.transmit_lag);
+  // candump, Vector ASC or BLF, chosen by content. On this build's own layout the log is
+  // parsed on a reader thread while the ECU application runs (canlog::LogStream); a car layout
+  // is transcoded from the frames read in one go.
+  std::size_t frame_count = 0;
+  host::EcuRunResult r;
+  if (map) {
+    const canlog::ReadResult in = canlog::read_log(a.log);
+    frame_count = in.frames.size();
+    r = host::run_ecu_on_car_bus(*map, in.frames, vehicle, opt, a.transmit_lag);
+  } else {
+    const std::unique_ptr<canlog::LogStream> in = canlog::LogStream::open(a.log);
+    r = host::run_ecu_offline(vehicle, in.get(), opt, a.transmit_lag);
+    frame_count = in->frames_handed_out();
+  }
   if (a.estimator == "nonlinear" || a.estimator == "adaptive") {
     throw host::InputError("option --estimator: " + a.estimator +
                            " runs from --dataset only (the ECU application runs fgls)");
@@ -124,7 +134,7 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   std::printf(
       "ecu offline: %zu frames, %u accepted, %u steps (%u by timer), rejected: crc %u, "
       "counter repeated %u, counter jump %u, length %u, initializing %u, signal %u -> %s\n",
-      in.frames.size(), c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
+      frame_count, c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
       c.rejected_counter_repeated, c.rejected_counter_jump, c.rejected_length,
       c.rejected_initializing, c.rejected_signal, a.output.c_str());
   if (truth.has_beta_true()) {

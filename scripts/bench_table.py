@@ -173,6 +173,9 @@ STEP_ROWS = [
     ("Kalman baseline", "double", "step/kalman/double"),
     ("Kalman baseline", "float", "step/kalman/float"),
 ]
+# The pipeline row with a reader thread: timed on the wall (the CPU time of the benchmark thread
+# leaves the reader's out), and Google Benchmark names it .../real_time.
+STREAM_ROW = "pipeline/asc_stream_to_estimate/double/real_time"
 # Whole-pipeline rows: (label, benchmark name).
 PIPELINE_ROWS = [
     ("frames in memory → E2E → decode → samples → estimate → output frame",
@@ -181,8 +184,11 @@ PIPELINE_ROWS = [
      "pipeline/candump_text_to_estimate/double"),
     ("Vector ASC text → parse (AscScanner, streamed) → the same",
      "pipeline/asc_scanner_to_estimate/double"),
-    ("Vector ASC text → `read_asc` into records → the same (`sideslip estimate --log lap.asc`)",
-     "pipeline/asc_text_to_estimate/double"),
+    ("Vector ASC text → `read_asc` into records → the same (read in one go, as "
+     "`estimate --log --inputs` reads)", "pipeline/asc_text_to_estimate/double"),
+    ("Vector ASC text → `canlog::LogStream` (parsed on a reader thread while the ECU runs) → the "
+     "same (`sideslip estimate --log lap.asc`); **wall time**, two threads",
+     STREAM_ROW),
 ]
 # Parser rows: (label, benchmark name); each benchmark has a "lines" counter.
 PARSE_ROWS = [
@@ -285,10 +291,10 @@ def section_pipeline(doc, runs, stack):
     add("Whole host pipeline on the converted lap (55,001 samples, 192,504 frames; "
         "the firmware's EcuApplication, paper mode, window 5):")
     add("")
-    add("| pipeline | median per lap (CPU) | samples per second |")
+    add("| pipeline | median per lap (CPU, unless marked wall) | samples per second |")
     add("|---|---|---|")
     for label, name in PIPELINE_ROWS:
-        t = get(runs, name)
+        t = get(runs, name, wall=name == STREAM_ROW)
         if t is None:
             add(f"| {label} | not run | — |")
         else:
@@ -572,15 +578,18 @@ def section_targets(doc, runs, stack):
             rate = 55001 / (t * 1e-9)
             add(f"| host pipeline from {label} ≥ 2 million samples/s (lap < 27.5 ms) | "
                 f"{t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | {verdict(rate >= 2e6)} |")
-    for label, name in [("streamed (`AscScanner`)", "pipeline/asc_scanner_to_estimate/double"),
-                        ("read into records (`sideslip estimate --log`)",
-                         "pipeline/asc_text_to_estimate/double")]:
-        t = get(runs, name)
+    for label, name in [("streamed (`AscScanner`), one thread",
+                         "pipeline/asc_scanner_to_estimate/double"),
+                        ("read into records, one thread", "pipeline/asc_text_to_estimate/double"),
+                        ("`canlog::LogStream`, parsing on a reader thread (`sideslip estimate "
+                         "--log`)", STREAM_ROW)]:
+        wall = name == STREAM_ROW
+        t = get(runs, name, wall=wall)
         if t is not None:
             rate = 55001 / (t * 1e-9)
             add(f"| host pipeline from Vector ASC text, {label}, ≥ 1 million samples/s "
-                f"(lap < 55 ms) | {t / 1e6:.1f} ms CPU, {rate / 1e6:.2f} million/s | "
-                f"{verdict(rate >= 1e6)} |")
+                f"(lap < 55 ms) | {t / 1e6:.1f} ms {'wall' if wall else 'CPU'}, "
+                f"{rate / 1e6:.2f} million/s | {verdict(rate >= 1e6)} |")
     t = get(runs, "pipeline/asc_scanner_to_estimate/double")
     f = get(runs, "pipeline/frames_to_estimate/double")
     if t is not None and f is not None:

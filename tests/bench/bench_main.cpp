@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "canlog/candump.hpp"
+#include "canlog/log_stream.hpp"
 #include "canlog/vector_log.hpp"
 #include "dense_window.hpp"
 #include "host/can_drive.hpp"
@@ -288,7 +289,7 @@ struct PipelineRun {
   }
 };
 
-enum class PipelineSource { kFrames, kText, kAscText, kAscScanner };
+enum class PipelineSource { kFrames, kText, kAscText, kAscScanner, kAscStream };
 
 template <PipelineSource kSource>
 void bm_pipeline(benchmark::State& st) {
@@ -306,12 +307,19 @@ void bm_pipeline(benchmark::State& st) {
       sideslip::canlog::CandumpScanner scanner(d.text, "lap.log");
       sideslip::canlog::LogFrameView f;
       while (scanner.next(&f)) run.feed(f.timed);
+    } else if (kSource == PipelineSource::kAscStream) {
+      // what `sideslip estimate --log lap.asc` does: canlog::LogStream parses the text on its
+      // reader thread while this thread runs the application (wall time: two threads)
+      sideslip::canlog::LogStream stream(d.asc, "lap.asc");
+      while (const std::vector<sideslip::hal::TimedCanFrame>* b = stream.next_batch()) {
+        for (const sideslip::hal::TimedCanFrame& f : *b) run.feed(f);
+      }
     } else if (kSource == PipelineSource::kAscScanner) {
       // the ASC text parsed as it streams by, as candump_text above: no frame is stored
       sideslip::canlog::AscScanner scanner(d.asc, "lap.asc");
       sideslip::canlog::LogFrameView f;
       while (scanner.next(&f)) run.feed(f.timed);
-    } else {  // what `sideslip estimate --log lap.asc` does: read_asc into records, then feed
+    } else {  // read_asc into records, then feed (`sideslip estimate --log --inputs` reads so)
       const auto r = sideslip::canlog::read_asc(d.asc, "lap.asc");
       for (const auto& f : r.frames) run.feed(f.timed);
     }
@@ -468,6 +476,11 @@ void register_all(std::int64_t max_n) {
   benchmark::RegisterBenchmark("pipeline/asc_scanner_to_estimate/double",
                                bm_pipeline<PipelineSource::kAscScanner>)
       ->Unit(benchmark::kMillisecond);
+  // Two threads: the CPU time of this one would leave the reader's out, so wall time.
+  benchmark::RegisterBenchmark("pipeline/asc_stream_to_estimate/double",
+                               bm_pipeline<PipelineSource::kAscStream>)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   benchmark::RegisterBenchmark("parse/candump_scanner/lap", bm_parse_candump<ParseKind::kScanner>)
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("parse/read_candump_records/lap",

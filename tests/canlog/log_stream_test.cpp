@@ -93,9 +93,13 @@ TEST(LogStream, CandumpGivesReadCandumpsFramesAtEveryBatchSize) {
 }
 
 TEST(LogStream, AscGivesReadAscsFramesAtEveryBatchSize) {
-  const std::string text = asc_text(mixed_frames());
+  std::string text = asc_text(mixed_frames());
+  // Two error frames, which the readers skip and count.
+  text.insert(text.rfind("End TriggerBlock"),
+              "   9.000000 1  ErrorFrame\n   9.100000 2  ErrorFrame\n");
   const canlog::ReadResult ref = canlog::read_asc(text, "mixed.asc");
   ASSERT_EQ(ref.frames.size(), 3000U);
+  ASSERT_EQ(ref.skipped_count, 2U);
   for (std::size_t batch : kBatchSizes) {
     canlog::LogStream s(text, "mixed.asc", batch);
     EXPECT_EQ(s.format(), canlog::LogFormat::kAsc);
@@ -160,6 +164,8 @@ void expect_error_after_good_frames(const std::string& text, const std::string& 
   }
   EXPECT_EQ(frames, 1000U) << "batch " << batch;
   EXPECT_EQ(got, want_error) << "batch " << batch;
+  // And again on the next call: the stream stays failed.
+  EXPECT_EQ(error_of([&] { s.next_batch(); }), want_error) << "batch " << batch;
 }
 
 TEST(LogStream, CandumpErrorComesAfterTheFramesBeforeIt) {
@@ -195,6 +201,14 @@ TEST(LogStream, TruncatedBlfThrowsReadBlfsError) {
   canlog::LogStream s(bytes, path);
   const std::string got = error_of([&] { drain(&s); });
   EXPECT_EQ(got, want);
+}
+
+TEST(LogStream, DroppedBeforeItsFirstBatchStopsItsReader) {
+  const std::string text = asc_text(mixed_frames());
+  for (int k = 0; k < 50; ++k) {
+    const canlog::LogStream s(text, "mixed.asc", 1 + static_cast<std::size_t>(k % 3));
+  }
+  SUCCEED();  // a hang fails by the ctest timeout; ASan/TSan builds check the teardown
 }
 
 TEST(LogStream, DroppedMidLogStopsItsReader) {

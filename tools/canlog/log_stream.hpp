@@ -3,9 +3,11 @@
 // `sideslip estimate --log` runs the ECU application over every frame of a log. Read in one go
 // (read_log), parsing and the application run one after the other on one core; here the reader
 // thread parses the next batches while the caller runs the application on the current one, so a
-// two-core host does both at once (BENCHMARKS.md, pipeline/asc_overlapped_to_estimate). The
+// two-core host does both at once (BENCHMARKS.md, pipeline/asc_stream_to_estimate). The
 // frames, their order, and the error of a malformed log are those of read_log(); the error
-// reaches the caller after the frames before it (tests/canlog/log_stream_test.cpp).
+// reaches the caller after the frames before it (tests/canlog/log_stream_test.cpp). candump and
+// ASC are parsed as the caller goes; a BLF is inflated and read whole on the reader thread first
+// (its frames then stream), so for BLF nothing is handed out before its error. One caller thread.
 #pragma once
 
 #include <array>
@@ -29,6 +31,8 @@ class LogStream {
   // Starts the reader thread over text (the whole log, which must outlive the stream), format by
   // content as read_log(). batch_frames: frames per batch handed to the caller (0 counts as 1).
   LogStream(std::string_view text, std::string file_name, std::size_t batch_frames = 4096);
+  // A temporary string would be gone while the reader still parses it: open() owns the bytes.
+  LogStream(std::string&& text, std::string file_name, std::size_t batch_frames = 4096) = delete;
   // Reads the file (std::runtime_error naming it when it cannot) into the stream, then as above.
   static std::unique_ptr<LogStream> open(const std::string& path, std::size_t batch_frames = 4096);
   ~LogStream();  // stops the reader (also mid-log) and joins it

@@ -63,7 +63,8 @@ enum class SignalStatus : std::uint8_t {
 // Where a field sits in a frame's payload, derived once by make_signal(). The generated codec's
 // constexpr descriptors let the compiler fold layout_fits() and window32() away; a descriptor built
 // at run time (an input map, tools/host/input_map.cpp) would redo them for every frame without it
-// (decode_frame_signal() below).
+// (decode_frame_signal() below). Only make_signal() sets it: a descriptor filled in by hand keeps
+// needed_bytes 0xFF, which the decode_frame_*() functions take as a layout error.
 struct FrameWindow {
   std::uint8_t needed_bytes{0xFFU};  // payload bytes the field needs; 0xFF: the layout is invalid
   std::uint8_t first_byte{0};        // word32: the first of the 4 bytes read
@@ -486,7 +487,9 @@ SIDESLIP_CODEC_INLINE constexpr SignalStatus integer_from_bits(const SignalDescr
 SIDESLIP_CODEC_INLINE constexpr bool frame_raw(const SignalDescriptor& d, const CanFrame& f,
                                                std::uint64_t* bits) {
   const FrameWindow& w = d.window;
-  if (f.len < w.needed_bytes) return false;  // 0xFF (an invalid layout) exceeds every length
+  // needed_bytes 0xFF (an invalid layout) exceeds every valid length; a len beyond CanFrame::data
+  // (no real frame has one) is refused rather than read past the array.
+  if (f.len > kCanFdMaxPayload || f.len < w.needed_bytes) return false;
   if (!w.word32) return extract_raw(f.data, f.len, d.layout, bits);
   const std::uint8_t* p = f.data + w.first_byte;
   const std::uint32_t b0 = p[0];
@@ -530,8 +533,9 @@ SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_integer(const SignalDescript
 }
 
 // decode_signal() of a frame's payload through the descriptor's FrameWindow: the same status and
-// value (tests/codec/test_codec_window.cpp), without recomputing the layout per frame. For
-// descriptors built at run time (firmware/car_bus.hpp); the generated codec folds its own.
+// value for every frame with len <= 64 (tests/codec/test_codec_window.cpp), without recomputing
+// the layout per frame. For descriptors built by make_signal() at run time (firmware/car_bus.hpp);
+// the generated codec folds its own.
 template <typename Scalar>
 SIDESLIP_CODEC_INLINE constexpr SignalStatus decode_frame_signal(const SignalDescriptor& d,
                                                                  const CanFrame& f, Scalar* value) {

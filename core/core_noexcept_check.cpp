@@ -2,8 +2,8 @@
 // with -fno-exceptions -fno-rtti, proving core/ needs neither.
 #include "sideslip/core/sideslip.hpp"
 
-template class sideslip::core::FixedLagSmoother<float, 5>;
-template class sideslip::core::FixedLagSmoother<double, 5>;
+template class sideslip::core::FixedLagWindow<sideslip::core::BicycleWindowModel<float>, 5>;
+template class sideslip::core::FixedLagWindow<sideslip::core::BicycleWindowModel<double>, 5>;
 template class sideslip::core::BatchSmoother<float>;
 template class sideslip::core::BatchSmoother<double>;
 template class sideslip::core::LinearKalmanFilter<float>;

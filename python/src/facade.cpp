@@ -133,11 +133,11 @@ host::RunOptions run_options(const host::VehicleFile& v, const EstimateOptions& 
   return opt;
 }
 
-template <std::size_t M>
+// One window of capacity kMaxWindow serves every length (chosen at configure).
 class StreamingImpl final : public Streaming {
  public:
-  explicit StreamingImpl(const core::EstimatorConfig<double>& cfg) {
-    if (smoother_.configure(cfg) != core::kStatusOk) {
+  StreamingImpl(const core::EstimatorConfig<double>& cfg, std::size_t window) {
+    if (smoother_.configure(cfg, {}, window) != core::kStatusOk) {
       const core::ParamCheck c = smoother_.check();
       throw InputError(fmt::format("configuration: '{}' {}", c.bad_field ? c.bad_field : "?",
                                    c.reason ? c.reason : "is invalid"));
@@ -173,7 +173,7 @@ class StreamingImpl final : public Streaming {
     return true;
   }
 
-  std::size_t window() const override { return M; }
+  std::size_t window() const override { return smoother_.window_length(); }
 
  private:
   StepResult result_of(const core::Estimate<double>& e) const {
@@ -186,20 +186,10 @@ class StreamingImpl final : public Streaming {
     return r;
   }
 
-  core::FixedLagSmoother<double, M> smoother_{};
+  core::FixedLagSmoother<double, host::kMaxWindow> smoother_{};
   core::Status last_status_{core::kStatusNoEstimate};
   std::size_t window_samples_{0};
 };
-
-template <std::size_t M = 1>
-std::unique_ptr<Streaming> make_window(std::size_t window, const core::EstimatorConfig<double>& c) {
-  if constexpr (M <= host::kMaxWindow) {
-    if (window == M) return std::make_unique<StreamingImpl<M>>(c);
-    return make_window<M + 1>(window, c);
-  } else {
-    return nullptr;
-  }
-}
 
 }  // namespace
 
@@ -410,7 +400,7 @@ std::unique_ptr<Streaming> make_streaming(const Vehicle& v, std::size_t window,
     }
     core::EstimatorConfig<double> cfg = v.file().estimator;
     cfg.prior_mode = prior_mode_of(prior_mode);
-    return make_window(window, cfg);
+    return std::unique_ptr<Streaming>(std::make_unique<StreamingImpl>(cfg, window));
   });
 }
 

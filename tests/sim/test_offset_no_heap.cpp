@@ -32,8 +32,8 @@ long count_allocations(const std::vector<Sample<Scalar>>& s) {
     }
     for (const Sample<Scalar>& x : s) {
       sm.step(x);
-      OffsetEstimate<Scalar> e;
-      if (sm.estimate_at_lag(0, &e)) sink += e.estimate.state.beta_rad;
+      Estimate<Scalar> e;
+      if (sm.estimate_at_lag(0, &e)) sink += e.state.beta_rad;
     }
   }
   g_counting = false;

@@ -104,13 +104,17 @@ TEST(OffsetSmoother, LagsEqualTheDenseBatchSolution) {
     if (k % 17 != 3 || k < 4) continue;
     const Dense d = dense_solve(cfg, on, s, k);
     for (std::size_t lag : {std::size_t{0}, std::size_t{4}}) {
-      sideslip::core::OffsetEstimate<double> e;
+      sideslip::core::Estimate<double> e;
+      Eigen::Vector3d x;
       ASSERT_TRUE(sm.estimate_at_lag(lag, &e));
+      ASSERT_TRUE(sm.state_at_lag(lag, &x));
       const auto b = static_cast<Eigen::Index>(3 * (k - lag));
-      EXPECT_NEAR(e.estimate.state.beta_rad, d.x(b), 1e-9) << k << " lag " << lag;
-      EXPECT_NEAR(e.estimate.state.yaw_rate_radps, d.x(b + 1), 1e-9) << k;
-      EXPECT_NEAR(e.lateral_accel_offset_mps2, d.x(b + 2), 1e-8) << k;
-      EXPECT_NEAR(e.estimate.beta_sigma_rad, std::sqrt(d.cov(b, b)), 1e-9) << k;
+      EXPECT_NEAR(e.state.beta_rad, d.x(b), 1e-9) << k << " lag " << lag;
+      EXPECT_NEAR(e.state.yaw_rate_radps, d.x(b + 1), 1e-9) << k;
+      EXPECT_EQ(x(0), e.state.beta_rad) << k;
+      EXPECT_EQ(x(1), e.state.yaw_rate_radps) << k;
+      EXPECT_NEAR(x(2), d.x(b + 2), 1e-8) << k;  // the a_y offset
+      EXPECT_NEAR(e.beta_sigma_rad, std::sqrt(d.cov(b, b)), 1e-9) << k;
     }
     ++checked;
   }
@@ -130,12 +134,12 @@ TEST(OffsetSmoother, PinnedOffsetEqualsTwoStateSmoother) {
   for (const auto& x : s) {
     a.step(x);
     b.step(x);
-    sideslip::core::OffsetEstimate<double> ea;
+    sideslip::core::Estimate<double> ea;
     sideslip::core::Estimate<double> eb;
     ASSERT_TRUE(a.estimate_at_lag(0, &ea));
     ASSERT_TRUE(b.estimate_at_lag(0, &eb));
-    EXPECT_NEAR(ea.estimate.state.beta_rad, eb.state.beta_rad, 1e-9);
-    EXPECT_NEAR(ea.estimate.beta_sigma_rad, eb.beta_sigma_rad, 1e-9);
+    EXPECT_NEAR(ea.state.beta_rad, eb.state.beta_rad, 1e-9);
+    EXPECT_NEAR(ea.beta_sigma_rad, eb.beta_sigma_rad, 1e-9);
   }
 }
 
@@ -152,9 +156,14 @@ TEST(OffsetSmoother, LowSpeedAndInvalidConfig) {
   slow.steering_angle_rad = 0.1;
   const auto out = sm.step(slow);
   EXPECT_TRUE(out.status & sideslip::core::kStatusLowSpeed);
-  sideslip::core::OffsetEstimate<double> e;
+  sideslip::core::Estimate<double> e;
   ASSERT_TRUE(sm.estimate_at_lag(0, &e));
-  EXPECT_NEAR(e.estimate.state.beta_rad, std::atan(1.07 / 2.4 * std::tan(0.1)), 1e-6);
+  EXPECT_NEAR(e.state.beta_rad, std::atan(1.07 / 2.4 * std::tan(0.1)), 1e-6);
+  Eigen::Vector3d x;
+  ASSERT_TRUE(sm.state_at_lag(0, &x));
+  EXPECT_EQ(x(0), e.state.beta_rad);
+  EXPECT_EQ(x(2), 0.0);  // no offset estimate while not fusing
+  EXPECT_FALSE(sm.state_at_lag(1, &x));
 }
 
 }  // namespace

@@ -46,7 +46,7 @@ struct RunOptions {
 };
 
 constexpr std::size_t kMaxWindow = 20;
-constexpr std::size_t kMaxSaturatingWindow = 10;  // instantiations kept few (compile time)
+constexpr std::size_t kMaxSaturatingWindow = 10;  // the window's capacity (its stack arrays)
 
 struct EstimateRow {
   double beta_rad{0};

@@ -1,15 +1,12 @@
 // Internal to run_estimators*.cpp: the shared run loop and the per-family runners.
 // Each family is explicitly instantiated in its own translation unit
-// (run_fixed_lag.cpp, run_saturating.cpp, run_adaptive.cpp): together they are ~110
-// smoother instantiations (window 1..20 or 1..10, float and double), which in one
-// file made the slowest compile of the build by far and serialised it.
+// (run_fixed_lag.cpp, run_saturating.cpp, run_adaptive.cpp), one smoother per family and
+// scalar: the window length is a run-time setting within each smoother's capacity.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
 #include <memory>
-#include <type_traits>
-#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -67,19 +64,6 @@ void run_window(Smoother* s, const std::vector<core::Sample<Scalar>>& samples, s
   }
 }
 
-// Calls run(std::integral_constant<std::size_t, M>{}) for the runtime window length M in
-// 1..MaxM: the one place where a window length becomes a template argument.
-template <std::size_t MaxM, std::size_t M = 1, typename Run>
-void with_window(std::size_t window, Run&& run) {
-  if constexpr (M <= MaxM) {
-    if (window == M) {
-      run(std::integral_constant<std::size_t, M>{});
-    } else {
-      with_window<MaxM, M + 1>(window, std::forward<Run>(run));
-    }
-  }
-}
-
 // The runners: each fills rows (one per sample) for options already checked by
 // run_estimator (window, lag); a configuration the smoother refuses throws InputError.
 template <typename Scalar>
@@ -104,12 +88,11 @@ void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scal
                     std::vector<EstimateRow>* rows) {
   const std::size_t lag = opt.lag.value_or(opt.window - 1);
   const core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
-  with_window<kMaxSaturatingWindow>(opt.window, [&](auto m) {
-    auto s =
-        std::make_unique<core::SaturatingFixedLagSmoother<Scalar, decltype(m)::value, kAdapt>>();
-    if (s->configure(cfg, sc) != core::kStatusOk) throw_config(s->check());
-    run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, rows);
-  });
+  // One instantiation of capacity kMaxSaturatingWindow serves every window length.
+  auto s =
+      std::make_unique<core::SaturatingFixedLagSmoother<Scalar, kMaxSaturatingWindow, kAdapt>>();
+  if (s->configure(cfg, sc, opt.window) != core::kStatusOk) throw_config(s->check());
+  run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, rows);
 }
 
 // Instantiated once each, in the files named above (not in every includer).

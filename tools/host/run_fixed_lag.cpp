@@ -1,6 +1,7 @@
 // The linear fixed-lag smoothers of run_estimator: [beta, r] (fixed_lag_smoother.hpp) and
-// [beta, r, b_ay] with a lateral-acceleration offset (offset_smoother.hpp), window 1..20,
-// float and double (run_estimators_detail.hpp says why this is its own file).
+// [beta, r, b_ay] with a lateral-acceleration offset (offset_smoother.hpp), float and double.
+// One instantiation of capacity kMaxWindow serves every window length 1..20 (chosen at
+// configure): the window's arithmetic does not depend on its capacity.
 #include <memory>
 
 #include "host/run_estimators_detail.hpp"
@@ -13,12 +14,10 @@ void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
                    const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                    std::vector<EstimateRow>* rows) {
   const std::size_t lag = opt.lag.value_or(opt.window - 1);
-  with_window<kMaxWindow>(opt.window, [&](auto m) {
-    // Heap-allocated only to keep host stacks modest for long windows.
-    auto s = std::make_unique<core::FixedLagSmoother<Scalar, decltype(m)::value>>();
-    if (s->configure(cfg) != core::kStatusOk) throw_config(s->check());
-    run_window<core::Estimate<Scalar>>(s.get(), samples, lag, rows);
-  });
+  // Heap-allocated only to keep host stacks modest for long windows.
+  auto s = std::make_unique<core::FixedLagSmoother<Scalar, kMaxWindow>>();
+  if (s->configure(cfg, {}, opt.window) != core::kStatusOk) throw_config(s->check());
+  run_window<core::Estimate<Scalar>>(s.get(), samples, lag, rows);
 }
 
 template <typename Scalar>
@@ -29,11 +28,9 @@ void run_offset(const core::EstimatorConfig<Scalar>& cfg,
   core::OffsetNoise<Scalar> on;
   on.offset_walk_mps2 = static_cast<Scalar>(*opt.offset_walk_mps2);
   on.offset_initial_mps2 = static_cast<Scalar>(opt.offset_initial_mps2);
-  with_window<kMaxWindow>(opt.window, [&](auto m) {
-    auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, decltype(m)::value>>();
-    if (s->configure(cfg, on) != core::kStatusOk) throw_config(s->check());
-    run_window<core::OffsetEstimate<Scalar>>(s.get(), samples, lag, rows);
-  });
+  auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, kMaxWindow>>();
+  if (s->configure(cfg, on, opt.window) != core::kStatusOk) throw_config(s->check());
+  run_window<core::Estimate<Scalar>>(s.get(), samples, lag, rows);
 }
 
 template void run_fixed_lag<float>(const core::EstimatorConfig<float>&,

@@ -366,9 +366,15 @@ class SaturatingFixedLagSmoother {
   using Vec = Eigen::Matrix<Scalar, kN, 1>;
   using Row = Eigen::Matrix<Scalar, 1, kN>;
 
-  Status configure(const EstimatorConfig<Scalar>& cfg, const SaturatingConfig<Scalar>& sc) {
+  // window_length is M, 1 .. WindowLength (the capacity): one instantiation serves every
+  // length, as FixedLagWindow.
+  Status configure(const EstimatorConfig<Scalar>& cfg, const SaturatingConfig<Scalar>& sc,
+                   std::size_t window_length = WindowLength) {
     check_ = validate(cfg);
     if (check_.ok()) check_ = validate(sc, MaxIterations);
+    if (check_.ok() && (window_length < 1 || window_length > WindowLength)) {
+      check_ = {"window_length", "must be 1 .. the window's capacity"};
+    }
     if (check_.ok() && AdaptStiffness && !std::is_same_v<Scalar, double>) {
       // Measured: float differs from double by 4.5e-3 rad of beta on a saturating drive
       // (the stiffness scales are weakly observable; tests/core/test_nonlinear_smoother.cpp).
@@ -378,6 +384,7 @@ class SaturatingFixedLagSmoother {
     if (!configured_) return kStatusInvalidConfig;
     cfg_ = cfg;
     sc_ = sc;
+    length_ = window_length;
     model_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
     sat_ = SaturatingModel<Scalar>::make(cfg, sc);
     SaturatingConfig<Scalar> lin = sc;
@@ -419,7 +426,7 @@ class SaturatingFixedLagSmoother {
       return out;
     }
     if (fallback_left_ > 0) --fallback_left_;
-    if (count_ == WindowLength) slide();
+    if (count_ == length_) slide();
     append(gs);
     const Scalar nis_sample = innovation_nis(&nis_dof_sample_);
     GaussNewton r = gauss_newton(&out);
@@ -444,7 +451,7 @@ class SaturatingFixedLagSmoother {
       if (r == GaussNewton::kDiverged) out.status |= kStatusDiverged;
       return out;
     }
-    if (count_ < WindowLength) out.status |= kStatusWarmingUp;
+    if (count_ < length_) out.status |= kStatusWarmingUp;
     out.window_samples = count_;
     if (sc_.monitor.enabled) monitor(gs, nis_sample, &out);
     return out;
@@ -473,6 +480,7 @@ class SaturatingFixedLagSmoother {
   }
 
   std::size_t window_samples() const { return count_; }
+  std::size_t window_length() const { return length_; }
 
   // Read access for independent checks of the cost (tests): window states x_0..x_count
   // and the information prior on x_0 (cost 0.5 d^T Info d - rhs^T d, d = x_0 - point).
@@ -920,6 +928,7 @@ class SaturatingFixedLagSmoother {
   Mat cov_[kBlocks]{};
   SaturatingEstimate<Scalar> kinematic_{};
   std::size_t count_{0};
+  std::size_t length_{WindowLength};
   MonitorCell mon_[kMonitorCapacity]{};
   int mon_head_{0};
   int mon_filled_{0};

@@ -1,0 +1,142 @@
+// FixedLagWindow's capacity bounds its arrays only: a window of capacity C configured with
+// length M gives the bits of a window whose capacity is M (the host tools run every length
+// through one instantiation). Likewise for the saturating smoother's capacity.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <type_traits>
+#include <vector>
+
+#include "sideslip/core/nonlinear_smoother.hpp"
+#include "sideslip/core/offset_smoother.hpp"
+#include "sideslip/core/sideslip.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace sideslip::core;  // NOLINT(google-build-using-namespace)
+
+// A drive with low-speed stretches (synthetic_drive) and some rejected inputs.
+std::vector<Sample<double>> drive() {
+  auto s = sideslip::test::synthetic_drive(1200, 3);
+  for (std::size_t k = 150; k < s.size(); k += 173) {
+    s[k].lateral_accel_mps2 = std::numeric_limits<double>::quiet_NaN();
+  }
+  for (std::size_t k = 400; k < s.size(); k += 311) s[k].yaw_rate_radps = 10.0;
+  return s;
+}
+
+// Every step's status and every readable lag of `a` equal those of `b` to the bit.
+template <typename A, typename B, typename Samples>
+void expect_same_bits(A* a, B* b, const Samples& s, std::size_t m) {
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto oa = a->step(s[k]);
+    const auto ob = b->step(s[k]);
+    ASSERT_EQ(oa.status, ob.status) << k;
+    ASSERT_EQ(oa.window_samples, ob.window_samples) << k;
+    for (std::size_t lag = 0; lag < m; ++lag) {
+      Estimate<typename A::Scalar> ea;
+      Estimate<typename A::Scalar> eb;
+      const bool ha = a->estimate_at_lag(lag, &ea);
+      ASSERT_EQ(ha, b->estimate_at_lag(lag, &eb)) << k << " lag " << lag;
+      if (!ha) continue;
+      ASSERT_EQ(ea.state.beta_rad, eb.state.beta_rad) << k << " lag " << lag;
+      ASSERT_EQ(ea.state.yaw_rate_radps, eb.state.yaw_rate_radps) << k << " lag " << lag;
+      ASSERT_EQ(ea.beta_sigma_rad, eb.beta_sigma_rad) << k << " lag " << lag;
+      ++compared;
+    }
+  }
+  // Lag 0 is readable at every step; deeper lags wherever the window holds them.
+  EXPECT_GE(compared, s.size() + (m > 1 ? s.size() / 2 : 0));
+}
+
+template <std::size_t M, typename Scalar>
+void fixed_lag_length_is_capacity_free(PriorMode mode) {
+  const auto cfg = sideslip::test::ferrari_config<Scalar>(mode);
+  const auto sd = drive();
+  auto big = std::make_unique<FixedLagSmoother<Scalar, 20>>();
+  auto own = std::make_unique<FixedLagSmoother<Scalar, M>>();
+  ASSERT_EQ(big->configure(cfg, {}, M), kStatusOk);
+  ASSERT_EQ(own->configure(cfg), kStatusOk);
+  EXPECT_EQ(big->window_length(), M);
+  if constexpr (std::is_same_v<Scalar, float>) {
+    expect_same_bits(big.get(), own.get(), sideslip::test::to_float(sd), M);
+  } else {
+    expect_same_bits(big.get(), own.get(), sd, M);
+  }
+}
+
+TEST(FixedLagWindow, LengthWithinALargerCapacityGivesTheSameBits) {
+  for (PriorMode mode : {PriorMode::kMarginal, PriorMode::kPaper}) {
+    fixed_lag_length_is_capacity_free<1, double>(mode);
+    fixed_lag_length_is_capacity_free<2, double>(mode);
+    fixed_lag_length_is_capacity_free<5, double>(mode);
+    fixed_lag_length_is_capacity_free<5, float>(mode);
+    fixed_lag_length_is_capacity_free<7, double>(mode);
+    fixed_lag_length_is_capacity_free<20, double>(mode);
+  }
+}
+
+TEST(FixedLagWindow, OffsetModelLengthWithinALargerCapacityGivesTheSameBits) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  OffsetNoise<double> on;
+  on.offset_walk_mps2 = 0.01;
+  auto big = std::make_unique<OffsetFixedLagSmoother<double, 20>>();
+  auto own = std::make_unique<OffsetFixedLagSmoother<double, 4>>();
+  ASSERT_EQ(big->configure(cfg, on, 4), kStatusOk);
+  ASSERT_EQ(own->configure(cfg, on), kStatusOk);
+  expect_same_bits(big.get(), own.get(), drive(), 4);
+}
+
+TEST(FixedLagWindow, SaturatingLengthWithinALargerCapacityGivesTheSameBits) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  SaturatingConfig<double> sc;
+  sc.front_mu = 0.9;  // saturating: the Gauss-Newton path, not the linear limit
+  sc.rear_mu = 0.8;
+  auto big = std::make_unique<SaturatingFixedLagSmoother<double, 10>>();
+  auto own = std::make_unique<SaturatingFixedLagSmoother<double, 3>>();
+  ASSERT_EQ(big->configure(cfg, sc, 3), kStatusOk);
+  ASSERT_EQ(own->configure(cfg, sc), kStatusOk);
+  EXPECT_EQ(big->window_length(), 3U);
+  const auto s = drive();
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto oa = big->step(s[k]);
+    const auto ob = own->step(s[k]);
+    ASSERT_EQ(oa.status, ob.status) << k;
+    ASSERT_EQ(oa.window_samples, ob.window_samples) << k;
+    for (std::size_t lag = 0; lag < 3; ++lag) {
+      SaturatingEstimate<double> ea;
+      SaturatingEstimate<double> eb;
+      const bool ha = big->estimate_at_lag(lag, &ea);
+      ASSERT_EQ(ha, own->estimate_at_lag(lag, &eb)) << k;
+      if (!ha) continue;
+      ASSERT_EQ(ea.estimate.state.beta_rad, eb.estimate.state.beta_rad) << k << " lag " << lag;
+      ASSERT_EQ(ea.estimate.beta_sigma_rad, eb.estimate.beta_sigma_rad) << k << " lag " << lag;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, s.size());
+}
+
+TEST(FixedLagWindow, LengthOutsideTheCapacityIsRefusedByName) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  FixedLagSmoother<double, 5> fl;
+  for (std::size_t m : {std::size_t{0}, std::size_t{6}}) {
+    EXPECT_EQ(fl.configure(cfg, {}, m), kStatusInvalidConfig) << m;
+    EXPECT_STREQ(fl.check().bad_field, "window_length");
+    Sample<double> in;
+    in.speed_mps = 20.0;
+    EXPECT_EQ(fl.step(in).status, kStatusInvalidConfig | kStatusNoEstimate);
+  }
+  EXPECT_EQ(fl.configure(cfg, {}, 5), kStatusOk);
+  auto sat = std::make_unique<SaturatingFixedLagSmoother<double, 5>>();
+  EXPECT_EQ(sat->configure(cfg, SaturatingConfig<double>{}, 6), kStatusInvalidConfig);
+  EXPECT_STREQ(sat->check().bad_field, "window_length");
+}
+
+}  // namespace

@@ -110,13 +110,13 @@ TEST(FixedLagWindow, SaturatingLengthWithinALargerCapacityGivesTheSameBits) {
     ASSERT_EQ(oa.status, ob.status) << k;
     ASSERT_EQ(oa.window_samples, ob.window_samples) << k;
     for (std::size_t lag = 0; lag < 3; ++lag) {
-      SaturatingEstimate<double> ea;
-      SaturatingEstimate<double> eb;
+      Estimate<double> ea;
+      Estimate<double> eb;
       const bool ha = big->estimate_at_lag(lag, &ea);
       ASSERT_EQ(ha, own->estimate_at_lag(lag, &eb)) << k;
       if (!ha) continue;
-      ASSERT_EQ(ea.estimate.state.beta_rad, eb.estimate.state.beta_rad) << k << " lag " << lag;
-      ASSERT_EQ(ea.estimate.beta_sigma_rad, eb.estimate.beta_sigma_rad) << k << " lag " << lag;
+      ASSERT_EQ(ea.state.beta_rad, eb.state.beta_rad) << k << " lag " << lag;
+      ASSERT_EQ(ea.beta_sigma_rad, eb.beta_sigma_rad) << k << " lag " << lag;
       ++compared;
     }
   }

@@ -34,8 +34,8 @@ long count_allocations(const std::vector<Sample<Scalar>>& s) {
     }
     for (const Sample<Scalar>& x : s) {
       sm.step(x);
-      SaturatingEstimate<Scalar> e;
-      if (sm.estimate_at_lag(4, &e)) sink += e.estimate.state.beta_rad;
+      Estimate<Scalar> e;
+      if (sm.estimate_at_lag(4, &e)) sink += e.state.beta_rad;
     }
   }
   g_counting = false;

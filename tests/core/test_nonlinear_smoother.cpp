@@ -165,13 +165,13 @@ TEST(SaturatingSmoother, LinearLimitEqualsLinearMarginalSmoother) {
     ASSERT_EQ(a.window_samples, b.window_samples);
     for (std::size_t lag = 0; lag < b.window_samples; ++lag) {
       Estimate<double> ea;
-      SaturatingEstimate<double> eb;
+      Estimate<double> eb;
       ASSERT_TRUE(lin.estimate_at_lag(lag, &ea));
       ASSERT_TRUE(nl->estimate_at_lag(lag, &eb));
-      EXPECT_NEAR(eb.estimate.state.beta_rad, ea.state.beta_rad, 1e-9) << k << " lag " << lag;
-      EXPECT_NEAR(eb.estimate.state.yaw_rate_radps, ea.state.yaw_rate_radps, 1e-9) << k;
-      EXPECT_NEAR(eb.estimate.beta_sigma_rad, ea.beta_sigma_rad, 1e-9) << k;
-      worst = std::max(worst, std::fabs(eb.estimate.state.beta_rad - ea.state.beta_rad));
+      EXPECT_NEAR(eb.state.beta_rad, ea.state.beta_rad, 1e-9) << k << " lag " << lag;
+      EXPECT_NEAR(eb.state.yaw_rate_radps, ea.state.yaw_rate_radps, 1e-9) << k;
+      EXPECT_NEAR(eb.beta_sigma_rad, ea.beta_sigma_rad, 1e-9) << k;
+      worst = std::max(worst, std::fabs(eb.state.beta_rad - ea.state.beta_rad));
     }
   }
   RecordProperty("max_beta_difference_rad", std::to_string(worst));
@@ -301,11 +301,11 @@ TEST(SaturatingSmoother, GaussNewtonConvergesToDenseLevenbergMarquardt) {
   }
   EXPECT_GT(max_alpha_f * 131981.2 / (mu * 1500 * 9.80665 * 1.5 / 2.7), 1.0);
   for (std::size_t lag = 0; lag < s.size(); ++lag) {
-    SaturatingEstimate<double> e;
+    Estimate<double> e;
     ASSERT_TRUE(nl->estimate_at_lag(lag, &e));
     const int k = static_cast<int>(s.size() - 1 - lag);
-    EXPECT_NEAR(e.estimate.state.beta_rad, ref(2 * k), 1e-9) << lag;
-    EXPECT_NEAR(e.estimate.state.yaw_rate_radps, ref(2 * k + 1), 1e-9) << lag;
+    EXPECT_NEAR(e.state.beta_rad, ref(2 * k), 1e-9) << lag;
+    EXPECT_NEAR(e.state.yaw_rate_radps, ref(2 * k + 1), 1e-9) << lag;
   }
 }
 
@@ -336,12 +336,11 @@ double float_double_difference() {
                      static_cast<float>(q.yaw_rate_radps)};
     EXPECT_TRUE(is_valid(d->step(q).status));
     EXPECT_TRUE(is_valid(f->step(qf).status));
-    SaturatingEstimate<double> ed;
-    SaturatingEstimate<float> ef;
+    Estimate<double> ed;
+    Estimate<float> ef;
     EXPECT_TRUE(d->estimate_at_lag(0, &ed));
     EXPECT_TRUE(f->estimate_at_lag(0, &ef));
-    worst = std::max(worst, std::fabs(ed.estimate.state.beta_rad -
-                                      static_cast<double>(ef.estimate.state.beta_rad)));
+    worst = std::max(worst, std::fabs(ed.state.beta_rad - static_cast<double>(ef.state.beta_rad)));
   }
   return worst;
 }
@@ -389,12 +388,15 @@ TEST(SaturatingSmoother, AdaptiveWithPinnedScalesEqualsNonAdaptive) {
   for (const auto& q : s) {
     a->step(q);
     b->step(q);
-    SaturatingEstimate<double> ea;
-    SaturatingEstimate<double> eb;
+    Estimate<double> ea;
+    Estimate<double> eb;
     ASSERT_TRUE(a->estimate_at_lag(0, &ea));
     ASSERT_TRUE(b->estimate_at_lag(0, &eb));
-    EXPECT_NEAR(ea.estimate.state.beta_rad, eb.estimate.state.beta_rad, 1e-6);
-    EXPECT_NEAR(ea.front_stiffness_scale, 1.0, 1e-4);
+    EXPECT_NEAR(ea.state.beta_rad, eb.state.beta_rad, 1e-6);
+    Eigen::Vector4d x;
+    ASSERT_TRUE(a->state_at_lag(0, &x));
+    EXPECT_EQ(x(0), ea.state.beta_rad);
+    EXPECT_NEAR(x(2), 1.0, 1e-4);  // s_f
   }
 }
 
@@ -413,10 +415,10 @@ TEST(SaturatingSmoother, AdaptiveRecoversStiffnessScale) {
   auto a = std::make_unique<SaturatingFixedLagSmoother<double, 5, true>>();
   ASSERT_EQ(a->configure(sedan_config(), sc), kStatusOk);
   for (const auto& q : s) ASSERT_TRUE(is_valid(a->step(q).status));
-  SaturatingEstimate<double> e;
-  ASSERT_TRUE(a->estimate_at_lag(0, &e));
-  EXPECT_NEAR(e.front_stiffness_scale, 0.8, 0.05);
-  EXPECT_NEAR(e.rear_stiffness_scale, 1.2, 0.05);
+  Eigen::Vector4d x;  // [beta, r, s_f, s_r]
+  ASSERT_TRUE(a->state_at_lag(0, &x));
+  EXPECT_NEAR(x(2), 0.8, 0.05);
+  EXPECT_NEAR(x(3), 1.2, 0.05);
 }
 
 TEST(SaturatingSmoother, BadInputLowSpeedAndConfig) {
@@ -436,11 +438,11 @@ TEST(SaturatingSmoother, BadInputLowSpeedAndConfig) {
   Sample<double> slow{1.0, 0.1, 0.5, 0.05};
   const auto o = nl.step(slow);
   EXPECT_TRUE(o.status & kStatusLowSpeed);
-  SaturatingEstimate<double> e;
+  Estimate<double> e;
   ASSERT_TRUE(nl.estimate_at_lag(0, &e));
   const auto mc = ModelConstants<double>::make(cfg.vehicle, cfg.sample_period_s);
-  EXPECT_DOUBLE_EQ(e.estimate.state.beta_rad, kinematic_beta(mc, 0.1));
-  EXPECT_DOUBLE_EQ(e.estimate.state.yaw_rate_radps, 0.05);
+  EXPECT_DOUBLE_EQ(e.state.beta_rad, kinematic_beta(mc, 0.1));
+  EXPECT_DOUBLE_EQ(e.state.yaw_rate_radps, 0.05);
   // NaN and out-of-range inputs: flagged, output stays finite.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int k = 0; k < 300; ++k) {
@@ -451,8 +453,8 @@ TEST(SaturatingSmoother, BadInputLowSpeedAndConfig) {
     if (k % 17 == 1) q.speed_mps = nan;
     const auto out = nl.step(q);
     ASSERT_TRUE(nl.estimate_at_lag(0, &e));
-    EXPECT_TRUE(std::isfinite(e.estimate.state.beta_rad)) << k;
-    EXPECT_TRUE(std::isfinite(e.estimate.beta_sigma_rad)) << k;
+    EXPECT_TRUE(std::isfinite(e.state.beta_rad)) << k;
+    EXPECT_TRUE(std::isfinite(e.beta_sigma_rad)) << k;
     if (k % 7 == 3) {
       EXPECT_TRUE(out.status & kStatusLateralAccelRejected);
     }

@@ -66,12 +66,12 @@ MonitoredRun run(const sideslip::host::VehicleFile& v, const sideslip::host::Dat
   MonitoredRun r;
   for (const Sample<double>& q : d.samples<double>()) {
     const auto out = s->step(q);
-    sideslip::core::SaturatingEstimate<double> e;
+    sideslip::core::Estimate<double> e;
     EXPECT_TRUE(s->estimate_at_lag(0, &e));
-    EXPECT_TRUE(std::isfinite(e.estimate.state.beta_rad));
-    EXPECT_TRUE(std::isfinite(e.estimate.beta_sigma_rad));
-    r.beta_rad.push_back(e.estimate.state.beta_rad);
-    r.sigma_rad.push_back(e.estimate.beta_sigma_rad);
+    EXPECT_TRUE(std::isfinite(e.state.beta_rad));
+    EXPECT_TRUE(std::isfinite(e.beta_sigma_rad));
+    r.beta_rad.push_back(e.state.beta_rad);
+    r.sigma_rad.push_back(e.beta_sigma_rad);
     r.status.push_back(out.status);
   }
   return r;

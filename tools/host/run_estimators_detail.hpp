@@ -32,21 +32,10 @@ EstimateRow row_of(const core::Estimate<Scalar>& e, core::Status status) {
                                c.reason ? c.reason : "is invalid"));
 }
 
-// The estimate part of each smoother's readout: the plain estimate, or the
-// `estimate` member of a richer readout (offset, saturating).
-template <typename Scalar>
-const core::Estimate<Scalar>& estimate_of(const core::Estimate<Scalar>& e) {
-  return e;
-}
-template <typename Readout>
-const auto& estimate_of(const Readout& e) {
-  return e.estimate;
-}
-
 // The one run loop of every fixed-lag smoother: after each step, rows n - lag .. n get the
 // window's estimates at lags 0 .. min(lag, window_samples - 1); with nothing fused (low speed)
 // estimate_at_lag(0) is the kinematic estimate and the step's status says so.
-template <typename Readout, typename Smoother, typename Scalar>
+template <typename Smoother, typename Scalar>
 void run_window(Smoother* s, const std::vector<core::Sample<Scalar>>& samples, std::size_t lag,
                 std::vector<EstimateRow>* rows) {
   for (std::size_t n = 0; n < samples.size(); ++n) {
@@ -58,8 +47,8 @@ void run_window(Smoother* s, const std::vector<core::Sample<Scalar>>& samples, s
     }
     const std::size_t deepest = out.window_samples == 0 ? 0 : std::min(lag, out.window_samples - 1);
     for (std::size_t l = 0; l <= deepest; ++l) {
-      Readout e;
-      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(estimate_of(e), out.status);
+      core::Estimate<Scalar> e;
+      if (s->estimate_at_lag(l, &e)) (*rows)[n - l] = row_of(e, out.status);
     }
   }
 }
@@ -92,7 +81,7 @@ void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scal
   auto s =
       std::make_unique<core::SaturatingFixedLagSmoother<Scalar, kMaxSaturatingWindow, kAdapt>>();
   if (s->configure(cfg, sc, opt.window) != core::kStatusOk) throw_config(s->check());
-  run_window<core::SaturatingEstimate<Scalar>>(s.get(), samples, lag, rows);
+  run_window(s.get(), samples, lag, rows);
 }
 
 // Instantiated once each, in the files named above (not in every includer).

@@ -17,7 +17,7 @@ void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
   // Heap-allocated only to keep host stacks modest for long windows.
   auto s = std::make_unique<core::FixedLagSmoother<Scalar, kMaxWindow>>();
   if (s->configure(cfg, {}, opt.window) != core::kStatusOk) throw_config(s->check());
-  run_window<core::Estimate<Scalar>>(s.get(), samples, lag, rows);
+  run_window(s.get(), samples, lag, rows);
 }
 
 template <typename Scalar>
@@ -30,7 +30,7 @@ void run_offset(const core::EstimatorConfig<Scalar>& cfg,
   on.offset_initial_mps2 = static_cast<Scalar>(opt.offset_initial_mps2);
   auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, kMaxWindow>>();
   if (s->configure(cfg, on, opt.window) != core::kStatusOk) throw_config(s->check());
-  run_window<core::Estimate<Scalar>>(s.get(), samples, lag, rows);
+  run_window(s.get(), samples, lag, rows);
 }
 
 template void run_fixed_lag<float>(const core::EstimatorConfig<float>&,

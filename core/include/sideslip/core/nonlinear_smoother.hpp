@@ -323,13 +323,6 @@ void saturating_lateral_accel_factor(const SaturatingModel<Scalar>& m,
   }
 }
 
-template <typename Scalar>
-struct SaturatingEstimate {
-  Estimate<Scalar> estimate{};
-  Scalar front_stiffness_scale{1};  // s_f (1 without adaptation)
-  Scalar rear_stiffness_scale{1};
-};
-
 template <typename Scalar, int MaxIterations = 8>
 struct SaturatingOutput {
   Status status{kStatusNoEstimate};
@@ -422,7 +415,7 @@ class SaturatingFixedLagSmoother {
     if (!gs.fuse) {
       restart_window();
       reset_monitor();
-      kinematic_.estimate = low_speed_estimate(model_, gs);
+      kinematic_ = low_speed_estimate(model_, gs);
       return out;
     }
     if (fallback_left_ > 0) --fallback_left_;
@@ -458,8 +451,8 @@ class SaturatingFixedLagSmoother {
   }
 
   // After a step: the estimate `lag` samples back (false if not in the window); with the
-  // window empty, lag 0 is the low-speed estimate (FixedLagSmoother::estimate_at_lag).
-  bool estimate_at_lag(std::size_t lag, SaturatingEstimate<Scalar>* e) const {
+  // window empty, lag 0 is the low-speed estimate (FixedLagWindow::estimate_at_lag).
+  bool estimate_at_lag(std::size_t lag, Estimate<Scalar>* e) const {
     if (count_ == 0) {
       if (lag != 0) return false;
       *e = kinematic_;
@@ -467,15 +460,27 @@ class SaturatingFixedLagSmoother {
     }
     if (lag >= count_) return false;
     const std::size_t b = count_ - 1 - lag;
-    e->estimate.state.beta_rad = x_[b](0);
-    e->estimate.state.yaw_rate_radps = x_[b](1);
+    e->state.beta_rad = x_[b](0);
+    e->state.yaw_rate_radps = x_[b](1);
     // Inflated by the monitor's verdict of the last step (1 and 0 when consistent).
     const Scalar sd = std::sqrt(cov_[b](0, 0)) * sigma_inflation_;
-    e->estimate.beta_sigma_rad = std::sqrt(sd * sd + sigma_floor_rad_ * sigma_floor_rad_);
-    if constexpr (AdaptStiffness) {
-      e->front_stiffness_scale = x_[b](2);
-      e->rear_stiffness_scale = x_[b](3);
+    e->beta_sigma_rad = std::sqrt(sd * sd + sigma_floor_rad_ * sigma_floor_rad_);
+    return true;
+  }
+
+  // The whole state `lag` samples back: [beta, r] or, adapting, [beta, r, s_f, s_r] (the
+  // stiffness scales). With the window empty, lag 0 is the low-speed [beta, r] and the
+  // prior's scales (1).
+  bool state_at_lag(std::size_t lag, Vec* x) const {
+    if (count_ == 0) {
+      if (lag != 0) return false;
+      *x = prior_point_;
+      (*x)(0) = kinematic_.state.beta_rad;
+      (*x)(1) = kinematic_.state.yaw_rate_radps;
+      return true;
     }
+    if (lag >= count_) return false;
+    *x = x_[count_ - 1 - lag];
     return true;
   }
 
@@ -926,7 +931,7 @@ class SaturatingFixedLagSmoother {
   Stored samples_[WindowLength]{};
   Vec x_[kBlocks]{};
   Mat cov_[kBlocks]{};
-  SaturatingEstimate<Scalar> kinematic_{};
+  Estimate<Scalar> kinematic_{};
   std::size_t count_{0};
   std::size_t length_{WindowLength};
   MonitorCell mon_[kMonitorCapacity]{};

@@ -13,3 +13,17 @@ add_test(NAME docs.links
 add_test(NAME docs.links_self_test
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_links.py --self-test)
 set_tests_properties(docs.links docs.links_self_test PROPERTIES LABELS docs)
+# The zoo report (docs/zoo.md) against the checked-in scored run, and that run against the CI
+# smoke subset (scripts/zoo-table; docs/zoo.md "Checked in and tested for drift"), with its
+# negative control.
+add_test(NAME docs.zoo_report_matches_the_checked_in_run
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
+                 ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_summary.json
+                 --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --check
+                 --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_drives.csv
+                 --smoke ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_smoke.csv)
+add_test(NAME docs.zoo_report_self_test
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_report_self_test.py
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.zoo_report_matches_the_checked_in_run docs.zoo_report_self_test
+                     PROPERTIES LABELS docs)

@@ -30,8 +30,8 @@ std::vector<Sample<double>> drive() {
 }
 
 // Every step's status and every readable lag of `a` equal those of `b` to the bit.
-template <typename A, typename B, typename Samples>
-void expect_same_bits(A* a, B* b, const Samples& s, std::size_t m) {
+template <typename A, typename B, typename Scalar>
+void expect_same_bits(A* a, B* b, const std::vector<Sample<Scalar>>& s, std::size_t m) {
   std::size_t compared = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto oa = a->step(s[k]);
@@ -39,8 +39,8 @@ void expect_same_bits(A* a, B* b, const Samples& s, std::size_t m) {
     ASSERT_EQ(oa.status, ob.status) << k;
     ASSERT_EQ(oa.window_samples, ob.window_samples) << k;
     for (std::size_t lag = 0; lag < m; ++lag) {
-      Estimate<typename A::Scalar> ea;
-      Estimate<typename A::Scalar> eb;
+      Estimate<Scalar> ea;
+      Estimate<Scalar> eb;
       const bool ha = a->estimate_at_lag(lag, &ea);
       ASSERT_EQ(ha, b->estimate_at_lag(lag, &eb)) << k << " lag " << lag;
       if (!ha) continue;
@@ -102,25 +102,7 @@ TEST(FixedLagWindow, SaturatingLengthWithinALargerCapacityGivesTheSameBits) {
   ASSERT_EQ(big->configure(cfg, sc, 3), kStatusOk);
   ASSERT_EQ(own->configure(cfg, sc), kStatusOk);
   EXPECT_EQ(big->window_length(), 3U);
-  const auto s = drive();
-  std::size_t compared = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    const auto oa = big->step(s[k]);
-    const auto ob = own->step(s[k]);
-    ASSERT_EQ(oa.status, ob.status) << k;
-    ASSERT_EQ(oa.window_samples, ob.window_samples) << k;
-    for (std::size_t lag = 0; lag < 3; ++lag) {
-      Estimate<double> ea;
-      Estimate<double> eb;
-      const bool ha = big->estimate_at_lag(lag, &ea);
-      ASSERT_EQ(ha, own->estimate_at_lag(lag, &eb)) << k;
-      if (!ha) continue;
-      ASSERT_EQ(ea.state.beta_rad, eb.state.beta_rad) << k << " lag " << lag;
-      ASSERT_EQ(ea.beta_sigma_rad, eb.beta_sigma_rad) << k << " lag " << lag;
-      ++compared;
-    }
-  }
-  EXPECT_GT(compared, s.size());
+  expect_same_bits(big.get(), own.get(), drive(), 3);
 }
 
 TEST(FixedLagWindow, LengthOutsideTheCapacityIsRefusedByName) {

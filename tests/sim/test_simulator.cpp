@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 
+#include "host/run_estimators.hpp"
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
 
@@ -299,6 +300,80 @@ TEST(VehicleFileTables, NonlinearDefaultsAndRoundTrip) {
   ASSERT_TRUE(ferrari.nonlinear.tyre_mu.has_value());
   EXPECT_EQ(*ferrari.nonlinear.tyre_mu, 1.2);
   EXPECT_EQ(ferrari.nonlinear.noise.lateral_accel_mps2, ferrari.estimator.noise.lateral_accel_mps2);
+}
+
+// [ay_offset]: the 3-state smoother's settings (defaults = core::OffsetNoise's), validated and
+// named with file:line, round trip exact.
+TEST(VehicleFileTables, AyOffsetTableIsValidatedNamedAndRoundTrips) {
+  expect_error("[ay_offset]\noffset_walk_mps2 = 0\n",
+               "x.toml:10: key 'ay_offset.offset_walk_mps2' must be in [1e-9, 10]");
+  expect_error("[ay_offset]\n\noffset_initial_mps2 = 1000\n",
+               "x.toml:11: key 'ay_offset.offset_initial_mps2' must be in [1e-6, 100]");
+  expect_error("[ay_offset]\nwalk = 1\n", "x.toml:10: unknown key 'ay_offset.walk'");
+  expect_error("[ay_offset]\noffset_walk_mps2 = \"a\"\n",
+               "x.toml:10: key 'ay_offset.offset_walk_mps2' must be a number");
+  const std::string base =
+      "[vehicle]\nmass_kg = 1500\nyaw_inertia_kgm2 = 2500\ncog_to_front_axle_m = 1.2\n"
+      "cog_to_rear_axle_m = 1.5\ncornering_stiffness_front_npr = 1e5\n"
+      "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
+  const auto none = sideslip::host::parse_vehicle_toml(base, "x.toml");
+  EXPECT_FALSE(none.has_ay_offset);
+  EXPECT_EQ(none.ay_offset.offset_walk_mps2,
+            sideslip::core::OffsetNoise<double>{}.offset_walk_mps2);
+  EXPECT_EQ(none.ay_offset.offset_initial_mps2, 1.0);
+  const auto v =
+      sideslip::host::parse_vehicle_toml(base + "[ay_offset]\noffset_walk_mps2 = 0.02\n", "x.toml");
+  ASSERT_TRUE(v.has_ay_offset);
+  EXPECT_EQ(v.ay_offset.offset_walk_mps2, 0.02);
+  EXPECT_EQ(v.ay_offset.offset_initial_mps2, 1.0);
+  const std::string t = sideslip::host::to_toml(v);
+  const auto again = sideslip::host::parse_vehicle_toml(t, "rt.toml");
+  EXPECT_EQ(sideslip::host::to_toml(again), t);
+  EXPECT_EQ(again.ay_offset.offset_walk_mps2, 0.02);
+}
+
+// estimate --ay-offset runs the 3-state smoother with the file's [ay_offset]; --ay-offset-walk
+// overrides its walk; other estimators refuse both.
+TEST(VehicleFileTables, AyOffsetSettingsReachTheOffsetSmoother) {
+  ManoeuvreSpec m;
+  m.kind = ManoeuvreKind::kCircle;
+  m.speed_mps = 15.0;
+  m.steer_amplitude_rad = 0.04;
+  m.duration_s = 10.0;
+  auto v = ideal_sedan();
+  const auto d = sideslip::host::simulate(v, m);
+  const auto samples = d.measured.samples<double>();
+  v.has_ay_offset = true;
+  v.ay_offset.offset_walk_mps2 = 0.02;
+  v.ay_offset.offset_initial_mps2 = 0.5;
+  sideslip::host::RunOptions from_file;
+  from_file.prior_mode = sideslip::core::PriorMode::kMarginal;
+  from_file.ay_offset = true;
+  sideslip::host::RunOptions by_option = from_file;
+  by_option.ay_offset = false;
+  by_option.offset_walk_mps2 = 0.02;
+  sideslip::host::RunOptions plain = by_option;
+  plain.offset_walk_mps2.reset();
+  const auto a = sideslip::host::run_estimator(v, samples, from_file);
+  const auto b = sideslip::host::run_estimator(v, samples, by_option);
+  const auto c = sideslip::host::run_estimator(v, samples, plain);
+  auto other = v;
+  other.ay_offset.offset_initial_mps2 = 1.0;  // the prior's sigma is read from the file too
+  const auto e = sideslip::host::run_estimator(other, samples, from_file);
+  ASSERT_EQ(a.size(), samples.size());
+  std::size_t differs_from_plain = 0;
+  std::size_t differs_by_prior = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a[k].beta_rad, b[k].beta_rad) << k;
+    ASSERT_EQ(a[k].beta_sigma_rad, b[k].beta_sigma_rad) << k;
+    differs_from_plain += a[k].beta_rad != c[k].beta_rad ? 1U : 0U;
+    differs_by_prior += a[k].beta_rad != e[k].beta_rad ? 1U : 0U;
+  }
+  EXPECT_GT(differs_from_plain, a.size() / 2);
+  EXPECT_GT(differs_by_prior, 0U);
+  sideslip::host::RunOptions kf = from_file;
+  kf.kind = sideslip::host::EstimatorKind::kKalman;
+  EXPECT_THROW(sideslip::host::run_estimator(v, samples, kf), sideslip::host::InputError);
 }
 
 }  // namespace

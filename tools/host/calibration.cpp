@@ -158,11 +158,12 @@ double innovation_nll(const VehicleFile& v, const Dataset& d, std::size_t begin,
       since_start = 0;
     } else {
       const core::Transition<double> t = core::discrete_transition(c, d.speed_mps[k - 1]);
-      const double dl = d.steering_angle_rad[k - 1];
-      const double nx0 = t.f(0, 0) * x0 + t.f(0, 1) * x1 + t.g(0) * dl;
-      const double nx1 = t.f(1, 0) * x0 + t.f(1, 1) * x1 + t.g(1) * dl;
-      x0 = nx0;
-      x1 = nx1;
+      core::Vec2<double> x;
+      x(0) = x0;
+      x(1) = x1;
+      const core::Vec2<double> next = core::predict_state(t, x, d.steering_angle_rad[k - 1]);
+      x0 = next(0);
+      x1 = next(1);
       const double a00 = t.f(0, 0) * p00 + t.f(0, 1) * p01;
       const double a01 = t.f(0, 0) * p01 + t.f(0, 1) * p11;
       const double a10 = t.f(1, 0) * p00 + t.f(1, 1) * p01;

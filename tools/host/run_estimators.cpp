@@ -36,8 +36,12 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
   std::vector<EstimateRow> rows(samples.size());
   switch (opt.kind) {
     case EstimatorKind::kFixedLag:
-      if (opt.offset_walk_mps2) {
-        detail::run_offset<Scalar>(cfg, samples, opt, &rows);
+      if (opt.ay_offset || opt.offset_walk_mps2) {
+        core::OffsetNoise<Scalar> on;
+        on.offset_walk_mps2 =
+            static_cast<Scalar>(opt.offset_walk_mps2.value_or(vehicle.ay_offset.offset_walk_mps2));
+        on.offset_initial_mps2 = static_cast<Scalar>(vehicle.ay_offset.offset_initial_mps2);
+        detail::run_offset<Scalar>(cfg, on, samples, opt, &rows);
       } else {
         detail::run_fixed_lag<Scalar>(cfg, samples, opt, &rows);
       }
@@ -85,6 +89,9 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
 std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
                                        const std::vector<core::Sample<double>>& samples,
                                        const RunOptions& opt) {
+  if ((opt.ay_offset || opt.offset_walk_mps2) && opt.kind != EstimatorKind::kFixedLag) {
+    throw InputError("options --ay-offset / --ay-offset-walk: only with --estimator fgls");
+  }
   if (opt.kind == EstimatorKind::kFixedLag) {
     if (opt.window < 1 || opt.window > kMaxWindow) {
       throw InputError(fmt::format("option --window: {} is outside 1..{}", opt.window, kMaxWindow));
@@ -129,6 +136,9 @@ std::string describe(const RunOptions& o) {
   if (o.offset_walk_mps2) {
     return fmt::format("fgls-offset(sb={:g}) M={} lag={}", *o.offset_walk_mps2, o.window,
                        o.lag.value_or(o.window - 1));
+  }
+  if (o.ay_offset) {
+    return fmt::format("fgls-offset M={} lag={}", o.window, o.lag.value_or(o.window - 1));
   }
   return fmt::format("fgls-{} M={} lag={}",
                      o.prior_mode == core::PriorMode::kPaper ? "paper" : "marginal", o.window,

@@ -37,11 +37,12 @@ struct RunOptions {
   std::size_t window{5};           // fixed-lag window length M (1..20)
   std::optional<std::size_t> lag;  // default M - 1 (the window start)
   bool use_float{false};           // run the float instantiation (as on Cortex-M4F)
-  // Fixed-lag only: when set, the 3-state [beta, r, b_ay] smoother with a
-  // random-walk lateral-acceleration offset of this sigma per sample
-  // (core/offset_smoother.hpp; always exact marginalisation).
+  // Fixed-lag only: the 3-state [beta, r, b_ay] smoother with a random-walk
+  // lateral-acceleration offset (core/offset_smoother.hpp; always exact
+  // marginalisation), with the vehicle file's [ay_offset] settings; offset_walk_mps2
+  // overrides that table's offset_walk_mps2 (and implies ay_offset).
+  bool ay_offset{false};
   std::optional<double> offset_walk_mps2;
-  double offset_initial_mps2{1.0};
   SaturatingOptions saturating{};
 };
 

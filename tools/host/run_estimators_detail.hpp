@@ -13,6 +13,7 @@
 
 #include "host/run_estimators.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
+#include "sideslip/core/offset_smoother.hpp"
 #include "sideslip/core/sideslip.hpp"
 
 namespace sideslip::host::detail {
@@ -60,7 +61,7 @@ void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
                    const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                    std::vector<EstimateRow>* rows);
 template <typename Scalar>
-void run_offset(const core::EstimatorConfig<Scalar>& cfg,
+void run_offset(const core::EstimatorConfig<Scalar>& cfg, const core::OffsetNoise<Scalar>& on,
                 const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                 std::vector<EstimateRow>* rows);
 // The saturating smoother's settings from the vehicle's [tyre] table and the options

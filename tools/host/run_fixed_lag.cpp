@@ -21,13 +21,10 @@ void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
 }
 
 template <typename Scalar>
-void run_offset(const core::EstimatorConfig<Scalar>& cfg,
+void run_offset(const core::EstimatorConfig<Scalar>& cfg, const core::OffsetNoise<Scalar>& on,
                 const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                 std::vector<EstimateRow>* rows) {
   const std::size_t lag = opt.lag.value_or(opt.window - 1);
-  core::OffsetNoise<Scalar> on;
-  on.offset_walk_mps2 = static_cast<Scalar>(*opt.offset_walk_mps2);
-  on.offset_initial_mps2 = static_cast<Scalar>(opt.offset_initial_mps2);
   auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, kMaxWindow>>();
   if (s->configure(cfg, on, opt.window) != core::kStatusOk) throw_config(s->check());
   run_window(s.get(), samples, lag, rows);
@@ -40,9 +37,11 @@ template void run_fixed_lag<double>(const core::EstimatorConfig<double>&,
                                     const std::vector<core::Sample<double>>&, const RunOptions&,
                                     std::vector<EstimateRow>*);
 template void run_offset<float>(const core::EstimatorConfig<float>&,
+                                const core::OffsetNoise<float>&,
                                 const std::vector<core::Sample<float>>&, const RunOptions&,
                                 std::vector<EstimateRow>*);
 template void run_offset<double>(const core::EstimatorConfig<double>&,
+                                 const core::OffsetNoise<double>&,
                                  const std::vector<core::Sample<double>>&, const RunOptions&,
                                  std::vector<EstimateRow>*);
 

@@ -187,6 +187,28 @@ void read_simulator_tables(const toml::table& root, const std::string& label, Ve
 
 // [nonlinear]: the saturating-tyre smoother's settings and factor noise (its noise starts from
 // [factor_noise], so read after it). Errors name FILE:LINE and the key.
+void read_ay_offset_table(const toml::table& root, const std::string& label, VehicleFile* v) {
+  const toml::table* t = sub_table(root, "ay_offset", label, false);
+  if (t == nullptr) return;
+  v->has_ay_offset = true;
+  core::OffsetNoise<double>& o = v->ay_offset;
+  read_table(*t, "ay_offset", label,
+             {{"offset_walk_mps2", &o.offset_walk_mps2, false},
+              {"offset_initial_mps2", &o.offset_initial_mps2, false}});
+  const auto check = [&](bool ok, const char* key, const char* reason) {
+    if (ok) return;
+    const toml::node* node = t->get(key);
+    throw InputError(fmt::format("{}: key 'ay_offset.{}' {}",
+                                 node != nullptr
+                                     ? where(label, node->source())
+                                     : fmt::format("{}:{}", label, t->source().begin.line),
+                                 key, reason));
+  };
+  check(finite_in(o.offset_walk_mps2, 1e-9, 10.0), "offset_walk_mps2", "must be in [1e-9, 10]");
+  check(finite_in(o.offset_initial_mps2, 1e-6, 100.0), "offset_initial_mps2",
+        "must be in [1e-6, 100]");
+}
+
 void read_nonlinear_table(const toml::table& root, const std::string& label, VehicleFile* v) {
   NonlinearSettings& n = v->nonlinear;
   n.noise = v->estimator.noise;
@@ -252,7 +274,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
     const std::string key(k.str());
     if (key != "name" && key != "sample_period_s" && key != "vehicle" && key != "factor_noise" &&
         key != "limits" && key != "kalman" && key != "tyre" && key != "simulation" &&
-        key != "sensors" && key != "nonlinear") {
+        key != "sensors" && key != "nonlinear" && key != "ay_offset") {
       throw InputError(fmt::format("{}: unknown key '{}'", where(file_label, node.source()), key));
     }
   }
@@ -319,6 +341,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
   }
   read_simulator_tables(root, file_label, &v);
   read_nonlinear_table(root, file_label, &v);
+  read_ay_offset_table(root, file_label, &v);
   // Physical plausibility: name the offending key.
   const core::ParamCheck veh_check = core::validate(est.vehicle);
   if (!veh_check.ok()) {
@@ -438,6 +461,11 @@ std::string to_toml(const VehicleFile& v) {
     s += fmt::format("lateral_accel_mps2 = {:.17g}\n", n.noise.lateral_accel_mps2);
     s += fmt::format("initial_prior = {:.17g}\n", n.noise.initial_prior);
     s += fmt::format("window_prior = {:.17g}\n", n.noise.window_prior);
+  }
+  if (v.has_ay_offset) {
+    s += "\n[ay_offset]\n";
+    s += fmt::format("offset_walk_mps2 = {:.17g}\n", v.ay_offset.offset_walk_mps2);
+    s += fmt::format("offset_initial_mps2 = {:.17g}\n", v.ay_offset.offset_initial_mps2);
   }
   return s;
 }

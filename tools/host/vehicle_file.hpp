@@ -35,7 +35,12 @@
 //   force_error_quadratic (0, 0..1), stiffness_walk (1e-4, adaptive), stiffness_initial
 //   (0.1, adaptive), and its own factor noise beta_dynamics_rad, yaw_rate_dynamics_radps,
 //   yaw_rate_meas_radps, lateral_accel_mps2, initial_prior, window_prior (default: the
-//   [factor_noise] values). docs/settings.md documents every key.
+//   [factor_noise] values).
+//   [ay_offset]                        (optional; the 3-state smoother of estimate/eval
+//                                       --ay-offset / --ay-offset-walk)
+//   offset_walk_mps2 (1e-3, 1e-9..10: sigma of the a_y offset's random walk per sample),
+//   offset_initial_mps2 (1, 1e-6..100: sigma of its prior). docs/settings.md documents every
+//   key.
 // Any unknown key, missing required key, wrong type or non-physical value is
 // an error naming FILE:LINE and the key.
 #pragma once
@@ -47,6 +52,7 @@
 #include "host/errors.hpp"
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/kalman_filter.hpp"
+#include "sideslip/core/offset_smoother.hpp"
 
 namespace sideslip::host {
 
@@ -112,6 +118,8 @@ struct VehicleFile {
   SensorSettings sensors{};
   bool has_nonlinear{false};
   NonlinearSettings nonlinear{};
+  bool has_ay_offset{false};
+  core::OffsetNoise<double> ay_offset{};  // [ay_offset]: the 3-state smoother's settings
 };
 
 VehicleFile load_vehicle_file(const std::filesystem::path& file);

@@ -36,6 +36,7 @@ struct EstimateArgs {
   std::optional<std::size_t> lag;
   bool use_float = false;
   std::optional<double> offset_walk;
+  bool ay_offset = false;
   SaturatingOverrides saturating;
   std::string output;
   std::string json;
@@ -166,6 +167,7 @@ void run(const EstimateArgs& a) {
   opt.lag = a.lag;
   opt.use_float = a.use_float;
   opt.offset_walk_mps2 = a.offset_walk;
+  opt.ay_offset = a.ay_offset;
   const auto rows = host::run_estimator(vehicles.for_run(opt), data.samples<double>(), opt);
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),
@@ -214,9 +216,12 @@ void register_estimate_command(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "marginal"}));
   cmd->add_option("--lag", args->lag, "report each sample at this lag (default M-1)");
   cmd->add_flag("--float", args->use_float, "run the float build of the estimator");
+  cmd->add_flag("--ay-offset", args->ay_offset,
+                "fgls: 3-state smoother with a random-walk a_y offset, settings from the vehicle "
+                "file's [ay_offset] (exact marginalisation)");
   cmd->add_option("--ay-offset-walk", args->offset_walk,
-                  "fgls: 3-state smoother with a random-walk a_y offset of this sigma per sample "
-                  "(m/s^2; exact marginalisation)");
+                  "fgls: the 3-state smoother with this sigma of the offset's random walk per "
+                  "sample (m/s^2; overrides [ay_offset] offset_walk_mps2)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   cmd->add_option(
       "--json", args->json,

@@ -22,6 +22,7 @@ struct EvalArgs {
   std::string json;
   std::size_t window = 5;
   std::optional<double> offset_walk;
+  bool ay_offset = false;
   bool nonlinear = false;
   bool adaptive = false;
   SaturatingOverrides saturating;
@@ -49,8 +50,9 @@ std::vector<host::RunOptions> standard_runs(const EvalArgs& a, const host::Vehic
   host::RunOptions batch;
   batch.kind = host::EstimatorKind::kBatch;
   runs.push_back(batch);
-  if (offset_walk) {
+  if (offset_walk || a.ay_offset) {
     host::RunOptions o0 = m0;
+    o0.ay_offset = true;
     o0.offset_walk_mps2 = offset_walk;
     runs.push_back(o0);
     o0.lag = window - 1;
@@ -115,8 +117,11 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--json", args->json, "also write the table as JSON");
   cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
+  cmd->add_flag("--ay-offset", args->ay_offset,
+                "also run the 3-state a_y-offset smoother (settings: the vehicle's [ay_offset])");
   cmd->add_option("--ay-offset-walk", args->offset_walk,
-                  "also run the 3-state smoother with this a_y offset random walk (m/s^2)");
+                  "also run the 3-state smoother with this a_y offset random walk (m/s^2; "
+                  "overrides [ay_offset] offset_walk_mps2)");
   cmd->add_flag("--nonlinear", args->nonlinear,
                 "also run the saturating-tyre Gauss-Newton smoother (lag 0 and M-1)");
   cmd->add_flag("--adaptive", args->adaptive,

@@ -101,6 +101,8 @@ void dynamics_factor(const ModelConstants<Scalar>& c, const Vec2<Scalar>& x_prev
   const Scalar w0 = Scalar(1) / sigma_beta_rad;
   const Scalar w1 = Scalar(1) / sigma_yaw_rate_radps;
   if (residual != nullptr) {
+    // x_next - F x - G delta in this order, not x_next - predict_state(): the rounding of this
+    // residual is part of the ECU's bit-exact output frames (tests/cross/expected/).
     const Vec2<Scalar> pred = mul(t.f, x_prev);
     (*residual)(0) = w0 * (x_next(0) - pred(0) - t.g(0) * steering_prev_rad);
     (*residual)(1) = w1 * (x_next(1) - pred(1) - t.g(1) * steering_prev_rad);

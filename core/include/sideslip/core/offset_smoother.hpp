@@ -22,6 +22,7 @@
 
 #include "sideslip/core/bicycle_model.hpp"
 #include "sideslip/core/fixed_lag_window.hpp"
+#include "sideslip/core/normal_equations.hpp"
 
 namespace sideslip::core {
 
@@ -58,13 +59,11 @@ struct OffsetWindowModel {
 
   const ModelConstants<Scalar>& constants() const { return constants_; }
 
+  // [beta, r]: the two-state model's J_next^T J_next; the offset's random walk beside it.
   Mat dynamics_info_next(const EstimatorConfig<Scalar>& cfg) const {
-    const Scalar wb = Scalar(1) / cfg.noise.beta_dynamics_rad;
-    const Scalar wr = Scalar(1) / cfg.noise.yaw_rate_dynamics_radps;
     const Scalar wo = Scalar(1) / on_.offset_walk_mps2;
     Mat m = Mat::Zero();
-    m(0, 0) = wb * wb;
-    m(1, 1) = wr * wr;
+    m.template topLeftCorner<2, 2>() = core::dynamics_info_next(cfg.noise);
     m(2, 2) = wo * wo;
     return m;
   }

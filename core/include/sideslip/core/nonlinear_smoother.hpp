@@ -44,6 +44,7 @@
 #include "sideslip/core/bicycle_model.hpp"
 #include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/config.hpp"
+#include "sideslip/core/consistency_monitor.hpp"
 #include "sideslip/core/input_gate.hpp"
 #include "sideslip/core/status.hpp"
 #include "sideslip/core/tyre_model.hpp"
@@ -53,26 +54,7 @@ namespace sideslip::core {
 // Consistency monitor and divergence detection of the saturating smoother
 // (docs/consistency-monitor.md: the rules and on what data the values were chosen).
 template <typename Scalar>
-struct SaturatingMonitorConfig {
-  bool enabled{true};
-  // NIS of the newest sample's measurement innovations, summed over the last
-  // nis_window_samples fused steps, against the chi-square quantile of that many degrees of
-  // freedom at the one-sided normal quantile nis_z (Wilson-Hilferty).
-  int nis_window_samples{100};
-  Scalar nis_z{Scalar(3.09)};  // P(false alarm) ~ 1e-3 per step for a consistent model
-  // Plausibility of beta through the rear slip angle it implies, alpha_r = -beta + lr r / u
-  // (single-track kinematics): |alpha_r| <= beta_bound_base_rad + beta_bound_per_g_rad |a_y|/g
-  // (a rear axle of at least 10 /rad per unit load, plus a margin).
-  Scalar beta_bound_base_rad{Scalar(0.03)};
-  Scalar beta_bound_per_g_rad{Scalar(0.10)};
-  // Over the NIS window: |(beta_now - beta_then) - sum dt (a_y/(gain u) - r)|
-  //   <= beta_drift_margin_rad + beta_drift_fraction sum dt |a_y/(gain u)|.
-  Scalar beta_drift_margin_rad{Scalar(0.02)};
-  Scalar beta_drift_fraction{Scalar(0.1)};
-  // While mismatched, sigma_beta is at least max(floor, fraction |beta|): the model's own band
-  // is not trusted; at fraction 0.5 the 2-sigma band reaches beta = 0.
-  Scalar mismatch_sigma_floor_rad{Scalar(0.035)};
-  Scalar mismatch_sigma_fraction{Scalar(0.5)};
+struct SaturatingMonitorConfig : ConsistencyMonitorConfig<Scalar> {
   // |beta| of any window state beyond this: diverged (a car at 0.5 rad is spinning; the
   // run-off along the flat of tanh passes it).
   Scalar divergence_beta_rad{Scalar(0.5)};
@@ -105,9 +87,6 @@ struct SaturatingConfig {
   SaturatingMonitorConfig<Scalar> monitor{};
 };
 
-// Capacity of the monitor's ring buffers (nis_window_samples <= this).
-constexpr int kMonitorCapacity = 400;
-
 template <typename Scalar>
 ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
   const auto mu_ok = [](Scalar mu) {
@@ -135,31 +114,11 @@ ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
     return {"lateral_accel_gain", "must be in [0.5, 2]"};
   }
   const SaturatingMonitorConfig<Scalar>& mc = c.monitor;
-  if (mc.nis_window_samples < 1 || mc.nis_window_samples > kMonitorCapacity) {
-    return {"nis_window_samples", "must be in 1..400"};
-  }
+  const ParamCheck mon = validate(static_cast<const ConsistencyMonitorConfig<Scalar>&>(mc));
+  if (!mon.ok()) return mon;
   const auto in = [](Scalar v, Scalar lo, Scalar hi) {
     return std::isfinite(v) && v >= lo && v <= hi;
   };
-  if (!in(mc.nis_z, Scalar(0), Scalar(10))) return {"nis_z", "must be in [0, 10]"};
-  if (!in(mc.beta_bound_base_rad, Scalar(0), Scalar(1.5))) {
-    return {"beta_bound_base_rad", "must be in [0, 1.5]"};
-  }
-  if (!in(mc.beta_bound_per_g_rad, Scalar(0), Scalar(1.5))) {
-    return {"beta_bound_per_g_rad", "must be in [0, 1.5]"};
-  }
-  if (!in(mc.beta_drift_margin_rad, Scalar(0), Scalar(1.5))) {
-    return {"beta_drift_margin_rad", "must be in [0, 1.5]"};
-  }
-  if (!in(mc.beta_drift_fraction, Scalar(0), Scalar(10))) {
-    return {"beta_drift_fraction", "must be in [0, 10]"};
-  }
-  if (!in(mc.mismatch_sigma_floor_rad, Scalar(0), Scalar(1.5))) {
-    return {"mismatch_sigma_floor_rad", "must be in [0, 1.5]"};
-  }
-  if (!in(mc.mismatch_sigma_fraction, Scalar(0), Scalar(10))) {
-    return {"mismatch_sigma_fraction", "must be in [0, 10]"};
-  }
   if (!in(mc.divergence_beta_rad, Scalar(0.1), Scalar(3.2))) {
     return {"divergence_beta_rad", "must be in [0.1, 3.2]"};
   }
@@ -168,15 +127,6 @@ ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
     return {"fallback_samples", "must be in 0..100000"};
   }
   return {};
-}
-
-// Chi-square quantile of `dof` degrees of freedom at the one-sided normal quantile z
-// (Wilson-Hilferty: within 1 % of the exact value from dof 3 on at z ~ 3).
-template <typename Scalar>
-Scalar chi_square_bound(Scalar dof, Scalar z) {
-  const Scalar c = Scalar(2) / (Scalar(9) * dof);
-  const Scalar t = Scalar(1) - c + z * std::sqrt(c);
-  return dof * t * t * t;
 }
 
 // Physical constants of the nonlinear factors, computed once.
@@ -767,10 +717,7 @@ class SaturatingFixedLagSmoother {
     return check_window(x_, n);
   }
 
-  void reset_monitor() {
-    mon_head_ = 0;
-    mon_filled_ = 0;
-  }
+  void reset_monitor() { mon_.reset(); }
 
   // NIS of the newest sample's yaw-rate and a_y innovations against the state predicted by
   // the previous solve (x and cov of block count_-1 before this step's iterations):
@@ -830,10 +777,9 @@ class SaturatingFixedLagSmoother {
     const Scalar ay =
         gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 / sat_.lateral_accel_gain : Scalar(0);
     const Scalar r = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : x_[count_ - 1](1);
-    const Scalar dt = sat_.dt_s;
-    MonitorCell c;
-    c.nis = std::isfinite(nis_sample) ? nis_sample : Scalar(0);
-    c.dof = nis_dof_sample_;
+    MonitorInput<Scalar> in;
+    in.nis = std::isfinite(nis_sample) ? nis_sample : Scalar(0);
+    in.dof = nis_dof_sample_;
     if (count_ >= 2) {
       // The newest transition's whitened dynamics residuals after the fit: the yaw-moment and
       // slip balance that the measurements alone cannot check (post-fit, so conservative).
@@ -844,78 +790,25 @@ class SaturatingFixedLagSmoother {
                                              nullptr, nullptr);
       const Scalar r2 = e(0) * e(0) + e(1) * e(1);
       if (std::isfinite(r2)) {
-        c.nis += r2;
-        c.dof += 2;
+        in.nis += r2;
+        in.dof += 2;
       }
     }
-    c.beta_rad = beta;
-    c.kinematic_rate_radps = ay / u - r;
-    c.kinematic_abs_radps = std::fabs(ay / u);
-    const int cap = mc.nis_window_samples;
-    mon_[mon_head_] = c;
-    mon_head_ = (mon_head_ + 1) % cap;
-    if (mon_filled_ < cap) ++mon_filled_;
-    // Sums over the window, oldest first (recomputed: no drift of a running sum).
-    Scalar nis = Scalar(0);
-    Scalar dof = Scalar(0);
-    Scalar kin = Scalar(0);
-    Scalar kin_abs = Scalar(0);
-    const int oldest = (mon_head_ - mon_filled_ + cap) % cap;
-    for (int k = 0; k < mon_filled_; ++k) {
-      const MonitorCell& m = mon_[(oldest + k) % cap];
-      nis += m.nis;
-      dof += Scalar(m.dof);
-      // beta_now - beta_oldest integrates the rates of the steps after the oldest.
-      if (k > 0) {
-        kin += dt * m.kinematic_rate_radps;
-        kin_abs += dt * m.kinematic_abs_radps;
-      }
-    }
-    out->nis_window = nis;
-    out->nis_dof = dof;
-    Scalar inflation = Scalar(1);
-    Scalar floor_rad = Scalar(0);
-    bool mismatch = false;
-    if (dof > Scalar(0)) {
-      out->nis_bound = chi_square_bound(dof, mc.nis_z);
-      if (nis > out->nis_bound) {
-        mismatch = true;
-        inflation = std::sqrt(nis / dof);
-      }
-    }
-    const Scalar rear_slip = -beta + sat_.lr_m * x_[count_ - 1](1) / u;
-    const Scalar bound = mc.beta_bound_base_rad +
-                         mc.beta_bound_per_g_rad * std::fabs(ay) / Scalar(kStandardGravityMps2);
-    if (std::fabs(rear_slip) > bound) {
-      mismatch = true;
-      floor_rad = std::fmax(floor_rad, std::fabs(rear_slip) - bound);
-    }
-    if (mon_filled_ > 1) {
-      const Scalar drift = (beta - mon_[oldest].beta_rad) - kin;
-      const Scalar allowed = mc.beta_drift_margin_rad + mc.beta_drift_fraction * kin_abs;
-      if (std::fabs(drift) > allowed) {
-        mismatch = true;
-        floor_rad = std::fmax(floor_rad, std::fabs(drift));
-      }
-    }
-    if (mismatch) {
-      out->status |= kStatusModelMismatch;
-      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_floor_rad);
-      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta));
-    }
-    sigma_inflation_ = inflation;
-    sigma_floor_rad_ = floor_rad;
-    out->sigma_inflation = inflation;
-    out->sigma_floor_rad = floor_rad;
+    in.beta_rad = beta;
+    in.estimated_yaw_rate_radps = x_[count_ - 1](1);
+    in.yaw_rate_radps = r;
+    in.lateral_accel_mps2 = ay;
+    in.speed_mps = u;
+    const MonitorVerdict<Scalar> v = mon_.step(mc, in, sat_.dt_s, sat_.lr_m);
+    out->nis_window = v.nis_window;
+    out->nis_dof = v.nis_dof;
+    out->nis_bound = v.nis_bound;
+    if (v.mismatch) out->status |= kStatusModelMismatch;
+    sigma_inflation_ = v.sigma_inflation;
+    sigma_floor_rad_ = v.sigma_floor_rad;
+    out->sigma_inflation = v.sigma_inflation;
+    out->sigma_floor_rad = v.sigma_floor_rad;
   }
-
-  struct MonitorCell {
-    Scalar nis{0};
-    int dof{0};
-    Scalar beta_rad{0};
-    Scalar kinematic_rate_radps{0};  // a_y/(gain u) - r
-    Scalar kinematic_abs_radps{0};   // |a_y/(gain u)|
-  };
 
   EstimatorConfig<Scalar> cfg_{};
   SaturatingConfig<Scalar> sc_{};
@@ -934,9 +827,7 @@ class SaturatingFixedLagSmoother {
   Estimate<Scalar> kinematic_{};
   std::size_t count_{0};
   std::size_t length_{WindowLength};
-  MonitorCell mon_[kMonitorCapacity]{};
-  int mon_head_{0};
-  int mon_filled_{0};
+  ConsistencyMonitor<Scalar> mon_{};
   int nis_dof_sample_{0};
   int fallback_left_{0};
   Scalar sigma_inflation_{1};

@@ -1,0 +1,216 @@
+// The consistency monitor shared by the estimators that carry one (issue 12 item 4; rules and
+// the data their values were chosen on: docs/consistency-monitor.md). Per fused step the
+// estimator hands in the normalised innovation squared (NIS) of that step's measurements
+// (plus, where it has them, post-fit residuals) and its lag-0 beta; the monitor keeps a ring
+// of the last nis_window_samples steps and returns the verdict:
+//   - windowed NIS above the chi-square quantile of its degrees of freedom: mismatch, sigma
+//     inflated by sqrt(NIS / dof);
+//   - the rear slip angle the beta implies, alpha_r = -beta + lr r / u, beyond
+//     beta_bound_base_rad + beta_bound_per_g_rad |a_y| / g: mismatch;
+//   - beta's change over the window against the kinematic rate a_y / u - r integrated over it
+//     (beyond beta_drift_margin_rad + beta_drift_fraction * the integral of |a_y / u|):
+//     mismatch;
+//   - while mismatched, sigma_beta is at least max(mismatch_sigma_floor_rad,
+//     mismatch_sigma_fraction |beta|, the excess of the two gates).
+// Fixed capacity, no heap, no exceptions.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include "sideslip/core/config.hpp"
+#include "sideslip/core/tyre_model.hpp"
+
+namespace sideslip::core {
+
+// Capacity of the monitor's ring (nis_window_samples <= this).
+constexpr int kMonitorCapacity = 400;
+
+template <typename Scalar>
+struct ConsistencyMonitorConfig {
+  bool enabled{true};
+  // NIS of the newest sample's measurement innovations, summed over the last
+  // nis_window_samples fused steps, against the chi-square quantile of that many degrees of
+  // freedom at the one-sided normal quantile nis_z (Wilson-Hilferty).
+  int nis_window_samples{100};
+  Scalar nis_z{Scalar(3.09)};  // P(false alarm) ~ 1e-3 per step for a consistent model
+  // Plausibility of beta through the rear slip angle it implies, alpha_r = -beta + lr r / u
+  // (single-track kinematics): |alpha_r| <= beta_bound_base_rad + beta_bound_per_g_rad |a_y|/g
+  // (a rear axle of at least 10 /rad per unit load, plus a margin).
+  Scalar beta_bound_base_rad{Scalar(0.03)};
+  Scalar beta_bound_per_g_rad{Scalar(0.10)};
+  // Over the NIS window: |(beta_now - beta_then) - sum dt (a_y/(gain u) - r)|
+  //   <= beta_drift_margin_rad + beta_drift_fraction sum dt |a_y/(gain u)|.
+  Scalar beta_drift_margin_rad{Scalar(0.02)};
+  Scalar beta_drift_fraction{Scalar(0.1)};
+  // While mismatched, sigma_beta is at least max(floor, fraction |beta|): the model's own band
+  // is not trusted; at fraction 0.5 the 2-sigma band reaches beta = 0.
+  Scalar mismatch_sigma_floor_rad{Scalar(0.035)};
+  Scalar mismatch_sigma_fraction{Scalar(0.5)};
+};
+
+template <typename Scalar>
+ParamCheck validate(const ConsistencyMonitorConfig<Scalar>& mc) {
+  if (mc.nis_window_samples < 1 || mc.nis_window_samples > kMonitorCapacity) {
+    return {"nis_window_samples", "must be in 1..400"};
+  }
+  const auto in = [](Scalar v, Scalar lo, Scalar hi) {
+    return std::isfinite(v) && v >= lo && v <= hi;
+  };
+  if (!in(mc.nis_z, Scalar(0), Scalar(10))) return {"nis_z", "must be in [0, 10]"};
+  if (!in(mc.beta_bound_base_rad, Scalar(0), Scalar(1.5))) {
+    return {"beta_bound_base_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.beta_bound_per_g_rad, Scalar(0), Scalar(1.5))) {
+    return {"beta_bound_per_g_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.beta_drift_margin_rad, Scalar(0), Scalar(1.5))) {
+    return {"beta_drift_margin_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.beta_drift_fraction, Scalar(0), Scalar(10))) {
+    return {"beta_drift_fraction", "must be in [0, 10]"};
+  }
+  if (!in(mc.mismatch_sigma_floor_rad, Scalar(0), Scalar(1.5))) {
+    return {"mismatch_sigma_floor_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.mismatch_sigma_fraction, Scalar(0), Scalar(10))) {
+    return {"mismatch_sigma_fraction", "must be in [0, 10]"};
+  }
+  return {};
+}
+
+// Chi-square quantile of `dof` degrees of freedom at the one-sided normal quantile z
+// (Wilson-Hilferty: within 1 % of the exact value from dof 3 on at z ~ 3).
+template <typename Scalar>
+Scalar chi_square_bound(Scalar dof, Scalar z) {
+  const Scalar c = Scalar(2) / (Scalar(9) * dof);
+  const Scalar t = Scalar(1) - c + z * std::sqrt(c);
+  return dof * t * t * t;
+}
+
+// One step's evidence: the NIS and its degrees of freedom, the lag-0 beta and the signals of
+// the kinematic checks.
+template <typename Scalar>
+struct MonitorInput {
+  Scalar nis{0};
+  int dof{0};
+  Scalar beta_rad{0};                  // the estimate at lag 0
+  Scalar estimated_yaw_rate_radps{0};  // its yaw rate (the rear slip angle's)
+  Scalar yaw_rate_radps{0};      // the kinematic rate's: measured when valid, else the estimate's
+  Scalar lateral_accel_mps2{0};  // measured a_y over the accelerometer gain, 0 when invalid
+  Scalar speed_mps{0};
+};
+
+template <typename Scalar>
+struct MonitorVerdict {
+  bool mismatch{false};
+  Scalar sigma_inflation{1};  // sigma_beta factor (1: consistent)
+  Scalar sigma_floor_rad{0};  // lower bound of sigma_beta (0: consistent)
+  Scalar nis_window{0};
+  Scalar nis_dof{0};
+  Scalar nis_bound{0};
+};
+
+// sigma_beta after the verdict: the model's sigma inflated, then floored.
+template <typename Scalar>
+Scalar monitored_sigma(Scalar sigma, Scalar inflation, Scalar floor_rad) {
+  const Scalar sd = sigma * inflation;
+  return std::sqrt(sd * sd + floor_rad * floor_rad);
+}
+
+template <typename Scalar, int Capacity = kMonitorCapacity>
+class ConsistencyMonitor {
+  static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");
+
+ public:
+  void reset() {
+    head_ = 0;
+    filled_ = 0;
+  }
+
+  // Records one fused step and judges the window. dt_s: the sample period; lr_m: CoG to rear
+  // axle. mc must have been validated (nis_window_samples <= Capacity).
+  MonitorVerdict<Scalar> step(const ConsistencyMonitorConfig<Scalar>& mc,
+                              const MonitorInput<Scalar>& in, Scalar dt_s, Scalar lr_m) {
+    const Scalar beta = in.beta_rad;
+    const Scalar u = in.speed_mps;
+    const Scalar ay = in.lateral_accel_mps2;
+    Cell c;
+    c.nis = std::isfinite(in.nis) ? in.nis : Scalar(0);
+    c.dof = in.dof;
+    c.beta_rad = beta;
+    c.kinematic_rate_radps = ay / u - in.yaw_rate_radps;
+    c.kinematic_abs_radps = std::fabs(ay / u);
+    const int cap = mc.nis_window_samples;
+    ring_[head_] = c;
+    head_ = (head_ + 1) % cap;
+    if (filled_ < cap) ++filled_;
+    // Sums over the window, oldest first (recomputed: no drift of a running sum).
+    Scalar nis = Scalar(0);
+    Scalar dof = Scalar(0);
+    Scalar kin = Scalar(0);
+    Scalar kin_abs = Scalar(0);
+    const int oldest = (head_ - filled_ + cap) % cap;
+    for (int k = 0; k < filled_; ++k) {
+      const Cell& m = ring_[(oldest + k) % cap];
+      nis += m.nis;
+      dof += Scalar(m.dof);
+      // beta_now - beta_oldest integrates the rates of the steps after the oldest.
+      if (k > 0) {
+        kin += dt_s * m.kinematic_rate_radps;
+        kin_abs += dt_s * m.kinematic_abs_radps;
+      }
+    }
+    MonitorVerdict<Scalar> v;
+    v.nis_window = nis;
+    v.nis_dof = dof;
+    Scalar inflation = Scalar(1);
+    Scalar floor_rad = Scalar(0);
+    bool mismatch = false;
+    if (dof > Scalar(0)) {
+      v.nis_bound = chi_square_bound(dof, mc.nis_z);
+      if (nis > v.nis_bound) {
+        mismatch = true;
+        inflation = std::sqrt(nis / dof);
+      }
+    }
+    const Scalar rear_slip = -beta + lr_m * in.estimated_yaw_rate_radps / u;
+    const Scalar bound = mc.beta_bound_base_rad +
+                         mc.beta_bound_per_g_rad * std::fabs(ay) / Scalar(kStandardGravityMps2);
+    if (std::fabs(rear_slip) > bound) {
+      mismatch = true;
+      floor_rad = std::fmax(floor_rad, std::fabs(rear_slip) - bound);
+    }
+    if (filled_ > 1) {
+      const Scalar drift = (beta - ring_[oldest].beta_rad) - kin;
+      const Scalar allowed = mc.beta_drift_margin_rad + mc.beta_drift_fraction * kin_abs;
+      if (std::fabs(drift) > allowed) {
+        mismatch = true;
+        floor_rad = std::fmax(floor_rad, std::fabs(drift));
+      }
+    }
+    if (mismatch) {
+      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_floor_rad);
+      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta));
+    }
+    v.mismatch = mismatch;
+    v.sigma_inflation = inflation;
+    v.sigma_floor_rad = floor_rad;
+    return v;
+  }
+
+ private:
+  struct Cell {
+    Scalar nis{0};
+    int dof{0};
+    Scalar beta_rad{0};
+    Scalar kinematic_rate_radps{0};  // a_y/(gain u) - r
+    Scalar kinematic_abs_radps{0};   // |a_y/(gain u)|
+  };
+
+  Cell ring_[static_cast<std::size_t>(Capacity)]{};
+  int head_{0};
+  int filled_{0};
+};
+
+}  // namespace sideslip::core

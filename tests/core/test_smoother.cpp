@@ -43,17 +43,26 @@ TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
   kc.lateral_accel_meas_mps2 = cfg.noise.lateral_accel_mps2;
   kc.yaw_rate_meas_radps = cfg.noise.yaw_rate_meas_radps;
   kc.initial_sigma = cfg.noise.initial_prior;
+  kc.monitor.enabled = false;  // the model's own sigma (the monitor may widen it)
   LinearKalmanFilter<double> kf;
   ASSERT_EQ(kf.configure(cfg, kc), kStatusOk);
+  KalmanConfig<double> monitored = kc;
+  monitored.monitor.enabled = true;
+  LinearKalmanFilter<double> kfm;
+  ASSERT_EQ(kfm.configure(cfg, monitored), kStatusOk);
   FixedLagSmoother<double, 5> fl;
   ASSERT_EQ(fl.configure(cfg), kStatusOk);
   const auto s = sideslip::test::synthetic_drive(3000, 3);
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto a = fl.step(s[k]);
     const auto b = kf.step(s[k]);
+    const auto c = kfm.step(s[k]);
     ASSERT_NEAR(a.newest.state.beta_rad, b.estimate.state.beta_rad, 1e-9) << k;
     ASSERT_NEAR(a.newest.state.yaw_rate_radps, b.estimate.state.yaw_rate_radps, 1e-9) << k;
     ASSERT_NEAR(a.newest.beta_sigma_rad, b.estimate.beta_sigma_rad, 1e-9) << k;
+    // The monitor judges; it never moves the state, and never narrows sigma.
+    ASSERT_EQ(c.estimate.state.beta_rad, b.estimate.state.beta_rad) << k;
+    ASSERT_GE(c.estimate.beta_sigma_rad, b.estimate.beta_sigma_rad) << k;
   }
 }
 

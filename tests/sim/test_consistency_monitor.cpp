@@ -14,6 +14,7 @@
 #include "host/saturating_settings.hpp"
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
+#include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
 #include "sideslip/core/status.hpp"
 
@@ -266,6 +267,86 @@ TEST(ConsistencyMonitor, RareOnNominalFileFiresOnWrongStiffness) {
   EXPECT_GT(wrong_big, 1000U);
   EXPECT_LT(static_cast<double>(wrong_big_usable) / static_cast<double>(wrong_big), 0.01)
       << wrong_big_usable << " of " << wrong_big;
+}
+
+// The Kalman filter carries the same monitor (kalman_filter.hpp): on the demo sedan with the
+// stiffness x 0.3 it flags, widens sigma where it flags, and leaves fewer wrong samples usable
+// than the plain filter; beta itself is the plain filter's, bit for bit.
+TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
+  const auto nominal = vehicle("vehicles/demo_sedan.toml");
+  auto wrong = nominal;
+  wrong.estimator.vehicle.cornering_stiffness_front_npr *= 0.3;
+  wrong.estimator.vehicle.cornering_stiffness_rear_npr *= 0.3;
+  std::size_t samples = 0;
+  std::size_t nominal_mismatch = 0;
+  std::size_t wrong_mismatch = 0;
+  Counts plain_total;
+  Counts monitored_total;
+  double flagged_sigma = 0;
+  double clean_sigma = 0;
+  std::size_t nf = 0;
+  std::size_t nc = 0;
+  for (const char* m : {"circle", "step-steer", "sine-dwell", "lane-change", "lap"}) {
+    const auto d = drive(nominal, m);
+    for (const bool bad_file : {false, true}) {
+      const auto& v = bad_file ? wrong : nominal;
+      auto kc = v.kalman;
+      kc.monitor.enabled = false;
+      sideslip::core::LinearKalmanFilter<double> plain;
+      ASSERT_EQ(plain.configure(v.estimator, kc), sideslip::core::kStatusOk);
+      kc.monitor.enabled = true;
+      sideslip::core::LinearKalmanFilter<double> monitored;
+      ASSERT_EQ(monitored.configure(v.estimator, kc), sideslip::core::kStatusOk);
+      MonitoredRun rp;
+      MonitoredRun rm;
+      for (const Sample<double>& q : d.samples<double>()) {
+        const auto a = plain.step(q);
+        const auto b = monitored.step(q);
+        ASSERT_EQ(a.estimate.state.beta_rad, b.estimate.state.beta_rad);
+        ASSERT_GE(b.estimate.beta_sigma_rad, a.estimate.beta_sigma_rad);
+        ASSERT_EQ(b.status & ~sideslip::core::kStatusModelMismatch, a.status);
+        rp.beta_rad.push_back(a.estimate.state.beta_rad);
+        rp.sigma_rad.push_back(a.estimate.beta_sigma_rad);
+        rp.status.push_back(a.status);
+        rm.beta_rad.push_back(b.estimate.state.beta_rad);
+        rm.sigma_rad.push_back(b.estimate.beta_sigma_rad);
+        rm.status.push_back(b.status);
+      }
+      const Counts cm = count(rm, d.beta_true_rad);
+      if (!bad_file) {
+        samples += rm.beta_rad.size();
+        nominal_mismatch += cm.mismatch;
+        continue;
+      }
+      const Counts cp = count(rp, d.beta_true_rad);
+      EXPECT_EQ(cp.mismatch, 0U);  // the plain filter never sets the bit
+      wrong_mismatch += cm.mismatch;
+      plain_total.wrong += cp.wrong;
+      plain_total.wrong_usable += cp.wrong_usable;
+      monitored_total.wrong_usable += cm.wrong_usable;
+      for (std::size_t k = 0; k < rm.status.size(); ++k) {
+        if ((rm.status[k] & sideslip::core::kStatusModelMismatch) != 0U) {
+          flagged_sigma += rm.sigma_rad[k];
+          ++nf;
+        } else {
+          clean_sigma += rm.sigma_rad[k];
+          ++nc;
+        }
+      }
+    }
+  }
+  std::printf(
+      "KF, demo sedan seed 1, 5 drives, %zu samples: nominal file %zu mismatch; stiffness x 0.3: "
+      "%zu mismatch, %zu samples > 3 deg, usable %zu (plain filter) -> %zu (monitored)\n",
+      samples, nominal_mismatch, wrong_mismatch, plain_total.wrong, plain_total.wrong_usable,
+      monitored_total.wrong_usable);
+  ASSERT_GT(plain_total.wrong, 0U);  // the wrong file does make the filter wrong
+  EXPECT_EQ(plain_total.wrong_usable, plain_total.wrong);
+  EXPECT_LT(monitored_total.wrong_usable, plain_total.wrong_usable);
+  EXPECT_GT(wrong_mismatch, nominal_mismatch);
+  ASSERT_GT(nf, 0U);
+  ASSERT_GT(nc, 0U);
+  EXPECT_GT(flagged_sigma / static_cast<double>(nf), 2.0 * clean_sigma / static_cast<double>(nc));
 }
 
 }  // namespace

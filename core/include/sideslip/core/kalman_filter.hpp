@@ -1,10 +1,14 @@
 // Linear Kalman filter baseline on the same discrete single-track model, as
 // the paper's comparison: state [beta, r], prediction at u_{k-1}, delta_{k-1},
-// measurements [a_y, r] at u_k, delta_k.
+// measurements [a_y, r] at u_k, delta_k. It carries the consistency monitor
+// (consistency_monitor.hpp): the NIS of its innovations and the kinematic gates; a mismatch
+// sets kStatusModelMismatch (not usable) and widens sigma_beta. The state is never changed
+// by the monitor.
 #pragma once
 
 #include "sideslip/core/bicycle_model.hpp"
 #include "sideslip/core/config.hpp"
+#include "sideslip/core/consistency_monitor.hpp"
 #include "sideslip/core/input_gate.hpp"
 
 namespace sideslip::core {
@@ -23,6 +27,9 @@ struct KalmanConfig {
   Scalar lateral_accel_meas_mps2{Scalar(0.98)};  // R
   Scalar yaw_rate_meas_radps{Scalar(0.0044)};    // R
   Scalar initial_sigma{Scalar(100)};             // P0 = initial_sigma^2 I, x0 = 0
+  // The rules and values of the saturating smoother's monitor (chosen on the zoo's training
+  // seeds: docs/consistency-monitor.md); enabled = false gives the plain filter.
+  ConsistencyMonitorConfig<Scalar> monitor{};
 };
 
 template <typename Scalar>
@@ -38,13 +45,14 @@ ParamCheck validate(const KalmanConfig<Scalar>& k) {
   }
   if (!sigma_ok(k.yaw_rate_meas_radps)) return {"yaw_rate_meas_radps", "must be finite and > 0"};
   if (!sigma_ok(k.initial_sigma)) return {"initial_sigma", "must be finite and > 0"};
-  return {};
+  return validate(k.monitor);
 }
 
 template <typename Scalar>
 struct KalmanOutput {
   Status status{kStatusNoEstimate};
-  Estimate<Scalar> estimate{};
+  Estimate<Scalar> estimate{};  // sigma_beta_rad after the monitor's verdict
+  MonitorVerdict<Scalar> monitor{};
 };
 
 template <typename Scalar>
@@ -66,6 +74,7 @@ class LinearKalmanFilter {
 
   void reset() {
     gate_.reset();
+    monitor_.reset();
     restart();
   }
 
@@ -79,10 +88,13 @@ class LinearKalmanFilter {
     out.status = gs.status;
     if (!gs.fuse) {
       restart();
+      monitor_.reset();
       out.estimate = low_speed_estimate(model_, gs);
       return out;
     }
     if (have_prev_) predict();
+    nis_ = Scalar(0);
+    nis_dof_ = 0;
     if (!update(gs)) {
       out.status |= kStatusNotPositiveDefinite | kStatusRestarted;
       restart();
@@ -98,6 +110,21 @@ class LinearKalmanFilter {
     out.estimate.state.beta_rad = x_(0);
     out.estimate.state.yaw_rate_radps = x_(1);
     out.estimate.beta_sigma_rad = std::sqrt(p_(0, 0));
+    if (kcfg_.monitor.enabled) {
+      MonitorInput<Scalar> m;
+      m.nis = nis_;  // of this step's innovations against the prediction (0 after a restart)
+      m.dof = nis_dof_;
+      m.beta_rad = x_(0);
+      m.estimated_yaw_rate_radps = x_(1);
+      m.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : x_(1);
+      m.lateral_accel_mps2 = gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 : Scalar(0);
+      m.speed_mps = gs.sample.speed_mps;
+      out.monitor =
+          monitor_.step(kcfg_.monitor, m, cfg_.sample_period_s, cfg_.vehicle.cog_to_rear_axle_m);
+      if (out.monitor.mismatch) out.status |= kStatusModelMismatch;
+      out.estimate.beta_sigma_rad = monitored_sigma(
+          out.estimate.beta_sigma_rad, out.monitor.sigma_inflation, out.monitor.sigma_floor_rad);
+    }
     return out;
   }
 
@@ -107,6 +134,8 @@ class LinearKalmanFilter {
     x_ = zero_vec2<Scalar>();
     p_ = diag2(v, v);
     have_prev_ = false;
+    nis_ = Scalar(0);
+    nis_dof_ = 0;
   }
 
   void predict() {
@@ -162,6 +191,11 @@ class LinearKalmanFilter {
     const Scalar k0 = ph0 / s;
     const Scalar k1 = ph1 / s;
     const Scalar innov = z - (h0 * x_(0) + h1 * x_(1));
+    // Sequential scalar innovations are independent: their v^2 / s sum to the joint NIS.
+    if (have_prev_) {
+      nis_ += innov * innov / s;
+      ++nis_dof_;
+    }
     x_(0) = x_(0) + k0 * innov;
     x_(1) = x_(1) + k1 * innov;
     // P = (I - K H) P (I - K H)^T + K r K^T
@@ -194,6 +228,9 @@ class LinearKalmanFilter {
   Mat2<Scalar> p_{};
   Scalar prev_speed_mps_{0};
   Scalar prev_steering_rad_{0};
+  ConsistencyMonitor<Scalar> monitor_{};
+  Scalar nis_{0};  // this step's NIS so far (innovations against a prediction only)
+  int nis_dof_{0};
   bool have_prev_{false};
   bool configured_{false};
 };

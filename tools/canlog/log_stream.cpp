@@ -39,9 +39,26 @@ LogStream::~LogStream() {
   reader_.join();
 }
 
+namespace {
+
+// Hands every frame the zero-copy scanner yields to push; false when the consumer stopped the
+// stream (the scanner's skipped count is then not needed).
+template <typename Scanner, typename Push>
+bool scan_into(Scanner* scanner, const Push& push, std::size_t* skipped) {
+  LogFrameView v;
+  while (scanner->next(&v)) {
+    if (!push(v.timed)) return false;
+  }
+  *skipped = scanner->skipped_count();
+  return true;
+}
+
+}  // namespace
+
 void LogStream::read_all() {
   std::size_t skipped = 0;
   std::exception_ptr error;
+  const auto push_frame = [this](const hal::TimedCanFrame& f) { return push(f); };
   try {
     switch (format_) {
       case LogFormat::kBlf: {  // containers inflated in one go; the frames then stream
@@ -54,21 +71,13 @@ void LogStream::read_all() {
       }
       case LogFormat::kAsc: {
         AscScanner scanner(text_, file_name_);
-        LogFrameView v;
-        while (scanner.next(&v)) {
-          if (!push(v.timed)) return;
-        }
-        skipped = scanner.skipped_count();
+        if (!scan_into(&scanner, push_frame, &skipped)) return;
         break;
       }
       case LogFormat::kCandump:
       case LogFormat::kUnknown: {  // as read_log: candump, whose error names the bad line
         CandumpScanner scanner(text_, file_name_);
-        LogFrameView v;
-        while (scanner.next(&v)) {
-          if (!push(v.timed)) return;
-        }
-        skipped = scanner.skipped_count();
+        if (!scan_into(&scanner, push_frame, &skipped)) return;
         break;
       }
     }

@@ -170,8 +170,10 @@ STEP_ROWS = [
      "step/dense_llt_dynamic/with_sigma/double"),
     ("dense Eigen LLT, dynamic MatrixXd, solve only", "double",
      "step/dense_llt_dynamic/solve_only/double"),
-    ("Kalman baseline", "double", "step/kalman/double"),
-    ("Kalman baseline", "float", "step/kalman/float"),
+    ("Kalman baseline (the paper's; its consistency monitor off)", "double", "step/kalman/double"),
+    ("Kalman baseline (the paper's; its consistency monitor off)", "float", "step/kalman/float"),
+    ("Kalman filter with its consistency monitor (as `--estimator kf` runs)", "double",
+     "step/kalman_monitored/double"),
 ]
 # The pipeline row with a reader thread: timed on the wall (the CPU time of the benchmark thread
 # leaves the reader's out), and Google Benchmark names it .../real_time.

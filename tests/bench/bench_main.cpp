@@ -115,12 +115,15 @@ void bm_dense_window(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations());
 }
 
-template <typename S>
+// Monitored = false: the paper's baseline filter (its consistency monitor off); true: the filter
+// as the CLI ships it, with the monitor.
+template <typename S, bool Monitored>
 void bm_kalman_step(benchmark::State& st) {
   const auto& in = lap<S>();
   core::LinearKalmanFilter<S> kf;
-  if (kf.configure(test::ferrari_config<S>(PriorMode::kMarginal), core::KalmanConfig<S>{}) !=
-      core::kStatusOk) {
+  core::KalmanConfig<S> kc;
+  kc.monitor.enabled = Monitored;
+  if (kf.configure(test::ferrari_config<S>(PriorMode::kMarginal), kc) != core::kStatusOk) {
     st.SkipWithError("configure failed");
     return;
   }
@@ -457,9 +460,11 @@ void register_all(std::int64_t max_n) {
   benchmark::RegisterBenchmark("step/dense_llt_dynamic/solve_only/double",
                                bm_dense_window<true, false>)
       ->Unit(benchmark::kNanosecond);
-  benchmark::RegisterBenchmark("step/kalman/double", bm_kalman_step<double>)
+  benchmark::RegisterBenchmark("step/kalman/double", bm_kalman_step<double, false>)
       ->Unit(benchmark::kNanosecond);
-  benchmark::RegisterBenchmark("step/kalman/float", bm_kalman_step<float>)
+  benchmark::RegisterBenchmark("step/kalman/float", bm_kalman_step<float, false>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/kalman_monitored/double", bm_kalman_step<double, true>)
       ->Unit(benchmark::kNanosecond);
 
   register_window_sweep(std::make_index_sequence<19>{});  // M = 2 .. 20

@@ -38,6 +38,13 @@ void expect_same_bits(A* a, B* b, const std::vector<Sample<Scalar>>& s, std::siz
     const auto ob = b->step(s[k]);
     ASSERT_EQ(oa.status, ob.status) << k;
     ASSERT_EQ(oa.window_samples, ob.window_samples) << k;
+    if constexpr (std::is_same_v<std::decay_t<decltype(oa)>, SmootherOutput<Scalar>>) {
+      ASSERT_EQ(oa.newest.state.beta_rad, ob.newest.state.beta_rad) << k;
+      ASSERT_EQ(oa.window_start.state.beta_rad, ob.window_start.state.beta_rad) << k;
+      ASSERT_EQ(oa.window_start.beta_sigma_rad, ob.window_start.beta_sigma_rad) << k;
+      ASSERT_EQ(oa.predicted.state.beta_rad, ob.predicted.state.beta_rad) << k;
+      ASSERT_EQ(oa.predicted.state.yaw_rate_radps, ob.predicted.state.yaw_rate_radps) << k;
+    }
     for (std::size_t lag = 0; lag < m; ++lag) {
       Estimate<Scalar> ea;
       Estimate<Scalar> eb;
@@ -47,6 +54,12 @@ void expect_same_bits(A* a, B* b, const std::vector<Sample<Scalar>>& s, std::siz
       ASSERT_EQ(ea.state.beta_rad, eb.state.beta_rad) << k << " lag " << lag;
       ASSERT_EQ(ea.state.yaw_rate_radps, eb.state.yaw_rate_radps) << k << " lag " << lag;
       ASSERT_EQ(ea.beta_sigma_rad, eb.beta_sigma_rad) << k << " lag " << lag;
+      // The whole state, e.g. the offset model's b_ay or the stiffness scales.
+      typename A::State xa;
+      typename B::State xb;
+      ASSERT_TRUE(a->state_at_lag(lag, &xa)) << k;
+      ASSERT_TRUE(b->state_at_lag(lag, &xb)) << k;
+      for (Eigen::Index i = 0; i < xa.size(); ++i) ASSERT_EQ(xa(i), xb(i)) << k << " state " << i;
       ++compared;
     }
   }

@@ -39,9 +39,15 @@ with tempfile.TemporaryDirectory() as tmp:
     r = run(base)
     if r.returncode != 0:
         sys.exit(f"self-test: the checked-in files fail: {r.stderr}")
-    smoke_row = (base / "smoke.csv").read_text().splitlines()[1]
+    smoke_lines = (base / "smoke.csv").read_text().splitlines()
+    header = smoke_lines[0].split(",")
+    smoke_row = smoke_lines[1]
+    kf = header.index("kf_rmse_deg")
+    # The kf RMSE of the first smoke seed, +0.1 % (counted from the end: the quoted calibration
+    # reasons before it may hold commas).
     fields = smoke_row.split(",")
-    fields[10] = repr(float(fields[10]) * 1.001)  # kf RMSE of the first smoke seed, +0.1 %
+    back = len(header) - kf
+    fields[-back] = repr(float(fields[-back]) * 1.001)
     # The summary defects are checked without the doc, so that only the recomputation from the
     # per-drive rows can see them.
     defects = {
@@ -49,6 +55,7 @@ with tempfile.TemporaryDirectory() as tmp:
         "a summary count": ("summary.json", '"wins_vs_kf": 0', '"wins_vs_kf": 1', False),
         "a summary figure": ("summary.json", '"p90_rmse_deg": ', '"p90_rmse_deg": 1', False),
         "a smoke row": ("smoke.csv", smoke_row, ",".join(fields), False),
+        "an empty smoke run": ("smoke.csv", "\n".join(smoke_lines[1:]) + "\n", "", False),
     }
     for what, (name, old, new, doc) in defects.items():
         d = pathlib.Path(tmp) / what.replace(" ", "_")

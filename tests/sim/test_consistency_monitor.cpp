@@ -342,8 +342,10 @@ TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
       monitored_total.wrong_usable);
   ASSERT_GT(plain_total.wrong, 0U);  // the wrong file does make the filter wrong
   EXPECT_EQ(plain_total.wrong_usable, plain_total.wrong);
-  EXPECT_LT(monitored_total.wrong_usable, plain_total.wrong_usable);
-  EXPECT_GT(wrong_mismatch, nominal_mismatch);
+  // Most of the wrong samples lose their usable status; the nominal file is never flagged.
+  EXPECT_LT(2 * monitored_total.wrong_usable, plain_total.wrong_usable);
+  EXPECT_EQ(nominal_mismatch, 0U);
+  EXPECT_GT(wrong_mismatch, 0U);
   ASSERT_GT(nf, 0U);
   ASSERT_GT(nc, 0U);
   EXPECT_GT(flagged_sigma / static_cast<double>(nf), 2.0 * clean_sigma / static_cast<double>(nc));

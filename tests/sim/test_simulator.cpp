@@ -346,6 +346,8 @@ TEST(VehicleFileTables, AyOffsetSettingsReachTheOffsetSmoother) {
   v.has_ay_offset = true;
   v.ay_offset.offset_walk_mps2 = 0.02;
   v.ay_offset.offset_initial_mps2 = 0.5;
+  auto other_walk = v;  // the option must win over this file's walk
+  other_walk.ay_offset.offset_walk_mps2 = 0.005;
   sideslip::host::RunOptions from_file;
   from_file.prior_mode = sideslip::core::PriorMode::kMarginal;
   from_file.ay_offset = true;
@@ -355,22 +357,26 @@ TEST(VehicleFileTables, AyOffsetSettingsReachTheOffsetSmoother) {
   sideslip::host::RunOptions plain = by_option;
   plain.offset_walk_mps2.reset();
   const auto a = sideslip::host::run_estimator(v, samples, from_file);
-  const auto b = sideslip::host::run_estimator(v, samples, by_option);
+  const auto b = sideslip::host::run_estimator(other_walk, samples, by_option);
   const auto c = sideslip::host::run_estimator(v, samples, plain);
+  const auto f = sideslip::host::run_estimator(other_walk, samples, from_file);
   auto other = v;
   other.ay_offset.offset_initial_mps2 = 1.0;  // the prior's sigma is read from the file too
   const auto e = sideslip::host::run_estimator(other, samples, from_file);
   ASSERT_EQ(a.size(), samples.size());
   std::size_t differs_from_plain = 0;
   std::size_t differs_by_prior = 0;
+  std::size_t differs_by_walk = 0;
   for (std::size_t k = 0; k < a.size(); ++k) {
     ASSERT_EQ(a[k].beta_rad, b[k].beta_rad) << k;
     ASSERT_EQ(a[k].beta_sigma_rad, b[k].beta_sigma_rad) << k;
     differs_from_plain += a[k].beta_rad != c[k].beta_rad ? 1U : 0U;
     differs_by_prior += a[k].beta_rad != e[k].beta_rad ? 1U : 0U;
+    differs_by_walk += a[k].beta_rad != f[k].beta_rad ? 1U : 0U;
   }
   EXPECT_GT(differs_from_plain, a.size() / 2);
   EXPECT_GT(differs_by_prior, 0U);
+  EXPECT_GT(differs_by_walk, a.size() / 2);  // the file's walk is read too
   sideslip::host::RunOptions kf = from_file;
   kf.kind = sideslip::host::EstimatorKind::kKalman;
   EXPECT_THROW(sideslip::host::run_estimator(v, samples, kf), sideslip::host::InputError);

@@ -185,8 +185,7 @@ void read_simulator_tables(const toml::table& root, const std::string& label, Ve
   }
 }
 
-// [nonlinear]: the saturating-tyre smoother's settings and factor noise (its noise starts from
-// [factor_noise], so read after it). Errors name FILE:LINE and the key.
+// [ay_offset]: the 3-state smoother's settings. Errors name FILE:LINE and the key.
 void read_ay_offset_table(const toml::table& root, const std::string& label, VehicleFile* v) {
   const toml::table* t = sub_table(root, "ay_offset", label, false);
   if (t == nullptr) return;
@@ -209,6 +208,8 @@ void read_ay_offset_table(const toml::table& root, const std::string& label, Veh
         "must be in [1e-6, 100]");
 }
 
+// [nonlinear]: the saturating-tyre smoother's settings and factor noise (its noise starts from
+// [factor_noise], so read after it). Errors name FILE:LINE and the key.
 void read_nonlinear_table(const toml::table& root, const std::string& label, VehicleFile* v) {
   NonlinearSettings& n = v->nonlinear;
   n.noise = v->estimator.noise;

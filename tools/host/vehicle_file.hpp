@@ -167,6 +167,16 @@ core::KalmanConfig<Scalar> kalman_config_as(const core::KalmanConfig<double>& k)
   o.lateral_accel_meas_mps2 = static_cast<Scalar>(k.lateral_accel_meas_mps2);
   o.yaw_rate_meas_radps = static_cast<Scalar>(k.yaw_rate_meas_radps);
   o.initial_sigma = static_cast<Scalar>(k.initial_sigma);
+  const core::ConsistencyMonitorConfig<double>& m = k.monitor;
+  o.monitor.enabled = m.enabled;
+  o.monitor.nis_window_samples = m.nis_window_samples;
+  o.monitor.nis_z = static_cast<Scalar>(m.nis_z);
+  o.monitor.beta_bound_base_rad = static_cast<Scalar>(m.beta_bound_base_rad);
+  o.monitor.beta_bound_per_g_rad = static_cast<Scalar>(m.beta_bound_per_g_rad);
+  o.monitor.beta_drift_margin_rad = static_cast<Scalar>(m.beta_drift_margin_rad);
+  o.monitor.beta_drift_fraction = static_cast<Scalar>(m.beta_drift_fraction);
+  o.monitor.mismatch_sigma_floor_rad = static_cast<Scalar>(m.mismatch_sigma_floor_rad);
+  o.monitor.mismatch_sigma_fraction = static_cast<Scalar>(m.mismatch_sigma_fraction);
   return o;
 }
 

@@ -307,6 +307,7 @@ class SaturatingFixedLagSmoother {
   using Output = SaturatingOutput<Scalar, MaxIterations>;
   using Mat = Eigen::Matrix<Scalar, kN, kN>;
   using Vec = Eigen::Matrix<Scalar, kN, 1>;
+  using State = Vec;  // state_at_lag's (as FixedLagWindow::State)
   using Row = Eigen::Matrix<Scalar, 1, kN>;
 
   // window_length is M, 1 .. WindowLength (the capacity): one instantiation serves every

@@ -11,10 +11,11 @@
 //     to the golden-table bound of issue 11, 1e-6 relative with a 1e-9 floor (rad, rad/s: far below
 //     any sensor's quantum), while the block solver itself is checked against dense solves at 1e-10
 //     (test_block_ldlt.cpp).
-// Re-recorded on purpose once since: the KF's rows when it gained the consistency monitor
-// (issue 12 item 4; sigma_beta and status only: beta and r of every row are unchanged, which
-// FixedLagMarginal.EqualsKalmanFilterWithTheSameNoiseModel also asserts bit for bit), with the
-// other estimators' recorded rows kept.
+// Re-recorded on purpose since: the KF's and batch's rows when they gained the consistency
+// monitor (issue 12 item 4; sigma_beta and status only: beta and r of every row are unchanged,
+// which FixedLagMarginal.EqualsKalmanFilterWithTheSameNoiseModel and
+// ConsistencyMonitor.BatchFlagsWrongStiffnessWithoutMovingBeta also assert bit for bit), with
+// the other estimators' recorded rows kept.
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>

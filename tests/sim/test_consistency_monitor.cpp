@@ -14,6 +14,7 @@
 #include "host/saturating_settings.hpp"
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
+#include "sideslip/core/batch_smoother.hpp"
 #include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
 #include "sideslip/core/status.hpp"
@@ -349,6 +350,72 @@ TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
   ASSERT_GT(nf, 0U);
   ASSERT_GT(nc, 0U);
   EXPECT_GT(flagged_sigma / static_cast<double>(nf), 2.0 * clean_sigma / static_cast<double>(nc));
+}
+
+// Batch carries it too (BatchSmoother::monitor, run by `estimate --estimator batch`), on its
+// post-fit residuals: the same demo-sedan drives, nominal and stiffness x 0.3.
+TEST(ConsistencyMonitor, BatchFlagsWrongStiffnessWithoutMovingBeta) {
+  const auto nominal = vehicle("vehicles/demo_sedan.toml");
+  auto wrong = nominal;
+  wrong.estimator.vehicle.cornering_stiffness_front_npr *= 0.3;
+  wrong.estimator.vehicle.cornering_stiffness_rear_npr *= 0.3;
+  std::size_t nominal_mismatch = 0;
+  std::size_t wrong_mismatch = 0;
+  std::size_t wrong_big = 0;
+  std::size_t plain_usable = 0;
+  std::size_t monitored_usable = 0;
+  for (const char* m : {"circle", "step-steer", "sine-dwell", "lane-change", "lap"}) {
+    const auto d = drive(nominal, m);
+    const auto samples = d.samples<double>();
+    for (const bool bad_file : {false, true}) {
+      const auto& v = bad_file ? wrong : nominal;
+      sideslip::core::BatchSmoother<double> batch;
+      ASSERT_EQ(batch.configure(v.estimator), sideslip::core::kStatusOk);
+      const std::size_t n = samples.size();
+      std::vector<sideslip::core::BatchCell<double>> cells(n);
+      std::vector<sideslip::core::Estimate<double>> plain(n);
+      std::vector<Status> plain_status(n);
+      batch.solve(samples.data(), n, cells.data(), n, plain.data(), plain_status.data());
+      std::vector<sideslip::core::Estimate<double>> est = plain;
+      std::vector<Status> status = plain_status;
+      std::size_t next = 0;
+      batch.monitor([&]() { return samples[next++]; }, n,
+                    sideslip::core::ConsistencyMonitorConfig<double>{}, est.data(), status.data());
+      ASSERT_EQ(next, n);
+      MonitoredRun rp;
+      MonitoredRun rm;
+      for (std::size_t k = 0; k < n; ++k) {
+        ASSERT_EQ(est[k].state.beta_rad, plain[k].state.beta_rad) << k;
+        ASSERT_GE(est[k].beta_sigma_rad, plain[k].beta_sigma_rad) << k;
+        ASSERT_EQ(status[k] & ~sideslip::core::kStatusModelMismatch, plain_status[k]) << k;
+        rp.beta_rad.push_back(plain[k].state.beta_rad);
+        rp.sigma_rad.push_back(plain[k].beta_sigma_rad);
+        rp.status.push_back(plain_status[k]);
+        rm.beta_rad.push_back(est[k].state.beta_rad);
+        rm.sigma_rad.push_back(est[k].beta_sigma_rad);
+        rm.status.push_back(status[k]);
+      }
+      const Counts cm = count(rm, d.beta_true_rad);
+      if (!bad_file) {
+        nominal_mismatch += cm.mismatch;
+        continue;
+      }
+      const Counts cp = count(rp, d.beta_true_rad);
+      wrong_mismatch += cm.mismatch;
+      wrong_big += cp.wrong;
+      plain_usable += cp.wrong_usable;
+      monitored_usable += cm.wrong_usable;
+    }
+  }
+  std::printf(
+      "batch, demo sedan seed 1, 5 drives: nominal file %zu mismatch; stiffness x 0.3: %zu "
+      "mismatch, %zu samples > 3 deg, usable %zu (unmonitored) -> %zu (monitored)\n",
+      nominal_mismatch, wrong_mismatch, wrong_big, plain_usable, monitored_usable);
+  ASSERT_GT(wrong_big, 0U);
+  EXPECT_EQ(plain_usable, wrong_big);
+  EXPECT_LT(2 * monitored_usable, plain_usable);
+  EXPECT_EQ(nominal_mismatch, 0U);
+  EXPECT_GT(wrong_mismatch, 0U);
 }
 
 }  // namespace

@@ -77,6 +77,10 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       std::vector<core::Status> status(samples.size());
       batch.solve(samples.data(), samples.size(), cells.data(), cells.size(), est.data(),
                   status.data());
+      // Its consistency monitor, with the values the KF and the saturating smoother use.
+      std::size_t next = 0;
+      batch.monitor([&]() { return samples[next++]; }, samples.size(),
+                    core::ConsistencyMonitorConfig<Scalar>{}, est.data(), status.data());
       for (std::size_t n = 0; n < samples.size(); ++n) rows[n] = row_of(est[n], status[n]);
       break;
     }

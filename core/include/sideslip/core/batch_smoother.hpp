@@ -7,6 +7,7 @@
 #include <cstddef>
 
 #include "sideslip/core/block_ldlt.hpp"
+#include "sideslip/core/consistency_monitor.hpp"
 #include "sideslip/core/normal_equations.hpp"
 
 namespace sideslip::core {
@@ -126,6 +127,59 @@ class BatchSmoother {
       if (++k < n) gs = next;
     }
     return res;
+  }
+
+  // The consistency monitor over a solved drive (consistency_monitor.hpp), as the Kalman filter
+  // and the saturating smoother carry it. Per fused sample: the post-fit whitened yaw-rate and
+  // a_y residuals at the smoothed estimate (smaller than innovations, so the NIS test is the
+  // conservative one here) and the rear-slip and beta-drift gates on the estimate. A mismatch
+  // sets kStatusModelMismatch in sample_status[k] and widens estimates[k].beta_sigma_rad; beta
+  // is never touched. The samples are pulled again, in order, n times (solve()'s array, or a
+  // second pass of a streaming source); samples without an estimate restart the window.
+  template <typename Source>
+  void monitor(Source&& next_sample, std::size_t n, const ConsistencyMonitorConfig<Scalar>& mc,
+               Estimate<Scalar>* estimates, Status* sample_status) const {
+    if (!configured_ || !mc.enabled || !validate(mc).ok() || sample_status == nullptr) return;
+    InputGate<Scalar> gate;
+    ConsistencyMonitor<Scalar> mon;
+    for (std::size_t k = 0; k < n; ++k) {
+      const GatedSample<Scalar> gs = gate.gate(cfg_.limits, next_sample());
+      if (!gs.fuse || (sample_status[k] & kStatusNoEstimate) != 0U) {
+        mon.reset();
+        continue;
+      }
+      const Estimate<Scalar>& e = estimates[k];
+      Vec2<Scalar> x;
+      x(0) = e.state.beta_rad;
+      x(1) = e.state.yaw_rate_radps;
+      MonitorInput<Scalar> in;
+      if (gs.use_yaw_rate) {
+        Scalar r = Scalar(0);
+        yaw_rate_factor(x, gs.sample.yaw_rate_radps, cfg_.noise.yaw_rate_meas_radps, &r,
+                        static_cast<RowVec2<Scalar>*>(nullptr));
+        in.nis += r * r;
+        ++in.dof;
+      }
+      if (gs.use_lateral_accel) {
+        Scalar r = Scalar(0);
+        lateral_accel_factor(model_, x, gs.sample.lateral_accel_mps2, gs.sample.speed_mps,
+                             gs.sample.steering_angle_rad, cfg_.noise.lateral_accel_mps2, &r,
+                             static_cast<RowVec2<Scalar>*>(nullptr));
+        in.nis += r * r;
+        ++in.dof;
+      }
+      in.beta_rad = x(0);
+      in.estimated_yaw_rate_radps = x(1);
+      in.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : x(1);
+      in.lateral_accel_mps2 = gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 : Scalar(0);
+      in.speed_mps = gs.sample.speed_mps;
+      const MonitorVerdict<Scalar> v =
+          mon.step(mc, in, cfg_.sample_period_s, cfg_.vehicle.cog_to_rear_axle_m);
+      if (!v.mismatch) continue;
+      sample_status[k] |= kStatusModelMismatch;
+      estimates[k].beta_sigma_rad =
+          monitored_sigma(e.beta_sigma_rad, v.sigma_inflation, v.sigma_floor_rad);
+    }
   }
 
  private:

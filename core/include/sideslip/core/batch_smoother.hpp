@@ -152,27 +152,24 @@ class BatchSmoother {
       Vec2<Scalar> x;
       x(0) = e.state.beta_rad;
       x(1) = e.state.yaw_rate_radps;
-      MonitorInput<Scalar> in;
+      Scalar nis = Scalar(0);
+      int dof = 0;
       if (gs.use_yaw_rate) {
         Scalar r = Scalar(0);
         yaw_rate_factor(x, gs.sample.yaw_rate_radps, cfg_.noise.yaw_rate_meas_radps, &r,
                         static_cast<RowVec2<Scalar>*>(nullptr));
-        in.nis += r * r;
-        ++in.dof;
+        nis += r * r;
+        ++dof;
       }
       if (gs.use_lateral_accel) {
         Scalar r = Scalar(0);
         lateral_accel_factor(model_, x, gs.sample.lateral_accel_mps2, gs.sample.speed_mps,
                              gs.sample.steering_angle_rad, cfg_.noise.lateral_accel_mps2, &r,
                              static_cast<RowVec2<Scalar>*>(nullptr));
-        in.nis += r * r;
-        ++in.dof;
+        nis += r * r;
+        ++dof;
       }
-      in.beta_rad = x(0);
-      in.estimated_yaw_rate_radps = x(1);
-      in.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : x(1);
-      in.lateral_accel_mps2 = gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 : Scalar(0);
-      in.speed_mps = gs.sample.speed_mps;
+      const MonitorInput<Scalar> in = monitor_input(gs, x(0), x(1), nis, dof);
       const MonitorVerdict<Scalar> v =
           mon.step(mc, in, cfg_.sample_period_s, cfg_.vehicle.cog_to_rear_axle_m);
       if (!v.mismatch) continue;

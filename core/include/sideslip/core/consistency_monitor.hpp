@@ -19,6 +19,7 @@
 #include <cstddef>
 
 #include "sideslip/core/config.hpp"
+#include "sideslip/core/input_gate.hpp"
 #include "sideslip/core/tyre_model.hpp"
 
 namespace sideslip::core {
@@ -100,6 +101,25 @@ struct MonitorInput {
   Scalar lateral_accel_mps2{0};  // measured a_y over the accelerometer gain, 0 when invalid
   Scalar speed_mps{0};
 };
+
+// A step's evidence from its gated sample and lag-0 estimate (beta, yaw rate), with the NIS and
+// its degrees of freedom: the kinematic rate uses the measured yaw rate where valid (else the
+// estimate's) and the measured a_y over the accelerometer gain where valid (else 0).
+template <typename Scalar>
+MonitorInput<Scalar> monitor_input(const GatedSample<Scalar>& gs, Scalar beta_rad,
+                                   Scalar yaw_rate_radps, Scalar nis, int dof,
+                                   Scalar lateral_accel_gain = Scalar(1)) {
+  MonitorInput<Scalar> in;
+  in.nis = nis;
+  in.dof = dof;
+  in.beta_rad = beta_rad;
+  in.estimated_yaw_rate_radps = yaw_rate_radps;
+  in.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : yaw_rate_radps;
+  in.lateral_accel_mps2 =
+      gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 / lateral_accel_gain : Scalar(0);
+  in.speed_mps = gs.sample.speed_mps;
+  return in;
+}
 
 template <typename Scalar>
 struct MonitorVerdict {

@@ -111,14 +111,8 @@ class LinearKalmanFilter {
     out.estimate.state.yaw_rate_radps = x_(1);
     out.estimate.beta_sigma_rad = std::sqrt(p_(0, 0));
     if (kcfg_.monitor.enabled) {
-      MonitorInput<Scalar> m;
-      m.nis = nis_;  // of this step's innovations against the prediction (0 after a restart)
-      m.dof = nis_dof_;
-      m.beta_rad = x_(0);
-      m.estimated_yaw_rate_radps = x_(1);
-      m.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : x_(1);
-      m.lateral_accel_mps2 = gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 : Scalar(0);
-      m.speed_mps = gs.sample.speed_mps;
+      // nis_: of this step's innovations against the prediction (0 after a restart).
+      const MonitorInput<Scalar> m = monitor_input(gs, x_(0), x_(1), nis_, nis_dof_);
       out.monitor =
           monitor_.step(kcfg_.monitor, m, cfg_.sample_period_s, cfg_.vehicle.cog_to_rear_axle_m);
       if (out.monitor.mismatch) out.status |= kStatusModelMismatch;

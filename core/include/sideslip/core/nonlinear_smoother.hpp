@@ -773,14 +773,9 @@ class SaturatingFixedLagSmoother {
   // on the lag-0 estimate. Sets kStatusModelMismatch and the sigma inflation.
   void monitor(const GatedSample<Scalar>& gs, Scalar nis_sample, Output* out) {
     const SaturatingMonitorConfig<Scalar>& mc = sc_.monitor;
-    const Scalar beta = x_[count_ - 1](0);
-    const Scalar u = gs.sample.speed_mps;
-    const Scalar ay =
-        gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 / sat_.lateral_accel_gain : Scalar(0);
-    const Scalar r = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : x_[count_ - 1](1);
-    MonitorInput<Scalar> in;
-    in.nis = std::isfinite(nis_sample) ? nis_sample : Scalar(0);
-    in.dof = nis_dof_sample_;
+    MonitorInput<Scalar> in = monitor_input(gs, x_[count_ - 1](0), x_[count_ - 1](1),
+                                            std::isfinite(nis_sample) ? nis_sample : Scalar(0),
+                                            nis_dof_sample_, sat_.lateral_accel_gain);
     if (count_ >= 2) {
       // The newest transition's whitened dynamics residuals after the fit: the yaw-moment and
       // slip balance that the measurements alone cannot check (post-fit, so conservative).
@@ -795,11 +790,6 @@ class SaturatingFixedLagSmoother {
         in.dof += 2;
       }
     }
-    in.beta_rad = beta;
-    in.estimated_yaw_rate_radps = x_[count_ - 1](1);
-    in.yaw_rate_radps = r;
-    in.lateral_accel_mps2 = ay;
-    in.speed_mps = u;
     const MonitorVerdict<Scalar> v = mon_.step(mc, in, sat_.dt_s, sat_.lr_m);
     out->nis_window = v.nis_window;
     out->nis_dof = v.nis_dof;

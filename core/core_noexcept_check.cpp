@@ -11,7 +11,11 @@ template class sideslip::core::LinearKalmanFilter<double>;
 
 #include "sideslip/core/nonlinear_smoother.hpp"
 
-template class sideslip::core::SaturatingFixedLagSmoother<float, 5, false>;
-template class sideslip::core::SaturatingFixedLagSmoother<double, 5, false>;
-template class sideslip::core::SaturatingFixedLagSmoother<float, 5, true>;
-template class sideslip::core::SaturatingFixedLagSmoother<double, 5, true>;
+template class sideslip::core::FixedLagWindow<
+    sideslip::core::SaturatingWindowModel<float, false, 8>, 5>;
+template class sideslip::core::FixedLagWindow<
+    sideslip::core::SaturatingWindowModel<double, false, 8>, 5>;
+template class sideslip::core::FixedLagWindow<sideslip::core::SaturatingWindowModel<float, true, 8>,
+                                              5>;
+template class sideslip::core::FixedLagWindow<
+    sideslip::core::SaturatingWindowModel<double, true, 8>, 5>;

@@ -188,7 +188,7 @@ TEST(ConsistencyMonitor, EveryAcceptedGaussNewtonStepLowersTheCost) {
     }
     halvings += static_cast<std::size_t>(out.halvings);
     // The saturating model in use and every window sample fused since the last restart.
-    if (s->in_linear_fallback() || since_restart < out.window_samples) continue;
+    if (s->model().in_linear_fallback() || since_restart < out.window_samples) continue;
     const double ref = independent_cost(*s, v.estimator, sc, samples, k, out.window_samples);
     ASSERT_NEAR(out.cost[out.accepted_steps], ref, 1e-9 * std::fmax(std::fabs(ref), 1.0))
         << "step " << k;

@@ -18,6 +18,9 @@ struct BicycleWindowModel {
   static constexpr int kN = 2;
   static constexpr bool kPaperPrior = true;
   struct Settings {};
+  static constexpr bool kRelinearise = false;  // linear: terms built once, kept
+  using Kept = WindowTerms<Scalar, kN>;
+  using Output = SmootherOutput<Scalar>;
 
   static ParamCheck validate(const Settings& /*settings*/) { return {}; }
 

@@ -1,23 +1,36 @@
-// The one fixed-lag window of the linear smoothers (paper §3): states s_0 .. s_M (M the window
-// length) where s_0 .. s_{M-1} carry the measurement factors of the last M samples and s_M is
-// the one-step prediction (the authors' window i holds states i .. i+M). A prior on s_0 closes
-// the window: 6 blocks for M = 5. Written once here: the ring buffer of per-sample factor
-// terms, the input gate, the low-speed readout and restart, the marginalisation of the oldest
-// state into the prior (a Schur complement), the solve (block_ldlt.hpp, N x N blocks), and the
-// lag readout with sigma_beta.
+// The one fixed-lag window of every fixed-lag smoother (paper §3): states s_0 .. s_M (M the
+// window length) where s_0 .. s_{M-1} carry the measurement factors of the last M samples and
+// s_M is the one-step prediction (the authors' window i holds states i .. i+M). A prior on s_0
+// closes the window: 6 blocks for M = 5. Written once here: the ring buffer of the window's
+// samples, the input gate, the low-speed readout and restart, the marginalisation of the oldest
+// state into the prior (a Schur complement), the solve (block_ldlt.hpp, N x N blocks), the
+// restart on a failed solve, and the lag readout with sigma_beta.
 //
 // What differs between estimators is a model policy (fixed_lag_smoother.hpp: [beta, r];
-// offset_smoother.hpp: [beta, r, b_ay]):
+// offset_smoother.hpp: [beta, r, b_ay]; nonlinear_smoother.hpp: the saturating tyres):
 //   using Scalar; static constexpr int kN;            state size
 //   static constexpr bool kPaperPrior;                 honours PriorMode::kPaper
+//   static constexpr bool kRelinearise;                linear (false) or Gauss-Newton (true)
 //   struct Settings; static ParamCheck validate(const Settings&);
+//   using Kept; using Output;                          per-sample ring entry; step()'s result
 //   void configure(const EstimatorConfig<Scalar>&, const Settings&);
 //   const ModelConstants<Scalar>& constants() const;   for the low-speed (kinematic) readout
+//   Scalar initial_information(cfg, i) const;          the initial prior's diagonal, state i
+// Linear models (kRelinearise false; Kept = WindowTerms, Output = SmootherOutput):
 //   WindowTerms<Scalar, kN> terms(cfg, gated sample) const;  one sample's normal equations
 //   BlockMat<Scalar, kN> dynamics_info_next(cfg) const;      J_next^T J_next (constant)
-//   Scalar initial_information(cfg, i) const;          the initial prior's diagonal, state i
-// The models are linear, so each sample's terms are built once (linearised at x = 0) and
-// kept; lag 0 then equals the batch solution of every sample so far (marginal mode).
+// Each sample's terms are built once (linearised at x = 0) and kept; lag 0 then equals the
+// batch solution of every sample so far (marginal mode).
+// Relinearising models (kRelinearise true; Output derives from GaussNewtonOutput) keep the raw
+// sample and give, at a linearisation point, the factors' normal-equation pieces and cost:
+//   static constexpr int kMaxIterations;  State initial_point() const;
+//   Kept keep(gated sample) const;  State predict(x, kept) const;
+//   Linearised linearise(kept, x_b, x_b+1) const;  Scalar sample_cost(kept, x_b, x_b+1) const;
+//   bool diverged(x) const;  and the monitor hooks named in step() (reset_state, begin_step,
+//   on_low_speed, before_append, enter_fallback, innovation_nis, monitor, readout_sigma).
+// Every step then runs the model's Gauss-Newton iterations over the whole window with a
+// backtracking line search (each accepted step lowers the window cost), and the oldest state
+// is marginalised at its current estimate into a prior stored with its linearisation point.
 //
 // Capacity is a compile-time bound (the arrays); the window length is chosen at configure()
 // within it, so one instantiation serves every length (the host tools run 1..20 with one).
@@ -26,6 +39,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/config.hpp"
@@ -65,6 +79,42 @@ struct SmootherOutput {
   std::size_t window_samples{0};    // 0 while not fusing (low speed)
 };
 
+// What a relinearising model's step reports besides the estimates: the Gauss-Newton run and the
+// consistency monitor's verdict (consistency_monitor.hpp).
+template <typename Scalar, int MaxIterations>
+struct GaussNewtonOutput : SmootherOutput<Scalar> {
+  int iterations{0};    // Gauss-Newton iterations run this step
+  Scalar last_step{0};  // max |dx| of the last accepted step (convergence check)
+  // Window cost (half the sum of squared whitened residuals plus the prior's) before the
+  // first iteration, cost[0], and after each accepted one, cost[1..accepted_steps].
+  Scalar cost[static_cast<std::size_t>(MaxIterations) + 1U]{};
+  int accepted_steps{0};
+  int halvings{0};            // line-search halvings this step (all iterations)
+  bool step_rejected{false};  // an iteration found no lower cost along its step
+  // Consistency monitor at this step.
+  Scalar nis_window{0};       // NIS summed over the monitor window
+  Scalar nis_dof{0};          // its degrees of freedom
+  Scalar nis_bound{0};        // chi-square bound at those degrees of freedom
+  Scalar sigma_inflation{1};  // factor on sigma_beta (>= 1)
+  Scalar sigma_floor_rad{0};  // added in quadrature to sigma_beta (gate violation size)
+};
+
+namespace detail {
+// Per-block results of the last solve. Linear models: sigma_beta, and the constant
+// J_next^T J_next. Relinearising models: the block covariances and the prior's
+// linearisation point.
+template <typename Scalar, int N, std::size_t Blocks, bool Relinearise>
+struct WindowSolution {
+  BlockMat<Scalar, N> dyn_info_next{};
+  Scalar beta_sigma[Blocks]{};
+};
+template <typename Scalar, int N, std::size_t Blocks>
+struct WindowSolution<Scalar, N, Blocks, true> {
+  BlockVec<Scalar, N> prior_point{};
+  BlockMat<Scalar, N> cov[Blocks]{};
+};
+}  // namespace detail
+
 template <typename Model, std::size_t Capacity>
 class FixedLagWindow {
   static_assert(Capacity >= 1, "window holds at least one sample");
@@ -73,10 +123,15 @@ class FixedLagWindow {
  public:
   using Scalar = typename Model::Scalar;
   using Settings = typename Model::Settings;
+  using Output = typename Model::Output;
   static constexpr int kN = Model::kN;
+  static constexpr bool kRelinearise = Model::kRelinearise;
   static constexpr std::size_t kCapacity = Capacity;
   static constexpr std::size_t kBlocks = Capacity + 1;
+  // Gauss-Newton: a step that does not lower the window cost is halved up to this many times.
+  static constexpr int kLineSearchHalvings = 6;
   using State = BlockVec<Scalar, kN>;
+  using Mat = BlockMat<Scalar, kN>;
 
   // Returns kStatusOk or kStatusInvalidConfig; check() names the bad field. window_length is
   // M, 1 .. Capacity.
@@ -92,7 +147,7 @@ class FixedLagWindow {
     cfg_ = cfg;
     length_ = window_length;
     model_.configure(cfg, settings);
-    dyn_info_next_ = model_.dynamics_info_next(cfg);
+    if constexpr (!kRelinearise) sol_.dyn_info_next = model_.dynamics_info_next(cfg);
     reset();
     return kStatusOk;
   }
@@ -106,39 +161,70 @@ class FixedLagWindow {
   void reset() {
     gate_.reset();
     restart_window();
+    if constexpr (kRelinearise) model_.reset_state();
   }
 
-  SmootherOutput<Scalar> step(const Sample<Scalar>& in) {
-    SmootherOutput<Scalar> out;
+  Output step(const Sample<Scalar>& in) {
+    Output out;
     if (!configured_) {
       out.status = kStatusInvalidConfig | kStatusNoEstimate;
       return out;
     }
     const GatedSample<Scalar> gs = gate_.gate(cfg_.limits, in);
     out.status = gs.status;
+    if constexpr (kRelinearise) model_.begin_step();
     if (!gs.fuse) {
       restart_window();
+      if constexpr (kRelinearise) model_.on_low_speed();
       low_speed_output(gs, &out);
       return out;
     }
+    if constexpr (kRelinearise) model_.before_append();
     if (count_ == length_) slide();
-    terms_[index(count_)] = model_.terms(cfg_, gs);
-    ++count_;
-    if (!solve()) {
-      // Non-positive pivot: never emit garbage; restart from the initial prior
-      // with only this sample, and report it.
+    append(gs);
+    Scalar nis_sample = Scalar(0);
+    int nis_dof = 0;
+    // The newest sample's innovation against the previous solve's prediction (before this
+    // step's solve moves it). A window of one never holds a prediction.
+    if constexpr (kRelinearise) {
+      if (Capacity >= 2 && count_ >= 2) {
+        const std::size_t b = count_ - 1;
+        nis_sample = model_.innovation_nis(kept_[index(b)], x_[b], sol_.cov[b], &nis_dof);
+      }
+    }
+    Solve r = solve_window(&out);
+    if (r == Solve::kDiverged) {
+      // Restart on the model's fallback (the linear tyres cannot run off along a flat tanh).
+      out.status |= kStatusDiverged | kStatusRestarted;
+      if constexpr (kRelinearise) model_.enter_fallback();
+      restart_window();
+      append(gs);
+      r = solve_window(&out);
+    }
+    if (r == Solve::kNotPositiveDefinite) {
+      // Non-positive pivot or a non-finite solution: never emit garbage; restart from the
+      // initial prior with only this sample, and report it.
       out.status |= kStatusNotPositiveDefinite | kStatusRestarted;
       restart_window();
-      terms_[index(0)] = model_.terms(cfg_, gs);
-      count_ = 1;
-      if (!solve()) {
-        restart_window();
-        out.status |= kStatusNoEstimate;
-        return out;
-      }
+      append(gs);
+      r = solve_window(&out);
+    }
+    if (r != Solve::kOk) {
+      restart_window();
+      out.status |= kStatusNoEstimate;
+      if (r == Solve::kDiverged) out.status |= kStatusDiverged;
+      return out;
     }
     if (count_ < length_) out.status |= kStatusWarmingUp;
     out.window_samples = count_;
+    if constexpr (kRelinearise) {
+      const std::size_t b = count_ - 1;
+      if (count_ >= 2) {
+        model_.monitor(gs, nis_sample, nis_dof, x_[b], &kept_[index(b - 1)], &x_[b - 1], &out);
+      } else {
+        model_.monitor(gs, nis_sample, nis_dof, x_[b], nullptr, nullptr, &out);
+      }
+    }
     estimate_at_lag(0, &out.newest);
     estimate_at_lag(count_ - 1, &out.window_start);
     out.predicted = estimate_of_block(count_);
@@ -162,12 +248,12 @@ class FixedLagWindow {
   }
 
   // The whole state `lag` samples back (a model's states beyond [beta, r], e.g. the a_y
-  // offset); as estimate_at_lag, with the window empty lag 0 is the low-speed [beta, r] and
-  // zeros beyond.
+  // offset or the stiffness scales); as estimate_at_lag, with the window empty lag 0 is the
+  // low-speed [beta, r] and the initial prior's point beyond.
   bool state_at_lag(std::size_t lag, State* x) const {
     if (count_ == 0) {
       if (lag != 0) return false;
-      x->setZero();
+      *x = initial_point();
       (*x)(0) = low_speed_.state.beta_rad;
       (*x)(1) = low_speed_.state.yaw_rate_radps;
       return true;
@@ -179,15 +265,42 @@ class FixedLagWindow {
 
   std::size_t window_samples() const { return count_; }
 
+  // Read access for independent checks of the cost (tests): window states x_0..x_count and
+  // the information prior on x_0 (cost 0.5 d^T Info d - rhs^T d, d = x_0 - point; the point
+  // is 0 for linear models).
+  const State& window_state(std::size_t b) const { return x_[b]; }
+  const Mat& prior_information() const { return prior_info_; }
+  const State& prior_rhs() const { return prior_rhs_; }
+  State prior_point() const {
+    if constexpr (kRelinearise) {
+      return sol_.prior_point;
+    } else {
+      return State::Zero();
+    }
+  }
+
  private:
-  using Mat = BlockMat<Scalar, kN>;
   using Cell = LdltCell<Scalar, kN>;
+  using Kept = typename Model::Kept;
+  enum class Solve { kOk, kNotPositiveDefinite, kDiverged };
+
+  State initial_point() const {
+    if constexpr (kRelinearise) {
+      return model_.initial_point();
+    } else {
+      return State::Zero();
+    }
+  }
 
   Estimate<Scalar> estimate_of_block(std::size_t b) const {
     Estimate<Scalar> e;
     e.state.beta_rad = x_[b](0);
     e.state.yaw_rate_radps = x_[b](1);
-    e.beta_sigma_rad = beta_sigma_[b];
+    if constexpr (kRelinearise) {
+      e.beta_sigma_rad = model_.readout_sigma(sol_.cov[b](0, 0));
+    } else {
+      e.beta_sigma_rad = sol_.beta_sigma[b];
+    }
     return e;
   }
 
@@ -210,41 +323,82 @@ class FixedLagWindow {
       prior_info_(i, i) = w;
     }
     prior_rhs_.setZero();
-    for (std::size_t b = 0; b < kBlocks; ++b) {
-      x_[b].setZero();
-      beta_sigma_[b] = Scalar(0);
+    if constexpr (kRelinearise) {
+      sol_.prior_point = model_.initial_point();
+      for (std::size_t b = 0; b < kBlocks; ++b) {
+        x_[b] = sol_.prior_point;
+        sol_.cov[b].setZero();
+      }
+    } else {
+      for (std::size_t b = 0; b < kBlocks; ++b) {
+        x_[b].setZero();
+        sol_.beta_sigma[b] = Scalar(0);
+      }
     }
+  }
+
+  // The newest sample enters the ring; a relinearising model also warm-starts the new
+  // prediction block from the model's prediction.
+  void append(const GatedSample<Scalar>& gs) {
+    if constexpr (kRelinearise) {
+      kept_[index(count_)] = model_.keep(gs);
+      x_[count_ + 1] = model_.predict(x_[count_], kept_[index(count_)]);
+    } else {
+      kept_[index(count_)] = model_.terms(cfg_, gs);
+    }
+    ++count_;
+  }
+
+  // Eliminating s_0 (pivot a00, rhs g0) leaves on s_1 the prior (W - K S^T, g_1 - K g_0): the
+  // Schur step of the next block of the forward elimination with D = W (the dynamics factor's
+  // J_next^T J_next), S its cross block and g_1 its rhs on s_1. False if a00 is not positive
+  // definite.
+  bool marginalise_oldest(const Mat& a00, const State& g0, const Mat& next_info, const Mat& cross,
+                          const State& next_rhs) {
+    Cell c0;
+    if (!ldlt_forward_first(a00, g0, &c0)) return false;
+    Scalar p[Cell::kPacked];
+    Scalar y[kBlockDim<kN>];
+    ldlt_schur(&c0, next_info, cross, next_rhs, p, y);
+    for (int i = 0; i < kN; ++i) {
+      for (int j = 0; j < kN; ++j) prior_info_(i, j) = p[Cell::at(i, j)];
+      prior_rhs_(i) = y[i];
+    }
+    return true;
   }
 
   // Drop the oldest sample; its information moves into the prior on s_1.
   void slide() {
-    const WindowTerms<Scalar, kN>& t0 = terms_[index(0)];
-    if (!paper_prior()) {
+    if constexpr (kRelinearise) {
+      // At the current estimates: the prior is stored with its linearisation point x_1.
+      const typename Model::Linearised l = model_.linearise(kept_[index(0)], x_[0], x_[1]);
+      const Mat a00 = prior_info_ + l.own;
+      const State g0 = prior_gradient(x_[0]) + l.own_g;
+      if (!marginalise_oldest(a00, g0, l.next, l.cross, l.next_g)) {
+        restart_window();
+        return;
+      }
+      sol_.prior_point = x_[1];
+      for (std::size_t b = 0; b < count_; ++b) {
+        x_[b] = x_[b + 1];
+        sol_.cov[b] = sol_.cov[b + 1];
+      }
+    } else if (!paper_prior()) {
       // Schur complement of s_0 over the factors that touch it: the prior, its
       // measurements and the dynamics s_0 -> s_1.
+      const WindowTerms<Scalar, kN>& t0 = kept_[index(0)];
       Mat a00;
-      BlockVec<Scalar, kN> g0;
+      State g0;
+      State g1;
       for (int i = 0; i < kN; ++i) {
         for (int j = 0; j <= i; ++j) {
           a00(i, j) = prior_info_(i, j) + t0.own[Cell::at(i, j)];
           a00(j, i) = a00(i, j);
         }
         g0(i) = prior_rhs_(i) + t0.own_rhs[i];
+        g1(i) = t0.next_rhs[i];
       }
-      Cell c0;
-      if (ldlt_forward_first(a00, g0, &c0)) {
-        // Eliminating s_0 leaves on s_1 the prior (W - K S^T, g_1 - K g_0): the Schur step
-        // of the next block of the forward elimination with D = W.
-        BlockVec<Scalar, kN> g1;
-        for (int i = 0; i < kN; ++i) g1(i) = t0.next_rhs[i];
-        Scalar p[Cell::kPacked];
-        Scalar y[kBlockDim<kN>];
-        ldlt_schur(&c0, dyn_info_next_, t0.cross_block(), g1, p, y);
-        for (int i = 0; i < kN; ++i) {
-          for (int j = 0; j < kN; ++j) prior_info_(i, j) = p[Cell::at(i, j)];
-          prior_rhs_(i) = y[i];
-        }
-      } else {
+      if (!marginalise_oldest(a00, g0, sol_.dyn_info_next, t0.cross_block(), g1)) {
         // Cannot happen: a00 is the pivot the last solve inverted. Fall back to the
         // initial prior.
         restart_prior_only();
@@ -267,26 +421,36 @@ class FixedLagWindow {
     prior_rhs_.setZero();
   }
 
-  // Assemble and solve blocks 0 .. count_ (count_ >= 1). The elimination
-  // cells are scratch of this call only, so they live on the stack, not in
-  // the object.
-  bool solve() {
+  Solve solve_window(Output* out) {
+    if constexpr (kRelinearise) {
+      return gauss_newton(out);
+    } else {
+      (void)out;
+      return solve_linear() ? Solve::kOk : Solve::kNotPositiveDefinite;
+    }
+  }
+
+  // Linear models: assemble and solve blocks 0 .. count_ (count_ >= 1). The elimination
+  // cells are scratch of this call only, so they live on the stack, not in the object. (A
+  // member template, as the relinearising path's below: instantiated only where it is used.)
+  template <int = 0>
+  bool solve_linear() {
     const std::size_t n = count_ + 1;
     Cell cells[kBlocks];
     for (std::size_t b = 0; b < n; ++b) {
       Mat d;
-      BlockVec<Scalar, kN> g;
+      State g;
       if (b == 0) {
         d = prior_info_;
         g = prior_rhs_;
       } else {
-        const WindowTerms<Scalar, kN>& tp = terms_[index(b - 1)];
-        d = dyn_info_next_;
+        const WindowTerms<Scalar, kN>& tp = kept_[index(b - 1)];
+        d = sol_.dyn_info_next;
         for (int i = 0; i < kN; ++i) g(i) = tp.next_rhs[i];
       }
       if (b < count_) {
         // Only the lower triangle is read by the elimination.
-        const WindowTerms<Scalar, kN>& t = terms_[index(b)];
+        const WindowTerms<Scalar, kN>& t = kept_[index(b)];
         for (int i = 0; i < kN; ++i) {
           for (int j = 0; j <= i; ++j) d(i, j) += t.own[Cell::at(i, j)];
           g(i) += t.own_rhs[i];
@@ -296,7 +460,7 @@ class FixedLagWindow {
       if (b == 0) {
         ok = ldlt_forward_first(d, g, &cells[0]);
       } else {
-        ok = ldlt_forward_next(&cells[b - 1], d, terms_[index(b - 1)].cross_block(), g, &cells[b]);
+        ok = ldlt_forward_next(&cells[b - 1], d, kept_[index(b - 1)].cross_block(), g, &cells[b]);
       }
       if (!ok) return false;
     }
@@ -309,12 +473,115 @@ class FixedLagWindow {
       }
       if (!(sigma(0, 0) >= Scalar(0))) return false;
       for (int i = 0; i < kN; ++i) x_[b](i) = cells[b].y[i];
-      beta_sigma_[b] = std::sqrt(sigma(0, 0));
+      sol_.beta_sigma[b] = std::sqrt(sigma(0, 0));
     }
     return true;
   }
 
-  void low_speed_output(const GatedSample<Scalar>& gs, SmootherOutput<Scalar>* out) {
+  // ---- Relinearising models only. Member templates, so that an explicit instantiation of a
+  // linear window does not instantiate them.
+
+  // Gradient side of the prior at x: rhs - Info (x - point).
+  template <int = 0>
+  State prior_gradient(const State& x) const {
+    return prior_rhs_ - prior_info_ * (x - sol_.prior_point);
+  }
+
+  // The cost whose gradient is -g of the normal equations: prior + every factor.
+  template <int = 0>
+  Scalar window_cost(const State* x) const {
+    const State d = x[0] - sol_.prior_point;
+    Scalar c = Scalar(0.5) * d.dot(prior_info_ * d) - prior_rhs_.dot(d);
+    for (std::size_t b = 0; b < count_; ++b)
+      c += model_.sample_cost(kept_[index(b)], x[b], x[b + 1]);
+    return c;
+  }
+
+  // Non-finite: as a failed factorisation; beyond the model's divergence bound: diverged.
+  template <int = 0>
+  Solve check_window(std::size_t n) const {
+    for (std::size_t b = 0; b < n; ++b) {
+      if (!x_[b].allFinite()) return Solve::kNotPositiveDefinite;
+    }
+    for (std::size_t b = 0; b < n; ++b) {
+      if (model_.diverged(x_[b])) return Solve::kDiverged;
+    }
+    return Solve::kOk;
+  }
+
+  // The model's Gauss-Newton iterations over blocks 0 .. count_, each relinearising every
+  // factor at the current solution, each step accepted only if it lowers the window cost.
+  template <int = 0>
+  Solve gauss_newton(Output* out) {
+    const std::size_t n = count_ + 1;
+    Mat d[kBlocks];
+    Mat s[kBlocks];
+    State g[kBlocks];
+    State dx[kBlocks];
+    Mat cov[kBlocks];
+    State trial[kBlocks];
+    // Rounding slack of the descent test: a step that changes the cost by rounding only is
+    // accepted, so an exactly linear model keeps the plain Gauss-Newton iterates.
+    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+    Scalar cost = window_cost(x_);
+    out->cost[0] = cost;
+    out->accepted_steps = 0;
+    out->halvings = 0;
+    out->step_rejected = false;
+    for (int it = 0; it < model_.iterations(); ++it) {
+      for (std::size_t b = 0; b < kBlocks; ++b) {
+        d[b].setZero();
+        s[b].setZero();
+        g[b].setZero();
+        dx[b].setZero();
+        cov[b].setZero();
+      }
+      d[0] = prior_info_;
+      g[0] = prior_gradient(x_[0]);
+      for (std::size_t b = 0; b < count_; ++b) {
+        const typename Model::Linearised l = model_.linearise(kept_[index(b)], x_[b], x_[b + 1]);
+        d[b] += l.own;
+        g[b] += l.own_g;
+        d[b + 1] += l.next;
+        g[b + 1] += l.next_g;
+        s[b] = l.cross;
+      }
+      Cell cells[kBlocks];
+      if (!ldlt_solve_chain(d, s, g, n, cells, dx, cov)) return Solve::kNotPositiveDefinite;
+      for (std::size_t b = 0; b < n; ++b) sol_.cov[b] = cov[b];
+      out->iterations = it + 1;
+      const Scalar slack = Scalar(64) * eps * std::fmax(std::fabs(cost), Scalar(1));
+      Scalar t = Scalar(1);
+      bool accepted = false;
+      for (int h = 0; h <= kLineSearchHalvings; ++h) {
+        for (std::size_t b = 0; b < n; ++b) trial[b] = x_[b] + t * dx[b];
+        const Scalar c = window_cost(trial);
+        if (std::isfinite(c) && c <= cost + slack) {
+          accepted = true;
+          cost = c;
+          break;
+        }
+        t *= Scalar(0.5);
+        ++out->halvings;
+      }
+      if (!accepted) {
+        // No lower cost along the Gauss-Newton direction: stay at the last accepted point.
+        out->step_rejected = true;
+        break;
+      }
+      Scalar step = Scalar(0);
+      for (std::size_t b = 0; b < n; ++b) {
+        step = std::fmax(step, t * dx[b].cwiseAbs().maxCoeff());
+        x_[b] = trial[b];
+      }
+      ++out->accepted_steps;
+      out->cost[out->accepted_steps] = cost;
+      out->last_step = step;
+    }
+    return check_window(n);
+  }
+
+  void low_speed_output(const GatedSample<Scalar>& gs, Output* out) {
     const Estimate<Scalar> e = low_speed_estimate(model_.constants(), gs);
     low_speed_ = e;
     out->newest = e;
@@ -327,12 +594,11 @@ class FixedLagWindow {
   Model model_{};
   ParamCheck check_{};
   InputGate<Scalar> gate_{};
-  Mat dyn_info_next_{};
   Mat prior_info_{};
-  BlockVec<Scalar, kN> prior_rhs_{};
-  WindowTerms<Scalar, kN> terms_[Capacity]{};
+  State prior_rhs_{};
+  Kept kept_[Capacity]{};
   State x_[kBlocks]{};
-  Scalar beta_sigma_[kBlocks]{};
+  detail::WindowSolution<Scalar, kN, kBlocks, kRelinearise> sol_{};
   Estimate<Scalar> low_speed_{};  // the readout while the window is empty
   std::size_t head_{0};
   std::size_t count_{0};

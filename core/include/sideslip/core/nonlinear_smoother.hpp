@@ -13,17 +13,16 @@
 //             r_k - r_{k-1} - dt (lf F_f - lr F_r) / Jz          (sigma_r)
 //             s_k - s_{k-1}                                       (stiffness_walk)
 //   yaw rate: r_meas - r_k (sigma_yaw); lateral accel: a_meas - (F_f + F_r)/m (sigma_ay)
-// The window is that of FixedLagSmoother's `marginal` mode (states s_0..s_M,
-// s_M the prediction). Every step runs exactly `gauss_newton_iterations`
-// (<= MaxIterations) Gauss-Newton iterations relinearising all factors of the
-// window around the current solution (warm-started from the previous step's
-// solution plus the model prediction of the new state), so the work per step
-// is bounded for a fixed worst case. The state leaving the window is
-// marginalised (Schur complement) at its current estimate into an
-// information prior on the next one, stored with its linearisation point.
-// For a linear model this is exact, and the smoother equals the linear one.
+// The window is the one fixed-lag window (fixed_lag_window.hpp, its relinearising path:
+// states s_0..s_M, s_M the prediction); this file is its model policy. Every step runs exactly
+// `gauss_newton_iterations` (<= MaxIterations) Gauss-Newton iterations relinearising all
+// factors of the window around the current solution (warm-started from the previous step's
+// solution plus the model prediction of the new state), so the work per step is bounded for a
+// fixed worst case. The state leaving the window is marginalised (Schur complement) at its
+// current estimate into an information prior on the next one, stored with its linearisation
+// point. For a linear model this is exact, and the smoother equals the linear one.
 // Safety (docs/consistency-monitor.md): every Gauss-Newton step must lower the
-// window cost (backtracking line search, step halved up to kLineSearchHalvings
+// window cost (backtracking line search, step halved up to FixedLagWindow::kLineSearchHalvings
 // times, else the iteration stops at the last accepted point); a window whose
 // solution is non-finite or has |beta| above divergence_beta_rad is flagged
 // kStatusDiverged and restarted on the linear tyre model for fallback_samples
@@ -45,6 +44,7 @@
 #include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/consistency_monitor.hpp"
+#include "sideslip/core/fixed_lag_window.hpp"
 #include "sideslip/core/input_gate.hpp"
 #include "sideslip/core/status.hpp"
 #include "sideslip/core/tyre_model.hpp"
@@ -274,182 +274,30 @@ void saturating_lateral_accel_factor(const SaturatingModel<Scalar>& m,
 }
 
 template <typename Scalar, int MaxIterations = 8>
-struct SaturatingOutput {
-  Status status{kStatusNoEstimate};
-  std::size_t window_samples{0};
-  int iterations{0};    // Gauss-Newton iterations run this step
-  Scalar last_step{0};  // max |dx| of the last accepted step (convergence check)
-  // Window cost (half the sum of squared whitened residuals plus the prior's) before the
-  // first iteration, cost[0], and after each accepted one, cost[1..accepted_steps].
-  Scalar cost[static_cast<std::size_t>(MaxIterations) + 1U]{};
-  int accepted_steps{0};
-  int halvings{0};            // line-search halvings this step (all iterations)
-  bool step_rejected{false};  // an iteration found no lower cost along its step
-  // Consistency monitor at this step.
-  Scalar nis_window{0};       // NIS summed over the monitor window
-  Scalar nis_dof{0};          // its degrees of freedom
-  Scalar nis_bound{0};        // chi-square bound at those degrees of freedom
-  Scalar sigma_inflation{1};  // factor on sigma_beta (>= 1)
-  Scalar sigma_floor_rad{0};  // added in quadrature to sigma_beta (gate violation size)
-};
+using SaturatingOutput = GaussNewtonOutput<Scalar, MaxIterations>;
 
-template <typename Scalar, std::size_t WindowLength = 5, bool AdaptStiffness = false,
-          int MaxIterations = 8>
-class SaturatingFixedLagSmoother {
-  static_assert(WindowLength >= 1 && WindowLength <= 64, "window capacity is bounded");
+// The saturating-tyre model policy of the fixed-lag window (fixed_lag_window.hpp, the
+// relinearising path): what it keeps per sample, its factors' normal-equation pieces and cost
+// at a linearisation point, the warm start, the divergence bound with its linear-tyre fallback,
+// and the consistency monitor.
+template <typename ScalarT, bool AdaptStiffness, int MaxIterations>
+class SaturatingWindowModel {
   static_assert(MaxIterations >= 1 && MaxIterations <= 32, "iteration cap is bounded");
 
  public:
+  using Scalar = ScalarT;
   static constexpr int kN = AdaptStiffness ? 4 : 2;
-  static constexpr std::size_t kBlocks = WindowLength + 1;
+  static constexpr bool kPaperPrior = false;
+  static constexpr bool kRelinearise = true;
   static constexpr int kMaxIterations = MaxIterations;
-  static constexpr int kLineSearchHalvings = 6;
+  using Settings = SaturatingConfig<Scalar>;
   using Output = SaturatingOutput<Scalar, MaxIterations>;
   using Mat = Eigen::Matrix<Scalar, kN, kN>;
   using Vec = Eigen::Matrix<Scalar, kN, 1>;
-  using State = Vec;  // state_at_lag's (as FixedLagWindow::State)
   using Row = Eigen::Matrix<Scalar, 1, kN>;
 
-  // window_length is M, 1 .. WindowLength (the capacity): one instantiation serves every
-  // length, as FixedLagWindow.
-  Status configure(const EstimatorConfig<Scalar>& cfg, const SaturatingConfig<Scalar>& sc,
-                   std::size_t window_length = WindowLength) {
-    check_ = validate(cfg);
-    if (check_.ok()) check_ = validate(sc, MaxIterations);
-    if (check_.ok() && (window_length < 1 || window_length > WindowLength)) {
-      check_ = {"window_length", "must be 1 .. the window's capacity"};
-    }
-    if (check_.ok() && AdaptStiffness && !std::is_same_v<Scalar, double>) {
-      // Measured: float differs from double by 4.5e-3 rad of beta on a saturating drive
-      // (the stiffness scales are weakly observable; tests/core/test_nonlinear_smoother.cpp).
-      check_ = {"adapt_stiffness", "needs double: in float beta is off by ~4.5e-3 rad"};
-    }
-    configured_ = check_.ok();
-    if (!configured_) return kStatusInvalidConfig;
-    cfg_ = cfg;
-    sc_ = sc;
-    length_ = window_length;
-    model_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
-    sat_ = SaturatingModel<Scalar>::make(cfg, sc);
-    SaturatingConfig<Scalar> lin = sc;
-    lin.front_mu = Scalar(1e12);  // tanh(C a / D) D = C a to rounding: the linear model
-    lin.rear_mu = Scalar(1e12);
-    sat_linear_ = SaturatingModel<Scalar>::make(cfg, lin);
-    noise_.beta_dynamics_rad = cfg.noise.beta_dynamics_rad;
-    noise_.yaw_rate_dynamics_radps = cfg.noise.yaw_rate_dynamics_radps;
-    noise_.stiffness_walk = sc.stiffness_walk;
-    noise_.yaw_rate_meas_radps = cfg.noise.yaw_rate_meas_radps;
-    noise_.lateral_accel_mps2 = cfg.noise.lateral_accel_mps2;
-    reset();
-    return kStatusOk;
-  }
-
-  ParamCheck check() const { return check_; }
-
-  void reset() {
-    gate_.reset();
-    restart_window();
-    reset_monitor();
-    fallback_left_ = 0;
-  }
-
-  Output step(const Sample<Scalar>& in) {
-    Output out;
-    if (!configured_) {
-      out.status = kStatusInvalidConfig | kStatusNoEstimate;
-      return out;
-    }
-    const GatedSample<Scalar> gs = gate_.gate(cfg_.limits, in);
-    out.status = gs.status;
-    sigma_inflation_ = Scalar(1);
-    sigma_floor_rad_ = Scalar(0);
-    if (!gs.fuse) {
-      restart_window();
-      reset_monitor();
-      kinematic_ = low_speed_estimate(model_, gs);
-      return out;
-    }
-    if (fallback_left_ > 0) --fallback_left_;
-    if (count_ == length_) slide();
-    append(gs);
-    const Scalar nis_sample = innovation_nis(&nis_dof_sample_);
-    GaussNewton r = gauss_newton(&out);
-    if (r == GaussNewton::kDiverged) {
-      // Restart on the linear tyre model (it cannot run off along a flat tanh).
-      out.status |= kStatusDiverged | kStatusRestarted;
-      fallback_left_ = sc_.monitor.fallback_samples;
-      restart_window();
-      append(gs);
-      r = gauss_newton(&out);
-    }
-    if (r == GaussNewton::kNotPositiveDefinite) {
-      // Never emit garbage: restart from the initial prior with this sample.
-      out.status |= kStatusNotPositiveDefinite | kStatusRestarted;
-      restart_window();
-      append(gs);
-      r = gauss_newton(&out);
-    }
-    if (r != GaussNewton::kOk) {
-      restart_window();
-      out.status |= kStatusNoEstimate;
-      if (r == GaussNewton::kDiverged) out.status |= kStatusDiverged;
-      return out;
-    }
-    if (count_ < length_) out.status |= kStatusWarmingUp;
-    out.window_samples = count_;
-    if (sc_.monitor.enabled) monitor(gs, nis_sample, &out);
-    return out;
-  }
-
-  // After a step: the estimate `lag` samples back (false if not in the window); with the
-  // window empty, lag 0 is the low-speed estimate (FixedLagWindow::estimate_at_lag).
-  bool estimate_at_lag(std::size_t lag, Estimate<Scalar>* e) const {
-    if (count_ == 0) {
-      if (lag != 0) return false;
-      *e = kinematic_;
-      return true;
-    }
-    if (lag >= count_) return false;
-    const std::size_t b = count_ - 1 - lag;
-    e->state.beta_rad = x_[b](0);
-    e->state.yaw_rate_radps = x_[b](1);
-    // Inflated by the monitor's verdict of the last step (1 and 0 when consistent).
-    const Scalar sd = std::sqrt(cov_[b](0, 0)) * sigma_inflation_;
-    e->beta_sigma_rad = std::sqrt(sd * sd + sigma_floor_rad_ * sigma_floor_rad_);
-    return true;
-  }
-
-  // The whole state `lag` samples back: [beta, r] or, adapting, [beta, r, s_f, s_r] (the
-  // stiffness scales). With the window empty, lag 0 is the low-speed [beta, r] and the
-  // prior's scales (1).
-  bool state_at_lag(std::size_t lag, Vec* x) const {
-    if (count_ == 0) {
-      if (lag != 0) return false;
-      *x = prior_point_;
-      (*x)(0) = kinematic_.state.beta_rad;
-      (*x)(1) = kinematic_.state.yaw_rate_radps;
-      return true;
-    }
-    if (lag >= count_) return false;
-    *x = x_[count_ - 1 - lag];
-    return true;
-  }
-
-  std::size_t window_samples() const { return count_; }
-  std::size_t window_length() const { return length_; }
-
-  // Read access for independent checks of the cost (tests): window states x_0..x_count
-  // and the information prior on x_0 (cost 0.5 d^T Info d - rhs^T d, d = x_0 - point).
-  const Vec& window_state(std::size_t b) const { return x_[b]; }
-  const Mat& prior_information() const { return prior_info_; }
-  const Vec& prior_rhs() const { return prior_rhs_; }
-  const Vec& prior_point() const { return prior_point_; }
-  bool in_linear_fallback() const { return fallback_left_ > 0; }
-
- private:
-  enum class GaussNewton { kOk, kNotPositiveDefinite, kDiverged };
-
-  struct Stored {
+  // What the window keeps of one gated sample.
+  struct Kept {
     Scalar speed_mps{0};
     Scalar steering_rad{0};
     Scalar lateral_accel_mps2{0};
@@ -468,30 +316,80 @@ class SaturatingFixedLagSmoother {
     Mat cross;  // on (b+1, b): J_next^T J_prev
   };
 
-  // The tyre model in use: the saturating one, or the linear one after a divergence.
-  const SaturatingModel<Scalar>& tyres() const { return fallback_left_ > 0 ? sat_linear_ : sat_; }
-
-  // The sigmas of sample s's factors (force_error_fraction above).
-  SaturatingNoise<Scalar> sample_noise(const Stored& s) const {
-    SaturatingNoise<Scalar> n = noise_;
-    const Scalar k1 = sc_.force_error_fraction;
-    const Scalar k2 = sc_.force_error_quadratic;
-    if ((k1 > Scalar(0) || k2 > Scalar(0)) && s.use_lateral_accel) {
-      const Scalar ay = std::fabs(s.lateral_accel_mps2);
-      const Scalar a = k1 * ay + k2 * ay * ay / Scalar(kStandardGravityMps2);
-      const Scalar l = sat_.lf_m + sat_.lr_m;
-      const Scalar eb = sat_.dt_s * a / s.speed_mps;
-      const Scalar er = sat_.dt_s * sat_.mass_kg * a * Scalar(1.41421356237309504880) * sat_.lf_m *
-                        sat_.lr_m / (l * sat_.yaw_inertia_kgm2);
-      n.lateral_accel_mps2 = std::sqrt(n.lateral_accel_mps2 * n.lateral_accel_mps2 + a * a);
-      n.beta_dynamics_rad = std::sqrt(n.beta_dynamics_rad * n.beta_dynamics_rad + eb * eb);
-      n.yaw_rate_dynamics_radps =
-          std::sqrt(n.yaw_rate_dynamics_radps * n.yaw_rate_dynamics_radps + er * er);
+  static ParamCheck validate(const Settings& sc) {
+    const ParamCheck c = core::validate(sc, MaxIterations);
+    if (!c.ok()) return c;
+    if (AdaptStiffness && !std::is_same_v<Scalar, double>) {
+      // Measured: float differs from double by 4.5e-3 rad of beta on a saturating drive
+      // (the stiffness scales are weakly observable; tests/core/test_nonlinear_smoother.cpp).
+      return {"adapt_stiffness", "needs double: in float beta is off by ~4.5e-3 rad"};
     }
-    return n;
+    return {};
   }
 
-  Linearised linearise(const Stored& s, const Vec& xb, const Vec& xn) const {
+  void configure(const EstimatorConfig<Scalar>& cfg, const Settings& sc) {
+    sc_ = sc;
+    initial_prior_ = cfg.noise.initial_prior;
+    model_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
+    sat_ = SaturatingModel<Scalar>::make(cfg, sc);
+    SaturatingConfig<Scalar> lin = sc;
+    lin.front_mu = Scalar(1e12);  // tanh(C a / D) D = C a to rounding: the linear model
+    lin.rear_mu = Scalar(1e12);
+    sat_linear_ = SaturatingModel<Scalar>::make(cfg, lin);
+    noise_.beta_dynamics_rad = cfg.noise.beta_dynamics_rad;
+    noise_.yaw_rate_dynamics_radps = cfg.noise.yaw_rate_dynamics_radps;
+    noise_.stiffness_walk = sc.stiffness_walk;
+    noise_.yaw_rate_meas_radps = cfg.noise.yaw_rate_meas_radps;
+    noise_.lateral_accel_mps2 = cfg.noise.lateral_accel_mps2;
+  }
+
+  const ModelConstants<Scalar>& constants() const { return model_; }
+  int iterations() const { return sc_.gauss_newton_iterations; }
+  bool in_linear_fallback() const { return fallback_left_ > 0; }
+
+  // The initial prior: [beta, r] ~ N(0, initial_prior^2), scales ~ N(1, stiffness_initial^2).
+  Scalar initial_information(const EstimatorConfig<Scalar>& /*cfg*/, int state) const {
+    if (state >= 2) return Scalar(1) / (sc_.stiffness_initial * sc_.stiffness_initial);
+    return Scalar(1) / (initial_prior_ * initial_prior_);
+  }
+  Vec initial_point() const {
+    Vec p = Vec::Zero();
+    if constexpr (AdaptStiffness) {
+      p(2) = Scalar(1);
+      p(3) = Scalar(1);
+    }
+    return p;
+  }
+
+  Kept keep(const GatedSample<Scalar>& gs) const {
+    Kept k;
+    k.speed_mps = gs.sample.speed_mps;
+    k.steering_rad = gs.sample.steering_angle_rad;
+    k.lateral_accel_mps2 = gs.sample.lateral_accel_mps2;
+    k.yaw_rate_radps = gs.sample.yaw_rate_radps;
+    k.use_yaw_rate = gs.use_yaw_rate;
+    k.use_lateral_accel = gs.use_lateral_accel;
+    return k;
+  }
+
+  // Model prediction of the next state from x with sample s (warm start).
+  Vec predict(const Vec& x, const Kept& s) const {
+    const Vec zero = Vec::Zero();
+    Vec e;
+    saturating_dynamics_factor<Scalar, kN>(tyres(), noise_, x, zero, s.speed_mps, s.steering_rad,
+                                           &e, nullptr, nullptr);
+    // e = W (0 - f(x)) -> f(x) = -e / w
+    Vec p;
+    p(0) = -e(0) * noise_.beta_dynamics_rad;
+    p(1) = -e(1) * noise_.yaw_rate_dynamics_radps;
+    if constexpr (AdaptStiffness) {
+      p(2) = x(2);
+      p(3) = x(3);
+    }
+    return p;
+  }
+
+  Linearised linearise(const Kept& s, const Vec& xb, const Vec& xn) const {
     const SaturatingNoise<Scalar> noise = sample_noise(s);
     Linearised l;
     l.own.setZero();
@@ -525,90 +423,8 @@ class SaturatingFixedLagSmoother {
     return l;
   }
 
-  // Model prediction of the next state from x with sample s (warm start).
-  Vec predict(const Vec& x, const Stored& s) const {
-    const Vec zero = Vec::Zero();
-    Vec e;
-    saturating_dynamics_factor<Scalar, kN>(tyres(), noise_, x, zero, s.speed_mps, s.steering_rad,
-                                           &e, nullptr, nullptr);
-    // e = W (0 - f(x)) -> f(x) = -e / w
-    Vec p;
-    p(0) = -e(0) * noise_.beta_dynamics_rad;
-    p(1) = -e(1) * noise_.yaw_rate_dynamics_radps;
-    if constexpr (AdaptStiffness) {
-      p(2) = x(2);
-      p(3) = x(3);
-    }
-    return p;
-  }
-
-  void append(const GatedSample<Scalar>& gs) {
-    Stored st;
-    st.speed_mps = gs.sample.speed_mps;
-    st.steering_rad = gs.sample.steering_angle_rad;
-    st.lateral_accel_mps2 = gs.sample.lateral_accel_mps2;
-    st.yaw_rate_radps = gs.sample.yaw_rate_radps;
-    st.use_yaw_rate = gs.use_yaw_rate;
-    st.use_lateral_accel = gs.use_lateral_accel;
-    samples_[count_] = st;
-    x_[count_ + 1] = predict(x_[count_], st);
-    ++count_;
-  }
-
-  void restart_window() {
-    count_ = 0;
-    kinematic_ = {};  // readout while empty: zeros unless the step was low speed
-    const Scalar w = Scalar(1) / (cfg_.noise.initial_prior * cfg_.noise.initial_prior);
-    prior_info_.setZero();
-    prior_info_(0, 0) = w;
-    prior_info_(1, 1) = w;
-    prior_rhs_.setZero();
-    prior_point_.setZero();
-    if constexpr (AdaptStiffness) {
-      const Scalar ws = Scalar(1) / (sc_.stiffness_initial * sc_.stiffness_initial);
-      prior_info_(2, 2) = ws;
-      prior_info_(3, 3) = ws;
-      prior_point_(2) = Scalar(1);
-      prior_point_(3) = Scalar(1);
-    }
-    for (std::size_t b = 0; b < kBlocks; ++b) {
-      x_[b] = prior_point_;
-      cov_[b].setZero();
-    }
-  }
-
-  // Gradient side of the prior at x: rhs - Info (x - point).
-  Vec prior_gradient(const Vec& x) const { return prior_rhs_ - prior_info_ * (x - prior_point_); }
-
-  // Marginalise s_0 at the current estimates into an information prior on s_1: the
-  // elimination of block 0 and the Schur step of block 1 (block_ldlt.hpp).
-  void slide() {
-    const Linearised l = linearise(samples_[0], x_[0], x_[1]);
-    const Mat a00 = prior_info_ + l.own;
-    const Vec g0 = prior_gradient(x_[0]) + l.own_g;
-    LdltCell<Scalar, kN> c0;
-    if (!ldlt_forward_first(a00, g0, &c0)) {
-      restart_window();
-      return;
-    }
-    Scalar p[LdltCell<Scalar, kN>::kPacked];
-    Scalar y[kBlockDim<kN>];
-    ldlt_schur(&c0, l.next, l.cross, l.next_g, p, y);
-    for (int i = 0; i < kN; ++i) {
-      for (int j = 0; j < kN; ++j) prior_info_(i, j) = p[LdltCell<Scalar, kN>::at(i, j)];
-      prior_rhs_(i) = y[i];
-    }
-    prior_point_ = x_[1];
-    for (std::size_t b = 0; b + 1 < count_; ++b) samples_[b] = samples_[b + 1];
-    for (std::size_t b = 0; b < count_; ++b) {
-      x_[b] = x_[b + 1];
-      cov_[b] = cov_[b + 1];
-    }
-    --count_;
-  }
-
   // Half the squared whitened residuals of sample s's factors at (xb, xn).
-  Scalar sample_cost(const Stored& s, const Vec& xb, const Vec& xn) const {
+  Scalar sample_cost(const Kept& s, const Vec& xb, const Vec& xn) const {
     const SaturatingNoise<Scalar> noise = sample_noise(s);
     Scalar c = Scalar(0);
     if (s.use_yaw_rate) {
@@ -629,109 +445,34 @@ class SaturatingFixedLagSmoother {
     return Scalar(0.5) * c;
   }
 
-  // The cost whose gradient is -g of the normal equations: prior + every factor.
-  Scalar window_cost(const Vec* x) const {
-    const Vec d = x[0] - prior_point_;
-    Scalar c = Scalar(0.5) * d.dot(prior_info_ * d) - prior_rhs_.dot(d);
-    for (std::size_t b = 0; b < count_; ++b) c += sample_cost(samples_[b], x[b], x[b + 1]);
-    return c;
+  // |beta| beyond the bound (with the monitor on): the window has run off; the window
+  // restarts on the fallback.
+  bool diverged(const Vec& x) const {
+    return sc_.monitor.enabled && std::fabs(x(0)) > sc_.monitor.divergence_beta_rad;
   }
 
-  // Non-finite: as a failed factorisation; |beta| beyond the bound: diverged.
-  GaussNewton check_window(const Vec* x, std::size_t n) const {
-    for (std::size_t b = 0; b < n; ++b) {
-      if (!x[b].allFinite()) return GaussNewton::kNotPositiveDefinite;
-    }
-    if (!sc_.monitor.enabled) return GaussNewton::kOk;
-    for (std::size_t b = 0; b < n; ++b) {
-      if (std::fabs(x[b](0)) > sc_.monitor.divergence_beta_rad) return GaussNewton::kDiverged;
-    }
-    return GaussNewton::kOk;
+  // ---- Step hooks of the window.
+  void reset_state() {
+    mon_.reset();
+    fallback_left_ = 0;
   }
-
-  GaussNewton gauss_newton(Output* out) {
-    const std::size_t n = count_ + 1;
-    Mat d[kBlocks];
-    Mat s[kBlocks];
-    Vec g[kBlocks];
-    Vec dx[kBlocks];
-    Mat cov[kBlocks];
-    Vec trial[kBlocks];
-    // Rounding slack of the descent test: a step that changes the cost by rounding only is
-    // accepted, so an exactly linear model keeps the plain Gauss-Newton iterates.
-    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-    Scalar cost = window_cost(x_);
-    out->cost[0] = cost;
-    out->accepted_steps = 0;
-    out->halvings = 0;
-    out->step_rejected = false;
-    for (int it = 0; it < sc_.gauss_newton_iterations; ++it) {
-      for (std::size_t b = 0; b < kBlocks; ++b) {
-        d[b].setZero();
-        s[b].setZero();
-        g[b].setZero();
-        dx[b].setZero();
-        cov[b].setZero();
-      }
-      d[0] = prior_info_;
-      g[0] = prior_gradient(x_[0]);
-      for (std::size_t b = 0; b < count_; ++b) {
-        const Linearised l = linearise(samples_[b], x_[b], x_[b + 1]);
-        d[b] += l.own;
-        g[b] += l.own_g;
-        d[b + 1] += l.next;
-        g[b + 1] += l.next_g;
-        s[b] = l.cross;
-      }
-      LdltCell<Scalar, kN> cells[kBlocks];
-      if (!ldlt_solve_chain(d, s, g, n, cells, dx, cov)) return GaussNewton::kNotPositiveDefinite;
-      for (std::size_t b = 0; b < n; ++b) cov_[b] = cov[b];
-      out->iterations = it + 1;
-      const Scalar slack = Scalar(64) * eps * std::fmax(std::fabs(cost), Scalar(1));
-      Scalar t = Scalar(1);
-      bool accepted = false;
-      for (int h = 0; h <= kLineSearchHalvings; ++h) {
-        for (std::size_t b = 0; b < n; ++b) trial[b] = x_[b] + t * dx[b];
-        const Scalar c = window_cost(trial);
-        if (std::isfinite(c) && c <= cost + slack) {
-          accepted = true;
-          cost = c;
-          break;
-        }
-        t *= Scalar(0.5);
-        ++out->halvings;
-      }
-      if (!accepted) {
-        // No lower cost along the Gauss-Newton direction: stay at the last accepted point.
-        out->step_rejected = true;
-        break;
-      }
-      Scalar step = Scalar(0);
-      for (std::size_t b = 0; b < n; ++b) {
-        step = std::fmax(step, t * dx[b].cwiseAbs().maxCoeff());
-        x_[b] = trial[b];
-      }
-      ++out->accepted_steps;
-      out->cost[out->accepted_steps] = cost;
-      out->last_step = step;
-    }
-    return check_window(x_, n);
+  void begin_step() {
+    sigma_inflation_ = Scalar(1);
+    sigma_floor_rad_ = Scalar(0);
   }
+  void on_low_speed() { mon_.reset(); }
+  void before_append() {
+    if (fallback_left_ > 0) --fallback_left_;
+  }
+  // After a divergence: this many steps on the linear tyre model.
+  void enter_fallback() { fallback_left_ = sc_.monitor.fallback_samples; }
 
-  void reset_monitor() { mon_.reset(); }
-
-  // NIS of the newest sample's yaw-rate and a_y innovations against the state predicted by
-  // the previous solve (x and cov of block count_-1 before this step's iterations):
-  // v^T (H P H^T + R)^-1 v. 0 with *dof = 0 when there is no prediction (window start).
-  Scalar innovation_nis(int* dof) const {
+  // NIS of the newest sample's yaw-rate and a_y innovations against the state the previous
+  // solve predicted for it (x, p: before this step's iterations): v^T (H P H^T + R)^-1 v.
+  // 0 with *dof = 0 when it cannot be formed.
+  Scalar innovation_nis(const Kept& st, const Vec& x, const Mat& p, int* dof) const {
     *dof = 0;
-    // A window of one never holds a prediction (and GCC's -Warray-bounds cannot see count_ <= 1).
-    if (WindowLength < 2 || count_ < 2) return Scalar(0);
-    const std::size_t b = count_ - 1;
-    const Stored& st = samples_[b];
     const SaturatingNoise<Scalar> noise = sample_noise(st);
-    const Vec& x = x_[b];
-    const Mat& p = cov_[b];
     Scalar v[2] = {Scalar(0), Scalar(0)};
     Row h[2] = {Row::Zero(), Row::Zero()};
     Scalar r[2] = {Scalar(0), Scalar(0)};
@@ -769,21 +510,24 @@ class SaturatingFixedLagSmoother {
     return (s11 * v[0] * v[0] - Scalar(2) * s01 * v[0] * v[1] + s00 * v[1] * v[1]) / det;
   }
 
-  // The consistency monitor after a successful step: windowed NIS and the plausibility gate
-  // on the lag-0 estimate. Sets kStatusModelMismatch and the sigma inflation.
-  void monitor(const GatedSample<Scalar>& gs, Scalar nis_sample, Output* out) {
+  // The consistency monitor after a successful step: windowed NIS (the newest innovation and,
+  // when the window holds a transition, prev -> newest's whitened dynamics residuals after the
+  // fit) and the plausibility gate on the lag-0 estimate. Sets kStatusModelMismatch and the
+  // sigma inflation the readout applies.
+  void monitor(const GatedSample<Scalar>& gs, Scalar nis_sample, int nis_dof, const Vec& x_newest,
+               const Kept* prev, const Vec* x_prev, Output* out) {
     const SaturatingMonitorConfig<Scalar>& mc = sc_.monitor;
-    MonitorInput<Scalar> in = monitor_input(gs, x_[count_ - 1](0), x_[count_ - 1](1),
+    if (!mc.enabled) return;
+    MonitorInput<Scalar> in = monitor_input(gs, x_newest(0), x_newest(1),
                                             std::isfinite(nis_sample) ? nis_sample : Scalar(0),
-                                            nis_dof_sample_, sat_.lateral_accel_gain);
-    if (count_ >= 2) {
-      // The newest transition's whitened dynamics residuals after the fit: the yaw-moment and
-      // slip balance that the measurements alone cannot check (post-fit, so conservative).
-      const std::size_t b = count_ - 2;
+                                            nis_dof, sat_.lateral_accel_gain);
+    if (prev != nullptr) {
+      // The yaw-moment and slip balance that the measurements alone cannot check (post-fit,
+      // so conservative).
       Vec e;
-      saturating_dynamics_factor<Scalar, kN>(tyres(), sample_noise(samples_[b]), x_[b], x_[b + 1],
-                                             samples_[b].speed_mps, samples_[b].steering_rad, &e,
-                                             nullptr, nullptr);
+      saturating_dynamics_factor<Scalar, kN>(tyres(), sample_noise(*prev), *x_prev, x_newest,
+                                             prev->speed_mps, prev->steering_rad, &e, nullptr,
+                                             nullptr);
       const Scalar r2 = e(0) * e(0) + e(1) * e(1);
       if (std::isfinite(r2)) {
         in.nis += r2;
@@ -801,29 +545,53 @@ class SaturatingFixedLagSmoother {
     out->sigma_floor_rad = v.sigma_floor_rad;
   }
 
-  EstimatorConfig<Scalar> cfg_{};
+  // sigma_beta of a window state: inflated by the monitor's verdict of the last step (1 and 0
+  // when consistent).
+  Scalar readout_sigma(Scalar beta_variance) const {
+    return monitored_sigma(std::sqrt(beta_variance), sigma_inflation_, sigma_floor_rad_);
+  }
+
+ private:
+  // The tyre model in use: the saturating one, or the linear one after a divergence.
+  const SaturatingModel<Scalar>& tyres() const { return fallback_left_ > 0 ? sat_linear_ : sat_; }
+
+  // The sigmas of sample s's factors (force_error_fraction above).
+  SaturatingNoise<Scalar> sample_noise(const Kept& s) const {
+    SaturatingNoise<Scalar> n = noise_;
+    const Scalar k1 = sc_.force_error_fraction;
+    const Scalar k2 = sc_.force_error_quadratic;
+    if ((k1 > Scalar(0) || k2 > Scalar(0)) && s.use_lateral_accel) {
+      const Scalar ay = std::fabs(s.lateral_accel_mps2);
+      const Scalar a = k1 * ay + k2 * ay * ay / Scalar(kStandardGravityMps2);
+      const Scalar l = sat_.lf_m + sat_.lr_m;
+      const Scalar eb = sat_.dt_s * a / s.speed_mps;
+      const Scalar er = sat_.dt_s * sat_.mass_kg * a * Scalar(1.41421356237309504880) * sat_.lf_m *
+                        sat_.lr_m / (l * sat_.yaw_inertia_kgm2);
+      n.lateral_accel_mps2 = std::sqrt(n.lateral_accel_mps2 * n.lateral_accel_mps2 + a * a);
+      n.beta_dynamics_rad = std::sqrt(n.beta_dynamics_rad * n.beta_dynamics_rad + eb * eb);
+      n.yaw_rate_dynamics_radps =
+          std::sqrt(n.yaw_rate_dynamics_radps * n.yaw_rate_dynamics_radps + er * er);
+    }
+    return n;
+  }
+
   SaturatingConfig<Scalar> sc_{};
+  Scalar initial_prior_{1};
   ModelConstants<Scalar> model_{};
   SaturatingModel<Scalar> sat_{};
   SaturatingModel<Scalar> sat_linear_{};
   SaturatingNoise<Scalar> noise_{};
-  ParamCheck check_{};
-  InputGate<Scalar> gate_{};
-  Mat prior_info_{};
-  Vec prior_rhs_{};
-  Vec prior_point_{};
-  Stored samples_[WindowLength]{};
-  Vec x_[kBlocks]{};
-  Mat cov_[kBlocks]{};
-  Estimate<Scalar> kinematic_{};
-  std::size_t count_{0};
-  std::size_t length_{WindowLength};
   ConsistencyMonitor<Scalar> mon_{};
-  int nis_dof_sample_{0};
   int fallback_left_{0};
   Scalar sigma_inflation_{1};
   Scalar sigma_floor_rad_{0};
-  bool configured_{false};
 };
+
+// The saturating smoother: the fixed-lag window on the saturating model. WindowLength is the
+// capacity; configure(cfg, settings, M) picks the window length 1 .. WindowLength.
+template <typename Scalar, std::size_t WindowLength = 5, bool AdaptStiffness = false,
+          int MaxIterations = 8>
+using SaturatingFixedLagSmoother =
+    FixedLagWindow<SaturatingWindowModel<Scalar, AdaptStiffness, MaxIterations>, WindowLength>;
 
 }  // namespace sideslip::core

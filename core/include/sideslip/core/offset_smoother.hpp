@@ -47,6 +47,9 @@ struct OffsetWindowModel {
   static constexpr int kN = 3;
   static constexpr bool kPaperPrior = false;
   using Settings = OffsetNoise<Scalar>;
+  static constexpr bool kRelinearise = false;  // linear: terms built once, kept
+  using Kept = WindowTerms<Scalar, kN>;
+  using Output = SmootherOutput<Scalar>;
   using Mat = Eigen::Matrix<Scalar, 3, 3>;
   using Vec = Eigen::Matrix<Scalar, 3, 1>;
 

@@ -100,6 +100,20 @@ add_test(NAME dbc.dbcgen_rejects_e2e_message_without_crc
                  -DEXPECT_RC=1
                  "-DEXPECT_ERR=e2e_without_crc.dbc:2:1: message 'Protected': E2EDataId 42 needs the E2E signal 'Protected_CRC'"
                  -P ${_run})
+# The receiver's E2E policy comes from message attributes in hal::E2eConfig's ranges: a value
+# outside them, or none at all (no BA_ and no BA_DEF_DEF_), is an error naming the attribute.
+add_test(NAME dbc.dbcgen_rejects_e2e_policy_out_of_range
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_policy_out_of_range.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e3.hpp"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=e2e_policy_out_of_range.dbc:2:1: message 'Protected': E2EMaxDeltaCounter must be an integer in 1..14"
+                 -P ${_run})
+add_test(NAME dbc.dbcgen_rejects_missing_e2e_policy
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_policy_missing.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e4.hpp"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=e2e_policy_missing.dbc:2:1: message 'Protected': E2EMaxDeltaCounter must be an integer in 1..14"
+                 -P ${_run})
 add_test(NAME dbc.dbcgen_rejects_misplaced_e2e_crc
          COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
                  "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_crc_misplaced.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e2.hpp"

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <vector>
 
 #include "../core/test_support.hpp"
@@ -132,20 +133,105 @@ TEST(EcuApp, EachE2eRejectionHasItsOwnCounter) {
   EXPECT_EQ(total(c), 0U);
 }
 
-// An E2E configuration the receivers would refuse is refused by configure() (before, every frame
-// came back config_error and was counted as "initializing").
-TEST(EcuApp, ConfigureRefusesAnInvalidE2eConfiguration) {
+// The receivers' E2E policy and the staleness limits come from dbc/sideslip.dbc through the
+// generated codec (attributes E2EMaxDeltaCounter 2, E2EMinOkFrames 2, E2ETimeoutCycles 3,
+// InputStaleCycles 3; data IDs and DLCs of the BO_ lines), not from firmware literals.
+TEST(EcuApp, E2ePolicyComesFromTheDbc) {
+  using sideslip::firmware::InputSignal;
+  struct Want {
+    InputSignal input;
+    std::uint16_t data_id;
+    std::uint8_t length;
+    std::int64_t timeout_us;  // 3 cycles of the message
+  };
+  const Want want[] = {{InputSignal::kYawRate, 2608, 8, 30000},
+                       {InputSignal::kLateralAccel, 2609, 8, 30000},
+                       {InputSignal::kSteeringAngle, 2610, 8, 30000},
+                       {InputSignal::kSpeed, 2611, 4, 60000}};
   sideslip::firmware::EcuConfig<double> cfg;
   cfg.estimator = ferrari().estimator;
   sideslip::firmware::EcuApplication<double, 5> app;
   ASSERT_EQ(app.configure(cfg), sideslip::core::kStatusOk);
-  for (const auto bad : {0, 1, 2}) {
-    auto b = cfg;
-    if (bad == 0) b.e2e_max_delta_counter = 0;
-    if (bad == 1) b.e2e_min_ok_frames = 0;
-    if (bad == 2) b.e2e_timeout_cycles = 0;
-    EXPECT_EQ(app.configure(b), sideslip::core::kStatusInvalidConfig) << bad;
+  for (const Want& w : want) {
+    const sideslip::hal::E2eConfig& c = app.e2e(w.input).config();
+    EXPECT_EQ(c.data_id, w.data_id) << static_cast<int>(w.input);
+    EXPECT_EQ(c.length, w.length) << static_cast<int>(w.input);
+    EXPECT_EQ(c.max_delta_counter, 2U) << static_cast<int>(w.input);
+    EXPECT_EQ(c.min_ok_frames, 2U) << static_cast<int>(w.input);
+    EXPECT_EQ(c.timeout_us, w.timeout_us) << static_cast<int>(w.input);
   }
+}
+
+// A silent input message times out on the cycle grid while it is silent (the receivers are
+// polled every cycle; before, the ECU never polled, so no timeout was ever seen and the frames
+// after a gap only counted as initializing), and its input turns stale 3 of its cycles after
+// its last frame. The 20 ms speed message is dropped for one second.
+TEST(EcuApp, SilentInputMessageTimesOutAndTurnsStaleOnTheCycleGrid) {
+  namespace bus = sideslip::bus;
+  using sideslip::firmware::InputSignal;
+  const auto clean = sideslip::host::convert_to_frames(synthetic_dataset(600), ferrari());
+  const std::int64_t gap_from_us = clean.front().timed.timestamp_us + 2000000;
+  const std::int64_t gap_to_us = gap_from_us + 1000000;
+  sideslip::firmware::EcuConfig<double> cfg;
+  cfg.estimator = ferrari().estimator;
+  const auto drive = [&](bool gap, std::vector<std::uint32_t>* timeouts,
+                         std::vector<bool>* speed_stale, std::vector<bool>* speed_arrived) {
+    auto app = std::make_unique<sideslip::firmware::EcuApplication<double, 5>>();
+    EXPECT_EQ(app->configure(cfg), sideslip::core::kStatusOk);
+    bool arrived = false;
+    for (const LogFrame& f : clean) {
+      const std::int64_t t = f.timed.timestamp_us;
+      const bool speed = f.timed.frame.id == bus::EscVehicleSpeed::kId;
+      if (gap && speed && t >= gap_from_us && t < gap_to_us) continue;
+      arrived = arrived || speed;
+      sideslip::hal::CanFrame out;
+      sideslip::firmware::EcuStep<double> step;
+      if (app->on_frame(f.timed.frame, t, &out, &step)) {
+        timeouts->push_back(app->counters().e2e_timeouts);
+        speed_stale->push_back(
+            (step.input.stale_mask & sideslip::firmware::signal_bit(InputSignal::kSpeed)) != 0U);
+        speed_arrived->push_back(arrived);
+        arrived = false;
+      }
+    }
+    EXPECT_EQ(app->counters().e2e_timeouts, app->e2e(InputSignal::kSpeed).counters().timeout);
+    return app->counters();
+  };
+  std::vector<std::uint32_t> t_clean;
+  std::vector<bool> stale_clean;
+  std::vector<bool> arrived_clean;
+  const auto c_clean = drive(false, &t_clean, &stale_clean, &arrived_clean);
+  EXPECT_EQ(c_clean.e2e_timeouts, 0U);
+  EXPECT_EQ(std::count(stale_clean.begin() + 5, stale_clean.end(), true), 0);
+
+  std::vector<std::uint32_t> t_gap;
+  std::vector<bool> stale_gap;
+  std::vector<bool> arrived_gap;
+  const auto c_gap = drive(true, &t_gap, &stale_gap, &arrived_gap);
+  EXPECT_EQ(c_gap.e2e_timeouts, 1U);
+  ASSERT_EQ(t_gap.size(), t_clean.size());
+  // The steps of the gap: the last one with a speed frame before it, the first stale one, the
+  // first with the timeout counted, and the first with a speed frame again.
+  std::size_t last = 0;
+  for (std::size_t k = 0; k < t_gap.size() && t_gap[k] == 0U; ++k) {
+    if (arrived_gap[k]) last = k;
+  }
+  std::size_t first_stale = last;
+  while (first_stale < stale_gap.size() && !stale_gap[first_stale]) ++first_stale;
+  std::size_t first_timeout = last;
+  while (first_timeout < t_gap.size() && t_gap[first_timeout] == 0U) ++first_timeout;
+  std::size_t back = last + 1;
+  while (back < arrived_gap.size() && !arrived_gap[back]) ++back;
+  // Stale once 60 ms old (age >= limit): the 6th 10-ms step after the frame's. Timed out once
+  // more than 60 ms passed without new data: the 7th. Both long before the speed is back.
+  EXPECT_EQ(first_stale - last, 6U);
+  EXPECT_EQ(first_timeout - last, 7U);
+  EXPECT_GT(back - last, 90U);
+  EXPECT_EQ(c_gap.rejected_timeout, 0U);  // on_frame itself never reports a timeout
+  // After the timeout the message re-validates as at start-up (hal/e2e.hpp): the first frame
+  // becomes the counter reference, then min_ok_frames (2) good ones: two more initializing
+  // frames than in the clean run.
+  EXPECT_EQ(c_gap.rejected_initializing, c_clean.rejected_initializing + 2U);
 }
 
 TEST(EcuApp, BadCrcAndStuckCounterFramesAreRejectedAndCountedEstimateUnaffected) {

@@ -5,8 +5,9 @@
 // Output depends only on the DBC contents and its file name (no paths, no time stamps), so the
 // checked-in golden copy can be compared byte for byte.
 //
-// Model taken from the DBC: message ID/DLC, GenMsgCycleTime (ms), E2EDataId, and per signal
-// the layout, factor/offset, [min|max] and the reserved invalid raw value GenSigInvalidValue
+// Model taken from the DBC: message ID/DLC, GenMsgCycleTime (ms), E2EDataId, the E2E receiver
+// policy (E2EMaxDeltaCounter, E2EMinOkFrames, E2ETimeoutCycles) and InputStaleCycles, and per
+// signal the layout, factor/offset, [min|max] and the reserved invalid raw value GenSigInvalidValue
 // (signal attribute; a signal without it has no invalid value). Not supported (error):
 // multiplexed signals, float/double signals, CAN FD lengths that no frame can have.
 //
@@ -301,9 +302,23 @@ bool byte_position(const Signal& s, std::uint32_t* byte, std::uint32_t* lsb) {
   return true;
 }
 
-// E2E constants: the CRC and counter descriptors the E2E layer uses (hal/e2e.hpp).
-void emit_e2e(const Message& m, std::uint32_t data_id, const std::vector<SignalGen>& sigs,
-              std::string* out) {
+// A message attribute (its value, else the DBC's BA_DEF_DEF_ default) that must be an integer
+// in lo..hi; an error names the message and the attribute.
+std::uint32_t ranged_attribute(const Database& db, const Message& m, const char* name,
+                               std::uint32_t lo, std::uint32_t hi) {
+  const double v = db.message_number(m, name, -1.0);
+  if (v < static_cast<double>(lo) || v > static_cast<double>(hi) || v != std::floor(v)) {
+    throw GenError{m.location, fmt::format("message '{}': {} must be an integer in {}..{} (BA_ "
+                                           "or its BA_DEF_DEF_ default)",
+                                           m.name, name, lo, hi)};
+  }
+  return static_cast<std::uint32_t>(v);
+}
+
+// E2E constants: the CRC and counter descriptors the E2E layer uses (hal/e2e.hpp), and the
+// receiver's policy (hal::E2eConfig) from the message's attributes.
+void emit_e2e(const Database& db, const Message& m, std::uint32_t data_id,
+              const std::vector<SignalGen>& sigs, std::string* out) {
   std::string& o = *out;
   o += fmt::format("  static constexpr bool kE2eProtected = {};  // E2EDataId {}\n", data_id != 0U,
                    data_id != 0U ? "set" : "0: not protected");
@@ -330,6 +345,14 @@ void emit_e2e(const Message& m, std::uint32_t data_id, const std::vector<SignalG
     o += fmt::format("  static constexpr const hal::SignalDescriptor& kE2e{} = {};\n", rule.role,
                      g->descriptor);
   }
+  // Counter increments accepted (lost frames + 1), good frames before valid, and the silence
+  // (in cycles of this message) that is a timeout: hal::E2eConfig's range.
+  o += fmt::format("  static constexpr std::uint8_t kE2eMaxDeltaCounter = {}U;\n",
+                   ranged_attribute(db, m, "E2EMaxDeltaCounter", 1U, 14U));
+  o += fmt::format("  static constexpr std::uint8_t kE2eMinOkFrames = {}U;\n",
+                   ranged_attribute(db, m, "E2EMinOkFrames", 1U, 255U));
+  o += fmt::format("  static constexpr std::uint8_t kE2eTimeoutCycles = {}U;\n",
+                   ranged_attribute(db, m, "E2ETimeoutCycles", 1U, 255U));
 }
 
 const InputMapRow* input_row(const Message& m) {
@@ -415,6 +438,9 @@ void emit_input(const Database& db, const Message& m, const std::vector<SignalGe
                   row->signal, row->input);
   o += fmt::format("  static constexpr EstimatorInput kInput = EstimatorInput::{};\n", row->input);
   o += fmt::format("  static constexpr InputRole kInputRole = InputRole::{};\n", role);
+  o += "  // The input is stale once its last accepted value is this many cycles of M old.\n";
+  o += fmt::format("  static constexpr std::uint32_t kStaleCycles = {}U;\n",
+                   ranged_attribute(db, m, "InputStaleCycles", 1U, 255U));
   o += "  // The SI value for the estimator in *si, or false when this frame's value must not be "
        "used.\n";
   o += "  template <typename Scalar>\n";
@@ -466,7 +492,7 @@ void emit_message(const Database& db, const Message& m, std::string* out) {
     for (std::size_t i = 0; i < sigs.size(); ++i) o += (i == 0 ? "" : ", ") + sigs[i].descriptor;
     o += "};\n";
   }
-  emit_e2e(m, data_id, sigs, &o);
+  emit_e2e(db, m, data_id, sigs, &o);
   o += "\n  // Physical values in bus units; each signal has a status (see hal::SignalStatus).\n";
   o += "  template <typename Scalar>\n  struct Values {\n";
   for (const SignalGen& g : sigs) {
@@ -534,7 +560,9 @@ std::string generate(const Database& db, const std::string& source_name, const s
 //   M::encode<Scalar>(const M::Values<Scalar>&, hal::CanFrame*) -> hal::EncodeStatus
 //   for_each_message(f)      calls f(M{}) for every message, in DBC order
 //   M::kE2eProtected, kE2eCrc, kE2eCounter (+ kE2e*Signal names)  E2E layout (hal/e2e.hpp)
+//   M::kE2eMaxDeltaCounter, kE2eMinOkFrames, kE2eTimeoutCycles      E2E receiver policy
 //   M::kInput, kInputRole, to_input(values, steering_ratio, &si)   estimator input of M
+//   M::kStaleCycles                                                staleness limit, cycles of M
 //   for_each_input_message(f) calls f(M{}) for every input message, in EstimatorInput order
 // CRC and alive counter are plain fields here: the E2E layer computes/checks them on the frame.
 // SI conversion for the estimator: sideslip/hal/bus_units.hpp (degps_to_radps, kph_to_mps, ...).

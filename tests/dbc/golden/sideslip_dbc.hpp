@@ -14,7 +14,9 @@
 //   M::encode<Scalar>(const M::Values<Scalar>&, hal::CanFrame*) -> hal::EncodeStatus
 //   for_each_message(f)      calls f(M{}) for every message, in DBC order
 //   M::kE2eProtected, kE2eCrc, kE2eCounter (+ kE2e*Signal names)  E2E layout (hal/e2e.hpp)
+//   M::kE2eMaxDeltaCounter, kE2eMinOkFrames, kE2eTimeoutCycles      E2E receiver policy
 //   M::kInput, kInputRole, to_input(values, steering_ratio, &si)   estimator input of M
+//   M::kStaleCycles                                                staleness limit, cycles of M
 //   for_each_input_message(f) calls f(M{}) for every input message, in EstimatorInput order
 // CRC and alive counter are plain fields here: the E2E layer computes/checks them on the frame.
 // SI conversion for the estimator: sideslip/hal/bus_units.hpp (degps_to_radps, kph_to_mps, ...).
@@ -62,6 +64,9 @@ struct EscYawRate {
   static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
   static constexpr const char* kE2eCounterSignal = "ESC_YawRate_AliveCounter";
   static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
+  static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
+  static constexpr std::uint8_t kE2eMinOkFrames = 2U;
+  static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -115,6 +120,8 @@ struct EscYawRate {
   // Estimator input (sideslip-dbcgen input map): YawRate -> EstimatorInput::kYawRate.
   static constexpr EstimatorInput kInput = EstimatorInput::kYawRate;
   static constexpr InputRole kInputRole = InputRole::kTrigger;
+  // The input is stale once its last accepted value is this many cycles of M old.
+  static constexpr std::uint32_t kStaleCycles = 3U;
   // The SI value for the estimator in *si, or false when this frame's value must not be used.
   template <typename Scalar>
   static constexpr bool to_input(const Values<Scalar>& v, Scalar /*steering_ratio*/, Scalar* si) {
@@ -144,6 +151,9 @@ struct EscLateralAccel {
   static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
   static constexpr const char* kE2eCounterSignal = "ESC_LateralAccel_AliveCounter";
   static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
+  static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
+  static constexpr std::uint8_t kE2eMinOkFrames = 2U;
+  static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -197,6 +207,8 @@ struct EscLateralAccel {
   // Estimator input (sideslip-dbcgen input map): LateralAccel -> EstimatorInput::kLateralAccel.
   static constexpr EstimatorInput kInput = EstimatorInput::kLateralAccel;
   static constexpr InputRole kInputRole = InputRole::kCycleWitness;
+  // The input is stale once its last accepted value is this many cycles of M old.
+  static constexpr std::uint32_t kStaleCycles = 3U;
   // The SI value for the estimator in *si, or false when this frame's value must not be used.
   template <typename Scalar>
   static constexpr bool to_input(const Values<Scalar>& v, Scalar /*steering_ratio*/, Scalar* si) {
@@ -227,6 +239,9 @@ struct SasSteeringAngle {
   static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
   static constexpr const char* kE2eCounterSignal = "SAS_SteeringAngle_AliveCounter";
   static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
+  static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
+  static constexpr std::uint8_t kE2eMinOkFrames = 2U;
+  static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -285,6 +300,8 @@ struct SasSteeringAngle {
   // Estimator input (sideslip-dbcgen input map): SteeringAngle -> EstimatorInput::kSteeringAngle.
   static constexpr EstimatorInput kInput = EstimatorInput::kSteeringAngle;
   static constexpr InputRole kInputRole = InputRole::kCycleWitness;
+  // The input is stale once its last accepted value is this many cycles of M old.
+  static constexpr std::uint32_t kStaleCycles = 3U;
   // The SI value for the estimator in *si, or false when this frame's value must not be used.
   template <typename Scalar>
   static constexpr bool to_input(const Values<Scalar>& v, Scalar steering_ratio, Scalar* si) {
@@ -314,6 +331,9 @@ struct EscVehicleSpeed {
   static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
   static constexpr const char* kE2eCounterSignal = "ESC_VehicleSpeed_AliveCounter";
   static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
+  static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
+  static constexpr std::uint8_t kE2eMinOkFrames = 2U;
+  static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -367,6 +387,8 @@ struct EscVehicleSpeed {
   // Estimator input (sideslip-dbcgen input map): VehicleSpeed -> EstimatorInput::kSpeed.
   static constexpr EstimatorInput kInput = EstimatorInput::kSpeed;
   static constexpr InputRole kInputRole = InputRole::kPlain;
+  // The input is stale once its last accepted value is this many cycles of M old.
+  static constexpr std::uint32_t kStaleCycles = 3U;
   // The SI value for the estimator in *si, or false when this frame's value must not be used.
   template <typename Scalar>
   static constexpr bool to_input(const Values<Scalar>& v, Scalar /*steering_ratio*/, Scalar* si) {
@@ -404,6 +426,9 @@ struct SseSideslipEstimate {
   static constexpr const hal::SignalDescriptor& kE2eCrc = kCrc;
   static constexpr const char* kE2eCounterSignal = "SSE_SideslipEstimate_AliveCounter";
   static constexpr const hal::SignalDescriptor& kE2eCounter = kAliveCounter;
+  static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
+  static constexpr std::uint8_t kE2eMinOkFrames = 2U;
+  static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>

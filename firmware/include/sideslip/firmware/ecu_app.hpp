@@ -46,23 +46,25 @@ struct EcuCounters {
   std::uint32_t rejected_initializing{0};  // good frame while E2E re-validates
   std::uint32_t rejected_timeout{0};       // E2E reported a timeout for the frame's message
   std::uint32_t rejected_e2e_config{0};    // the message's E2E configuration is invalid
-  std::uint32_t rejected_signal{0};        // invalid value, out of range or sensor qualifier
-  std::uint32_t stale_signal_cycles{0};    // sum over cycles of stale input signals
-  std::uint32_t timer_steps{0};            // steps taken by the timer (trigger missing)
-  std::uint32_t transmitted{0};            // output frames produced
-  std::uint32_t encode_saturated{0};       // output values clamped to the DBC range
+  // Input messages that went silent for their E2ETimeoutCycles (episodes, found by the
+  // receivers' poll on every cycle; the first frame after one is counted initializing).
+  std::uint32_t e2e_timeouts{0};
+  std::uint32_t rejected_signal{0};      // invalid value, out of range or sensor qualifier
+  std::uint32_t stale_signal_cycles{0};  // sum over cycles of stale input signals
+  std::uint32_t timer_steps{0};          // steps taken by the timer (trigger missing)
+  std::uint32_t transmitted{0};          // output frames produced
+  std::uint32_t encode_saturated{0};     // output values clamped to the DBC range
 };
 
+// The E2E receivers' policy and the staleness limits are not here: they come with each
+// message from dbc/sideslip.dbc through the generated codec (kE2eMaxDeltaCounter,
+// kE2eMinOkFrames, kE2eTimeoutCycles, kStaleCycles; docs/codegen.md).
 template <typename Scalar>
 struct EcuConfig {
   core::EstimatorConfig<Scalar> estimator{};
-  AssemblerConfig assembler{};
   std::size_t output_lag{0};                // transmit the estimate at this lag (< window)
   std::int64_t cycle_us{10000};             // the estimator's sample period on the bus
   std::int64_t silence_timeout_us{100000};  // on_timer(): steps when no step for this long
-  std::uint8_t e2e_max_delta_counter{2};
-  std::uint8_t e2e_min_ok_frames{2};
-  std::uint8_t e2e_timeout_cycles{3};
 };
 
 // One output step, for hosts that want more than the frame (offline tools, tests).
@@ -121,16 +123,15 @@ class EcuApplication {
   using Smoother = core::FixedLagSmoother<Scalar, WindowLength>;
   using Step = EcuStep<Scalar>;
 
-  // Unconfigured (every frame ignored until configure()); the E2E receivers start from the
-  // EcuConfig defaults.
+  // Unconfigured (every frame ignored until configure()); the E2E receivers and the
+  // staleness limits are the generated ones from the start.
   EcuApplication() : tx_(static_cast<std::uint16_t>(bus::SseSideslipEstimate::kE2eDataId)) {
-    set_receivers(EcuConfig<Scalar>{});
+    set_receivers();
   }
 
   // Returns kStatusOk, or kStatusInvalidConfig (smoother().check() names the field).
   core::Status configure(const EcuConfig<Scalar>& cfg) {
-    if (cfg.output_lag >= WindowLength || cfg.cycle_us <= 0 || cfg.silence_timeout_us <= 0 ||
-        !e2e_configs_valid(cfg)) {
+    if (cfg.output_lag >= WindowLength || cfg.cycle_us <= 0 || cfg.silence_timeout_us <= 0) {
       configured_ = false;
       return core::kStatusInvalidConfig;
     }
@@ -138,8 +139,7 @@ class EcuApplication {
     configured_ = s == core::kStatusOk;
     if (!configured_) return s;
     cfg_ = cfg;
-    assembler_ = SampleAssembler<Scalar>(cfg.assembler);
-    set_receivers(cfg);
+    set_receivers();
     steering_ratio_ = cfg.estimator.vehicle.steering_ratio;
     have_step_ = false;
     cycle_time_us_ = 0;
@@ -192,34 +192,36 @@ class EcuApplication {
   const hal::E2eReceiver& e2e(InputSignal input) const { return rx_[index_of(input)]; }
 
  private:
+  // The receiver of one input message, entirely from the generated codec.
   template <typename Message>
-  static hal::E2eConfig e2e_config(const EcuConfig<Scalar>& cfg) {
+  static constexpr hal::E2eConfig e2e_config() {
     hal::E2eConfig c;
     c.data_id = static_cast<std::uint16_t>(Message::kE2eDataId);
     c.length = static_cast<std::uint8_t>(Message::kDlc);
-    c.max_delta_counter = cfg.e2e_max_delta_counter;
-    c.min_ok_frames = cfg.e2e_min_ok_frames;
-    c.timeout_us = static_cast<std::int64_t>(cfg.e2e_timeout_cycles) *
+    c.max_delta_counter = Message::kE2eMaxDeltaCounter;
+    c.min_ok_frames = Message::kE2eMinOkFrames;
+    c.timeout_us = static_cast<std::int64_t>(Message::kE2eTimeoutCycles) *
                    static_cast<std::int64_t>(Message::kCycleTimeMs) * 1000;
     return c;
   }
   template <typename Message>
   static constexpr std::size_t input_index() {
     static_assert(Message::kE2eProtected, "every input message is E2E protected");
+    static_assert(hal::e2e_config_valid(e2e_config<Message>()),
+                  "the DBC's E2E policy of an input message is one the receiver refuses");
     return static_cast<std::size_t>(Message::kInput);
   }
-  void set_receivers(const EcuConfig<Scalar>& cfg) {
+  // E2E receivers and staleness limits of every input message, from the generated codec.
+  void set_receivers() {
+    AssemblerConfig a;
     bus::for_each_input_message([&](auto message) {
       using Message = decltype(message);
-      rx_[input_index<Message>()] = hal::E2eReceiver(e2e_config<Message>(cfg));
+      constexpr std::size_t i = input_index<Message>();
+      rx_[i] = hal::E2eReceiver(e2e_config<Message>());
+      a.staleness_limit_us[i] = static_cast<std::int64_t>(Message::kStaleCycles) *
+                                static_cast<std::int64_t>(Message::kCycleTimeMs) * 1000;
     });
-  }
-  static bool e2e_configs_valid(const EcuConfig<Scalar>& cfg) {
-    bool ok = true;
-    bus::for_each_input_message([&](auto message) {
-      ok = ok && hal::e2e_config_valid(e2e_config<decltype(message)>(cfg));
-    });
-    return ok;
+    assembler_ = SampleAssembler<Scalar>(a);
   }
 
   // One frame of an input message: E2E, decode, the generated conversion to the estimator
@@ -282,6 +284,12 @@ class EcuApplication {
   // Assigns every field of *step.
   bool run_step_into(std::int64_t t_us, bool by_timer, hal::CanFrame* out, EcuStep<Scalar>* step) {
     for (bool& seen : seen_) seen = false;
+    // A silent input message times out on the cycle grid, not only when its next frame comes.
+    for (hal::E2eReceiver& rx : rx_) {
+      const std::uint32_t before = rx.counters().timeout;
+      rx.poll(cycle_time_us_);
+      if (rx.counters().timeout != before) ++counters_.e2e_timeouts;
+    }
     EcuStep<Scalar>& s = *step;
     s.by_timer = by_timer;
     s.input = assembler_.assemble(cycle_time_us_);

@@ -36,8 +36,9 @@ constexpr std::uint8_t signal_bit(InputSignal s) {
 }
 
 struct AssemblerConfig {
-  // A signal older than this is stale (a few cycle times of its message).
-  std::int64_t staleness_limit_us[kInputSignalCount] = {30000, 30000, 30000, 60000};
+  // A signal this old is stale. EcuApplication sets it from the generated codec (the DBC's
+  // InputStaleCycles times the message's cycle time); 0, the default, is never fresh.
+  std::int64_t staleness_limit_us[kInputSignalCount]{};
 };
 
 template <typename Scalar>

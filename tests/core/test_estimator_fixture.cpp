@@ -87,11 +87,15 @@ std::vector<Variant> variants() {
   v.push_back({"batch", batch, true});
   RunOptions offset;
   offset.prior_mode = sideslip::core::PriorMode::kMarginal;
-  offset.offset_walk_mps2 = 1e-3;
+  offset.ay_offset = true;  // the vehicle file's [ay_offset] settings (its defaults)
   v.push_back({"offset_lag4", offset, false, true});
   RunOptions sat;
   sat.kind = EstimatorKind::kSaturating;
-  sat.saturating.tyre_mu = 1.2;
+  // The shipped friction coefficient of the Ferrari (ferrari_250lm_nonlinear.toml's
+  // [nonlinear] tyre_mu), with the authors' noise of ferrari_250lm.toml.
+  static const auto nonlinear_vehicle = sideslip::host::load_vehicle_file(
+      std::filesystem::path(SIDESLIP_SOURCE_DIR) / "vehicles/ferrari_250lm_nonlinear.toml");
+  sat.saturating.tyre_mu = nonlinear_vehicle.nonlinear.tyre_mu;
   sat.lag = 0;
   // Since the Gauss-Newton step acceptance (issue 12, docs/consistency-monitor.md) a full step
   // that raises the window cost is halved or refused, so the iterate differs where plain

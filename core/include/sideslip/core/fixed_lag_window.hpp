@@ -166,12 +166,8 @@ class FixedLagWindow {
 
   Output step(const Sample<Scalar>& in) {
     Output out;
-    if (!configured_) {
-      out.status = kStatusInvalidConfig | kStatusNoEstimate;
-      return out;
-    }
-    const GatedSample<Scalar> gs = gate_.gate(cfg_.limits, in);
-    out.status = gs.status;
+    GatedSample<Scalar> gs;
+    if (!gate_.open_step(configured_, cfg_.limits, in, &gs, &out.status)) return out;
     if constexpr (kRelinearise) model_.begin_step();
     if (!gs.fuse) {
       restart_window();

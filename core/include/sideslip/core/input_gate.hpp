@@ -31,6 +31,20 @@ class InputGate {
     steering_rad_ = Scalar(0);
   }
 
+  // The start of every estimator's step(): one that is not configured answers
+  // kStatusInvalidConfig | kStatusNoEstimate without looking at the sample; otherwise the sample
+  // is gated into *gs and the gate's status starts the step's. False: the step ends here.
+  bool open_step(bool configured, const InputLimits<Scalar>& lim, const Sample<Scalar>& in,
+                 GatedSample<Scalar>* gs, Status* status) {
+    if (!configured) {
+      *status = kStatusInvalidConfig | kStatusNoEstimate;
+      return false;
+    }
+    *gs = gate(lim, in);
+    *status = gs->status;
+    return true;
+  }
+
   GatedSample<Scalar> gate(const InputLimits<Scalar>& lim, const Sample<Scalar>& in) {
     GatedSample<Scalar> out;
     out.sample = in;

@@ -80,12 +80,8 @@ class LinearKalmanFilter {
 
   KalmanOutput<Scalar> step(const Sample<Scalar>& in) {
     KalmanOutput<Scalar> out;
-    if (!configured_) {
-      out.status = kStatusInvalidConfig | kStatusNoEstimate;
-      return out;
-    }
-    const GatedSample<Scalar> gs = gate_.gate(cfg_.limits, in);
-    out.status = gs.status;
+    GatedSample<Scalar> gs;
+    if (!gate_.open_step(configured_, cfg_.limits, in, &gs, &out.status)) return out;
     if (!gs.fuse) {
       restart();
       monitor_.reset();

@@ -166,8 +166,9 @@ class FixedLagWindow {
 
   Output step(const Sample<Scalar>& in) {
     Output out;
-    GatedSample<Scalar> gs;
-    if (!gate_.open_step(configured_, cfg_.limits, in, &gs, &out.status)) return out;
+    const GatedSample<Scalar> gs = gate_.open_step(configured_, cfg_.limits, in);
+    out.status = gs.status;
+    if (!configured_) return out;
     if constexpr (kRelinearise) model_.begin_step();
     if (!gs.fuse) {
       restart_window();

@@ -31,18 +31,18 @@ class InputGate {
     steering_rad_ = Scalar(0);
   }
 
-  // The start of every estimator's step(): one that is not configured answers
-  // kStatusInvalidConfig | kStatusNoEstimate without looking at the sample; otherwise the sample
-  // is gated into *gs and the gate's status starts the step's. False: the step ends here.
-  bool open_step(bool configured, const InputLimits<Scalar>& lim, const Sample<Scalar>& in,
-                 GatedSample<Scalar>* gs, Status* status) {
+  // The start of every estimator's step(): the gated sample, whose status starts the step's.
+  // For an estimator that is not configured: kStatusInvalidConfig | kStatusNoEstimate, not
+  // fused, and the gate untouched (the caller then ends the step). Returned by value, so the
+  // configured path constructs the gated sample in place (no copy on the ECU's step).
+  GatedSample<Scalar> open_step(bool configured, const InputLimits<Scalar>& lim,
+                                const Sample<Scalar>& in) {
     if (!configured) {
-      *status = kStatusInvalidConfig | kStatusNoEstimate;
-      return false;
+      GatedSample<Scalar> g;
+      g.status = kStatusInvalidConfig | kStatusNoEstimate;
+      return g;
     }
-    *gs = gate(lim, in);
-    *status = gs->status;
-    return true;
+    return gate(lim, in);
   }
 
   GatedSample<Scalar> gate(const InputLimits<Scalar>& lim, const Sample<Scalar>& in) {

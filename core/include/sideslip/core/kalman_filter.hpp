@@ -80,8 +80,9 @@ class LinearKalmanFilter {
 
   KalmanOutput<Scalar> step(const Sample<Scalar>& in) {
     KalmanOutput<Scalar> out;
-    GatedSample<Scalar> gs;
-    if (!gate_.open_step(configured_, cfg_.limits, in, &gs, &out.status)) return out;
+    const GatedSample<Scalar> gs = gate_.open_step(configured_, cfg_.limits, in);
+    out.status = gs.status;
+    if (!configured_) return out;
     if (!gs.fuse) {
       restart();
       monitor_.reset();

@@ -24,16 +24,14 @@ struct Sse {
   std::size_t n{0};
 };
 
-// Free-run simulation of the estimator's discrete model from measured u, delta.
-// Below min_speed the model is not valid: the state restarts from [0, r_meas].
-Sse simulate_output_error(const VehicleFile& v, const Dataset& d, std::size_t begin,
-                          std::size_t end, double cf, double cr) {
-  core::VehicleParams<double> p = v.estimator.vehicle;
-  p.cornering_stiffness_front_npr = cf;
-  p.cornering_stiffness_rear_npr = cr;
+// Free run of the estimator's discrete model with parameters p from the measured u and
+// delta - steering_offset_rad. Below min_speed the model is not valid: the state restarts from
+// [0, r_meas]. Calls visit(k, predicted yaw rate, predicted a_y) for every sample it runs on.
+template <typename Visit>
+void free_run(const VehicleFile& v, const core::VehicleParams<double>& p, const Dataset& d,
+              std::size_t begin, std::size_t end, double steering_offset_rad, Visit visit) {
   const auto c = core::ModelConstants<double>::make(p, v.estimator.sample_period_s);
   const double vmin = v.estimator.limits.min_speed_mps;
-  Sse s;
   core::Vec2<double> x;
   bool running = false;
   for (std::size_t k = begin; k < end; ++k) {
@@ -48,57 +46,47 @@ Sse simulate_output_error(const VehicleFile& v, const Dataset& d, std::size_t be
       running = true;
     } else {
       const core::Transition<double> t = core::discrete_transition(c, d.speed_mps[k - 1]);
-      x = core::predict_state(t, x, d.steering_angle_rad[k - 1]);
+      x = core::predict_state(t, x, d.steering_angle_rad[k - 1] - steering_offset_rad);
     }
     const core::RowVec2<double> h = core::lateral_accel_row(c, u);
-    const double ay =
-        h(0) * x(0) + h(1) * x(1) + c.front_stiffness_over_mass * d.steering_angle_rad[k];
-    const double ey = d.yaw_rate_radps[k] - x(1);
+    const double ay = h(0) * x(0) + h(1) * x(1) +
+                      c.front_stiffness_over_mass * (d.steering_angle_rad[k] - steering_offset_rad);
+    visit(k, x(1), ay);
+  }
+}
+
+// Output error of the free run with stiffness cf, cr (no offsets: delta - 0.0 is delta).
+Sse simulate_output_error(const VehicleFile& v, const Dataset& d, std::size_t begin,
+                          std::size_t end, double cf, double cr) {
+  core::VehicleParams<double> p = v.estimator.vehicle;
+  p.cornering_stiffness_front_npr = cf;
+  p.cornering_stiffness_rear_npr = cr;
+  Sse s;
+  free_run(v, p, d, begin, end, 0.0, [&](std::size_t k, double r, double ay) {
+    const double ey = d.yaw_rate_radps[k] - r;
     const double ea = d.lateral_accel_mps2[k] - ay;
     s.yaw += ey * ey;
     s.ay += ea * ea;
     ++s.n;
-  }
+  });
   return s;
 }
 
 // Residual vector for LM, weighted by the channel sigmas.
 void residuals(const VehicleFile& v, const Dataset& d, std::size_t begin, std::size_t end,
                const double* th, double w_yaw, double w_ay, std::vector<double>* out) {
-  const double cf = std::exp(th[0]);
-  const double cr = std::exp(th[1]);
   const double d_off = th[2];
   const double r_off = th[3];
   const double ay_off = th[4];
   core::VehicleParams<double> p = v.estimator.vehicle;
   p.yaw_inertia_kgm2 *= std::exp(th[5]);
-  p.cornering_stiffness_front_npr = cf;
-  p.cornering_stiffness_rear_npr = cr;
-  const auto c = core::ModelConstants<double>::make(p, v.estimator.sample_period_s);
-  const double vmin = v.estimator.limits.min_speed_mps;
+  p.cornering_stiffness_front_npr = std::exp(th[0]);
+  p.cornering_stiffness_rear_npr = std::exp(th[1]);
   out->clear();
-  core::Vec2<double> x;
-  bool running = false;
-  for (std::size_t k = begin; k < end; ++k) {
-    const double u = d.speed_mps[k];
-    if (!(u >= vmin)) {
-      running = false;
-      continue;
-    }
-    if (!running) {
-      x(0) = 0.0;
-      x(1) = d.yaw_rate_radps[k];
-      running = true;
-    } else {
-      const core::Transition<double> t = core::discrete_transition(c, d.speed_mps[k - 1]);
-      x = core::predict_state(t, x, d.steering_angle_rad[k - 1] - d_off);
-    }
-    const core::RowVec2<double> h = core::lateral_accel_row(c, u);
-    const double ay =
-        h(0) * x(0) + h(1) * x(1) + c.front_stiffness_over_mass * (d.steering_angle_rad[k] - d_off);
-    out->push_back(w_yaw * (d.yaw_rate_radps[k] - r_off - x(1)));
+  free_run(v, p, d, begin, end, d_off, [&](std::size_t k, double r, double ay) {
+    out->push_back(w_yaw * (d.yaw_rate_radps[k] - r_off - r));
     out->push_back(w_ay * (d.lateral_accel_mps2[k] - ay_off - ay));
-  }
+  });
 }
 
 }  // namespace

@@ -308,8 +308,6 @@ LogRun run_log(const Vehicle& v, const std::string& log_path, const std::string&
                     {"rejected_counter_jump", c.rejected_counter_jump},
                     {"rejected_length", c.rejected_length},
                     {"rejected_initializing", c.rejected_initializing},
-                    {"rejected_timeout", c.rejected_timeout},
-                    {"rejected_e2e_config", c.rejected_e2e_config},
                     {"rejected_signal", c.rejected_signal},
                     {"e2e_timeouts", c.e2e_timeouts},
                     {"stale_signal_cycles", c.stale_signal_cycles},

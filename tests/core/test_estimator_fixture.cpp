@@ -91,8 +91,9 @@ std::vector<Variant> variants() {
   v.push_back({"offset_lag4", offset, false, true});
   RunOptions sat;
   sat.kind = EstimatorKind::kSaturating;
-  // The shipped friction coefficient of the Ferrari (ferrari_250lm_nonlinear.toml's
-  // [nonlinear] tyre_mu), with the authors' noise of ferrari_250lm.toml.
+  // The friction coefficient chosen for the Ferrari (ferrari_250lm_nonlinear.toml's [nonlinear]
+  // tyre_mu), with the authors' noise of ferrari_250lm.toml; the adaptive row below keeps
+  // SaturatingOptions' default stiffness walk (1e-4), not that file's 1e-5.
   static const auto nonlinear_vehicle = sideslip::host::load_vehicle_file(
       std::filesystem::path(SIDESLIP_SOURCE_DIR) / "vehicles/ferrari_250lm_nonlinear.toml");
   sat.saturating.tyre_mu = nonlinear_vehicle.nonlinear.tyre_mu;

@@ -133,10 +133,12 @@ TEST(EcuApp, EachE2eRejectionHasItsOwnCounter) {
   EXPECT_EQ(total(c), 0U);
 }
 
-// The receivers' E2E policy and the staleness limits come from dbc/sideslip.dbc through the
-// generated codec (attributes E2EMaxDeltaCounter 2, E2EMinOkFrames 2, E2ETimeoutCycles 3,
-// InputStaleCycles 3; data IDs and DLCs of the BO_ lines), not from firmware literals.
+// The receivers' E2E policy comes from dbc/sideslip.dbc through the generated codec: each
+// receiver's config is the message's generated constants, and those are the DBC's attributes
+// (E2EMaxDeltaCounter 2, E2EMinOkFrames 2, E2ETimeoutCycles 3, E2EMaxErrorsWhileValid 2; data
+// IDs and DLCs of the BO_ lines), written out here by hand.
 TEST(EcuApp, E2ePolicyComesFromTheDbc) {
+  namespace bus = sideslip::bus;
   using sideslip::firmware::InputSignal;
   struct Want {
     InputSignal input;
@@ -158,80 +160,139 @@ TEST(EcuApp, E2ePolicyComesFromTheDbc) {
     EXPECT_EQ(c.length, w.length) << static_cast<int>(w.input);
     EXPECT_EQ(c.max_delta_counter, 2U) << static_cast<int>(w.input);
     EXPECT_EQ(c.min_ok_frames, 2U) << static_cast<int>(w.input);
+    EXPECT_EQ(c.max_errors_while_valid, 2U) << static_cast<int>(w.input);
     EXPECT_EQ(c.timeout_us, w.timeout_us) << static_cast<int>(w.input);
   }
+  bus::for_each_input_message([&](auto message) {
+    using M = decltype(message);
+    const sideslip::hal::E2eConfig& c = app.e2e(static_cast<InputSignal>(M::kInput)).config();
+    EXPECT_EQ(c.max_delta_counter, M::kE2eMaxDeltaCounter) << M::kName;
+    EXPECT_EQ(c.min_ok_frames, M::kE2eMinOkFrames) << M::kName;
+    EXPECT_EQ(c.max_errors_while_valid, M::kE2eMaxErrorsWhileValid) << M::kName;
+    EXPECT_EQ(c.timeout_us,
+              static_cast<std::int64_t>(M::kE2eTimeoutCycles * M::kCycleTimeMs) * 1000)
+        << M::kName;
+  });
+}
+
+// One input message's life on the cycle grid: per ECU step, whether that input was stale,
+// whether a frame of its message arrived since the previous step, and the ECU's timeout count.
+struct GridRun {
+  std::vector<bool> stale;
+  std::vector<bool> arrived;
+  std::vector<std::uint32_t> timeouts;
+  sideslip::firmware::EcuCounters counters{};
+  std::uint32_t receiver_timeouts{0};  // the message's receiver's own count
+};
+
+template <typename Drop>
+GridRun run_grid(const std::vector<LogFrame>& frames, std::uint32_t id,
+                 sideslip::firmware::InputSignal input, Drop drop) {
+  sideslip::firmware::EcuConfig<double> cfg;
+  cfg.estimator = ferrari().estimator;
+  auto app = std::make_unique<sideslip::firmware::EcuApplication<double, 5>>();
+  EXPECT_EQ(app->configure(cfg), sideslip::core::kStatusOk);
+  GridRun g;
+  bool arrived = false;
+  std::size_t n = 0;  // frames of the message so far (dropped ones included)
+  for (const LogFrame& f : frames) {
+    const bool mine = f.timed.frame.id == id;
+    if (mine && drop(n++)) continue;
+    arrived = arrived || mine;
+    sideslip::hal::CanFrame out;
+    sideslip::firmware::EcuStep<double> step;
+    if (app->on_frame(f.timed.frame, f.timed.timestamp_us, &out, &step)) {
+      g.timeouts.push_back(app->counters().e2e_timeouts);
+      g.stale.push_back((step.input.stale_mask & sideslip::firmware::signal_bit(input)) != 0U);
+      g.arrived.push_back(arrived);
+      arrived = false;
+    }
+  }
+  g.counters = app->counters();
+  g.receiver_timeouts = app->e2e(input).counters().timeout;
+  return g;
 }
 
 // A silent input message times out on the cycle grid while it is silent (the receivers are
 // polled every cycle; before, the ECU never polled, so no timeout was ever seen and the frames
 // after a gap only counted as initializing), and its input turns stale 3 of its cycles after
-// its last frame. The 20 ms speed message is dropped for one second.
+// its last frame. The 20 ms speed message is dropped for one second (frames 100..149).
 TEST(EcuApp, SilentInputMessageTimesOutAndTurnsStaleOnTheCycleGrid) {
   namespace bus = sideslip::bus;
   using sideslip::firmware::InputSignal;
-  const auto clean = sideslip::host::convert_to_frames(synthetic_dataset(600), ferrari());
-  const std::int64_t gap_from_us = clean.front().timed.timestamp_us + 2000000;
-  const std::int64_t gap_to_us = gap_from_us + 1000000;
-  sideslip::firmware::EcuConfig<double> cfg;
-  cfg.estimator = ferrari().estimator;
-  const auto drive = [&](bool gap, std::vector<std::uint32_t>* timeouts,
-                         std::vector<bool>* speed_stale, std::vector<bool>* speed_arrived) {
-    auto app = std::make_unique<sideslip::firmware::EcuApplication<double, 5>>();
-    EXPECT_EQ(app->configure(cfg), sideslip::core::kStatusOk);
-    bool arrived = false;
-    for (const LogFrame& f : clean) {
-      const std::int64_t t = f.timed.timestamp_us;
-      const bool speed = f.timed.frame.id == bus::EscVehicleSpeed::kId;
-      if (gap && speed && t >= gap_from_us && t < gap_to_us) continue;
-      arrived = arrived || speed;
-      sideslip::hal::CanFrame out;
-      sideslip::firmware::EcuStep<double> step;
-      if (app->on_frame(f.timed.frame, t, &out, &step)) {
-        timeouts->push_back(app->counters().e2e_timeouts);
-        speed_stale->push_back(
-            (step.input.stale_mask & sideslip::firmware::signal_bit(InputSignal::kSpeed)) != 0U);
-        speed_arrived->push_back(arrived);
-        arrived = false;
-      }
-    }
-    EXPECT_EQ(app->counters().e2e_timeouts, app->e2e(InputSignal::kSpeed).counters().timeout);
-    return app->counters();
-  };
-  std::vector<std::uint32_t> t_clean;
-  std::vector<bool> stale_clean;
-  std::vector<bool> arrived_clean;
-  const auto c_clean = drive(false, &t_clean, &stale_clean, &arrived_clean);
-  EXPECT_EQ(c_clean.e2e_timeouts, 0U);
-  EXPECT_EQ(std::count(stale_clean.begin() + 5, stale_clean.end(), true), 0);
-
-  std::vector<std::uint32_t> t_gap;
-  std::vector<bool> stale_gap;
-  std::vector<bool> arrived_gap;
-  const auto c_gap = drive(true, &t_gap, &stale_gap, &arrived_gap);
-  EXPECT_EQ(c_gap.e2e_timeouts, 1U);
-  ASSERT_EQ(t_gap.size(), t_clean.size());
+  const auto frames = sideslip::host::convert_to_frames(synthetic_dataset(600), ferrari());
+  const GridRun clean = run_grid(frames, bus::EscVehicleSpeed::kId, InputSignal::kSpeed,
+                                 [](std::size_t) { return false; });
+  EXPECT_EQ(clean.counters.e2e_timeouts, 0U);
+  EXPECT_EQ(std::count(clean.stale.begin() + 5, clean.stale.end(), true), 0);
+  const GridRun gap = run_grid(frames, bus::EscVehicleSpeed::kId, InputSignal::kSpeed,
+                               [](std::size_t n) { return n >= 100 && n < 150; });
+  EXPECT_EQ(gap.counters.e2e_timeouts, 1U);
+  EXPECT_EQ(gap.receiver_timeouts, 1U);
+  ASSERT_EQ(gap.timeouts.size(), clean.timeouts.size());
   // The steps of the gap: the last one with a speed frame before it, the first stale one, the
   // first with the timeout counted, and the first with a speed frame again.
   std::size_t last = 0;
-  for (std::size_t k = 0; k < t_gap.size() && t_gap[k] == 0U; ++k) {
-    if (arrived_gap[k]) last = k;
+  for (std::size_t k = 0; k < gap.timeouts.size() && gap.timeouts[k] == 0U; ++k) {
+    if (gap.arrived[k]) last = k;
   }
   std::size_t first_stale = last;
-  while (first_stale < stale_gap.size() && !stale_gap[first_stale]) ++first_stale;
+  while (first_stale < gap.stale.size() && !gap.stale[first_stale]) ++first_stale;
   std::size_t first_timeout = last;
-  while (first_timeout < t_gap.size() && t_gap[first_timeout] == 0U) ++first_timeout;
+  while (first_timeout < gap.timeouts.size() && gap.timeouts[first_timeout] == 0U) ++first_timeout;
   std::size_t back = last + 1;
-  while (back < arrived_gap.size() && !arrived_gap[back]) ++back;
+  while (back < gap.arrived.size() && !gap.arrived[back]) ++back;
   // Stale once 60 ms old (age >= limit): the 6th 10-ms step after the frame's. Timed out once
   // more than 60 ms passed without new data: the 7th. Both long before the speed is back.
   EXPECT_EQ(first_stale - last, 6U);
   EXPECT_EQ(first_timeout - last, 7U);
   EXPECT_GT(back - last, 90U);
-  EXPECT_EQ(c_gap.rejected_timeout, 0U);  // on_frame itself never reports a timeout
   // After the timeout the message re-validates as at start-up (hal/e2e.hpp): the first frame
   // becomes the counter reference, then min_ok_frames (2) good ones: two more initializing
   // frames than in the clean run.
-  EXPECT_EQ(c_gap.rejected_initializing, c_clean.rejected_initializing + 2U);
+  EXPECT_EQ(gap.counters.rejected_initializing, clean.counters.rejected_initializing + 2U);
+}
+
+// A short gap of a 10 ms message (hal/e2e.hpp's state machine, max_delta_counter 2,
+// min_ok_frames 2, timeout 30 ms; staleness 30 ms). Last good a_y frame at step k:
+//  - 2 lost frames: the frame of step k+3 comes after a 30 ms gap, not more than the timeout,
+//    with a counter jump of 3 > 2 (rejected); k+4's re-validates (initializing, rejected); k+5's
+//    is used. No timeout; stale at k+3 and k+4 (ages 30, 40 ms): 2 steps.
+//  - 3 lost frames: the frame of step k+4 finds a 40 ms gap before that cycle's poll does: one
+//    timeout (the ECU counts it as the receiver does), then it is the new counter reference
+//    (initializing), k+5's re-validates (initializing), k+6's is used. Stale at k+3..k+5: 3 steps.
+TEST(EcuApp, ShortGapOfATenMillisecondMessage) {
+  namespace bus = sideslip::bus;
+  using sideslip::firmware::InputSignal;
+  const auto frames = sideslip::host::convert_to_frames(synthetic_dataset(400), ferrari());
+  const GridRun clean = run_grid(frames, bus::EscLateralAccel::kId, InputSignal::kLateralAccel,
+                                 [](std::size_t) { return false; });
+  for (const std::size_t lost : {2U, 3U}) {
+    SCOPED_TRACE(lost);
+    const GridRun g = run_grid(frames, bus::EscLateralAccel::kId, InputSignal::kLateralAccel,
+                               [lost](std::size_t n) { return n >= 200 && n < 200 + lost; });
+    const bool timeout = lost == 3U;
+    EXPECT_EQ(g.counters.e2e_timeouts, timeout ? 1U : 0U);
+    EXPECT_EQ(g.receiver_timeouts, g.counters.e2e_timeouts);
+    EXPECT_EQ(g.counters.rejected_counter_jump,
+              clean.counters.rejected_counter_jump + (timeout ? 0U : 1U));
+    EXPECT_EQ(g.counters.rejected_initializing,
+              clean.counters.rejected_initializing + (timeout ? 2U : 1U));
+    EXPECT_EQ(std::count(g.stale.begin() + 5, g.stale.end(), true), timeout ? 3 : 2);
+  }
+}
+
+// A message first heard well after start-up (the speed message's first 10 frames, 200 ms, are
+// missing) has no gap to time out: no timeout episode, neither in the ECU nor in its receiver.
+TEST(EcuApp, LateFirstMessageIsNotATimeout) {
+  namespace bus = sideslip::bus;
+  using sideslip::firmware::InputSignal;
+  const auto frames = sideslip::host::convert_to_frames(synthetic_dataset(400), ferrari());
+  const GridRun g = run_grid(frames, bus::EscVehicleSpeed::kId, InputSignal::kSpeed,
+                             [](std::size_t n) { return n < 10; });
+  EXPECT_EQ(g.counters.e2e_timeouts, 0U);
+  EXPECT_EQ(g.receiver_timeouts, 0U);
+  EXPECT_GT(std::count(g.stale.begin(), g.stale.begin() + 20, true), 10);  // stale until heard
 }
 
 TEST(EcuApp, BadCrcAndStuckCounterFramesAreRejectedAndCountedEstimateUnaffected) {

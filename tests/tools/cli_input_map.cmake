@@ -29,7 +29,7 @@ endif()
 run(car estimate --log "${WORK}/car.log" --dbc "${DBC}" --inputs "${MAP}" --vehicle "${VEHICLE}"
     --truth "${WORK}/sim" --output "${WORK}/car.csv" --json "${WORK}/car.json")
 # Only the E2E start-up (min good frames) may reject transcoded frames.
-if(NOT last_out MATCHES "rejected: crc 0, counter repeated 0, counter jump 0, length 0, initializing [0-9]+, timeout 0, e2e config 0, signal 0; e2e timeouts 0 ")
+if(NOT last_out MATCHES "rejected: crc 0, counter repeated 0, counter jump 0, length 0, initializing [0-9]+, signal 0; e2e timeouts 0 ")
   message(FATAL_ERROR "the ECU rejected transcoded frames: ${last_out}")
 endif()
 file(READ "${WORK}/text.json" text_json)

@@ -26,17 +26,15 @@ function(py what)
 endfunction()
 # The rejection counters of an `estimate --log` line.
 function(counters out prefix)
-  if(NOT out MATCHES "rejected: crc ([0-9]+), counter repeated ([0-9]+), counter jump ([0-9]+), length ([0-9]+), initializing ([0-9]+), timeout ([0-9]+), e2e config ([0-9]+), signal ([0-9]+); e2e timeouts ([0-9]+)")
+  if(NOT out MATCHES "rejected: crc ([0-9]+), counter repeated ([0-9]+), counter jump ([0-9]+), length ([0-9]+), initializing ([0-9]+), signal ([0-9]+); e2e timeouts ([0-9]+)")
     message(FATAL_ERROR "no counters in: ${out}")
   endif()
   set(${prefix}_crc ${CMAKE_MATCH_1} PARENT_SCOPE)
   set(${prefix}_repeated ${CMAKE_MATCH_2} PARENT_SCOPE)
   set(${prefix}_jump ${CMAKE_MATCH_3} PARENT_SCOPE)
   set(${prefix}_length ${CMAKE_MATCH_4} PARENT_SCOPE)
-  set(${prefix}_timeout ${CMAKE_MATCH_6} PARENT_SCOPE)
-  set(${prefix}_e2e_config ${CMAKE_MATCH_7} PARENT_SCOPE)
-  set(${prefix}_signal ${CMAKE_MATCH_8} PARENT_SCOPE)
-  set(${prefix}_e2e_timeouts ${CMAKE_MATCH_9} PARENT_SCOPE)
+  set(${prefix}_signal ${CMAKE_MATCH_6} PARENT_SCOPE)
+  set(${prefix}_e2e_timeouts ${CMAKE_MATCH_7} PARENT_SCOPE)
 endfunction()
 
 # 1. Convert; the flagged samples, counted independently.
@@ -63,8 +61,7 @@ run(car estimate --log "${WORK}/car.log" --dbc "${DBC}" --inputs "${MAP}" --vehi
 counters("${last_out}" car)
 # Only the E2E start-up may reject other frames; each flagged sample is one rejected frame.
 if(NOT car_crc EQUAL 0 OR NOT car_repeated EQUAL 0 OR NOT car_jump EQUAL 0
-   OR NOT car_length EQUAL 0 OR NOT car_timeout EQUAL 0 OR NOT car_e2e_config EQUAL 0
-   OR NOT car_e2e_timeouts EQUAL 0 OR NOT car_signal EQUAL flagged)
+   OR NOT car_length EQUAL 0 OR NOT car_e2e_timeouts EQUAL 0 OR NOT car_signal EQUAL flagged)
   message(FATAL_ERROR "expected rejected signal ${flagged} and no E2E rejections: ${last_out}")
 endif()
 py(flags "${CHECK}" flags "${WORK}/text.csv" "${WORK}/car.csv" 4 "${dropped}")

@@ -353,6 +353,8 @@ void emit_e2e(const Database& db, const Message& m, std::uint32_t data_id,
                    ranged_attribute(db, m, "E2EMinOkFrames", 1U, 255U));
   o += fmt::format("  static constexpr std::uint8_t kE2eTimeoutCycles = {}U;\n",
                    ranged_attribute(db, m, "E2ETimeoutCycles", 1U, 255U));
+  o += fmt::format("  static constexpr std::uint8_t kE2eMaxErrorsWhileValid = {}U;\n",
+                   ranged_attribute(db, m, "E2EMaxErrorsWhileValid", 0U, 255U));
 }
 
 const InputMapRow* input_row(const Message& m) {
@@ -560,7 +562,8 @@ std::string generate(const Database& db, const std::string& source_name, const s
 //   M::encode<Scalar>(const M::Values<Scalar>&, hal::CanFrame*) -> hal::EncodeStatus
 //   for_each_message(f)      calls f(M{}) for every message, in DBC order
 //   M::kE2eProtected, kE2eCrc, kE2eCounter (+ kE2e*Signal names)  E2E layout (hal/e2e.hpp)
-//   M::kE2eMaxDeltaCounter, kE2eMinOkFrames, kE2eTimeoutCycles      E2E receiver policy
+//   M::kE2eMaxDeltaCounter, kE2eMinOkFrames, kE2eTimeoutCycles,     E2E receiver policy
+//     kE2eMaxErrorsWhileValid
 //   M::kInput, kInputRole, to_input(values, steering_ratio, &si)   estimator input of M
 //   M::kStaleCycles                                                staleness limit, cycles of M
 //   for_each_input_message(f) calls f(M{}) for every input message, in EstimatorInput order

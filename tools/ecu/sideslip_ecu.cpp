@@ -128,15 +128,15 @@ void print_counters(const App& app, const sideslip::hal::socketcan::SocketCanPor
   const sideslip::hal::CanBusStatus b = port.bus_status();
   std::fprintf(stderr,
                "sideslip-ecu: counters: received %u, accepted %u, ignored_id %u, rejected: crc %u, "
-               "counter_repeated %u, counter_jump %u, length %u, initializing %u, timeout %u, "
-               "e2e_config %u, signal %u; e2e_timeouts %u, "
+               "counter_repeated %u, counter_jump %u, length %u, initializing %u, signal %u; "
+               "e2e_timeouts %u, "
                "stale_signal_cycles %u, steps_without_trigger %u, transmitted %u, tx_failed %u, "
                "encode_saturated %u; bus: state %s, error_frames %u, rx_dropped %u\n",
                c.received, c.accepted, c.ignored_id, c.rejected_crc, c.rejected_counter_repeated,
                c.rejected_counter_jump, c.rejected_length, c.rejected_initializing,
-               c.rejected_timeout, c.rejected_e2e_config, c.rejected_signal, c.e2e_timeouts,
-               c.stale_signal_cycles, c.timer_steps, c.transmitted, tx_failed, c.encode_saturated,
-               sideslip::hal::to_string(b.state), b.error_frames, b.rx_dropped);
+               c.rejected_signal, c.e2e_timeouts, c.stale_signal_cycles, c.timer_steps,
+               c.transmitted, tx_failed, c.encode_saturated, sideslip::hal::to_string(b.state),
+               b.error_frames, b.rx_dropped);
 }
 
 int run(const std::string& iface, const std::string& vehicle_path, const std::string& prior_mode,

@@ -134,12 +134,11 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   const auto& c = r.counters;
   std::printf(
       "ecu offline: %zu frames, %u accepted, %u steps (%u by timer), rejected: crc %u, "
-      "counter repeated %u, counter jump %u, length %u, initializing %u, timeout %u, "
-      "e2e config %u, signal %u; e2e timeouts %u -> %s\n",
+      "counter repeated %u, counter jump %u, length %u, initializing %u, signal %u; e2e "
+      "timeouts %u -> %s\n",
       frame_count, c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
       c.rejected_counter_repeated, c.rejected_counter_jump, c.rejected_length,
-      c.rejected_initializing, c.rejected_timeout, c.rejected_e2e_config, c.rejected_signal,
-      c.e2e_timeouts, a.output.c_str());
+      c.rejected_initializing, c.rejected_signal, c.e2e_timeouts, a.output.c_str());
   if (truth.has_beta_true()) {
     print_rmse(a, "log", rows, truth);
   } else if (!a.json.empty()) {

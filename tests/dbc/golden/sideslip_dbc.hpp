@@ -14,7 +14,8 @@
 //   M::encode<Scalar>(const M::Values<Scalar>&, hal::CanFrame*) -> hal::EncodeStatus
 //   for_each_message(f)      calls f(M{}) for every message, in DBC order
 //   M::kE2eProtected, kE2eCrc, kE2eCounter (+ kE2e*Signal names)  E2E layout (hal/e2e.hpp)
-//   M::kE2eMaxDeltaCounter, kE2eMinOkFrames, kE2eTimeoutCycles      E2E receiver policy
+//   M::kE2eMaxDeltaCounter, kE2eMinOkFrames, kE2eTimeoutCycles,     E2E receiver policy
+//     kE2eMaxErrorsWhileValid
 //   M::kInput, kInputRole, to_input(values, steering_ratio, &si)   estimator input of M
 //   M::kStaleCycles                                                staleness limit, cycles of M
 //   for_each_input_message(f) calls f(M{}) for every input message, in EstimatorInput order
@@ -67,6 +68,7 @@ struct EscYawRate {
   static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
   static constexpr std::uint8_t kE2eMinOkFrames = 2U;
   static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
+  static constexpr std::uint8_t kE2eMaxErrorsWhileValid = 2U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -154,6 +156,7 @@ struct EscLateralAccel {
   static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
   static constexpr std::uint8_t kE2eMinOkFrames = 2U;
   static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
+  static constexpr std::uint8_t kE2eMaxErrorsWhileValid = 2U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -242,6 +245,7 @@ struct SasSteeringAngle {
   static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
   static constexpr std::uint8_t kE2eMinOkFrames = 2U;
   static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
+  static constexpr std::uint8_t kE2eMaxErrorsWhileValid = 2U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -334,6 +338,7 @@ struct EscVehicleSpeed {
   static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
   static constexpr std::uint8_t kE2eMinOkFrames = 2U;
   static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
+  static constexpr std::uint8_t kE2eMaxErrorsWhileValid = 2U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>
@@ -429,6 +434,7 @@ struct SseSideslipEstimate {
   static constexpr std::uint8_t kE2eMaxDeltaCounter = 2U;
   static constexpr std::uint8_t kE2eMinOkFrames = 2U;
   static constexpr std::uint8_t kE2eTimeoutCycles = 3U;
+  static constexpr std::uint8_t kE2eMaxErrorsWhileValid = 2U;
 
   // Physical values in bus units; each signal has a status (see hal::SignalStatus).
   template <typename Scalar>

@@ -44,10 +44,14 @@ struct EcuCounters {
   std::uint32_t rejected_counter_jump{0};
   std::uint32_t rejected_length{0};        // wrong DLC, remote or error frame
   std::uint32_t rejected_initializing{0};  // good frame while E2E re-validates
-  std::uint32_t rejected_timeout{0};       // E2E reported a timeout for the frame's message
-  std::uint32_t rejected_e2e_config{0};    // the message's E2E configuration is invalid
-  // Input messages that went silent for their E2ETimeoutCycles (episodes, found by the
-  // receivers' poll on every cycle; the first frame after one is counted initializing).
+  // The two verdicts below complete the mapping of hal::E2eStatus; hal/e2e.hpp's on_frame never
+  // returns them (a frame after a gap is handled as a first frame; the configs are checked at
+  // compile time), so they stay 0 and the summaries do not print them.
+  std::uint32_t rejected_timeout{0};     // E2E reported a timeout for the frame's message
+  std::uint32_t rejected_e2e_config{0};  // the message's E2E configuration is invalid
+  // Timeout episodes of input messages once heard: more than their E2ETimeoutCycles without
+  // new data, found by the poll on every cycle or by the next frame when it comes first (the
+  // sum of the receivers' own counts). The first frame after one counts initializing.
   std::uint32_t e2e_timeouts{0};
   std::uint32_t rejected_signal{0};      // invalid value, out of range or sensor qualifier
   std::uint32_t stale_signal_cycles{0};  // sum over cycles of stale input signals
@@ -58,7 +62,7 @@ struct EcuCounters {
 
 // The E2E receivers' policy and the staleness limits are not here: they come with each
 // message from dbc/sideslip.dbc through the generated codec (kE2eMaxDeltaCounter,
-// kE2eMinOkFrames, kE2eTimeoutCycles, kStaleCycles; docs/codegen.md).
+// kE2eMinOkFrames, kE2eTimeoutCycles, kE2eMaxErrorsWhileValid, kStaleCycles; docs/codegen.md).
 template <typename Scalar>
 struct EcuConfig {
   core::EstimatorConfig<Scalar> estimator{};
@@ -200,6 +204,7 @@ class EcuApplication {
     c.length = static_cast<std::uint8_t>(Message::kDlc);
     c.max_delta_counter = Message::kE2eMaxDeltaCounter;
     c.min_ok_frames = Message::kE2eMinOkFrames;
+    c.max_errors_while_valid = Message::kE2eMaxErrorsWhileValid;
     c.timeout_us = static_cast<std::int64_t>(Message::kE2eTimeoutCycles) *
                    static_cast<std::int64_t>(Message::kCycleTimeMs) * 1000;
     return c;
@@ -211,8 +216,13 @@ class EcuApplication {
                   "the DBC's E2E policy of an input message is one the receiver refuses");
     return static_cast<std::size_t>(Message::kInput);
   }
+  void count_timeout_episode(const hal::E2eReceiver& rx, std::uint32_t before) {
+    if (rx.counters().timeout != before) ++counters_.e2e_timeouts;
+  }
+
   // E2E receivers and staleness limits of every input message, from the generated codec.
   void set_receivers() {
+    for (bool& h : heard_) h = false;
     AssemblerConfig a;
     bus::for_each_input_message([&](auto message) {
       using Message = decltype(message);
@@ -231,6 +241,7 @@ class EcuApplication {
                 EcuStep<Scalar>* step) {
     silent_ = false;  // the bus is alive again: frames drive the cycle
     constexpr std::size_t i = input_index<Message>();
+    heard_[i] = true;
     typename Message::template Values<Scalar> v;
     if (!accept<Message>(&rx_[i], frame, &v)) return false;
     bool stepped = false;
@@ -253,7 +264,11 @@ class EcuApplication {
   // E2E check, then decode. Counts the reason of a rejection.
   template <typename Message, typename Values>
   bool accept(hal::E2eReceiver* rx, const hal::CanFrame& frame, Values* v) {
-    if (count_e2e_rejection(rx->on_frame(frame, cycle_time_us_), &counters_)) return false;
+    const std::uint32_t timeouts = rx->counters().timeout;
+    const hal::E2eStatus e2e = rx->on_frame(frame, cycle_time_us_);
+    // A gap this cycle's poll has not seen yet (the frame comes before the cycle's step).
+    count_timeout_episode(*rx, timeouts);
+    if (count_e2e_rejection(e2e, &counters_)) return false;
     const hal::DecodeStatus ds = Message::decode(frame, v);
     if (ds != hal::DecodeStatus::kOk && ds != hal::DecodeStatus::kSignalNotOk) {
       ++counters_.rejected_length;
@@ -285,10 +300,12 @@ class EcuApplication {
   bool run_step_into(std::int64_t t_us, bool by_timer, hal::CanFrame* out, EcuStep<Scalar>* step) {
     for (bool& seen : seen_) seen = false;
     // A silent input message times out on the cycle grid, not only when its next frame comes.
-    for (hal::E2eReceiver& rx : rx_) {
-      const std::uint32_t before = rx.counters().timeout;
-      rx.poll(cycle_time_us_);
-      if (rx.counters().timeout != before) ++counters_.e2e_timeouts;
+    // Only once heard: a message that has not spoken since start-up has no gap to time out.
+    for (std::size_t i = 0; i < kInputSignalCount; ++i) {
+      if (!heard_[i]) continue;
+      const std::uint32_t timeouts = rx_[i].counters().timeout;
+      rx_[i].poll(cycle_time_us_);
+      count_timeout_episode(rx_[i], timeouts);
     }
     EcuStep<Scalar>& s = *step;
     s.by_timer = by_timer;
@@ -362,8 +379,9 @@ class EcuApplication {
   // staleness are judged on it, so they depend on the order of frames only.
   std::int64_t cycle_time_us_{0};
   bool have_step_{false};
-  bool seen_[kInputSignalCount]{};  // cycle witnesses: a frame since the last step
-  bool silent_{false};              // stepping by the clock: no input frames for silence_timeout_us
+  bool seen_[kInputSignalCount]{};   // cycle witnesses: a frame since the last step
+  bool heard_[kInputSignalCount]{};  // a frame of the message since configure()
+  bool silent_{false};  // stepping by the clock: no input frames for silence_timeout_us
   bool configured_{false};
 };
 

@@ -166,7 +166,8 @@ enum class E2eStatus : std::uint8_t {
   wrong_length,      // len != config.length, or a remote/error frame
   counter_repeated,  // same counter as the last good frame: stale data or stuck sender
   counter_jump,      // counter advanced by more than max_delta_counter: frames lost
-  timeout,           // (poll, or a frame after a gap) no new data for more than timeout_us
+  timeout,           // (poll only) no new data for more than timeout_us; a frame after such
+                     // a gap enters the timeout, then is handled as a first frame
   config_error,      // E2eConfig rejected by e2e_config_valid(); nothing is evaluated
 };
 

@@ -4,6 +4,7 @@
 
 template class sideslip::core::FixedLagWindow<sideslip::core::BicycleWindowModel<float>, 5>;
 template class sideslip::core::FixedLagWindow<sideslip::core::BicycleWindowModel<double>, 5>;
+template class sideslip::core::FixedLagWindow<sideslip::core::BicycleWindowModel<float, false>, 5>;
 template class sideslip::core::BatchSmoother<float>;
 template class sideslip::core::BatchSmoother<double>;
 template class sideslip::core::LinearKalmanFilter<float>;

@@ -15,7 +15,9 @@
 // monitor (issue 12 item 4; sigma_beta and status only: beta and r of every row are unchanged,
 // which FixedLagMarginal.EqualsKalmanFilterWithTheSameNoiseModel and
 // ConsistencyMonitor.BatchFlagsWrongStiffnessWithoutMovingBeta also assert bit for bit), with
-// the other estimators' recorded rows kept.
+// the other estimators' recorded rows kept; the fgls rows when it gained the monitor (issue 12
+// item 4; sigma_beta and status only, beta and r of every recorded row unchanged), the rows
+// before it kept as the *_no_monitor variants, which must still match them bit for bit.
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>
@@ -76,6 +78,15 @@ std::vector<Variant> variants() {
   m20.window = 20;
   m20.lag = 19;
   v.push_back({"fgls_marginal_m20_lag19", m20, true});
+  // Each fgls row again without the consistency monitor: the plain smoother's (and the ECU's)
+  // output, still the one recorded before the refactor (issue 11), bit for bit.
+  const std::size_t fgls_rows = v.size();
+  for (std::size_t i = 0; i < fgls_rows; ++i) {
+    Variant plain = v[i];
+    plain.name += "_no_monitor";
+    plain.options.consistency_monitor = false;
+    v.push_back(plain);
+  }
   RunOptions kf;
   kf.kind = EstimatorKind::kKalman;
   v.push_back({"kf", kf, true});

@@ -10,6 +10,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "sideslip/core/nonlinear_smoother.hpp"
 #include "sideslip/core/offset_smoother.hpp"
 #include "sideslip/core/sideslip.hpp"
@@ -135,3 +137,56 @@ TEST(FixedLagWindow, LengthOutsideTheCapacityIsRefusedByName) {
 }
 
 }  // namespace
+
+// The linear smoother's monitor input: the NIS of a sample's innovations against a predicted
+// state and covariance, against the textbook form written out here with Eigen (unwhitened:
+// S = H P H^T + R, v = z - H x - [0, Cf/m delta]).
+TEST(FixedLagWindowMonitor, InnovationNisEqualsTheDenseTextbookForm) {
+  using sideslip::core::BicycleWindowModel;
+  sideslip::core::EstimatorConfig<double> cfg;
+  cfg.vehicle.mass_kg = 1500.0;
+  cfg.vehicle.yaw_inertia_kgm2 = 2500.0;
+  cfg.vehicle.cog_to_front_axle_m = 1.2;
+  cfg.vehicle.cog_to_rear_axle_m = 1.5;
+  cfg.vehicle.cornering_stiffness_front_npr = 80000.0;
+  cfg.vehicle.cornering_stiffness_rear_npr = 95000.0;
+  cfg.noise.yaw_rate_meas_radps = 0.004;
+  cfg.noise.lateral_accel_mps2 = 0.12;
+  BicycleWindowModel<double> model;
+  model.configure(cfg, {});
+  sideslip::core::GatedSample<double> gs;
+  gs.sample.speed_mps = 17.0;
+  gs.sample.steering_angle_rad = 0.03;
+  gs.sample.yaw_rate_radps = 0.21;
+  gs.sample.lateral_accel_mps2 = 3.4;
+  Eigen::Vector2d x(-0.004, 0.2);
+  Eigen::Matrix2d p;
+  p << 4e-5, -1e-6, -1e-6, 9e-6;
+  const double m = cfg.vehicle.mass_kg;
+  const double cf = cfg.vehicle.cornering_stiffness_front_npr;
+  const double cr = cfg.vehicle.cornering_stiffness_rear_npr;
+  const double lf = cfg.vehicle.cog_to_front_axle_m;
+  const double lr = cfg.vehicle.cog_to_rear_axle_m;
+  const double u = gs.sample.speed_mps;
+  Eigen::Matrix2d h;
+  h << 0.0, 1.0, -(cf + cr) / m, -(cf * lf - cr * lr) / (m * u);
+  Eigen::Vector2d z(gs.sample.yaw_rate_radps, gs.sample.lateral_accel_mps2);
+  Eigen::Vector2d v = z - h * x - Eigen::Vector2d(0.0, cf / m * gs.sample.steering_angle_rad);
+  Eigen::Matrix2d r = Eigen::Vector2d(cfg.noise.yaw_rate_meas_radps * cfg.noise.yaw_rate_meas_radps,
+                                      cfg.noise.lateral_accel_mps2 * cfg.noise.lateral_accel_mps2)
+                          .asDiagonal();
+  const double both = v.dot((h * p * h.transpose() + r).inverse() * v);
+  int dof = -1;
+  gs.use_yaw_rate = true;
+  gs.use_lateral_accel = true;
+  EXPECT_NEAR(model.innovation_nis(cfg, gs, x, p, &dof), both, 1e-10 * both);
+  EXPECT_EQ(dof, 2);
+  gs.use_lateral_accel = false;  // yaw rate alone
+  const double s_r = p(1, 1) + r(0, 0);
+  EXPECT_NEAR(model.innovation_nis(cfg, gs, x, p, &dof), v(0) * v(0) / s_r,
+              1e-10 * v(0) * v(0) / s_r);
+  EXPECT_EQ(dof, 1);
+  gs.use_yaw_rate = false;  // nothing to innovate
+  EXPECT_EQ(model.innovation_nis(cfg, gs, x, p, &dof), 0.0);
+  EXPECT_EQ(dof, 0);
+}

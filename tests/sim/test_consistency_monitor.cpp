@@ -15,6 +15,7 @@
 #include "host/simulator.hpp"
 #include "host/vehicle_file.hpp"
 #include "sideslip/core/batch_smoother.hpp"
+#include "sideslip/core/fixed_lag_smoother.hpp"
 #include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
 #include "sideslip/core/status.hpp"
@@ -270,10 +271,13 @@ TEST(ConsistencyMonitor, RareOnNominalFileFiresOnWrongStiffness) {
       << wrong_big_usable << " of " << wrong_big;
 }
 
-// The Kalman filter carries the same monitor (kalman_filter.hpp): on the demo sedan with the
-// stiffness x 0.3 it flags, widens sigma where it flags, and leaves fewer wrong samples usable
-// than the plain filter; beta itself is the plain filter's, bit for bit.
-TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
+// Runs an estimator plain and with its monitor over the demo sedan's five drives, nominal file
+// and stiffness x 0.3, and asserts what a monitor must do: beta is the plain run's bit for bit,
+// sigma never narrower, the status differs by the mismatch bit only; the nominal file is never
+// flagged; on the wrong file most wrong samples lose their usable status and sigma widens where
+// it flags. step_pair(file, sample, &plain, &monitored) steps both estimators once.
+template <typename Make>
+void expect_flags_wrong_stiffness_without_moving_beta(const char* name, Make make_pair) {
   const auto nominal = vehicle("vehicles/demo_sedan.toml");
   auto wrong = nominal;
   wrong.estimator.vehicle.cornering_stiffness_front_npr *= 0.3;
@@ -290,28 +294,24 @@ TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
   for (const char* m : {"circle", "step-steer", "sine-dwell", "lane-change", "lap"}) {
     const auto d = drive(nominal, m);
     for (const bool bad_file : {false, true}) {
-      const auto& v = bad_file ? wrong : nominal;
-      auto kc = v.kalman;
-      kc.monitor.enabled = false;
-      sideslip::core::LinearKalmanFilter<double> plain;
-      ASSERT_EQ(plain.configure(v.estimator, kc), sideslip::core::kStatusOk);
-      kc.monitor.enabled = true;
-      sideslip::core::LinearKalmanFilter<double> monitored;
-      ASSERT_EQ(monitored.configure(v.estimator, kc), sideslip::core::kStatusOk);
+      auto step_pair = make_pair(bad_file ? wrong : nominal);
       MonitoredRun rp;
       MonitoredRun rm;
       for (const Sample<double>& q : d.samples<double>()) {
-        const auto a = plain.step(q);
-        const auto b = monitored.step(q);
-        ASSERT_EQ(a.estimate.state.beta_rad, b.estimate.state.beta_rad);
-        ASSERT_GE(b.estimate.beta_sigma_rad, a.estimate.beta_sigma_rad);
-        ASSERT_EQ(b.status & ~sideslip::core::kStatusModelMismatch, a.status);
-        rp.beta_rad.push_back(a.estimate.state.beta_rad);
-        rp.sigma_rad.push_back(a.estimate.beta_sigma_rad);
-        rp.status.push_back(a.status);
-        rm.beta_rad.push_back(b.estimate.state.beta_rad);
-        rm.sigma_rad.push_back(b.estimate.beta_sigma_rad);
-        rm.status.push_back(b.status);
+        sideslip::core::Estimate<double> a;
+        sideslip::core::Estimate<double> b;
+        Status sa = 0;
+        Status sb = 0;
+        step_pair(q, &a, &sa, &b, &sb);
+        ASSERT_EQ(a.state.beta_rad, b.state.beta_rad);
+        ASSERT_GE(b.beta_sigma_rad, a.beta_sigma_rad);
+        ASSERT_EQ(sb & ~sideslip::core::kStatusModelMismatch, sa);
+        rp.beta_rad.push_back(a.state.beta_rad);
+        rp.sigma_rad.push_back(a.beta_sigma_rad);
+        rp.status.push_back(sa);
+        rm.beta_rad.push_back(b.state.beta_rad);
+        rm.sigma_rad.push_back(b.beta_sigma_rad);
+        rm.status.push_back(sb);
       }
       const Counts cm = count(rm, d.beta_true_rad);
       if (!bad_file) {
@@ -320,7 +320,7 @@ TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
         continue;
       }
       const Counts cp = count(rp, d.beta_true_rad);
-      EXPECT_EQ(cp.mismatch, 0U);  // the plain filter never sets the bit
+      EXPECT_EQ(cp.mismatch, 0U);  // the plain estimator never sets the bit
       wrong_mismatch += cm.mismatch;
       plain_total.wrong += cp.wrong;
       plain_total.wrong_usable += cp.wrong_usable;
@@ -337,19 +337,61 @@ TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
     }
   }
   std::printf(
-      "KF, demo sedan seed 1, 5 drives, %zu samples: nominal file %zu mismatch; stiffness x 0.3: "
-      "%zu mismatch, %zu samples > 3 deg, usable %zu (plain filter) -> %zu (monitored)\n",
-      samples, nominal_mismatch, wrong_mismatch, plain_total.wrong, plain_total.wrong_usable,
+      "%s, demo sedan seed 1, 5 drives, %zu samples: nominal file %zu mismatch; stiffness x 0.3: "
+      "%zu mismatch, %zu samples > 3 deg, usable %zu (plain) -> %zu (monitored)\n",
+      name, samples, nominal_mismatch, wrong_mismatch, plain_total.wrong, plain_total.wrong_usable,
       monitored_total.wrong_usable);
-  ASSERT_GT(plain_total.wrong, 0U);  // the wrong file does make the filter wrong
+  ASSERT_GT(plain_total.wrong, 0U);  // the wrong file does make the estimator wrong
   EXPECT_EQ(plain_total.wrong_usable, plain_total.wrong);
-  // Most of the wrong samples lose their usable status; the nominal file is never flagged.
   EXPECT_LT(2 * monitored_total.wrong_usable, plain_total.wrong_usable);
   EXPECT_EQ(nominal_mismatch, 0U);
   EXPECT_GT(wrong_mismatch, 0U);
   ASSERT_GT(nf, 0U);
   ASSERT_GT(nc, 0U);
   EXPECT_GT(flagged_sigma / static_cast<double>(nf), 2.0 * clean_sigma / static_cast<double>(nc));
+}
+
+// The Kalman filter carries the same monitor (kalman_filter.hpp).
+TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
+  expect_flags_wrong_stiffness_without_moving_beta("KF", [](const sideslip::host::VehicleFile& v) {
+    auto kc = v.kalman;
+    kc.monitor.enabled = false;
+    auto plain = std::make_shared<sideslip::core::LinearKalmanFilter<double>>();
+    EXPECT_EQ(plain->configure(v.estimator, kc), sideslip::core::kStatusOk);
+    kc.monitor.enabled = true;
+    auto monitored = std::make_shared<sideslip::core::LinearKalmanFilter<double>>();
+    EXPECT_EQ(monitored->configure(v.estimator, kc), sideslip::core::kStatusOk);
+    return [plain, monitored](const Sample<double>& q, sideslip::core::Estimate<double>* a,
+                              Status* sa, sideslip::core::Estimate<double>* b, Status* sb) {
+      const auto oa = plain->step(q);
+      const auto ob = monitored->step(q);
+      *a = oa.estimate;
+      *sa = oa.status;
+      *b = ob.estimate;
+      *sb = ob.status;
+    };
+  });
+}
+
+// And the linear fixed-lag smoother, fgls (fixed_lag_smoother.hpp), marginal, lag 0: the
+// monitored window against the one without the monitor's ring (the ECU's).
+TEST(ConsistencyMonitor, FixedLagSmootherFlagsWrongStiffnessWithoutMovingBeta) {
+  expect_flags_wrong_stiffness_without_moving_beta(
+      "fgls", [](const sideslip::host::VehicleFile& v) {
+        auto cfg = v.estimator;
+        cfg.prior_mode = sideslip::core::PriorMode::kMarginal;
+        auto plain = std::make_shared<sideslip::core::FixedLagSmootherWithoutMonitor<double, 5>>();
+        EXPECT_EQ(plain->configure(cfg), sideslip::core::kStatusOk);
+        auto monitored = std::make_shared<sideslip::core::FixedLagSmoother<double, 5>>();
+        EXPECT_EQ(monitored->configure(cfg), sideslip::core::kStatusOk);
+        return [plain, monitored](const Sample<double>& q, sideslip::core::Estimate<double>* a,
+                                  Status* sa, sideslip::core::Estimate<double>* b, Status* sb) {
+          *sa = plain->step(q).status;
+          *sb = monitored->step(q).status;
+          EXPECT_TRUE(plain->estimate_at_lag(0, a));
+          EXPECT_TRUE(monitored->estimate_at_lag(0, b));
+        };
+      });
 }
 
 // Batch carries it too (BatchSmoother::monitor, run by `estimate --estimator batch`), on its

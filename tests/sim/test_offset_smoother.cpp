@@ -128,7 +128,8 @@ TEST(OffsetSmoother, PinnedOffsetEqualsTwoStateSmoother) {
   on.offset_initial_mps2 = 1e-9;
   const auto s = drive(400);
   sideslip::core::OffsetFixedLagSmoother<double, 5> a;
-  sideslip::core::FixedLagSmoother<double, 5> b;
+  // The offset model carries no consistency monitor: compare with the plain smoother.
+  sideslip::core::FixedLagSmootherWithoutMonitor<double, 5> b;
   ASSERT_EQ(a.configure(cfg, on), sideslip::core::kStatusOk);
   ASSERT_EQ(b.configure(cfg), sideslip::core::kStatusOk);
   for (const auto& x : s) {

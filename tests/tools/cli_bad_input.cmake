@@ -30,3 +30,14 @@ execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${VEHICLE}" --output "
 if(rc EQUAL 0 OR NOT err MATCHES "ferrari_250lm.toml:0: missing table \\[tyre\\]")
   message(FATAL_ERROR "simulate without [tyre]: rc=${rc} err=${err}")
 endif()
+# --no-monitor exists for fgls and kf only; elsewhere it is refused, naming the option.
+file(WRITE "${WORK}/ds/yawRate.txt" "0.1\n0.1\n0.1\n")
+execute_process(COMMAND "${SIDESLIP}" estimate --dataset "${WORK}/ds" --vehicle "${VEHICLE}"
+                        --estimator batch --no-monitor --output "${WORK}/out.csv"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "option --no-monitor: only with --estimator fgls")
+  message(FATAL_ERROR "--no-monitor with batch: rc=${rc} err=${err}")
+endif()
+if(EXISTS "${WORK}/out.csv")
+  message(FATAL_ERROR "a refused --no-monitor left an output file")
+endif()

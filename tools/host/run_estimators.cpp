@@ -60,7 +60,9 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       break;
     case EstimatorKind::kKalman: {
       core::LinearKalmanFilter<Scalar> kf;
-      if (kf.configure(cfg, kalman_config_as<Scalar>(vehicle.kalman)) != core::kStatusOk) {
+      core::KalmanConfig<Scalar> kc = kalman_config_as<Scalar>(vehicle.kalman);
+      kc.monitor.enabled = kc.monitor.enabled && opt.consistency_monitor;
+      if (kf.configure(cfg, kc) != core::kStatusOk) {
         throw_config(kf.check());
       }
       for (std::size_t n = 0; n < samples.size(); ++n) {
@@ -96,6 +98,14 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
   if ((opt.ay_offset || opt.offset_walk_mps2) && opt.kind != EstimatorKind::kFixedLag) {
     throw InputError("options --ay-offset / --ay-offset-walk: only with --estimator fgls");
   }
+  const bool has_monitor_switch = (opt.kind == EstimatorKind::kFixedLag && !opt.ay_offset &&
+                                   !opt.offset_walk_mps2) ||
+                                  opt.kind == EstimatorKind::kKalman;
+  if (!opt.consistency_monitor && !has_monitor_switch) {
+    throw InputError(
+        "option --no-monitor: only with --estimator fgls (without --ay-offset) or kf (the "
+        "saturating smoother's monitor is in its settings; batch runs it after the solve)");
+  }
   if (opt.kind == EstimatorKind::kFixedLag) {
     if (opt.window < 1 || opt.window > kMaxWindow) {
       throw InputError(fmt::format("option --window: {} is outside 1..{}", opt.window, kMaxWindow));
@@ -123,7 +133,7 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
 std::string describe(const RunOptions& o) {
   switch (o.kind) {
     case EstimatorKind::kKalman:
-      return "kf";
+      return o.consistency_monitor ? "kf" : "kf no-monitor";
     case EstimatorKind::kBatch:
       return "batch";
     case EstimatorKind::kSaturating:
@@ -144,9 +154,9 @@ std::string describe(const RunOptions& o) {
   if (o.ay_offset) {
     return fmt::format("fgls-offset M={} lag={}", o.window, o.lag.value_or(o.window - 1));
   }
-  return fmt::format("fgls-{} M={} lag={}",
+  return fmt::format("fgls-{} M={} lag={}{}",
                      o.prior_mode == core::PriorMode::kPaper ? "paper" : "marginal", o.window,
-                     o.lag.value_or(o.window - 1));
+                     o.lag.value_or(o.window - 1), o.consistency_monitor ? "" : " no-monitor");
 }
 
 }  // namespace sideslip::host

@@ -44,6 +44,9 @@ struct RunOptions {
   bool ay_offset{false};
   std::optional<double> offset_walk_mps2;
   SaturatingOptions saturating{};
+  // fgls ([beta, r]) and kf: the consistency monitor (docs/consistency-monitor.md). false gives
+  // the plain estimator: for fgls the ECU application's beta, sigma and status bit for bit.
+  bool consistency_monitor{true};
 };
 
 constexpr std::size_t kMaxWindow = 20;

@@ -16,7 +16,9 @@ void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
   const std::size_t lag = opt.lag.value_or(opt.window - 1);
   // Heap-allocated only to keep host stacks modest for long windows.
   auto s = std::make_unique<core::FixedLagSmoother<Scalar, kMaxWindow>>();
-  if (s->configure(cfg, {}, opt.window) != core::kStatusOk) throw_config(s->check());
+  typename core::BicycleWindowModel<Scalar>::Settings settings;
+  settings.monitor.enabled = opt.consistency_monitor;
+  if (s->configure(cfg, settings, opt.window) != core::kStatusOk) throw_config(s->check());
   run_window(s.get(), samples, lag, rows);
 }
 

@@ -37,6 +37,7 @@ struct EstimateArgs {
   bool use_float = false;
   std::optional<double> offset_walk;
   bool ay_offset = false;
+  bool no_monitor = false;
   SaturatingOverrides saturating;
   std::string output;
   std::string json;
@@ -98,6 +99,7 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     host::RunOptions ro;
     ro.kind = a.estimator == "kf" ? host::EstimatorKind::kKalman : host::EstimatorKind::kBatch;
     ro.use_float = a.use_float;
+    ro.consistency_monitor = !a.no_monitor;
     const auto est = host::run_estimator(vehicle, r.samples, ro);
     for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
   }
@@ -169,6 +171,7 @@ void run(const EstimateArgs& a) {
   opt.use_float = a.use_float;
   opt.offset_walk_mps2 = a.offset_walk;
   opt.ay_offset = a.ay_offset;
+  opt.consistency_monitor = !a.no_monitor;
   const auto rows = host::run_estimator(vehicles.for_run(opt), data.samples<double>(), opt);
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),
@@ -223,6 +226,8 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_option("--ay-offset-walk", args->offset_walk,
                   "fgls: the 3-state smoother with this sigma of the offset's random walk per "
                   "sample (m/s^2; overrides [ay_offset] offset_walk_mps2)");
+  cmd->add_flag("--no-monitor", args->no_monitor,
+                "fgls and kf without the consistency monitor (fgls: the ECU's sigma and status)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   cmd->add_option(
       "--json", args->json,

@@ -3,29 +3,56 @@
 // (residuals 7a-7d), whose normal-equation terms normal_equations.hpp builds. Both of the
 // paper's window priors: PriorMode::kPaper (the authors' sigma-100 prior on the window's first
 // state) and kMarginal (the oldest state marginalised: lag 0 equals the batch solution).
+// It carries the consistency monitor (consistency_monitor.hpp) with the Kalman filter's and the
+// saturating smoother's rules and values: the NIS of the newest sample's yaw-rate and a_y
+// innovations against the previous solve's prediction, and the kinematic gates on lag 0. A
+// mismatch sets kStatusModelMismatch and widens sigma_beta; beta is never touched.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
+#include <limits>
 
+#include "sideslip/core/consistency_monitor.hpp"
 #include "sideslip/core/fixed_lag_window.hpp"
 #include "sideslip/core/normal_equations.hpp"
 
 namespace sideslip::core {
 
-template <typename ScalarT>
+// The linear smoother's monitor ring: its NIS window is at most this many samples. The
+// default window (100) fits; the Kalman filter's 400-sample ring would be 8 KB in float, too
+// much for the M4F image's RAM budget.
+constexpr int kLinearMonitorCapacity = 100;
+
+// Monitored = false drops the monitor's ring and hooks (the ECU image: see ecu_app.hpp).
+template <typename ScalarT, bool Monitored = true>
 struct BicycleWindowModel {
   using Scalar = ScalarT;
   static constexpr int kN = 2;
   static constexpr bool kPaperPrior = true;
-  struct Settings {};
+  struct Settings {
+    // enabled = false: the paper's plain smoother (ignored when not Monitored).
+    ConsistencyMonitorConfig<Scalar> monitor{};
+  };
   static constexpr bool kRelinearise = false;  // linear: terms built once, kept
+  static constexpr bool kMonitored = Monitored;
   using Kept = WindowTerms<Scalar, kN>;
   using Output = SmootherOutput<Scalar>;
 
-  static ParamCheck validate(const Settings& /*settings*/) { return {}; }
+  static ParamCheck validate(const Settings& settings) {
+    if (!Monitored) return {};
+    if (settings.monitor.nis_window_samples > kLinearMonitorCapacity) {
+      return {"nis_window_samples", "must be in 1..100 for the linear smoother"};
+    }
+    return core::validate(settings.monitor);
+  }
 
-  void configure(const EstimatorConfig<Scalar>& cfg, const Settings& /*settings*/) {
+  void configure(const EstimatorConfig<Scalar>& cfg, const Settings& settings) {
     constants_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
+    mc_ = settings.monitor;
+    if (!Monitored) mc_.enabled = false;
+    dt_s_ = cfg.sample_period_s;
+    lr_m_ = cfg.vehicle.cog_to_rear_axle_m;
   }
 
   const ModelConstants<Scalar>& constants() const { return constants_; }
@@ -56,12 +83,90 @@ struct BicycleWindowModel {
     return Scalar(1) / (cfg.noise.initial_prior * cfg.noise.initial_prior);
   }
 
+  // ---- Monitor hooks of the window.
+  void reset_monitor() { mon_.reset(); }
+  void begin_step() {
+    sigma_inflation_ = Scalar(1);
+    sigma_floor_rad_ = Scalar(0);
+  }
+
+  // NIS of the sample's yaw-rate and a_y innovations against the predicted state x with
+  // covariance p: e^T (J p J^T + I)^-1 e with the whitened residuals e and Jacobians J of
+  // bicycle_model.hpp (residuals 7c, 7d) at x. 0 with *dof = 0 when it cannot be formed.
+  Scalar innovation_nis(const EstimatorConfig<Scalar>& cfg, const GatedSample<Scalar>& gs,
+                        const Vec2<Scalar>& x, const Mat2<Scalar>& p, int* dof) const {
+    *dof = 0;
+    if (!mc_.enabled) return Scalar(0);
+    Scalar e[2] = {Scalar(0), Scalar(0)};
+    RowVec2<Scalar> j[2];
+    int m = 0;
+    if (gs.use_yaw_rate) {
+      yaw_rate_factor(x, gs.sample.yaw_rate_radps, cfg.noise.yaw_rate_meas_radps, &e[m], &j[m]);
+      ++m;
+    }
+    if (gs.use_lateral_accel) {
+      lateral_accel_factor(constants_, x, gs.sample.lateral_accel_mps2, gs.sample.speed_mps,
+                           gs.sample.steering_angle_rad, cfg.noise.lateral_accel_mps2, &e[m],
+                           &j[m]);
+      ++m;
+    }
+    if (m == 0) return Scalar(0);
+    const auto jpj = [&p](const RowVec2<Scalar>& a, const RowVec2<Scalar>& b) {
+      const Scalar pb0 = p(0, 0) * b(0) + p(0, 1) * b(1);
+      const Scalar pb1 = p(1, 0) * b(0) + p(1, 1) * b(1);
+      return a(0) * pb0 + a(1) * pb1;
+    };
+    const Scalar tiny = std::numeric_limits<Scalar>::min();
+    const Scalar s00 = jpj(j[0], j[0]) + Scalar(1);
+    if (!(s00 > tiny)) return Scalar(0);
+    if (m == 1) {
+      *dof = 1;
+      return e[0] * e[0] / s00;
+    }
+    const Scalar s11 = jpj(j[1], j[1]) + Scalar(1);
+    const Scalar s01 = jpj(j[0], j[1]);
+    const Scalar det = s00 * s11 - s01 * s01;
+    if (!(det > tiny)) return Scalar(0);
+    *dof = 2;
+    return (s11 * e[0] * e[0] - Scalar(2) * s01 * e[0] * e[1] + s00 * e[1] * e[1]) / det;
+  }
+
+  // The verdict on a successful step: sets kStatusModelMismatch and the sigma inflation the
+  // readout applies.
+  void monitor(const GatedSample<Scalar>& gs, Scalar nis, int dof, const Vec2<Scalar>& x_newest,
+               Output* out) {
+    if (!mc_.enabled) return;
+    const MonitorInput<Scalar> in = monitor_input(gs, x_newest(0), x_newest(1), nis, dof);
+    const MonitorVerdict<Scalar> v = mon_.step(mc_, in, dt_s_, lr_m_);
+    if (v.mismatch) out->status |= kStatusModelMismatch;
+    sigma_inflation_ = v.sigma_inflation;
+    sigma_floor_rad_ = v.sigma_floor_rad;
+  }
+
+  Scalar readout_sigma(Scalar sigma) const {
+    if (!mc_.enabled) return sigma;
+    return monitored_sigma(sigma, sigma_inflation_, sigma_floor_rad_);
+  }
+
  private:
   ModelConstants<Scalar> constants_{};
+  ConsistencyMonitorConfig<Scalar> mc_{};
+  Scalar dt_s_{0};
+  Scalar lr_m_{0};
+  ConsistencyMonitor<Scalar, Monitored ? kLinearMonitorCapacity : 1> mon_{};
+  Scalar sigma_inflation_{1};
+  Scalar sigma_floor_rad_{0};
 };
 
-// Window of WindowLength samples (the capacity; configure() may choose a shorter one).
+// Window of WindowLength samples (the capacity; configure() may choose a shorter one), with
+// the consistency monitor.
 template <typename Scalar, std::size_t WindowLength = 5>
 using FixedLagSmoother = FixedLagWindow<BicycleWindowModel<Scalar>, WindowLength>;
+
+// The same smoother without the monitor's ring: the same beta, r and (unmonitored) sigma_beta
+// bit for bit.
+template <typename Scalar, std::size_t WindowLength = 5>
+using FixedLagSmootherWithoutMonitor =
+    FixedLagWindow<BicycleWindowModel<Scalar, /*Monitored=*/false>, WindowLength>;
 
 }  // namespace sideslip::core

@@ -11,6 +11,7 @@
 //   using Scalar; static constexpr int kN;            state size
 //   static constexpr bool kPaperPrior;                 honours PriorMode::kPaper
 //   static constexpr bool kRelinearise;                linear (false) or Gauss-Newton (true)
+//   static constexpr bool kMonitored;                  linear: carries the monitor hooks below
 //   struct Settings; static ParamCheck validate(const Settings&);
 //   using Kept; using Output;                          per-sample ring entry; step()'s result
 //   void configure(const EstimatorConfig<Scalar>&, const Settings&);
@@ -20,7 +21,12 @@
 //   WindowTerms<Scalar, kN> terms(cfg, gated sample) const;  one sample's normal equations
 //   BlockMat<Scalar, kN> dynamics_info_next(cfg) const;      J_next^T J_next (constant)
 // Each sample's terms are built once (linearised at x = 0) and kept; lag 0 then equals the
-// batch solution of every sample so far (marginal mode).
+// batch solution of every sample so far (marginal mode). A monitored linear model also gives
+//   void reset_monitor();  void begin_step();
+//   Scalar innovation_nis(cfg, gated sample, predicted x, its covariance, int* dof) const;
+//   void monitor(gated sample, nis, dof, x_newest, Output*);  Scalar readout_sigma(sigma) const;
+// (the consistency monitor: the newest sample's innovation against the previous solve's
+// prediction, which the window keeps with its full covariance).
 // Relinearising models (kRelinearise true; Output derives from GaussNewtonOutput) keep the raw
 // sample and give, at a linearisation point, the factors' normal-equation pieces and cost:
 //   static constexpr int kMaxIterations;  State initial_point() const;
@@ -107,6 +113,7 @@ template <typename Scalar, int N, std::size_t Blocks, bool Relinearise>
 struct WindowSolution {
   BlockMat<Scalar, N> dyn_info_next{};
   Scalar beta_sigma[Blocks]{};
+  BlockMat<Scalar, N> predicted_cov{};  // the prediction block's covariance (monitored models)
 };
 template <typename Scalar, int N, std::size_t Blocks>
 struct WindowSolution<Scalar, N, Blocks, true> {
@@ -126,6 +133,7 @@ class FixedLagWindow {
   using Output = typename Model::Output;
   static constexpr int kN = Model::kN;
   static constexpr bool kRelinearise = Model::kRelinearise;
+  static constexpr bool kLinearMonitor = !Model::kRelinearise && Model::kMonitored;
   static constexpr std::size_t kCapacity = Capacity;
   static constexpr std::size_t kBlocks = Capacity + 1;
   // Gauss-Newton: a step that does not lower the window cost is halved up to this many times.
@@ -162,6 +170,7 @@ class FixedLagWindow {
     gate_.reset();
     restart_window();
     if constexpr (kRelinearise) model_.reset_state();
+    if constexpr (kLinearMonitor) model_.reset_monitor();
   }
 
   Output step(const Sample<Scalar>& in) {
@@ -169,18 +178,25 @@ class FixedLagWindow {
     const GatedSample<Scalar> gs = gate_.open_step(configured_, cfg_.limits, in);
     out.status = gs.status;
     if (!configured_) return out;
-    if constexpr (kRelinearise) model_.begin_step();
+    if constexpr (kRelinearise || kLinearMonitor) model_.begin_step();
     if (!gs.fuse) {
       restart_window();
       if constexpr (kRelinearise) model_.on_low_speed();
+      if constexpr (kLinearMonitor) model_.reset_monitor();
       low_speed_output(gs, &out);
       return out;
+    }
+    Scalar nis_sample = Scalar(0);
+    int nis_dof = 0;
+    if constexpr (kLinearMonitor) {
+      // The previous solve's prediction of this sample is block count_ (before the slide).
+      if (count_ >= 1) {
+        nis_sample = model_.innovation_nis(cfg_, gs, x_[count_], sol_.predicted_cov, &nis_dof);
+      }
     }
     if constexpr (kRelinearise) model_.before_append();
     if (count_ == length_) slide();
     append(gs);
-    Scalar nis_sample = Scalar(0);
-    int nis_dof = 0;
     // The newest sample's innovation against the previous solve's prediction (before this
     // step's solve moves it). A window of one never holds a prediction.
     if constexpr (kRelinearise) {
@@ -222,6 +238,7 @@ class FixedLagWindow {
         model_.monitor(gs, nis_sample, nis_dof, x_[b], nullptr, nullptr, &out);
       }
     }
+    if constexpr (kLinearMonitor) model_.monitor(gs, nis_sample, nis_dof, x_[count_ - 1], &out);
     estimate_at_lag(0, &out.newest);
     estimate_at_lag(count_ - 1, &out.window_start);
     out.predicted = estimate_of_block(count_);
@@ -295,6 +312,8 @@ class FixedLagWindow {
     e.state.yaw_rate_radps = x_[b](1);
     if constexpr (kRelinearise) {
       e.beta_sigma_rad = model_.readout_sigma(sol_.cov[b](0, 0));
+    } else if constexpr (kLinearMonitor) {
+      e.beta_sigma_rad = model_.readout_sigma(sol_.beta_sigma[b]);
     } else {
       e.beta_sigma_rad = sol_.beta_sigma[b];
     }
@@ -463,6 +482,7 @@ class FixedLagWindow {
     }
     ldlt_back_substitute(cells, n);
     Mat sigma = ldlt_last_covariance(cells[n - 1]);
+    if constexpr (kLinearMonitor) sol_.predicted_cov = sigma;
     for (std::size_t b = n; b-- > 0;) {
       if (b + 1 < n) sigma = ldlt_covariance_step(cells[b], sigma);
       for (int i = 0; i < kN; ++i) {

@@ -21,9 +21,11 @@ import sys
 BEGIN = "<!-- bench:begin -->"
 END = "<!-- bench:end -->"
 
-# Floating-point operations of one steady-state fixed-lag step, window 5
-# (6 blocks), counted by hand from core/ (breakdown in BENCHMARKS.md).
-FLOPS_STEP_M5 = {"paper": 555, "marginal": 597}
+# Floating-point operations of one steady-state fixed-lag step (window 5, paper mode), counted
+# by scripts/firmware-budget from the bare-metal trace (VFP instructions the step executes) and
+# read from its --save-json file with --fp-ops: {"double": Cortex-M7 image, "float": M4F}.
+FP_OPS_STEP = None
+FP_OPS_SOURCE = None
 # Assumed scalar peak: 2 FP multiplies + 2 FP adds per cycle (no FMA: the
 # project builds with -ffp-contract=off) at the nominal clock of the JSON context.
 FLOPS_PER_CYCLE = 4
@@ -359,14 +361,25 @@ def section_flops(doc, runs, stack):
         f"boost clocks) × {FLOPS_PER_CYCLE} scalar FP operations per cycle = "
         f"{peak / 1e9:.2f} GFLOP/s.")
     add("")
+    if not FP_OPS_STEP or "double" not in FP_OPS_STEP:
+        add("Not in this table: the FP operations per step are counted from the bare-metal trace "
+            "(`scripts/firmware-budget --save-json build/cross-budget.json`, run by "
+            "scripts/run-cross) and passed with `bench_table.py --fp-ops`.")
+        add("")
+        return L
+    add(f"FP operations per step: the median count of the Cortex-M7 (double) image's paper-mode "
+        f"step, VFP add, sub, mul, div and sqrt it executes (multiply-accumulate 2), from "
+        f"`{FP_OPS_SOURCE}` (scripts/firmware-budget; the M4F float step: "
+        f"{FP_OPS_STEP.get('float', '?')}). The same source and scalar type as this row, compiled "
+        f"for another target; the marginal step is not traced there, so it has no row.")
+    add("")
     add("| mode | FP ops / step | median | achieved | fraction of peak |")
     add("|---|---|---|---|---|")
-    for mode in ("paper", "marginal"):
-        t = get(runs, f"step/fixed_lag/{mode}/double/M:5")
-        if t and peak:
-            rate = FLOPS_STEP_M5[mode] / (t * 1e-9)
-            add(f"| `{mode}` | {FLOPS_STEP_M5[mode]} | {ns(t)} | {rate / 1e9:.2f} GFLOP/s | "
-                f"{100 * rate / peak:.1f} % |")
+    t = get(runs, "step/fixed_lag/paper/double/M:5")
+    if t and peak:
+        ops = FP_OPS_STEP["double"]
+        rate = ops / (t * 1e-9)
+        add(f"| `paper` | {ops} | {ns(t)} | {rate / 1e9:.2f} GFLOP/s | {100 * rate / peak:.1f} % |")
     add("")
     return L
 
@@ -627,10 +640,18 @@ def main():
     ap.add_argument("--json", required=True)
     ap.add_argument("--stack-ci", required=True)
     ap.add_argument("--md")
+    ap.add_argument("--fp-ops", help="scripts/firmware-budget --save-json output (FP ops per step)")
     ap.add_argument("--report", action="store_true")
     a = ap.parse_args()
     doc = load(a.json)
     stack = parse_ci(a.stack_ci)
+    if a.fp_ops:
+        global FP_OPS_STEP, FP_OPS_SOURCE
+        with open(a.fp_ops, encoding="utf-8") as f:
+            budget = json.load(f)
+        FP_OPS_STEP = {r["scalar"]: r["step_fp_ops"]["median"] for r in budget
+                       if "step_fp_ops" in r}
+        FP_OPS_SOURCE = a.fp_ops
     if a.report:
         ctx = doc["context"]
         print("sizeof (bytes):")

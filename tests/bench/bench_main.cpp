@@ -85,7 +85,7 @@ const char* mode_name(PriorMode m) {
 template <typename S, std::size_t M, PriorMode Mode>
 void bm_fixed_lag_step(benchmark::State& st) {
   const auto& in = lap<S>();
-  core::FixedLagSmoother<S, M> sm;
+  core::FixedLagSmootherWithoutMonitor<S, M> sm;
   if (sm.configure(test::ferrari_config<S>(Mode)) != core::kStatusOk) {
     st.SkipWithError("configure failed");
     return;
@@ -576,7 +576,7 @@ std::string fmt_double(double v) {
 // largest |difference| of beta (newest and window start) and sigma over 20,000 steps.
 double check_dense_against_core() {
   const auto cfg = test::ferrari_config<double>(PriorMode::kPaper);
-  core::FixedLagSmoother<double, 5> sm;
+  core::FixedLagSmootherWithoutMonitor<double, 5> sm;
   sm.configure(cfg);
   DenseWindowSolver<double, 5, false> dense;
   dense.configure(cfg);
@@ -645,14 +645,14 @@ void add_sizeof(const std::string& name) {
 }
 
 void add_memory_context() {
-  add_sizeof<core::FixedLagSmoother<double, 5>>("FixedLagSmoother<double, 5>");
-  add_sizeof<core::FixedLagSmoother<float, 5>>("FixedLagSmoother<float, 5>");
-  add_sizeof<core::FixedLagSmoother<double, 2>>("FixedLagSmoother<double, 2>");
-  add_sizeof<core::FixedLagSmoother<float, 2>>("FixedLagSmoother<float, 2>");
-  add_sizeof<core::FixedLagSmoother<double, 10>>("FixedLagSmoother<double, 10>");
-  add_sizeof<core::FixedLagSmoother<float, 10>>("FixedLagSmoother<float, 10>");
-  add_sizeof<core::FixedLagSmoother<double, 20>>("FixedLagSmoother<double, 20>");
-  add_sizeof<core::FixedLagSmoother<float, 20>>("FixedLagSmoother<float, 20>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 5>>("FixedLagSmoother<double, 5>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 5>>("FixedLagSmoother<float, 5>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 2>>("FixedLagSmoother<double, 2>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 2>>("FixedLagSmoother<float, 2>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 10>>("FixedLagSmoother<double, 10>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 10>>("FixedLagSmoother<float, 10>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 20>>("FixedLagSmoother<double, 20>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 20>>("FixedLagSmoother<float, 20>");
   add_sizeof<core::BatchSmoother<double>>("BatchSmoother<double>");
   add_sizeof<core::BatchSmoother<float>>("BatchSmoother<float>");
   add_sizeof<core::LinearKalmanFilter<double>>("LinearKalmanFilter<double>");
@@ -671,8 +671,8 @@ void add_memory_context() {
 // Stack painting: each job steps its estimator through the first 2,000 lap
 // samples on a painted thread stack; the empty job gives the thread's own use.
 struct PaintJob {
-  core::FixedLagSmoother<double, 5> fld;
-  core::FixedLagSmoother<float, 5> flf;
+  core::FixedLagSmootherWithoutMonitor<double, 5> fld;
+  core::FixedLagSmootherWithoutMonitor<float, 5> flf;
   core::LinearKalmanFilter<double> kfd;
   int which{0};
 };

@@ -24,9 +24,24 @@ namespace sideslip::core {
 // much for the M4F image's RAM budget.
 constexpr int kLinearMonitorCapacity = 100;
 
-// Monitored = false drops the monitor's ring and hooks (the ECU image: see ecu_app.hpp).
+namespace detail {
+// The monitor's state (a base of the model, so that it takes no byte without the monitor).
+template <typename Scalar, bool Monitored>
+struct LinearMonitorState {
+  ConsistencyMonitorConfig<Scalar> config{};
+  Scalar dt_s{0};
+  Scalar lr_m{0};
+  ConsistencyMonitor<Scalar, kLinearMonitorCapacity> ring{};
+  Scalar sigma_inflation{1};
+  Scalar sigma_floor_rad{0};
+};
+template <typename Scalar>
+struct LinearMonitorState<Scalar, false> {};
+}  // namespace detail
+
+// Monitored = false drops the monitor's state and hooks (the ECU image: see ecu_app.hpp).
 template <typename ScalarT, bool Monitored = true>
-struct BicycleWindowModel {
+struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitored> {
   using Scalar = ScalarT;
   static constexpr int kN = 2;
   static constexpr bool kPaperPrior = true;
@@ -49,10 +64,13 @@ struct BicycleWindowModel {
 
   void configure(const EstimatorConfig<Scalar>& cfg, const Settings& settings) {
     constants_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
-    mc_ = settings.monitor;
-    if (!Monitored) mc_.enabled = false;
-    dt_s_ = cfg.sample_period_s;
-    lr_m_ = cfg.vehicle.cog_to_rear_axle_m;
+    if constexpr (Monitored) {
+      this->config = settings.monitor;
+      this->dt_s = cfg.sample_period_s;
+      this->lr_m = cfg.vehicle.cog_to_rear_axle_m;
+    } else {
+      (void)settings;
+    }
   }
 
   const ModelConstants<Scalar>& constants() const { return constants_; }
@@ -84,10 +102,11 @@ struct BicycleWindowModel {
   }
 
   // ---- Monitor hooks of the window.
-  void reset_monitor() { mon_.reset(); }
+  // (Called by the window only when Monitored.)
+  void reset_monitor() { this->ring.reset(); }
   void begin_step() {
-    sigma_inflation_ = Scalar(1);
-    sigma_floor_rad_ = Scalar(0);
+    this->sigma_inflation = Scalar(1);
+    this->sigma_floor_rad = Scalar(0);
   }
 
   // NIS of the sample's yaw-rate and a_y innovations against the predicted state x with
@@ -96,7 +115,7 @@ struct BicycleWindowModel {
   Scalar innovation_nis(const EstimatorConfig<Scalar>& cfg, const GatedSample<Scalar>& gs,
                         const Vec2<Scalar>& x, const Mat2<Scalar>& p, int* dof) const {
     *dof = 0;
-    if (!mc_.enabled) return Scalar(0);
+    if (!this->config.enabled) return Scalar(0);
     Scalar e[2] = {Scalar(0), Scalar(0)};
     RowVec2<Scalar> j[2];
     int m = 0;
@@ -135,27 +154,21 @@ struct BicycleWindowModel {
   // readout applies.
   void monitor(const GatedSample<Scalar>& gs, Scalar nis, int dof, const Vec2<Scalar>& x_newest,
                Output* out) {
-    if (!mc_.enabled) return;
+    if (!this->config.enabled) return;
     const MonitorInput<Scalar> in = monitor_input(gs, x_newest(0), x_newest(1), nis, dof);
-    const MonitorVerdict<Scalar> v = mon_.step(mc_, in, dt_s_, lr_m_);
+    const MonitorVerdict<Scalar> v = this->ring.step(this->config, in, this->dt_s, this->lr_m);
     if (v.mismatch) out->status |= kStatusModelMismatch;
-    sigma_inflation_ = v.sigma_inflation;
-    sigma_floor_rad_ = v.sigma_floor_rad;
+    this->sigma_inflation = v.sigma_inflation;
+    this->sigma_floor_rad = v.sigma_floor_rad;
   }
 
   Scalar readout_sigma(Scalar sigma) const {
-    if (!mc_.enabled) return sigma;
-    return monitored_sigma(sigma, sigma_inflation_, sigma_floor_rad_);
+    if (!this->config.enabled) return sigma;
+    return monitored_sigma(sigma, this->sigma_inflation, this->sigma_floor_rad);
   }
 
  private:
   ModelConstants<Scalar> constants_{};
-  ConsistencyMonitorConfig<Scalar> mc_{};
-  Scalar dt_s_{0};
-  Scalar lr_m_{0};
-  ConsistencyMonitor<Scalar, Monitored ? kLinearMonitorCapacity : 1> mon_{};
-  Scalar sigma_inflation_{1};
-  Scalar sigma_floor_rad_{0};
 };
 
 // Window of WindowLength samples (the capacity; configure() may choose a shorter one), with

@@ -113,17 +113,26 @@ template <typename Scalar, int N, std::size_t Blocks, bool Relinearise>
 struct WindowSolution {
   BlockMat<Scalar, N> dyn_info_next{};
   Scalar beta_sigma[Blocks]{};
-  BlockMat<Scalar, N> predicted_cov{};  // the prediction block's covariance (monitored models)
 };
 template <typename Scalar, int N, std::size_t Blocks>
 struct WindowSolution<Scalar, N, Blocks, true> {
   BlockVec<Scalar, N> prior_point{};
   BlockMat<Scalar, N> cov[Blocks]{};
 };
+// The prediction block's covariance from the last solve, kept for a monitored linear model (a
+// base of the window, so that it takes no byte where it is not kept).
+template <typename Scalar, int N, bool Keep>
+struct PredictionCovariance {
+  BlockMat<Scalar, N> predicted_cov{};
+};
+template <typename Scalar, int N>
+struct PredictionCovariance<Scalar, N, false> {};
 }  // namespace detail
 
 template <typename Model, std::size_t Capacity>
-class FixedLagWindow {
+class FixedLagWindow
+    : private detail::PredictionCovariance<typename Model::Scalar, Model::kN,
+                                           !Model::kRelinearise && Model::kMonitored> {
   static_assert(Capacity >= 1, "window holds at least one sample");
   static_assert(Capacity <= 64, "window capacity is bounded");
 
@@ -191,7 +200,7 @@ class FixedLagWindow {
     if constexpr (kLinearMonitor) {
       // The previous solve's prediction of this sample is block count_ (before the slide).
       if (count_ >= 1) {
-        nis_sample = model_.innovation_nis(cfg_, gs, x_[count_], sol_.predicted_cov, &nis_dof);
+        nis_sample = model_.innovation_nis(cfg_, gs, x_[count_], this->predicted_cov, &nis_dof);
       }
     }
     if constexpr (kRelinearise) model_.before_append();
@@ -482,7 +491,7 @@ class FixedLagWindow {
     }
     ldlt_back_substitute(cells, n);
     Mat sigma = ldlt_last_covariance(cells[n - 1]);
-    if constexpr (kLinearMonitor) sol_.predicted_cov = sigma;
+    if constexpr (kLinearMonitor) this->predicted_cov = sigma;
     for (std::size_t b = n; b-- > 0;) {
       if (b + 1 < n) sigma = ldlt_covariance_step(cells[b], sigma);
       for (int i = 0; i < kN; ++i) {

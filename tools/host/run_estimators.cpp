@@ -98,9 +98,9 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
   if ((opt.ay_offset || opt.offset_walk_mps2) && opt.kind != EstimatorKind::kFixedLag) {
     throw InputError("options --ay-offset / --ay-offset-walk: only with --estimator fgls");
   }
-  const bool has_monitor_switch = (opt.kind == EstimatorKind::kFixedLag && !opt.ay_offset &&
-                                   !opt.offset_walk_mps2) ||
-                                  opt.kind == EstimatorKind::kKalman;
+  const bool has_monitor_switch =
+      (opt.kind == EstimatorKind::kFixedLag && !opt.ay_offset && !opt.offset_walk_mps2) ||
+      opt.kind == EstimatorKind::kKalman;
   if (!opt.consistency_monitor && !has_monitor_switch) {
     throw InputError(
         "option --no-monitor: only with --estimator fgls (without --ay-offset) or kf (the "

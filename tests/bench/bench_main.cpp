@@ -82,6 +82,9 @@ const char* mode_name(PriorMode m) {
 
 // ---- Per-step benchmarks -------------------------------------------------------
 
+// The fixed-lag rows measure the paper's smoother as the ECU runs it, without the host's
+// consistency monitor (FixedLagSmootherWithoutMonitor; the labels keep the name
+// FixedLagSmoother, as in the committed BENCHMARKS.json).
 template <typename S, std::size_t M, PriorMode Mode>
 void bm_fixed_lag_step(benchmark::State& st) {
   const auto& in = lap<S>();

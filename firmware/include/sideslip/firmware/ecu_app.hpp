@@ -124,9 +124,10 @@ static_assert(static_cast<int>(bus::EstimatorInput::kSpeed) ==
 template <typename Scalar, std::size_t WindowLength = 5>
 class EcuApplication {
  public:
-  // Without the consistency monitor for now: its ring re-sums 100 samples a step, which does
-  // not fit the M4F cycle budget of docs/cross-builds.md (issue 12 item 4 is open there). The
-  // host's fgls runs the same beta with the monitor (docs/consistency-monitor.md).
+  // Without the consistency monitor for now: its ring re-sums 100 samples a step (measured on
+  // the M4F: step 4,109 instructions, static RAM 5,736 B, beyond the targets of
+  // docs/cross-builds.md; issue 12 item 4 is open there). The host's fgls runs the same beta
+  // with the monitor (docs/consistency-monitor.md).
   using Smoother = core::FixedLagSmootherWithoutMonitor<Scalar, WindowLength>;
   using Step = EcuStep<Scalar>;
 

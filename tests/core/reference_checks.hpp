@@ -26,7 +26,7 @@ inline std::vector<core::Estimate<double>> batch_solve(const core::EstimatorConf
 inline void check_marginal_exact(const std::vector<core::Sample<double>>& s, std::size_t steps) {
   using namespace sideslip::core;  // NOLINT(google-build-using-namespace)
   const auto cfg = ferrari_config<double>(PriorMode::kMarginal);
-  FixedLagSmoother<double, 5> fl;
+  FixedLagSmootherWithoutMonitor<double, 5> fl;
   ASSERT_EQ(fl.configure(cfg), kStatusOk);
   for (std::size_t k = 0; k < steps; ++k) {
     const SmootherOutput<double> out = fl.step(s[k]);
@@ -48,7 +48,7 @@ inline void check_marginal_exact(const std::vector<core::Sample<double>>& s, std
 inline void check_paper_windows_against_dense(const std::vector<core::Sample<double>>& s) {
   using namespace sideslip::core;  // NOLINT(google-build-using-namespace)
   const auto cfg = ferrari_config<double>(PriorMode::kPaper);
-  FixedLagSmoother<double, 5> fl;
+  FixedLagSmootherWithoutMonitor<double, 5> fl;
   ASSERT_EQ(fl.configure(cfg), kStatusOk);
   Vec2<double> prev_s1 = zero_vec2<double>();
   for (std::size_t n = 0; n < s.size(); ++n) {

@@ -149,7 +149,7 @@ TEST(SaturatingFactors, JacobiansMatchFiniteDifferences) {
 TEST(SaturatingSmoother, LinearLimitEqualsLinearMarginalSmoother) {
   const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
   const auto s = sideslip::test::synthetic_drive(1500);
-  FixedLagSmoother<double, 5> lin;
+  FixedLagSmootherWithoutMonitor<double, 5> lin;
   ASSERT_EQ(lin.configure(cfg), kStatusOk);
   SaturatingConfig<double> sc;
   sc.front_mu = 1e9;

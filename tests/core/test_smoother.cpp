@@ -50,7 +50,7 @@ TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
   monitored.monitor.enabled = true;
   LinearKalmanFilter<double> kfm;
   ASSERT_EQ(kfm.configure(cfg, monitored), kStatusOk);
-  FixedLagSmoother<double, 5> fl;
+  FixedLagSmootherWithoutMonitor<double, 5> fl;
   ASSERT_EQ(fl.configure(cfg), kStatusOk);
   const auto s = sideslip::test::synthetic_drive(3000, 3);
   for (std::size_t k = 0; k < s.size(); ++k) {
@@ -76,9 +76,10 @@ TEST(FixedLag, LowSpeedGivesKinematicBetaAndFusionResumesCleanly) {
   const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
   auto s = sideslip::test::synthetic_drive(600, 9);
   for (std::size_t k = 200; k < 300; ++k) s[k].speed_mps = 0.5 + 0.01 * static_cast<double>(k % 7);
-  FixedLagSmoother<double, 5> fl;
+  FixedLagSmootherWithoutMonitor<double, 5> fl;
   ASSERT_EQ(fl.configure(cfg), kStatusOk);
-  FixedLagSmoother<double, 5> fresh;  // reference: a new estimator started at sample 300
+  FixedLagSmootherWithoutMonitor<double, 5>
+      fresh;  // reference: a new estimator started at sample 300
   ASSERT_EQ(fresh.configure(cfg), kStatusOk);
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto out = fl.step(s[k]);
@@ -110,7 +111,7 @@ TEST(FixedLag, NonFiniteAndOutOfRangeInputsAreRejectedWithStatusBits) {
   s[40].speed_mps = nan;
   s[50].steering_angle_rad = 3.0;  // out of range (road wheel)
   s[60].lateral_accel_mps2 = 500.0;
-  FixedLagSmoother<double, 5> fl;
+  FixedLagSmootherWithoutMonitor<double, 5> fl;
   ASSERT_EQ(fl.configure(cfg), kStatusOk);
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto out = fl.step(s[k]);
@@ -127,8 +128,8 @@ TEST(FixedLag, NonFiniteAndOutOfRangeInputsAreRejectedWithStatusBits) {
   }
   // A rejected measurement means that factor is dropped: the same as a batch
   // over data without that factor. Check sample 20 via a variance increase.
-  FixedLagSmoother<double, 5> a;
-  FixedLagSmoother<double, 5> b;
+  FixedLagSmootherWithoutMonitor<double, 5> a;
+  FixedLagSmootherWithoutMonitor<double, 5> b;
   ASSERT_EQ(a.configure(cfg), kStatusOk);
   ASSERT_EQ(b.configure(cfg), kStatusOk);
   SmootherOutput<double> oa;
@@ -143,7 +144,7 @@ TEST(FixedLag, NonFiniteAndOutOfRangeInputsAreRejectedWithStatusBits) {
 TEST(FixedLag, InvalidConfigurationNamesTheField) {
   auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
   cfg.vehicle.cornering_stiffness_rear_npr = -1.0;
-  FixedLagSmoother<double, 5> fl;
+  FixedLagSmootherWithoutMonitor<double, 5> fl;
   EXPECT_EQ(fl.configure(cfg), kStatusInvalidConfig);
   EXPECT_STREQ(fl.check().bad_field, "cornering_stiffness_rear_npr");
   const auto out = fl.step(sideslip::test::synthetic_drive(1)[0]);

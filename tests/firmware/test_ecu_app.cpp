@@ -430,6 +430,7 @@ TEST(EcuApp, CanPathMatchesTextPathOnTheStanfordLap) {
     for (std::size_t i = 0; i < r.rows.size(); ++i) {
       ASSERT_EQ(r.rows[i].estimate.beta_rad, on_bus_inputs[i].beta_rad) << "step " << i;
       ASSERT_EQ(r.rows[i].estimate.beta_sigma_rad, on_bus_inputs[i].beta_sigma_rad) << "step " << i;
+      ASSERT_EQ(r.rows[i].estimate.status, on_bus_inputs[i].status) << "step " << i;
     }
     // For the record: how far the bus quantisation moves the estimate from the text path's.
     const auto text_rows = sideslip::host::run_estimator(v, d.samples<double>(), text);

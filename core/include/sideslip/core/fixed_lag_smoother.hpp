@@ -3,13 +3,12 @@
 // (residuals 7a-7d), whose normal-equation terms normal_equations.hpp builds. Both of the
 // paper's window priors: PriorMode::kPaper (the authors' sigma-100 prior on the window's first
 // state) and kMarginal (the oldest state marginalised: lag 0 equals the batch solution).
-// It carries the consistency monitor (consistency_monitor.hpp) with the Kalman filter's and the
-// saturating smoother's rules and values: the NIS of the newest sample's yaw-rate and a_y
+// It carries the consistency monitor (consistency_monitor.hpp) with the Kalman filter's rules and
+// values (ConsistencyMonitorConfig's defaults): the NIS of the newest sample's yaw-rate and a_y
 // innovations against the previous solve's prediction, and the kinematic gates on lag 0. A
 // mismatch sets kStatusModelMismatch and widens sigma_beta; beta is never touched.
 #pragma once
 
-#include <cmath>
 #include <cstddef>
 #include <limits>
 
@@ -37,6 +36,14 @@ struct LinearMonitorState {
 };
 template <typename Scalar>
 struct LinearMonitorState<Scalar, false> {};
+
+// The model's settings: the monitor's, or none.
+template <typename Scalar, bool Monitored>
+struct LinearWindowSettings {
+  ConsistencyMonitorConfig<Scalar> monitor{};  // enabled = false: the paper's plain smoother
+};
+template <typename Scalar>
+struct LinearWindowSettings<Scalar, false> {};
 }  // namespace detail
 
 // Monitored = false drops the monitor's state and hooks (the ECU image: see ecu_app.hpp).
@@ -45,21 +52,23 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
   using Scalar = ScalarT;
   static constexpr int kN = 2;
   static constexpr bool kPaperPrior = true;
-  struct Settings {
-    // enabled = false: the paper's plain smoother (ignored when not Monitored).
-    ConsistencyMonitorConfig<Scalar> monitor{};
-  };
+  using Settings = detail::LinearWindowSettings<Scalar, Monitored>;
   static constexpr bool kRelinearise = false;  // linear: terms built once, kept
-  static constexpr bool kMonitored = Monitored;
+  static constexpr bool kLinearMonitorHooks = Monitored;
   using Kept = WindowTerms<Scalar, kN>;
   using Output = SmootherOutput<Scalar>;
 
   static ParamCheck validate(const Settings& settings) {
-    if (!Monitored) return {};
-    if (settings.monitor.nis_window_samples > kLinearMonitorCapacity) {
-      return {"nis_window_samples", "must be in 1..100 for the linear smoother"};
+    if constexpr (Monitored) {
+      const int n = settings.monitor.nis_window_samples;
+      if (n < 1 || n > kLinearMonitorCapacity) {
+        return {"nis_window_samples", "must be in 1..100 for the linear smoother"};
+      }
+      return core::validate(settings.monitor);
+    } else {
+      (void)settings;
+      return {};
     }
-    return core::validate(settings.monitor);
   }
 
   void configure(const EstimatorConfig<Scalar>& cfg, const Settings& settings) {
@@ -117,7 +126,7 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
     *dof = 0;
     if (!this->config.enabled) return Scalar(0);
     Scalar e[2] = {Scalar(0), Scalar(0)};
-    RowVec2<Scalar> j[2];
+    RowVec2<Scalar> j[2] = {RowVec2<Scalar>::Zero(), RowVec2<Scalar>::Zero()};
     int m = 0;
     if (gs.use_yaw_rate) {
       yaw_rate_factor(x, gs.sample.yaw_rate_radps, cfg.noise.yaw_rate_meas_radps, &e[m], &j[m]);

@@ -11,7 +11,7 @@
 //   using Scalar; static constexpr int kN;            state size
 //   static constexpr bool kPaperPrior;                 honours PriorMode::kPaper
 //   static constexpr bool kRelinearise;                linear (false) or Gauss-Newton (true)
-//   static constexpr bool kMonitored;                  linear: carries the monitor hooks below
+//   static constexpr bool kLinearMonitorHooks;         linear: has the monitor hooks below
 //   struct Settings; static ParamCheck validate(const Settings&);
 //   using Kept; using Output;                          per-sample ring entry; step()'s result
 //   void configure(const EstimatorConfig<Scalar>&, const Settings&);
@@ -132,7 +132,7 @@ struct PredictionCovariance<Scalar, N, false> {};
 template <typename Model, std::size_t Capacity>
 class FixedLagWindow
     : private detail::PredictionCovariance<typename Model::Scalar, Model::kN,
-                                           !Model::kRelinearise && Model::kMonitored> {
+                                           !Model::kRelinearise && Model::kLinearMonitorHooks> {
   static_assert(Capacity >= 1, "window holds at least one sample");
   static_assert(Capacity <= 64, "window capacity is bounded");
 
@@ -142,7 +142,7 @@ class FixedLagWindow
   using Output = typename Model::Output;
   static constexpr int kN = Model::kN;
   static constexpr bool kRelinearise = Model::kRelinearise;
-  static constexpr bool kLinearMonitor = !Model::kRelinearise && Model::kMonitored;
+  static constexpr bool kLinearMonitor = !Model::kRelinearise && Model::kLinearMonitorHooks;
   static constexpr std::size_t kCapacity = Capacity;
   static constexpr std::size_t kBlocks = Capacity + 1;
   // Gauss-Newton: a step that does not lower the window cost is halved up to this many times.
@@ -206,8 +206,9 @@ class FixedLagWindow
     if constexpr (kRelinearise) model_.before_append();
     if (count_ == length_) slide();
     append(gs);
-    // The newest sample's innovation against the previous solve's prediction (before this
-    // step's solve moves it). A window of one never holds a prediction.
+    // Relinearising models: the newest sample's innovation against the previous solve's
+    // prediction, warm-started into block count_ - 1 by append() (before this step's solve moves
+    // it). Their window of one keeps no prediction across the slide.
     if constexpr (kRelinearise) {
       if (Capacity >= 2 && count_ >= 2) {
         const std::size_t b = count_ - 1;

@@ -289,7 +289,7 @@ class SaturatingWindowModel {
   static constexpr int kN = AdaptStiffness ? 4 : 2;
   static constexpr bool kPaperPrior = false;
   static constexpr bool kRelinearise = true;
-  static constexpr bool kMonitored = false;  // its monitor hooks are the Gauss-Newton path's
+  static constexpr bool kLinearMonitorHooks = false;  // its monitor runs in the Gauss-Newton hooks
   static constexpr int kMaxIterations = MaxIterations;
   using Settings = SaturatingConfig<Scalar>;
   using Output = SaturatingOutput<Scalar, MaxIterations>;

@@ -48,7 +48,8 @@ struct OffsetWindowModel {
   static constexpr bool kPaperPrior = false;
   using Settings = OffsetNoise<Scalar>;
   static constexpr bool kRelinearise = false;  // linear: terms built once, kept
-  static constexpr bool kMonitored = false;    // no consistency monitor (not a zoo estimator)
+  static constexpr bool kLinearMonitorHooks =
+      false;  // no consistency monitor (not a zoo estimator)
   using Kept = WindowTerms<Scalar, kN>;
   using Output = SmootherOutput<Scalar>;
   using Mat = Eigen::Matrix<Scalar, 3, 3>;

@@ -125,8 +125,8 @@ template <typename Scalar, std::size_t WindowLength = 5>
 class EcuApplication {
  public:
   // Without the consistency monitor for now: its ring re-sums 100 samples a step (measured on
-  // the M4F: step 4,109 instructions, static RAM 5,736 B, beyond the targets of
-  // docs/cross-builds.md; issue 12 item 4 is open there). The host's fgls runs the same beta
+  // the M4F: step 4,109 instructions, beyond the targets of docs/cross-builds.md; issue 12
+  // item 4 is open there). The host's fgls runs the same beta
   // with the monitor (docs/consistency-monitor.md).
   using Smoother = core::FixedLagSmootherWithoutMonitor<Scalar, WindowLength>;
   using Step = EcuStep<Scalar>;

@@ -1,6 +1,7 @@
 // Fixed-lag smoother, batch and Kalman filter against independent references.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -34,8 +35,8 @@ TEST(FixedLagMarginal, EqualsBatchOfSamplesSoFarOnSyntheticDrive) {
   sideslip::test::check_marginal_exact(sideslip::test::synthetic_drive(400), 400);
 }
 
-TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
-  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+// The Kalman filter with the smoother's noise model (marginal lag 0 is then the same estimate).
+KalmanConfig<double> kalman_like(const EstimatorConfig<double>& cfg) {
   KalmanConfig<double> kc;
   kc.process_noise = ProcessNoiseModel::kDiagonal;
   kc.beta_process_rad = cfg.noise.beta_dynamics_rad;
@@ -43,6 +44,12 @@ TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
   kc.lateral_accel_meas_mps2 = cfg.noise.lateral_accel_mps2;
   kc.yaw_rate_meas_radps = cfg.noise.yaw_rate_meas_radps;
   kc.initial_sigma = cfg.noise.initial_prior;
+  return kc;
+}
+
+TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  KalmanConfig<double> kc = kalman_like(cfg);
   kc.monitor.enabled = false;  // the model's own sigma (the monitor may widen it)
   LinearKalmanFilter<double> kf;
   ASSERT_EQ(kf.configure(cfg, kc), kStatusOk);
@@ -63,6 +70,51 @@ TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
     // The monitor judges; it never moves the state, and never narrows sigma.
     ASSERT_EQ(c.estimate.state.beta_rad, b.estimate.state.beta_rad) << k;
     ASSERT_GE(c.estimate.beta_sigma_rad, b.estimate.beta_sigma_rad) << k;
+  }
+}
+
+// The window's monitor wiring: marginal lag 0 is the KF's estimate and the window's prediction
+// block the KF's prediction, so the monitored smoother (NIS of the joint innovation against the
+// kept prediction covariance) and the monitored KF (sequential innovations) give the same
+// verdicts and sigma. Two files that make the monitor fire: the stiffness halved (the kinematic
+// gates flag part of the drive), and in addition the sigmas understated (a_y 0.05 m/s^2 against
+// the drive's 0.17, dynamics 1e-4: the NIS test fails and sets the sigma inflation).
+TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
+  const auto s = sideslip::test::synthetic_drive(3000, 3);
+  for (const bool understated : {false, true}) {
+    auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+    cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
+    cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
+    if (understated) {
+      cfg.noise.lateral_accel_mps2 = 0.05;
+      cfg.noise.beta_dynamics_rad = 1e-4;
+      cfg.noise.yaw_rate_dynamics_radps = 1e-4;
+    }
+    LinearKalmanFilter<double> kf;
+    ASSERT_EQ(kf.configure(cfg, kalman_like(cfg)), kStatusOk);
+    FixedLagSmoother<double, 5> fl;
+    ASSERT_EQ(fl.configure(cfg), kStatusOk);
+    std::size_t flagged = 0;
+    std::size_t inflated = 0;  // steps whose NIS test failed (sigma inflated by sqrt(NIS / dof))
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const auto a = fl.step(s[k]);
+      const auto b = kf.step(s[k]);
+      ASSERT_EQ(a.status & kStatusModelMismatch, b.status & kStatusModelMismatch) << k;
+      if ((a.status & kStatusModelMismatch) != 0U) ++flagged;
+      if (b.monitor.sigma_inflation > 1.0) ++inflated;
+      ASSERT_NEAR(a.newest.beta_sigma_rad, b.estimate.beta_sigma_rad,
+                  1e-9 * b.estimate.beta_sigma_rad + 1e-12)
+          << k;
+    }
+    std::printf("monitored fgls = monitored KF (%s): %zu of %zu samples flagged, %zu by NIS\n",
+                understated ? "sigmas understated" : "stiffness x 0.5", flagged, s.size(),
+                inflated);
+    if (understated) {
+      EXPECT_GT(inflated, 100U);  // NIS failures, whose sigma inflation is compared
+    } else {
+      EXPECT_GT(flagged, 100U);  // a mix of flagged and unflagged verdicts
+      EXPECT_LT(flagged + 100U, s.size());
+    }
   }
 }
 

@@ -17,6 +17,9 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
+
+#include <Eigen/Core>
 
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/input_gate.hpp"
@@ -87,6 +90,31 @@ Scalar chi_square_bound(Scalar dof, Scalar z) {
   const Scalar c = Scalar(2) / (Scalar(9) * dof);
   const Scalar t = Scalar(1) - c + z * std::sqrt(c);
   return dof * t * t * t;
+}
+
+// NIS of m <= 2 scalar innovations v[i] with measurement rows h[i] and variances r[i] against
+// a state covariance p: v^T (H p H^T + R)^-1 v, the estimators' monitor input (the saturating
+// smoother: raw residuals and variances; the linear smoother: whitened ones, r = 1). 0 with
+// *dof = 0 when it cannot be formed.
+template <typename Scalar, int N>
+Scalar innovation_nis(const Scalar* v, const Eigen::Matrix<Scalar, 1, N>* h, const Scalar* r, int m,
+                      const Eigen::Matrix<Scalar, N, N>& p, int* dof) {
+  *dof = 0;
+  if (m == 0) return Scalar(0);
+  const Scalar tiny = std::numeric_limits<Scalar>::min();
+  if (m == 1) {
+    const Scalar s00 = h[0].dot(p * h[0].transpose()) + r[0];
+    if (!(s00 > tiny)) return Scalar(0);
+    *dof = 1;
+    return v[0] * v[0] / s00;
+  }
+  const Scalar s00 = h[0].dot(p * h[0].transpose()) + r[0];
+  const Scalar s11 = h[1].dot(p * h[1].transpose()) + r[1];
+  const Scalar s01 = h[0].dot(p * h[1].transpose());
+  const Scalar det = s00 * s11 - s01 * s01;
+  if (!(det > tiny) || !(s00 > tiny)) return Scalar(0);
+  *dof = 2;
+  return (s11 * v[0] * v[0] - Scalar(2) * s01 * v[0] * v[1] + s00 * v[1] * v[1]) / det;
 }
 
 // One step's evidence: the NIS and its degrees of freedom, the lag-0 beta and the signals of

@@ -10,7 +10,6 @@
 #pragma once
 
 #include <cstddef>
-#include <limits>
 
 #include "sideslip/core/consistency_monitor.hpp"
 #include "sideslip/core/fixed_lag_window.hpp"
@@ -138,25 +137,8 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
                            &j[m]);
       ++m;
     }
-    if (m == 0) return Scalar(0);
-    const auto jpj = [&p](const RowVec2<Scalar>& a, const RowVec2<Scalar>& b) {
-      const Scalar pb0 = p(0, 0) * b(0) + p(0, 1) * b(1);
-      const Scalar pb1 = p(1, 0) * b(0) + p(1, 1) * b(1);
-      return a(0) * pb0 + a(1) * pb1;
-    };
-    const Scalar tiny = std::numeric_limits<Scalar>::min();
-    const Scalar s00 = jpj(j[0], j[0]) + Scalar(1);
-    if (!(s00 > tiny)) return Scalar(0);
-    if (m == 1) {
-      *dof = 1;
-      return e[0] * e[0] / s00;
-    }
-    const Scalar s11 = jpj(j[1], j[1]) + Scalar(1);
-    const Scalar s01 = jpj(j[0], j[1]);
-    const Scalar det = s00 * s11 - s01 * s01;
-    if (!(det > tiny)) return Scalar(0);
-    *dof = 2;
-    return (s11 * e[0] * e[0] - Scalar(2) * s01 * e[0] * e[1] + s00 * e[1] * e[1]) / det;
+    const Scalar unit[2] = {Scalar(1), Scalar(1)};  // whitened: R = I
+    return core::innovation_nis(e, j, unit, m, p, dof);
   }
 
   // The verdict on a successful step: sets kStatusModelMismatch and the sigma inflation the

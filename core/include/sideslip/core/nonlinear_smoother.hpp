@@ -35,7 +35,6 @@
 
 #include <cmath>
 #include <cstddef>
-#include <limits>
 #include <type_traits>
 
 #include <Eigen/Core>
@@ -494,21 +493,7 @@ class SaturatingWindowModel {
       r[m] = noise.lateral_accel_mps2 * noise.lateral_accel_mps2;
       ++m;
     }
-    if (m == 0) return Scalar(0);
-    const Scalar tiny = std::numeric_limits<Scalar>::min();
-    if (m == 1) {
-      const Scalar s00 = h[0].dot(p * h[0].transpose()) + r[0];
-      if (!(s00 > tiny)) return Scalar(0);
-      *dof = 1;
-      return v[0] * v[0] / s00;
-    }
-    const Scalar s00 = h[0].dot(p * h[0].transpose()) + r[0];
-    const Scalar s11 = h[1].dot(p * h[1].transpose()) + r[1];
-    const Scalar s01 = h[0].dot(p * h[1].transpose());
-    const Scalar det = s00 * s11 - s01 * s01;
-    if (!(det > tiny) || !(s00 > tiny)) return Scalar(0);
-    *dof = 2;
-    return (s11 * v[0] * v[0] - Scalar(2) * s01 * v[0] * v[1] + s00 * v[1] * v[1]) / det;
+    return core::innovation_nis(v, h, r, m, p, dof);
   }
 
   // The consistency monitor after a successful step: windowed NIS (the newest innovation and,

@@ -92,7 +92,9 @@ TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
     }
     LinearKalmanFilter<double> kf;
     ASSERT_EQ(kf.configure(cfg, kalman_like(cfg)), kStatusOk);
-    FixedLagSmoother<double, 5> fl;
+    // With the KF's re-summing ring (the shipped running sums are compared with it in
+    // RunningConsistencyMonitor.*), so that the sums are the same and only the wiring differs.
+    FixedLagWindow<BicycleWindowModel<double, true, ConsistencyMonitor<double, 100>>, 5> fl;
     ASSERT_EQ(fl.configure(cfg), kStatusOk);
     std::size_t flagged = 0;
     std::size_t inflated = 0;  // steps whose NIS test failed (sigma inflated by sqrt(NIS / dof))

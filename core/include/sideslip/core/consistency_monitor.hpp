@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 
 #include <Eigen/Core>
@@ -166,6 +167,71 @@ Scalar monitored_sigma(Scalar sigma, Scalar inflation, Scalar floor_rad) {
   return std::sqrt(sd * sd + floor_rad * floor_rad);
 }
 
+namespace detail {
+// The window's sums, however they were formed.
+template <typename Scalar>
+struct MonitorSums {
+  Scalar nis{0};
+  Scalar dof{0};
+  Scalar kinematic{0};      // sum dt (a_y/(gain u) - r) over the steps after the oldest
+  Scalar kinematic_abs{0};  // sum dt |a_y/(gain u)| over the same steps
+  Scalar oldest_beta_rad{0};
+  bool has_oldest{false};  // more than one step in the window (the drift gate has a span)
+};
+
+// The verdict of the rules in the header from the window's sums and this step's input.
+template <typename Scalar>
+MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
+                             const MonitorInput<Scalar>& in, const MonitorSums<Scalar>& w,
+                             Scalar lr_m) {
+  const Scalar beta = in.beta_rad;
+  const Scalar u = in.speed_mps;
+  const Scalar ay = in.lateral_accel_mps2;
+  MonitorVerdict<Scalar> v;
+  v.nis_window = w.nis;
+  v.nis_dof = w.dof;
+  Scalar inflation = Scalar(1);
+  Scalar floor_rad = Scalar(0);
+  bool mismatch = false;
+  if (w.dof > Scalar(0)) {
+    v.nis_bound = chi_square_bound(w.dof, mc.nis_z);
+    if (w.nis > v.nis_bound) {
+      mismatch = true;
+      inflation = std::sqrt(w.nis / w.dof);
+    }
+  }
+  const Scalar rear_slip = -beta + lr_m * in.estimated_yaw_rate_radps / u;
+  const Scalar bound = mc.beta_bound_base_rad +
+                       mc.beta_bound_per_g_rad * std::fabs(ay) / Scalar(kStandardGravityMps2);
+  if (std::fabs(rear_slip) > bound) {
+    mismatch = true;
+    floor_rad = std::fmax(floor_rad, std::fabs(rear_slip) - bound);
+  }
+  if (w.has_oldest) {
+    const Scalar drift = (beta - w.oldest_beta_rad) - w.kinematic;
+    const Scalar allowed = mc.beta_drift_margin_rad + mc.beta_drift_fraction * w.kinematic_abs;
+    if (std::fabs(drift) > allowed) {
+      mismatch = true;
+      floor_rad = std::fmax(floor_rad, std::fabs(drift));
+    }
+  }
+  if (mismatch) {
+    floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_floor_rad);
+    floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta));
+  }
+  v.mismatch = mismatch;
+  v.sigma_inflation = inflation;
+  v.sigma_floor_rad = floor_rad;
+  return v;
+}
+
+constexpr int ceil_log2(int n) {
+  return n <= 1 ? 0 : 1 + ceil_log2((n + 1) / 2);
+}
+}  // namespace detail
+
+// The monitor that re-sums its ring every step, oldest first (O(window) a step; the Kalman
+// filter's, the batch's and the saturating smoother's).
 template <typename Scalar, int Capacity = kMonitorCapacity>
 class ConsistencyMonitor {
   static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");
@@ -180,13 +246,12 @@ class ConsistencyMonitor {
   // axle. mc must have been validated (nis_window_samples <= Capacity).
   MonitorVerdict<Scalar> step(const ConsistencyMonitorConfig<Scalar>& mc,
                               const MonitorInput<Scalar>& in, Scalar dt_s, Scalar lr_m) {
-    const Scalar beta = in.beta_rad;
     const Scalar u = in.speed_mps;
     const Scalar ay = in.lateral_accel_mps2;
     Cell c;
     c.nis = std::isfinite(in.nis) ? in.nis : Scalar(0);
     c.dof = in.dof;
-    c.beta_rad = beta;
+    c.beta_rad = in.beta_rad;
     c.kinematic_rate_radps = ay / u - in.yaw_rate_radps;
     c.kinematic_abs_radps = std::fabs(ay / u);
     const int cap = mc.nis_window_samples;
@@ -194,57 +259,21 @@ class ConsistencyMonitor {
     head_ = (head_ + 1) % cap;
     if (filled_ < cap) ++filled_;
     // Sums over the window, oldest first (recomputed: no drift of a running sum).
-    Scalar nis = Scalar(0);
-    Scalar dof = Scalar(0);
-    Scalar kin = Scalar(0);
-    Scalar kin_abs = Scalar(0);
+    detail::MonitorSums<Scalar> w;
     const int oldest = (head_ - filled_ + cap) % cap;
     for (int k = 0; k < filled_; ++k) {
       const Cell& m = ring_[(oldest + k) % cap];
-      nis += m.nis;
-      dof += Scalar(m.dof);
+      w.nis += m.nis;
+      w.dof += Scalar(m.dof);
       // beta_now - beta_oldest integrates the rates of the steps after the oldest.
       if (k > 0) {
-        kin += dt_s * m.kinematic_rate_radps;
-        kin_abs += dt_s * m.kinematic_abs_radps;
+        w.kinematic += dt_s * m.kinematic_rate_radps;
+        w.kinematic_abs += dt_s * m.kinematic_abs_radps;
       }
     }
-    MonitorVerdict<Scalar> v;
-    v.nis_window = nis;
-    v.nis_dof = dof;
-    Scalar inflation = Scalar(1);
-    Scalar floor_rad = Scalar(0);
-    bool mismatch = false;
-    if (dof > Scalar(0)) {
-      v.nis_bound = chi_square_bound(dof, mc.nis_z);
-      if (nis > v.nis_bound) {
-        mismatch = true;
-        inflation = std::sqrt(nis / dof);
-      }
-    }
-    const Scalar rear_slip = -beta + lr_m * in.estimated_yaw_rate_radps / u;
-    const Scalar bound = mc.beta_bound_base_rad +
-                         mc.beta_bound_per_g_rad * std::fabs(ay) / Scalar(kStandardGravityMps2);
-    if (std::fabs(rear_slip) > bound) {
-      mismatch = true;
-      floor_rad = std::fmax(floor_rad, std::fabs(rear_slip) - bound);
-    }
-    if (filled_ > 1) {
-      const Scalar drift = (beta - ring_[oldest].beta_rad) - kin;
-      const Scalar allowed = mc.beta_drift_margin_rad + mc.beta_drift_fraction * kin_abs;
-      if (std::fabs(drift) > allowed) {
-        mismatch = true;
-        floor_rad = std::fmax(floor_rad, std::fabs(drift));
-      }
-    }
-    if (mismatch) {
-      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_floor_rad);
-      floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta));
-    }
-    v.mismatch = mismatch;
-    v.sigma_inflation = inflation;
-    v.sigma_floor_rad = floor_rad;
-    return v;
+    w.oldest_beta_rad = ring_[oldest].beta_rad;
+    w.has_oldest = filled_ > 1;
+    return detail::judge(mc, in, w, lr_m);
   }
 
  private:
@@ -259,6 +288,101 @@ class ConsistencyMonitor {
   Cell ring_[static_cast<std::size_t>(Capacity)]{};
   int head_{0};
   int filled_{0};
+};
+
+// The same rules with the window's sums kept as running sums in fixed point: O(1) a step, the
+// worst step too (the ECU's fixed-lag smoother; a re-sum of 100 cells cost ~2,400 instructions
+// a step on the M4F). Integer sums are exact: the new cell is added, the evicted one subtracted,
+// and nothing drifts, so no periodic re-sum is needed. Each cell is quantised once: NIS in
+// 2^-8, the step's kinematic increments dt (a_y/(gain u) - r) and dt |a_y/(gain u)| in 2^-24 rad
+// (the window's sums are off by at most Capacity/2 units: 0.2 in NIS, 3e-6 rad at 100 cells),
+// and clamped so that Capacity cells cannot overflow int32 (at Capacity 100: a cell's NIS at
+// 32,768, where one cell exceeds the bound of any window, so only the NIS rule's sigma
+// inflation saturates; an increment at 0.5 rad, beyond any physical step).
+template <typename Scalar, int Capacity>
+class RunningConsistencyMonitor {
+  static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");
+
+ public:
+  static constexpr Scalar kNisUnit = Scalar(1) / Scalar(256);
+  static constexpr Scalar kRadUnit = Scalar(1) / Scalar(16777216);  // 2^-24 rad
+  // A power of two (exact in float) with Capacity * kCellMax <= 2^30.
+  static constexpr std::int32_t kCellMax = std::int32_t{1} << (30 - detail::ceil_log2(Capacity));
+
+  void reset() {
+    head_ = 0;
+    filled_ = 0;
+    nis_ = 0;
+    dof_ = 0;
+    kinematic_ = 0;
+    kinematic_abs_ = 0;
+  }
+
+  // As ConsistencyMonitor::step.
+  MonitorVerdict<Scalar> step(const ConsistencyMonitorConfig<Scalar>& mc,
+                              const MonitorInput<Scalar>& in, Scalar dt_s, Scalar lr_m) {
+    const Scalar u = in.speed_mps;
+    const Scalar ay = in.lateral_accel_mps2;
+    const Scalar nis = std::isfinite(in.nis) ? in.nis : Scalar(0);
+    Cell c;
+    c.nis = quantise(nis / kNisUnit);
+    c.dof = static_cast<std::int8_t>(in.dof);
+    c.beta_rad = in.beta_rad;
+    c.kinematic = quantise(dt_s * (ay / u - in.yaw_rate_radps) / kRadUnit);
+    c.kinematic_abs = quantise(dt_s * std::fabs(ay / u) / kRadUnit);
+    const int cap = mc.nis_window_samples;
+    if (filled_ == cap) {  // the oldest leaves the window
+      const Cell& e = ring_[head_];
+      nis_ -= e.nis;
+      dof_ -= e.dof;
+      kinematic_ -= e.kinematic;
+      kinematic_abs_ -= e.kinematic_abs;
+    } else {
+      ++filled_;
+    }
+    ring_[head_] = c;
+    head_ = (head_ + 1) % cap;
+    nis_ += c.nis;
+    dof_ += c.dof;
+    kinematic_ += c.kinematic;
+    kinematic_abs_ += c.kinematic_abs;
+    // beta_now - beta_oldest integrates the rates of the steps after the oldest.
+    const Cell& o = ring_[(head_ - filled_ + cap) % cap];
+    detail::MonitorSums<Scalar> w;
+    w.nis = Scalar(nis_) * kNisUnit;
+    w.dof = Scalar(dof_);
+    w.kinematic = Scalar(kinematic_ - o.kinematic) * kRadUnit;
+    w.kinematic_abs = Scalar(kinematic_abs_ - o.kinematic_abs) * kRadUnit;
+    w.oldest_beta_rad = o.beta_rad;
+    w.has_oldest = filled_ > 1;
+    return detail::judge(mc, in, w, lr_m);
+  }
+
+ private:
+  // Rounded to the nearest unit, clamped to +-kCellMax (NaN: 0).
+  static std::int32_t quantise(Scalar units) {
+    const Scalar max = Scalar(kCellMax);
+    if (std::isnan(units)) return 0;
+    if (units <= -max) return -kCellMax;
+    if (units >= max) return kCellMax;
+    return static_cast<std::int32_t>(units + (units >= Scalar(0) ? Scalar(0.5) : Scalar(-0.5)));
+  }
+
+  struct Cell {
+    std::int32_t nis{0};
+    std::int32_t kinematic{0};
+    std::int32_t kinematic_abs{0};
+    Scalar beta_rad{0};
+    std::int8_t dof{0};
+  };
+
+  Cell ring_[static_cast<std::size_t>(Capacity)]{};
+  int head_{0};
+  int filled_{0};
+  std::int32_t nis_{0};
+  std::int32_t dof_{0};
+  std::int32_t kinematic_{0};
+  std::int32_t kinematic_abs_{0};
 };
 
 }  // namespace sideslip::core

@@ -24,17 +24,17 @@ constexpr int kLinearMonitorCapacity = 100;
 
 namespace detail {
 // The monitor's state (a base of the model, so that it takes no byte without the monitor).
-template <typename Scalar, bool Monitored>
+template <typename Scalar, bool Monitored, typename Ring>
 struct LinearMonitorState {
   ConsistencyMonitorConfig<Scalar> config{};
   Scalar dt_s{0};
   Scalar lr_m{0};
-  ConsistencyMonitor<Scalar, kLinearMonitorCapacity> ring{};
+  Ring ring{};
   Scalar sigma_inflation{1};
   Scalar sigma_floor_rad{0};
 };
-template <typename Scalar>
-struct LinearMonitorState<Scalar, false> {};
+template <typename Scalar, typename Ring>
+struct LinearMonitorState<Scalar, false, Ring> {};
 
 // The model's settings: the monitor's, or none.
 template <typename Scalar, bool Monitored>
@@ -45,9 +45,13 @@ template <typename Scalar>
 struct LinearWindowSettings<Scalar, false> {};
 }  // namespace detail
 
-// Monitored = false drops the monitor's state and hooks (the ECU image: see ecu_app.hpp).
-template <typename ScalarT, bool Monitored = true>
-struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitored> {
+// Monitored = false drops the monitor's state and hooks. Ring: the monitor's window, by default
+// the running fixed-point sums (O(1) a step, the ECU's budget); the re-summing
+// ConsistencyMonitor<Scalar, kLinearMonitorCapacity> gives the Kalman filter's exact sums (a
+// test compares the two estimators' verdicts with it).
+template <typename ScalarT, bool Monitored = true,
+          typename Ring = RunningConsistencyMonitor<ScalarT, kLinearMonitorCapacity>>
+struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitored, Ring> {
   using Scalar = ScalarT;
   static constexpr int kN = 2;
   static constexpr bool kPaperPrior = true;

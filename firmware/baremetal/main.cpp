@@ -4,7 +4,6 @@
 //
 // Command line (qemu -append "..."), for the budget run of scripts/firmware-budget:
 //   frames=N   replay only the first N frames
-//   step       also step a second smoother between the step markers (per-step instructions)
 // Exit status: 0 ok; 1 configuration rejected; 2 no output; 4 stack region exhausted;
 // 3 a fault (startup.cpp).
 #include <cstddef>
@@ -41,14 +40,13 @@ __attribute__((noinline, used)) void sideslip_mark_step_end() {
 
 namespace {
 
-// Parses "frames=N" and "step" out of the semihosting command line.
-void parse_args(std::size_t* frames, bool* step) {
+// Parses "frames=N" out of the semihosting command line.
+void parse_args(std::size_t* frames) {
   char cmd[96] = {};
   if (!sh::command_line(cmd, sizeof(cmd))) return;
   for (std::size_t i = 0; cmd[i] != '\0'; ++i) {
     const bool word_start = i == 0 || cmd[i - 1] == ' ';
     if (!word_start) continue;
-    if (cmd[i] == 's' && cmd[i + 1] == 't' && cmd[i + 2] == 'e' && cmd[i + 3] == 'p') *step = true;
     if (cmd[i] == 'f' && cmd[i + 1] == 'r' && cmd[i + 2] == 'a' && cmd[i + 3] == 'm' &&
         cmd[i + 4] == 'e' && cmd[i + 5] == 's' && cmd[i + 6] == '=') {
       std::size_t n = 0;
@@ -72,10 +70,9 @@ void write_number(const char* label, std::uint32_t v) {
 
 int sideslip::baremetal::app_main() {
   std::size_t frames = 0;
-  bool step = false;
-  parse_args(&frames, &step);
+  parse_args(&frames);
   const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<SIDESLIP_FIRMWARE_SCALAR>(
-      [](const char* line) { sh::write_stdout(line); }, frames, step);
+      [](const char* line) { sh::write_stdout(line); }, frames);
   const std::uint32_t stack = sideslip::baremetal::stack_high_water_bytes();
   write_number("firmware: frames ", r.frames);
   write_number("firmware: output frames ", r.outputs);

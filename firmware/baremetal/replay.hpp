@@ -22,7 +22,8 @@
 // externally visible so that neither the call nor its place moves.
 // frame_begin/_end bracket the application's handling of one received frame (on_timer, then
 // on_frame: E2E, decode, assemble and, on the cycle's last frame, step and encode); cycle_end
-// is called once after every output frame and delimits the cycles (an empty region).
+// is called once after every output frame and delimits the cycles (an empty region);
+// step_begin/_end bracket the estimator step inside the frame region (BudgetStepMarkers).
 extern "C" {
 void sideslip_mark_frame_begin();
 void sideslip_mark_frame_end();
@@ -116,19 +117,21 @@ struct ReplayResult {
   bool configured{false};
 };
 
+// The step markers inside the application's cycle: the cost of one estimator step alone.
+struct BudgetStepMarkers {
+  static void begin() { sideslip_mark_step_begin(); }
+  static void end() { sideslip_mark_step_end(); }
+};
+
 // Replays the first frame_limit frames (all when 0). Write: void(const char* nul_terminated).
-// With measure_step, after each output a second smoother (same config, so the same state)
-// steps the same sample between the step markers: the cost of one estimator step alone.
-// App and smoother are static (the budget counts them as RAM, not stack).
+// The app is static (the budget counts it as RAM, not stack).
 template <typename Scalar, typename Write>
-ReplayResult replay(Write write, std::size_t frame_limit, bool measure_step) {
-  using App = firmware::EcuApplication<Scalar, 5>;
+ReplayResult replay(Write write, std::size_t frame_limit) {
+  using App = firmware::EcuApplication<Scalar, 5, BudgetStepMarkers>;
   static App app;
-  static typename App::Smoother step_probe;
   ReplayResult r;
   const firmware::EcuConfig<Scalar> cfg = replay_config<Scalar>();
   if (app.configure(cfg) != core::kStatusOk) return r;
-  if (measure_step && step_probe.configure(cfg.estimator) != core::kStatusOk) return r;
   r.configured = true;
   const std::size_t n =
       frame_limit == 0 || frame_limit > kReplayFrameCount ? kReplayFrameCount : frame_limit;
@@ -138,11 +141,6 @@ ReplayResult replay(Write write, std::size_t frame_limit, bool measure_step) {
   auto emit = [&]() {
     sideslip_mark_cycle_end();
     ++r.outputs;
-    if (measure_step) {
-      sideslip_mark_step_begin();
-      (void)step_probe.step(step.input.sample);
-      sideslip_mark_step_end();
-    }
     format_candump(out, step.input.time_us, &line);
     write(line.c_str());
   };

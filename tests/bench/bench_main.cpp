@@ -82,13 +82,12 @@ const char* mode_name(PriorMode m) {
 
 // ---- Per-step benchmarks -------------------------------------------------------
 
-// The fixed-lag rows measure the paper's smoother as the ECU runs it, without the host's
-// consistency monitor (FixedLagSmootherWithoutMonitor; the labels keep the name
-// FixedLagSmoother, as in the committed BENCHMARKS.json).
+// The fixed-lag rows measure the smoother the ECU runs, with its consistency monitor (the
+// step whose instructions and FP operations scripts/firmware-budget counts on the M4F).
 template <typename S, std::size_t M, PriorMode Mode>
 void bm_fixed_lag_step(benchmark::State& st) {
   const auto& in = lap<S>();
-  core::FixedLagSmootherWithoutMonitor<S, M> sm;
+  core::FixedLagSmoother<S, M> sm;
   if (sm.configure(test::ferrari_config<S>(Mode)) != core::kStatusOk) {
     st.SkipWithError("configure failed");
     return;
@@ -648,14 +647,14 @@ void add_sizeof(const std::string& name) {
 }
 
 void add_memory_context() {
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 5>>("FixedLagSmoother<double, 5>");
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 5>>("FixedLagSmoother<float, 5>");
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 2>>("FixedLagSmoother<double, 2>");
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 2>>("FixedLagSmoother<float, 2>");
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 10>>("FixedLagSmoother<double, 10>");
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 10>>("FixedLagSmoother<float, 10>");
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 20>>("FixedLagSmoother<double, 20>");
-  add_sizeof<core::FixedLagSmootherWithoutMonitor<float, 20>>("FixedLagSmoother<float, 20>");
+  add_sizeof<core::FixedLagSmoother<double, 5>>("FixedLagSmoother<double, 5>");
+  add_sizeof<core::FixedLagSmoother<float, 5>>("FixedLagSmoother<float, 5>");
+  add_sizeof<core::FixedLagSmoother<double, 2>>("FixedLagSmoother<double, 2>");
+  add_sizeof<core::FixedLagSmoother<float, 2>>("FixedLagSmoother<float, 2>");
+  add_sizeof<core::FixedLagSmoother<double, 10>>("FixedLagSmoother<double, 10>");
+  add_sizeof<core::FixedLagSmoother<float, 10>>("FixedLagSmoother<float, 10>");
+  add_sizeof<core::FixedLagSmoother<double, 20>>("FixedLagSmoother<double, 20>");
+  add_sizeof<core::FixedLagSmoother<float, 20>>("FixedLagSmoother<float, 20>");
   add_sizeof<core::BatchSmoother<double>>("BatchSmoother<double>");
   add_sizeof<core::BatchSmoother<float>>("BatchSmoother<float>");
   add_sizeof<core::LinearKalmanFilter<double>>("LinearKalmanFilter<double>");
@@ -674,8 +673,8 @@ void add_memory_context() {
 // Stack painting: each job steps its estimator through the first 2,000 lap
 // samples on a painted thread stack; the empty job gives the thread's own use.
 struct PaintJob {
-  core::FixedLagSmootherWithoutMonitor<double, 5> fld;
-  core::FixedLagSmootherWithoutMonitor<float, 5> flf;
+  core::FixedLagSmoother<double, 5> fld;
+  core::FixedLagSmoother<float, 5> flf;
   core::LinearKalmanFilter<double> kfd;
   int which{0};
 };

@@ -11,12 +11,12 @@
 namespace sideslip::bench {
 
 __attribute__((noinline)) core::SmootherOutput<double> stack_step_fixed_lag_double(
-    core::FixedLagSmootherWithoutMonitor<double, 5>* s, const core::Sample<double>& in) {
+    core::FixedLagSmoother<double, 5>* s, const core::Sample<double>& in) {
   return s->step(in);
 }
 
 __attribute__((noinline)) core::SmootherOutput<float> stack_step_fixed_lag_float(
-    core::FixedLagSmootherWithoutMonitor<float, 5>* s, const core::Sample<float>& in) {
+    core::FixedLagSmoother<float, 5>* s, const core::Sample<float>& in) {
   return s->step(in);
 }
 

@@ -10,10 +10,10 @@
 
 namespace sideslip::bench {
 
-core::SmootherOutput<double> stack_step_fixed_lag_double(
-    core::FixedLagSmootherWithoutMonitor<double, 5>* s, const core::Sample<double>& in);
-core::SmootherOutput<float> stack_step_fixed_lag_float(
-    core::FixedLagSmootherWithoutMonitor<float, 5>* s, const core::Sample<float>& in);
+core::SmootherOutput<double> stack_step_fixed_lag_double(core::FixedLagSmoother<double, 5>* s,
+                                                         const core::Sample<double>& in);
+core::SmootherOutput<float> stack_step_fixed_lag_float(core::FixedLagSmoother<float, 5>* s,
+                                                       const core::Sample<float>& in);
 core::KalmanOutput<double> stack_step_kalman_double(core::LinearKalmanFilter<double>* k,
                                                     const core::Sample<double>& in);
 

@@ -29,8 +29,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const sideslip::baremetal::ReplayResult r =
-      use_float ? sideslip::baremetal::replay<float>(write_stdout, 0, false)
-                : sideslip::baremetal::replay<double>(write_stdout, 0, false);
+      use_float ? sideslip::baremetal::replay<float>(write_stdout, 0)
+                : sideslip::baremetal::replay<double>(write_stdout, 0);
   std::fprintf(stderr, "ecu_replay %s: %u frames, %u output frames\n", argv[1],
                static_cast<unsigned>(r.frames), static_cast<unsigned>(r.outputs));
   if (std::fflush(stdout) != 0) return 1;

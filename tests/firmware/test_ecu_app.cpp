@@ -423,7 +423,7 @@ TEST(EcuApp, CanPathMatchesTextPathOnTheStanfordLap) {
     sideslip::host::RunOptions text;
     text.prior_mode = mode;
     text.lag = can.lag;
-    text.consistency_monitor = false;  // the ECU image runs fgls without it (ecu_app.hpp)
+    // Both with the consistency monitor (the host's default, the ECU's smoother).
     const auto on_bus_inputs = sideslip::host::run_estimator(v, r.samples, text);
     ASSERT_EQ(on_bus_inputs.size(), r.rows.size());
     double worst = 0.0;

@@ -177,6 +177,7 @@ struct MonitorSums {
   Scalar kinematic_abs{0};  // sum dt |a_y/(gain u)| over the same steps
   Scalar oldest_beta_rad{0};
   bool has_oldest{false};  // more than one step in the window (the drift gate has a span)
+  Scalar nis_bound{0};     // chi_square_bound(dof, nis_z) when dof > 0
 };
 
 // The verdict of the rules in the header from the window's sums and this step's input.
@@ -194,7 +195,7 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
   Scalar floor_rad = Scalar(0);
   bool mismatch = false;
   if (w.dof > Scalar(0)) {
-    v.nis_bound = chi_square_bound(w.dof, mc.nis_z);
+    v.nis_bound = w.nis_bound;
     if (w.nis > v.nis_bound) {
       mismatch = true;
       inflation = std::sqrt(w.nis / w.dof);
@@ -273,6 +274,7 @@ class ConsistencyMonitor {
     }
     w.oldest_beta_rad = ring_[oldest].beta_rad;
     w.has_oldest = filled_ > 1;
+    if (w.dof > Scalar(0)) w.nis_bound = chi_square_bound(w.dof, mc.nis_z);
     return detail::judge(mc, in, w, lr_m);
   }
 
@@ -325,11 +327,11 @@ class RunningConsistencyMonitor {
     const Scalar ay = in.lateral_accel_mps2;
     const Scalar nis = std::isfinite(in.nis) ? in.nis : Scalar(0);
     Cell c;
-    c.nis = quantise(nis / kNisUnit);
+    c.nis = quantise_non_negative(nis / kNisUnit);
     c.dof = static_cast<std::int8_t>(in.dof);
     c.beta_rad = in.beta_rad;
     c.kinematic = quantise(dt_s * (ay / u - in.yaw_rate_radps) / kRadUnit);
-    c.kinematic_abs = quantise(dt_s * std::fabs(ay / u) / kRadUnit);
+    c.kinematic_abs = quantise_non_negative(dt_s * std::fabs(ay / u) / kRadUnit);
     const int cap = mc.nis_window_samples;
     if (filled_ == cap) {  // the oldest leaves the window
       const Cell& e = ring_[head_];
@@ -341,13 +343,14 @@ class RunningConsistencyMonitor {
       ++filled_;
     }
     ring_[head_] = c;
-    head_ = (head_ + 1) % cap;
+    head_ = head_ + 1 == cap ? 0 : head_ + 1;
     nis_ += c.nis;
     dof_ += c.dof;
     kinematic_ += c.kinematic;
     kinematic_abs_ += c.kinematic_abs;
     // beta_now - beta_oldest integrates the rates of the steps after the oldest.
-    const Cell& o = ring_[(head_ - filled_ + cap) % cap];
+    const int oldest = head_ - filled_;
+    const Cell& o = ring_[oldest < 0 ? oldest + cap : oldest];
     detail::MonitorSums<Scalar> w;
     w.nis = Scalar(nis_) * kNisUnit;
     w.dof = Scalar(dof_);
@@ -355,16 +358,26 @@ class RunningConsistencyMonitor {
     w.kinematic_abs = Scalar(kinematic_abs_ - o.kinematic_abs) * kRadUnit;
     w.oldest_beta_rad = o.beta_rad;
     w.has_oldest = filled_ > 1;
+    if (dof_ > 0) w.nis_bound = chi_square_bound(w.dof, mc.nis_z);
     return detail::judge(mc, in, w, lr_m);
   }
 
  private:
+  // Rounded to the nearest unit, clamped to [0, kCellMax] (NaN: 0; a NIS is >= 0 but for
+  // rounding).
+  static std::int32_t quantise_non_negative(Scalar units) {
+    if (!(units > Scalar(0))) return 0;
+    if (units >= Scalar(kCellMax)) return kCellMax;
+    return static_cast<std::int32_t>(units + Scalar(0.5));
+  }
+
   // Rounded to the nearest unit, clamped to +-kCellMax (NaN: 0).
   static std::int32_t quantise(Scalar units) {
     const Scalar max = Scalar(kCellMax);
-    if (std::isnan(units)) return 0;
-    if (units <= -max) return -kCellMax;
-    if (units >= max) return kCellMax;
+    if (!(units > -max && units < max)) {  // out of range, or NaN
+      if (units >= max) return kCellMax;
+      return units <= -max ? -kCellMax : 0;
+    }
     return static_cast<std::int32_t>(units + (units >= Scalar(0) ? Scalar(0.5) : Scalar(-0.5)));
   }
 

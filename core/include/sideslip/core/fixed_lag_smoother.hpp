@@ -30,6 +30,7 @@ struct LinearMonitorState {
   Scalar dt_s{0};
   Scalar lr_m{0};
   Ring ring{};
+  bool mismatched{false};  // this step's verdict
   Scalar sigma_inflation{1};
   Scalar sigma_floor_rad{0};
 };
@@ -117,6 +118,7 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
   // (Called by the window only when Monitored.)
   void reset_monitor() { this->ring.reset(); }
   void begin_step() {
+    this->mismatched = false;
     this->sigma_inflation = Scalar(1);
     this->sigma_floor_rad = Scalar(0);
   }
@@ -153,12 +155,15 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
     const MonitorInput<Scalar> in = monitor_input(gs, x_newest(0), x_newest(1), nis, dof);
     const MonitorVerdict<Scalar> v = this->ring.step(this->config, in, this->dt_s, this->lr_m);
     if (v.mismatch) out->status |= kStatusModelMismatch;
+    this->mismatched = v.mismatch;
     this->sigma_inflation = v.sigma_inflation;
     this->sigma_floor_rad = v.sigma_floor_rad;
   }
 
   Scalar readout_sigma(Scalar sigma) const {
-    if (!this->config.enabled) return sigma;
+    // Consistent (inflation 1, floor 0): monitored_sigma would give sqrt(sigma^2), which is
+    // sigma exactly in binary floating point; skipped, it is the same bits for less work.
+    if (!this->config.enabled || !this->mismatched) return sigma;
     return monitored_sigma(sigma, this->sigma_inflation, this->sigma_floor_rad);
   }
 

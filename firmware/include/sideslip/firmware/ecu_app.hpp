@@ -32,7 +32,8 @@ namespace sideslip::firmware {
 enum class EstimateState : std::uint8_t {
   kValid = 0,      // fused with every input fresh and accepted
   kDegraded = 1,   // usable with care: an input stale/rejected, low speed (kinematic), warming up
-  kNotUsable = 2,  // do not use: no estimate (no speed yet, solver restart failed, bad config)
+  kNotUsable = 2,  // do not use: no estimate (no speed yet, solver restart failed, bad config),
+                   // or the consistency monitor's model mismatch (core::is_valid)
 };
 
 struct EcuCounters {
@@ -121,14 +122,20 @@ static_assert(static_cast<int>(bus::EstimatorInput::kSteeringAngle) ==
 static_assert(static_cast<int>(bus::EstimatorInput::kSpeed) ==
               static_cast<int>(InputSignal::kSpeed));
 
-template <typename Scalar, std::size_t WindowLength = 5>
+// Calls around the estimator step; the bare-metal budget image marks the step there for its
+// instruction counter (firmware/baremetal/replay.hpp), everywhere else they are empty.
+struct NoStepMarkers {
+  static void begin() {}
+  static void end() {}
+};
+
+template <typename Scalar, std::size_t WindowLength = 5, typename StepMarkers = NoStepMarkers>
 class EcuApplication {
  public:
-  // Without the consistency monitor for now: its ring re-sums 100 samples a step (measured on
-  // the M4F: step 4,109 instructions, beyond the targets of docs/cross-builds.md; issue 12
-  // item 4 is open there). The host's fgls runs the same beta
-  // with the monitor (docs/consistency-monitor.md).
-  using Smoother = core::FixedLagSmootherWithoutMonitor<Scalar, WindowLength>;
+  // The fixed-lag smoother with its consistency monitor (O(1) ring, docs/consistency-monitor.md):
+  // a mismatch sets kStatusModelMismatch, which is not valid, so the frame says EstimateState
+  // not usable; beta is the plain smoother's.
+  using Smoother = core::FixedLagSmoother<Scalar, WindowLength>;
   using Step = EcuStep<Scalar>;
 
   // Unconfigured (every frame ignored until configure()); the E2E receivers and the
@@ -318,7 +325,9 @@ class EcuApplication {
     for (std::size_t i = 0; i < kInputSignalCount; ++i) {
       if ((s.input.stale_mask & (1U << i)) != 0U) ++counters_.stale_signal_cycles;
     }
+    StepMarkers::begin();
     s.smoother = smoother_.step(s.input.sample);
+    StepMarkers::end();
     s.state = classify(s.smoother.status, s.input.stale_mask);
     last_step_us_ = t_us;
     cycle_time_us_ += cfg_.cycle_us;

@@ -3,6 +3,7 @@
 // to the stated quantisation, and sums that depend only on the window's contents (no drift).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -61,14 +62,20 @@ double drift_excess(const ConsistencyMonitorConfig<Scalar>& mc,
   const std::size_t oldest = k + 1 >= n ? k + 1 - n : 0;
   double kin = 0.0;
   double kin_abs = 0.0;
+  double lateral = 0.0;
   for (std::size_t j = oldest + 1; j <= k; ++j) {
     const double ay_u = static_cast<double>(in[j].lateral_accel_mps2 / in[j].speed_mps);
     kin += dt * (ay_u - static_cast<double>(in[j].yaw_rate_radps));
     kin_abs += dt * std::fabs(ay_u);
+    lateral += dt * ay_u;
   }
   const double drift = static_cast<double>(in[k].beta_rad - in[oldest].beta_rad) - kin;
-  return std::fabs(drift) - (static_cast<double>(mc.beta_drift_margin_rad) +
-                             static_cast<double>(mc.beta_drift_fraction) * kin_abs);
+  // Near lateral = 0 either fraction may apply: the larger one bounds both.
+  const double fraction =
+      std::fabs(lateral) <= 64.0 * kCap / 16777216.0
+          ? std::max(mc.beta_drift_fraction, mc.beta_drift_fraction_outward)
+          : (drift * lateral > 0.0 ? mc.beta_drift_fraction_outward : mc.beta_drift_fraction);
+  return std::fabs(drift) - (static_cast<double>(mc.beta_drift_margin_rad) + fraction * kin_abs);
 }
 
 template <typename Scalar>

@@ -8,8 +8,8 @@
 //   - the rear slip angle the beta implies, alpha_r = -beta + lr r / u, beyond
 //     beta_bound_base_rad + beta_bound_per_g_rad |a_y| / g: mismatch;
 //   - beta's change over the window against the kinematic rate a_y / u - r integrated over it
-//     (beyond beta_drift_margin_rad + beta_drift_fraction * the integral of |a_y / u|):
-//     mismatch;
+//     (beyond beta_drift_margin_rad + beta_drift_fraction * the integral of |a_y / u|, or
+//     beta_drift_fraction_outward when the excess has the turn's sign): mismatch;
 //   - while mismatched, sigma_beta is at least max(mismatch_sigma_floor_rad,
 //     mismatch_sigma_fraction |beta|, the excess of the two gates).
 // Fixed capacity, no heap, no exceptions.
@@ -48,6 +48,10 @@ struct ConsistencyMonitorConfig {
   //   <= beta_drift_margin_rad + beta_drift_fraction sum dt |a_y/(gain u)|.
   Scalar beta_drift_margin_rad{Scalar(0.02)};
   Scalar beta_drift_fraction{Scalar(0.1)};
+  // The same where the excess has the sign of the window's sum of a_y/u (beta lagging behind a
+  // car that slides out of the turn; a roll-contaminated a_y errs the other way): true-beta
+  // drift needed at most 0.012 there on the zoo's training seeds (docs/consistency-monitor.md).
+  Scalar beta_drift_fraction_outward{Scalar(0.03)};
   // While mismatched, sigma_beta is at least max(floor, fraction |beta|): the model's own band
   // is not trusted; at fraction 0.5 the 2-sigma band reaches beta = 0.
   Scalar mismatch_sigma_floor_rad{Scalar(0.035)};
@@ -74,6 +78,9 @@ ParamCheck validate(const ConsistencyMonitorConfig<Scalar>& mc) {
   }
   if (!in(mc.beta_drift_fraction, Scalar(0), Scalar(10))) {
     return {"beta_drift_fraction", "must be in [0, 10]"};
+  }
+  if (!in(mc.beta_drift_fraction_outward, Scalar(0), Scalar(10))) {
+    return {"beta_drift_fraction_outward", "must be in [0, 10]"};
   }
   if (!in(mc.mismatch_sigma_floor_rad, Scalar(0), Scalar(1.5))) {
     return {"mismatch_sigma_floor_rad", "must be in [0, 1.5]"};
@@ -175,6 +182,7 @@ struct MonitorSums {
   Scalar dof{0};
   Scalar kinematic{0};      // sum dt (a_y/(gain u) - r) over the steps after the oldest
   Scalar kinematic_abs{0};  // sum dt |a_y/(gain u)| over the same steps
+  Scalar lateral{0};        // sum dt a_y/(gain u) over the same steps (its sign: the turn's)
   Scalar oldest_beta_rad{0};
   bool has_oldest{false};  // more than one step in the window (the drift gate has a span)
   Scalar nis_bound{0};     // chi_square_bound(dof, nis_z) when dof > 0
@@ -210,7 +218,9 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
   }
   if (w.has_oldest) {
     const Scalar drift = (beta - w.oldest_beta_rad) - w.kinematic;
-    const Scalar allowed = mc.beta_drift_margin_rad + mc.beta_drift_fraction * w.kinematic_abs;
+    const Scalar fraction =
+        drift * w.lateral > Scalar(0) ? mc.beta_drift_fraction_outward : mc.beta_drift_fraction;
+    const Scalar allowed = mc.beta_drift_margin_rad + fraction * w.kinematic_abs;
     if (std::fabs(drift) > allowed) {
       mismatch = true;
       floor_rad = std::fmax(floor_rad, std::fabs(drift));
@@ -255,6 +265,7 @@ class ConsistencyMonitor {
     c.beta_rad = in.beta_rad;
     c.kinematic_rate_radps = ay / u - in.yaw_rate_radps;
     c.kinematic_abs_radps = std::fabs(ay / u);
+    c.lateral_radps = ay / u;
     const int cap = mc.nis_window_samples;
     ring_[head_] = c;
     head_ = (head_ + 1) % cap;
@@ -270,6 +281,7 @@ class ConsistencyMonitor {
       if (k > 0) {
         w.kinematic += dt_s * m.kinematic_rate_radps;
         w.kinematic_abs += dt_s * m.kinematic_abs_radps;
+        w.lateral += dt_s * m.lateral_radps;
       }
     }
     w.oldest_beta_rad = ring_[oldest].beta_rad;
@@ -285,6 +297,7 @@ class ConsistencyMonitor {
     Scalar beta_rad{0};
     Scalar kinematic_rate_radps{0};  // a_y/(gain u) - r
     Scalar kinematic_abs_radps{0};   // |a_y/(gain u)|
+    Scalar lateral_radps{0};         // a_y/(gain u)
   };
 
   Cell ring_[static_cast<std::size_t>(Capacity)]{};
@@ -318,6 +331,7 @@ class RunningConsistencyMonitor {
     dof_ = 0;
     kinematic_ = 0;
     kinematic_abs_ = 0;
+    lateral_ = 0;
   }
 
   // As ConsistencyMonitor::step.
@@ -332,6 +346,7 @@ class RunningConsistencyMonitor {
     c.beta_rad = in.beta_rad;
     c.kinematic = quantise(dt_s * (ay / u - in.yaw_rate_radps) / kRadUnit);
     c.kinematic_abs = quantise_non_negative(dt_s * std::fabs(ay / u) / kRadUnit);
+    c.lateral = quantise(dt_s * (ay / u) / kRadUnit);
     const int cap = mc.nis_window_samples;
     if (filled_ == cap) {  // the oldest leaves the window
       const Cell& e = ring_[head_];
@@ -339,6 +354,7 @@ class RunningConsistencyMonitor {
       dof_ -= e.dof;
       kinematic_ -= e.kinematic;
       kinematic_abs_ -= e.kinematic_abs;
+      lateral_ -= e.lateral;
     } else {
       ++filled_;
     }
@@ -348,6 +364,7 @@ class RunningConsistencyMonitor {
     dof_ += c.dof;
     kinematic_ += c.kinematic;
     kinematic_abs_ += c.kinematic_abs;
+    lateral_ += c.lateral;
     // beta_now - beta_oldest integrates the rates of the steps after the oldest.
     const int oldest = head_ - filled_;
     const Cell& o = ring_[oldest < 0 ? oldest + cap : oldest];
@@ -356,6 +373,7 @@ class RunningConsistencyMonitor {
     w.dof = Scalar(dof_);
     w.kinematic = Scalar(kinematic_ - o.kinematic) * kRadUnit;
     w.kinematic_abs = Scalar(kinematic_abs_ - o.kinematic_abs) * kRadUnit;
+    w.lateral = Scalar(lateral_ - o.lateral) * kRadUnit;
     w.oldest_beta_rad = o.beta_rad;
     w.has_oldest = filled_ > 1;
     if (dof_ > 0) w.nis_bound = chi_square_bound(w.dof, mc.nis_z);
@@ -385,6 +403,7 @@ class RunningConsistencyMonitor {
     std::int32_t nis{0};
     std::int32_t kinematic{0};
     std::int32_t kinematic_abs{0};
+    std::int32_t lateral{0};
     Scalar beta_rad{0};
     std::int8_t dof{0};
   };
@@ -396,6 +415,7 @@ class RunningConsistencyMonitor {
   std::int32_t dof_{0};
   std::int32_t kinematic_{0};
   std::int32_t kinematic_abs_{0};
+  std::int32_t lateral_{0};
 };
 
 }  // namespace sideslip::core

@@ -196,4 +196,47 @@ TEST(RunningConsistencyMonitor, ShorterWindowAndResetMatchTheResummingMonitor) {
   }
 }
 
+// The drift gate's outward side, by hand: beta held while the kinematic path moves. u = 20 m/s,
+// a_y = 8 m/s^2 (a_y/u = 0.4 rad/s), r = 0.4 +- 0.04 rad/s, 100 samples at 10 ms: the integral
+// of |a_y/u| over the 99 steps after the oldest is 0.396 rad and the drift 0 - 99 dt (a_y/u - r)
+// = +-0.0396 rad. Outward (r > a_y/u, the excess with the turn's sign): allowed 0.02 + 0.03 x
+// 0.396 = 0.0319, flagged; inward: allowed 0.02 + 0.1 x 0.396 = 0.0596, not flagged; outward with
+// the outward fraction at 0.1 (the rule before it): not flagged either.
+template <typename Monitor>
+MonitorVerdict<double> held_beta_verdict(double r_radps, double outward_fraction) {
+  ConsistencyMonitorConfig<double> mc;
+  mc.beta_drift_fraction_outward = outward_fraction;
+  Monitor m;
+  MonitorVerdict<double> v;
+  for (int k = 0; k < 100; ++k) {
+    MonitorInput<double> in;
+    in.nis = 0.0;
+    in.dof = 2;
+    in.beta_rad = 0.03;
+    in.speed_mps = 20.0;
+    in.lateral_accel_mps2 = 8.0;
+    in.yaw_rate_radps = r_radps;
+    in.estimated_yaw_rate_radps = r_radps;
+    v = m.step(mc, in, 0.01, 1.4);
+  }
+  return v;
+}
+
+template <typename Monitor>
+void outward_drift_by_hand() {
+  const auto outward = held_beta_verdict<Monitor>(0.44, 0.03);
+  EXPECT_TRUE(outward.mismatch);
+  EXPECT_NEAR(outward.sigma_floor_rad, 0.0396, 1e-5);  // the floor is |drift|
+  EXPECT_FALSE(held_beta_verdict<Monitor>(0.36, 0.03).mismatch);
+  EXPECT_FALSE(held_beta_verdict<Monitor>(0.44, 0.1).mismatch);
+}
+
+TEST(ConsistencyMonitorDriftGate, OutwardExcessHasTheTighterFractionResumming) {
+  outward_drift_by_hand<ConsistencyMonitor<double, kCap>>();
+}
+
+TEST(ConsistencyMonitorDriftGate, OutwardExcessHasTheTighterFractionRunning) {
+  outward_drift_by_hand<RunningConsistencyMonitor<double, kCap>>();
+}
+
 }  // namespace

@@ -175,6 +175,7 @@ core::KalmanConfig<Scalar> kalman_config_as(const core::KalmanConfig<double>& k)
   o.monitor.beta_bound_per_g_rad = static_cast<Scalar>(m.beta_bound_per_g_rad);
   o.monitor.beta_drift_margin_rad = static_cast<Scalar>(m.beta_drift_margin_rad);
   o.monitor.beta_drift_fraction = static_cast<Scalar>(m.beta_drift_fraction);
+  o.monitor.beta_drift_fraction_outward = static_cast<Scalar>(m.beta_drift_fraction_outward);
   o.monitor.mismatch_sigma_floor_rad = static_cast<Scalar>(m.mismatch_sigma_floor_rad);
   o.monitor.mismatch_sigma_fraction = static_cast<Scalar>(m.mismatch_sigma_fraction);
   return o;

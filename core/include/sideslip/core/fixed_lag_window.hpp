@@ -618,7 +618,6 @@ class FixedLagWindow
   }
 
   EstimatorConfig<Scalar> cfg_{};
-  Model model_{};
   ParamCheck check_{};
   InputGate<Scalar> gate_{};
   Mat prior_info_{};
@@ -631,6 +630,9 @@ class FixedLagWindow
   std::size_t count_{0};
   std::size_t length_{Capacity};
   bool configured_{false};
+  // Last: a monitored model holds its ring (2.4 KB in float), and the members above stay within
+  // the short load offsets (VFP loads reach 1 KB) that the step's hot loops use.
+  Model model_{};
 };
 
 }  // namespace sideslip::core

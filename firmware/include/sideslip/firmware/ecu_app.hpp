@@ -381,7 +381,6 @@ class EcuApplication {
   }
 
   EcuConfig<Scalar> cfg_{};
-  Smoother smoother_{};
   SampleAssembler<Scalar> assembler_{};
   hal::E2eReceiver rx_[kInputSignalCount];  // per input message, by InputSignal
   hal::E2eSender tx_;
@@ -396,6 +395,7 @@ class EcuApplication {
   bool heard_[kInputSignalCount]{};  // a frame of the message since configure()
   bool silent_{false};  // stepping by the clock: no input frames for silence_timeout_us
   bool configured_{false};
+  Smoother smoother_{};  // last: its monitor ring is 2.4 KB (short load offsets for the rest)
 };
 
 }  // namespace sideslip::firmware

@@ -115,6 +115,14 @@ def compare(work, name, frames_per_input=None):
     return cap, live, c
 
 
+def mismatch_flags(path):
+    """The offline run's model_mismatch bit (2048) per output: its CSV (--lag 0, as the frames)
+    has one row per output frame, with that step's status."""
+    with open(path) as f:
+        next(f)
+        return [(int(line.rsplit(",", 1)[1]) & 2048) != 0 for line in f if line.strip()]
+
+
 def percentile(values, p):
     v = sorted(values)
     return v[min(len(v) - 1, int(round(p / 100.0 * (len(v) - 1))))]
@@ -151,16 +159,26 @@ def main_check(work):
         return (bytearray.fromhex(x[3])[1] >> 4) & 3
     def yaw_stale(x):
         return (bytearray.fromhex(x[3])[7] >> 4) & 1
+    # The consistency monitor may flag a sample anywhere (model_mismatch: not usable, state 2);
+    # those outputs are the offline run's flagged ones, and only they may say 2.
+    flags = mismatch_flags(work + "/faults.offline.csv")
+    check(len(flags) == len(off), "faults: one offline CSV row per output (%d rows, %d outputs)"
+          % (len(flags), len(off)))
+    flagged = {x[0] for x, m in zip(off, flags) if m}
+    def usable_or_flagged(x, usable_state):
+        return state(x) == usable_state or (state(x) == 2 and x[0] in flagged)
     during = [x for x in off if g0 + 40_000 <= x[0] < g1]
     after = [x for x in off if x[0] >= g1 + 100_000]
-    check(bool(during) and all(state(x) == 1 and yaw_stale(x) for x in during),
-          "faults: degraded with the yaw rate stale while it is silent (%d outputs)" % len(during))
+    check(bool(during) and all(usable_or_flagged(x, 1) and yaw_stale(x) for x in during),
+          "faults: degraded with the yaw rate stale while it is silent (%d outputs, %d of them "
+          "flagged by the monitor)" % (len(during), sum(x[0] in flagged for x in during)))
     first_stale = next((x[0] for x in off if x[0] >= g0 and yaw_stale(x)), None)
     check(first_stale is not None and first_stale - g0 <= 40_000,
           "faults: degraded within the staleness limit (%s us after the last yaw frame window)"
           % (None if first_stale is None else first_stale - g0))
-    check(bool(after) and all(state(x) == 0 for x in after),
-          "faults: valid again after recovery (%d outputs)" % len(after))
+    check(bool(after) and all(usable_or_flagged(x, 0) for x in after),
+          "faults: valid again after recovery (%d outputs; not usable only where the monitor "
+          "flags: %d)" % (len(after), sum(state(x) == 2 for x in after)))
     # canplayer (can-utils) replays our log: the same frames on the bus, in order.
     played = parse(work + "/canplayer.capture.log")
     log = parse(work + "/excerpt.log")

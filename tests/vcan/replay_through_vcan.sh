@@ -32,9 +32,10 @@ if [[ -n $ecu_vw ]]; then
     --prior-mode marginal --transmit-lag 0 --output "$work/vw.offline.csv" \
     --output-log "$work/vw.offline.log" >"$work/vw.offline.txt"
 fi
+# --lag 0: the CSV's rows are the transmitted steps' own (their status: the monitor's flags).
 for name in excerpt lap faults; do
   "$sideslip" estimate --log "$work/$name.log" --dbc "$dbc" --vehicle "$vehicle" \
-    --prior-mode marginal --transmit-lag 0 --output "$work/$name.offline.csv" \
+    --prior-mode marginal --lag 0 --transmit-lag 0 --output "$work/$name.offline.csv" \
     --output-log "$work/$name.offline.log" >"$work/$name.offline.txt"
 done
 SIDESLIP_VCAN_WRITABLE=$work SIDESLIP_VCAN_TIMEOUT=${SIDESLIP_VCAN_TIMEOUT:-900} \

@@ -57,9 +57,10 @@ std::vector<MonitorInput<Scalar>> inputs(int n) {
 // |drift| - allowed of the drift gate over the window ending at step k, in double.
 template <typename Scalar>
 double drift_excess(const ConsistencyMonitorConfig<Scalar>& mc,
-                    const std::vector<MonitorInput<Scalar>>& in, std::size_t k, double dt) {
+                    const std::vector<MonitorInput<Scalar>>& in, std::size_t k, double dt,
+                    std::size_t first) {
   const std::size_t n = static_cast<std::size_t>(mc.nis_window_samples);
-  const std::size_t oldest = k + 1 >= n ? k + 1 - n : 0;
+  const std::size_t oldest = std::max(k + 1 >= n ? k + 1 - n : 0, first);
   double kin = 0.0;
   double kin_abs = 0.0;
   double lateral = 0.0;
@@ -78,70 +79,85 @@ double drift_excess(const ConsistencyMonitorConfig<Scalar>& mc,
   return std::fabs(drift) - (static_cast<double>(mc.beta_drift_margin_rad) + fraction * kin_abs);
 }
 
+// Steps both rings through n inputs with a window of `window` cells (both reset every
+// reset_every steps when > 0) and asserts equal verdicts up to the quantisation. Returns the
+// steps whose verdicts agree; *clamped counts the windows holding a clamped cell.
 template <typename Scalar>
-void compare_with_resumming() {
+int compare_with_resumming(int window, int n, int reset_every, int* clamped) {
   ConsistencyMonitorConfig<Scalar> mc;
-  mc.nis_window_samples = kCap;
+  mc.nis_window_samples = window;
   const Scalar dt = Scalar(0.01);
   const Scalar lr = Scalar(1.4);
   ConsistencyMonitor<Scalar, kCap> resum;
   RunningConsistencyMonitor<Scalar, kCap> running;
-  const auto in = inputs<Scalar>(20000);
+  const auto in = inputs<Scalar>(n);
   // The running sums are off by at most half a unit per cell (NIS in 2^-8; the drift's two
   // increments in 2^-24 rad each); the re-summing form has its own rounding (a few eps of the
   // sum per cell).
   const double eps = static_cast<double>(std::numeric_limits<Scalar>::epsilon());
-  const double nis_q = 0.5 * kCap / 256.0;
-  const double rad_q = 2.0 * 0.5 * kCap / 16777216.0;
+  const double nis_q = 0.5 * window / 256.0;
+  const double rad_q = 2.0 * 0.5 * window / 16777216.0;
   int agreed = 0;
   int near_edge = 0;
-  int clamped = 0;
+  *clamped = 0;
+  std::size_t first = 0;  // the last reset
   for (std::size_t k = 0; k < in.size(); ++k) {
+    if (reset_every > 0 && k > 0 && k % static_cast<std::size_t>(reset_every) == 0) {
+      resum.reset();
+      running.reset();
+      first = k;
+    }
     const MonitorVerdict<Scalar> a = resum.step(mc, in[k], dt, lr);
     const MonitorVerdict<Scalar> b = running.step(mc, in[k], dt, lr);
-    ASSERT_EQ(a.nis_dof, b.nis_dof) << k;
-    ASSERT_EQ(a.nis_bound, b.nis_bound) << k;
-    const double nis_tol = nis_q + 4.0 * kCap * eps * static_cast<double>(a.nis_window);
+    EXPECT_EQ(a.nis_dof, b.nis_dof) << k;
+    EXPECT_EQ(a.nis_bound, b.nis_bound) << k;
+    const double nis_tol = nis_q + 4.0 * window * eps * static_cast<double>(a.nis_window);
     // A cell above the clamp (32,768 at 100 cells) is counted at the clamp: both flag.
     if (static_cast<double>(a.nis_window) > 32768.0) {
-      ++clamped;
-      ASSERT_TRUE(a.mismatch && b.mismatch) << k;
+      ++*clamped;
+      EXPECT_TRUE(a.mismatch && b.mismatch) << k;
       continue;
     }
-    ASSERT_NEAR(a.nis_window, b.nis_window, nis_tol) << k;
+    EXPECT_NEAR(a.nis_window, b.nis_window, nis_tol) << k;
     if (a.mismatch != b.mismatch) {
       // Only where a sum is within its quantisation of its bound: the NIS, or the drift
       // (recomputed here in double from the window's inputs).
       const bool nis_edge = std::fabs(static_cast<double>(a.nis_window - a.nis_bound)) <= nis_tol;
-      const double drift_gap = drift_excess(mc, in, k, static_cast<double>(dt));
-      ASSERT_TRUE(nis_edge || std::fabs(drift_gap) <= rad_q + 1e3 * eps) << k << " " << drift_gap;
+      const double drift_gap = drift_excess(mc, in, k, static_cast<double>(dt), first);
+      EXPECT_TRUE(nis_edge || std::fabs(drift_gap) <= rad_q + 1e3 * eps) << k << " " << drift_gap;
       ++near_edge;
       continue;
     }
     ++agreed;
     if (a.mismatch) {
       const double f = static_cast<double>(a.sigma_floor_rad);
-      ASSERT_NEAR(a.sigma_floor_rad, b.sigma_floor_rad, rad_q + 4.0 * kCap * eps * f) << k;
+      EXPECT_NEAR(a.sigma_floor_rad, b.sigma_floor_rad, rad_q + 4.0 * window * eps * f) << k;
       const double i = static_cast<double>(a.sigma_inflation);
-      ASSERT_NEAR(a.sigma_inflation, b.sigma_inflation,
+      EXPECT_NEAR(a.sigma_inflation, b.sigma_inflation,
                   i * (nis_tol / static_cast<double>(a.nis_window)))
           << k;
     }
   }
   std::printf(
-      "running vs re-summing ring: %d of %zu verdicts equal, %d at a bound's edge, %d "
-      "clamped\n",
-      agreed, in.size(), near_edge, clamped);
-  EXPECT_GT(agreed, 19000);  // the clamped windows aside, all
-  EXPECT_GT(clamped, 0);     // the clamp was exercised
+      "running vs re-summing ring, window %d, reset every %d: %d of %zu verdicts equal, %d at a "
+      "bound's edge, %d clamped\n",
+      window, reset_every, agreed, in.size(), near_edge, *clamped);
+  return agreed;
+}
+
+template <typename Scalar>
+void compare_full_window() {
+  int clamped = 0;
+  EXPECT_GT(compare_with_resumming<Scalar>(kCap, 20000, 0, &clamped), 19000);  // all but clamped
+  EXPECT_GT(clamped, 0);  // the clamp was exercised
 }
 
 TEST(RunningConsistencyMonitor, VerdictsEqualTheResummingMonitorWithinTheQuantisationDouble) {
-  compare_with_resumming<double>();
+  compare_full_window<double>();
 }
 
 TEST(RunningConsistencyMonitor, VerdictsEqualTheResummingMonitorWithinTheQuantisationFloat) {
-  compare_with_resumming<float>();
+  compare_full_window<float>();
 }
 
 // Integer sums do not drift: after 200,000 steps (large, clamped and non-finite NIS among them)
@@ -175,24 +191,13 @@ TEST(RunningConsistencyMonitor, SumsDependOnlyOnTheWindowFloat) {
   no_drift<float>();
 }
 
-// A shorter configured window than the capacity, and reset(): the sums restart.
-TEST(RunningConsistencyMonitor, ShorterWindowAndResetMatchTheResummingMonitor) {
-  ConsistencyMonitorConfig<double> mc;
-  mc.nis_window_samples = 7;
-  ConsistencyMonitor<double, kCap> resum;
-  RunningConsistencyMonitor<double, kCap> running;
-  const auto in = inputs<double>(500);
-  for (std::size_t k = 0; k < in.size(); ++k) {
-    if (k == 250) {
-      resum.reset();
-      running.reset();
-    }
-    const auto a = resum.step(mc, in[k], 0.01, 1.4);
-    const auto b = running.step(mc, in[k], 0.01, 1.4);
-    ASSERT_EQ(a.nis_dof, b.nis_dof) << k;
-    if (a.nis_window < 32768.0) {
-      ASSERT_NEAR(a.nis_window, b.nis_window, 0.5 * 7 / 256.0) << k;
-    }
+// Shorter configured windows than the capacity, and reset() every 1,234 steps, over inputs
+// that cover every phase (zero-dof steps, large, clamped and NaN NIS, a drifting beta).
+TEST(RunningConsistencyMonitor, ShorterWindowsAndResetMatchTheResummingMonitor) {
+  for (const int window : {1, 2, 7, 50}) {
+    int clamped = 0;
+    const int agreed = compare_with_resumming<double>(window, 7000, 1234, &clamped);
+    EXPECT_GT(agreed + clamped, 6900) << window;
   }
 }
 

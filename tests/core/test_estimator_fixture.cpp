@@ -78,8 +78,9 @@ std::vector<Variant> variants() {
   m20.window = 20;
   m20.lag = 19;
   v.push_back({"fgls_marginal_m20_lag19", m20, true});
-  // Each fgls row again without the consistency monitor: the plain smoother's (and the ECU's)
-  // output, still the one recorded before the refactor (issue 11), bit for bit.
+  // Each fgls row again without the consistency monitor: the plain smoother's output (the ECU's
+  // until it took the monitor), still the one recorded before the refactor (issue 11), bit for
+  // bit.
   const std::size_t fgls_rows = v.size();
   for (std::size_t i = 0; i < fgls_rows; ++i) {
     Variant plain = v[i];

@@ -374,7 +374,7 @@ TEST(ConsistencyMonitor, KalmanFilterFlagsWrongStiffnessWithoutMovingBeta) {
 }
 
 // And the linear fixed-lag smoother, fgls (fixed_lag_smoother.hpp), marginal, lag 0: the
-// monitored window against the one without the monitor's ring (the ECU's).
+// monitored window (the ECU's) against the one without the monitor's ring.
 TEST(ConsistencyMonitor, FixedLagSmootherFlagsWrongStiffnessWithoutMovingBeta) {
   expect_flags_wrong_stiffness_without_moving_beta(
       "fgls", [](const sideslip::host::VehicleFile& v) {

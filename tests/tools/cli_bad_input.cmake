@@ -41,3 +41,15 @@ endif()
 if(EXISTS "${WORK}/out.csv")
   message(FATAL_ERROR "a refused --no-monitor left an output file")
 endif()
+# With --log, fgls is the ECU's monitored smoother: --no-monitor is refused, not ignored.
+get_filename_component(_vehicles "${VEHICLE}" DIRECTORY)
+execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/never_read.log" --vehicle "${VEHICLE}"
+                        --dbc "${_vehicles}/../dbc/sideslip.dbc" --no-monitor
+                        --output "${WORK}/out.csv"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "option --no-monitor: with --log, fgls is the ECU")
+  message(FATAL_ERROR "--no-monitor with --log: rc=${rc} err=${err}")
+endif()
+if(EXISTS "${WORK}/out.csv")
+  message(FATAL_ERROR "a refused --no-monitor with --log left an output file")
+endif()

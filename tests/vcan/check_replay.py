@@ -119,8 +119,8 @@ def mismatch_flags(path):
     """The offline run's model_mismatch bit (2048) per output: its CSV (--lag 0, as the frames)
     has one row per output frame, with that step's status."""
     with open(path) as f:
-        next(f)
-        return [(int(line.rsplit(",", 1)[1]) & 2048) != 0 for line in f if line.strip()]
+        column = next(f).strip().split(",").index("status")
+        return [(int(line.split(",")[column]) & 2048) != 0 for line in f if line.strip()]
 
 
 def percentile(values, p):

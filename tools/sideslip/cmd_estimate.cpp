@@ -63,6 +63,11 @@ void print_rmse(const EstimateArgs& a, const std::string& name,
 
 // --log: the firmware application run offline over a candump log.
 void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
+  if (a.no_monitor && a.estimator == "fgls") {
+    throw host::InputError(
+        "option --no-monitor: with --log, fgls is the ECU application's smoother, which carries "
+        "its consistency monitor (the plain smoother runs from --dataset)");
+  }
   // --inputs: the car's own layout, decoded at run time; else this build's dbc/sideslip.dbc.
   std::optional<host::InputMap> map;
   if (a.inputs.empty()) {
@@ -227,7 +232,8 @@ void register_estimate_command(CLI::App& app) {
                   "fgls: the 3-state smoother with this sigma of the offset's random walk per "
                   "sample (m/s^2; overrides [ay_offset] offset_walk_mps2)");
   cmd->add_flag("--no-monitor", args->no_monitor,
-                "fgls and kf without the consistency monitor (fgls: the ECU's sigma and status)");
+                "fgls and kf without the consistency monitor (fgls: the paper's plain smoother; "
+                "not with --log)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   cmd->add_option(
       "--json", args->json,

@@ -50,7 +50,7 @@ struct ConsistencyMonitorConfig {
   Scalar beta_drift_fraction{Scalar(0.1)};
   // The same where the excess has the sign of the window's sum of a_y/u (beta lagging behind a
   // car that slides out of the turn; a roll-contaminated a_y errs the other way): true-beta
-  // drift needed at most 0.012 there on the zoo's training seeds (docs/consistency-monitor.md).
+  // drift needed at most 0.016 there on the zoo's training seeds (docs/consistency-monitor.md).
   Scalar beta_drift_fraction_outward{Scalar(0.03)};
   // While mismatched, sigma_beta is at least max(floor, fraction |beta|): the model's own band
   // is not trusted; at fraction 0.5 the 2-sigma band reaches beta = 0.
@@ -180,9 +180,9 @@ template <typename Scalar>
 struct MonitorSums {
   Scalar nis{0};
   Scalar dof{0};
-  Scalar kinematic{0};      // sum dt (a_y/(gain u) - r) over the steps after the oldest
-  Scalar kinematic_abs{0};  // sum dt |a_y/(gain u)| over the same steps
-  Scalar lateral{0};        // sum dt a_y/(gain u) over the same steps (its sign: the turn's)
+  Scalar kinematic_rad{0};      // sum dt (a_y/(gain u) - r) over the steps after the oldest
+  Scalar kinematic_abs_rad{0};  // sum dt |a_y/(gain u)| over the same steps
+  Scalar lateral_rad{0};        // sum dt a_y/(gain u) over the same steps (its sign: the turn's)
   Scalar oldest_beta_rad{0};
   bool has_oldest{false};  // more than one step in the window (the drift gate has a span)
   Scalar nis_bound{0};     // chi_square_bound(dof, nis_z) when dof > 0
@@ -217,10 +217,10 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
     floor_rad = std::fmax(floor_rad, std::fabs(rear_slip) - bound);
   }
   if (w.has_oldest) {
-    const Scalar drift = (beta - w.oldest_beta_rad) - w.kinematic;
+    const Scalar drift = (beta - w.oldest_beta_rad) - w.kinematic_rad;
     const Scalar fraction =
-        drift * w.lateral > Scalar(0) ? mc.beta_drift_fraction_outward : mc.beta_drift_fraction;
-    const Scalar allowed = mc.beta_drift_margin_rad + fraction * w.kinematic_abs;
+        drift * w.lateral_rad > Scalar(0) ? mc.beta_drift_fraction_outward : mc.beta_drift_fraction;
+    const Scalar allowed = mc.beta_drift_margin_rad + fraction * w.kinematic_abs_rad;
     if (std::fabs(drift) > allowed) {
       mismatch = true;
       floor_rad = std::fmax(floor_rad, std::fabs(drift));
@@ -279,9 +279,9 @@ class ConsistencyMonitor {
       w.dof += Scalar(m.dof);
       // beta_now - beta_oldest integrates the rates of the steps after the oldest.
       if (k > 0) {
-        w.kinematic += dt_s * m.kinematic_rate_radps;
-        w.kinematic_abs += dt_s * m.kinematic_abs_radps;
-        w.lateral += dt_s * m.lateral_radps;
+        w.kinematic_rad += dt_s * m.kinematic_rate_radps;
+        w.kinematic_abs_rad += dt_s * m.kinematic_abs_radps;
+        w.lateral_rad += dt_s * m.lateral_radps;
       }
     }
     w.oldest_beta_rad = ring_[oldest].beta_rad;
@@ -309,7 +309,8 @@ class ConsistencyMonitor {
 // worst step too (the ECU's fixed-lag smoother; a re-sum of 100 cells cost ~2,400 instructions
 // a step on the M4F). Integer sums are exact: the new cell is added, the evicted one subtracted,
 // and nothing drifts, so no periodic re-sum is needed. Each cell is quantised once: NIS in
-// 2^-8, the step's kinematic increments dt (a_y/(gain u) - r) and dt |a_y/(gain u)| in 2^-24 rad
+// 2^-8, the step's kinematic increments dt (a_y/(gain u) - r), dt |a_y/(gain u)| and
+// dt a_y/(gain u) in 2^-24 rad
 // (the window's sums are off by at most Capacity/2 units: 0.2 in NIS, 3e-6 rad at 100 cells),
 // and clamped so that Capacity cells cannot overflow int32 (at Capacity 100: a cell's NIS at
 // 32,768, where one cell exceeds the bound of any window, so only the NIS rule's sigma
@@ -327,11 +328,11 @@ class RunningConsistencyMonitor {
   void reset() {
     head_ = 0;
     filled_ = 0;
-    nis_ = 0;
+    nis_q8_ = 0;
     dof_ = 0;
-    kinematic_ = 0;
-    kinematic_abs_ = 0;
-    lateral_ = 0;
+    kinematic_q24_ = 0;
+    kinematic_abs_q24_ = 0;
+    lateral_q24_ = 0;
   }
 
   // As ConsistencyMonitor::step.
@@ -341,39 +342,46 @@ class RunningConsistencyMonitor {
     const Scalar ay = in.lateral_accel_mps2;
     const Scalar nis = std::isfinite(in.nis) ? in.nis : Scalar(0);
     Cell c;
-    c.nis = quantise_non_negative(nis / kNisUnit);
+    c.nis_q8 = quantise_non_negative(nis / kNisUnit);
     c.dof = static_cast<std::int8_t>(in.dof);
     c.beta_rad = in.beta_rad;
-    c.kinematic = quantise(dt_s * (ay / u - in.yaw_rate_radps) / kRadUnit);
-    c.kinematic_abs = quantise_non_negative(dt_s * std::fabs(ay / u) / kRadUnit);
-    c.lateral = quantise(dt_s * (ay / u) / kRadUnit);
-    const int cap = mc.nis_window_samples;
+    c.kinematic_q24 = quantise(dt_s * (ay / u - in.yaw_rate_radps) / kRadUnit);
+    c.kinematic_abs_q24 = quantise_non_negative(dt_s * std::fabs(ay / u) / kRadUnit);
+    c.lateral_q24 = quantise(dt_s * (ay / u) / kRadUnit);
+    // Validated configs give 1..Capacity; a window changed without reset() restarts the sums.
+    const int cap = mc.nis_window_samples < 1          ? 1
+                    : mc.nis_window_samples > Capacity ? Capacity
+                                                       : mc.nis_window_samples;
+    if (cap != cap_) {
+      reset();
+      cap_ = cap;
+    }
     if (filled_ == cap) {  // the oldest leaves the window
       const Cell& e = ring_[head_];
-      nis_ -= e.nis;
+      nis_q8_ -= e.nis_q8;
       dof_ -= e.dof;
-      kinematic_ -= e.kinematic;
-      kinematic_abs_ -= e.kinematic_abs;
-      lateral_ -= e.lateral;
+      kinematic_q24_ -= e.kinematic_q24;
+      kinematic_abs_q24_ -= e.kinematic_abs_q24;
+      lateral_q24_ -= e.lateral_q24;
     } else {
       ++filled_;
     }
     ring_[head_] = c;
     head_ = head_ + 1 == cap ? 0 : head_ + 1;
-    nis_ += c.nis;
+    nis_q8_ += c.nis_q8;
     dof_ += c.dof;
-    kinematic_ += c.kinematic;
-    kinematic_abs_ += c.kinematic_abs;
-    lateral_ += c.lateral;
+    kinematic_q24_ += c.kinematic_q24;
+    kinematic_abs_q24_ += c.kinematic_abs_q24;
+    lateral_q24_ += c.lateral_q24;
     // beta_now - beta_oldest integrates the rates of the steps after the oldest.
     const int oldest = head_ - filled_;
     const Cell& o = ring_[oldest < 0 ? oldest + cap : oldest];
     detail::MonitorSums<Scalar> w;
-    w.nis = Scalar(nis_) * kNisUnit;
+    w.nis = Scalar(nis_q8_) * kNisUnit;
     w.dof = Scalar(dof_);
-    w.kinematic = Scalar(kinematic_ - o.kinematic) * kRadUnit;
-    w.kinematic_abs = Scalar(kinematic_abs_ - o.kinematic_abs) * kRadUnit;
-    w.lateral = Scalar(lateral_ - o.lateral) * kRadUnit;
+    w.kinematic_rad = Scalar(kinematic_q24_ - o.kinematic_q24) * kRadUnit;
+    w.kinematic_abs_rad = Scalar(kinematic_abs_q24_ - o.kinematic_abs_q24) * kRadUnit;
+    w.lateral_rad = Scalar(lateral_q24_ - o.lateral_q24) * kRadUnit;
     w.oldest_beta_rad = o.beta_rad;
     w.has_oldest = filled_ > 1;
     if (dof_ > 0) w.nis_bound = chi_square_bound(w.dof, mc.nis_z);
@@ -400,10 +408,10 @@ class RunningConsistencyMonitor {
   }
 
   struct Cell {
-    std::int32_t nis{0};
-    std::int32_t kinematic{0};
-    std::int32_t kinematic_abs{0};
-    std::int32_t lateral{0};
+    std::int32_t nis_q8{0};             // 2^-8
+    std::int32_t kinematic_q24{0};      // 2^-24 rad: dt (a_y/(gain u) - r)
+    std::int32_t kinematic_abs_q24{0};  // 2^-24 rad: dt |a_y/(gain u)|
+    std::int32_t lateral_q24{0};        // 2^-24 rad: dt a_y/(gain u)
     Scalar beta_rad{0};
     std::int8_t dof{0};
   };
@@ -411,11 +419,12 @@ class RunningConsistencyMonitor {
   Cell ring_[static_cast<std::size_t>(Capacity)]{};
   int head_{0};
   int filled_{0};
-  std::int32_t nis_{0};
+  int cap_{0};  // the window the sums were built for
+  std::int32_t nis_q8_{0};
   std::int32_t dof_{0};
-  std::int32_t kinematic_{0};
-  std::int32_t kinematic_abs_{0};
-  std::int32_t lateral_{0};
+  std::int32_t kinematic_q24_{0};
+  std::int32_t kinematic_abs_q24_{0};
+  std::int32_t lateral_q24_{0};
 };
 
 }  // namespace sideslip::core

@@ -18,8 +18,8 @@
 namespace sideslip::core {
 
 // The linear smoother's monitor ring: its NIS window is at most this many samples. The
-// default window (100) fits; the Kalman filter's 400-sample ring would be 8 KB in float, too
-// much for the M4F image's RAM budget.
+// default window (100) fits; a 400-sample ring (the Kalman filter's capacity) would be 9.6 KB
+// in float, too much for the M4F image's RAM budget.
 constexpr int kLinearMonitorCapacity = 100;
 
 namespace detail {

@@ -185,7 +185,6 @@ struct MonitorSums {
   Scalar lateral_rad{0};        // sum dt a_y/(gain u) over the same steps (its sign: the turn's)
   Scalar oldest_beta_rad{0};
   bool has_oldest{false};  // more than one step in the window (the drift gate has a span)
-  Scalar nis_bound{0};     // chi_square_bound(dof, nis_z) when dof > 0
 };
 
 // The verdict of the rules in the header from the window's sums and this step's input.
@@ -203,7 +202,7 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
   Scalar floor_rad = Scalar(0);
   bool mismatch = false;
   if (w.dof > Scalar(0)) {
-    v.nis_bound = w.nis_bound;
+    v.nis_bound = chi_square_bound(w.dof, mc.nis_z);
     if (w.nis > v.nis_bound) {
       mismatch = true;
       inflation = std::sqrt(w.nis / w.dof);
@@ -286,7 +285,6 @@ class ConsistencyMonitor {
     }
     w.oldest_beta_rad = ring_[oldest].beta_rad;
     w.has_oldest = filled_ > 1;
-    if (w.dof > Scalar(0)) w.nis_bound = chi_square_bound(w.dof, mc.nis_z);
     return detail::judge(mc, in, w, lr_m);
   }
 
@@ -384,7 +382,6 @@ class RunningConsistencyMonitor {
     w.lateral_rad = Scalar(lateral_q24_ - o.lateral_q24) * kRadUnit;
     w.oldest_beta_rad = o.beta_rad;
     w.has_oldest = filled_ > 1;
-    if (dof_ > 0) w.nis_bound = chi_square_bound(w.dof, mc.nis_z);
     return detail::judge(mc, in, w, lr_m);
   }
 

@@ -4,6 +4,7 @@ add_executable(core_tests
   test_batch_streaming.cpp
   test_block_ldlt.cpp
   test_consistency_monitor_ring.cpp
+  test_model_band.cpp
   test_factors.cpp
   test_fixed_lag_window.cpp
   test_nonlinear_smoother.cpp

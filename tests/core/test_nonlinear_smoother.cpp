@@ -155,6 +155,10 @@ TEST(SaturatingSmoother, LinearLimitEqualsLinearMarginalSmoother) {
   sc.front_mu = 1e9;
   sc.rear_mu = 1e9;
   sc.gauss_newton_iterations = 2;
+  // The model's own sigma is compared: the monitor's model band (added to every monitored
+  // sigma) off.
+  sc.monitor.model_sigma_base_rad = 0.0;
+  sc.monitor.model_sigma_rear_slip_fraction = 0.0;
   auto nl = std::make_unique<SaturatingFixedLagSmoother<double, 5>>();
   ASSERT_EQ(nl->configure(cfg, sc), kStatusOk);
   double worst = 0;

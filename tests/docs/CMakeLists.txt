@@ -21,7 +21,8 @@ add_test(NAME docs.zoo_report_matches_the_checked_in_run
                  ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_summary.json
                  --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --check
                  --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_drives.csv
-                 --smoke ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_smoke.csv)
+                 --smoke ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_smoke.csv
+                 --min-drive-coverage 80)
 add_test(NAME docs.zoo_report_self_test
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_report_self_test.py
                  ${PROJECT_SOURCE_DIR})

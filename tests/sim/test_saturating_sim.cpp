@@ -55,8 +55,13 @@ TEST(SaturatingSimulated, MatchesCheckedInTableAndTheIssueTargets) {
   runs["kf"] = kf;
   for (const bool adapt : {false, true}) {
     for (const std::size_t lag : {std::size_t{0}, std::size_t{4}}) {
-      runs[std::string(adapt ? "adaptive" : "nonlinear") + "_lag" + std::to_string(lag)] =
-          sideslip::host::saturating_run(authors, adapt, lag);
+      RunOptions o = sideslip::host::saturating_run(authors, adapt, lag);
+      // The file is the simulator's own car: no parameter error for the monitor's model band
+      // to cover, so this table (and its 90-98 % coverage target) is of the model's own sigma;
+      // the band is judged on the zoo's cars (Zoo.*, docs/zoo.md).
+      o.model_sigma_base_rad = 0.0;
+      o.model_sigma_rear_slip_fraction = 0.0;
+      runs[std::string(adapt ? "adaptive" : "nonlinear") + "_lag" + std::to_string(lag)] = o;
     }
   }
   sideslip::test::GoldenTable table("tests/sim/expected/sim_saturating.csv",

@@ -62,6 +62,7 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       core::LinearKalmanFilter<Scalar> kf;
       core::KalmanConfig<Scalar> kc = kalman_config_as<Scalar>(vehicle.kalman);
       kc.monitor.enabled = kc.monitor.enabled && opt.consistency_monitor;
+      detail::apply_model_band(opt, &kc.monitor);
       if (kf.configure(cfg, kc) != core::kStatusOk) {
         throw_config(kf.check());
       }
@@ -81,8 +82,10 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
                   status.data());
       // Its consistency monitor, with the values the KF and the saturating smoother use.
       std::size_t next = 0;
-      batch.monitor([&]() { return samples[next++]; }, samples.size(),
-                    core::ConsistencyMonitorConfig<Scalar>{}, est.data(), status.data());
+      core::ConsistencyMonitorConfig<Scalar> mc{};
+      detail::apply_model_band(opt, &mc);
+      batch.monitor([&]() { return samples[next++]; }, samples.size(), mc, est.data(),
+                    status.data());
       for (std::size_t n = 0; n < samples.size(); ++n) rows[n] = row_of(est[n], status[n]);
       break;
     }
@@ -101,6 +104,12 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
   const bool has_monitor_switch =
       (opt.kind == EstimatorKind::kFixedLag && !opt.ay_offset && !opt.offset_walk_mps2) ||
       opt.kind == EstimatorKind::kKalman;
+  if ((opt.model_sigma_base_rad || opt.model_sigma_rear_slip_fraction) &&
+      (opt.ay_offset || opt.offset_walk_mps2)) {
+    throw InputError(
+        "options --model-sigma-base / --model-sigma-rear-slip-fraction: the a_y-offset "
+        "smoother (--ay-offset) carries no consistency monitor");
+  }
   if (!opt.consistency_monitor && !has_monitor_switch) {
     throw InputError(
         "option --no-monitor: only with --estimator fgls (without --ay-offset) or kf (the "

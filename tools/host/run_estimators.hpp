@@ -47,6 +47,10 @@ struct RunOptions {
   // fgls ([beta, r]) and kf: the consistency monitor (docs/consistency-monitor.md). false gives
   // the plain estimator: for fgls the ECU application's beta, sigma and status bit for bit.
   bool consistency_monitor{true};
+  // The monitor's model band (core/consistency_monitor.hpp; unset: its defaults), for every
+  // estimator that carries the monitor (not --ay-offset).
+  std::optional<double> model_sigma_base_rad;
+  std::optional<double> model_sigma_rear_slip_fraction;
 };
 
 constexpr std::size_t kMaxWindow = 20;

@@ -33,6 +33,17 @@ EstimateRow row_of(const core::Estimate<Scalar>& e, core::Status status) {
                                c.reason ? c.reason : "is invalid"));
 }
 
+// The model band of RunOptions onto a monitor's settings (unset: the core's defaults).
+template <typename Scalar>
+void apply_model_band(const RunOptions& opt, core::ConsistencyMonitorConfig<Scalar>* mc) {
+  if (opt.model_sigma_base_rad) {
+    mc->model_sigma_base_rad = static_cast<Scalar>(*opt.model_sigma_base_rad);
+  }
+  if (opt.model_sigma_rear_slip_fraction) {
+    mc->model_sigma_rear_slip_fraction = static_cast<Scalar>(*opt.model_sigma_rear_slip_fraction);
+  }
+}
+
 // The one run loop of every fixed-lag smoother: after each step, rows n - lag .. n get the
 // window's estimates at lags 0 .. min(lag, window_samples - 1); with nothing fused (low speed)
 // estimate_at_lag(0) is the kinematic estimate and the step's status says so.
@@ -77,7 +88,8 @@ void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scal
                     const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                     std::vector<EstimateRow>* rows) {
   const std::size_t lag = opt.lag.value_or(opt.window - 1);
-  const core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
+  core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
+  apply_model_band(opt, &sc.monitor);
   // One instantiation of capacity kMaxSaturatingWindow serves every window length.
   auto s =
       std::make_unique<core::SaturatingFixedLagSmoother<Scalar, kMaxSaturatingWindow, kAdapt>>();

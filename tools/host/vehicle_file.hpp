@@ -178,6 +178,8 @@ core::KalmanConfig<Scalar> kalman_config_as(const core::KalmanConfig<double>& k)
   o.monitor.beta_drift_fraction_outward = static_cast<Scalar>(m.beta_drift_fraction_outward);
   o.monitor.mismatch_sigma_floor_rad = static_cast<Scalar>(m.mismatch_sigma_floor_rad);
   o.monitor.mismatch_sigma_fraction = static_cast<Scalar>(m.mismatch_sigma_fraction);
+  o.monitor.model_sigma_base_rad = static_cast<Scalar>(m.model_sigma_base_rad);
+  o.monitor.model_sigma_rear_slip_fraction = static_cast<Scalar>(m.model_sigma_rear_slip_fraction);
   return o;
 }
 

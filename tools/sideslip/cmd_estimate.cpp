@@ -38,6 +38,8 @@ struct EstimateArgs {
   std::optional<double> offset_walk;
   bool ay_offset = false;
   bool no_monitor = false;
+  std::optional<double> model_sigma_base;
+  std::optional<double> model_sigma_rear_slip_fraction;
   SaturatingOverrides saturating;
   std::string output;
   std::string json;
@@ -67,6 +69,12 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     throw host::InputError(
         "option --no-monitor: with --log, fgls is the ECU application's smoother, which carries "
         "its consistency monitor (the plain smoother runs from --dataset)");
+  }
+  if ((a.model_sigma_base || a.model_sigma_rear_slip_fraction) && a.estimator == "fgls") {
+    throw host::InputError(
+        "options --model-sigma-base / --model-sigma-rear-slip-fraction: with --log, fgls is the "
+        "ECU application's smoother, whose monitor has the built-in band (set them with "
+        "--dataset)");
   }
   // --inputs: the car's own layout, decoded at run time; else this build's dbc/sideslip.dbc.
   std::optional<host::InputMap> map;
@@ -105,6 +113,8 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     ro.kind = a.estimator == "kf" ? host::EstimatorKind::kKalman : host::EstimatorKind::kBatch;
     ro.use_float = a.use_float;
     ro.consistency_monitor = !a.no_monitor;
+    ro.model_sigma_base_rad = a.model_sigma_base;
+    ro.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
     const auto est = host::run_estimator(vehicle, r.samples, ro);
     for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
   }
@@ -177,6 +187,8 @@ void run(const EstimateArgs& a) {
   opt.offset_walk_mps2 = a.offset_walk;
   opt.ay_offset = a.ay_offset;
   opt.consistency_monitor = !a.no_monitor;
+  opt.model_sigma_base_rad = a.model_sigma_base;
+  opt.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
   const auto rows = host::run_estimator(vehicles.for_run(opt), data.samples<double>(), opt);
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),
@@ -234,6 +246,12 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_flag("--no-monitor", args->no_monitor,
                 "fgls and kf without the consistency monitor (fgls: the paper's plain smoother; "
                 "not with --log)");
+  cmd->add_option("--model-sigma-base", args->model_sigma_base,
+                  "the monitor's model band: base sigma added to sigma_beta, rad (default "
+                  "0.001; docs/consistency-monitor.md)");
+  cmd->add_option("--model-sigma-rear-slip-fraction", args->model_sigma_rear_slip_fraction,
+                  "the monitor's model band: sigma_beta gets this fraction of the rear slip "
+                  "angle in quadrature (default 0.5)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   cmd->add_option(
       "--json", args->json,

@@ -172,10 +172,8 @@ class BatchSmoother {
       const MonitorInput<Scalar> in = monitor_input(gs, x(0), x(1), nis, dof);
       const MonitorVerdict<Scalar> v =
           mon.step(mc, in, cfg_.sample_period_s, cfg_.vehicle.cog_to_rear_axle_m);
-      if (!v.mismatch) continue;
-      sample_status[k] |= kStatusModelMismatch;
-      estimates[k].beta_sigma_rad =
-          monitored_sigma(e.beta_sigma_rad, v.sigma_inflation, v.sigma_floor_rad);
+      if (v.mismatch) sample_status[k] |= kStatusModelMismatch;
+      estimates[k].beta_sigma_rad = monitored_sigma(e.beta_sigma_rad, v);
     }
   }
 

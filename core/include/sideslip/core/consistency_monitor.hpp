@@ -11,7 +11,11 @@
 //     (beyond beta_drift_margin_rad + beta_drift_fraction * the integral of |a_y / u|, or
 //     beta_drift_fraction_outward when the excess has the turn's sign): mismatch;
 //   - while mismatched, sigma_beta is at least max(mismatch_sigma_floor_rad,
-//     mismatch_sigma_fraction |beta|, the excess of the two gates).
+//     mismatch_sigma_fraction |beta|, the excess of the two gates);
+//   - always, the model band sqrt(model_sigma_base_rad^2 + (model_sigma_rear_slip_fraction
+//     alpha_r)^2) is added in quadrature: the error the vehicle parameters bring (a rear
+//     stiffness off by a fraction f moves beta by f alpha_r), which no model's own covariance
+//     holds.
 // Fixed capacity, no heap, no exceptions.
 #pragma once
 
@@ -56,6 +60,14 @@ struct ConsistencyMonitorConfig {
   // is not trusted; at fraction 0.5 the 2-sigma band reaches beta = 0.
   Scalar mismatch_sigma_floor_rad{Scalar(0.035)};
   Scalar mismatch_sigma_fraction{Scalar(0.5)};
+  // The model band, added to sigma_beta in quadrature on every monitored step: beta = lr r/u -
+  // alpha_r, and the rear slip angle alpha_r = F_r / C_r errs by the rear stiffness's relative
+  // error (a user's file is off by up to 30 %; roll, load transfer and tyre shape add to it),
+  // plus a base for the sensors' offsets (steering zero, a_y bias). Chosen on the zoo's
+  // training seeds (scripts/coverage-band-stats): the smallest pair for which every training
+  // drive of every configuration has 2-sigma coverage >= 80 % (docs/consistency-monitor.md).
+  Scalar model_sigma_base_rad{Scalar(0.001)};
+  Scalar model_sigma_rear_slip_fraction{Scalar(0.5)};
 };
 
 template <typename Scalar>
@@ -87,6 +99,12 @@ ParamCheck validate(const ConsistencyMonitorConfig<Scalar>& mc) {
   }
   if (!in(mc.mismatch_sigma_fraction, Scalar(0), Scalar(10))) {
     return {"mismatch_sigma_fraction", "must be in [0, 10]"};
+  }
+  if (!in(mc.model_sigma_base_rad, Scalar(0), Scalar(1.5))) {
+    return {"model_sigma_base_rad", "must be in [0, 1.5]"};
+  }
+  if (!in(mc.model_sigma_rear_slip_fraction, Scalar(0), Scalar(10))) {
+    return {"model_sigma_rear_slip_fraction", "must be in [0, 10]"};
   }
   return {};
 }
@@ -162,16 +180,23 @@ struct MonitorVerdict {
   bool mismatch{false};
   Scalar sigma_inflation{1};  // sigma_beta factor (1: consistent)
   Scalar sigma_floor_rad{0};  // lower bound of sigma_beta (0: consistent)
+  Scalar model_sigma_rad{0};  // the model band, added in quadrature on every step
   Scalar nis_window{0};
   Scalar nis_dof{0};
   Scalar nis_bound{0};
 };
 
-// sigma_beta after the verdict: the model's sigma inflated, then floored.
+// sigma_beta after the verdict: the model's sigma inflated, then floored, then the model band
+// added in quadrature.
 template <typename Scalar>
-Scalar monitored_sigma(Scalar sigma, Scalar inflation, Scalar floor_rad) {
+Scalar monitored_sigma(Scalar sigma, Scalar inflation, Scalar floor_rad, Scalar model_sigma_rad) {
   const Scalar sd = sigma * inflation;
-  return std::sqrt(sd * sd + floor_rad * floor_rad);
+  return std::sqrt(sd * sd + floor_rad * floor_rad + model_sigma_rad * model_sigma_rad);
+}
+
+template <typename Scalar>
+Scalar monitored_sigma(Scalar sigma, const MonitorVerdict<Scalar>& v) {
+  return monitored_sigma(sigma, v.sigma_inflation, v.sigma_floor_rad, v.model_sigma_rad);
 }
 
 namespace detail {
@@ -232,6 +257,8 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
   v.mismatch = mismatch;
   v.sigma_inflation = inflation;
   v.sigma_floor_rad = floor_rad;
+  const Scalar band = mc.model_sigma_rear_slip_fraction * rear_slip;
+  v.model_sigma_rad = std::sqrt(mc.model_sigma_base_rad * mc.model_sigma_base_rad + band * band);
   return v;
 }
 

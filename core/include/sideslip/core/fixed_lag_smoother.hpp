@@ -33,6 +33,7 @@ struct LinearMonitorState {
   bool mismatched{false};  // this step's verdict
   Scalar sigma_inflation{1};
   Scalar sigma_floor_rad{0};
+  Scalar model_sigma_rad{0};  // the monitor's model band (0 before a verdict)
 };
 template <typename Scalar, typename Ring>
 struct LinearMonitorState<Scalar, false, Ring> {};
@@ -121,6 +122,7 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
     this->mismatched = false;
     this->sigma_inflation = Scalar(1);
     this->sigma_floor_rad = Scalar(0);
+    this->model_sigma_rad = Scalar(0);
   }
 
   // NIS of the sample's yaw-rate and a_y innovations against the predicted state x with
@@ -158,13 +160,13 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
     this->mismatched = v.mismatch;
     this->sigma_inflation = v.sigma_inflation;
     this->sigma_floor_rad = v.sigma_floor_rad;
+    this->model_sigma_rad = v.model_sigma_rad;
   }
 
   Scalar readout_sigma(Scalar sigma) const {
-    // Consistent (inflation 1, floor 0): monitored_sigma would give sqrt(sigma^2), which is
-    // sigma exactly in binary floating point; skipped, it is the same bits for less work.
-    if (!this->config.enabled || !this->mismatched) return sigma;
-    return monitored_sigma(sigma, this->sigma_inflation, this->sigma_floor_rad);
+    if (!this->config.enabled) return sigma;
+    return monitored_sigma(sigma, this->sigma_inflation, this->sigma_floor_rad,
+                           this->model_sigma_rad);
   }
 
  private:

@@ -103,6 +103,7 @@ struct GaussNewtonOutput : SmootherOutput<Scalar> {
   Scalar nis_bound{0};        // chi-square bound at those degrees of freedom
   Scalar sigma_inflation{1};  // factor on sigma_beta (>= 1)
   Scalar sigma_floor_rad{0};  // added in quadrature to sigma_beta (gate violation size)
+  Scalar model_sigma_rad{0};  // the model band, added in quadrature on every monitored step
 };
 
 namespace detail {

@@ -113,8 +113,7 @@ class LinearKalmanFilter {
       out.monitor =
           monitor_.step(kcfg_.monitor, m, cfg_.sample_period_s, cfg_.vehicle.cog_to_rear_axle_m);
       if (out.monitor.mismatch) out.status |= kStatusModelMismatch;
-      out.estimate.beta_sigma_rad = monitored_sigma(
-          out.estimate.beta_sigma_rad, out.monitor.sigma_inflation, out.monitor.sigma_floor_rad);
+      out.estimate.beta_sigma_rad = monitored_sigma(out.estimate.beta_sigma_rad, out.monitor);
     }
     return out;
   }

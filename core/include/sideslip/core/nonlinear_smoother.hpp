@@ -459,6 +459,7 @@ class SaturatingWindowModel {
   void begin_step() {
     sigma_inflation_ = Scalar(1);
     sigma_floor_rad_ = Scalar(0);
+    model_sigma_rad_ = Scalar(0);
   }
   void on_low_speed() { mon_.reset(); }
   void before_append() {
@@ -527,14 +528,17 @@ class SaturatingWindowModel {
     if (v.mismatch) out->status |= kStatusModelMismatch;
     sigma_inflation_ = v.sigma_inflation;
     sigma_floor_rad_ = v.sigma_floor_rad;
+    model_sigma_rad_ = v.model_sigma_rad;
     out->sigma_inflation = v.sigma_inflation;
     out->sigma_floor_rad = v.sigma_floor_rad;
+    out->model_sigma_rad = v.model_sigma_rad;
   }
 
   // sigma_beta of a window state: inflated by the monitor's verdict of the last step (1 and 0
   // when consistent).
   Scalar readout_sigma(Scalar beta_variance) const {
-    return monitored_sigma(std::sqrt(beta_variance), sigma_inflation_, sigma_floor_rad_);
+    return monitored_sigma(std::sqrt(beta_variance), sigma_inflation_, sigma_floor_rad_,
+                           model_sigma_rad_);
   }
 
  private:
@@ -571,6 +575,7 @@ class SaturatingWindowModel {
   int fallback_left_{0};
   Scalar sigma_inflation_{1};
   Scalar sigma_floor_rad_{0};
+  Scalar model_sigma_rad_{0};
 };
 
 // The saturating smoother: the fixed-lag window on the saturating model. WindowLength is the

@@ -160,10 +160,17 @@ def batch_sizes(runs):
 
 # Rows of the one-step table: (label, scalar, benchmark name).
 STEP_ROWS = [
-    ("fixed-lag `paper`", "double", "step/fixed_lag/paper/double/M:5"),
-    ("fixed-lag `marginal`", "double", "step/fixed_lag/marginal/double/M:5"),
-    ("fixed-lag `paper`", "float", "step/fixed_lag/paper/float/M:5"),
-    ("fixed-lag `marginal`", "float", "step/fixed_lag/marginal/float/M:5"),
+    ("fixed-lag `paper`, with its consistency monitor (the ECU's)", "double",
+     "step/fixed_lag/paper/double/M:5"),
+    ("fixed-lag `marginal`, with its consistency monitor (as `--estimator fgls` runs)", "double",
+     "step/fixed_lag/marginal/double/M:5"),
+    ("fixed-lag `paper`, with its consistency monitor", "float", "step/fixed_lag/paper/float/M:5"),
+    ("fixed-lag `marginal`, with its consistency monitor", "float",
+     "step/fixed_lag/marginal/float/M:5"),
+    ("fixed-lag `paper`, plain (the paper's smoother, `--no-monitor`)", "double",
+     "step/fixed_lag_plain/paper/double/M:5"),
+    ("fixed-lag `marginal`, plain (`--no-monitor`)", "double",
+     "step/fixed_lag_plain/marginal/double/M:5"),
     ("dense Eigen LLT, fixed-size 22×12 A, with σ", "double",
      "step/dense_llt_fixed/with_sigma/double"),
     ("dense Eigen LLT, fixed-size, solve only", "double",
@@ -513,11 +520,14 @@ def section_targets(doc, runs, stack):
     add("| target | measured | met? |")
     add("|---|---|---|")
 
-    for mode in ("paper", "marginal"):
-        t = get(runs, f"step/fixed_lag/{mode}/double/M:5")
+    for mode, prefix, what in (("paper", "step/fixed_lag_plain", ", plain"),
+                               ("marginal", "step/fixed_lag_plain", ", plain"),
+                               ("paper", "step/fixed_lag", ", with the monitor"),
+                               ("marginal", "step/fixed_lag", ", with the monitor")):
+        t = get(runs, f"{prefix}/{mode}/double/M:5")
         if t is not None:
-            tw = get(runs, f"step/fixed_lag/{mode}/double/M:5", wall=True)
-            add(f"| one complete fixed-lag step (`{mode}`) ≤ 200 ns median | {ns(t)} CPU "
+            tw = get(runs, f"{prefix}/{mode}/double/M:5", wall=True)
+            add(f"| one complete fixed-lag step (`{mode}`{what}) ≤ 200 ns median | {ns(t)} CPU "
                 f"({ns(tw)} wall) | {verdict(t <= 200)} on CPU time, "
                 f"{verdict(tw <= 200)} on wall time |")
             if dense:
@@ -615,9 +625,13 @@ def section_targets(doc, runs, stack):
     if g is not None and m is not None:
         add(f"| run-time input map ≤ 2 × the generated codec per frame (same run) | "
             f"{m / g:.2f} × | {verdict(m <= 2 * g)} |")
-    st = int(ctx.get("sizeof FixedLagSmoother<double, 5>", 0))
-    add(f"| estimator state ≤ 1 KiB (`FixedLagSmoother<double, 5>`) | {st} bytes | "
-        f"{verdict(st <= 1024)} |")
+    for name, what in (("FixedLagSmootherWithoutMonitor<double, 5>", "plain"),
+                       ("FixedLagSmoother<double, 5>", "with the monitor's 100-step ring")):
+        if f"sizeof {name}" not in ctx:
+            continue
+        st = int(ctx[f"sizeof {name}"])
+        add(f"| estimator state ≤ 1 KiB (`{name}`, {what}) | {st} bytes | "
+            f"{verdict(st <= 1024)} |")
     add("")
     return L
 

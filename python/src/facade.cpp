@@ -136,8 +136,12 @@ host::RunOptions run_options(const host::VehicleFile& v, const EstimateOptions& 
 // One window of capacity kMaxWindow serves every length (chosen at configure).
 class StreamingImpl final : public Streaming {
  public:
-  StreamingImpl(const core::EstimatorConfig<double>& cfg, std::size_t window) {
-    if (smoother_.configure(cfg, {}, window) != core::kStatusOk) {
+  // monitor: the consistency monitor's settings (the vehicle file's model band).
+  StreamingImpl(const core::EstimatorConfig<double>& cfg,
+                const core::ConsistencyMonitorConfig<double>& monitor, std::size_t window) {
+    typename core::FixedLagSmoother<double, host::kMaxWindow>::Settings settings;
+    settings.monitor = monitor;
+    if (smoother_.configure(cfg, settings, window) != core::kStatusOk) {
       const core::ParamCheck c = smoother_.check();
       throw InputError(fmt::format("configuration: '{}' {}", c.bad_field ? c.bad_field : "?",
                                    c.reason ? c.reason : "is invalid"));
@@ -401,7 +405,9 @@ std::unique_ptr<Streaming> make_streaming(const Vehicle& v, std::size_t window,
     }
     core::EstimatorConfig<double> cfg = v.file().estimator;
     cfg.prior_mode = prior_mode_of(prior_mode);
-    return std::unique_ptr<Streaming>(std::make_unique<StreamingImpl>(cfg, window));
+    core::ConsistencyMonitorConfig<double> monitor;
+    host::apply_file_model_band(v.file(), &monitor);
+    return std::unique_ptr<Streaming>(std::make_unique<StreamingImpl>(cfg, monitor, window));
   });
 }
 

@@ -83,11 +83,14 @@ const char* mode_name(PriorMode m) {
 // ---- Per-step benchmarks -------------------------------------------------------
 
 // The fixed-lag rows measure the smoother the ECU runs, with its consistency monitor (the
-// step whose instructions and FP operations scripts/firmware-budget counts on the M4F).
-template <typename S, std::size_t M, PriorMode Mode>
+// step whose instructions and FP operations scripts/firmware-budget counts on the M4F);
+// Monitored = false: the paper's plain smoother (FixedLagSmootherWithoutMonitor).
+template <typename S, std::size_t M, PriorMode Mode, bool Monitored = true>
 void bm_fixed_lag_step(benchmark::State& st) {
   const auto& in = lap<S>();
-  core::FixedLagSmoother<S, M> sm;
+  std::conditional_t<Monitored, core::FixedLagSmoother<S, M>,
+                     core::FixedLagSmootherWithoutMonitor<S, M>>
+      sm;
   if (sm.configure(test::ferrari_config<S>(Mode)) != core::kStatusOk) {
     st.SkipWithError("configure failed");
     return;
@@ -431,11 +434,11 @@ void bm_decode_input(benchmark::State& st) {
 
 // ---- Registration ----------------------------------------------------------------
 
-template <typename S, std::size_t M, PriorMode Mode>
+template <typename S, std::size_t M, PriorMode Mode, bool Monitored = true>
 void register_fixed_lag(const std::string& prefix) {
   const std::string name =
       prefix + "/" + mode_name(Mode) + "/" + scalar_name<S>() + "/M:" + std::to_string(M);
-  benchmark::RegisterBenchmark(name.c_str(), bm_fixed_lag_step<S, M, Mode>)
+  benchmark::RegisterBenchmark(name.c_str(), bm_fixed_lag_step<S, M, Mode, Monitored>)
       ->Unit(benchmark::kNanosecond);
 }
 
@@ -450,6 +453,8 @@ void register_all(std::int64_t max_n) {
   register_fixed_lag<double, 5, PriorMode::kMarginal>("step/fixed_lag");
   register_fixed_lag<float, 5, PriorMode::kPaper>("step/fixed_lag");
   register_fixed_lag<float, 5, PriorMode::kMarginal>("step/fixed_lag");
+  register_fixed_lag<double, 5, PriorMode::kPaper, false>("step/fixed_lag_plain");
+  register_fixed_lag<double, 5, PriorMode::kMarginal, false>("step/fixed_lag_plain");
   benchmark::RegisterBenchmark("step/dense_llt_fixed/with_sigma/double",
                                bm_dense_window<false, true>)
       ->Unit(benchmark::kNanosecond);
@@ -648,6 +653,8 @@ void add_sizeof(const std::string& name) {
 
 void add_memory_context() {
   add_sizeof<core::FixedLagSmoother<double, 5>>("FixedLagSmoother<double, 5>");
+  add_sizeof<core::FixedLagSmootherWithoutMonitor<double, 5>>(
+      "FixedLagSmootherWithoutMonitor<double, 5>");
   add_sizeof<core::FixedLagSmoother<float, 5>>("FixedLagSmoother<float, 5>");
   add_sizeof<core::FixedLagSmoother<double, 2>>("FixedLagSmoother<double, 2>");
   add_sizeof<core::FixedLagSmoother<float, 2>>("FixedLagSmoother<float, 2>");

@@ -8,13 +8,16 @@
 #include <memory>
 #include <vector>
 
+#include "sideslip/core/batch_smoother.hpp"
 #include "sideslip/core/consistency_monitor.hpp"
 #include "sideslip/core/fixed_lag_smoother.hpp"
 #include "sideslip/core/kalman_filter.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
 #include "test_support.hpp"
 
 namespace {
 
+using sideslip::core::BatchSmoother;
 using sideslip::core::ConsistencyMonitor;
 using sideslip::core::ConsistencyMonitorConfig;
 using sideslip::core::Estimate;
@@ -26,6 +29,8 @@ using sideslip::core::MonitorInput;
 using sideslip::core::MonitorVerdict;
 using sideslip::core::PriorMode;
 using sideslip::core::RunningConsistencyMonitor;
+using sideslip::core::SaturatingConfig;
+using sideslip::core::SaturatingFixedLagSmoother;
 
 // Hand-computed: beta -0.01 rad, r 0.3 rad/s, u 20 m/s, lr 1.3 m: alpha_r = 0.01 + 0.0195 =
 // 0.0295 rad; the band sqrt(0.001^2 + (0.5 * 0.0295)^2) = sqrt(2.185625e-4) rad. A consistent
@@ -75,69 +80,172 @@ TEST(ModelBand, ValidatedRanges) {
 }
 
 // The band of each estimator from its written estimate: sigma^2 - sigma_off^2 equals
-// base^2 + (fraction alpha_r)^2 of that step's beta and r, and beta is unchanged (the Kalman
-// filter; the fixed-lag smoother at lag 0, the ECU's).
+// base^2 + (fraction alpha_r)^2 of that step's beta and r on every fused step, consistent or
+// mismatched (the band does not change the verdict, so both runs inflate alike), and beta is
+// unchanged: the Kalman filter, the fixed-lag smoother at lag 0 (the ECU's), batch (each
+// sample's own estimate) and the saturating smoother at lag 0. Run on the nominal car and with
+// the rear stiffness x 0.3, where the monitor flags steps.
 double expected_band_sq(const Estimate<double>& e, double u, double lr) {
   const double alpha_r = -e.state.beta_rad + lr * e.state.yaw_rate_radps / u;
   return 0.001 * 0.001 + 0.25 * alpha_r * alpha_r;
 }
 
-TEST(ModelBand, KalmanFilterSigmaCarriesIt) {
-  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
-  const auto s = sideslip::test::synthetic_drive(3000);
-  KalmanConfig<double> on;
-  KalmanConfig<double> off;
-  off.monitor.model_sigma_base_rad = 0.0;
-  off.monitor.model_sigma_rear_slip_fraction = 0.0;
-  LinearKalmanFilter<double> a;
-  LinearKalmanFilter<double> b;
-  ASSERT_EQ(a.configure(cfg, on), kStatusOk);
-  ASSERT_EQ(b.configure(cfg, off), kStatusOk);
-  std::size_t checked = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    const auto x = a.step(s[k]);
-    const auto y = b.step(s[k]);
-    ASSERT_EQ(x.status, y.status) << k;
-    ASSERT_EQ(x.estimate.state.beta_rad, y.estimate.state.beta_rad) << k;
-    if (!sideslip::core::is_valid(x.status)) continue;
-    const double band_sq = x.estimate.beta_sigma_rad * x.estimate.beta_sigma_rad -
-                           y.estimate.beta_sigma_rad * y.estimate.beta_sigma_rad;
-    const double want = expected_band_sq(x.estimate, s[k].speed_mps, 1.07);
-    EXPECT_NEAR(band_sq, want, 1e-12 + 1e-9 * want) << k;
-    ++checked;
+bool fused(sideslip::core::Status st) {
+  return (st & (sideslip::core::kStatusLowSpeed | sideslip::core::kStatusNoEstimate)) == 0U;
+}
+
+struct BandCount {
+  std::size_t checked{0};
+  std::size_t mismatched{0};
+};
+
+void check_band(const Estimate<double>& on, const Estimate<double>& off, sideslip::core::Status st,
+                double u, BandCount* c, std::size_t k) {
+  ASSERT_EQ(on.state.beta_rad, off.state.beta_rad) << k;
+  ASSERT_EQ(on.state.yaw_rate_radps, off.state.yaw_rate_radps) << k;
+  if (!fused(st)) return;
+  const double band_sq =
+      on.beta_sigma_rad * on.beta_sigma_rad - off.beta_sigma_rad * off.beta_sigma_rad;
+  const double want = expected_band_sq(on, u, 1.07);
+  EXPECT_NEAR(band_sq, want, 1e-12 + 1e-9 * want) << k;
+  ++c->checked;
+  if ((st & sideslip::core::kStatusModelMismatch) != 0U) ++c->mismatched;
+}
+
+sideslip::core::EstimatorConfig<double> car(bool wrong_rear) {
+  auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  if (wrong_rear) cfg.vehicle.cornering_stiffness_rear_npr *= 0.3;
+  return cfg;
+}
+
+void expect_counts(const BandCount& c, bool wrong_rear) {
+  EXPECT_GT(c.checked, 2900U);
+  if (wrong_rear) {
+    EXPECT_GT(c.mismatched, 100U);
   }
-  EXPECT_GT(checked, 2900U);
+}
+
+TEST(ModelBand, KalmanFilterSigmaCarriesIt) {
+  const auto s = sideslip::test::synthetic_drive(3000);
+  for (const bool wrong : {false, true}) {
+    KalmanConfig<double> on;
+    KalmanConfig<double> off;
+    off.monitor.model_sigma_base_rad = 0.0;
+    off.monitor.model_sigma_rear_slip_fraction = 0.0;
+    LinearKalmanFilter<double> a;
+    LinearKalmanFilter<double> b;
+    ASSERT_EQ(a.configure(car(wrong), on), kStatusOk);
+    ASSERT_EQ(b.configure(car(wrong), off), kStatusOk);
+    BandCount c;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const auto x = a.step(s[k]);
+      const auto y = b.step(s[k]);
+      ASSERT_EQ(x.status, y.status) << k;
+      check_band(x.estimate, y.estimate, x.status, s[k].speed_mps, &c, k);
+    }
+    expect_counts(c, wrong);
+  }
 }
 
 TEST(ModelBand, FixedLagSmootherSigmaCarriesIt) {
-  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
   const auto s = sideslip::test::synthetic_drive(3000);
   using Smoother = FixedLagSmoother<double, 5>;
-  typename sideslip::core::BicycleWindowModel<double>::Settings on;
-  typename sideslip::core::BicycleWindowModel<double>::Settings off;
+  for (const bool wrong : {false, true}) {
+    typename sideslip::core::BicycleWindowModel<double>::Settings on;
+    typename sideslip::core::BicycleWindowModel<double>::Settings off;
+    off.monitor.model_sigma_base_rad = 0.0;
+    off.monitor.model_sigma_rear_slip_fraction = 0.0;
+    auto a = std::make_unique<Smoother>();
+    auto b = std::make_unique<Smoother>();
+    ASSERT_EQ(a->configure(car(wrong), on, 5), kStatusOk);
+    ASSERT_EQ(b->configure(car(wrong), off, 5), kStatusOk);
+    BandCount c;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const auto x = a->step(s[k]);
+      const auto y = b->step(s[k]);
+      ASSERT_EQ(x.status, y.status) << k;
+      Estimate<double> ea;
+      Estimate<double> eb;
+      ASSERT_EQ(a->estimate_at_lag(0, &ea), b->estimate_at_lag(0, &eb)) << k;
+      if (x.window_samples == 0) continue;
+      check_band(ea, eb, x.status, s[k].speed_mps, &c, k);
+    }
+    expect_counts(c, wrong);
+  }
+}
+
+TEST(ModelBand, BatchSigmaCarriesItPerSample) {
+  const auto s = sideslip::test::synthetic_drive(3000);
+  for (const bool wrong : {false, true}) {
+    BatchSmoother<double> batch;
+    ASSERT_EQ(batch.configure(car(wrong)), kStatusOk);
+    std::vector<sideslip::core::BatchCell<double>> cells(s.size());
+    std::vector<Estimate<double>> on(s.size());
+    std::vector<sideslip::core::Status> st_on(s.size());
+    batch.solve(s.data(), s.size(), cells.data(), cells.size(), on.data(), st_on.data());
+    std::vector<Estimate<double>> off = on;
+    std::vector<sideslip::core::Status> st_off = st_on;
+    ConsistencyMonitorConfig<double> mc_off;
+    mc_off.model_sigma_base_rad = 0.0;
+    mc_off.model_sigma_rear_slip_fraction = 0.0;
+    std::size_t i = 0;
+    batch.monitor([&]() { return s[i++]; }, s.size(), ConsistencyMonitorConfig<double>{}, on.data(),
+                  st_on.data());
+    i = 0;
+    batch.monitor([&]() { return s[i++]; }, s.size(), mc_off, off.data(), st_off.data());
+    BandCount c;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      ASSERT_EQ(st_on[k], st_off[k]) << k;
+      check_band(on[k], off[k], st_on[k], s[k].speed_mps, &c, k);
+    }
+    expect_counts(c, wrong);
+  }
+}
+
+TEST(ModelBand, SaturatingSmootherSigmaCarriesIt) {
+  const auto s = sideslip::test::synthetic_drive(3000);
+  SaturatingConfig<double> on;
+  on.front_mu = 1.2;
+  on.rear_mu = 1.2;
+  SaturatingConfig<double> off = on;
   off.monitor.model_sigma_base_rad = 0.0;
   off.monitor.model_sigma_rear_slip_fraction = 0.0;
+  using Smoother = SaturatingFixedLagSmoother<double, 5>;
   auto a = std::make_unique<Smoother>();
   auto b = std::make_unique<Smoother>();
-  ASSERT_EQ(a->configure(cfg, on, 5), kStatusOk);
-  ASSERT_EQ(b->configure(cfg, off, 5), kStatusOk);
-  std::size_t checked = 0;
+  ASSERT_EQ(a->configure(car(false), on), kStatusOk);
+  ASSERT_EQ(b->configure(car(false), off), kStatusOk);
+  BandCount c;
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto x = a->step(s[k]);
     const auto y = b->step(s[k]);
     ASSERT_EQ(x.status, y.status) << k;
     Estimate<double> ea;
     Estimate<double> eb;
-    if (!a->estimate_at_lag(0, &ea) || !b->estimate_at_lag(0, &eb)) continue;
-    ASSERT_EQ(ea.state.beta_rad, eb.state.beta_rad) << k;
-    if (!sideslip::core::is_valid(x.status)) continue;
-    const double band_sq =
-        ea.beta_sigma_rad * ea.beta_sigma_rad - eb.beta_sigma_rad * eb.beta_sigma_rad;
-    const double want = expected_band_sq(ea, s[k].speed_mps, 1.07);
-    EXPECT_NEAR(band_sq, want, 1e-12 + 1e-9 * want) << k;
-    ++checked;
+    ASSERT_EQ(a->estimate_at_lag(0, &ea), b->estimate_at_lag(0, &eb)) << k;
+    if (x.window_samples == 0) continue;
+    check_band(ea, eb, x.status, s[k].speed_mps, &c, k);
   }
-  EXPECT_GT(checked, 2900U);
+  expect_counts(c, false);
+}
+
+// With the monitor off the band is off too: the model's own sigma.
+TEST(ModelBand, DisabledMonitorGivesThePlainSigma) {
+  const auto s = sideslip::test::synthetic_drive(500);
+  typename sideslip::core::BicycleWindowModel<double>::Settings off;
+  off.monitor.enabled = false;
+  auto a = std::make_unique<FixedLagSmoother<double, 5>>();
+  auto b = std::make_unique<sideslip::core::FixedLagSmootherWithoutMonitor<double, 5>>();
+  ASSERT_EQ(a->configure(car(false), off, 5), kStatusOk);
+  ASSERT_EQ(b->configure(car(false)), kStatusOk);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    a->step(s[k]);
+    b->step(s[k]);
+    Estimate<double> ea;
+    Estimate<double> eb;
+    ASSERT_EQ(a->estimate_at_lag(0, &ea), b->estimate_at_lag(0, &eb));
+    EXPECT_EQ(ea.beta_sigma_rad, eb.beta_sigma_rad) << k;
+  }
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Negative control of docs.zoo_report_matches_the_checked_in_run: scripts/zoo-table must pass
 on the checked-in files and fail on each planted drift (a table figure in the doc, a summary
-count, a summary figure, a smoke row that is not the full run's)."""
+count, a summary figure, a smoke row that is not the full run's, a worst drive below 80 %
+2-sigma coverage)."""
 import pathlib
 import shutil
 import subprocess
@@ -63,4 +64,17 @@ with tempfile.TemporaryDirectory() as tmp:
         plant(d, name, old, new)
         if run(d, doc).returncode == 0:
             sys.exit(f"self-test: zoo-table did not report {what}")
-print(f"self-test: zoo-table reported all {len(defects)} planted drifts")
+    # The per-drive coverage target alone (no recomputation that could see the plant too).
+    cov = [sys.executable, str(root / "scripts/zoo-table")]
+    r = subprocess.run(cov + [str(base / "summary.json"), "--min-drive-coverage", "80"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"self-test: the checked-in summary misses the coverage target: {r.stderr}")
+    d = pathlib.Path(tmp) / "low_coverage"
+    shutil.copytree(base, d)
+    plant(d, "summary.json", '"min_drive_within_2sigma_pct": ', '"min_drive_within_2sigma_pct": 79.9, "x": ')
+    r = subprocess.run(cov + [str(d / "summary.json"), "--min-drive-coverage", "80"],
+                       capture_output=True, text=True)
+    if r.returncode == 0 or "worst drive's 2-sigma coverage 79.9 %" not in r.stderr:
+        sys.exit(f"self-test: zoo-table did not report a worst drive below 80 %: {r.stderr}")
+print(f"self-test: zoo-table reported all {len(defects) + 1} planted drifts")

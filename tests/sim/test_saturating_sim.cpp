@@ -48,6 +48,11 @@ double within_2sigma_pct(const std::vector<sideslip::host::EstimateRow>& rows,
 
 TEST(SaturatingSimulated, MatchesCheckedInTableAndTheIssueTargets) {
   const auto authors = demo_sedan();
+  // The file is the simulator's own car and states no model band ([monitor] 0 0: its parameters
+  // are exact), so this table and its 90-98 % target are of the model's own sigma; the band is
+  // judged on the zoo's cars (docs/zoo.md).
+  ASSERT_TRUE(authors.has_model_band);
+  ASSERT_EQ(authors.model_band.rear_slip_fraction, 0.0);
   const auto tuned = sideslip::host::saturating_vehicle(authors);  // [nonlinear] factor noise
   std::map<std::string, RunOptions> runs;
   RunOptions kf;
@@ -55,13 +60,8 @@ TEST(SaturatingSimulated, MatchesCheckedInTableAndTheIssueTargets) {
   runs["kf"] = kf;
   for (const bool adapt : {false, true}) {
     for (const std::size_t lag : {std::size_t{0}, std::size_t{4}}) {
-      RunOptions o = sideslip::host::saturating_run(authors, adapt, lag);
-      // The file is the simulator's own car: no parameter error for the monitor's model band
-      // to cover, so this table (and its 90-98 % coverage target) is of the model's own sigma;
-      // the band is judged on the zoo's cars (Zoo.*, docs/zoo.md).
-      o.model_sigma_base_rad = 0.0;
-      o.model_sigma_rear_slip_fraction = 0.0;
-      runs[std::string(adapt ? "adaptive" : "nonlinear") + "_lag" + std::to_string(lag)] = o;
+      runs[std::string(adapt ? "adaptive" : "nonlinear") + "_lag" + std::to_string(lag)] =
+          sideslip::host::saturating_run(authors, adapt, lag);
     }
   }
   sideslip::test::GoldenTable table("tests/sim/expected/sim_saturating.csv",

@@ -302,6 +302,58 @@ TEST(VehicleFileTables, NonlinearDefaultsAndRoundTrip) {
   EXPECT_EQ(ferrari.nonlinear.noise.lateral_accel_mps2, ferrari.estimator.noise.lateral_accel_mps2);
 }
 
+// [monitor]: the model band a file states (absent: the core's defaults), validated and named
+// with file:line, round trip exact; the estimators use it unless an option sets the band.
+TEST(VehicleFileTables, MonitorBandIsValidatedNamedRoundTripsAndUsed) {
+  expect_error("[monitor]\nmodel_sigma_base_rad = -1\n",
+               "x.toml:10: key 'monitor.model_sigma_base_rad' must be in [0, 1.5]");
+  expect_error("[monitor]\n\nmodel_sigma_rear_slip_fraction = 11\n",
+               "x.toml:11: key 'monitor.model_sigma_rear_slip_fraction' must be in [0, 10]");
+  expect_error("[monitor]\nnis_z = 3\n", "x.toml:10: unknown key 'monitor.nis_z'");
+  const std::string base =
+      "[vehicle]\nmass_kg = 1500\nyaw_inertia_kgm2 = 2500\ncog_to_front_axle_m = 1.2\n"
+      "cog_to_rear_axle_m = 1.5\ncornering_stiffness_front_npr = 1e5\n"
+      "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
+  const auto none = sideslip::host::parse_vehicle_toml(base, "x.toml");
+  EXPECT_FALSE(none.has_model_band);
+  EXPECT_EQ(none.model_band.base_rad, 0.001);
+  EXPECT_EQ(none.model_band.rear_slip_fraction, 0.5);
+  EXPECT_EQ(sideslip::host::to_toml(none).find("[monitor]"), std::string::npos);
+  const auto v = sideslip::host::parse_vehicle_toml(
+      base + "[monitor]\nmodel_sigma_rear_slip_fraction = 0.25\n", "x.toml");
+  ASSERT_TRUE(v.has_model_band);
+  EXPECT_EQ(v.model_band.base_rad, 0.001);
+  EXPECT_EQ(v.model_band.rear_slip_fraction, 0.25);
+  const std::string t = sideslip::host::to_toml(v);
+  EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
+  // Used: a file stating the band gives the sigma of the options stating it, and options win.
+  const auto d = sideslip::host::simulate(sedan(), ManoeuvreSpec{}).measured;
+  const auto samples = d.samples<double>();
+  auto file_default = sedan();
+  file_default.has_model_band = false;  // the core's defaults (the sedan file states 0 0)
+  auto file_quarter = file_default;
+  file_quarter.has_model_band = true;
+  file_quarter.model_band.base_rad = 0.001;
+  file_quarter.model_band.rear_slip_fraction = 0.25;
+  sideslip::host::RunOptions by_option;
+  by_option.model_sigma_rear_slip_fraction = 0.25;
+  const auto a = sideslip::host::run_estimator(file_quarter, samples, sideslip::host::RunOptions{});
+  const auto b = sideslip::host::run_estimator(file_default, samples, by_option);
+  const auto c = sideslip::host::run_estimator(file_default, samples, sideslip::host::RunOptions{});
+  sideslip::host::RunOptions override_file;
+  override_file.model_sigma_rear_slip_fraction = 0.5;
+  const auto e = sideslip::host::run_estimator(file_quarter, samples, override_file);
+  ASSERT_EQ(a.size(), c.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].beta_sigma_rad, b[k].beta_sigma_rad) << k;
+    EXPECT_EQ(e[k].beta_sigma_rad, c[k].beta_sigma_rad) << k;
+    EXPECT_EQ(a[k].beta_rad, c[k].beta_rad) << k;
+    differ += a[k].beta_sigma_rad != c[k].beta_sigma_rad ? 1U : 0U;
+  }
+  EXPECT_GT(differ, a.size() / 2);
+}
+
 // [ay_offset]: the 3-state smoother's settings (defaults = core::OffsetNoise's), validated and
 // named with file:line, round trip exact.
 TEST(VehicleFileTables, AyOffsetTableIsValidatedNamedAndRoundTrips) {

@@ -153,6 +153,7 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
   cfg.estimator.prior_mode = prior_mode == "paper" ? sideslip::core::PriorMode::kPaper
                                                    : sideslip::core::PriorMode::kMarginal;
   cfg.output_lag = lag;
+  sideslip::host::apply_file_model_band(vehicle, &cfg.monitor);
   cfg.silence_timeout_us = static_cast<std::int64_t>(silence_ms) * 1000;
   auto app = std::make_unique<App>();
   if (app->configure(cfg) != sideslip::core::kStatusOk) {

@@ -137,6 +137,7 @@ EcuRunResult run_typed(const VehicleFile& v, ForEachFrame for_each_frame, std::s
   cfg.estimator = estimator_config_as<Scalar>(v.estimator);
   cfg.estimator.prior_mode = mode;
   cfg.output_lag = transmit_lag;
+  apply_file_model_band(v, &cfg.monitor);
   cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
   auto app = std::make_unique<firmware::EcuApplication<Scalar, M>>();
   if (app->configure(cfg) != core::kStatusOk) {

@@ -84,6 +84,7 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       std::size_t next = 0;
       core::ConsistencyMonitorConfig<Scalar> mc{};
       detail::apply_model_band(opt, &mc);
+      if (!core::validate(mc).ok()) throw_config(core::validate(mc));
       batch.monitor([&]() { return samples[next++]; }, samples.size(), mc, est.data(),
                     status.data());
       for (std::size_t n = 0; n < samples.size(); ++n) rows[n] = row_of(est[n], status[n]);
@@ -110,6 +111,12 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
         "options --model-sigma-base / --model-sigma-rear-slip-fraction: the a_y-offset "
         "smoother (--ay-offset) carries no consistency monitor");
   }
+  if ((opt.model_sigma_base_rad || opt.model_sigma_rear_slip_fraction) &&
+      !opt.consistency_monitor) {
+    throw InputError(
+        "options --model-sigma-base / --model-sigma-rear-slip-fraction: the band is the "
+        "consistency monitor's, and --no-monitor turns it off");
+  }
   if (!opt.consistency_monitor && !has_monitor_switch) {
     throw InputError(
         "option --no-monitor: only with --estimator fgls (without --ay-offset) or kf (the "
@@ -135,8 +142,16 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
-  return opt.use_float ? run_typed<float>(vehicle, samples, opt)
-                       : run_typed<double>(vehicle, samples, opt);
+  // The vehicle file's [monitor] band, where the options do not set it (and there is a monitor).
+  RunOptions o = opt;
+  if (vehicle.has_model_band && o.consistency_monitor && !o.ay_offset && !o.offset_walk_mps2) {
+    if (!o.model_sigma_base_rad) o.model_sigma_base_rad = vehicle.model_band.base_rad;
+    if (!o.model_sigma_rear_slip_fraction) {
+      o.model_sigma_rear_slip_fraction = vehicle.model_band.rear_slip_fraction;
+    }
+  }
+  return o.use_float ? run_typed<float>(vehicle, samples, o)
+                     : run_typed<double>(vehicle, samples, o);
 }
 
 std::string describe(const RunOptions& o) {

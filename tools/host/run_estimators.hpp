@@ -44,11 +44,13 @@ struct RunOptions {
   bool ay_offset{false};
   std::optional<double> offset_walk_mps2;
   SaturatingOptions saturating{};
-  // fgls ([beta, r]) and kf: the consistency monitor (docs/consistency-monitor.md). false gives
-  // the plain estimator: for fgls the ECU application's beta, sigma and status bit for bit.
+  // fgls ([beta, r]) and kf: the consistency monitor (docs/consistency-monitor.md); for fgls, on,
+  // the ECU application's beta, sigma and status bit for bit. false gives the plain estimator:
+  // the same beta and r with the model's own sigma and no model_mismatch.
   bool consistency_monitor{true};
-  // The monitor's model band (core/consistency_monitor.hpp; unset: its defaults), for every
-  // estimator that carries the monitor (not --ay-offset).
+  // The monitor's model band (core/consistency_monitor.hpp; unset: the vehicle file's [monitor]
+  // table, else the core's defaults), for every estimator that carries the monitor (not
+  // --ay-offset).
   std::optional<double> model_sigma_base_rad;
   std::optional<double> model_sigma_rear_slip_fraction;
 };

@@ -208,6 +208,28 @@ void read_ay_offset_table(const toml::table& root, const std::string& label, Veh
         "must be in [1e-6, 100]");
 }
 
+// [monitor]: the model band this file's parameters deserve. Errors name FILE:LINE and the key.
+void read_monitor_table(const toml::table& root, const std::string& label, VehicleFile* v) {
+  const toml::table* t = sub_table(root, "monitor", label, false);
+  if (t == nullptr) return;
+  v->has_model_band = true;
+  ModelBand& b = v->model_band;
+  read_table(*t, "monitor", label,
+             {{"model_sigma_base_rad", &b.base_rad, false},
+              {"model_sigma_rear_slip_fraction", &b.rear_slip_fraction, false}});
+  core::ConsistencyMonitorConfig<double> mc;
+  mc.model_sigma_base_rad = b.base_rad;
+  mc.model_sigma_rear_slip_fraction = b.rear_slip_fraction;
+  const core::ParamCheck c = core::validate(mc);
+  if (c.ok()) return;
+  const toml::node* node = t->get(c.bad_field);
+  throw InputError(fmt::format("{}: key 'monitor.{}' {}",
+                               node != nullptr
+                                   ? where(label, node->source())
+                                   : fmt::format("{}:{}", label, t->source().begin.line),
+                               c.bad_field, c.reason));
+}
+
 // [nonlinear]: the saturating-tyre smoother's settings and factor noise (its noise starts from
 // [factor_noise], so read after it). Errors name FILE:LINE and the key.
 void read_nonlinear_table(const toml::table& root, const std::string& label, VehicleFile* v) {
@@ -275,7 +297,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
     const std::string key(k.str());
     if (key != "name" && key != "sample_period_s" && key != "vehicle" && key != "factor_noise" &&
         key != "limits" && key != "kalman" && key != "tyre" && key != "simulation" &&
-        key != "sensors" && key != "nonlinear" && key != "ay_offset") {
+        key != "sensors" && key != "nonlinear" && key != "ay_offset" && key != "monitor") {
       throw InputError(fmt::format("{}: unknown key '{}'", where(file_label, node.source()), key));
     }
   }
@@ -343,6 +365,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
   read_simulator_tables(root, file_label, &v);
   read_nonlinear_table(root, file_label, &v);
   read_ay_offset_table(root, file_label, &v);
+  read_monitor_table(root, file_label, &v);
   // Physical plausibility: name the offending key.
   const core::ParamCheck veh_check = core::validate(est.vehicle);
   if (!veh_check.ok()) {
@@ -462,6 +485,11 @@ std::string to_toml(const VehicleFile& v) {
     s += fmt::format("lateral_accel_mps2 = {:.17g}\n", n.noise.lateral_accel_mps2);
     s += fmt::format("initial_prior = {:.17g}\n", n.noise.initial_prior);
     s += fmt::format("window_prior = {:.17g}\n", n.noise.window_prior);
+  }
+  if (v.has_model_band) {
+    s += "\n[monitor]\n";
+    s += fmt::format("model_sigma_base_rad = {:.17g}\n", v.model_band.base_rad);
+    s += fmt::format("model_sigma_rear_slip_fraction = {:.17g}\n", v.model_band.rear_slip_fraction);
   }
   if (v.has_ay_offset) {
     s += "\n[ay_offset]\n";

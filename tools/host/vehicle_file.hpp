@@ -39,8 +39,10 @@
 //   [ay_offset]                        (optional; the 3-state smoother of estimate/eval
 //                                       --ay-offset / --ay-offset-walk)
 //   offset_walk_mps2 (1e-3, 1e-9..10: sigma of the a_y offset's random walk per sample),
-//   offset_initial_mps2 (1, 1e-6..100: sigma of its prior). docs/settings.md documents every
-//   key.
+//   offset_initial_mps2 (1, 1e-6..100: sigma of its prior).
+//   [monitor]                          (optional; the consistency monitor's model band)
+//   model_sigma_base_rad (0.001, 0..1.5), model_sigma_rear_slip_fraction (0.5, 0..10).
+//   docs/settings.md documents every key.
 // Any unknown key, missing required key, wrong type or non-physical value is
 // an error naming FILE:LINE and the key.
 #pragma once
@@ -106,6 +108,13 @@ struct NonlinearSettings {
   core::FactorNoise<double> noise{};  // its factor noise (default: [factor_noise])
 };
 
+// The model band a vehicle file states (core::ConsistencyMonitorConfig's two fields).
+struct ModelBand {
+  double base_rad{core::ConsistencyMonitorConfig<double>{}.model_sigma_base_rad};
+  double rear_slip_fraction{
+      core::ConsistencyMonitorConfig<double>{}.model_sigma_rear_slip_fraction};
+};
+
 struct VehicleFile {
   std::string name;
   core::EstimatorConfig<double> estimator{};
@@ -120,6 +129,10 @@ struct VehicleFile {
   NonlinearSettings nonlinear{};
   bool has_ay_offset{false};
   core::OffsetNoise<double> ay_offset{};  // [ay_offset]: the 3-state smoother's settings
+  // [monitor]: the consistency monitor's model band for this file's parameter error
+  // (docs/consistency-monitor.md, section 4); absent: the core's defaults, for a user's file.
+  bool has_model_band{false};
+  ModelBand model_band{};
 };
 
 VehicleFile load_vehicle_file(const std::filesystem::path& file);
@@ -129,6 +142,14 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
 
 // Serialises to TOML accepted by parse_vehicle_toml (round-trip exact).
 std::string to_toml(const VehicleFile& v);
+
+// The file's [monitor] band onto a monitor's settings (absent: left at the core's defaults).
+template <typename Scalar>
+void apply_file_model_band(const VehicleFile& v, core::ConsistencyMonitorConfig<Scalar>* mc) {
+  if (!v.has_model_band) return;
+  mc->model_sigma_base_rad = static_cast<Scalar>(v.model_band.base_rad);
+  mc->model_sigma_rear_slip_fraction = static_cast<Scalar>(v.model_band.rear_slip_fraction);
+}
 
 template <typename Scalar>
 core::EstimatorConfig<Scalar> estimator_config_as(const core::EstimatorConfig<double>& c) {

@@ -73,8 +73,8 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   if ((a.model_sigma_base || a.model_sigma_rear_slip_fraction) && a.estimator == "fgls") {
     throw host::InputError(
         "options --model-sigma-base / --model-sigma-rear-slip-fraction: with --log, fgls is the "
-        "ECU application's smoother, whose monitor has the built-in band (set them with "
-        "--dataset)");
+        "ECU application's smoother, whose monitor has the built-in band or the vehicle file's "
+        "[monitor] table (the options work with --dataset)");
   }
   // --inputs: the car's own layout, decoded at run time; else this build's dbc/sideslip.dbc.
   std::optional<host::InputMap> map;

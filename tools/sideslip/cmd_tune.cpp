@@ -121,7 +121,11 @@ void run_saturating(const TuneArgs& a) {
   auto cost = [&](const host::VehicleFile& cand, std::vector<DriveScore>* scores) {
     host::VehicleFile r = cand;
     for (const Axis& ax : axes) ax.field(r) = round6(ax.field(r));
-    const host::RunOptions opt = host::saturating_run(r, adapt, a.lag, a.window);
+    host::RunOptions opt = host::saturating_run(r, adapt, a.lag, a.window);
+    // The NEES / coverage objective is of the model's own sigma (the [nonlinear] noise is what
+    // is tuned): the monitor's model band, sized for a file's parameter error, is off here.
+    opt.model_sigma_base_rad = 0.0;
+    opt.model_sigma_rear_slip_fraction = 0.0;
     const host::VehicleFile sat = host::saturating_vehicle(r);
     double j = 0.0;
     scores->clear();

@@ -132,10 +132,12 @@ class BatchSmoother {
   // The consistency monitor over a solved drive (consistency_monitor.hpp), as the Kalman filter
   // and the saturating smoother carry it. Per fused sample: the post-fit whitened yaw-rate and
   // a_y residuals at the smoothed estimate (smaller than innovations, so the NIS test is the
-  // conservative one here) and the rear-slip and beta-drift gates on the estimate. A mismatch
-  // sets kStatusModelMismatch in sample_status[k] and widens estimates[k].beta_sigma_rad; beta
-  // is never touched. The samples are pulled again, in order, n times (solve()'s array, or a
-  // second pass of a streaming source); samples without an estimate restart the window.
+  // conservative one here) and the rear-slip and beta-drift gates on the estimate. Every
+  // monitored sample's estimates[k].beta_sigma_rad gets the model band; a mismatch also sets
+  // kStatusModelMismatch in sample_status[k] and widens it further; beta is never touched. The
+  // samples are pulled again, in order, n times (solve()'s array, or a second pass of a
+  // streaming source); samples without an estimate restart the window. An invalid mc does
+  // nothing: callers validate it first (the host refuses it naming the field).
   template <typename Source>
   void monitor(Source&& next_sample, std::size_t n, const ConsistencyMonitorConfig<Scalar>& mc,
                Estimate<Scalar>* estimates, Status* sample_status) const {

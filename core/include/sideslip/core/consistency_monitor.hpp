@@ -64,8 +64,9 @@ struct ConsistencyMonitorConfig {
   // alpha_r, and the rear slip angle alpha_r = F_r / C_r errs by the rear stiffness's relative
   // error (a user's file is off by up to 30 %; roll, load transfer and tyre shape add to it),
   // plus a base for the sensors' offsets (steering zero, a_y bias). Chosen on the zoo's
-  // training seeds (scripts/coverage-band-stats): the smallest pair for which every training
-  // drive of every configuration has 2-sigma coverage >= 80 % (docs/consistency-monitor.md).
+  // training seeds (scripts/coverage-band-stats): of the grid pairs for which every training
+  // drive of every configuration has 2-sigma coverage >= 80 %, the one with the lowest mean
+  // pooled coverage (docs/consistency-monitor.md).
   Scalar model_sigma_base_rad{Scalar(0.001)};
   Scalar model_sigma_rear_slip_fraction{Scalar(0.5)};
 };

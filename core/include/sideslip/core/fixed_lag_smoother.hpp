@@ -163,6 +163,9 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
     this->model_sigma_rad = v.model_sigma_rad;
   }
 
+  // Every lag read out after a step gets that step's verdict and model band (of the lag-0
+  // estimate's rear slip angle), as the inflation always did: the ECU transmits lag 0, where
+  // it is the sample's own; at a lag L > 0 it is the band of the sample L steps newer.
   Scalar readout_sigma(Scalar sigma) const {
     if (!this->config.enabled) return sigma;
     return monitored_sigma(sigma, this->sigma_inflation, this->sigma_floor_rad,

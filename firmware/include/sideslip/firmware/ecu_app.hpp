@@ -70,6 +70,9 @@ struct EcuConfig {
   std::size_t output_lag{0};                // transmit the estimate at this lag (< window)
   std::int64_t cycle_us{10000};             // the estimator's sample period on the bus
   std::int64_t silence_timeout_us{100000};  // on_timer(): steps when no step for this long
+  // The smoother's consistency monitor (its defaults: the rules and the model band a user's
+  // vehicle file gets; a host may set the band its vehicle file states).
+  core::ConsistencyMonitorConfig<Scalar> monitor{};
 };
 
 // One output step, for hosts that want more than the frame (offline tools, tests).
@@ -150,7 +153,9 @@ class EcuApplication {
       configured_ = false;
       return core::kStatusInvalidConfig;
     }
-    const core::Status s = smoother_.configure(cfg.estimator);
+    typename Smoother::Settings settings;
+    settings.monitor = cfg.monitor;
+    const core::Status s = smoother_.configure(cfg.estimator, settings);
     configured_ = s == core::kStatusOk;
     if (!configured_) return s;
     cfg_ = cfg;

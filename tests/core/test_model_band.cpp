@@ -112,6 +112,22 @@ void check_band(const Estimate<double>& on, const Estimate<double>& off, sidesli
   if ((st & sideslip::core::kStatusModelMismatch) != 0U) ++c->mismatched;
 }
 
+// Two windows (band on, band off) stepped side by side; each step's lag-0 readout compared.
+template <typename Window>
+void compare_windows(Window* a, Window* b, const std::vector<sideslip::core::Sample<double>>& s,
+                     BandCount* c) {
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto x = a->step(s[k]);
+    const auto y = b->step(s[k]);
+    ASSERT_EQ(x.status, y.status) << k;
+    Estimate<double> ea;
+    Estimate<double> eb;
+    ASSERT_EQ(a->estimate_at_lag(0, &ea), b->estimate_at_lag(0, &eb)) << k;
+    if (x.window_samples == 0) continue;
+    check_band(ea, eb, x.status, s[k].speed_mps, c, k);
+  }
+}
+
 sideslip::core::EstimatorConfig<double> car(bool wrong_rear) {
   auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
   if (wrong_rear) cfg.vehicle.cornering_stiffness_rear_npr *= 0.3;
@@ -160,16 +176,7 @@ TEST(ModelBand, FixedLagSmootherSigmaCarriesIt) {
     ASSERT_EQ(a->configure(car(wrong), on, 5), kStatusOk);
     ASSERT_EQ(b->configure(car(wrong), off, 5), kStatusOk);
     BandCount c;
-    for (std::size_t k = 0; k < s.size(); ++k) {
-      const auto x = a->step(s[k]);
-      const auto y = b->step(s[k]);
-      ASSERT_EQ(x.status, y.status) << k;
-      Estimate<double> ea;
-      Estimate<double> eb;
-      ASSERT_EQ(a->estimate_at_lag(0, &ea), b->estimate_at_lag(0, &eb)) << k;
-      if (x.window_samples == 0) continue;
-      check_band(ea, eb, x.status, s[k].speed_mps, &c, k);
-    }
+    compare_windows(a.get(), b.get(), s, &c);
     expect_counts(c, wrong);
   }
 }
@@ -216,16 +223,7 @@ TEST(ModelBand, SaturatingSmootherSigmaCarriesIt) {
   ASSERT_EQ(a->configure(car(false), on), kStatusOk);
   ASSERT_EQ(b->configure(car(false), off), kStatusOk);
   BandCount c;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    const auto x = a->step(s[k]);
-    const auto y = b->step(s[k]);
-    ASSERT_EQ(x.status, y.status) << k;
-    Estimate<double> ea;
-    Estimate<double> eb;
-    ASSERT_EQ(a->estimate_at_lag(0, &ea), b->estimate_at_lag(0, &eb)) << k;
-    if (x.window_samples == 0) continue;
-    check_band(ea, eb, x.status, s[k].speed_mps, &c, k);
-  }
+  compare_windows(a.get(), b.get(), s, &c);
   expect_counts(c, false);
 }
 

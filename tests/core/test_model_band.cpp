@@ -196,10 +196,23 @@ TEST(ModelBand, BatchSigmaCarriesItPerSample) {
     mc_off.model_sigma_base_rad = 0.0;
     mc_off.model_sigma_rear_slip_fraction = 0.0;
     std::size_t i = 0;
-    batch.monitor([&]() { return s[i++]; }, s.size(), ConsistencyMonitorConfig<double>{}, on.data(),
-                  st_on.data());
+    ASSERT_EQ(batch.monitor([&]() { return s[i++]; }, s.size(), ConsistencyMonitorConfig<double>{},
+                            on.data(), st_on.data()),
+              kStatusOk);
     i = 0;
-    batch.monitor([&]() { return s[i++]; }, s.size(), mc_off, off.data(), st_off.data());
+    ASSERT_EQ(batch.monitor([&]() { return s[i++]; }, s.size(), mc_off, off.data(), st_off.data()),
+              kStatusOk);
+    // An invalid band is refused and touches nothing.
+    ConsistencyMonitorConfig<double> bad;
+    bad.model_sigma_base_rad = -1.0;
+    std::vector<Estimate<double>> untouched = off;
+    std::vector<sideslip::core::Status> st_untouched = st_off;
+    i = 0;
+    EXPECT_EQ(batch.monitor([&]() { return s[i++]; }, s.size(), bad, untouched.data(),
+                            st_untouched.data()),
+              sideslip::core::kStatusInvalidConfig);
+    EXPECT_EQ(i, 0U);
+    EXPECT_EQ(st_untouched, st_off);
     BandCount c;
     for (std::size_t k = 0; k < s.size(); ++k) {
       ASSERT_EQ(st_on[k], st_off[k]) << k;

@@ -84,9 +84,10 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       std::size_t next = 0;
       core::ConsistencyMonitorConfig<Scalar> mc{};
       detail::apply_model_band(opt, &mc);
-      if (!core::validate(mc).ok()) throw_config(core::validate(mc));
-      batch.monitor([&]() { return samples[next++]; }, samples.size(), mc, est.data(),
-                    status.data());
+      if (batch.monitor([&]() { return samples[next++]; }, samples.size(), mc, est.data(),
+                        status.data()) != core::kStatusOk) {
+        throw_config(core::validate(mc));
+      }
       for (std::size_t n = 0; n < samples.size(); ++n) rows[n] = row_of(est[n], status[n]);
       break;
     }

@@ -136,12 +136,16 @@ class BatchSmoother {
   // monitored sample's estimates[k].beta_sigma_rad gets the model band; a mismatch also sets
   // kStatusModelMismatch in sample_status[k] and widens it further; beta is never touched. The
   // samples are pulled again, in order, n times (solve()'s array, or a second pass of a
-  // streaming source); samples without an estimate restart the window. An invalid mc does
-  // nothing: callers validate it first (the host refuses it naming the field).
+  // streaming source); samples without an estimate restart the window. Returns kStatusOk (also
+  // with mc.enabled false: nothing to do), or kStatusInvalidConfig when unconfigured, mc fails
+  // validate() (which names the field) or sample_status is null; then nothing is touched.
   template <typename Source>
-  void monitor(Source&& next_sample, std::size_t n, const ConsistencyMonitorConfig<Scalar>& mc,
-               Estimate<Scalar>* estimates, Status* sample_status) const {
-    if (!configured_ || !mc.enabled || !validate(mc).ok() || sample_status == nullptr) return;
+  Status monitor(Source&& next_sample, std::size_t n, const ConsistencyMonitorConfig<Scalar>& mc,
+                 Estimate<Scalar>* estimates, Status* sample_status) const {
+    if (!configured_ || !validate(mc).ok() || sample_status == nullptr) {
+      return kStatusInvalidConfig;
+    }
+    if (!mc.enabled) return kStatusOk;
     InputGate<Scalar> gate;
     ConsistencyMonitor<Scalar> mon;
     for (std::size_t k = 0; k < n; ++k) {
@@ -177,6 +181,7 @@ class BatchSmoother {
       if (v.mismatch) sample_status[k] |= kStatusModelMismatch;
       estimates[k].beta_sigma_rad = monitored_sigma(e.beta_sigma_rad, v);
     }
+    return kStatusOk;
   }
 
  private:

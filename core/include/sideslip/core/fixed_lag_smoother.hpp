@@ -30,7 +30,6 @@ struct LinearMonitorState {
   Scalar dt_s{0};
   Scalar lr_m{0};
   Ring ring{};
-  bool mismatched{false};  // this step's verdict
   Scalar sigma_inflation{1};
   Scalar sigma_floor_rad{0};
   Scalar model_sigma_rad{0};  // the monitor's model band (0 before a verdict)
@@ -119,7 +118,6 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
   // (Called by the window only when Monitored.)
   void reset_monitor() { this->ring.reset(); }
   void begin_step() {
-    this->mismatched = false;
     this->sigma_inflation = Scalar(1);
     this->sigma_floor_rad = Scalar(0);
     this->model_sigma_rad = Scalar(0);
@@ -157,7 +155,6 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
     const MonitorInput<Scalar> in = monitor_input(gs, x_newest(0), x_newest(1), nis, dof);
     const MonitorVerdict<Scalar> v = this->ring.step(this->config, in, this->dt_s, this->lr_m);
     if (v.mismatch) out->status |= kStatusModelMismatch;
-    this->mismatched = v.mismatch;
     this->sigma_inflation = v.sigma_inflation;
     this->sigma_floor_rad = v.sigma_floor_rad;
     this->model_sigma_rad = v.model_sigma_rad;

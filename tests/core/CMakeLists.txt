@@ -5,6 +5,7 @@ add_executable(core_tests
   test_block_ldlt.cpp
   test_consistency_monitor_ring.cpp
   test_model_band.cpp
+  test_model_blend.cpp
   test_factors.cpp
   test_fixed_lag_window.cpp
   test_nonlinear_smoother.cpp

@@ -58,6 +58,9 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
             "double; in float its beta is off by ~4.5e-3 rad");
       }
       break;
+    case EstimatorKind::kBlend:
+      detail::run_blend<Scalar>(vehicle, cfg, samples, opt, &rows);
+      break;
     case EstimatorKind::kKalman: {
       core::LinearKalmanFilter<Scalar> kf;
       core::KalmanConfig<Scalar> kc = kalman_config_as<Scalar>(vehicle.kalman);
@@ -132,7 +135,14 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
-  if (opt.kind == EstimatorKind::kSaturating) {
+  if (opt.blend_linear_weight && opt.kind != EstimatorKind::kBlend) {
+    throw InputError("option --blend-linear-weight: only with --estimator blend");
+  }
+  if (opt.kind == EstimatorKind::kBlend && opt.lag && *opt.lag != 0) {
+    throw InputError(fmt::format(
+        "option --lag: {}: the blend reports lag 0 only (its Kalman filter is causal)", *opt.lag));
+  }
+  if (opt.kind == EstimatorKind::kSaturating || opt.kind == EstimatorKind::kBlend) {
     if (opt.window < 1 || opt.window > kMaxSaturatingWindow) {
       throw InputError(
           fmt::format("option --window: {} is outside 1..{} for the saturating smoother",
@@ -161,6 +171,12 @@ std::string describe(const RunOptions& o) {
       return o.consistency_monitor ? "kf" : "kf no-monitor";
     case EstimatorKind::kBatch:
       return "batch";
+    case EstimatorKind::kBlend:
+      return fmt::format(
+          "blend(w={:g}, kf + nonlinear(mu={}) M={}) lag=0",
+          o.blend_linear_weight.value_or(core::BlendConfig<double>{}.linear_weight),
+          o.saturating.tyre_mu ? fmt::format("{:g}", *o.saturating.tyre_mu) : std::string("tyre"),
+          o.window);
     case EstimatorKind::kSaturating:
       return fmt::format(
           "{}(mu={}) M={} lag={}",

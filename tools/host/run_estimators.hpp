@@ -14,8 +14,10 @@
 namespace sideslip::host {
 
 // kSaturating: the Gauss-Newton fixed-lag smoother with saturating tyres
-// (core/nonlinear_smoother.hpp), optionally adapting the cornering stiffness.
-enum class EstimatorKind { kFixedLag, kKalman, kBatch, kSaturating };
+// (core/nonlinear_smoother.hpp), optionally adapting the cornering stiffness. kBlend: the
+// Kalman filter and the saturating smoother (lag 0) averaged (core/model_blend.hpp); it takes
+// the saturating settings of SaturatingOptions and the window length.
+enum class EstimatorKind { kFixedLag, kKalman, kBatch, kSaturating, kBlend };
 
 // Settings of the saturating-tyre smoother (kSaturating only).
 struct SaturatingOptions {
@@ -53,6 +55,8 @@ struct RunOptions {
   // --ay-offset).
   std::optional<double> model_sigma_base_rad;
   std::optional<double> model_sigma_rear_slip_fraction;
+  // kBlend: the Kalman filter's weight (unset: core::BlendConfig's default).
+  std::optional<double> blend_linear_weight;
 };
 
 constexpr std::size_t kMaxWindow = 20;

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "host/run_estimators.hpp"
+#include "sideslip/core/model_blend.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
 #include "sideslip/core/offset_smoother.hpp"
 #include "sideslip/core/sideslip.hpp"
@@ -96,6 +97,13 @@ void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scal
   if (s->configure(cfg, sc, opt.window) != core::kStatusOk) throw_config(s->check());
   run_window(s.get(), samples, lag, rows);
 }
+
+// The blend of the Kalman filter and the saturating smoother at lag 0 (run_saturating.cpp,
+// float and double).
+template <typename Scalar>
+void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
+               const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
+               std::vector<EstimateRow>* rows);
 
 // Instantiated once each, in the files named above (not in every includer).
 extern template void run_saturating<float, false>(const VehicleFile&,

@@ -29,6 +29,30 @@ core::SaturatingConfig<Scalar> saturating_config(const VehicleFile& vehicle,
   return sc;
 }
 
+template <typename Scalar>
+void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
+               const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
+               std::vector<EstimateRow>* rows) {
+  core::KalmanConfig<Scalar> kc = kalman_config_as<Scalar>(vehicle.kalman);
+  apply_model_band(opt, &kc.monitor);
+  core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
+  apply_model_band(opt, &sc.monitor);
+  core::BlendConfig<Scalar> bc;
+  if (opt.blend_linear_weight) bc.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
+  auto b = std::make_unique<core::KalmanSaturatingBlend<Scalar, kMaxSaturatingWindow>>();
+  if (b->configure(cfg, kc, sc, bc, opt.window) != core::kStatusOk) throw_config(b->check());
+  for (std::size_t n = 0; n < samples.size(); ++n) {
+    const core::BlendOutput<Scalar> out = b->step(samples[n]);
+    (*rows)[n] = row_of(out.estimate, out.status);
+  }
+}
+
+template void run_blend<float>(const VehicleFile&, const core::EstimatorConfig<float>&,
+                               const std::vector<core::Sample<float>>&, const RunOptions&,
+                               std::vector<EstimateRow>*);
+template void run_blend<double>(const VehicleFile&, const core::EstimatorConfig<double>&,
+                                const std::vector<core::Sample<double>>&, const RunOptions&,
+                                std::vector<EstimateRow>*);
 template core::SaturatingConfig<float> saturating_config<float>(const VehicleFile&,
                                                                 const SaturatingOptions&);
 template core::SaturatingConfig<double> saturating_config<double>(const VehicleFile&,

@@ -149,9 +149,18 @@ ZooCase make_zoo_case(std::uint64_t seed) {
 }
 
 const std::vector<std::string>& zoo_config_names() {
-  static const std::vector<std::string> names = {"kf",         "fgls",           "nonlinear",
-                                                 "fgls_cal",   "nonlinear_cal",  "fgls_cal_inertia",
-                                                 "fgls_noise", "nonlinear_noise"};
+  // The nominal-file configurations first (all that --no-calibrate runs), in this order.
+  static const std::vector<std::string> names = {"kf",
+                                                 "fgls",
+                                                 "nonlinear",
+                                                 "blend",
+                                                 "fgls_cal",
+                                                 "nonlinear_cal",
+                                                 "fgls_cal_inertia",
+                                                 "fgls_noise",
+                                                 "nonlinear_noise",
+                                                 "blend_cal",
+                                                 "blend_noise"};
   return names;
 }
 
@@ -194,6 +203,15 @@ RunOptions nonlinear_options(double mu) {
   RunOptions o;
   o.kind = EstimatorKind::kSaturating;
   o.lag = 0;
+  o.saturating.tyre_mu = mu;
+  return o;
+}
+
+// The blend (core/model_blend.hpp): the Kalman filter and the saturating smoother with the
+// believed friction, at lag 0.
+RunOptions blend_options(double mu) {
+  RunOptions o;
+  o.kind = EstimatorKind::kBlend;
   o.saturating.tyre_mu = mu;
   return o;
 }
@@ -257,12 +275,17 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
   res.scores.push_back(run(z.nominal, kf_options()));
   res.scores.push_back(run(z.nominal, fgls_options()));
   res.scores.push_back(run(z.nominal, nonlinear_options(z.nominal_mu)));
+  res.scores.push_back(run(z.nominal, blend_options(z.nominal_mu)));
   if (options.calibrate) {
     res.scores.push_back(run(calibrated, fgls_options()));
     res.scores.push_back(run(calibrated, nonlinear_options(z.nominal_mu)));
     res.scores.push_back(run(calibrated_inertia, fgls_options()));
     res.scores.push_back(run(noise_fitted, fgls_options()));
     res.scores.push_back(run(noise_fitted, nonlinear_options(z.nominal_mu)));
+  }
+  if (options.calibrate) {
+    res.scores.push_back(run(calibrated, blend_options(z.nominal_mu)));
+    res.scores.push_back(run(noise_fitted, blend_options(z.nominal_mu)));
   }
   if (!options.write_drives.empty()) {
     const std::filesystem::path dir = options.write_drives / fmt::format("{}", seed);
@@ -397,13 +420,14 @@ std::string format_zoo_summary(const std::vector<ZooDriveResult>& rows) {
   s += "\n  }";
   // Calibration effect on the default estimator (fgls): per drive, calibrated / nominal.
   if (!scored.empty() && scored.front()->scores.size() > 5) {
-    const char* pairs[4][2] = {{"fgls_cal", "fgls"},
-                               {"fgls_cal_inertia", "fgls"},
-                               {"fgls_noise", "fgls"},
-                               {"nonlinear_cal", "nonlinear"}};
-    const std::size_t idx[4][2] = {{3, 1}, {5, 1}, {6, 1}, {4, 2}};
+    // Indices into zoo_config_names().
+    constexpr std::size_t kPairs = 6;
+    const char* pairs[kPairs][2] = {{"fgls_cal", "fgls"},   {"fgls_cal_inertia", "fgls"},
+                                    {"fgls_noise", "fgls"}, {"nonlinear_cal", "nonlinear"},
+                                    {"blend_cal", "blend"}, {"blend_noise", "blend"}};
+    const std::size_t idx[kPairs][2] = {{4, 1}, {6, 1}, {7, 1}, {5, 2}, {9, 3}, {10, 3}};
     s += ",\n  \"calibration_effect\": {";
-    for (std::size_t p = 0; p < 4; ++p) {
+    for (std::size_t p = 0; p < kPairs; ++p) {
       std::vector<double> ratio;
       std::vector<double> base;
       std::vector<double> after;

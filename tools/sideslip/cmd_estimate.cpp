@@ -40,6 +40,7 @@ struct EstimateArgs {
   bool no_monitor = false;
   std::optional<double> model_sigma_base;
   std::optional<double> model_sigma_rear_slip_fraction;
+  std::optional<double> blend_linear_weight;
   SaturatingOverrides saturating;
   std::string output;
   std::string json;
@@ -65,6 +66,10 @@ void print_rmse(const EstimateArgs& a, const std::string& name,
 
 // --log: the firmware application run offline over a candump log.
 void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
+  if (a.estimator == "nonlinear" || a.estimator == "adaptive" || a.estimator == "blend") {
+    throw host::InputError("option --estimator: " + a.estimator +
+                           " runs from --dataset only (the ECU application runs fgls)");
+  }
   if (a.no_monitor && a.estimator == "fgls") {
     throw host::InputError(
         "option --no-monitor: with --log, fgls is the ECU application's smoother, which carries "
@@ -102,10 +107,6 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     const std::unique_ptr<canlog::LogStream> in = canlog::LogStream::open(a.log);
     r = host::run_ecu_offline(vehicle, in.get(), opt, a.transmit_lag);
     frame_count = in->frames_handed_out();
-  }
-  if (a.estimator == "nonlinear" || a.estimator == "adaptive") {
-    throw host::InputError("option --estimator: " + a.estimator +
-                           " runs from --dataset only (the ECU application runs fgls)");
   }
   if (a.estimator != "fgls") {
     // kf and batch run on the samples the ECU assembled from the frames.
@@ -171,14 +172,17 @@ void run(const EstimateArgs& a) {
   }
   const host::Dataset data = host::load_dataset(a.dataset);
   const bool saturating = a.estimator == "nonlinear" || a.estimator == "adaptive";
+  const bool blend = a.estimator == "blend";
   host::RunOptions opt;
-  if (saturating) {
+  if (saturating || blend) {
     opt = saturating_run(vehicles.saturating, a.saturating, a.estimator == "adaptive", 0, a.window);
   }
   opt.kind = a.estimator == "kf"      ? host::EstimatorKind::kKalman
              : a.estimator == "batch" ? host::EstimatorKind::kBatch
              : saturating             ? host::EstimatorKind::kSaturating
+             : blend                  ? host::EstimatorKind::kBlend
                                       : host::EstimatorKind::kFixedLag;
+  opt.blend_linear_weight = a.blend_linear_weight;
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
   opt.window = a.window;
@@ -230,8 +234,8 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--estimator", args->estimator,
                   "fgls | kf | batch | nonlinear (saturating tyres) | adaptive (saturating tyres "
-                  "+ online stiffness)")
-      ->check(CLI::IsMember({"fgls", "kf", "batch", "nonlinear", "adaptive"}));
+                  "+ online stiffness) | blend (kf and nonlinear averaged, lag 0)")
+      ->check(CLI::IsMember({"fgls", "kf", "batch", "nonlinear", "adaptive", "blend"}));
   cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
   cmd->add_option("--prior-mode", args->prior_mode, "paper | marginal")
       ->check(CLI::IsMember({"paper", "marginal"}));
@@ -252,6 +256,9 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_option("--model-sigma-rear-slip-fraction", args->model_sigma_rear_slip_fraction,
                   "the monitor's model band: sigma_beta gets this fraction of the rear slip "
                   "angle in quadrature (default 0.5)");
+  cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
+                  "blend: weight of the Kalman filter, 0..1 (default 0.8; the saturating "
+                  "smoother gets the rest)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   cmd->add_option(
       "--json", args->json,

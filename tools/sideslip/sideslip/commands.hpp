@@ -56,7 +56,10 @@ struct RunVehicles {
   host::VehicleFile linear;
   host::VehicleFile saturating;
   const host::VehicleFile& for_run(const host::RunOptions& o) const {
-    return o.kind == host::EstimatorKind::kSaturating ? saturating : linear;
+    // The blend's saturating smoother takes [nonlinear]'s noise; its Kalman filter reads [kalman].
+    return o.kind == host::EstimatorKind::kSaturating || o.kind == host::EstimatorKind::kBlend
+               ? saturating
+               : linear;
   }
 };
 RunVehicles load_run_vehicles(const std::string& path, const NoiseOverrides& noise);

@@ -1,0 +1,135 @@
+// The blend of the Kalman filter and the saturating smoother (issue 12, item 3).
+//
+// Near the limit the two models err in opposite directions: the linear filter cannot saturate
+// and under-reads |beta|, the saturating smoother with a believed friction over-reads it where
+// that friction is too low. The blend runs both on every sample and reports their fixed-weight
+// average with the variance of the two-component mixture,
+//
+//     beta  = w beta_kf + (1 - w) beta_sat
+//     sigma^2 = w sigma_kf^2 + (1 - w) sigma_sat^2 + w (1 - w) (beta_kf - beta_sat)^2,
+//
+// so the models' disagreement is in sigma, and its status is the union of both: usable only
+// when both are (a model_mismatch or divergence of either is the blend's). w was chosen on the
+// zoo's training seeds (docs/estimators.md, "The blend"). No heap; both components are the
+// project's own estimators with their consistency monitors.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include "sideslip/core/kalman_filter.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
+
+namespace sideslip::core {
+
+template <typename Scalar>
+struct BlendConfig {
+  // Weight of the Kalman filter; the saturating smoother gets 1 - w. The lowest median beta
+  // RMSE over the zoo's 183 training drives of the grid 0.3 .. 0.9 (docs/estimators.md).
+  Scalar linear_weight{Scalar(0.8)};
+};
+
+template <typename Scalar>
+ParamCheck validate(const BlendConfig<Scalar>& b) {
+  if (!(std::isfinite(b.linear_weight) && b.linear_weight >= Scalar(0) &&
+        b.linear_weight <= Scalar(1))) {
+    return {"linear_weight", "must be finite and within [0, 1]"};
+  }
+  return {};
+}
+
+template <typename Scalar>
+struct BlendOutput {
+  Status status{kStatusNoEstimate};
+  Estimate<Scalar> estimate{};
+  Status linear_status{kStatusNoEstimate};      // the Kalman filter's own
+  Status saturating_status{kStatusNoEstimate};  // the saturating smoother's own
+};
+
+// The combination rule above. A component without an estimate (kStatusNoEstimate) leaves the
+// other's estimate; the status keeps the failed one's flags (kStatusNotPositiveDefinite, which
+// comes with every kStatusNoEstimate of a fused step, or kStatusInvalidConfig), so the blend is
+// then not usable. With neither, zeros and kStatusNoEstimate.
+template <typename Scalar>
+BlendOutput<Scalar> blend_estimates(Scalar linear_weight, const Estimate<Scalar>& linear,
+                                    Status linear_status, const Estimate<Scalar>& saturating,
+                                    Status saturating_status) {
+  BlendOutput<Scalar> o;
+  o.linear_status = linear_status;
+  o.saturating_status = saturating_status;
+  const bool have_linear = (linear_status & kStatusNoEstimate) == 0U;
+  const bool have_saturating = (saturating_status & kStatusNoEstimate) == 0U;
+  o.status = linear_status | saturating_status;
+  if (have_linear && have_saturating) {
+    const Scalar w = linear_weight;
+    const Scalar v = Scalar(1) - w;
+    const Scalar d = linear.state.beta_rad - saturating.state.beta_rad;
+    o.estimate.state.beta_rad = w * linear.state.beta_rad + v * saturating.state.beta_rad;
+    o.estimate.state.yaw_rate_radps =
+        w * linear.state.yaw_rate_radps + v * saturating.state.yaw_rate_radps;
+    const Scalar var = w * linear.beta_sigma_rad * linear.beta_sigma_rad +
+                       v * saturating.beta_sigma_rad * saturating.beta_sigma_rad + w * v * d * d;
+    o.estimate.beta_sigma_rad = std::sqrt(var);
+  } else if (have_linear || have_saturating) {
+    o.estimate = have_linear ? linear : saturating;
+    o.status &= ~kStatusNoEstimate;
+  }
+  return o;
+}
+
+// The blended estimator: the Kalman filter and the saturating fixed-lag smoother (lag 0) on the
+// same samples. Capacity bounds the saturating window (configure picks 1 .. Capacity).
+template <typename Scalar, std::size_t Capacity = 5, int MaxIterations = 8>
+class KalmanSaturatingBlend {
+ public:
+  using Saturating = SaturatingFixedLagSmoother<Scalar, Capacity, false, MaxIterations>;
+
+  Status configure(const EstimatorConfig<Scalar>& cfg, const KalmanConfig<Scalar>& kalman,
+                   const SaturatingConfig<Scalar>& saturating, const BlendConfig<Scalar>& blend,
+                   std::size_t window = Capacity) {
+    configured_ = false;
+    check_ = validate(blend);
+    if (!check_.ok()) return kStatusInvalidConfig;
+    if (kf_.configure(cfg, kalman) != kStatusOk) {
+      check_ = kf_.check();
+      return kStatusInvalidConfig;
+    }
+    if (sat_.configure(cfg, saturating, window) != kStatusOk) {
+      check_ = sat_.check();
+      return kStatusInvalidConfig;
+    }
+    blend_ = blend;
+    configured_ = true;
+    return kStatusOk;
+  }
+
+  ParamCheck check() const { return check_; }
+
+  void reset() {
+    kf_.reset();
+    sat_.reset();
+  }
+
+  BlendOutput<Scalar> step(const Sample<Scalar>& in) {
+    if (!configured_) {
+      BlendOutput<Scalar> o;
+      o.status = kStatusInvalidConfig | kStatusNoEstimate;
+      return o;
+    }
+    const KalmanOutput<Scalar> k = kf_.step(in);
+    const auto s = sat_.step(in);
+    Estimate<Scalar> se{};
+    Status ss = s.status;
+    if (!sat_.estimate_at_lag(0, &se)) ss |= kStatusNoEstimate;
+    return blend_estimates(blend_.linear_weight, k.estimate, k.status, se, ss);
+  }
+
+ private:
+  LinearKalmanFilter<Scalar> kf_{};
+  Saturating sat_{};
+  BlendConfig<Scalar> blend_{};
+  ParamCheck check_{};
+  bool configured_{false};
+};
+
+}  // namespace sideslip::core

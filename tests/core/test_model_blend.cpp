@@ -1,0 +1,184 @@
+// The blend of the Kalman filter and the saturating smoother (core/model_blend.hpp): the
+// combination rule against hand-computed values, and the estimator against its two components
+// run on their own, step by step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <memory>
+#include <type_traits>
+#include <vector>
+
+#include "sideslip/core/kalman_filter.hpp"
+#include "sideslip/core/model_blend.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using sideslip::core::blend_estimates;
+using sideslip::core::BlendConfig;
+using sideslip::core::BlendOutput;
+using sideslip::core::Estimate;
+using sideslip::core::is_valid;
+using sideslip::core::KalmanConfig;
+using sideslip::core::KalmanSaturatingBlend;
+using sideslip::core::kStatusInvalidConfig;
+using sideslip::core::kStatusModelMismatch;
+using sideslip::core::kStatusNoEstimate;
+using sideslip::core::kStatusNotPositiveDefinite;
+using sideslip::core::kStatusOk;
+using sideslip::core::kStatusRestarted;
+using sideslip::core::kStatusWarmingUp;
+using sideslip::core::LinearKalmanFilter;
+using sideslip::core::PriorMode;
+using sideslip::core::SaturatingConfig;
+using sideslip::core::SaturatingFixedLagSmoother;
+using sideslip::core::Status;
+
+Estimate<double> est(double beta, double r, double sigma) {
+  Estimate<double> e;
+  e.state.beta_rad = beta;
+  e.state.yaw_rate_radps = r;
+  e.beta_sigma_rad = sigma;
+  return e;
+}
+
+// w 0.8: beta 0.8 * 0.02 + 0.2 * 0.05 = 0.026; r 0.8 * 0.3 + 0.2 * 0.31 = 0.302;
+// sigma^2 = 0.8 * 0.01^2 + 0.2 * 0.02^2 + 0.16 * 0.03^2 = 8e-5 + 8e-5 + 1.44e-4 = 3.04e-4.
+TEST(ModelBlend, HandComputedMixture) {
+  const BlendOutput<double> o =
+      blend_estimates(0.8, est(0.02, 0.3, 0.01), kStatusOk, est(0.05, 0.31, 0.02), kStatusOk);
+  EXPECT_NEAR(o.estimate.state.beta_rad, 0.026, 1e-16);
+  EXPECT_NEAR(o.estimate.state.yaw_rate_radps, 0.302, 1e-16);
+  EXPECT_NEAR(o.estimate.beta_sigma_rad, std::sqrt(3.04e-4), 1e-16);
+  EXPECT_EQ(o.status, kStatusOk);
+  // The disagreement alone widens sigma: equal sigmas 0, betas 0.1 apart, w 0.5 -> sigma 0.05.
+  const BlendOutput<double> d =
+      blend_estimates(0.5, est(0.0, 0.0, 0.0), kStatusOk, est(0.1, 0.0, 0.0), kStatusOk);
+  EXPECT_NEAR(d.estimate.beta_sigma_rad, 0.05, 1e-16);
+  // w = 1 and w = 0 give the components bit for bit.
+  const Estimate<double> a = est(0.0123, 0.2, 0.004);
+  const Estimate<double> b = est(-0.031, 0.25, 0.007);
+  EXPECT_EQ(blend_estimates(1.0, a, kStatusOk, b, kStatusOk).estimate.state.beta_rad, 0.0123);
+  EXPECT_EQ(blend_estimates(1.0, a, kStatusOk, b, kStatusOk).estimate.beta_sigma_rad, 0.004);
+  EXPECT_EQ(blend_estimates(0.0, a, kStatusOk, b, kStatusOk).estimate.state.beta_rad, -0.031);
+  EXPECT_EQ(blend_estimates(0.0, a, kStatusOk, b, kStatusOk).estimate.beta_sigma_rad, 0.007);
+}
+
+TEST(ModelBlend, StatusIsTheUnionAndAFailedComponentMakesItUnusable) {
+  const Estimate<double> a = est(0.01, 0.2, 0.004);
+  const Estimate<double> b = est(0.03, 0.2, 0.006);
+  // Either component's mismatch is the blend's.
+  EXPECT_EQ(blend_estimates(0.8, a, kStatusOk, b, kStatusModelMismatch).status,
+            kStatusModelMismatch);
+  EXPECT_EQ(blend_estimates(0.8, a, kStatusModelMismatch | kStatusWarmingUp, b, kStatusOk).status,
+            kStatusModelMismatch | kStatusWarmingUp);
+  // The saturating smoother failed: the Kalman filter's estimate, not usable.
+  const Status failed = kStatusNotPositiveDefinite | kStatusRestarted | kStatusNoEstimate;
+  const BlendOutput<double> o = blend_estimates(0.8, a, kStatusOk, Estimate<double>{}, failed);
+  EXPECT_EQ(o.estimate.state.beta_rad, 0.01);
+  EXPECT_EQ(o.estimate.beta_sigma_rad, 0.004);
+  EXPECT_EQ(o.status, kStatusNotPositiveDefinite | kStatusRestarted);
+  EXPECT_FALSE(is_valid(o.status));
+  // Neither: zeros and no estimate.
+  const BlendOutput<double> n =
+      blend_estimates(0.8, Estimate<double>{}, failed, Estimate<double>{}, failed);
+  EXPECT_EQ(n.estimate.state.beta_rad, 0.0);
+  EXPECT_EQ(n.estimate.beta_sigma_rad, 0.0);
+  EXPECT_NE(n.status & kStatusNoEstimate, 0U);
+}
+
+TEST(ModelBlend, WeightIsValidated) {
+  KalmanSaturatingBlend<double> b;
+  const auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  for (const double w : {-0.01, 1.01, std::nan("")}) {
+    BlendConfig<double> bc;
+    bc.linear_weight = w;
+    EXPECT_EQ(b.configure(cfg, KalmanConfig<double>{}, SaturatingConfig<double>{}, bc),
+              kStatusInvalidConfig);
+    EXPECT_STREQ(b.check().bad_field, "linear_weight");
+    const auto out = b.step(sideslip::test::synthetic_drive(1)[0]);
+    EXPECT_NE(out.status & kStatusInvalidConfig, 0U);
+    EXPECT_EQ(out.estimate.state.beta_rad, 0.0);
+  }
+  // A component's own refusal is reported with its field.
+  SaturatingConfig<double> sc;
+  sc.front_mu = -1.0;
+  EXPECT_EQ(b.configure(cfg, KalmanConfig<double>{}, sc, BlendConfig<double>{}),
+            kStatusInvalidConfig);
+  EXPECT_STREQ(b.check().bad_field, "front_mu");
+}
+
+// The blend equals its components run on their own, combined by the rule, on every step: on the
+// nominal car and with the rear stiffness x 0.3 (where the monitors flag steps), with a
+// friction low enough for the saturating model to matter.
+template <typename Scalar>
+void check_against_components(bool wrong_rear) {
+  auto cfg = sideslip::test::ferrari_config<Scalar>(PriorMode::kMarginal);
+  if (wrong_rear) cfg.vehicle.cornering_stiffness_rear_npr *= Scalar(0.3);
+  const auto sd = sideslip::test::synthetic_drive(3000);
+  SaturatingConfig<Scalar> sc;
+  sc.front_mu = Scalar(0.6);
+  sc.rear_mu = Scalar(0.6);
+  const KalmanConfig<Scalar> kc{};
+  const BlendConfig<Scalar> bc{};
+  auto blend = std::make_unique<KalmanSaturatingBlend<Scalar, 5>>();
+  auto sat = std::make_unique<SaturatingFixedLagSmoother<Scalar, 5>>();
+  LinearKalmanFilter<Scalar> kf;
+  ASSERT_EQ(blend->configure(cfg, kc, sc, bc, 5), kStatusOk);
+  ASSERT_EQ(sat->configure(cfg, sc, 5), kStatusOk);
+  ASSERT_EQ(kf.configure(cfg, kc), kStatusOk);
+  std::size_t flagged = 0;
+  std::size_t disagree = 0;
+  for (std::size_t k = 0; k < sd.size(); ++k) {
+    sideslip::core::Sample<Scalar> s;
+    s.speed_mps = static_cast<Scalar>(sd[k].speed_mps);
+    s.steering_angle_rad = static_cast<Scalar>(sd[k].steering_angle_rad);
+    s.lateral_accel_mps2 = static_cast<Scalar>(sd[k].lateral_accel_mps2);
+    s.yaw_rate_radps = static_cast<Scalar>(sd[k].yaw_rate_radps);
+    const BlendOutput<Scalar> o = blend->step(s);
+    const auto ko = kf.step(s);
+    const auto so = sat->step(s);
+    Estimate<Scalar> se;
+    ASSERT_TRUE(sat->estimate_at_lag(0, &se)) << k;
+    const BlendOutput<Scalar> want =
+        blend_estimates(bc.linear_weight, ko.estimate, ko.status, se, so.status);
+    ASSERT_EQ(o.status, want.status) << k;
+    ASSERT_EQ(o.status, ko.status | so.status) << k;
+    ASSERT_EQ(o.estimate.state.beta_rad, want.estimate.state.beta_rad) << k;
+    ASSERT_EQ(o.estimate.state.yaw_rate_radps, want.estimate.state.yaw_rate_radps) << k;
+    ASSERT_EQ(o.estimate.beta_sigma_rad, want.estimate.beta_sigma_rad) << k;
+    ASSERT_TRUE(std::isfinite(o.estimate.beta_sigma_rad)) << k;
+    // Independent of blend_estimates: the mixture's mean and variance.
+    const double w = 0.8;
+    const double bk = static_cast<double>(ko.estimate.state.beta_rad);
+    const double bs = static_cast<double>(se.state.beta_rad);
+    const double sk = static_cast<double>(ko.estimate.beta_sigma_rad);
+    const double ss = static_cast<double>(se.beta_sigma_rad);
+    const double tol = std::is_same_v<Scalar, float> ? 1e-6 : 1e-14;
+    ASSERT_NEAR(static_cast<double>(o.estimate.state.beta_rad), w * bk + (1 - w) * bs, tol) << k;
+    const double var = w * sk * sk + (1 - w) * ss * ss + w * (1 - w) * (bk - bs) * (bk - bs);
+    ASSERT_NEAR(static_cast<double>(o.estimate.beta_sigma_rad), std::sqrt(var),
+                tol * (1 + std::sqrt(var)))
+        << k;
+    if (!is_valid(o.status)) ++flagged;
+    if (std::fabs(bk - bs) > 1e-4) ++disagree;
+  }
+  EXPECT_GT(disagree, 100U);  // the two models do differ on this drive
+  if (wrong_rear) {
+    EXPECT_GT(flagged, 100U);
+  }
+}
+
+TEST(ModelBlend, EqualsItsComponentsStepByStepDouble) {
+  check_against_components<double>(false);
+  check_against_components<double>(true);
+}
+
+TEST(ModelBlend, EqualsItsComponentsStepByStepFloat) {
+  check_against_components<float>(false);
+  check_against_components<float>(true);
+}
+
+}  // namespace

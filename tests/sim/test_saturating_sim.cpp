@@ -132,4 +132,34 @@ TEST(SaturatingStanford, MatchesCheckedInTable) {
   EXPECT_EQ(table.keys().size(), 4U);
 }
 
+// The blend's weight in ferrari_250lm_nonlinear.toml ([blend]) is the first-half choice over
+// {0, 0.1, ..., 1} (recomputed here, so the file cannot drift from it), and the held-out half
+// with it meets the shipped files' 0.50 deg at lag 0 (issue 12 item 5); measured 0.4697 deg.
+TEST(SaturatingStanford, BlendWeightIsTheFirstHalfChoice) {
+  SIDESLIP_REQUIRE_STANFORD();
+  const auto data = sideslip::host::load_dataset(sideslip::test::stanford_dir());
+  const auto v = sideslip::host::load_vehicle_file(std::filesystem::path(SIDESLIP_SOURCE_DIR) /
+                                                   "vehicles/ferrari_250lm_nonlinear.toml");
+  ASSERT_TRUE(v.has_blend);
+  RunOptions o = sideslip::host::saturating_run(v, false, 0U);
+  o.kind = sideslip::host::EstimatorKind::kBlend;
+  double best_first = 1e9;
+  double best_w = -1;
+  double file_heldout = 0;
+  for (int i = 0; i <= 10; ++i) {
+    o.blend_linear_weight = 0.1 * i;
+    const auto rows = sideslip::host::run_estimator(sideslip::host::saturating_vehicle(v),
+                                                    data.samples<double>(), o);
+    const auto s = sideslip::host::score("blend", rows, data.beta_true_rad, data.yaw_rate_radps);
+    if (s.beta_rmse_deg[0] < best_first) {
+      best_first = s.beta_rmse_deg[0];
+      best_w = 0.1 * i;
+    }
+    if (std::fabs(0.1 * i - v.blend_linear_weight) < 1e-9) file_heldout = s.beta_rmse_deg[1];
+  }
+  EXPECT_NEAR(v.blend_linear_weight, best_w, 1e-9);
+  EXPECT_LE(file_heldout, 0.50);
+  EXPECT_NEAR(file_heldout, 0.4697, 5e-4);
+}
+
 }  // namespace

@@ -354,6 +354,57 @@ TEST(VehicleFileTables, MonitorBandIsValidatedNamedRoundTripsAndUsed) {
   EXPECT_GT(differ, a.size() / 2);
 }
 
+// [blend]: the blend's weight (absent: core::BlendConfig's 0.8), validated and named with
+// file:line, round trip exact; the blend uses it unless --blend-linear-weight sets it.
+TEST(VehicleFileTables, BlendWeightIsValidatedNamedRoundTripsAndUsed) {
+  expect_error("[blend]\nlinear_weight = 1.5\n",
+               "x.toml:10: key 'blend.linear_weight' must be finite and within [0, 1]");
+  expect_error("[blend]\n\nlinear_weight = -0.1\n",
+               "x.toml:11: key 'blend.linear_weight' must be finite and within [0, 1]");
+  expect_error("[blend]\nweight = 0.5\n", "x.toml:10: unknown key 'blend.weight'");
+  const std::string base =
+      "[vehicle]\nmass_kg = 1500\nyaw_inertia_kgm2 = 2500\ncog_to_front_axle_m = 1.2\n"
+      "cog_to_rear_axle_m = 1.5\ncornering_stiffness_front_npr = 1e5\n"
+      "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
+  const auto none = sideslip::host::parse_vehicle_toml(base, "x.toml");
+  EXPECT_FALSE(none.has_blend);
+  EXPECT_EQ(none.blend_linear_weight, 0.8);
+  EXPECT_EQ(sideslip::host::to_toml(none).find("[blend]"), std::string::npos);
+  const auto v =
+      sideslip::host::parse_vehicle_toml(base + "[blend]\nlinear_weight = 0.25\n", "x.toml");
+  ASSERT_TRUE(v.has_blend);
+  EXPECT_EQ(v.blend_linear_weight, 0.25);
+  const std::string t = sideslip::host::to_toml(v);
+  EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
+  // Used: the file's weight gives the rows of the option stating it; the option wins.
+  const auto d = sideslip::host::simulate(sedan(), ManoeuvreSpec{}).measured;
+  const auto samples = d.samples<double>();
+  auto file_default = sedan();
+  file_default.has_blend = false;
+  auto file_quarter = file_default;
+  file_quarter.has_blend = true;
+  file_quarter.blend_linear_weight = 0.25;
+  sideslip::host::RunOptions blend;
+  blend.kind = sideslip::host::EstimatorKind::kBlend;
+  blend.saturating.tyre_mu = 1.0;
+  sideslip::host::RunOptions by_option = blend;
+  by_option.blend_linear_weight = 0.25;
+  sideslip::host::RunOptions override_file = blend;
+  override_file.blend_linear_weight = 0.8;
+  const auto a = sideslip::host::run_estimator(file_quarter, samples, blend);
+  const auto b = sideslip::host::run_estimator(file_default, samples, by_option);
+  const auto c = sideslip::host::run_estimator(file_default, samples, blend);
+  const auto e = sideslip::host::run_estimator(file_quarter, samples, override_file);
+  ASSERT_EQ(a.size(), c.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].beta_rad, b[k].beta_rad) << k;
+    EXPECT_EQ(e[k].beta_rad, c[k].beta_rad) << k;
+    differ += a[k].beta_rad != c[k].beta_rad ? 1U : 0U;
+  }
+  EXPECT_GT(differ, a.size() / 2);
+}
+
 // [ay_offset]: the 3-state smoother's settings (defaults = core::OffsetNoise's), validated and
 // named with file:line, round trip exact.
 TEST(VehicleFileTables, AyOffsetTableIsValidatedNamedAndRoundTrips) {

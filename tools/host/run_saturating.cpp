@@ -38,7 +38,12 @@ void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& 
   core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
   apply_model_band(opt, &sc.monitor);
   core::BlendConfig<Scalar> bc;
-  if (opt.blend_linear_weight) bc.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
+  // The option, else the vehicle file's [blend] table, else the core's default.
+  if (opt.blend_linear_weight) {
+    bc.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
+  } else if (vehicle.has_blend) {
+    bc.linear_weight = static_cast<Scalar>(vehicle.blend_linear_weight);
+  }
   auto b = std::make_unique<core::KalmanSaturatingBlend<Scalar, kMaxSaturatingWindow>>();
   if (b->configure(cfg, kc, sc, bc, opt.window) != core::kStatusOk) throw_config(b->check());
   for (std::size_t n = 0; n < samples.size(); ++n) {

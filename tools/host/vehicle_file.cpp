@@ -230,6 +230,24 @@ void read_monitor_table(const toml::table& root, const std::string& label, Vehic
                                c.bad_field, c.reason));
 }
 
+// [blend]: the Kalman filter's weight in the blend. Errors name FILE:LINE and the key.
+void read_blend_table(const toml::table& root, const std::string& label, VehicleFile* v) {
+  const toml::table* t = sub_table(root, "blend", label, false);
+  if (t == nullptr) return;
+  v->has_blend = true;
+  read_table(*t, "blend", label, {{"linear_weight", &v->blend_linear_weight, false}});
+  core::BlendConfig<double> bc;
+  bc.linear_weight = v->blend_linear_weight;
+  const core::ParamCheck c = core::validate(bc);
+  if (c.ok()) return;
+  const toml::node* node = t->get(c.bad_field);
+  throw InputError(fmt::format("{}: key 'blend.{}' {}",
+                               node != nullptr
+                                   ? where(label, node->source())
+                                   : fmt::format("{}:{}", label, t->source().begin.line),
+                               c.bad_field, c.reason));
+}
+
 // [nonlinear]: the saturating-tyre smoother's settings and factor noise (its noise starts from
 // [factor_noise], so read after it). Errors name FILE:LINE and the key.
 void read_nonlinear_table(const toml::table& root, const std::string& label, VehicleFile* v) {
@@ -297,7 +315,8 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
     const std::string key(k.str());
     if (key != "name" && key != "sample_period_s" && key != "vehicle" && key != "factor_noise" &&
         key != "limits" && key != "kalman" && key != "tyre" && key != "simulation" &&
-        key != "sensors" && key != "nonlinear" && key != "ay_offset" && key != "monitor") {
+        key != "sensors" && key != "nonlinear" && key != "ay_offset" && key != "monitor" &&
+        key != "blend") {
       throw InputError(fmt::format("{}: unknown key '{}'", where(file_label, node.source()), key));
     }
   }
@@ -366,6 +385,7 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
   read_nonlinear_table(root, file_label, &v);
   read_ay_offset_table(root, file_label, &v);
   read_monitor_table(root, file_label, &v);
+  read_blend_table(root, file_label, &v);
   // Physical plausibility: name the offending key.
   const core::ParamCheck veh_check = core::validate(est.vehicle);
   if (!veh_check.ok()) {
@@ -490,6 +510,10 @@ std::string to_toml(const VehicleFile& v) {
     s += "\n[monitor]\n";
     s += fmt::format("model_sigma_base_rad = {:.17g}\n", v.model_band.base_rad);
     s += fmt::format("model_sigma_rear_slip_fraction = {:.17g}\n", v.model_band.rear_slip_fraction);
+  }
+  if (v.has_blend) {
+    s += "\n[blend]\n";
+    s += fmt::format("linear_weight = {:.17g}\n", v.blend_linear_weight);
   }
   if (v.has_ay_offset) {
     s += "\n[ay_offset]\n";

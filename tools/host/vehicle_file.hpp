@@ -42,6 +42,8 @@
 //   offset_initial_mps2 (1, 1e-6..100: sigma of its prior).
 //   [monitor]                          (optional; the consistency monitor's model band)
 //   model_sigma_base_rad (0.001, 0..1.5), model_sigma_rear_slip_fraction (0.5, 0..10).
+//   [blend]                            (optional; estimate --estimator blend)
+//   linear_weight (0.8, 0..1: the Kalman filter's weight, core/model_blend.hpp).
 //   docs/settings.md documents every key.
 // Any unknown key, missing required key, wrong type or non-physical value is
 // an error naming FILE:LINE and the key.
@@ -54,6 +56,7 @@
 #include "host/errors.hpp"
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/kalman_filter.hpp"
+#include "sideslip/core/model_blend.hpp"
 #include "sideslip/core/offset_smoother.hpp"
 
 namespace sideslip::host {
@@ -133,6 +136,9 @@ struct VehicleFile {
   // (docs/consistency-monitor.md, section 4); absent: the core's defaults, for a user's file.
   bool has_model_band{false};
   ModelBand model_band{};
+  // [blend]: the blend's weight for this car (absent: core::BlendConfig's, chosen on the zoo).
+  bool has_blend{false};
+  double blend_linear_weight{core::BlendConfig<double>{}.linear_weight};
 };
 
 VehicleFile load_vehicle_file(const std::filesystem::path& file);

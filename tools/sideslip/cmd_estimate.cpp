@@ -183,6 +183,9 @@ void run(const EstimateArgs& a) {
              : blend                  ? host::EstimatorKind::kBlend
                                       : host::EstimatorKind::kFixedLag;
   opt.blend_linear_weight = a.blend_linear_weight;
+  if (blend && !opt.blend_linear_weight && vehicles.saturating.has_blend) {
+    opt.blend_linear_weight = vehicles.saturating.blend_linear_weight;  // so the summary names it
+  }
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
   opt.window = a.window;

@@ -3,6 +3,7 @@
 // run on their own, step by step.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <memory>
@@ -102,6 +103,11 @@ TEST(ModelBlend, WeightIsValidated) {
     EXPECT_NE(out.status & kStatusInvalidConfig, 0U);
     EXPECT_EQ(out.estimate.state.beta_rad, 0.0);
   }
+  BlendConfig<double> margin;
+  margin.friction_margin = 0.4;
+  EXPECT_EQ(b.configure(cfg, KalmanConfig<double>{}, SaturatingConfig<double>{}, margin),
+            kStatusInvalidConfig);
+  EXPECT_STREQ(b.check().bad_field, "friction_margin");
   // A component's own refusal is reported with its field.
   SaturatingConfig<double> sc;
   sc.front_mu = -1.0;
@@ -131,6 +137,7 @@ void check_against_components(bool wrong_rear) {
   ASSERT_EQ(kf.configure(cfg, kc), kStatusOk);
   std::size_t flagged = 0;
   std::size_t disagree = 0;
+  std::size_t gated = 0;
   for (std::size_t k = 0; k < sd.size(); ++k) {
     sideslip::core::Sample<Scalar> s;
     s.speed_mps = static_cast<Scalar>(sd[k].speed_mps);
@@ -144,28 +151,36 @@ void check_against_components(bool wrong_rear) {
     ASSERT_TRUE(sat->estimate_at_lag(0, &se)) << k;
     const BlendOutput<Scalar> want =
         blend_estimates(bc.linear_weight, ko.estimate, ko.status, se, so.status);
-    ASSERT_EQ(o.status, want.status) << k;
-    ASSERT_EQ(o.status, ko.status | so.status) << k;
+    // The friction gate: |a_y| > 1.1 * 0.6 * 9.80665 m/s^2 (gain 1) on a fused step.
+    const bool fused =
+        ((ko.status | so.status) & (sideslip::core::kStatusLowSpeed | kStatusNoEstimate)) == 0U;
+    const bool gate = fused && std::fabs(sd[k].lateral_accel_mps2) > 1.1 * 0.6 * 9.80665;
+    gated += gate ? 1U : 0U;
+    ASSERT_EQ(o.status, want.status | (gate ? kStatusModelMismatch : 0U)) << k;
     ASSERT_EQ(o.estimate.state.beta_rad, want.estimate.state.beta_rad) << k;
     ASSERT_EQ(o.estimate.state.yaw_rate_radps, want.estimate.state.yaw_rate_radps) << k;
-    ASSERT_EQ(o.estimate.beta_sigma_rad, want.estimate.beta_sigma_rad) << k;
+    if (!gate) {
+      ASSERT_EQ(o.estimate.beta_sigma_rad, want.estimate.beta_sigma_rad) << k;
+    }
     ASSERT_TRUE(std::isfinite(o.estimate.beta_sigma_rad)) << k;
-    // Independent of blend_estimates: the mixture's mean and variance.
+    // Independent of blend_estimates: the mixture's mean and variance, and under the gate at
+    // least the monitor's floor 0.035 rad and 0.5 |beta|.
     const double w = 0.8;
     const double bk = static_cast<double>(ko.estimate.state.beta_rad);
     const double bs = static_cast<double>(se.state.beta_rad);
     const double sk = static_cast<double>(ko.estimate.beta_sigma_rad);
     const double ss = static_cast<double>(se.beta_sigma_rad);
     const double tol = std::is_same_v<Scalar, float> ? 1e-6 : 1e-14;
-    ASSERT_NEAR(static_cast<double>(o.estimate.state.beta_rad), w * bk + (1 - w) * bs, tol) << k;
-    const double var = w * sk * sk + (1 - w) * ss * ss + w * (1 - w) * (bk - bs) * (bk - bs);
-    ASSERT_NEAR(static_cast<double>(o.estimate.beta_sigma_rad), std::sqrt(var),
-                tol * (1 + std::sqrt(var)))
-        << k;
+    const double beta = w * bk + (1 - w) * bs;
+    ASSERT_NEAR(static_cast<double>(o.estimate.state.beta_rad), beta, tol) << k;
+    double sigma = std::sqrt(w * sk * sk + (1 - w) * ss * ss + w * (1 - w) * (bk - bs) * (bk - bs));
+    if (gate) sigma = std::max(sigma, std::max(0.035, 0.5 * std::fabs(beta)));
+    ASSERT_NEAR(static_cast<double>(o.estimate.beta_sigma_rad), sigma, tol * (1 + sigma)) << k;
     if (!is_valid(o.status)) ++flagged;
     if (std::fabs(bk - bs) > 1e-4) ++disagree;
   }
   EXPECT_GT(disagree, 100U);  // the two models do differ on this drive
+  EXPECT_GT(gated, 10U);      // and the drive goes beyond the believed friction
   if (wrong_rear) {
     EXPECT_GT(flagged, 100U);
   }

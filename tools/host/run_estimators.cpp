@@ -135,8 +135,9 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
-  if (opt.blend_linear_weight && opt.kind != EstimatorKind::kBlend) {
-    throw InputError("option --blend-linear-weight: only with --estimator blend");
+  if ((opt.blend_linear_weight || opt.blend_friction_margin) && opt.kind != EstimatorKind::kBlend) {
+    throw InputError(
+        "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend");
   }
   if (opt.kind == EstimatorKind::kBlend && opt.lag && *opt.lag != 0) {
     throw InputError(fmt::format(

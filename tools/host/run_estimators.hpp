@@ -57,6 +57,7 @@ struct RunOptions {
   std::optional<double> model_sigma_rear_slip_fraction;
   // kBlend: the Kalman filter's weight (unset: core::BlendConfig's default).
   std::optional<double> blend_linear_weight;
+  std::optional<double> blend_friction_margin;  // kBlend: the friction gate's margin
 };
 
 constexpr std::size_t kMaxWindow = 20;

@@ -44,6 +44,9 @@ void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& 
   } else if (vehicle.has_blend) {
     bc.linear_weight = static_cast<Scalar>(vehicle.blend_linear_weight);
   }
+  if (opt.blend_friction_margin) {
+    bc.friction_margin = static_cast<Scalar>(*opt.blend_friction_margin);
+  }
   auto b = std::make_unique<core::KalmanSaturatingBlend<Scalar, kMaxSaturatingWindow>>();
   if (b->configure(cfg, kc, sc, bc, opt.window) != core::kStatusOk) throw_config(b->check());
   for (std::size_t n = 0; n < samples.size(); ++n) {

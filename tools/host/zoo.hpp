@@ -27,6 +27,9 @@ struct SeedRange {
 // The one place the split is written (docs/zoo.md).
 constexpr SeedRange kZooTrainingSeeds{1000, 1199};
 constexpr SeedRange kZooScoredSeeds{2000, 2299};
+// A larger training pool for choices that need rare failure cases (the blend's friction gate:
+// docs/estimators.md); like kZooTrainingSeeds it never overlaps the scored seeds.
+constexpr SeedRange kZooExtraTrainingSeeds{3000, 3799};
 
 // A drive is discarded (not scored) when the car spins or slides out: the
 // simulator leaves its valid range (|beta| >= 20 deg, u <= 2 m/s) or the true

@@ -41,6 +41,7 @@ struct EstimateArgs {
   std::optional<double> model_sigma_base;
   std::optional<double> model_sigma_rear_slip_fraction;
   std::optional<double> blend_linear_weight;
+  std::optional<double> blend_friction_margin;
   SaturatingOverrides saturating;
   std::string output;
   std::string json;
@@ -183,6 +184,7 @@ void run(const EstimateArgs& a) {
              : blend                  ? host::EstimatorKind::kBlend
                                       : host::EstimatorKind::kFixedLag;
   opt.blend_linear_weight = a.blend_linear_weight;
+  opt.blend_friction_margin = a.blend_friction_margin;
   if (blend && !opt.blend_linear_weight && vehicles.saturating.has_blend) {
     opt.blend_linear_weight = vehicles.saturating.blend_linear_weight;  // so the summary names it
   }
@@ -262,6 +264,9 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
                   "blend: weight of the Kalman filter, 0..1 (default 0.8; the saturating "
                   "smoother gets the rest)");
+  cmd->add_option("--blend-friction-margin", args->blend_friction_margin,
+                  "blend: a measured |a_y| above this times the believed mu g is a model "
+                  "mismatch, 0.5..10 (default 1.1)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   cmd->add_option(
       "--json", args->json,

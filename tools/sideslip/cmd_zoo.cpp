@@ -30,6 +30,7 @@ struct ZooArgs {
 host::SeedRange parse_seeds(const std::string& s) {
   if (s == "scored") return host::kZooScoredSeeds;
   if (s == "training") return host::kZooTrainingSeeds;
+  if (s == "training-extra") return host::kZooExtraTrainingSeeds;
   const std::size_t dash = s.find('-');
   try {
     std::size_t used = 0;
@@ -46,7 +47,7 @@ host::SeedRange parse_seeds(const std::string& s) {
     return {first, last};
   } catch (const std::logic_error&) {
     throw host::InputError(fmt::format(
-        "option --seeds: '{}' is not scored, training, N or FIRST-LAST (FIRST <= LAST)", s));
+        "option --seeds: '{}' is not scored, training, training-extra, N or FIRST-LAST (FIRST <= LAST)", s));
   }
 }
 
@@ -101,7 +102,8 @@ void register_zoo_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "zoo", "Randomised vehicles: generate the drives, run the estimators, score (docs/zoo.md)");
   cmd->add_option("--seeds", args->seeds,
-                  "scored (2000-2299, the default) | training (1000-1199) | N | FIRST-LAST");
+                  "scored (2000-2299, the default) | training (1000-1199) | training-extra "
+                  "(3000-3799) | N | FIRST-LAST");
   cmd->add_option("--output", args->output, "folder for drives.csv and summary.json")->required();
   cmd->add_flag("--write-drives", args->write_drives,
                 "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");

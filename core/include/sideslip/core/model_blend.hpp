@@ -9,9 +9,13 @@
 //     sigma^2 = w sigma_kf^2 + (1 - w) sigma_sat^2 + w (1 - w) (beta_kf - beta_sat)^2,
 //
 // so the models' disagreement is in sigma, and its status is the union of both: usable only
-// when both are (a model_mismatch or divergence of either is the blend's). w was chosen on the
-// zoo's training seeds (docs/estimators.md, "The blend"). No heap; both components are the
-// project's own estimators with their consistency monitors.
+// when both are (a model_mismatch or divergence of either is the blend's). One more physical
+// gate: a measured |a_y| / gain above friction_margin x the believed mu g contradicts the
+// friction the saturating model was given, so neither model's beta can be trusted there: the
+// step gets kStatusModelMismatch and sigma_beta at least the monitor's mismatch floor and
+// fraction of |beta|. w and the margin were chosen on the zoo's training seeds
+// (docs/estimators.md, "The blend"). No heap; both components are the project's own estimators
+// with their consistency monitors.
 #pragma once
 
 #include <cmath>
@@ -19,6 +23,7 @@
 
 #include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
+#include "sideslip/core/tyre_model.hpp"
 
 namespace sideslip::core {
 
@@ -27,6 +32,10 @@ struct BlendConfig {
   // Weight of the Kalman filter; the saturating smoother gets 1 - w. The lowest median beta
   // RMSE over the zoo's 183 training drives of the grid 0.3 .. 0.9 (docs/estimators.md).
   Scalar linear_weight{Scalar(0.8)};
+  // The friction gate: |a_y measured| / lateral_accel_gain > friction_margin * max(front_mu,
+  // rear_mu) * g is a mismatch. The largest of {0.9, 1.0, 1.1, 1.2} that left no sample wrong
+  // by > 3 deg and usable on the training drives (docs/estimators.md).
+  Scalar friction_margin{Scalar(1.1)};
 };
 
 template <typename Scalar>
@@ -34,6 +43,10 @@ ParamCheck validate(const BlendConfig<Scalar>& b) {
   if (!(std::isfinite(b.linear_weight) && b.linear_weight >= Scalar(0) &&
         b.linear_weight <= Scalar(1))) {
     return {"linear_weight", "must be finite and within [0, 1]"};
+  }
+  if (!(std::isfinite(b.friction_margin) && b.friction_margin >= Scalar(0.5) &&
+        b.friction_margin <= Scalar(10))) {
+    return {"friction_margin", "must be finite and within [0.5, 10]"};
   }
   return {};
 }
@@ -99,6 +112,12 @@ class KalmanSaturatingBlend {
       return kStatusInvalidConfig;
     }
     blend_ = blend;
+    mismatch_floor_rad_ = kalman.monitor.mismatch_sigma_floor_rad;
+    mismatch_fraction_ = kalman.monitor.mismatch_sigma_fraction;
+    const Scalar mu =
+        saturating.front_mu > saturating.rear_mu ? saturating.front_mu : saturating.rear_mu;
+    lateral_accel_limit_mps2_ = blend.friction_margin * saturating.lateral_accel_gain * mu *
+                                static_cast<Scalar>(kStandardGravityMps2);
     configured_ = true;
     return kStatusOk;
   }
@@ -121,13 +140,29 @@ class KalmanSaturatingBlend {
     Estimate<Scalar> se{};
     Status ss = s.status;
     if (!sat_.estimate_at_lag(0, &se)) ss |= kStatusNoEstimate;
-    return blend_estimates(blend_.linear_weight, k.estimate, k.status, se, ss);
+    BlendOutput<Scalar> o = blend_estimates(blend_.linear_weight, k.estimate, k.status, se, ss);
+    // The friction gate, on fused steps with a finite a_y (the gates reject the others).
+    const bool fused = (o.status & (kStatusLowSpeed | kStatusNoEstimate)) == 0U;
+    if (fused && std::isfinite(in.lateral_accel_mps2) &&
+        std::fabs(in.lateral_accel_mps2) > lateral_accel_limit_mps2_) {
+      o.status |= kStatusModelMismatch;
+      const Scalar by_beta = mismatch_fraction_ * std::fabs(o.estimate.state.beta_rad);
+      const Scalar floor = by_beta > mismatch_floor_rad_ ? by_beta : mismatch_floor_rad_;
+      if (o.estimate.beta_sigma_rad < floor) o.estimate.beta_sigma_rad = floor;
+    }
+    return o;
   }
+
+  // |a_y| beyond which the friction gate flags a step (m/s^2 as the accelerometer reads it).
+  Scalar lateral_accel_limit_mps2() const { return lateral_accel_limit_mps2_; }
 
  private:
   LinearKalmanFilter<Scalar> kf_{};
   Saturating sat_{};
   BlendConfig<Scalar> blend_{};
+  Scalar mismatch_floor_rad_{0};
+  Scalar mismatch_fraction_{0};
+  Scalar lateral_accel_limit_mps2_{0};
   ParamCheck check_{};
   bool configured_{false};
 };

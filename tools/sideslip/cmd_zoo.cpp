@@ -46,8 +46,10 @@ host::SeedRange parse_seeds(const std::string& s) {
     if (last < first || last - first > 100000U) throw std::invalid_argument(s);
     return {first, last};
   } catch (const std::logic_error&) {
-    throw host::InputError(fmt::format(
-        "option --seeds: '{}' is not scored, training, training-extra, N or FIRST-LAST (FIRST <= LAST)", s));
+    throw host::InputError(
+        fmt::format("option --seeds: '{}' is not scored, training, training-extra, N or FIRST-LAST "
+                    "(FIRST <= LAST)",
+                    s));
   }
 }
 

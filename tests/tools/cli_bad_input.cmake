@@ -109,3 +109,9 @@ foreach(_case "lag" "other" "range" "log")
     message(FATAL_ERROR "a refused blend (${_case}) left an output file")
   endif()
 endforeach()
+# zoo: a seed set that is none of the names or ranges is named.
+execute_process(COMMAND "${SIDESLIP}" zoo --seeds "3000-x" --output "${WORK}/zoo_bad"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "option --seeds: '3000-x' is not scored, training, training-extra")
+  message(FATAL_ERROR "zoo --seeds 3000-x: rc=${rc} err=${err}")
+endif()

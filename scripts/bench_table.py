@@ -183,6 +183,12 @@ STEP_ROWS = [
     ("Kalman baseline (the paper's; its consistency monitor off)", "float", "step/kalman/float"),
     ("Kalman filter with its consistency monitor (as `--estimator kf` runs)", "double",
      "step/kalman_monitored/double"),
+    ("saturating smoother, lag 0, 3 Gauss-Newton iterations (`--estimator nonlinear`)", "double",
+     "step/saturating/double"),
+    ("saturating smoother, lag 0", "float", "step/saturating/float"),
+    ("blend: Kalman filter + saturating smoother (`--estimator blend`)", "double",
+     "step/blend/double"),
+    ("blend", "float", "step/blend/float"),
 ]
 # The pipeline row with a reader thread: timed on the wall (the CPU time of the benchmark thread
 # leaves the reader's out), and Google Benchmark names it .../real_time.

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -33,6 +34,8 @@
 #include "host/input_map.hpp"
 #include "host/vehicle_file.hpp"
 #include "reference_candump.hpp"
+#include "sideslip/core/model_blend.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
 #include "sideslip/core/sideslip.hpp"
 #include "sideslip/firmware/ecu_app.hpp"
 #include "sparse_batch.hpp"
@@ -136,6 +139,53 @@ void bm_kalman_step(benchmark::State& st) {
   kf.step(in[i++]);
   for (auto _ : st) {
     const core::KalmanOutput<S> out = kf.step(in[i]);
+    benchmark::DoNotOptimize(out);
+    if (++i == in.size()) i = 0;
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+// The saturating-tyre smoother at lag 0 (Gauss-Newton, its default 3 iterations) and the blend
+// of it with the Kalman filter (core/model_blend.hpp), with the Ferrari's mu of 1.2
+// (vehicles/ferrari_250lm_nonlinear.toml).
+template <typename S>
+core::SaturatingConfig<S> ferrari_saturating() {
+  core::SaturatingConfig<S> sc;
+  sc.front_mu = S(1.2);
+  sc.rear_mu = S(1.2);
+  return sc;
+}
+
+template <typename S>
+void bm_saturating_step(benchmark::State& st) {
+  const auto& in = lap<S>();
+  auto s = std::make_unique<core::SaturatingFixedLagSmoother<S, 5>>();
+  if (s->configure(test::ferrari_config<S>(PriorMode::kMarginal), ferrari_saturating<S>()) !=
+      core::kStatusOk) {
+    st.SkipWithError("configure failed");
+    return;
+  }
+  std::size_t i = 0;
+  for (auto _ : st) {
+    const auto out = s->step(in[i]);
+    benchmark::DoNotOptimize(out);
+    if (++i == in.size()) i = 0;
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+template <typename S>
+void bm_blend_step(benchmark::State& st) {
+  const auto& in = lap<S>();
+  auto b = std::make_unique<core::KalmanSaturatingBlend<S, 5>>();
+  if (b->configure(test::ferrari_config<S>(PriorMode::kMarginal), core::KalmanConfig<S>{},
+                   ferrari_saturating<S>(), core::BlendConfig<S>{}) != core::kStatusOk) {
+    st.SkipWithError("configure failed");
+    return;
+  }
+  std::size_t i = 0;
+  for (auto _ : st) {
+    const core::BlendOutput<S> out = b->step(in[i]);
     benchmark::DoNotOptimize(out);
     if (++i == in.size()) i = 0;
   }
@@ -472,6 +522,14 @@ void register_all(std::int64_t max_n) {
   benchmark::RegisterBenchmark("step/kalman/float", bm_kalman_step<float, false>)
       ->Unit(benchmark::kNanosecond);
   benchmark::RegisterBenchmark("step/kalman_monitored/double", bm_kalman_step<double, true>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/saturating/double", bm_saturating_step<double>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/saturating/float", bm_saturating_step<float>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/blend/double", bm_blend_step<double>)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("step/blend/float", bm_blend_step<float>)
       ->Unit(benchmark::kNanosecond);
 
   register_window_sweep(std::make_index_sequence<19>{});  // M = 2 .. 20

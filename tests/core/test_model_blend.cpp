@@ -80,8 +80,14 @@ TEST(ModelBlend, StatusIsTheUnionAndAFailedComponentMakesItUnusable) {
   const BlendOutput<double> o = blend_estimates(0.8, a, kStatusOk, Estimate<double>{}, failed);
   EXPECT_EQ(o.estimate.state.beta_rad, 0.01);
   EXPECT_EQ(o.estimate.beta_sigma_rad, 0.004);
-  EXPECT_EQ(o.status, kStatusNotPositiveDefinite | kStatusRestarted);
+  EXPECT_EQ(o.status, kStatusNotPositiveDefinite | kStatusRestarted | kStatusModelMismatch);
   EXPECT_FALSE(is_valid(o.status));
+  // Whatever the failed one carried, the survivor's estimate is not usable.
+  const BlendOutput<double> only =
+      blend_estimates(0.8, Estimate<double>{}, kStatusNoEstimate, b, kStatusOk);
+  EXPECT_EQ(only.estimate.state.beta_rad, 0.03);
+  EXPECT_EQ(only.status, kStatusModelMismatch);
+  EXPECT_FALSE(is_valid(only.status));
   // Neither: zeros and no estimate.
   const BlendOutput<double> n =
       blend_estimates(0.8, Estimate<double>{}, failed, Estimate<double>{}, failed);
@@ -118,26 +124,44 @@ TEST(ModelBlend, WeightIsValidated) {
 
 // The blend equals its components run on their own, combined by the rule, on every step: on the
 // nominal car and with the rear stiffness x 0.3 (where the monitors flag steps), with a
-// friction low enough for the saturating model to matter.
+// friction low enough for the saturating model to matter and the friction gate to fire. The
+// drive has a low-speed stretch, an a_y glitch the input gate rejects (100 m/s^2 > 60) and a
+// NaN a_y: the gate must not fire on any of them.
+struct GateCase {
+  double margin;
+  double gain;
+  double front_mu;
+  double rear_mu;
+};
+
 template <typename Scalar>
-void check_against_components(bool wrong_rear) {
+void check_against_components(bool wrong_rear, GateCase g) {
   auto cfg = sideslip::test::ferrari_config<Scalar>(PriorMode::kMarginal);
   if (wrong_rear) cfg.vehicle.cornering_stiffness_rear_npr *= Scalar(0.3);
-  const auto sd = sideslip::test::synthetic_drive(3000);
+  auto sd = sideslip::test::synthetic_drive(3000);
+  for (std::size_t k = 1000; k < 1100; ++k) sd[k].speed_mps = 1.0;  // below min_speed_mps
+  sd[1500].lateral_accel_mps2 = 100.0;
+  sd[1700].lateral_accel_mps2 = std::nan("");
   SaturatingConfig<Scalar> sc;
-  sc.front_mu = Scalar(0.6);
-  sc.rear_mu = Scalar(0.6);
+  sc.front_mu = static_cast<Scalar>(g.front_mu);
+  sc.rear_mu = static_cast<Scalar>(g.rear_mu);
+  sc.lateral_accel_gain = static_cast<Scalar>(g.gain);
   const KalmanConfig<Scalar> kc{};
-  const BlendConfig<Scalar> bc{};
+  BlendConfig<Scalar> bc{};
+  bc.friction_margin = static_cast<Scalar>(g.margin);
   auto blend = std::make_unique<KalmanSaturatingBlend<Scalar, 5>>();
   auto sat = std::make_unique<SaturatingFixedLagSmoother<Scalar, 5>>();
   LinearKalmanFilter<Scalar> kf;
   ASSERT_EQ(blend->configure(cfg, kc, sc, bc, 5), kStatusOk);
   ASSERT_EQ(sat->configure(cfg, sc, 5), kStatusOk);
   ASSERT_EQ(kf.configure(cfg, kc), kStatusOk);
+  // The gate's limit, written out: margin x gain x the larger mu x g.
+  const double limit = g.margin * g.gain * std::max(g.front_mu, g.rear_mu) * 9.80665;
+  EXPECT_NEAR(static_cast<double>(blend->lateral_accel_limit_mps2()), limit, 1e-5 * limit);
   std::size_t flagged = 0;
   std::size_t disagree = 0;
   std::size_t gated = 0;
+  std::size_t low_speed = 0;
   for (std::size_t k = 0; k < sd.size(); ++k) {
     sideslip::core::Sample<Scalar> s;
     s.speed_mps = static_cast<Scalar>(sd[k].speed_mps);
@@ -151,10 +175,15 @@ void check_against_components(bool wrong_rear) {
     ASSERT_TRUE(sat->estimate_at_lag(0, &se)) << k;
     const BlendOutput<Scalar> want =
         blend_estimates(bc.linear_weight, ko.estimate, ko.status, se, so.status);
-    // The friction gate: |a_y| > 1.1 * 0.6 * 9.80665 m/s^2 (gain 1) on a fused step.
-    const bool fused =
-        ((ko.status | so.status) & (sideslip::core::kStatusLowSpeed | kStatusNoEstimate)) == 0U;
-    const bool gate = fused && std::fabs(sd[k].lateral_accel_mps2) > 1.1 * 0.6 * 9.80665;
+    const Status both = ko.status | so.status;
+    const bool judged = (both & (sideslip::core::kStatusLowSpeed | kStatusNoEstimate |
+                                 sideslip::core::kStatusLateralAccelRejected)) == 0U;
+    if ((both & sideslip::core::kStatusLowSpeed) != 0U) ++low_speed;
+    const bool gate = judged && std::fabs(s.lateral_accel_mps2) > blend->lateral_accel_limit_mps2();
+    if (k == 1500 || k == 1700 || (k >= 1000 && k < 1100)) {
+      ASSERT_FALSE(gate) << k;
+      ASSERT_EQ(o.status & kStatusModelMismatch, want.status & kStatusModelMismatch) << k;
+    }
     gated += gate ? 1U : 0U;
     ASSERT_EQ(o.status, want.status | (gate ? kStatusModelMismatch : 0U)) << k;
     ASSERT_EQ(o.estimate.state.beta_rad, want.estimate.state.beta_rad) << k;
@@ -163,6 +192,7 @@ void check_against_components(bool wrong_rear) {
       ASSERT_EQ(o.estimate.beta_sigma_rad, want.estimate.beta_sigma_rad) << k;
     }
     ASSERT_TRUE(std::isfinite(o.estimate.beta_sigma_rad)) << k;
+    ASSERT_TRUE(std::isfinite(o.estimate.state.beta_rad)) << k;
     // Independent of blend_estimates: the mixture's mean and variance, and under the gate at
     // least the monitor's floor 0.035 rad and 0.5 |beta|.
     const double w = 0.8;
@@ -181,19 +211,44 @@ void check_against_components(bool wrong_rear) {
   }
   EXPECT_GT(disagree, 100U);  // the two models do differ on this drive
   EXPECT_GT(gated, 10U);      // and the drive goes beyond the believed friction
+  EXPECT_GE(low_speed, 100U);
   if (wrong_rear) {
     EXPECT_GT(flagged, 100U);
   }
 }
 
+// The default margin and gain with equal mu, and another margin, gain and unequal mu (the
+// larger axle's counts): the gate follows every input of its limit.
+constexpr GateCase kDefaultGate{1.1, 1.0, 0.6, 0.6};
+constexpr GateCase kOtherGate{1.3, 1.2, 0.35, 0.45};
+
 TEST(ModelBlend, EqualsItsComponentsStepByStepDouble) {
-  check_against_components<double>(false);
-  check_against_components<double>(true);
+  check_against_components<double>(false, kDefaultGate);
+  check_against_components<double>(true, kDefaultGate);
+  check_against_components<double>(false, kOtherGate);
 }
 
 TEST(ModelBlend, EqualsItsComponentsStepByStepFloat) {
-  check_against_components<float>(false);
-  check_against_components<float>(true);
+  check_against_components<float>(false, kDefaultGate);
+  check_against_components<float>(true, kDefaultGate);
+  check_against_components<float>(false, kOtherGate);
+}
+
+// A refusal of the Kalman filter's settings is named with its field, and so is a NaN margin.
+TEST(ModelBlend, KalmanConfigRefusalIsNamed) {
+  KalmanSaturatingBlend<double> b;
+  KalmanConfig<double> kc;
+  kc.lateral_accel_meas_mps2 = -1.0;
+  EXPECT_EQ(b.configure(sideslip::test::ferrari_config<double>(PriorMode::kMarginal), kc,
+                        SaturatingConfig<double>{}, BlendConfig<double>{}),
+            kStatusInvalidConfig);
+  EXPECT_STREQ(b.check().bad_field, "lateral_accel_meas_mps2");
+  BlendConfig<double> nan_margin;
+  nan_margin.friction_margin = std::nan("");
+  EXPECT_EQ(b.configure(sideslip::test::ferrari_config<double>(PriorMode::kMarginal),
+                        KalmanConfig<double>{}, SaturatingConfig<double>{}, nan_margin),
+            kStatusInvalidConfig);
+  EXPECT_STREQ(b.check().bad_field, "friction_margin");
 }
 
 }  // namespace

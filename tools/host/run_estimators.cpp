@@ -174,8 +174,9 @@ std::string describe(const RunOptions& o) {
       return "batch";
     case EstimatorKind::kBlend:
       return fmt::format(
-          "blend(w={:g}, kf + nonlinear(mu={}) M={}) lag=0",
+          "blend(w={:g}, k={:g}, kf + nonlinear(mu={}) M={}) lag=0",
           o.blend_linear_weight.value_or(core::BlendConfig<double>{}.linear_weight),
+          o.blend_friction_margin.value_or(core::BlendConfig<double>{}.friction_margin),
           o.saturating.tyre_mu ? fmt::format("{:g}", *o.saturating.tyre_mu) : std::string("tyre"),
           o.window);
     case EstimatorKind::kSaturating:

@@ -71,6 +71,11 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     throw host::InputError("option --estimator: " + a.estimator +
                            " runs from --dataset only (the ECU application runs fgls)");
   }
+  if (a.blend_linear_weight || a.blend_friction_margin) {
+    throw host::InputError(
+        "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend, "
+        "which runs from --dataset only");
+  }
   if (a.no_monitor && a.estimator == "fgls") {
     throw host::InputError(
         "option --no-monitor: with --log, fgls is the ECU application's smoother, which carries "
@@ -262,8 +267,8 @@ void register_estimate_command(CLI::App& app) {
                   "the monitor's model band: sigma_beta gets this fraction of the rear slip "
                   "angle in quadrature (default 0.5)");
   cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
-                  "blend: weight of the Kalman filter, 0..1 (default 0.8; the saturating "
-                  "smoother gets the rest)");
+                  "blend: weight of the Kalman filter, 0..1 (default: the vehicle file's "
+                  "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");
   cmd->add_option("--blend-friction-margin", args->blend_friction_margin,
                   "blend: a measured |a_y| above this times the believed mu g is a model "
                   "mismatch, 0.5..10 (default 1.1)");

@@ -60,9 +60,9 @@ struct BlendOutput {
 };
 
 // The combination rule above. A component without an estimate (kStatusNoEstimate) leaves the
-// other's estimate; the status keeps the failed one's flags (kStatusNotPositiveDefinite, which
-// comes with every kStatusNoEstimate of a fused step, or kStatusInvalidConfig), so the blend is
-// then not usable. With neither, zeros and kStatusNoEstimate.
+// other's estimate with the union of both statuses minus kStatusNoEstimate plus
+// kStatusModelMismatch: the blend is then not the two models it claims, so it is not usable
+// whatever flags the failed one carried. With neither, zeros and kStatusNoEstimate.
 template <typename Scalar>
 BlendOutput<Scalar> blend_estimates(Scalar linear_weight, const Estimate<Scalar>& linear,
                                     Status linear_status, const Estimate<Scalar>& saturating,
@@ -85,7 +85,7 @@ BlendOutput<Scalar> blend_estimates(Scalar linear_weight, const Estimate<Scalar>
     o.estimate.beta_sigma_rad = std::sqrt(var);
   } else if (have_linear || have_saturating) {
     o.estimate = have_linear ? linear : saturating;
-    o.status &= ~kStatusNoEstimate;
+    o.status = (o.status & ~kStatusNoEstimate) | kStatusModelMismatch;
   }
   return o;
 }
@@ -139,12 +139,13 @@ class KalmanSaturatingBlend {
     const auto s = sat_.step(in);
     Estimate<Scalar> se{};
     Status ss = s.status;
-    if (!sat_.estimate_at_lag(0, &se)) ss |= kStatusNoEstimate;
+    if (!sat_.estimate_at_lag(0, &se)) ss |= kStatusNoEstimate;  // defensive: lag 0 always reads
     BlendOutput<Scalar> o = blend_estimates(blend_.linear_weight, k.estimate, k.status, se, ss);
-    // The friction gate, on fused steps with a finite a_y (the gates reject the others).
-    const bool fused = (o.status & (kStatusLowSpeed | kStatusNoEstimate)) == 0U;
-    if (fused && std::isfinite(in.lateral_accel_mps2) &&
-        std::fabs(in.lateral_accel_mps2) > lateral_accel_limit_mps2_) {
+    // The friction gate, on steps both models fused with an a_y the input gate accepted.
+    const Status both = k.status | ss;
+    const bool judged =
+        (both & (kStatusLowSpeed | kStatusNoEstimate | kStatusLateralAccelRejected)) == 0U;
+    if (judged && std::fabs(in.lateral_accel_mps2) > lateral_accel_limit_mps2_) {
       o.status |= kStatusModelMismatch;
       const Scalar by_beta = mismatch_fraction_ * std::fabs(o.estimate.state.beta_rad);
       const Scalar floor = by_beta > mismatch_floor_rad_ ? by_beta : mismatch_floor_rad_;

@@ -208,6 +208,18 @@ void read_ay_offset_table(const toml::table& root, const std::string& label, Veh
         "must be in [1e-6, 100]");
 }
 
+// A core validate() refusal of a table's values as FILE:LINE: key 'TABLE.FIELD' REASON (the line
+// of the key, or of the table when the file leaves the key at its default).
+void throw_if_refused(const core::ParamCheck& c, const toml::table& t, const char* table,
+                      const std::string& label) {
+  if (c.ok()) return;
+  const toml::node* node = t.get(c.bad_field);
+  throw InputError(fmt::format("{}: key '{}.{}' {}",
+                               node != nullptr ? where(label, node->source())
+                                               : fmt::format("{}:{}", label, t.source().begin.line),
+                               table, c.bad_field, c.reason));
+}
+
 // [monitor]: the model band this file's parameters deserve. Errors name FILE:LINE and the key.
 void read_monitor_table(const toml::table& root, const std::string& label, VehicleFile* v) {
   const toml::table* t = sub_table(root, "monitor", label, false);
@@ -220,14 +232,7 @@ void read_monitor_table(const toml::table& root, const std::string& label, Vehic
   core::ConsistencyMonitorConfig<double> mc;
   mc.model_sigma_base_rad = b.base_rad;
   mc.model_sigma_rear_slip_fraction = b.rear_slip_fraction;
-  const core::ParamCheck c = core::validate(mc);
-  if (c.ok()) return;
-  const toml::node* node = t->get(c.bad_field);
-  throw InputError(fmt::format("{}: key 'monitor.{}' {}",
-                               node != nullptr
-                                   ? where(label, node->source())
-                                   : fmt::format("{}:{}", label, t->source().begin.line),
-                               c.bad_field, c.reason));
+  throw_if_refused(core::validate(mc), *t, "monitor", label);
 }
 
 // [blend]: the Kalman filter's weight in the blend. Errors name FILE:LINE and the key.
@@ -238,14 +243,7 @@ void read_blend_table(const toml::table& root, const std::string& label, Vehicle
   read_table(*t, "blend", label, {{"linear_weight", &v->blend_linear_weight, false}});
   core::BlendConfig<double> bc;
   bc.linear_weight = v->blend_linear_weight;
-  const core::ParamCheck c = core::validate(bc);
-  if (c.ok()) return;
-  const toml::node* node = t->get(c.bad_field);
-  throw InputError(fmt::format("{}: key 'blend.{}' {}",
-                               node != nullptr
-                                   ? where(label, node->source())
-                                   : fmt::format("{}:{}", label, t->source().begin.line),
-                               c.bad_field, c.reason));
+  throw_if_refused(core::validate(bc), *t, "blend", label);
 }
 
 // [nonlinear]: the saturating-tyre smoother's settings and factor noise (its noise starts from

@@ -154,7 +154,12 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
-  // The vehicle file's [monitor] band, where the options do not set it (and there is a monitor).
+  const RunOptions o = with_file_settings(vehicle, opt);
+  return o.use_float ? run_typed<float>(vehicle, samples, o)
+                     : run_typed<double>(vehicle, samples, o);
+}
+
+RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& opt) {
   RunOptions o = opt;
   if (vehicle.has_model_band && o.consistency_monitor && !o.ay_offset && !o.offset_walk_mps2) {
     if (!o.model_sigma_base_rad) o.model_sigma_base_rad = vehicle.model_band.base_rad;
@@ -162,8 +167,10 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
       o.model_sigma_rear_slip_fraction = vehicle.model_band.rear_slip_fraction;
     }
   }
-  return o.use_float ? run_typed<float>(vehicle, samples, o)
-                     : run_typed<double>(vehicle, samples, o);
+  if (vehicle.has_blend && o.kind == EstimatorKind::kBlend && !o.blend_linear_weight) {
+    o.blend_linear_weight = vehicle.blend_linear_weight;
+  }
+  return o;
 }
 
 std::string describe(const RunOptions& o) {

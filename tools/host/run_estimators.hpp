@@ -77,6 +77,12 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
                                        const std::vector<core::Sample<double>>& samples,
                                        const RunOptions& options);
 
+// The options with what the vehicle file states where the options leave it unset: the
+// [monitor] band (for an estimator with the monitor) and the [blend] weight (for the blend).
+// run_estimator applies it; a caller that prints describe() applies it first, so the summary
+// names the values that run.
+RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& options);
+
 std::string describe(const RunOptions& options);
 
 }  // namespace sideslip::host

@@ -38,12 +38,8 @@ void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& 
   core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
   apply_model_band(opt, &sc.monitor);
   core::BlendConfig<Scalar> bc;
-  // The option, else the vehicle file's [blend] table, else the core's default.
-  if (opt.blend_linear_weight) {
-    bc.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
-  } else if (vehicle.has_blend) {
-    bc.linear_weight = static_cast<Scalar>(vehicle.blend_linear_weight);
-  }
+  // Unset: the core's default (run_estimator has put the file's [blend] weight in opt).
+  if (opt.blend_linear_weight) bc.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
   if (opt.blend_friction_margin) {
     bc.friction_margin = static_cast<Scalar>(*opt.blend_friction_margin);
   }

@@ -282,8 +282,6 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
     res.scores.push_back(run(calibrated_inertia, fgls_options()));
     res.scores.push_back(run(noise_fitted, fgls_options()));
     res.scores.push_back(run(noise_fitted, nonlinear_options(z.nominal_mu)));
-  }
-  if (options.calibrate) {
     res.scores.push_back(run(calibrated, blend_options(z.nominal_mu)));
     res.scores.push_back(run(noise_fitted, blend_options(z.nominal_mu)));
   }
@@ -418,16 +416,18 @@ std::string format_zoo_summary(const std::vector<ZooDriveResult>& rows) {
     first = false;
   }
   s += "\n  }";
-  // Calibration effect on the default estimator (fgls): per drive, calibrated / nominal.
-  if (!scored.empty() && scored.front()->scores.size() > 5) {
-    // Indices into zoo_config_names().
+  // Calibration effect per estimator: per drive, calibrated / nominal.
+  if (!scored.empty() && scored.front()->scores.size() == names.size()) {
     constexpr std::size_t kPairs = 6;
     const char* pairs[kPairs][2] = {{"fgls_cal", "fgls"},   {"fgls_cal_inertia", "fgls"},
                                     {"fgls_noise", "fgls"}, {"nonlinear_cal", "nonlinear"},
                                     {"blend_cal", "blend"}, {"blend_noise", "blend"}};
-    const std::size_t idx[kPairs][2] = {{4, 1}, {6, 1}, {7, 1}, {5, 2}, {9, 3}, {10, 3}};
+    const auto index_of = [&names](const char* name) {
+      return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+    };
     s += ",\n  \"calibration_effect\": {";
     for (std::size_t p = 0; p < kPairs; ++p) {
+      const std::size_t idx[2] = {index_of(pairs[p][0]), index_of(pairs[p][1])};
       std::vector<double> ratio;
       std::vector<double> base;
       std::vector<double> after;
@@ -435,8 +435,8 @@ std::string format_zoo_summary(const std::vector<ZooDriveResult>& rows) {
       std::size_t better = 0;
       double worst_ratio = 0;
       for (const ZooDriveResult* r : scored) {
-        const double a = r->scores[idx[p][0]].beta_rmse_deg;
-        const double b = r->scores[idx[p][1]].beta_rmse_deg;
+        const double a = r->scores[idx[0]].beta_rmse_deg;
+        const double b = r->scores[idx[1]].beta_rmse_deg;
         ratio.push_back(a / b);
         base.push_back(b);
         after.push_back(a);

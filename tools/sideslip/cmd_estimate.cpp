@@ -190,9 +190,6 @@ void run(const EstimateArgs& a) {
                                       : host::EstimatorKind::kFixedLag;
   opt.blend_linear_weight = a.blend_linear_weight;
   opt.blend_friction_margin = a.blend_friction_margin;
-  if (blend && !opt.blend_linear_weight && vehicles.saturating.has_blend) {
-    opt.blend_linear_weight = vehicles.saturating.blend_linear_weight;  // so the summary names it
-  }
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
   opt.window = a.window;
@@ -203,6 +200,9 @@ void run(const EstimateArgs& a) {
   opt.consistency_monitor = !a.no_monitor;
   opt.model_sigma_base_rad = a.model_sigma_base;
   opt.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
+  // The file's [monitor] band and [blend] weight where the options leave them, so that the
+  // summary below names what runs.
+  opt = host::with_file_settings(vehicles.for_run(opt), opt);
   const auto rows = host::run_estimator(vehicles.for_run(opt), data.samples<double>(), opt);
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),

@@ -4,6 +4,7 @@ add_executable(core_tests
   test_batch_streaming.cpp
   test_block_ldlt.cpp
   test_consistency_monitor_ring.cpp
+  test_friction_gate.cpp
   test_model_band.cpp
   test_model_blend.cpp
   test_factors.cpp

@@ -1,5 +1,6 @@
 #include "host/run_estimators.hpp"
 
+#include <cmath>
 #include <type_traits>
 
 #include <fmt/format.h>
@@ -65,7 +66,7 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       core::LinearKalmanFilter<Scalar> kf;
       core::KalmanConfig<Scalar> kc = kalman_config_as<Scalar>(vehicle.kalman);
       kc.monitor.enabled = kc.monitor.enabled && opt.consistency_monitor;
-      detail::apply_model_band(opt, &kc.monitor);
+      detail::apply_monitor_options(opt, &kc.monitor);
       if (kf.configure(cfg, kc) != core::kStatusOk) {
         throw_config(kf.check());
       }
@@ -86,7 +87,7 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       // Its consistency monitor, with the values the KF and the saturating smoother use.
       std::size_t next = 0;
       core::ConsistencyMonitorConfig<Scalar> mc{};
-      detail::apply_model_band(opt, &mc);
+      detail::apply_monitor_options(opt, &mc);
       if (batch.monitor([&]() { return samples[next++]; }, samples.size(), mc, est.data(),
                         status.data()) != core::kStatusOk) {
         throw_config(core::validate(mc));
@@ -120,6 +121,18 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
     throw InputError(
         "options --model-sigma-base / --model-sigma-rear-slip-fraction: the band is the "
         "consistency monitor's, and --no-monitor turns it off");
+  }
+  if (opt.road_mu && (opt.ay_offset || opt.offset_walk_mps2 || !opt.consistency_monitor)) {
+    throw InputError(
+        "option --road-mu: arms the consistency monitor's friction gate, which --ay-offset and "
+        "--no-monitor do not run");
+  }
+  if (opt.road_mu && opt.kind == EstimatorKind::kBlend) {
+    throw InputError(
+        "option --road-mu: not with --estimator blend (its own friction gate takes --tyre-mu)");
+  }
+  if (opt.road_mu && !(std::isfinite(*opt.road_mu) && *opt.road_mu > 0.0 && *opt.road_mu <= 3.0)) {
+    throw InputError(fmt::format("option --road-mu: {} is outside (0, 3]", *opt.road_mu));
   }
   if (!opt.consistency_monitor && !has_monitor_switch) {
     throw InputError(

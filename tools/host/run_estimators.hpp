@@ -58,6 +58,10 @@ struct RunOptions {
   // kBlend: the Kalman filter's weight (unset: core::BlendConfig's default).
   std::optional<double> blend_linear_weight;
   std::optional<double> blend_friction_margin;  // kBlend: the friction gate's margin
+  // The believed road friction (peak a_y / g): arms the monitor's friction gate
+  // (core/consistency_monitor.hpp) of every estimator that carries the monitor; unset: off.
+  // kBlend keeps its own friction gate and its components' off.
+  std::optional<double> road_mu;
 };
 
 constexpr std::size_t kMaxWindow = 20;

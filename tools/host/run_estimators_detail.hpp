@@ -34,9 +34,11 @@ EstimateRow row_of(const core::Estimate<Scalar>& e, core::Status status) {
                                c.reason ? c.reason : "is invalid"));
 }
 
-// The model band of RunOptions onto a monitor's settings (unset: the core's defaults).
+// The model band and the believed road friction of RunOptions onto a monitor's settings (unset:
+// the core's defaults; no road friction: the friction gate is off).
 template <typename Scalar>
-void apply_model_band(const RunOptions& opt, core::ConsistencyMonitorConfig<Scalar>* mc) {
+void apply_monitor_options(const RunOptions& opt, core::ConsistencyMonitorConfig<Scalar>* mc) {
+  if (opt.road_mu) mc->friction_mu = static_cast<Scalar>(*opt.road_mu);
   if (opt.model_sigma_base_rad) {
     mc->model_sigma_base_rad = static_cast<Scalar>(*opt.model_sigma_base_rad);
   }
@@ -90,7 +92,7 @@ void run_saturating(const VehicleFile& vehicle, const core::EstimatorConfig<Scal
                     std::vector<EstimateRow>* rows) {
   const std::size_t lag = opt.lag.value_or(opt.window - 1);
   core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
-  apply_model_band(opt, &sc.monitor);
+  apply_monitor_options(opt, &sc.monitor);
   // One instantiation of capacity kMaxSaturatingWindow serves every window length.
   auto s =
       std::make_unique<core::SaturatingFixedLagSmoother<Scalar, kMaxSaturatingWindow, kAdapt>>();

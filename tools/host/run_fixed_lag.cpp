@@ -18,7 +18,7 @@ void run_fixed_lag(const core::EstimatorConfig<Scalar>& cfg,
   auto s = std::make_unique<core::FixedLagSmoother<Scalar, kMaxWindow>>();
   typename core::BicycleWindowModel<Scalar>::Settings settings;
   settings.monitor.enabled = opt.consistency_monitor;
-  apply_model_band(opt, &settings.monitor);
+  apply_monitor_options(opt, &settings.monitor);
   if (s->configure(cfg, settings, opt.window) != core::kStatusOk) throw_config(s->check());
   run_window(s.get(), samples, lag, rows);
 }

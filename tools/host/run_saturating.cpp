@@ -34,9 +34,9 @@ void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& 
                const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                std::vector<EstimateRow>* rows) {
   core::KalmanConfig<Scalar> kc = kalman_config_as<Scalar>(vehicle.kalman);
-  apply_model_band(opt, &kc.monitor);
+  apply_monitor_options(opt, &kc.monitor);
   core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
-  apply_model_band(opt, &sc.monitor);
+  apply_monitor_options(opt, &sc.monitor);
   core::BlendConfig<Scalar> bc;
   // Unset: the core's default (run_estimator has put the file's [blend] weight in opt).
   if (opt.blend_linear_weight) bc.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);

@@ -207,6 +207,9 @@ core::KalmanConfig<Scalar> kalman_config_as(const core::KalmanConfig<double>& k)
   o.monitor.mismatch_sigma_fraction = static_cast<Scalar>(m.mismatch_sigma_fraction);
   o.monitor.model_sigma_base_rad = static_cast<Scalar>(m.model_sigma_base_rad);
   o.monitor.model_sigma_rear_slip_fraction = static_cast<Scalar>(m.model_sigma_rear_slip_fraction);
+  o.monitor.friction_mu = static_cast<Scalar>(m.friction_mu);
+  o.monitor.friction_utilisation = static_cast<Scalar>(m.friction_utilisation);
+  o.monitor.friction_hold_samples = m.friction_hold_samples;
   return o;
 }
 

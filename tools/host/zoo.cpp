@@ -177,25 +177,31 @@ ZooEstimatorScore score_rows(const std::vector<EstimateRow>& rows,
     if (std::fabs(e) > kConfidentlyWrongRad && core::is_valid(rows[k].status)) {
       ++s.confidently_wrong;
     }
+    if (core::is_valid(rows[k].status)) ++s.usable;
   }
   s.samples = rows.size();
   const double n = static_cast<double>(std::max<std::size_t>(rows.size(), 1));
   s.beta_rmse_deg = kRadToDeg * std::sqrt(sum / n);
   s.within_2sigma_pct = 100.0 * static_cast<double>(s.within_2sigma) / n;
+  s.usable_pct = 100.0 * static_cast<double>(s.usable) / n;
   return s;
 }
 
-RunOptions fgls_options() {
+// Every configuration but the blend also gets the believed friction for its monitor's friction
+// gate (the blend has its own, on the same mu).
+RunOptions fgls_options(double mu) {
   RunOptions o;
   o.kind = EstimatorKind::kFixedLag;
+  o.road_mu = mu;
   o.prior_mode = core::PriorMode::kMarginal;
   o.lag = 0;
   return o;
 }
 
-RunOptions kf_options() {
+RunOptions kf_options(double mu) {
   RunOptions o;
   o.kind = EstimatorKind::kKalman;
+  o.road_mu = mu;
   return o;
 }
 
@@ -204,6 +210,7 @@ RunOptions nonlinear_options(double mu) {
   o.kind = EstimatorKind::kSaturating;
   o.lag = 0;
   o.saturating.tyre_mu = mu;
+  o.road_mu = mu;
   return o;
 }
 
@@ -269,18 +276,19 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
   }
   const auto samples = drive.measured.samples<double>();
   const std::vector<double>& beta = drive.measured.beta_true_rad;
-  auto run = [&](const VehicleFile& v, const RunOptions& o) {
+  auto run = [&](const VehicleFile& v, RunOptions o) {
+    if (!options.friction_gate) o.road_mu.reset();
     return score_rows(run_estimator(v, samples, o), beta);
   };
-  res.scores.push_back(run(z.nominal, kf_options()));
-  res.scores.push_back(run(z.nominal, fgls_options()));
+  res.scores.push_back(run(z.nominal, kf_options(z.nominal_mu)));
+  res.scores.push_back(run(z.nominal, fgls_options(z.nominal_mu)));
   res.scores.push_back(run(z.nominal, nonlinear_options(z.nominal_mu)));
   res.scores.push_back(run(z.nominal, blend_options(z.nominal_mu)));
   if (options.calibrate) {
-    res.scores.push_back(run(calibrated, fgls_options()));
+    res.scores.push_back(run(calibrated, fgls_options(z.nominal_mu)));
     res.scores.push_back(run(calibrated, nonlinear_options(z.nominal_mu)));
-    res.scores.push_back(run(calibrated_inertia, fgls_options()));
-    res.scores.push_back(run(noise_fitted, fgls_options()));
+    res.scores.push_back(run(calibrated_inertia, fgls_options(z.nominal_mu)));
+    res.scores.push_back(run(noise_fitted, fgls_options(z.nominal_mu)));
     res.scores.push_back(run(noise_fitted, nonlinear_options(z.nominal_mu)));
     res.scores.push_back(run(calibrated, blend_options(z.nominal_mu)));
     res.scores.push_back(run(noise_fitted, blend_options(z.nominal_mu)));
@@ -330,7 +338,7 @@ std::string format_zoo_csv(const std::vector<ZooDriveResult>& rows) {
       "seed,manoeuvre,scored,discard_reason,samples,max_abs_beta_deg,max_abs_ay_mps2,"
       "calibration,inertia_fit,noise_fit";
   for (const std::string& c : zoo_config_names()) {
-    s += fmt::format(",{0}_rmse_deg,{0}_in2sigma_pct,{0}_wrong3deg", c);
+    s += fmt::format(",{0}_rmse_deg,{0}_in2sigma_pct,{0}_wrong3deg,{0}_usable_pct", c);
   }
   s += "\n";
   for (const ZooDriveResult& r : rows) {
@@ -341,10 +349,10 @@ std::string format_zoo_csv(const std::vector<ZooDriveResult>& rows) {
     for (std::size_t i = 0; i < zoo_config_names().size(); ++i) {
       if (i < r.scores.size()) {
         const ZooEstimatorScore& e = r.scores[i];
-        s += fmt::format(",{:.9g},{:.9g},{}", e.beta_rmse_deg, e.within_2sigma_pct,
-                         e.confidently_wrong);
+        s += fmt::format(",{:.9g},{:.9g},{},{:.9g}", e.beta_rmse_deg, e.within_2sigma_pct,
+                         e.confidently_wrong, e.usable_pct);
       } else {
-        s += ",,,";
+        s += ",,,,";
       }
     }
     s += "\n";
@@ -378,6 +386,7 @@ std::string format_zoo_summary(const std::vector<ZooDriveResult>& rows) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     std::vector<double> rmse;
     std::size_t in2 = 0;
+    std::size_t usable = 0;
     std::size_t n = 0;
     std::size_t wrong = 0;
     std::size_t wrong_drives = 0;
@@ -391,6 +400,7 @@ std::string format_zoo_summary(const std::vector<ZooDriveResult>& rows) {
       const ZooEstimatorScore& e = r->scores[i];
       rmse.push_back(e.beta_rmse_deg);
       in2 += e.within_2sigma;
+      usable += e.usable;
       n += e.samples;
       wrong += e.confidently_wrong;
       wrong_drives += e.confidently_wrong > 0 ? 1 : 0;
@@ -408,11 +418,13 @@ std::string format_zoo_summary(const std::vector<ZooDriveResult>& rows) {
         "{}\n    \"{}\": {{\"drives\": {}, \"median_rmse_deg\": {:.9g}, \"p90_rmse_deg\": {:.9g}, "
         "\"worst_rmse_deg\": {:.9g}, \"worst_seed\": {}, \"within_2sigma_pct\": {:.9g}, "
         "\"min_drive_within_2sigma_pct\": {:.9g}, \"wins_vs_kf\": {}, \"worse_than_kf_10pct\": "
-        "{}, \"confidently_wrong_samples\": {}, \"confidently_wrong_drives\": {}}}",
+        "{}, \"confidently_wrong_samples\": {}, \"confidently_wrong_drives\": {}, "
+        "\"usable_pct\": {:.9g}}}",
         first ? "" : ",", names[i], rmse.size(), percentile(rmse, 50), percentile(rmse, 90), worst,
         worst_seed,
         100.0 * static_cast<double>(in2) / static_cast<double>(std::max<std::size_t>(n, 1)),
-        min_cov, wins, worse10, wrong, wrong_drives);
+        min_cov, wins, worse10, wrong, wrong_drives,
+        100.0 * static_cast<double>(usable) / static_cast<double>(std::max<std::size_t>(n, 1)));
     first = false;
   }
   s += "\n  }";

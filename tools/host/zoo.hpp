@@ -56,6 +56,8 @@ struct ZooEstimatorScore {
   std::size_t confidently_wrong{0};  // samples with |beta_hat - beta| > 3 deg and a usable status
   std::size_t samples{0};
   std::size_t within_2sigma{0};
+  std::size_t usable{0};  // samples whose status is usable (core::is_valid): the availability
+  double usable_pct{0};
 };
 
 struct ZooDriveResult {
@@ -76,7 +78,10 @@ struct ZooOptions {
   bool calibrate{true};                 // also the calibrated and noise-fitted configurations
   bool fit_offsets{false};              // calibrate --fit-offsets
   double min_heldout_improvement{0.0};  // CalibrationLimits::min_heldout_improvement
-  std::filesystem::path write_drives;   // non-empty: write each drive's folder here
+  // The believed friction for every configuration's monitor (its friction gate); false: the
+  // gate off, an ablation that shows what the gate costs and buys (the blend keeps its own).
+  bool friction_gate{true};
+  std::filesystem::path write_drives;  // non-empty: write each drive's folder here
 };
 
 // Configurations scored on each drive (column order of drives.csv): the

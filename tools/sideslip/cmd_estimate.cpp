@@ -42,6 +42,7 @@ struct EstimateArgs {
   std::optional<double> model_sigma_rear_slip_fraction;
   std::optional<double> blend_linear_weight;
   std::optional<double> blend_friction_margin;
+  std::optional<double> road_mu;
   SaturatingOverrides saturating;
   std::string output;
   std::string json;
@@ -80,6 +81,12 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     throw host::InputError(
         "option --no-monitor: with --log, fgls is the ECU application's smoother, which carries "
         "its consistency monitor (the plain smoother runs from --dataset)");
+  }
+  if (a.road_mu && a.estimator == "fgls") {
+    throw host::InputError(
+        "option --road-mu: with --log, fgls is the ECU application's smoother, whose monitor has "
+        "no road-friction input (the option works with --dataset, and with --log for kf and "
+        "batch)");
   }
   if ((a.model_sigma_base || a.model_sigma_rear_slip_fraction) && a.estimator == "fgls") {
     throw host::InputError(
@@ -121,6 +128,7 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     ro.use_float = a.use_float;
     ro.consistency_monitor = !a.no_monitor;
     ro.model_sigma_base_rad = a.model_sigma_base;
+    ro.road_mu = a.road_mu;
     ro.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
     const auto est = host::run_estimator(vehicle, r.samples, ro);
     for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
@@ -199,6 +207,7 @@ void run(const EstimateArgs& a) {
   opt.ay_offset = a.ay_offset;
   opt.consistency_monitor = !a.no_monitor;
   opt.model_sigma_base_rad = a.model_sigma_base;
+  opt.road_mu = a.road_mu;
   opt.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
   // The file's [monitor] band and [blend] weight where the options leave them, so that the
   // summary below names what runs.
@@ -272,6 +281,10 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_option("--blend-friction-margin", args->blend_friction_margin,
                   "blend: a measured |a_y| above this times the believed mu g is a model "
                   "mismatch, 0.5..10 (default 1.1)");
+  cmd->add_option("--road-mu", args->road_mu,
+                  "the believed road friction (peak a_y / g, (0, 3]): arms the monitor's "
+                  "friction gate, which flags a |a_y| near it as a model mismatch (not with "
+                  "blend; docs/consistency-monitor.md)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();
   cmd->add_option(
       "--json", args->json,

@@ -24,6 +24,7 @@ struct ZooArgs {
   bool write_drives = false;
   bool no_calibrate = false;
   bool fit_offsets = false;
+  bool no_friction_gate = false;
   double min_heldout_improvement = 0.0;
 };
 
@@ -67,6 +68,7 @@ void run(const ZooArgs& a) {
   host::ZooOptions opt;
   opt.calibrate = !a.no_calibrate;
   opt.fit_offsets = a.fit_offsets;
+  opt.friction_gate = !a.no_friction_gate;
   opt.min_heldout_improvement = a.min_heldout_improvement;
   const std::filesystem::path out(a.output);
   std::error_code ec;
@@ -111,6 +113,9 @@ void register_zoo_command(CLI::App& app) {
                 "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");
   cmd->add_flag("--no-calibrate", args->no_calibrate,
                 "score the nominal files only (no calibrated / noise-fitted configurations)");
+  cmd->add_flag("--no-friction-gate", args->no_friction_gate,
+                "run the monitors without the believed friction (their friction gate off; an "
+                "ablation: the blend keeps its own gate)");
   cmd->add_flag("--fit-offsets", args->fit_offsets,
                 "calibrate with --fit-offsets (steering, yaw-rate, a_y offsets as nuisance)");
   cmd->add_option("--min-heldout-improvement", args->min_heldout_improvement,

@@ -69,7 +69,28 @@ struct ConsistencyMonitorConfig {
   // pooled coverage (docs/consistency-monitor.md).
   Scalar model_sigma_base_rad{Scalar(0.001)};
   Scalar model_sigma_rear_slip_fraction{Scalar(0.5)};
+  // The friction gate: a linear (or tanh) model's beta is not trusted near the friction limit,
+  // where the car's tyres leave the model while r and a_y stay consistent with it. With a
+  // believed road friction friction_mu > 0 (peak a_y / g; 0: unknown, the gate is off), a step
+  // whose |a_y| / gain exceeds friction_utilisation * friction_mu * g, and the
+  // friction_hold_samples steps after it (beta lags the force), are mismatched. The values here
+  // are the linear fixed-lag smoother's (the ECU's); the Kalman filter and the saturating
+  // smoother have their own (kalman_monitor_defaults, saturating_monitor_defaults). Each was
+  // chosen on the zoo's training seeds (scripts/friction-gate-stats): the largest utilisation,
+  // then the shortest hold, with no training sample wrong by > 3 deg and usable.
+  Scalar friction_mu{Scalar(0)};
+  Scalar friction_utilisation{Scalar(0.7)};
+  int friction_hold_samples{50};
 };
+
+// The Kalman filter's friction gate (ConsistencyMonitorConfig: how it was chosen).
+template <typename Scalar>
+ConsistencyMonitorConfig<Scalar> kalman_monitor_defaults() {
+  ConsistencyMonitorConfig<Scalar> mc{};
+  mc.friction_utilisation = Scalar(0.9);
+  mc.friction_hold_samples = 25;
+  return mc;
+}
 
 template <typename Scalar>
 ParamCheck validate(const ConsistencyMonitorConfig<Scalar>& mc) {
@@ -106,6 +127,13 @@ ParamCheck validate(const ConsistencyMonitorConfig<Scalar>& mc) {
   }
   if (!in(mc.model_sigma_rear_slip_fraction, Scalar(0), Scalar(10))) {
     return {"model_sigma_rear_slip_fraction", "must be in [0, 10]"};
+  }
+  if (!in(mc.friction_mu, Scalar(0), Scalar(3))) return {"friction_mu", "must be in [0, 3]"};
+  if (!in(mc.friction_utilisation, Scalar(0.05), Scalar(10))) {
+    return {"friction_utilisation", "must be in [0.05, 10]"};
+  }
+  if (mc.friction_hold_samples < 0 || mc.friction_hold_samples > 10000) {
+    return {"friction_hold_samples", "must be in 0..10000"};
   }
   return {};
 }
@@ -210,7 +238,33 @@ struct MonitorSums {
   Scalar kinematic_abs_rad{0};  // sum dt |a_y/(gain u)| over the same steps
   Scalar lateral_rad{0};        // sum dt a_y/(gain u) over the same steps (its sign: the turn's)
   Scalar oldest_beta_rad{0};
-  bool has_oldest{false};  // more than one step in the window (the drift gate has a span)
+  bool has_oldest{false};         // more than one step in the window (the drift gate has a span)
+  bool friction_exceeded{false};  // this step or one of the last friction_hold_samples
+};
+
+// The friction gate's memory: steps left in the hold after the last step over the limit.
+template <typename Scalar>
+class FrictionHold {
+ public:
+  void reset() { left_ = 0; }
+
+  // True when this step's |a_y| (over the gain) is over the limit or was within the hold.
+  bool step(const ConsistencyMonitorConfig<Scalar>& mc, Scalar lateral_accel_mps2) {
+    if (!(mc.friction_mu > Scalar(0))) return false;
+    const Scalar limit = mc.friction_utilisation * mc.friction_mu * Scalar(kStandardGravityMps2);
+    if (std::fabs(lateral_accel_mps2) > limit) {
+      left_ = mc.friction_hold_samples;
+      return true;
+    }
+    if (left_ > 0) {
+      --left_;
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  int left_{0};
 };
 
 // The verdict of the rules in the header from the window's sums and this step's input.
@@ -251,6 +305,7 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
       floor_rad = std::fmax(floor_rad, std::fabs(drift));
     }
   }
+  if (w.friction_exceeded) mismatch = true;
   if (mismatch) {
     floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_floor_rad);
     floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta));
@@ -278,6 +333,7 @@ class ConsistencyMonitor {
   void reset() {
     head_ = 0;
     filled_ = 0;
+    friction_.reset();
   }
 
   // Records one fused step and judges the window. dt_s: the sample period; lr_m: CoG to rear
@@ -313,6 +369,7 @@ class ConsistencyMonitor {
     }
     w.oldest_beta_rad = ring_[oldest].beta_rad;
     w.has_oldest = filled_ > 1;
+    w.friction_exceeded = friction_.step(mc, ay);
     return detail::judge(mc, in, w, lr_m);
   }
 
@@ -329,6 +386,7 @@ class ConsistencyMonitor {
   Cell ring_[static_cast<std::size_t>(Capacity)]{};
   int head_{0};
   int filled_{0};
+  detail::FrictionHold<Scalar> friction_{};
 };
 
 // The same rules with the window's sums kept as running sums in fixed point: O(1) a step, the
@@ -359,6 +417,7 @@ class RunningConsistencyMonitor {
     kinematic_q24_ = 0;
     kinematic_abs_q24_ = 0;
     lateral_q24_ = 0;
+    friction_.reset();
   }
 
   // As ConsistencyMonitor::step.
@@ -410,6 +469,7 @@ class RunningConsistencyMonitor {
     w.lateral_rad = Scalar(lateral_q24_ - o.lateral_q24) * kRadUnit;
     w.oldest_beta_rad = o.beta_rad;
     w.has_oldest = filled_ > 1;
+    w.friction_exceeded = friction_.step(mc, ay);
     return detail::judge(mc, in, w, lr_m);
   }
 
@@ -450,6 +510,7 @@ class RunningConsistencyMonitor {
   std::int32_t kinematic_q24_{0};
   std::int32_t kinematic_abs_q24_{0};
   std::int32_t lateral_q24_{0};
+  detail::FrictionHold<Scalar> friction_{};
 };
 
 }  // namespace sideslip::core

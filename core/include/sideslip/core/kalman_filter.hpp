@@ -28,8 +28,9 @@ struct KalmanConfig {
   Scalar yaw_rate_meas_radps{Scalar(0.0044)};    // R
   Scalar initial_sigma{Scalar(100)};             // P0 = initial_sigma^2 I, x0 = 0
   // The rules and values of the saturating smoother's monitor (chosen on the zoo's training
-  // seeds: docs/consistency-monitor.md); enabled = false gives the plain filter.
-  ConsistencyMonitorConfig<Scalar> monitor{};
+  // seeds: docs/consistency-monitor.md) but the friction gate's, its own; enabled = false gives
+  // the plain filter.
+  ConsistencyMonitorConfig<Scalar> monitor{kalman_monitor_defaults<Scalar>()};
 };
 
 template <typename Scalar>

@@ -61,6 +61,17 @@ struct SaturatingMonitorConfig : ConsistencyMonitorConfig<Scalar> {
   int fallback_samples{100};
 };
 
+// The saturating smoother's friction gate (ConsistencyMonitorConfig: how it was chosen). Its
+// tanh model over-reads |beta| where the believed mu is below the car's, from well below the
+// limit on the training seeds, so its utilisation is the lowest.
+template <typename Scalar>
+SaturatingMonitorConfig<Scalar> saturating_monitor_defaults() {
+  SaturatingMonitorConfig<Scalar> mc{};
+  mc.friction_utilisation = Scalar(0.6);
+  mc.friction_hold_samples = 25;
+  return mc;
+}
+
 template <typename Scalar>
 struct SaturatingConfig {
   Scalar front_mu{Scalar(1)};  // peak force / static axle load
@@ -83,7 +94,7 @@ struct SaturatingConfig {
   // Both 0: the constant sigmas of EstimatorConfig::noise.
   Scalar force_error_fraction{Scalar(0)};   // k1
   Scalar force_error_quadratic{Scalar(0)};  // k2
-  SaturatingMonitorConfig<Scalar> monitor{};
+  SaturatingMonitorConfig<Scalar> monitor{saturating_monitor_defaults<Scalar>()};
 };
 
 template <typename Scalar>

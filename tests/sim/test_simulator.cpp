@@ -354,6 +354,66 @@ TEST(VehicleFileTables, MonitorBandIsValidatedNamedRoundTripsAndUsed) {
   EXPECT_GT(differ, a.size() / 2);
 }
 
+// [monitor] road_mu: the believed road friction (absent: the friction gate off), validated and
+// named with file:line, round trip exact; it arms the gate as --road-mu does (the option wins),
+// moves status and sigma only, and the blend (its own gate) ignores it.
+TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
+  expect_error("[monitor]\nroad_mu = 0\n", "x.toml:10: key 'monitor.road_mu' must be in (0, 3]");
+  expect_error("[monitor]\n\nroad_mu = 3.5\n",
+               "x.toml:11: key 'monitor.road_mu' must be in (0, 3]");
+  const std::string base =
+      "[vehicle]\nmass_kg = 1500\nyaw_inertia_kgm2 = 2500\ncog_to_front_axle_m = 1.2\n"
+      "cog_to_rear_axle_m = 1.5\ncornering_stiffness_front_npr = 1e5\n"
+      "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
+  EXPECT_FALSE(sideslip::host::parse_vehicle_toml(base, "x.toml").road_mu.has_value());
+  const auto v = sideslip::host::parse_vehicle_toml(base + "[monitor]\nroad_mu = 0.8\n", "x.toml");
+  ASSERT_TRUE(v.road_mu.has_value());
+  EXPECT_EQ(*v.road_mu, 0.8);
+  EXPECT_EQ(v.model_band.rear_slip_fraction, 0.5);  // the band keeps the core's defaults
+  const std::string t = sideslip::host::to_toml(v);
+  EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
+  // Used: on the sedan's drive a believed mu of 0.3 puts much of it over 0.7 mu g.
+  const auto d = sideslip::host::simulate(sedan(), ManoeuvreSpec{}).measured;
+  const auto samples = d.samples<double>();
+  auto plain = sedan();
+  auto with_mu = plain;
+  with_mu.has_model_band = true;
+  with_mu.road_mu = 0.3;
+  sideslip::host::RunOptions by_option;
+  by_option.road_mu = 0.3;
+  sideslip::host::RunOptions option_wins;
+  option_wins.road_mu = 2.5;  // over any a_y of the drive: nothing flagged by the gate
+  const auto a = sideslip::host::run_estimator(with_mu, samples, sideslip::host::RunOptions{});
+  const auto b = sideslip::host::run_estimator(plain, samples, by_option);
+  const auto c = sideslip::host::run_estimator(plain, samples, sideslip::host::RunOptions{});
+  const auto e = sideslip::host::run_estimator(with_mu, samples, option_wins);
+  ASSERT_EQ(a.size(), c.size());
+  std::size_t flagged = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].status, b[k].status) << k;
+    EXPECT_EQ(a[k].beta_sigma_rad, b[k].beta_sigma_rad) << k;
+    EXPECT_EQ(a[k].beta_rad, c[k].beta_rad) << k;
+    EXPECT_EQ(e[k].status, c[k].status) << k;
+    const bool mismatch = (a[k].status & sideslip::core::kStatusModelMismatch) != 0U;
+    const bool before = (c[k].status & sideslip::core::kStatusModelMismatch) != 0U;
+    if (mismatch && !before) {
+      ++flagged;
+      EXPECT_GE(a[k].beta_sigma_rad, 0.035) << k;
+    }
+  }
+  EXPECT_GT(flagged, a.size() / 10);
+  // The blend keeps its own gate: the file's road_mu does not change it.
+  sideslip::host::RunOptions blend;
+  blend.kind = sideslip::host::EstimatorKind::kBlend;
+  blend.saturating.tyre_mu = 1.0;
+  const auto ba = sideslip::host::run_estimator(with_mu, samples, blend);
+  const auto bc = sideslip::host::run_estimator(plain, samples, blend);
+  for (std::size_t k = 0; k < ba.size(); ++k) {
+    EXPECT_EQ(ba[k].status, bc[k].status) << k;
+    EXPECT_EQ(ba[k].beta_sigma_rad, bc[k].beta_sigma_rad) << k;
+  }
+}
+
 // [blend]: the blend's weight (absent: core::BlendConfig's 0.8), validated and named with
 // file:line, round trip exact; the blend uses it unless --blend-linear-weight sets it.
 TEST(VehicleFileTables, BlendWeightIsValidatedNamedRoundTripsAndUsed) {

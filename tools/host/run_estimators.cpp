@@ -180,6 +180,12 @@ RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& opt)
       o.model_sigma_rear_slip_fraction = vehicle.model_band.rear_slip_fraction;
     }
   }
+  // The file's road friction arms the friction gate where the option could (not the blend,
+  // whose own gate takes the tyre mu, nor an estimator without the monitor).
+  if (vehicle.road_mu && !o.road_mu && o.consistency_monitor && !o.ay_offset &&
+      !o.offset_walk_mps2 && o.kind != EstimatorKind::kBlend) {
+    o.road_mu = vehicle.road_mu;
+  }
   if (vehicle.has_blend && o.kind == EstimatorKind::kBlend && !o.blend_linear_weight) {
     o.blend_linear_weight = vehicle.blend_linear_weight;
   }

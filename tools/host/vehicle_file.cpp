@@ -226,13 +226,23 @@ void read_monitor_table(const toml::table& root, const std::string& label, Vehic
   if (t == nullptr) return;
   v->has_model_band = true;
   ModelBand& b = v->model_band;
+  double road_mu = std::nan("");
   read_table(*t, "monitor", label,
              {{"model_sigma_base_rad", &b.base_rad, false},
-              {"model_sigma_rear_slip_fraction", &b.rear_slip_fraction, false}});
+              {"model_sigma_rear_slip_fraction", &b.rear_slip_fraction, false},
+              {"road_mu", &road_mu, false}});
   core::ConsistencyMonitorConfig<double> mc;
   mc.model_sigma_base_rad = b.base_rad;
   mc.model_sigma_rear_slip_fraction = b.rear_slip_fraction;
   throw_if_refused(core::validate(mc), *t, "monitor", label);
+  if (t->get("road_mu") != nullptr) {
+    // The believed road friction arms the monitor's friction gate (core's range, 0 excluded:
+    // a file that states no friction leaves the key out).
+    if (!(finite_in(road_mu, 0.0, 3.0) && road_mu > 0.0)) {
+      throw_if_refused(core::ParamCheck{"road_mu", "must be in (0, 3]"}, *t, "monitor", label);
+    }
+    v->road_mu = road_mu;
+  }
 }
 
 // [blend]: the Kalman filter's weight in the blend. Errors name FILE:LINE and the key.
@@ -508,6 +518,7 @@ std::string to_toml(const VehicleFile& v) {
     s += "\n[monitor]\n";
     s += fmt::format("model_sigma_base_rad = {:.17g}\n", v.model_band.base_rad);
     s += fmt::format("model_sigma_rear_slip_fraction = {:.17g}\n", v.model_band.rear_slip_fraction);
+    if (v.road_mu) s += fmt::format("road_mu = {:.17g}\n", *v.road_mu);
   }
   if (v.has_blend) {
     s += "\n[blend]\n";

@@ -136,6 +136,9 @@ struct VehicleFile {
   // (docs/consistency-monitor.md, section 4); absent: the core's defaults, for a user's file.
   bool has_model_band{false};
   ModelBand model_band{};
+  // [monitor] road_mu: the believed road friction, arming the monitor's friction gate
+  // (docs/consistency-monitor.md, section 5); absent: the gate off. Only with [monitor].
+  std::optional<double> road_mu;
   // [blend]: the blend's weight for this car (absent: core::BlendConfig's, chosen on the zoo).
   bool has_blend{false};
   double blend_linear_weight{core::BlendConfig<double>{}.linear_weight};
@@ -149,12 +152,14 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
 // Serialises to TOML accepted by parse_vehicle_toml (round-trip exact).
 std::string to_toml(const VehicleFile& v);
 
-// The file's [monitor] band onto a monitor's settings (absent: left at the core's defaults).
+// The file's [monitor] band and road friction onto a monitor's settings (absent: left at the
+// core's defaults, the friction gate off).
 template <typename Scalar>
 void apply_file_model_band(const VehicleFile& v, core::ConsistencyMonitorConfig<Scalar>* mc) {
   if (!v.has_model_band) return;
   mc->model_sigma_base_rad = static_cast<Scalar>(v.model_band.base_rad);
   mc->model_sigma_rear_slip_fraction = static_cast<Scalar>(v.model_band.rear_slip_fraction);
+  if (v.road_mu) mc->friction_mu = static_cast<Scalar>(*v.road_mu);
 }
 
 template <typename Scalar>

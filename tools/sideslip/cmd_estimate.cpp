@@ -84,9 +84,9 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   }
   if (a.road_mu && a.estimator == "fgls") {
     throw host::InputError(
-        "option --road-mu: with --log, fgls is the ECU application's smoother, whose monitor has "
-        "no road-friction input (the option works with --dataset, and with --log for kf and "
-        "batch)");
+        "option --road-mu: with --log, fgls is the ECU application's smoother, whose monitor "
+        "takes the road friction from the vehicle file's [monitor] road_mu (the option works "
+        "with --dataset, and with --log for kf and batch)");
   }
   if ((a.model_sigma_base || a.model_sigma_rear_slip_fraction) && a.estimator == "fgls") {
     throw host::InputError(

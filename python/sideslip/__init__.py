@@ -217,6 +217,7 @@ def estimate(
     ay_offset_walk: Optional[float] = None,
     tyre_mu: Optional[float] = None,
     gauss_newton_iterations: Optional[int] = None,
+    road_mu: Optional[float] = None,
 ) -> pd.DataFrame:
     """Run one estimator over a whole drive (``sideslip estimate --dataset``).
 
@@ -238,6 +239,9 @@ def estimate(
     ay_offset_walk : fgls only: 3-state smoother with a random-walk a_y offset (m/s^2)
     tyre_mu, gauss_newton_iterations : nonlinear/adaptive: override the vehicle file's
         [nonlinear] table (default: its values, as the CLI)
+    road_mu : the believed road friction (peak a_y / g, (0, 3]): arms the consistency
+        monitor's friction gate (``--road-mu``; default: the vehicle file's
+        [monitor] road_mu, else off; docs/consistency-monitor.md)
 
     Returns
     -------
@@ -258,6 +262,7 @@ def estimate(
         None if ay_offset_walk is None else float(ay_offset_walk),
         None if tyre_mu is None else float(tyre_mu),
         None if gauss_newton_iterations is None else int(gauss_newton_iterations),
+        None if road_mu is None else float(road_mu),
     )
     out = _rows_frame(ta, rows)
     if isinstance(t, pd.DataFrame) and "beta_true_rad" in t.columns:

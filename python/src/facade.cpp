@@ -130,6 +130,7 @@ host::RunOptions run_options(const host::VehicleFile& v, const EstimateOptions& 
   opt.lag = o.lag;
   opt.use_float = o.use_float;
   opt.offset_walk_mps2 = o.ay_offset_walk_mps2;
+  opt.road_mu = o.road_mu;
   return opt;
 }
 

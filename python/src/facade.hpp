@@ -69,6 +69,8 @@ struct EstimateOptions {
   // nonlinear/adaptive: override the vehicle file's [nonlinear] settings when set.
   std::optional<double> tyre_mu;
   std::optional<int> gauss_newton_iterations;
+  // The believed road friction: arms the consistency monitor's friction gate (--road-mu).
+  std::optional<double> road_mu;
 };
 
 struct Rows {

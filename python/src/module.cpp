@@ -70,7 +70,8 @@ f::EstimateOptions make_options(const std::string& estimator, std::size_t window
                                 std::optional<std::size_t> lag, const std::string& prior_mode,
                                 bool use_float, std::optional<double> ay_offset_walk_mps2,
                                 std::optional<double> tyre_mu,
-                                std::optional<int> gauss_newton_iterations) {
+                                std::optional<int> gauss_newton_iterations,
+                                std::optional<double> road_mu) {
   f::EstimateOptions o;
   o.estimator = estimator;
   o.window = window;
@@ -80,6 +81,7 @@ f::EstimateOptions make_options(const std::string& estimator, std::size_t window
   o.ay_offset_walk_mps2 = ay_offset_walk_mps2;
   o.tyre_mu = tyre_mu;
   o.gauss_newton_iterations = gauss_newton_iterations;
+  o.road_mu = road_mu;
   return o;
 }
 
@@ -131,11 +133,12 @@ PYBIND11_MODULE(_sideslip, m) {
          const DoubleArray& steering, const DoubleArray& lateral_accel, const DoubleArray& yaw_rate,
          const std::string& estimator, std::size_t window, std::optional<std::size_t> lag,
          const std::string& prior_mode, bool use_float, std::optional<double> ay_offset_walk_mps2,
-         std::optional<double> tyre_mu, std::optional<int> gauss_newton_iterations) {
+         std::optional<double> tyre_mu, std::optional<int> gauss_newton_iterations,
+         std::optional<double> road_mu) {
         const f::Inputs in = make_inputs(t, speed, steering, lateral_accel, yaw_rate, std::nullopt);
         const f::EstimateOptions o =
             make_options(estimator, window, lag, prior_mode, use_float, ay_offset_walk_mps2,
-                         tyre_mu, gauss_newton_iterations);
+                         tyre_mu, gauss_newton_iterations, road_mu);
         f::Rows rows;
         {
           // The drive runs without the GIL: other Python threads keep going.
@@ -147,7 +150,7 @@ PYBIND11_MODULE(_sideslip, m) {
       py::arg("vehicle"), py::arg("t"), py::arg("speed"), py::arg("steering"),
       py::arg("lateral_accel"), py::arg("yaw_rate"), py::arg("estimator"), py::arg("window"),
       py::arg("lag"), py::arg("prior_mode"), py::arg("use_float"), py::arg("ay_offset_walk_mps2"),
-      py::arg("tyre_mu"), py::arg("gauss_newton_iterations"));
+      py::arg("tyre_mu"), py::arg("gauss_newton_iterations"), py::arg("road_mu"));
 
   m.def(
       "run_log",
@@ -156,7 +159,7 @@ PYBIND11_MODULE(_sideslip, m) {
          std::size_t window, std::optional<std::size_t> lag, const std::string& prior_mode,
          bool use_float) {
         const f::EstimateOptions o = make_options(estimator, window, lag, prior_mode, use_float,
-                                                  std::nullopt, std::nullopt, 3);
+                                                  std::nullopt, std::nullopt, 3, std::nullopt);
         f::LogRun run;
         {
           py::gil_scoped_release nogil;

@@ -35,6 +35,9 @@ CASES = [
     ("kf", []),
     ("batch", []),
     ("nonlinear", ["--lag", "0"]),
+    ("kf", ["--road-mu", "0.3"]),
+    ("fgls", ["--lag", "0", "--road-mu", "0.3"]),
+    ("nonlinear", ["--lag", "0", "--road-mu", "0.3"]),
 ]
 
 
@@ -47,8 +50,9 @@ def _kwargs(extra):
             continue
         v = next(it)
         key = {"--lag": "lag", "--window": "window", "--prior-mode": "prior_mode",
-               "--ay-offset-walk": "ay_offset_walk"}[a]
-        kw[key] = v if key == "prior_mode" else (float(v) if key == "ay_offset_walk" else int(v))
+               "--ay-offset-walk": "ay_offset_walk", "--road-mu": "road_mu"}[a]
+        kw[key] = (v if key == "prior_mode" else
+                   float(v) if key in ("ay_offset_walk", "road_mu") else int(v))
     return kw
 
 
@@ -65,6 +69,19 @@ def test_estimate_equals_cli_bit_for_bit(lane_change, tmp_path, estimator, extra
     assert len(df) == len(drive) > 1000
     assert_same_text(_python_csv(df), cli_text, "python CSV vs CLI")
     assert_same_text(sideslip.format_csv(df), cli_text, "format_csv vs CLI")
+
+
+def test_road_mu_arms_the_friction_gate(lane_change):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(lane_change)
+    off = sideslip.estimate(v, d, estimator="kf")
+    on = sideslip.estimate(v, d, estimator="kf", road_mu=0.3)
+    assert np.array_equal(off["beta_rad"].to_numpy(), on["beta_rad"].to_numpy())
+    newly = on["model_mismatch"] & ~off["model_mismatch"]
+    assert newly.sum() > 100
+    assert (on.loc[newly, "beta_sigma_rad"] >= 0.035).all()
+    with pytest.raises(sideslip.InputError, match="option --road-mu: 3.5 is outside"):
+        sideslip.estimate(v, d, estimator="kf", road_mu=3.5)
 
 
 def test_estimate_from_numpy_arrays_equals_dataframe(lane_change):

@@ -1,0 +1,35 @@
+# scripts/friction-gate-stats (the friction gate's choice, docs/consistency-monitor.md section 5)
+# on five training drives: it runs, prints each estimator's grid and a choice; and it refuses a
+# scored seed's directory (choices are made on training seeds only).
+file(REMOVE_RECURSE "${WORK}")
+execute_process(COMMAND "${SIDESLIP}" zoo --seeds 1000-1004 --write-drives --output "${WORK}/z"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "zoo --write-drives: rc=${rc} ${err}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "TMPDIR=${WORK}"
+                        "${PYTHON}" "${SCRIPT}" "${WORK}/z/drives"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "friction-gate-stats: rc=${rc} ${err}")
+endif()
+foreach(_want "5 training drives" "\nkf: wrong by > 3 deg and usable" "\nfgls: wrong by"
+              "\nnonlinear: wrong by" "  hold 100  0.5: ")
+  string(FIND "${out}" "${_want}" _at)
+  if(_at LESS 0)
+    message(FATAL_ERROR "friction-gate-stats: no '${_want}' in\n${out}")
+  endif()
+endforeach()
+string(REGEX MATCHALL "chosen: utilisation [0-9.]+, hold [0-9]+ samples|no grid point" _choices
+       "${out}")
+list(LENGTH _choices _n)
+if(NOT _n EQUAL 3)
+  message(FATAL_ERROR "friction-gate-stats: ${_n} choices, not one per estimator:\n${out}")
+endif()
+file(MAKE_DIRECTORY "${WORK}/scored/2000")
+execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "${PYTHON}" "${SCRIPT}"
+                        "${WORK}/scored"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "2000 is a scored seed \\(2000-2299\\)")
+  message(FATAL_ERROR "friction-gate-stats on a scored seed: rc=${rc} err=${err}")
+endif()

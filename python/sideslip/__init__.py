@@ -239,7 +239,7 @@ def estimate(
     ay_offset_walk : fgls only: 3-state smoother with a random-walk a_y offset (m/s^2)
     tyre_mu, gauss_newton_iterations : nonlinear/adaptive: override the vehicle file's
         [nonlinear] table (default: its values, as the CLI)
-    road_mu : the believed road friction (peak a_y / g, (0, 3]): arms the consistency
+    road_mu : the believed road friction (peak a_y / g, [0.05, 3]): arms the consistency
         monitor's friction gate (``--road-mu``; default: the vehicle file's
         [monitor] road_mu, else off; docs/consistency-monitor.md)
 

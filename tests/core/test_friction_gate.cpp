@@ -90,6 +90,33 @@ TEST(FrictionGate, HandFlagsRunningFloat) {
   expect_hand_flags<RunningConsistencyMonitor<float, 100>, float>();
 }
 
+// A step without a valid a_y (rejected by the input gate: the monitor sees 0) neither ends nor
+// counts down a hold, and starts none.
+template <typename Monitor>
+void expect_invalid_ay_keeps_the_hold() {
+  const ConsistencyMonitorConfig<double> mc = gate_config<double>();  // hold 3
+  Monitor m;
+  auto step = [&](double ay, bool valid) {
+    MonitorInput<double> in = quiet_step<double>(valid ? ay : 0.0);
+    in.lateral_accel_valid = valid;
+    return m.step(mc, in, 0.01, 1.4).mismatch;
+  };
+  EXPECT_FALSE(step(0.0, false));  // no hold: an invalid a_y alone flags nothing
+  EXPECT_TRUE(step(5.0, true));    // over: hold 3
+  EXPECT_TRUE(step(1.0, true));    // 2 left
+  for (int k = 0; k < 20; ++k) EXPECT_TRUE(step(0.0, false)) << k;  // frozen
+  EXPECT_TRUE(step(1.0, true));                                     // 1 left
+  EXPECT_TRUE(step(1.0, true));                                     // 0 left
+  EXPECT_FALSE(step(1.0, true));                                    // ended
+}
+
+TEST(FrictionGate, InvalidLateralAccelKeepsTheHoldResumming) {
+  expect_invalid_ay_keeps_the_hold<ConsistencyMonitor<double, 100>>();
+}
+TEST(FrictionGate, InvalidLateralAccelKeepsTheHoldRunning) {
+  expect_invalid_ay_keeps_the_hold<RunningConsistencyMonitor<double, 100>>();
+}
+
 TEST(FrictionGate, HoldZeroFlagsOnlyTheStepOver) {
   ConsistencyMonitorConfig<double> mc = gate_config<double>();
   mc.friction_hold_samples = 0;
@@ -116,7 +143,10 @@ TEST(FrictionGate, SettingsAreValidatedByName) {
             "friction_utilisation");
   EXPECT_EQ(bad([](ConsistencyMonitorConfig<double>* m) { m->friction_hold_samples = -1; }),
             "friction_hold_samples");
+  EXPECT_EQ(bad([](ConsistencyMonitorConfig<double>* m) { m->friction_mu = 0.01; }),
+            "friction_mu");  // below any road's, and a value float could round to 0
   EXPECT_EQ(bad([](ConsistencyMonitorConfig<double>* m) { m->friction_mu = 1.0; }), "");
+  EXPECT_EQ(bad([](ConsistencyMonitorConfig<double>* m) { m->friction_mu = 0.0; }), "");
 }
 
 // The values chosen on the training seeds (docs/consistency-monitor.md): each estimator's

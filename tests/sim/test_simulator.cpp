@@ -358,9 +358,9 @@ TEST(VehicleFileTables, MonitorBandIsValidatedNamedRoundTripsAndUsed) {
 // named with file:line, round trip exact; it arms the gate as --road-mu does (the option wins),
 // moves status and sigma only, and the blend (its own gate) ignores it.
 TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
-  expect_error("[monitor]\nroad_mu = 0\n", "x.toml:10: key 'monitor.road_mu' must be in (0, 3]");
+  expect_error("[monitor]\nroad_mu = 0\n", "x.toml:10: key 'monitor.road_mu' must be in [0.05, 3]");
   expect_error("[monitor]\n\nroad_mu = 3.5\n",
-               "x.toml:11: key 'monitor.road_mu' must be in (0, 3]");
+               "x.toml:11: key 'monitor.road_mu' must be in [0.05, 3]");
   const std::string base =
       "[vehicle]\nmass_kg = 1500\nyaw_inertia_kgm2 = 2500\ncog_to_front_axle_m = 1.2\n"
       "cog_to_rear_axle_m = 1.5\ncornering_stiffness_front_npr = 1e5\n"
@@ -402,6 +402,29 @@ TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
     }
   }
   EXPECT_GT(flagged, a.size() / 10);
+  // Batch (its monitor runs after the solve) takes the file's mu too.
+  sideslip::host::RunOptions batch;
+  batch.kind = sideslip::host::EstimatorKind::kBatch;
+  const auto xa = sideslip::host::run_estimator(with_mu, samples, batch);
+  const auto xc = sideslip::host::run_estimator(plain, samples, batch);
+  std::size_t batch_flagged = 0;
+  for (std::size_t k = 0; k < xa.size(); ++k) {
+    EXPECT_EQ(xa[k].beta_rad, xc[k].beta_rad) << k;
+    batch_flagged += (xa[k].status & ~xc[k].status & sideslip::core::kStatusModelMismatch) != 0U;
+  }
+  EXPECT_GT(batch_flagged, xa.size() / 10);
+  // The ECU application's monitor settings (sideslip-ecu, estimate --log) take it from the file,
+  // with or without a model band in the file; a file built without [monitor] writes one for it.
+  auto no_band = plain;
+  no_band.has_model_band = false;
+  no_band.road_mu = 0.4;
+  sideslip::core::ConsistencyMonitorConfig<float> ecu_monitor{};
+  sideslip::host::apply_file_model_band(no_band, &ecu_monitor);
+  EXPECT_EQ(ecu_monitor.friction_mu, 0.4F);
+  const auto reread =
+      sideslip::host::parse_vehicle_toml(sideslip::host::to_toml(no_band), "rt.toml");
+  ASSERT_TRUE(reread.road_mu.has_value());
+  EXPECT_EQ(*reread.road_mu, 0.4);
   // The blend keeps its own gate: the file's road_mu does not change it.
   sideslip::host::RunOptions blend;
   blend.kind = sideslip::host::EstimatorKind::kBlend;

@@ -131,8 +131,9 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
     throw InputError(
         "option --road-mu: not with --estimator blend (its own friction gate takes --tyre-mu)");
   }
-  if (opt.road_mu && !(std::isfinite(*opt.road_mu) && *opt.road_mu > 0.0 && *opt.road_mu <= 3.0)) {
-    throw InputError(fmt::format("option --road-mu: {} is outside (0, 3]", *opt.road_mu));
+  if (opt.road_mu &&
+      !(std::isfinite(*opt.road_mu) && *opt.road_mu >= 0.05 && *opt.road_mu <= 3.0)) {
+    throw InputError(fmt::format("option --road-mu: {} is outside [0.05, 3]", *opt.road_mu));
   }
   if (!opt.consistency_monitor && !has_monitor_switch) {
     throw InputError(
@@ -192,7 +193,8 @@ RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& opt)
   return o;
 }
 
-std::string describe(const RunOptions& o) {
+namespace {
+std::string describe_estimator(const RunOptions& o) {
   switch (o.kind) {
     case EstimatorKind::kKalman:
       return o.consistency_monitor ? "kf" : "kf no-monitor";
@@ -226,6 +228,13 @@ std::string describe(const RunOptions& o) {
   return fmt::format("fgls-{} M={} lag={}{}",
                      o.prior_mode == core::PriorMode::kPaper ? "paper" : "marginal", o.window,
                      o.lag.value_or(o.window - 1), o.consistency_monitor ? "" : " no-monitor");
+}
+}  // namespace
+
+// The run's name in summaries and JSON; an armed friction gate is named with its mu.
+std::string describe(const RunOptions& o) {
+  const std::string d = describe_estimator(o);
+  return o.road_mu ? fmt::format("{} road-mu={:g}", d, *o.road_mu) : d;
 }
 
 }  // namespace sideslip::host

@@ -236,10 +236,10 @@ void read_monitor_table(const toml::table& root, const std::string& label, Vehic
   mc.model_sigma_rear_slip_fraction = b.rear_slip_fraction;
   throw_if_refused(core::validate(mc), *t, "monitor", label);
   if (t->get("road_mu") != nullptr) {
-    // The believed road friction arms the monitor's friction gate (core's range, 0 excluded:
-    // a file that states no friction leaves the key out).
-    if (!(finite_in(road_mu, 0.0, 3.0) && road_mu > 0.0)) {
-      throw_if_refused(core::ParamCheck{"road_mu", "must be in (0, 3]"}, *t, "monitor", label);
+    // The believed road friction arms the monitor's friction gate (the core's range without its
+    // 0, off: a file that states no friction leaves the key out).
+    if (!finite_in(road_mu, 0.05, 3.0)) {
+      throw_if_refused(core::ParamCheck{"road_mu", "must be in [0.05, 3]"}, *t, "monitor", label);
     }
     v->road_mu = road_mu;
   }
@@ -514,7 +514,7 @@ std::string to_toml(const VehicleFile& v) {
     s += fmt::format("initial_prior = {:.17g}\n", n.noise.initial_prior);
     s += fmt::format("window_prior = {:.17g}\n", n.noise.window_prior);
   }
-  if (v.has_model_band) {
+  if (v.has_model_band || v.road_mu) {
     s += "\n[monitor]\n";
     s += fmt::format("model_sigma_base_rad = {:.17g}\n", v.model_band.base_rad);
     s += fmt::format("model_sigma_rear_slip_fraction = {:.17g}\n", v.model_band.rear_slip_fraction);

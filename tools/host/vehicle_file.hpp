@@ -137,7 +137,7 @@ struct VehicleFile {
   bool has_model_band{false};
   ModelBand model_band{};
   // [monitor] road_mu: the believed road friction, arming the monitor's friction gate
-  // (docs/consistency-monitor.md, section 5); absent: the gate off. Only with [monitor].
+  // (docs/consistency-monitor.md, section 5); absent: the gate off. Written in [monitor].
   std::optional<double> road_mu;
   // [blend]: the blend's weight for this car (absent: core::BlendConfig's, chosen on the zoo).
   bool has_blend{false};
@@ -156,10 +156,10 @@ std::string to_toml(const VehicleFile& v);
 // core's defaults, the friction gate off).
 template <typename Scalar>
 void apply_file_model_band(const VehicleFile& v, core::ConsistencyMonitorConfig<Scalar>* mc) {
+  if (v.road_mu) mc->friction_mu = static_cast<Scalar>(*v.road_mu);
   if (!v.has_model_band) return;
   mc->model_sigma_base_rad = static_cast<Scalar>(v.model_band.base_rad);
   mc->model_sigma_rear_slip_fraction = static_cast<Scalar>(v.model_band.rear_slip_fraction);
-  if (v.road_mu) mc->friction_mu = static_cast<Scalar>(*v.road_mu);
 }
 
 template <typename Scalar>

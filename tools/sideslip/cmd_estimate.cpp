@@ -282,7 +282,7 @@ void register_estimate_command(CLI::App& app) {
                   "blend: a measured |a_y| above this times the believed mu g is a model "
                   "mismatch, 0.5..10 (default 1.1)");
   cmd->add_option("--road-mu", args->road_mu,
-                  "the believed road friction (peak a_y / g, (0, 3]): arms the monitor's "
+                  "the believed road friction (peak a_y / g, [0.05, 3]): arms the monitor's "
                   "friction gate, which flags a |a_y| near it as a model mismatch (not with "
                   "blend; docs/consistency-monitor.md)");
   cmd->add_option("--output", args->output, "CSV file to write")->required();

@@ -77,8 +77,11 @@ void run(const EvalArgs& a) {
   const auto spans = host::evaluation_spans(data.size());
   std::vector<host::Scores> all;
   for (const host::RunOptions& opt : standard_runs(a, vehicles.saturating)) {
-    const auto rows = host::run_estimator(vehicles.for_run(opt), samples, opt);
-    all.push_back(host::score(host::describe(opt), rows, data.beta_true_rad, data.yaw_rate_radps));
+    const host::VehicleFile& v = vehicles.for_run(opt);
+    const auto rows = host::run_estimator(v, samples, opt);
+    // Named with what the file adds (an armed friction gate), as `estimate` names its run.
+    all.push_back(host::score(host::describe(host::with_file_settings(v, opt)), rows,
+                              data.beta_true_rad, data.yaw_rate_radps));
   }
   std::printf("%zu samples; halves: first [0, %zu), held-out second [%zu, %zu)\n", data.size(),
               spans[0].end, spans[1].begin, spans[1].end);

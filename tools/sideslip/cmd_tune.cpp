@@ -126,7 +126,8 @@ void run_saturating(const TuneArgs& a) {
     // is tuned): the monitor's model band, sized for a file's parameter error, is off here.
     opt.model_sigma_base_rad = 0.0;
     opt.model_sigma_rear_slip_fraction = 0.0;
-    const host::VehicleFile sat = host::saturating_vehicle(r);
+    host::VehicleFile sat = host::saturating_vehicle(r);
+    sat.road_mu.reset();  // and so is the friction gate's sigma floor (a file's [monitor] road_mu)
     double j = 0.0;
     scores->clear();
     for (const host::Dataset& d : drives) {

@@ -128,7 +128,10 @@ ParamCheck validate(const ConsistencyMonitorConfig<Scalar>& mc) {
   if (!in(mc.model_sigma_rear_slip_fraction, Scalar(0), Scalar(10))) {
     return {"model_sigma_rear_slip_fraction", "must be in [0, 10]"};
   }
-  if (!in(mc.friction_mu, Scalar(0), Scalar(3))) return {"friction_mu", "must be in [0, 3]"};
+  // 0: the gate off; else a physical friction (a value that float cannot hold stays refused).
+  if (!(mc.friction_mu == Scalar(0) || in(mc.friction_mu, Scalar(0.05), Scalar(3)))) {
+    return {"friction_mu", "must be 0 (off) or in [0.05, 3]"};
+  }
   if (!in(mc.friction_utilisation, Scalar(0.05), Scalar(10))) {
     return {"friction_utilisation", "must be in [0.05, 10]"};
   }
@@ -180,8 +183,9 @@ struct MonitorInput {
   int dof{0};
   Scalar beta_rad{0};                  // the estimate at lag 0
   Scalar estimated_yaw_rate_radps{0};  // its yaw rate (the rear slip angle's)
-  Scalar yaw_rate_radps{0};      // the kinematic rate's: measured when valid, else the estimate's
-  Scalar lateral_accel_mps2{0};  // measured a_y over the accelerometer gain, 0 when invalid
+  Scalar yaw_rate_radps{0};        // the kinematic rate's: measured when valid, else the estimate's
+  Scalar lateral_accel_mps2{0};    // measured a_y over the accelerometer gain, 0 when invalid
+  bool lateral_accel_valid{true};  // false: a_y was rejected (the friction gate's hold waits)
   Scalar speed_mps{0};
 };
 
@@ -200,6 +204,7 @@ MonitorInput<Scalar> monitor_input(const GatedSample<Scalar>& gs, Scalar beta_ra
   in.yaw_rate_radps = gs.use_yaw_rate ? gs.sample.yaw_rate_radps : yaw_rate_radps;
   in.lateral_accel_mps2 =
       gs.use_lateral_accel ? gs.sample.lateral_accel_mps2 / lateral_accel_gain : Scalar(0);
+  in.lateral_accel_valid = gs.use_lateral_accel;
   in.speed_mps = gs.sample.speed_mps;
   return in;
 }
@@ -248,9 +253,13 @@ class FrictionHold {
  public:
   void reset() { left_ = 0; }
 
-  // True when this step's |a_y| (over the gain) is over the limit or was within the hold.
-  bool step(const ConsistencyMonitorConfig<Scalar>& mc, Scalar lateral_accel_mps2) {
+  // True when this step's |a_y| (over the gain) is over the limit or was within the hold. A step
+  // without a valid a_y says nothing about the friction used: a hold neither ends nor counts
+  // down there (a dropped a_y frame at the limit must not make beta usable).
+  bool step(const ConsistencyMonitorConfig<Scalar>& mc, Scalar lateral_accel_mps2,
+            bool lateral_accel_valid) {
     if (!(mc.friction_mu > Scalar(0))) return false;
+    if (!lateral_accel_valid) return left_ > 0;
     const Scalar limit = mc.friction_utilisation * mc.friction_mu * Scalar(kStandardGravityMps2);
     if (std::fabs(lateral_accel_mps2) > limit) {
       left_ = mc.friction_hold_samples;
@@ -369,7 +378,7 @@ class ConsistencyMonitor {
     }
     w.oldest_beta_rad = ring_[oldest].beta_rad;
     w.has_oldest = filled_ > 1;
-    w.friction_exceeded = friction_.step(mc, ay);
+    w.friction_exceeded = friction_.step(mc, ay, in.lateral_accel_valid);
     return detail::judge(mc, in, w, lr_m);
   }
 
@@ -469,7 +478,7 @@ class RunningConsistencyMonitor {
     w.lateral_rad = Scalar(lateral_q24_ - o.lateral_q24) * kRadUnit;
     w.oldest_beta_rad = o.beta_rad;
     w.has_oldest = filled_ > 1;
-    w.friction_exceeded = friction_.step(mc, ay);
+    w.friction_exceeded = friction_.step(mc, ay, in.lateral_accel_valid);
     return detail::judge(mc, in, w, lr_m);
   }
 

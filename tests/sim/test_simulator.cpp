@@ -425,6 +425,9 @@ TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
       sideslip::host::parse_vehicle_toml(sideslip::host::to_toml(no_band), "rt.toml");
   ASSERT_TRUE(reread.road_mu.has_value());
   EXPECT_EQ(*reread.road_mu, 0.4);
+  // ... with the band such a file runs with (the defaults), not the sedan's stored 0 0.
+  EXPECT_EQ(reread.model_band.base_rad, sideslip::host::ModelBand{}.base_rad);
+  EXPECT_EQ(reread.model_band.rear_slip_fraction, sideslip::host::ModelBand{}.rear_slip_fraction);
   // The blend keeps its own gate: the file's road_mu does not change it.
   sideslip::host::RunOptions blend;
   blend.kind = sideslip::host::EstimatorKind::kBlend;

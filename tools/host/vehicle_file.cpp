@@ -515,9 +515,12 @@ std::string to_toml(const VehicleFile& v) {
     s += fmt::format("window_prior = {:.17g}\n", n.noise.window_prior);
   }
   if (v.has_model_band || v.road_mu) {
+    // Without a band of its own (a file built in code with only road_mu) the table states the
+    // defaults such a file runs with.
+    const ModelBand band = v.has_model_band ? v.model_band : ModelBand{};
     s += "\n[monitor]\n";
-    s += fmt::format("model_sigma_base_rad = {:.17g}\n", v.model_band.base_rad);
-    s += fmt::format("model_sigma_rear_slip_fraction = {:.17g}\n", v.model_band.rear_slip_fraction);
+    s += fmt::format("model_sigma_base_rad = {:.17g}\n", band.base_rad);
+    s += fmt::format("model_sigma_rear_slip_fraction = {:.17g}\n", band.rear_slip_fraction);
     if (v.road_mu) s += fmt::format("road_mu = {:.17g}\n", *v.road_mu);
   }
   if (v.has_blend) {

@@ -65,6 +65,11 @@ void run(const ConsistencyArgs& a) {
   if (!(a.sigma_scale > 0.0 && std::isfinite(a.sigma_scale))) {
     throw host::InputError(fmt::format("option --sigma-scale: {} must be > 0", a.sigma_scale));
   }
+  if (vehicles.linear.road_mu) {
+    // The file arms every run's friction gate: its floor is in the sigma scored here.
+    std::printf("friction gate armed: the vehicle file's [monitor] road_mu = %g\n",
+                *vehicles.linear.road_mu);
+  }
   const auto spans = host::evaluation_spans(data.size());
   std::vector<std::pair<std::string, host::RunOptions>> runs;
   host::RunOptions m0;

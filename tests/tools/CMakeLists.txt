@@ -48,19 +48,6 @@ set_tests_properties(cli.estimate_is_deterministic cli.bad_input_fails_with_file
   PROPERTIES LABELS tools)
 set_tests_properties(cli.estimate_is_deterministic PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
 
-# The friction gate's choice script runs on a few training drives and refuses scored seeds.
-find_program(SIDESLIP_NUMPY_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-find_program(SIDESLIP_NUMPY_PYTHON3 python3 REQUIRED)
-add_test(NAME scripts.friction_gate_stats_runs_and_refuses_scored_seeds
-  COMMAND ${CMAKE_COMMAND}
-    -DSIDESLIP=$<TARGET_FILE:sideslip>
-    -DPYTHON=${SIDESLIP_NUMPY_PYTHON3}
-    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/friction-gate-stats
-    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/friction_gate_stats
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/friction_gate_stats.cmake)
-set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_scored_seeds
-  PROPERTIES LABELS tools)
-
 # The ECU's output frames for the 60 s excerpt, double and float, byte for byte against the
 # frames checked in before the estimator refactor (tests/cross/expected/; cross builds compare
 # their replays with the same files in cmake/CrossReplay.cmake).
@@ -80,6 +67,18 @@ add_test(NAME cli.ecu_frames_match_fixture
     -P ${CMAKE_SOURCE_DIR}/tests/cross/ecu_frames_fixture.cmake)
 set_tests_properties(cli.ecu_frames_match_fixture PROPERTIES LABELS tools
   SKIP_REGULAR_EXPRESSION "SKIPPED:")
+
+# The friction gate's choice script (numpy: the fixture python) runs on a few training drives
+# and refuses scored seeds.
+add_test(NAME scripts.friction_gate_stats_runs_and_refuses_scored_seeds
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/friction-gate-stats
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/friction_gate_stats
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/friction_gate_stats.cmake)
+set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_scored_seeds
+  PROPERTIES LABELS tools)
 
 # The input map (tools/host/input_map.hpp, docs/input-map.md) on a second bus layout.
 # BOUND_DEG, |beta RMSE via car_b - beta RMSE of the text drive|: |RMSE_a - RMSE_b| <= RMS(beta_a -

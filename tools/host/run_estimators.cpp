@@ -175,7 +175,8 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
 
 RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& opt) {
   RunOptions o = opt;
-  if (vehicle.has_model_band && o.consistency_monitor && !o.ay_offset && !o.offset_walk_mps2) {
+  const bool monitored = o.consistency_monitor && !o.ay_offset && !o.offset_walk_mps2;
+  if (vehicle.has_model_band && monitored) {
     if (!o.model_sigma_base_rad) o.model_sigma_base_rad = vehicle.model_band.base_rad;
     if (!o.model_sigma_rear_slip_fraction) {
       o.model_sigma_rear_slip_fraction = vehicle.model_band.rear_slip_fraction;
@@ -183,8 +184,7 @@ RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& opt)
   }
   // The file's road friction arms the friction gate where the option could (not the blend,
   // whose own gate takes the tyre mu, nor an estimator without the monitor).
-  if (vehicle.road_mu && !o.road_mu && o.consistency_monitor && !o.ay_offset &&
-      !o.offset_walk_mps2 && o.kind != EstimatorKind::kBlend) {
+  if (vehicle.road_mu && !o.road_mu && monitored && o.kind != EstimatorKind::kBlend) {
     o.road_mu = vehicle.road_mu;
   }
   if (vehicle.has_blend && o.kind == EstimatorKind::kBlend && !o.blend_linear_weight) {

@@ -247,6 +247,12 @@ struct MonitorSums {
   bool friction_exceeded{false};  // this step or one of the last friction_hold_samples
 };
 
+// sigma_beta's lower bound on a mismatched step: the model's own band is not trusted.
+template <typename Scalar>
+Scalar mismatch_sigma_floor(const ConsistencyMonitorConfig<Scalar>& mc, Scalar beta_rad) {
+  return std::fmax(mc.mismatch_sigma_floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta_rad));
+}
+
 // The friction gate's memory: steps left in the hold after the last step over the limit.
 template <typename Scalar>
 class FrictionHold {
@@ -315,10 +321,7 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
     }
   }
   if (w.friction_exceeded) mismatch = true;
-  if (mismatch) {
-    floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_floor_rad);
-    floor_rad = std::fmax(floor_rad, mc.mismatch_sigma_fraction * std::fabs(beta));
-  }
+  if (mismatch) floor_rad = std::fmax(floor_rad, mismatch_sigma_floor(mc, beta));
   v.mismatch = mismatch;
   v.sigma_inflation = inflation;
   v.sigma_floor_rad = floor_rad;

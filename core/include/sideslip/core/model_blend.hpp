@@ -112,12 +112,14 @@ class KalmanSaturatingBlend {
       return kStatusInvalidConfig;
     }
     blend_ = blend;
-    mismatch_floor_rad_ = kalman.monitor.mismatch_sigma_floor_rad;
-    mismatch_fraction_ = kalman.monitor.mismatch_sigma_fraction;
-    const Scalar mu =
+    // The monitor's friction gate on the reading as the accelerometer gives it (hold 0), with the
+    // Kalman filter's mismatch floor: limit margin * gain * max(mu) * g.
+    gate_ = kalman.monitor;
+    gate_.friction_mu =
         saturating.front_mu > saturating.rear_mu ? saturating.front_mu : saturating.rear_mu;
-    lateral_accel_limit_mps2_ = blend.friction_margin * saturating.lateral_accel_gain * mu *
-                                static_cast<Scalar>(kStandardGravityMps2);
+    gate_.friction_utilisation = blend.friction_margin * saturating.lateral_accel_gain;
+    gate_.friction_hold_samples = 0;
+    friction_.reset();
     configured_ = true;
     return kStatusOk;
   }
@@ -145,25 +147,26 @@ class KalmanSaturatingBlend {
     const Status both = k.status | ss;
     const bool judged =
         (both & (kStatusLowSpeed | kStatusNoEstimate | kStatusLateralAccelRejected)) == 0U;
-    if (judged && std::fabs(in.lateral_accel_mps2) > lateral_accel_limit_mps2_) {
+    if (friction_.step(gate_, in.lateral_accel_mps2, judged)) {
       o.status |= kStatusModelMismatch;
-      const Scalar by_beta = mismatch_fraction_ * std::fabs(o.estimate.state.beta_rad);
-      const Scalar floor = by_beta > mismatch_floor_rad_ ? by_beta : mismatch_floor_rad_;
+      const Scalar floor = detail::mismatch_sigma_floor(gate_, o.estimate.state.beta_rad);
       if (o.estimate.beta_sigma_rad < floor) o.estimate.beta_sigma_rad = floor;
     }
     return o;
   }
 
   // |a_y| beyond which the friction gate flags a step (m/s^2 as the accelerometer reads it).
-  Scalar lateral_accel_limit_mps2() const { return lateral_accel_limit_mps2_; }
+  Scalar lateral_accel_limit_mps2() const {
+    return gate_.friction_utilisation * gate_.friction_mu *
+           static_cast<Scalar>(kStandardGravityMps2);
+  }
 
  private:
   LinearKalmanFilter<Scalar> kf_{};
   Saturating sat_{};
   BlendConfig<Scalar> blend_{};
-  Scalar mismatch_floor_rad_{0};
-  Scalar mismatch_fraction_{0};
-  Scalar lateral_accel_limit_mps2_{0};
+  ConsistencyMonitorConfig<Scalar> gate_{};  // its friction gate and mismatch floor
+  detail::FrictionHold<Scalar> friction_{};
   ParamCheck check_{};
   bool configured_{false};
 };

@@ -80,6 +80,19 @@ add_test(NAME scripts.friction_gate_stats_runs_and_refuses_scored_seeds
 set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_scored_seeds
   PROPERTIES LABELS tools)
 
+# The oracle bound (scripts/zoo-oracle, docs/zoo.md): true parameters on the smoke drives.
+add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/zoo-oracle
+    -DEXPECTED=${CMAKE_SOURCE_DIR}/tests/sim/expected
+    -DDOC=${CMAKE_SOURCE_DIR}/docs/zoo.md
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/zoo_oracle
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_oracle.cmake)
+set_tests_properties(scripts.zoo_oracle_smoke_matches_the_checked_in_figures
+  PROPERTIES LABELS tools)
+
 # The input map (tools/host/input_map.hpp, docs/input-map.md) on a second bus layout.
 # BOUND_DEG, |beta RMSE via car_b - beta RMSE of the text drive|: |RMSE_a - RMSE_b| <= RMS(beta_a -
 # beta_b) (Minkowski), and beta moves with each input by at most its steady-state single-track

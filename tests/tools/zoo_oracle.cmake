@@ -1,0 +1,67 @@
+# scripts/zoo-oracle (docs/zoo.md, "What perfect parameters would reach") on the zoo's five CI
+# smoke drives (scored seeds 2000-2004: the oracle chooses nothing). Its figures must be the
+# checked-in ones, its nominal-file rows the zoo's own, and its checks must fail on a changed
+# figure, a changed doc table and an empty folder.
+file(REMOVE_RECURSE "${WORK}")
+execute_process(COMMAND "${SIDESLIP}" zoo --seeds 2000-2004 --write-drives --output "${WORK}/z"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "zoo --write-drives: rc=${rc} ${err}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "TMPDIR=${WORK}"
+                        "${PYTHON}" "${SCRIPT}" "${WORK}/z/drives" --zoo-csv "${WORK}/z/drives.csv"
+                        --check "${EXPECTED}/zoo_oracle_smoke.json" --json "${WORK}/got.json"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "zoo-oracle on the smoke drives: rc=${rc} ${err}\n${out}")
+endif()
+foreach(_want "drives 5\n" "kf, fgls and nonlinear match" "matches ${EXPECTED}/zoo_oracle_smoke.json"
+              "\nfgls_truth " "\nnonlinear_truth ")
+  string(FIND "${out}" "${_want}" _at)
+  if(_at LESS 0)
+    message(FATAL_ERROR "zoo-oracle: no '${_want}' in\n${out}")
+  endif()
+endforeach()
+
+# A changed per-drive figure: --check fails, and --from-json refuses a summary that is not its
+# rows'.
+file(READ "${WORK}/got.json" _json)
+string(REGEX REPLACE "\"fgls_truth\": ([0-9])" "\"fgls_truth\": 9\\1" _bad "${_json}")
+if(_bad STREQUAL _json)
+  message(FATAL_ERROR "zoo-oracle test: could not change a figure")
+endif()
+file(WRITE "${WORK}/bad.json" "${_bad}")
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${WORK}/got.json"
+                        --check "${WORK}/bad.json"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "differs from .*bad.json: .per_drive")
+  message(FATAL_ERROR "zoo-oracle --check on a changed figure: rc=${rc} err=${err}")
+endif()
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${WORK}/bad.json"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "its summary is not that of its per-drive rows")
+  message(FATAL_ERROR "zoo-oracle --from-json on a changed row: rc=${rc} err=${err}")
+endif()
+
+# A doc table that is not the checked-in figures' fails.
+file(READ "${DOC}" _doc)
+string(REGEX REPLACE "(zoo-oracle:scored:begin -->\n[^\n]*\n[^\n]*\n\\| [^|]*\\| )[0-9]" "\\19"
+       _bad_doc "${_doc}")
+if(_bad_doc STREQUAL _doc)
+  message(FATAL_ERROR "zoo-oracle test: could not change the doc table")
+endif()
+file(WRITE "${WORK}/zoo.md" "${_bad_doc}")
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${EXPECTED}/zoo_oracle_scored.json"
+                        --doc "${WORK}/zoo.md" --label scored
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "the scored table is not that of the figures")
+  message(FATAL_ERROR "zoo-oracle --doc on a changed table: rc=${rc} err=${err}")
+endif()
+
+file(MAKE_DIRECTORY "${WORK}/empty")
+execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "${PYTHON}" "${SCRIPT}"
+                        "${WORK}/empty"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "no drive folders")
+  message(FATAL_ERROR "zoo-oracle on an empty folder: rc=${rc} err=${err}")
+endif()

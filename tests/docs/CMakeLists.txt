@@ -25,6 +25,12 @@ add_test(NAME docs.zoo_report_matches_the_checked_in_run
                  --min-drive-coverage 80)
 # The oracle tables (scripts/zoo-oracle): the checked-in figures, their smoke subset, and the
 # zoo's own checked-in rows for the nominal-file estimators.
+add_test(NAME docs.zoo_confirmation_report_matches_the_checked_in_run
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
+                 ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_confirmation_summary.json
+                 --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label confirmation --check
+                 --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_confirmation_drives.csv
+                 --min-drive-coverage 80)
 add_test(NAME docs.zoo_oracle_scored_table_matches_the_checked_in_run
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-oracle
                  --from-json ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_oracle_scored.json
@@ -39,6 +45,7 @@ add_test(NAME docs.zoo_report_self_test
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_report_self_test.py
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.zoo_report_matches_the_checked_in_run docs.zoo_report_self_test
+                     docs.zoo_confirmation_report_matches_the_checked_in_run
                      docs.zoo_oracle_scored_table_matches_the_checked_in_run
                      docs.zoo_oracle_training_table_matches_the_checked_in_run
                      PROPERTIES LABELS docs)

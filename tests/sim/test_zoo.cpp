@@ -20,6 +20,10 @@ namespace h = sideslip::host;
 TEST(Zoo, SeedSplitIsDisjointAndLargeEnough) {
   EXPECT_LT(h::kZooTrainingSeeds.last, h::kZooScoredSeeds.first);
   EXPECT_GE(h::kZooScoredSeeds.last - h::kZooScoredSeeds.first + 1, 200U);
+  // Ascending and apart: training, scored, extra training, confirmation.
+  EXPECT_LT(h::kZooScoredSeeds.last, h::kZooExtraTrainingSeeds.first);
+  EXPECT_LT(h::kZooExtraTrainingSeeds.last, h::kZooConfirmationSeeds.first);
+  EXPECT_GE(h::kZooConfirmationSeeds.last - h::kZooConfirmationSeeds.first + 1, 200U);
 }
 
 TEST(Zoo, CasesRespectTheStatedRanges) {

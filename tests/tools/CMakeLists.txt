@@ -70,14 +70,14 @@ set_tests_properties(cli.ecu_frames_match_fixture PROPERTIES LABELS tools
 
 # The friction gate's choice script (numpy: the fixture python) runs on a few training drives
 # and refuses scored seeds.
-add_test(NAME scripts.friction_gate_stats_runs_and_refuses_scored_seeds
+add_test(NAME scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
   COMMAND ${CMAKE_COMMAND}
     -DSIDESLIP=$<TARGET_FILE:sideslip>
     -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
     -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/friction-gate-stats
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/friction_gate_stats
     -P ${CMAKE_CURRENT_SOURCE_DIR}/friction_gate_stats.cmake)
-set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_scored_seeds
+set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
   PROPERTIES LABELS tools)
 
 # The oracle bound (scripts/zoo-oracle, docs/zoo.md): true parameters on the smoke drives.
@@ -92,6 +92,17 @@ add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures
     -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_oracle.cmake)
 set_tests_properties(scripts.zoo_oracle_smoke_matches_the_checked_in_figures
   PROPERTIES LABELS tools)
+
+# The second held-out pool (confirmation seeds): its smoke rows against the checked-in run.
+add_test(NAME zoo.confirmation_smoke_rows_are_the_checked_in_run
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DTABLE=${CMAKE_SOURCE_DIR}/scripts/zoo-table
+    -DEXPECTED=${CMAKE_SOURCE_DIR}/tests/sim/expected
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/zoo_confirmation_smoke
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_confirmation_smoke.cmake)
+set_tests_properties(zoo.confirmation_smoke_rows_are_the_checked_in_run PROPERTIES LABELS tools)
 
 # The input map (tools/host/input_map.hpp, docs/input-map.md) on a second bus layout.
 # BOUND_DEG, |beta RMSE via car_b - beta RMSE of the text drive|: |RMSE_a - RMSE_b| <= RMS(beta_a -

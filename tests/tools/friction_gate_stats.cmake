@@ -1,6 +1,6 @@
 # scripts/friction-gate-stats (the friction gate's choice, docs/consistency-monitor.md section 5)
 # on five training drives: it runs, prints each estimator's grid and a choice; and it refuses a
-# scored seed's directory (choices are made on training seeds only).
+# scored or a confirmation seed's directory (choices are made on training seeds only).
 file(REMOVE_RECURSE "${WORK}")
 execute_process(COMMAND "${SIDESLIP}" zoo --seeds 1000-1004 --write-drives --output "${WORK}/z"
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
@@ -32,4 +32,11 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "${PYTHON
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
 if(rc EQUAL 0 OR NOT err MATCHES "2000 is a scored seed \\(2000-2299\\)")
   message(FATAL_ERROR "friction-gate-stats on a scored seed: rc=${rc} err=${err}")
+endif()
+file(MAKE_DIRECTORY "${WORK}/confirmation/5000")
+execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "${PYTHON}" "${SCRIPT}"
+                        "${WORK}/confirmation"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "5000 is a confirmation seed \\(5000-5299\\)")
+  message(FATAL_ERROR "friction-gate-stats on a confirmation seed: rc=${rc} err=${err}")
 endif()

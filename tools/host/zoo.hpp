@@ -30,6 +30,10 @@ constexpr SeedRange kZooScoredSeeds{2000, 2299};
 // A larger training pool for choices that need rare failure cases (the blend's friction gate:
 // docs/estimators.md); like kZooTrainingSeeds it never overlaps the scored seeds.
 constexpr SeedRange kZooExtraTrainingSeeds{3000, 3799};
+// A second held-out pool: first run on 24 Dec 2026 (commit dfe5571), after every choice in the
+// repository had been made, to see whether the scored figures hold on drives no one had looked
+// at (the scored seeds had been read by many sessions). Report only: choose nothing here.
+constexpr SeedRange kZooConfirmationSeeds{5000, 5299};
 
 // A drive is discarded (not scored) when the car spins or slides out: the
 // simulator leaves its valid range (|beta| >= 20 deg, u <= 2 m/s) or the true

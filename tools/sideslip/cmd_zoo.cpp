@@ -32,6 +32,7 @@ host::SeedRange parse_seeds(const std::string& s) {
   if (s == "scored") return host::kZooScoredSeeds;
   if (s == "training") return host::kZooTrainingSeeds;
   if (s == "training-extra") return host::kZooExtraTrainingSeeds;
+  if (s == "confirmation") return host::kZooConfirmationSeeds;
   const std::size_t dash = s.find('-');
   try {
     std::size_t used = 0;
@@ -48,8 +49,8 @@ host::SeedRange parse_seeds(const std::string& s) {
     return {first, last};
   } catch (const std::logic_error&) {
     throw host::InputError(
-        fmt::format("option --seeds: '{}' is not scored, training, training-extra, N or FIRST-LAST "
-                    "(FIRST <= LAST)",
+        fmt::format("option --seeds: '{}' is not scored, training, training-extra, confirmation, N "
+                    "or FIRST-LAST (FIRST <= LAST)",
                     s));
   }
 }
@@ -60,11 +61,15 @@ bool in_range(std::uint64_t s, host::SeedRange r) {
 
 void run(const ZooArgs& a) {
   const host::SeedRange range = parse_seeds(a.seeds);
-  const bool scored =
-      in_range(range.first, host::kZooScoredSeeds) || in_range(range.last, host::kZooScoredSeeds);
+  // Both held-out pools: a range touching either is reported, never chosen on.
+  const bool held_out = in_range(range.first, host::kZooScoredSeeds) ||
+                        in_range(range.last, host::kZooScoredSeeds) ||
+                        in_range(range.first, host::kZooConfirmationSeeds) ||
+                        in_range(range.last, host::kZooConfirmationSeeds);
   std::printf("zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
               static_cast<unsigned long long>(range.last),
-              scored ? "scored: report only, choose nothing here" : "not scored");
+              held_out ? "held out (scored or confirmation): report only, choose nothing here"
+                       : "not held out");
   host::ZooOptions opt;
   opt.calibrate = !a.no_calibrate;
   opt.fit_offsets = a.fit_offsets;
@@ -107,7 +112,8 @@ void register_zoo_command(CLI::App& app) {
       "zoo", "Randomised vehicles: generate the drives, run the estimators, score (docs/zoo.md)");
   cmd->add_option("--seeds", args->seeds,
                   "scored (2000-2299, the default) | training (1000-1199) | training-extra "
-                  "(3000-3799) | N | FIRST-LAST");
+                  "(3000-3799) | confirmation (5000-5299, a second held-out pool) | N | "
+                  "FIRST-LAST");
   cmd->add_option("--output", args->output, "folder for drives.csv and summary.json")->required();
   cmd->add_flag("--write-drives", args->write_drives,
                 "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");

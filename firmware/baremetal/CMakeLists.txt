@@ -58,6 +58,31 @@ sideslip_baremetal_image(sideslip-ecu-nolog ${SIDESLIP_REPLAY_DIR}/replay_frames
 set(SIDESLIP_QEMU_COMMAND ${SIDESLIP_QEMU_SYSTEM_ARM} -M ${SIDESLIP_QEMU_MACHINE}
     -cpu ${SIDESLIP_QEMU_CPU} -nographic -monitor none -serial none
     -semihosting-config enable=on,target=native)
+
+# The step cost of every core estimator on this target (scripts/step-cost, docs/estimators.md):
+# the ECU application's replay, each of its samples also stepped through the Kalman filter, the
+# saturating smoother and the blend between markers. On the native bus layout only (on a car's
+# own bus the frames would need the car layout in front).
+if(NOT SIDESLIP_CAR_INPUT_MAP)
+  add_executable(sideslip-step-cost step_cost.cpp startup.cpp ${SIDESLIP_REPLAY_DIR}/replay_frames.cpp)
+  target_include_directories(sideslip-step-cost PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                        ${SIDESLIP_REPLAY_DIR})
+  target_link_libraries(sideslip-step-cost PRIVATE sideslip_firmware sideslip_core_strict
+                                                   sideslip_dbc_generated)
+  target_compile_definitions(sideslip-step-cost PRIVATE
+                             SIDESLIP_FIRMWARE_SCALAR=${SIDESLIP_FIRMWARE_SCALAR})
+  target_link_options(sideslip-step-cost PRIVATE -T ${_ld} ${SIDESLIP_NO_HEAP_LINK_OPTIONS})
+  set_target_properties(sideslip-step-cost PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_ld})
+  set_source_files_properties(step_cost.cpp PROPERTIES OBJECT_DEPENDS
+                              ${SIDESLIP_REPLAY_DIR}/replay_calibration.hpp)
+  sideslip_project_options(sideslip-step-cost)
+  # It runs (every estimator configured, steps taken, no fault) on the first 400 frames.
+  add_test(NAME baremetal.step_cost_image_runs_${SIDESLIP_FIRMWARE_SCALAR}
+           COMMAND ${SIDESLIP_QEMU_COMMAND} -kernel $<TARGET_FILE:sideslip-step-cost>
+                   -append frames=400)
+  set_tests_properties(baremetal.step_cost_image_runs_${SIDESLIP_FIRMWARE_SCALAR} PROPERTIES
+                       TIMEOUT 300 PASS_REGULAR_EXPRESSION "step-cost: estimator steps [1-9]")
+endif()
 # For scripts/firmware-budget: how this build runs an image.
 file(WRITE ${CMAKE_BINARY_DIR}/qemu-command.txt "${SIDESLIP_QEMU_COMMAND}\n")
 

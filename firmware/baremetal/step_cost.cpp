@@ -1,0 +1,157 @@
+// Step cost of every core estimator on the bare-metal target (scripts/step-cost): the ECU
+// application replays the embedded excerpt as sideslip-ecu.elf does, and each sample it steps
+// its fixed-lag smoother on is also stepped through the Kalman filter, the saturating smoother
+// and the blend (docs/estimators.md), each between its own pair of markers. It measures what a
+// default other than fgls would cost on the ECU; it is not an ECU image (nothing is sent).
+//
+// Command line (qemu -append "..."): frames=N replays only the first N frames; iterations=N
+// gives the saturating smoother (alone and in the blend) N Gauss-Newton iterations per step
+// (1..8, default 3 as `sideslip estimate`).
+// Exit status: 0 ok; 1 a configuration rejected; 2 no estimator step; 3 a fault (startup.cpp).
+#include <cstddef>
+#include <cstdint>
+
+#include "replay.hpp"
+#include "semihosting.hpp"
+#include "sideslip/core/kalman_filter.hpp"
+#include "sideslip/core/model_blend.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
+#include "startup.hpp"
+
+#ifndef SIDESLIP_FIRMWARE_SCALAR
+#error "SIDESLIP_FIRMWARE_SCALAR (float or double) must be defined by the build"
+#endif
+
+namespace sh = sideslip::baremetal::semihosting;
+namespace core = sideslip::core;
+
+// Markers for the instruction counter (distinct bodies keep them distinct functions). The
+// frame and cycle markers are the ECU image's names; this image brackets only the steps.
+extern "C" {
+__attribute__((noinline, used)) void sideslip_mark_frame_begin() {
+  __asm__ volatile("");
+}
+__attribute__((noinline, used)) void sideslip_mark_frame_end() {
+  __asm__ volatile("nop");
+}
+__attribute__((noinline, used)) void sideslip_mark_cycle_end() {
+  __asm__ volatile("nop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_step_begin() {
+  __asm__ volatile("nop\n\tnop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_step_end() {
+  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_kalman_begin() {
+  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_kalman_end() {
+  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_saturating_begin() {
+  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_saturating_end() {
+  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_blend_begin() {
+  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop");
+}
+__attribute__((noinline, used)) void sideslip_mark_blend_end() {
+  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop\n\tnop");
+}
+}
+
+namespace {
+
+using Scalar = SIDESLIP_FIRMWARE_SCALAR;
+constexpr std::size_t kWindow = 5;  // the ECU's window, the saturating smoother's too
+
+// The number after "key=" in the semihosting command line, or fallback.
+std::size_t argument(const char* key, std::size_t fallback) {
+  char cmd[96] = {};
+  std::size_t value = fallback;
+  if (!sh::command_line(cmd, sizeof(cmd))) return value;
+  for (std::size_t i = 0; cmd[i] != '\0'; ++i) {
+    if (i != 0 && cmd[i - 1] != ' ') continue;
+    std::size_t k = 0;
+    while (key[k] != '\0' && cmd[i + k] == key[k]) ++k;
+    if (key[k] != '\0' || cmd[i + k] != '=') continue;
+    value = 0;
+    for (k = i + k + 1; cmd[k] >= '0' && cmd[k] <= '9'; ++k) {
+      value = value * 10U + static_cast<std::size_t>(cmd[k] - '0');
+    }
+  }
+  return value;
+}
+
+void write_number(const char* label, std::uint32_t v) {
+  sideslip::baremetal::LineBuffer b;
+  for (const char* p = label; *p != '\0'; ++p) b.put(*p);
+  b.decimal(v, 1);
+  b.put('\n');
+  sh::write_stderr(b.c_str());
+}
+
+// Static: the estimators are the ECU's kind of objects, not stack frames.
+sideslip::firmware::EcuApplication<Scalar, kWindow, sideslip::baremetal::BudgetStepMarkers> g_app;
+core::LinearKalmanFilter<Scalar> g_kalman;
+core::SaturatingFixedLagSmoother<Scalar, kWindow> g_saturating;
+core::KalmanSaturatingBlend<Scalar, kWindow> g_blend;
+
+// Keeps each estimate observable, so the compiler cannot drop a step.
+volatile Scalar g_sink = Scalar(0);
+
+}  // namespace
+
+int sideslip::baremetal::app_main() {
+  const firmware::EcuConfig<Scalar> cfg = replay_config<Scalar>();
+  // Each estimator's defaults (the saturating one with friction 1.0), on the ECU's vehicle.
+  const core::KalmanConfig<Scalar> kalman{};
+  core::SaturatingConfig<Scalar> saturating{};
+  saturating.gauss_newton_iterations = static_cast<int>(argument("iterations", 3));
+  const core::BlendConfig<Scalar> blend{};
+  if (g_app.configure(cfg) != core::kStatusOk ||
+      g_kalman.configure(cfg.estimator, kalman) != core::kStatusOk ||
+      g_saturating.configure(cfg.estimator, saturating, kWindow) != core::kStatusOk ||
+      g_blend.configure(cfg.estimator, kalman, saturating, blend) != core::kStatusOk) {
+    return 1;
+  }
+  const std::size_t limit = argument("frames", 0);
+  const std::size_t n =
+      limit == 0 || limit > kReplayFrameCount ? kReplayFrameCount : limit;
+  std::uint32_t steps = 0;
+  hal::CanFrame out;
+  hal::CanFrame f;
+  firmware::EcuStep<Scalar> step;
+  auto others = [&]() {
+    // The sample the ECU's smoother was just stepped on (stale signals NaN, as it saw them).
+    const core::Sample<Scalar>& s = step.input.sample;
+    sideslip_mark_kalman_begin();
+    const core::KalmanOutput<Scalar> k = g_kalman.step(s);
+    sideslip_mark_kalman_end();
+    sideslip_mark_saturating_begin();
+    const auto sat = g_saturating.step(s);
+    sideslip_mark_saturating_end();
+    sideslip_mark_blend_begin();
+    const core::BlendOutput<Scalar> b = g_blend.step(s);
+    sideslip_mark_blend_end();
+    core::Estimate<Scalar> e{};
+    (void)g_saturating.estimate_at_lag(0, &e);
+    g_sink = k.estimate.state.beta_rad + e.state.beta_rad + b.estimate.state.beta_rad +
+             static_cast<Scalar>(sat.status & 1U);
+    ++steps;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const ReplayFrame& rf = kReplayFrames[i];
+    f.id = rf.id;
+    f.len = rf.len;
+    for (std::size_t k = 0; k < hal::kCanMaxPayload; ++k) f.data[k] = k < rf.len ? rf.data[k] : 0U;
+    while (g_app.on_timer(rf.t_us, &out, &step)) others();
+    if (g_app.on_frame(f, rf.t_us, &out, &step)) others();
+  }
+  write_number("step-cost: frames ", static_cast<std::uint32_t>(n));
+  write_number("step-cost: estimator steps ", steps);
+  return steps == 0U ? 2 : 0;
+}

@@ -119,8 +119,7 @@ int sideslip::baremetal::app_main() {
     return 1;
   }
   const std::size_t limit = argument("frames", 0);
-  const std::size_t n =
-      limit == 0 || limit > kReplayFrameCount ? kReplayFrameCount : limit;
+  const std::size_t n = limit == 0 || limit > kReplayFrameCount ? kReplayFrameCount : limit;
   std::uint32_t steps = 0;
   hal::CanFrame out;
   hal::CanFrame f;

@@ -46,9 +46,9 @@ def sim_root(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("sim")
 
 
-def simulate(out: Path, manoeuvre: str, seed: int = 1, duration_s=None) -> Path:
+def simulate(out: Path, manoeuvre: str, seed: int = 1, duration_s=None, extra=()) -> Path:
     args = ["simulate", "--vehicle", VEHICLE, "--manoeuvre", manoeuvre, "--seed", str(seed),
-            "--output", out]
+            "--output", out, *extra]
     if duration_s is not None:
         args += ["--duration-s", str(duration_s)]
     r = run_cli(*args)
@@ -63,9 +63,9 @@ def lane_change(sim_root) -> Path:
 
 
 @pytest.fixture(scope="session")
-def gentle_circle(sim_root) -> Path:
-    """25 s of the ramp-steer circle: |a_y| <= 4.3 m/s^2, linear enough for calibrate to fit."""
-    return simulate(sim_root / "gentle-circle", "circle", duration_s=25)
+def gentle_lap(sim_root) -> Path:
+    """The lap at a gentle speed profile (|a_y| <= 3.5 m/s^2): informative for calibrate."""
+    return simulate(sim_root / "gentle-lap", "lap", extra=["--lap-lateral-accel-mps2", "3.5"])
 
 
 @pytest.fixture(scope="session")

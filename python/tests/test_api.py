@@ -1,8 +1,10 @@
 """The Python API against the CLI: same numbers bit for bit, same error messages."""
 
 import math
+import re
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -286,14 +288,21 @@ def test_smoother_streams_the_batch_numbers(lane_change):
     assert s.at_lag(m) is None
 
 
-def test_calibrate_writes_the_cli_file(gentle_circle, tmp_path):
+def test_calibrate_writes_the_cli_file(gentle_lap, tmp_path):
     out = tmp_path / "cal.toml"
-    # The whole drive (25 s): its first half is shorter than the 20 s calibrate requires.
-    r = run_cli("calibrate", "--dataset", gentle_circle, "--vehicle", VEHICLE, "--fit-fraction", 1,
+    # A start with C_f 25 % low (the demo file is the simulated car itself: nothing to improve),
+    # on the whole gentle lap.
+    start = tmp_path / "start.toml"
+    text = Path(VEHICLE).read_text()
+    text, n = re.subn(r"(?m)^cornering_stiffness_front_npr = .*$",
+                      "cornering_stiffness_front_npr = 99000.0", text)
+    assert n == 1
+    start.write_text(text)
+    r = run_cli("calibrate", "--dataset", gentle_lap, "--vehicle", start, "--fit-fraction", 1,
                 "--output", out)
     assert r.returncode == 0, r.stderr
-    d = sideslip.load_dataset(gentle_circle)
-    v, fit = sideslip.calibrate(sideslip.Vehicle.from_toml(VEHICLE), d, fit_fraction=1.0)
+    d = sideslip.load_dataset(gentle_lap)
+    v, fit = sideslip.calibrate(sideslip.Vehicle.from_toml(str(start)), d, fit_fraction=1.0)
     assert v.to_toml() == out.read_text()
     assert fit["rows_used"] == len(d)
     # The CLI prints "  <key>  start -> value  (SE ...)" per fitted value.

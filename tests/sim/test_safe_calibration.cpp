@@ -166,18 +166,22 @@ TEST(SafeCalibration, RefusesWhenTheHeldOutTailGetsWorse) {
 }
 
 TEST(SafeCalibration, StiffnessStaysWithinItsBoundsAndABoundIsARefusal) {
-  // Start at 0.2 x the truth: the data want 5 x, the bound allows 3 x.
+  // Start at 0.2 x the truth: the data want 5 x, the bound allows 3 x. A vague prior, so that
+  // the data, not the prior, push the fit to the bound (the default prior, 0.1 in log C, holds
+  // it well inside: the bound is the safeguard under a prior a user may loosen).
   const auto truth = linear_sedan();
   const auto d = gentle_lap(truth);
   const auto start = scaled_start(truth, 0.2, 0.2, 1.0);
-  const auto f = h::fit_regularised(start, d, 0, d.size(), {});
+  h::CalibrationOptions vague;
+  vague.prior.log_stiffness_sigma = 1.0;
+  const auto f = h::fit_regularised(start, d, 0, d.size(), vague);
   ASSERT_EQ(f.values.size(), 2U);
   for (const auto& v : f.values) {
     EXPECT_LE(v.value, 3.0 * v.start * (1.0 + 1e-9)) << v.name;
     EXPECT_GE(v.value, 0.3 * v.start * (1.0 - 1e-9)) << v.name;
   }
   EXPECT_TRUE(f.values[0].at_bound || f.values[1].at_bound);
-  EXPECT_NE(reason(start, d, {}).find("reached its physical bound"), std::string::npos);
+  EXPECT_NE(reason(start, d, vague).find("reached its physical bound"), std::string::npos);
 }
 
 TEST(SafeCalibration, InertiaStaysWithinTheDynamicIndexRange) {
@@ -240,6 +244,10 @@ TEST(SafeCalibration, StandardErrorsMatchAFiniteDifferenceHessian) {
   const auto d = gentle_lap(truth);
   h::CalibrationOptions o;
   o.fit_inertia = true;
+  // The prior this check was made with (0.3 in log C). At the default 0.1 the Gauss-Newton SE
+  // of J_z here is 5.8 % off the finite-difference Hessian's (0.106 vs 0.100 in log J_z: the
+  // residuals' curvature term, which GN omits), beyond the 5 % below.
+  o.prior.log_stiffness_sigma = 0.3;
   const auto start = scaled_start(truth, 0.9, 1.1, 1.1);
   const auto f = h::fit_regularised(start, d, 0, d.size(), o);
   const std::size_t n = f.theta.size();

@@ -68,7 +68,11 @@ NoiseFit fit_factor_noise(const VehicleFile& v, const Dataset& d, std::size_t be
 
 // Physical bounds and the prior (documented in docs/calibration.md).
 struct CalibrationPrior {
-  double log_stiffness_sigma{0.3};  // prior sigma of log C: the +-30 % a user's value is off
+  // Prior sigma of log C_f, log C_r. A user's value is off by up to +-30 %, but the fit's own
+  // error is larger than its SE says (the linear model absorbs roll, load transfer and offsets
+  // into C), so the prior is weighted harder than that belief: 0.1, chosen on the zoo's
+  // training seeds among 0.3, 0.2, 0.15, 0.1 (docs/zoo.md, "Choices made on the training seeds").
+  double log_stiffness_sigma{0.1};
   double log_inertia_sigma{0.2};    // prior sigma of log J_z: +-20 %
   double stiffness_min_ratio{0.3};  // C within [0.3, 3] x the start value
   double stiffness_max_ratio{3.0};

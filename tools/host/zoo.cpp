@@ -260,6 +260,9 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
     co.road_mu = z.nominal_mu;
     co.fit_offsets = options.fit_offsets;
     co.limits.min_heldout_improvement = options.min_heldout_improvement;
+    if (options.calibration_stiffness_sigma) {
+      co.prior.log_stiffness_sigma = *options.calibration_stiffness_sigma;
+    }
     const CalibrationResult c = calibrate(z.nominal, cal_drive.measured, co);
     res.calibration_status = c.refused ? c.reason : "ok";
     if (!c.refused) calibrated = c.vehicle;

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,9 @@ struct ZooOptions {
   bool calibrate{true};                 // also the calibrated and noise-fitted configurations
   bool fit_offsets{false};              // calibrate --fit-offsets
   double min_heldout_improvement{0.0};  // CalibrationLimits::min_heldout_improvement
+  // CalibrationPrior::log_stiffness_sigma (unset: calibrate's default): a calibration variant,
+  // compared on training seeds only (docs/zoo.md).
+  std::optional<double> calibration_stiffness_sigma;
   // The believed friction for every configuration's monitor (its friction gate); false: the
   // gate off, an ablation that shows what the gate costs and buys (the blend keeps its own).
   bool friction_gate{true};

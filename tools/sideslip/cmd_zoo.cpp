@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -26,6 +27,7 @@ struct ZooArgs {
   bool fit_offsets = false;
   bool no_friction_gate = false;
   double min_heldout_improvement = 0.0;
+  std::optional<double> calibration_stiffness_sigma;
 };
 
 host::SeedRange parse_seeds(const std::string& s) {
@@ -55,17 +57,15 @@ host::SeedRange parse_seeds(const std::string& s) {
   }
 }
 
-bool in_range(std::uint64_t s, host::SeedRange r) {
-  return s >= r.first && s <= r.last;
+bool overlaps(host::SeedRange a, host::SeedRange b) {
+  return a.first <= b.last && a.last >= b.first;
 }
 
 void run(const ZooArgs& a) {
   const host::SeedRange range = parse_seeds(a.seeds);
-  // Both held-out pools: a range touching either is reported, never chosen on.
-  const bool held_out = in_range(range.first, host::kZooScoredSeeds) ||
-                        in_range(range.last, host::kZooScoredSeeds) ||
-                        in_range(range.first, host::kZooConfirmationSeeds) ||
-                        in_range(range.last, host::kZooConfirmationSeeds);
+  // Both held-out pools: a range overlapping either is reported, never chosen on.
+  const bool held_out =
+      overlaps(range, host::kZooScoredSeeds) || overlaps(range, host::kZooConfirmationSeeds);
   std::printf("zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
               static_cast<unsigned long long>(range.last),
               held_out ? "held out (scored or confirmation): report only, choose nothing here"
@@ -75,6 +75,7 @@ void run(const ZooArgs& a) {
   opt.fit_offsets = a.fit_offsets;
   opt.friction_gate = !a.no_friction_gate;
   opt.min_heldout_improvement = a.min_heldout_improvement;
+  opt.calibration_stiffness_sigma = a.calibration_stiffness_sigma;
   const std::filesystem::path out(a.output);
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -127,6 +128,9 @@ void register_zoo_command(CLI::App& app) {
   cmd->add_option("--min-heldout-improvement", args->min_heldout_improvement,
                   "calibration: required relative decrease of the held-out output-error cost")
       ->check(CLI::Range(0.0, 0.9));
+  cmd->add_option("--calibration-prior-sigma", args->calibration_stiffness_sigma,
+                  "calibration: prior sigma of log C_f, log C_r (default 0.1, calibrate's)")
+      ->check(CLI::Range(0.01, 1.0));
   cmd->callback([args]() { run(*args); });
 }
 

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "marker_definitions.hpp"
 #include "replay.hpp"
 #include "semihosting.hpp"
 #include "startup.hpp"
@@ -18,25 +19,6 @@
 #endif
 
 namespace sh = sideslip::baremetal::semihosting;
-
-// Markers for the instruction counter: the empty asm keeps each a real, distinct function.
-extern "C" {
-__attribute__((noinline, used)) void sideslip_mark_frame_begin() {
-  __asm__ volatile("");
-}
-__attribute__((noinline, used)) void sideslip_mark_frame_end() {
-  __asm__ volatile("nop");
-}
-__attribute__((noinline, used)) void sideslip_mark_cycle_end() {
-  __asm__ volatile("nop\n\tnop");
-}
-__attribute__((noinline, used)) void sideslip_mark_step_begin() {
-  __asm__ volatile("nop\n\tnop\n\tnop");
-}
-__attribute__((noinline, used)) void sideslip_mark_step_end() {
-  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop");
-}
-}
 
 namespace {
 

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "marker_definitions.hpp"
 #include "replay.hpp"
 #include "semihosting.hpp"
 #include "sideslip/core/kalman_filter.hpp"
@@ -25,24 +26,9 @@
 namespace sh = sideslip::baremetal::semihosting;
 namespace core = sideslip::core;
 
-// Markers for the instruction counter (distinct bodies keep them distinct functions). The
-// frame and cycle markers are the ECU image's names; this image brackets only the steps.
+// The estimator markers of this image (marker_definitions.hpp has the frame, cycle and step
+// markers); distinct bodies keep them distinct functions.
 extern "C" {
-__attribute__((noinline, used)) void sideslip_mark_frame_begin() {
-  __asm__ volatile("");
-}
-__attribute__((noinline, used)) void sideslip_mark_frame_end() {
-  __asm__ volatile("nop");
-}
-__attribute__((noinline, used)) void sideslip_mark_cycle_end() {
-  __asm__ volatile("nop\n\tnop");
-}
-__attribute__((noinline, used)) void sideslip_mark_step_begin() {
-  __asm__ volatile("nop\n\tnop\n\tnop");
-}
-__attribute__((noinline, used)) void sideslip_mark_step_end() {
-  __asm__ volatile("nop\n\tnop\n\tnop\n\tnop");
-}
 __attribute__((noinline, used)) void sideslip_mark_kalman_begin() {
   __asm__ volatile("nop\n\tnop\n\tnop\n\tnop\n\tnop");
 }

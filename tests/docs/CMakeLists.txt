@@ -23,14 +23,16 @@ add_test(NAME docs.zoo_report_matches_the_checked_in_run
                  --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_drives.csv
                  --smoke ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_smoke.csv
                  --min-drive-coverage 80)
-# The oracle tables (scripts/zoo-oracle): the checked-in figures, their smoke subset, and the
-# zoo's own checked-in rows for the nominal-file estimators.
+# The confirmation seeds' tables (scripts/zoo-table --label confirmation): those of the
+# checked-in run, recomputed from its rows, every drive's 2-sigma coverage >= 80 %.
 add_test(NAME docs.zoo_confirmation_report_matches_the_checked_in_run
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
                  ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_confirmation_summary.json
                  --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label confirmation --check
                  --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_confirmation_drives.csv
                  --min-drive-coverage 80)
+# The oracle tables (scripts/zoo-oracle): the checked-in figures, their smoke subset, and the
+# zoo's own checked-in rows for the nominal-file estimators.
 add_test(NAME docs.zoo_oracle_scored_table_matches_the_checked_in_run
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-oracle
                  --from-json ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_oracle_scored.json

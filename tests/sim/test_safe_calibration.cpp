@@ -182,6 +182,9 @@ TEST(SafeCalibration, StiffnessStaysWithinItsBoundsAndABoundIsARefusal) {
   }
   EXPECT_TRUE(f.values[0].at_bound || f.values[1].at_bound);
   EXPECT_NE(reason(start, d, vague).find("reached its physical bound"), std::string::npos);
+  // With the default prior the same start stays inside the bounds (and is no bound refusal).
+  const auto fd = h::fit_regularised(start, d, 0, d.size(), {});
+  for (const auto& v : fd.values) EXPECT_FALSE(v.at_bound) << v.name;
 }
 
 TEST(SafeCalibration, InertiaStaysWithinTheDynamicIndexRange) {
@@ -239,15 +242,15 @@ TEST(SafeCalibration, PriorPullsTowardsTheStartValues) {
   }
 }
 
-TEST(SafeCalibration, StandardErrorsMatchAFiniteDifferenceHessian) {
+// The fit's standard errors (Gauss-Newton information at the optimum) against the inverse of a
+// finite-difference Hessian of the MAP cost, relative tolerance tol, with the stiffness prior
+// sigma given (J_z's prior is the default 0.2).
+void expect_standard_errors_match_hessian(double log_stiffness_sigma, double tol) {
   const auto truth = linear_sedan();
   const auto d = gentle_lap(truth);
   h::CalibrationOptions o;
   o.fit_inertia = true;
-  // The prior this check was made with (0.3 in log C). At the default 0.1 the Gauss-Newton SE
-  // of J_z here is 5.8 % off the finite-difference Hessian's (0.106 vs 0.100 in log J_z: the
-  // residuals' curvature term, which GN omits), beyond the 5 % below.
-  o.prior.log_stiffness_sigma = 0.3;
+  o.prior.log_stiffness_sigma = log_stiffness_sigma;
   const auto start = scaled_start(truth, 0.9, 1.1, 1.1);
   const auto f = h::fit_regularised(start, d, 0, d.size(), o);
   const std::size_t n = f.theta.size();
@@ -274,9 +277,18 @@ TEST(SafeCalibration, StandardErrorsMatchAFiniteDifferenceHessian) {
     const double se_log =
         std::sqrt(cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)));
     const double se_rel = f.values[i].std_error / f.values[i].value;
-    // Gauss-Newton omits the residuals' curvature term: small at a good fit.
-    EXPECT_NEAR(se_rel, se_log, 0.05 * se_log) << f.values[i].name;
+    EXPECT_NEAR(se_rel, se_log, tol * se_log) << f.values[i].name;
   }
+}
+
+TEST(SafeCalibration, StandardErrorsMatchAFiniteDifferenceHessian) {
+  // Gauss-Newton omits the residuals' curvature term: small at a good fit. With a loose
+  // stiffness prior (0.3) every SE is within 5 % of the Hessian's.
+  expect_standard_errors_match_hessian(0.3, 0.05);
+  // At the shipped prior (0.1) J_z's is 5.8 % off here (0.106 vs 0.100 in log J_z, larger:
+  // the "not informative" refusal errs towards refusing). The SE enters that refusal as SE /
+  // prior sigma against 0.7, so a 10 % error moves the ratio by at most 10 %: the bound here.
+  expect_standard_errors_match_hessian(h::CalibrationPrior{}.log_stiffness_sigma, 0.10);
 }
 
 TEST(SafeCalibration, NoiseSigmasStayWithinTheirDocumentedRanges) {

@@ -99,6 +99,8 @@ add_test(NAME zoo.confirmation_smoke_rows_are_the_checked_in_run
     -DSIDESLIP=$<TARGET_FILE:sideslip>
     -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
     -DTABLE=${CMAKE_SOURCE_DIR}/scripts/zoo-table
+    -DSCRIPTS=${CMAKE_SOURCE_DIR}/scripts
+    -DZOO_HPP=${CMAKE_SOURCE_DIR}/tools/host/zoo.hpp
     -DEXPECTED=${CMAKE_SOURCE_DIR}/tests/sim/expected
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/zoo_confirmation_smoke
     -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_confirmation_smoke.cmake)

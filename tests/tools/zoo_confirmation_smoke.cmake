@@ -18,3 +18,21 @@ execute_process(COMMAND "${PYTHON}" "${TABLE}" "${EXPECTED}/zoo_confirmation_sum
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "zoo-table: rc=${rc} ${err}${out}")
 endif()
+
+# The choice scripts' held-out pools (scripts/zoo_pools.py) are the ones tools/host/zoo.hpp
+# defines.
+file(READ "${ZOO_HPP}" _hpp)
+set(_want "")
+foreach(_name kZooScoredSeeds kZooConfirmationSeeds)
+  if(NOT _hpp MATCHES "${_name}\\{([0-9]+), ([0-9]+)\\}")
+    message(FATAL_ERROR "${ZOO_HPP}: no ${_name}{FIRST, LAST}")
+  endif()
+  string(APPEND _want "${CMAKE_MATCH_1}-${CMAKE_MATCH_2};")
+endforeach()
+execute_process(COMMAND "${PYTHON}" -c
+                "import sys; sys.path.insert(0, sys.argv[1]); import zoo_pools; print(';'.join(f'{r.start}-{r.stop - 1}' for _, r in zoo_pools.HELD_OUT) + ';', end='')"
+                "${SCRIPTS}"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE _got ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT _got STREQUAL _want)
+  message(FATAL_ERROR "scripts/zoo_pools.py holds '${_got}', tools/host/zoo.hpp '${_want}' ${err}")
+endif()

@@ -11,7 +11,9 @@ Usage:
           host reference (`sideslip estimate --log OUT.log`) sees exactly the embedded frames
 --cpp     C++ array `kReplayFrames` of those frames (const, so it lives in flash)
 --header  the vehicle calibration from FILE.toml as double constants (the ECU has no file
-          system; firmware casts them to its scalar exactly as tools/host/vehicle_file.hpp does)
+          system; firmware casts them to its scalar exactly as tools/host/vehicle_file.hpp does),
+          and the optional [monitor] keys (model band, believed road friction) each with a
+          k_has_<key> flag: absent, the firmware keeps the core's default, as the host does
 --empty   an empty frame array (the image without test data, for the flash budget)
 Only classic standard-ID data frames of at most 8 bytes are accepted; anything else is an error
 naming file:line.
@@ -36,6 +38,9 @@ KEYS = [
     ("limits", "max_steering_angle_rad"), ("limits", "max_lateral_accel_mps2"),
     ("limits", "max_yaw_rate_radps"),
 ]
+# Optional [monitor] keys (tools/host/vehicle_file.cpp read_monitor_table): the consistency
+# monitor's model band and the believed road friction that arms its friction gate.
+MONITOR_KEYS = ("model_sigma_base_rad", "model_sigma_rear_slip_fraction", "road_mu")
 
 
 def fail(msg):
@@ -101,6 +106,13 @@ def write_header(path, toml_path):
             fail(f"{toml_path}:0: key {table + '.' if table else ''}{key} missing or not a number")
         # repr() is the shortest string that reads back as the same double (like toml++'s parse).
         out.append(f"constexpr double k_{key} = {float(value)!r};")
+    monitor = doc.get("monitor", {})
+    for key in MONITOR_KEYS:
+        value = monitor.get(key)
+        if value is not None and (not isinstance(value, (int, float)) or isinstance(value, bool)):
+            fail(f"{toml_path}:0: key monitor.{key} not a number")
+        out.append(f"constexpr bool k_has_{key} = {'true' if value is not None else 'false'};")
+        out.append(f"constexpr double k_{key} = {float(value or 0.0)!r};")
     period = float(doc["sample_period_s"])
     out.append(f"constexpr std::int64_t k_cycle_us = {round(period * 1e6)};  // llround(period*1e6)")
     out += ["", "}  // namespace sideslip::baremetal::calibration", ""]

@@ -46,6 +46,15 @@ firmware::EcuConfig<Scalar> replay_config() {
   e.limits.max_lateral_accel_mps2 = s(cal::k_max_lateral_accel_mps2);
   e.limits.max_yaw_rate_radps = s(cal::k_max_yaw_rate_radps);
   e.sample_period_s = s(cal::k_sample_period_s);
+  // The file's [monitor] keys, as tools/host/vehicle_file.hpp apply_file_model_band sets them
+  // for `sideslip-ecu` (absent: the core's defaults, the friction gate off).
+  if constexpr (cal::k_has_model_sigma_base_rad) {
+    c.monitor.model_sigma_base_rad = s(cal::k_model_sigma_base_rad);
+  }
+  if constexpr (cal::k_has_model_sigma_rear_slip_fraction) {
+    c.monitor.model_sigma_rear_slip_fraction = s(cal::k_model_sigma_rear_slip_fraction);
+  }
+  if constexpr (cal::k_has_road_mu) c.monitor.friction_mu = s(cal::k_road_mu);
   e.prior_mode = core::PriorMode::kPaper;  // `sideslip estimate` default
   c.output_lag = 0;                        // --transmit-lag default
   c.cycle_us = cal::k_cycle_us;

@@ -19,6 +19,7 @@ Only classic standard-ID data frames of at most 8 bytes are accepted; anything e
 naming file:line.
 """
 import argparse
+import math
 import re
 import sys
 import tomllib
@@ -107,10 +108,18 @@ def write_header(path, toml_path):
         # repr() is the shortest string that reads back as the same double (like toml++'s parse).
         out.append(f"constexpr double k_{key} = {float(value)!r};")
     monitor = doc.get("monitor", {})
+    if not isinstance(monitor, dict):
+        fail(f"{toml_path}:0: [monitor] is not a table")
+    unknown = sorted(set(monitor) - set(MONITOR_KEYS))
+    if unknown:
+        fail(f"{toml_path}:0: unknown key monitor.{unknown[0]}")
     for key in MONITOR_KEYS:
         value = monitor.get(key)
-        if value is not None and (not isinstance(value, (int, float)) or isinstance(value, bool)):
-            fail(f"{toml_path}:0: key monitor.{key} not a number")
+        if value is not None and (not isinstance(value, (int, float)) or isinstance(value, bool)
+                                  or not math.isfinite(value)):
+            fail(f"{toml_path}:0: key monitor.{key} not a finite number")
+        if key == "road_mu" and value is not None and not 0.05 <= value <= 3.0:
+            fail(f"{toml_path}:0: key monitor.road_mu must be in [0.05, 3]")
         out.append(f"constexpr bool k_has_{key} = {'true' if value is not None else 'false'};")
         out.append(f"constexpr double k_{key} = {float(value or 0.0)!r};")
     period = float(doc["sample_period_s"])

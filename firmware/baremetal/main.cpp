@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "console.hpp"
 #include "marker_definitions.hpp"
 #include "replay.hpp"
 #include "semihosting.hpp"
@@ -40,14 +41,6 @@ void parse_args(std::size_t* frames) {
   }
 }
 
-void write_number(const char* label, std::uint32_t v) {
-  sideslip::baremetal::LineBuffer b;
-  for (const char* p = label; *p != '\0'; ++p) b.put(*p);
-  b.decimal(v, 1);
-  b.put('\n');
-  sh::write_stderr(b.c_str());
-}
-
 }  // namespace
 
 int sideslip::baremetal::app_main() {
@@ -56,9 +49,9 @@ int sideslip::baremetal::app_main() {
   const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<SIDESLIP_FIRMWARE_SCALAR>(
       [](const char* line) { sh::write_stdout(line); }, frames);
   const std::uint32_t stack = sideslip::baremetal::stack_high_water_bytes();
-  write_number("firmware: frames ", r.frames);
-  write_number("firmware: output frames ", r.outputs);
-  write_number("firmware: stack high-water bytes ", stack);
+  sideslip::baremetal::write_number("firmware: frames ", r.frames);
+  sideslip::baremetal::write_number("firmware: output frames ", r.outputs);
+  sideslip::baremetal::write_number("firmware: stack high-water bytes ", stack);
   if (!r.configured) return 1;
   if (r.outputs == 0U && sideslip::baremetal::kReplayFrameCount > 0U) return 2;
   if (stack + 64U >= sideslip::baremetal::stack_size_bytes()) return 4;

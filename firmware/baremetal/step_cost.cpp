@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "console.hpp"
 #include "marker_definitions.hpp"
 #include "replay.hpp"
 #include "semihosting.hpp"
@@ -72,14 +73,6 @@ std::size_t argument(const char* key, std::size_t fallback) {
   return value;
 }
 
-void write_number(const char* label, std::uint32_t v) {
-  sideslip::baremetal::LineBuffer b;
-  for (const char* p = label; *p != '\0'; ++p) b.put(*p);
-  b.decimal(v, 1);
-  b.put('\n');
-  sh::write_stderr(b.c_str());
-}
-
 // Static: the estimators are the ECU's kind of objects, not stack frames.
 sideslip::firmware::EcuApplication<Scalar, kWindow, sideslip::baremetal::BudgetStepMarkers> g_app;
 core::LinearKalmanFilter<Scalar> g_kalman;
@@ -136,7 +129,7 @@ int sideslip::baremetal::app_main() {
     while (g_app.on_timer(rf.t_us, &out, &step)) others();
     if (g_app.on_frame(f, rf.t_us, &out, &step)) others();
   }
-  write_number("step-cost: frames ", static_cast<std::uint32_t>(n));
-  write_number("step-cost: estimator steps ", steps);
+  sideslip::baremetal::write_number("step-cost: frames ", static_cast<std::uint32_t>(n));
+  sideslip::baremetal::write_number("step-cost: estimator steps ", steps);
   return steps == 0U ? 2 : 0;
 }

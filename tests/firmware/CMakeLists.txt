@@ -14,18 +14,24 @@ gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS firmw
 find_program(SIDESLIP_FIRMWARE_TEST_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(SIDESLIP_FIRMWARE_TEST_PYTHON3 python3 REQUIRED)
 set(_gen ${PROJECT_SOURCE_DIR}/firmware/baremetal/gen_replay_data.py)
-set(_vehicle ${CMAKE_CURRENT_SOURCE_DIR}/monitor_vehicle.toml)
-set(_dir ${CMAKE_CURRENT_BINARY_DIR}/replay_monitor)
-add_custom_command(OUTPUT ${_dir}/replay_calibration.hpp ${_dir}/replay_frames_empty.cpp
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir}
-  COMMAND ${SIDESLIP_FIRMWARE_TEST_PYTHON3} ${_gen} --empty --vehicle ${_vehicle}
-          --cpp ${_dir}/replay_frames_empty.cpp --header ${_dir}/replay_calibration.hpp
-  DEPENDS ${_gen} ${_vehicle} VERBATIM)
-add_executable(replay_config_tests test_replay_config.cpp ${_dir}/replay_calibration.hpp)
-target_include_directories(replay_config_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/baremetal
-                                                       ${_dir})
-target_link_libraries(replay_config_tests PRIVATE sideslip_host GTest::gtest_main)
-target_compile_definitions(replay_config_tests PRIVATE ${SIDESLIP_TEST_DEFINES}
-                           SIDESLIP_MONITOR_VEHICLE="${_vehicle}")
-sideslip_project_options(replay_config_tests)
-gtest_discover_tests(replay_config_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS firmware)
+function(sideslip_replay_config_test name vehicle has_band)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/${name}_generated)
+  add_custom_command(OUTPUT ${_dir}/replay_calibration.hpp ${_dir}/replay_frames_empty.cpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir}
+    COMMAND ${SIDESLIP_FIRMWARE_TEST_PYTHON3} ${_gen} --empty --vehicle ${vehicle}
+            --cpp ${_dir}/replay_frames_empty.cpp --header ${_dir}/replay_calibration.hpp
+    DEPENDS ${_gen} ${vehicle} VERBATIM)
+  add_executable(${name} test_replay_config.cpp ${_dir}/replay_calibration.hpp)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/firmware/baremetal ${_dir})
+  target_link_libraries(${name} PRIVATE sideslip_host GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ${SIDESLIP_TEST_DEFINES}
+                             SIDESLIP_MONITOR_VEHICLE="${vehicle}"
+                             SIDESLIP_FIXTURE_HAS_BAND=${has_band})
+  sideslip_project_options(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
+                       PROPERTIES LABELS firmware)
+endfunction()
+sideslip_replay_config_test(replay_config_band_and_mu
+                            ${CMAKE_CURRENT_SOURCE_DIR}/monitor_vehicle.toml 1)
+sideslip_replay_config_test(replay_config_mu_only
+                            ${CMAKE_CURRENT_SOURCE_DIR}/monitor_road_mu_only.toml 0)

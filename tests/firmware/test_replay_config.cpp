@@ -1,15 +1,16 @@
 // The bare-metal images' configuration (firmware/baremetal/replay.hpp replay_config) against the
 // host's for the same vehicle file: the values of sideslip-ecu and `estimate --log`
 // (tools/host/vehicle_file.hpp), bit for bit, in float and double. The build generates the
-// calibration header from tests/firmware/monitor_vehicle.toml, which has a [monitor] table: its
-// model band and believed road friction must reach the image as they reach sideslip-ecu.
+// calibration header from a vehicle file with a [monitor] table, built twice: with the band and
+// road_mu (monitor_vehicle.toml) and with road_mu only (monitor_road_mu_only.toml, the band's
+// keys absent: the core's defaults on both sides).
 #include <gtest/gtest.h>
 
 #include "host/vehicle_file.hpp"
 #include "replay.hpp"
 
-#ifndef SIDESLIP_MONITOR_VEHICLE
-#error "SIDESLIP_MONITOR_VEHICLE (the vehicle file of the generated header) must be defined"
+#if !defined(SIDESLIP_MONITOR_VEHICLE) || !defined(SIDESLIP_FIXTURE_HAS_BAND)
+#error "SIDESLIP_MONITOR_VEHICLE (the generated header's vehicle file) and SIDESLIP_FIXTURE_HAS_BAND must be defined"
 #endif
 
 namespace {
@@ -25,20 +26,48 @@ void expect_image_config_is_the_hosts() {
   const core::EstimatorConfig<Scalar> want = h::estimator_config_as<Scalar>(v.estimator);
   core::ConsistencyMonitorConfig<Scalar> want_monitor{};
   h::apply_file_model_band(v, &want_monitor);
-  EXPECT_EQ(got.estimator.vehicle.mass_kg, want.vehicle.mass_kg);
-  EXPECT_EQ(got.estimator.vehicle.cornering_stiffness_rear_npr,
-            want.vehicle.cornering_stiffness_rear_npr);
-  EXPECT_EQ(got.estimator.noise.lateral_accel_mps2, want.noise.lateral_accel_mps2);
+  const auto& gv = got.estimator.vehicle;
+  const auto& wv = want.vehicle;
+  EXPECT_EQ(gv.mass_kg, wv.mass_kg);
+  EXPECT_EQ(gv.yaw_inertia_kgm2, wv.yaw_inertia_kgm2);
+  EXPECT_EQ(gv.cog_to_front_axle_m, wv.cog_to_front_axle_m);
+  EXPECT_EQ(gv.cog_to_rear_axle_m, wv.cog_to_rear_axle_m);
+  EXPECT_EQ(gv.cornering_stiffness_front_npr, wv.cornering_stiffness_front_npr);
+  EXPECT_EQ(gv.cornering_stiffness_rear_npr, wv.cornering_stiffness_rear_npr);
+  EXPECT_EQ(gv.steering_ratio, wv.steering_ratio);
+  const auto& gn = got.estimator.noise;
+  const auto& wn = want.noise;
+  EXPECT_EQ(gn.beta_dynamics_rad, wn.beta_dynamics_rad);
+  EXPECT_EQ(gn.yaw_rate_dynamics_radps, wn.yaw_rate_dynamics_radps);
+  EXPECT_EQ(gn.yaw_rate_meas_radps, wn.yaw_rate_meas_radps);
+  EXPECT_EQ(gn.lateral_accel_mps2, wn.lateral_accel_mps2);
+  EXPECT_EQ(gn.initial_prior, wn.initial_prior);
+  EXPECT_EQ(gn.window_prior, wn.window_prior);
+  const auto& gl = got.estimator.limits;
+  const auto& wl = want.limits;
+  EXPECT_EQ(gl.min_speed_mps, wl.min_speed_mps);
+  EXPECT_EQ(gl.max_speed_mps, wl.max_speed_mps);
+  EXPECT_EQ(gl.max_steering_angle_rad, wl.max_steering_angle_rad);
+  EXPECT_EQ(gl.max_lateral_accel_mps2, wl.max_lateral_accel_mps2);
+  EXPECT_EQ(gl.max_yaw_rate_radps, wl.max_yaw_rate_radps);
+  EXPECT_EQ(got.estimator.sample_period_s, want.sample_period_s);
   EXPECT_EQ(got.monitor.model_sigma_base_rad, want_monitor.model_sigma_base_rad);
   EXPECT_EQ(got.monitor.model_sigma_rear_slip_fraction,
             want_monitor.model_sigma_rear_slip_fraction);
   EXPECT_EQ(got.monitor.friction_mu, want_monitor.friction_mu);
-  // And the fixture's values are not the defaults: the keys were carried, not left alone.
+  // The fixture's own values: the keys were carried (or, absent, left at the defaults).
   const core::ConsistencyMonitorConfig<Scalar> defaults{};
   EXPECT_EQ(got.monitor.friction_mu, static_cast<Scalar>(0.8));
-  EXPECT_NE(got.monitor.model_sigma_base_rad, defaults.model_sigma_base_rad);
-  EXPECT_NE(got.monitor.model_sigma_rear_slip_fraction, defaults.model_sigma_rear_slip_fraction);
-  // The rest of the monitor is the core's (the file has no other [monitor] key).
+  if (SIDESLIP_FIXTURE_HAS_BAND) {
+    EXPECT_NE(got.monitor.model_sigma_base_rad, defaults.model_sigma_base_rad);
+    EXPECT_NE(got.monitor.model_sigma_rear_slip_fraction,
+              defaults.model_sigma_rear_slip_fraction);
+  } else {
+    EXPECT_EQ(got.monitor.model_sigma_base_rad, defaults.model_sigma_base_rad);
+    EXPECT_EQ(got.monitor.model_sigma_rear_slip_fraction,
+              defaults.model_sigma_rear_slip_fraction);
+  }
+  // The rest of the monitor is the core's (the files have no other [monitor] key).
   EXPECT_EQ(got.monitor.nis_window_samples, defaults.nis_window_samples);
   EXPECT_EQ(got.monitor.friction_utilisation, defaults.friction_utilisation);
 }

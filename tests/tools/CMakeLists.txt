@@ -80,7 +80,7 @@ add_test(NAME scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
 set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
   PROPERTIES LABELS tools)
 
-# The oracle bound (scripts/zoo-oracle, docs/zoo.md): true parameters on the smoke drives.
+# The oracle (scripts/zoo-oracle, docs/zoo.md): the true parameters on the smoke drives.
 add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures
   COMMAND ${CMAKE_COMMAND}
     -DSIDESLIP=$<TARGET_FILE:sideslip>

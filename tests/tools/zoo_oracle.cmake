@@ -58,6 +58,14 @@ if(rc EQUAL 0 OR NOT err MATCHES "the scored table is not that of the figures")
   message(FATAL_ERROR "zoo-oracle --doc on a changed table: rc=${rc} err=${err}")
 endif()
 
+# A JSON without rows is named, not a traceback.
+file(WRITE "${WORK}/norows.json" "{}")
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${WORK}/norows.json"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "norows.json: no per_drive rows with a seed")
+  message(FATAL_ERROR "zoo-oracle --from-json on a JSON without rows: rc=${rc} err=${err}")
+endif()
+
 file(MAKE_DIRECTORY "${WORK}/empty")
 execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "${PYTHON}" "${SCRIPT}"
                         "${WORK}/empty"

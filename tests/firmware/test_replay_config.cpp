@@ -10,7 +10,7 @@
 #include "replay.hpp"
 
 #if !defined(SIDESLIP_MONITOR_VEHICLE) || !defined(SIDESLIP_FIXTURE_HAS_BAND)
-#error "SIDESLIP_MONITOR_VEHICLE (the generated header's vehicle file) and SIDESLIP_FIXTURE_HAS_BAND must be defined"
+#error "SIDESLIP_MONITOR_VEHICLE and SIDESLIP_FIXTURE_HAS_BAND must be defined (CMakeLists.txt)"
 #endif
 
 namespace {
@@ -60,12 +60,10 @@ void expect_image_config_is_the_hosts() {
   EXPECT_EQ(got.monitor.friction_mu, static_cast<Scalar>(0.8));
   if (SIDESLIP_FIXTURE_HAS_BAND) {
     EXPECT_NE(got.monitor.model_sigma_base_rad, defaults.model_sigma_base_rad);
-    EXPECT_NE(got.monitor.model_sigma_rear_slip_fraction,
-              defaults.model_sigma_rear_slip_fraction);
+    EXPECT_NE(got.monitor.model_sigma_rear_slip_fraction, defaults.model_sigma_rear_slip_fraction);
   } else {
     EXPECT_EQ(got.monitor.model_sigma_base_rad, defaults.model_sigma_base_rad);
-    EXPECT_EQ(got.monitor.model_sigma_rear_slip_fraction,
-              defaults.model_sigma_rear_slip_fraction);
+    EXPECT_EQ(got.monitor.model_sigma_rear_slip_fraction, defaults.model_sigma_rear_slip_fraction);
   }
   // The rest of the monitor is the core's (the files have no other [monitor] key).
   EXPECT_EQ(got.monitor.nis_window_samples, defaults.nis_window_samples);

@@ -21,31 +21,8 @@
 
 namespace sh = sideslip::baremetal::semihosting;
 
-namespace {
-
-// Parses "frames=N" out of the semihosting command line.
-void parse_args(std::size_t* frames) {
-  char cmd[96] = {};
-  if (!sh::command_line(cmd, sizeof(cmd))) return;
-  for (std::size_t i = 0; cmd[i] != '\0'; ++i) {
-    const bool word_start = i == 0 || cmd[i - 1] == ' ';
-    if (!word_start) continue;
-    if (cmd[i] == 'f' && cmd[i + 1] == 'r' && cmd[i + 2] == 'a' && cmd[i + 3] == 'm' &&
-        cmd[i + 4] == 'e' && cmd[i + 5] == 's' && cmd[i + 6] == '=') {
-      std::size_t n = 0;
-      for (std::size_t k = i + 7; cmd[k] >= '0' && cmd[k] <= '9'; ++k) {
-        n = n * 10U + static_cast<std::size_t>(cmd[k] - '0');
-      }
-      *frames = n;
-    }
-  }
-}
-
-}  // namespace
-
 int sideslip::baremetal::app_main() {
-  std::size_t frames = 0;
-  parse_args(&frames);
+  const std::size_t frames = sideslip::baremetal::command_line_number("frames", 0);
   const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<SIDESLIP_FIRMWARE_SCALAR>(
       [](const char* line) { sh::write_stdout(line); }, frames);
   const std::uint32_t stack = sideslip::baremetal::stack_high_water_bytes();

@@ -119,10 +119,18 @@ struct BudgetStepMarkers {
   static void end() { sideslip_mark_step_end(); }
 };
 
+// Called after every output frame with the step behind it (the default does nothing).
+struct NoStepHook {
+  template <typename Step>
+  void operator()(const Step& /*step*/) const {}
+};
+
 // Replays the first frame_limit frames (all when 0). Write: void(const char* nul_terminated).
-// The app is static (the budget counts it as RAM, not stack).
-template <typename Scalar, typename Write>
-ReplayResult replay(Write write, std::size_t frame_limit) {
+// on_step: void(const firmware::EcuStep<Scalar>&) after each output, outside the measured
+// regions (the step-cost image steps its other estimators there). The app is static (the budget
+// counts it as RAM, not stack).
+template <typename Scalar, typename Write, typename OnStep = NoStepHook>
+ReplayResult replay(Write write, std::size_t frame_limit, OnStep on_step = {}) {
   using App = firmware::EcuApplication<Scalar, 5, BudgetStepMarkers>;
   static App app;
   ReplayResult r;
@@ -139,6 +147,7 @@ ReplayResult replay(Write write, std::size_t frame_limit) {
     ++r.outputs;
     format_candump(out, step.input.time_us, &line);
     write(line.c_str());
+    on_step(step);
   };
   hal::CanFrame f;  // the bus driver's receive buffer
 #if defined(SIDESLIP_CAR_LAYOUT)

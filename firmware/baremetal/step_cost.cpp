@@ -14,7 +14,6 @@
 #include "console.hpp"
 #include "marker_definitions.hpp"
 #include "replay.hpp"
-#include "semihosting.hpp"
 #include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/model_blend.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
@@ -24,7 +23,6 @@
 #error "SIDESLIP_FIRMWARE_SCALAR (float or double) must be defined by the build"
 #endif
 
-namespace sh = sideslip::baremetal::semihosting;
 namespace core = sideslip::core;
 
 // The estimator markers of this image (marker_definitions.hpp has the frame, cycle and step
@@ -55,26 +53,7 @@ namespace {
 using Scalar = SIDESLIP_FIRMWARE_SCALAR;
 constexpr std::size_t kWindow = 5;  // the ECU's window, the saturating smoother's too
 
-// The number after "key=" in the semihosting command line, or fallback.
-std::size_t argument(const char* key, std::size_t fallback) {
-  char cmd[96] = {};
-  std::size_t value = fallback;
-  if (!sh::command_line(cmd, sizeof(cmd))) return value;
-  for (std::size_t i = 0; cmd[i] != '\0'; ++i) {
-    if (i != 0 && cmd[i - 1] != ' ') continue;
-    std::size_t k = 0;
-    while (key[k] != '\0' && cmd[i + k] == key[k]) ++k;
-    if (key[k] != '\0' || cmd[i + k] != '=') continue;
-    value = 0;
-    for (k = i + k + 1; cmd[k] >= '0' && cmd[k] <= '9'; ++k) {
-      value = value * 10U + static_cast<std::size_t>(cmd[k] - '0');
-    }
-  }
-  return value;
-}
-
 // Static: the estimators are the ECU's kind of objects, not stack frames.
-sideslip::firmware::EcuApplication<Scalar, kWindow, sideslip::baremetal::BudgetStepMarkers> g_app;
 core::LinearKalmanFilter<Scalar> g_kalman;
 core::SaturatingFixedLagSmoother<Scalar, kWindow> g_saturating;
 core::KalmanSaturatingBlend<Scalar, kWindow> g_blend;
@@ -89,22 +68,17 @@ int sideslip::baremetal::app_main() {
   // Each estimator's defaults (the saturating one with friction 1.0), on the ECU's vehicle.
   const core::KalmanConfig<Scalar> kalman{};
   core::SaturatingConfig<Scalar> saturating{};
-  saturating.gauss_newton_iterations = static_cast<int>(argument("iterations", 3));
+  saturating.gauss_newton_iterations = static_cast<int>(command_line_number("iterations", 3));
   const core::BlendConfig<Scalar> blend{};
-  if (g_app.configure(cfg) != core::kStatusOk ||
-      g_kalman.configure(cfg.estimator, kalman) != core::kStatusOk ||
+  if (g_kalman.configure(cfg.estimator, kalman) != core::kStatusOk ||
       g_saturating.configure(cfg.estimator, saturating, kWindow) != core::kStatusOk ||
       g_blend.configure(cfg.estimator, kalman, saturating, blend) != core::kStatusOk) {
     return 1;
   }
-  const std::size_t limit = argument("frames", 0);
-  const std::size_t n = limit == 0 || limit > kReplayFrameCount ? kReplayFrameCount : limit;
   std::uint32_t steps = 0;
-  hal::CanFrame out;
-  hal::CanFrame f;
-  firmware::EcuStep<Scalar> step;
-  auto others = [&]() {
-    // The sample the ECU's smoother was just stepped on (stale signals NaN, as it saw them).
+  // After each output of the ECU's replay: the sample its smoother was just stepped on (stale
+  // signals NaN, as it saw them) through the other estimators.
+  auto others = [&](const firmware::EcuStep<Scalar>& step) {
     const core::Sample<Scalar>& s = step.input.sample;
     sideslip_mark_kalman_begin();
     const core::KalmanOutput<Scalar> k = g_kalman.step(s);
@@ -121,15 +95,10 @@ int sideslip::baremetal::app_main() {
              static_cast<Scalar>(sat.status & 1U);
     ++steps;
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    const ReplayFrame& rf = kReplayFrames[i];
-    f.id = rf.id;
-    f.len = rf.len;
-    for (std::size_t k = 0; k < hal::kCanMaxPayload; ++k) f.data[k] = k < rf.len ? rf.data[k] : 0U;
-    while (g_app.on_timer(rf.t_us, &out, &step)) others();
-    if (g_app.on_frame(f, rf.t_us, &out, &step)) others();
-  }
-  sideslip::baremetal::write_number("step-cost: frames ", static_cast<std::uint32_t>(n));
-  sideslip::baremetal::write_number("step-cost: estimator steps ", steps);
+  const ReplayResult r =
+      replay<Scalar>([](const char*) {}, command_line_number("frames", 0), others);
+  if (!r.configured) return 1;
+  write_number("step-cost: frames ", r.frames);
+  write_number("step-cost: estimator steps ", steps);
   return steps == 0U ? 2 : 0;
 }

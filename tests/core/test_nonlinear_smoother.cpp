@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -30,6 +31,18 @@ TEST(TyreModel, DeterministicTanhAndExpMatchLibm) {
   }
   for (double y = 0.0; y <= 40.0; y += 0.0731) {
     EXPECT_NEAR(det_exp_neg(y) / std::exp(-y), 1.0, 6e-16) << y;
+  }
+  // float's shorter series (kExpm1SeriesTerms): within a few float epsilons of the exact value,
+  // relative, over the series range and beyond (each evaluated in double from the float input).
+  const double eps_f = static_cast<double>(std::numeric_limits<float>::epsilon());
+  for (float z : {1e-30F, 1e-12F, 3e-7F, 1e-3F, 0.05F, 0.1F, 0.17F, 0.173F, 0.2F, 1.0F, 3.0F}) {
+    const double exact = std::tanh(static_cast<double>(z));
+    EXPECT_NEAR(static_cast<double>(det_tanh(z)) / exact, 1.0, 3.0 * eps_f) << z;
+    EXPECT_NEAR(static_cast<double>(det_tanh(-z)) / -exact, 1.0, 3.0 * eps_f) << z;
+  }
+  for (float y = 0.0F; y <= 40.0F; y += 0.0731F) {
+    const double exact = std::exp(-static_cast<double>(y));
+    EXPECT_NEAR(static_cast<double>(det_exp_neg(y)) / exact, 1.0, 4.0 * eps_f) << y;
   }
 }
 

@@ -31,7 +31,9 @@
 // sample and give, at a linearisation point, the factors' normal-equation pieces and cost:
 //   static constexpr int kMaxIterations;  State initial_point() const;
 //   Kept keep(gated sample) const;  State predict(x, kept) const;
-//   Linearised linearise(kept, x_b, x_b+1) const;  Scalar sample_cost(kept, x_b, x_b+1) const;
+//   Linearised linearise(kept, x_b, x_b+1, const PointCache*) const;
+//   Scalar sample_cost(kept, x_b, x_b+1, PointCache*) const;  (PointCache: what a cost
+//   evaluation at x_b leaves for a linearisation at the same x_b, e.g. the tyre forces)
 //   bool diverged(x) const;  and the monitor hooks named in step() (reset_state, begin_step,
 //   on_low_speed, before_append, enter_fallback, innovation_nis, monitor, readout_sigma).
 // Every step then runs the model's Gauss-Newton iterations over the whole window with a
@@ -46,6 +48,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <utility>
 
 #include "sideslip/core/block_ldlt.hpp"
 #include "sideslip/core/config.hpp"
@@ -515,13 +518,14 @@ class FixedLagWindow
     return prior_rhs_ - prior_info_ * (x - sol_.prior_point);
   }
 
-  // The cost whose gradient is -g of the normal equations: prior + every factor.
-  template <int = 0>
-  Scalar window_cost(const State* x) const {
+  // The cost whose gradient is -g of the normal equations: prior + every factor. cache[b]:
+  // what each sample's cost at x[b] leaves for a linearisation there.
+  template <typename PointCache>
+  Scalar window_cost(const State* x, PointCache* cache) const {
     const State d = x[0] - sol_.prior_point;
     Scalar c = Scalar(0.5) * d.dot(prior_info_ * d) - prior_rhs_.dot(d);
     for (std::size_t b = 0; b < count_; ++b)
-      c += model_.sample_cost(kept_[index(b)], x[b], x[b + 1]);
+      c += model_.sample_cost(kept_[index(b)], x[b], x[b + 1], &cache[b]);
     return c;
   }
 
@@ -551,7 +555,12 @@ class FixedLagWindow
     // Rounding slack of the descent test: a step that changes the cost by rounding only is
     // accepted, so an exactly linear model keeps the plain Gauss-Newton iterates.
     const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-    Scalar cost = window_cost(x_);
+    // The cost evaluations' caches at x_ and at the trial point; an accepted trial becomes x_,
+    // so its cache serves the next linearisation (the same bits as recomputing them).
+    typename Model::PointCache caches[2][kBlocks];
+    typename Model::PointCache* at_x = caches[0];
+    typename Model::PointCache* at_trial = caches[1];
+    Scalar cost = window_cost(x_, at_x);
     out->cost[0] = cost;
     out->accepted_steps = 0;
     out->halvings = 0;
@@ -567,7 +576,8 @@ class FixedLagWindow
       d[0] = prior_info_;
       g[0] = prior_gradient(x_[0]);
       for (std::size_t b = 0; b < count_; ++b) {
-        const typename Model::Linearised l = model_.linearise(kept_[index(b)], x_[b], x_[b + 1]);
+        const typename Model::Linearised l =
+            model_.linearise(kept_[index(b)], x_[b], x_[b + 1], &at_x[b]);
         d[b] += l.own;
         g[b] += l.own_g;
         d[b + 1] += l.next;
@@ -583,7 +593,7 @@ class FixedLagWindow
       bool accepted = false;
       for (int h = 0; h <= kLineSearchHalvings; ++h) {
         for (std::size_t b = 0; b < n; ++b) trial[b] = x_[b] + t * dx[b];
-        const Scalar c = window_cost(trial);
+        const Scalar c = window_cost(trial, at_trial);
         if (std::isfinite(c) && c <= cost + slack) {
           accepted = true;
           cost = c;
@@ -602,6 +612,7 @@ class FixedLagWindow
         step = std::fmax(step, t * dx[b].cwiseAbs().maxCoeff());
         x_[b] = trial[b];
       }
+      std::swap(at_x, at_trial);
       ++out->accepted_steps;
       out->cost[out->accepted_steps] = cost;
       out->last_step = step;

@@ -222,16 +222,18 @@ struct SaturatingNoise {
   Scalar lateral_accel_mps2;
 };
 
-// Dynamics factor k-1 -> k, whitened: e = W (x_next - f(x_prev, u, delta)).
+// Dynamics factor k-1 -> k, whitened: e = W (x_next - f(x_prev, u, delta)), given the axle
+// forces f at x_prev (axle_forces of x_prev, speed_prev_mps and its steering): a sample's
+// a_y factor needs the same forces, and the tyre model is most of a saturating step's cost
+// on the M4F, so the window computes them once per sample (bit for bit the same numbers).
 template <typename Scalar, int N>
 void saturating_dynamics_factor(const SaturatingModel<Scalar>& m, const SaturatingNoise<Scalar>& n,
+                                const AxleForces<Scalar, N>& f,
                                 const Eigen::Matrix<Scalar, N, 1>& x_prev,
                                 const Eigen::Matrix<Scalar, N, 1>& x_next, Scalar speed_prev_mps,
-                                Scalar steering_prev_rad, Eigen::Matrix<Scalar, N, 1>* residual,
+                                Eigen::Matrix<Scalar, N, 1>* residual,
                                 Eigen::Matrix<Scalar, N, N>* jac_prev,
                                 Eigen::Matrix<Scalar, N, N>* jac_next) {
-  const AxleForces<Scalar, N> f =
-      axle_forces<Scalar, N>(m, x_prev, speed_prev_mps, steering_prev_rad);
   const Scalar dt = m.dt_s;
   const Scalar k_beta = dt / (m.mass_kg * speed_prev_mps);
   const Scalar k_yaw = dt / m.yaw_inertia_kgm2;
@@ -267,20 +269,44 @@ void saturating_dynamics_factor(const SaturatingModel<Scalar>& m, const Saturati
   if (jac_next != nullptr) *jac_next = w.asDiagonal();
 }
 
-// Lateral-acceleration factor: e = w (a_meas - gain (F_f + F_r) / m).
+// The same, computing the forces at x_prev.
+template <typename Scalar, int N>
+void saturating_dynamics_factor(const SaturatingModel<Scalar>& m, const SaturatingNoise<Scalar>& n,
+                                const Eigen::Matrix<Scalar, N, 1>& x_prev,
+                                const Eigen::Matrix<Scalar, N, 1>& x_next, Scalar speed_prev_mps,
+                                Scalar steering_prev_rad, Eigen::Matrix<Scalar, N, 1>* residual,
+                                Eigen::Matrix<Scalar, N, N>* jac_prev,
+                                Eigen::Matrix<Scalar, N, N>* jac_next) {
+  saturating_dynamics_factor<Scalar, N>(
+      m, n, axle_forces<Scalar, N>(m, x_prev, speed_prev_mps, steering_prev_rad), x_prev, x_next,
+      speed_prev_mps, residual, jac_prev, jac_next);
+}
+
+// Lateral-acceleration factor: e = w (a_meas - gain (F_f + F_r) / m), given the axle forces f
+// at the sample's state.
 template <typename Scalar, int N>
 void saturating_lateral_accel_factor(const SaturatingModel<Scalar>& m,
-                                     const Eigen::Matrix<Scalar, N, 1>& x,
-                                     Scalar lateral_accel_mps2, Scalar speed_mps,
-                                     Scalar steering_rad, Scalar sigma_mps2, Scalar* residual,
+                                     const AxleForces<Scalar, N>& f, Scalar lateral_accel_mps2,
+                                     Scalar sigma_mps2, Scalar* residual,
                                      Eigen::Matrix<Scalar, 1, N>* jac) {
-  const AxleForces<Scalar, N> f = axle_forces<Scalar, N>(m, x, speed_mps, steering_rad);
   const Scalar w = Scalar(1) / sigma_mps2;
   const Scalar inv_m = m.lateral_accel_gain / m.mass_kg;
   if (residual != nullptr) *residual = w * (lateral_accel_mps2 - (f.front_n + f.rear_n) * inv_m);
   if (jac != nullptr) {
     for (int j = 0; j < N; ++j) (*jac)(j) = -w * (f.d_front(j) + f.d_rear(j)) * inv_m;
   }
+}
+
+// The same, computing the forces at x.
+template <typename Scalar, int N>
+void saturating_lateral_accel_factor(const SaturatingModel<Scalar>& m,
+                                     const Eigen::Matrix<Scalar, N, 1>& x,
+                                     Scalar lateral_accel_mps2, Scalar speed_mps,
+                                     Scalar steering_rad, Scalar sigma_mps2, Scalar* residual,
+                                     Eigen::Matrix<Scalar, 1, N>* jac) {
+  saturating_lateral_accel_factor<Scalar, N>(m,
+                                             axle_forces<Scalar, N>(m, x, speed_mps, steering_rad),
+                                             lateral_accel_mps2, sigma_mps2, residual, jac);
 }
 
 template <typename Scalar, int MaxIterations = 8>
@@ -400,7 +426,13 @@ class SaturatingWindowModel {
     return p;
   }
 
-  Linearised linearise(const Kept& s, const Vec& xb, const Vec& xn) const {
+  // What sample_cost leaves for a linearisation at the same point: the axle forces (the tyre
+  // model is the costly part of both).
+  using PointCache = AxleForces<Scalar, kN>;
+
+  // forces_at_xb: sample_cost's cache at this xb (the same bits), or nullptr.
+  Linearised linearise(const Kept& s, const Vec& xb, const Vec& xn,
+                       const PointCache* forces_at_xb = nullptr) const {
     const SaturatingNoise<Scalar> noise = sample_noise(s);
     Linearised l;
     l.own.setZero();
@@ -413,19 +445,21 @@ class SaturatingWindowModel {
       l.own.noalias() += j.transpose() * j;
       l.own_g.noalias() -= j.transpose() * e;
     }
+    const AxleForces<Scalar, kN> f =
+        forces_at_xb != nullptr ? *forces_at_xb
+                                : axle_forces<Scalar, kN>(tyres(), xb, s.speed_mps, s.steering_rad);
     if (s.use_lateral_accel) {
       Scalar e;
       Row j;
-      saturating_lateral_accel_factor<Scalar, kN>(tyres(), xb, s.lateral_accel_mps2, s.speed_mps,
-                                                  s.steering_rad, noise.lateral_accel_mps2, &e, &j);
+      saturating_lateral_accel_factor<Scalar, kN>(tyres(), f, s.lateral_accel_mps2,
+                                                  noise.lateral_accel_mps2, &e, &j);
       l.own.noalias() += j.transpose() * j;
       l.own_g.noalias() -= j.transpose() * e;
     }
     Vec e;
     Mat jp;
     Mat jn;
-    saturating_dynamics_factor<Scalar, kN>(tyres(), noise, xb, xn, s.speed_mps, s.steering_rad, &e,
-                                           &jp, &jn);
+    saturating_dynamics_factor<Scalar, kN>(tyres(), noise, f, xb, xn, s.speed_mps, &e, &jp, &jn);
     l.own.noalias() += jp.transpose() * jp;
     l.own_g.noalias() -= jp.transpose() * e;
     l.next.noalias() = jn.transpose() * jn;
@@ -434,24 +468,28 @@ class SaturatingWindowModel {
     return l;
   }
 
-  // Half the squared whitened residuals of sample s's factors at (xb, xn).
-  Scalar sample_cost(const Kept& s, const Vec& xb, const Vec& xn) const {
+  // Half the squared whitened residuals of sample s's factors at (xb, xn); the forces at xb
+  // go to *forces_at_xb when it is given.
+  Scalar sample_cost(const Kept& s, const Vec& xb, const Vec& xn,
+                     PointCache* forces_at_xb = nullptr) const {
     const SaturatingNoise<Scalar> noise = sample_noise(s);
     Scalar c = Scalar(0);
     if (s.use_yaw_rate) {
       const Scalar e = (s.yaw_rate_radps - xb(1)) / noise.yaw_rate_meas_radps;
       c += e * e;
     }
+    const AxleForces<Scalar, kN> f =
+        axle_forces<Scalar, kN>(tyres(), xb, s.speed_mps, s.steering_rad);
+    if (forces_at_xb != nullptr) *forces_at_xb = f;
     if (s.use_lateral_accel) {
       Scalar e;
-      saturating_lateral_accel_factor<Scalar, kN>(tyres(), xb, s.lateral_accel_mps2, s.speed_mps,
-                                                  s.steering_rad, noise.lateral_accel_mps2, &e,
-                                                  nullptr);
+      saturating_lateral_accel_factor<Scalar, kN>(tyres(), f, s.lateral_accel_mps2,
+                                                  noise.lateral_accel_mps2, &e, nullptr);
       c += e * e;
     }
     Vec e;
-    saturating_dynamics_factor<Scalar, kN>(tyres(), noise, xb, xn, s.speed_mps, s.steering_rad, &e,
-                                           nullptr, nullptr);
+    saturating_dynamics_factor<Scalar, kN>(tyres(), noise, f, xb, xn, s.speed_mps, &e, nullptr,
+                                           nullptr);
     c += e.squaredNorm();
     return Scalar(0.5) * c;
   }

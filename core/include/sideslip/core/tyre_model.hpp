@@ -13,19 +13,29 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 namespace sideslip::core {
 
 constexpr double kStandardGravityMps2 = 9.80665;
 
 namespace detail {
+// Terms of expm1_neg_series: the first whose tail is below a quarter of the precision.
+// Relative to the result (>= 0.82 y), the tail after term K is about y^K / (K+1)! / 0.82 at
+// y = ln2/2: K = 8 gives 6e-10 against float's epsilon 1.2e-7, K = 16 gives 1e-24 against
+// double's 2.2e-16. float stops at 8: half the Horner steps of a tanh on the M4F, where the
+// tyre model was half of a saturating step (scripts/step-cost --profile nonlinear); double keeps
+// 16, so the host's numbers are unchanged.
+template <typename Scalar>
+constexpr int kExpm1SeriesTerms = std::numeric_limits<Scalar>::digits <= 24 ? 8 : 16;
+
 // exp(-y) - 1 for 0 <= y <= ln2/2 by its Taylor series (no cancellation at
 // small y, which the linear limit of the tyre model needs).
 template <typename Scalar>
 Scalar expm1_neg_series(Scalar y) {
-  // sum_{k>=1} (-y)^k / k!, Horner to k = 16 (y^17/17! < 1e-20 for y <= 0.35)
+  // sum_{k>=1} (-y)^k / k!, Horner to k = kExpm1SeriesTerms
   Scalar p = Scalar(1);
-  for (int k = 16; k >= 2; --k) p = Scalar(1) - y * p / Scalar(k);
+  for (int k = kExpm1SeriesTerms<Scalar>; k >= 2; --k) p = Scalar(1) - y * p / Scalar(k);
   return -y * p;
 }
 }  // namespace detail

@@ -1,8 +1,23 @@
 # ctest helper: runs CMD (a ;-list), requires exit status 0, writes its stdout to OUT and
 # requires OUT to equal REFERENCE byte for byte. Prints the first differences on a mismatch.
-# Usage: cmake -DCMD=... -DOUT=... -DREFERENCE=... -P RunAndCompare.cmake
-execute_process(COMMAND ${CMD} OUTPUT_FILE ${OUT} ERROR_VARIABLE err RESULT_VARIABLE rc
-                TIMEOUT 600)
+# Usage: cmake -DCMD=... -DOUT=... -DREFERENCE=... [-DSTDERR_LINES=regex] -P RunAndCompare.cmake
+# STDERR_LINES: compare instead the lines of its stderr that match the regex (a program that
+# reports on stderr, as the step-cost image's semihosting console does).
+if(DEFINED STDERR_LINES)
+  execute_process(COMMAND ${CMD} OUTPUT_QUIET ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT 600)
+  string(REPLACE "\r" "" err "${err}")
+  string(REPLACE "\n" ";" lines "${err}")
+  set(kept "")
+  foreach(l IN LISTS lines)
+    if(l MATCHES "${STDERR_LINES}")
+      string(APPEND kept "${l}\n")
+    endif()
+  endforeach()
+  file(WRITE ${OUT} "${kept}")
+else()
+  execute_process(COMMAND ${CMD} OUTPUT_FILE ${OUT} ERROR_VARIABLE err RESULT_VARIABLE rc
+                  TIMEOUT 600)
+endif()
 message("${err}")
 if(NOT rc STREQUAL "0")
   message(FATAL_ERROR "'${CMD}' exited with '${rc}'")

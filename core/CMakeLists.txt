@@ -3,6 +3,13 @@ add_library(sideslip_core INTERFACE)
 target_include_directories(sideslip_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(sideslip_core SYSTEM INTERFACE ${EIGEN3_INCLUDE_DIR})
 target_compile_definitions(sideslip_core INTERFACE EIGEN_MPL2_ONLY)
+# Eigen's NEON packets on aarch64 multiply-add with the fused instruction (vfmaq, under
+# __ARM_FEATURE_FMA) whatever -ffp-contract says, so the saturating smoother's bits differed from
+# every other target's there (cross.other_estimators_bitexact_*, 24 Dec 2026). Without Eigen's
+# vectorisation the aarch64 build computes what x86-64, armv7 and both bare-metal targets do.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
+  target_compile_definitions(sideslip_core INTERFACE EIGEN_DONT_VECTORIZE)
+endif()
 add_library(sideslip::core ALIAS sideslip_core)
 
 # For code that must never allocate (firmware, the zero-allocation test):

@@ -82,6 +82,18 @@ if(NOT SIDESLIP_CAR_INPUT_MAP)
                    -append frames=400)
   set_tests_properties(baremetal.step_cost_image_runs_${SIDESLIP_FIRMWARE_SCALAR} PROPERTIES
                        TIMEOUT 300 PASS_REGULAR_EXPRESSION "step-cost: estimator steps [1-9]")
+  # The other estimators' outputs over the whole excerpt (other_estimators.hpp) are the x86-64
+  # host's bit for bit: their digests equal the checked-in ones, which the host's
+  # OtherEstimators.HostDigestsAreTheCheckedInOnes* (tests/firmware/) also equal.
+  add_test(NAME baremetal.other_estimators_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+    COMMAND ${CMAKE_COMMAND}
+            "-DCMD=${SIDESLIP_QEMU_COMMAND};-kernel;$<TARGET_FILE:sideslip-step-cost>;-append;frames=0"
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/other_estimators_${SIDESLIP_FIRMWARE_SCALAR}.txt
+            -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/cross/expected/other_estimators_${SIDESLIP_FIRMWARE_SCALAR}.txt
+            "-DSTDERR_LINES=^(step-cost: estimator steps|other-estimators:)"
+            -P ${SIDESLIP_RUN_AND_COMPARE})
+  set_tests_properties(baremetal.other_estimators_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+                       PROPERTIES TIMEOUT 600)
 endif()
 # For scripts/firmware-budget: how this build runs an image.
 file(WRITE ${CMAKE_BINARY_DIR}/qemu-command.txt "${SIDESLIP_QEMU_COMMAND}\n")

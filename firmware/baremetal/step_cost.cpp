@@ -7,16 +7,16 @@
 // Command line (qemu -append "..."): frames=N replays only the first N frames; iterations=N
 // gives the saturating smoother (alone and in the blend) N Gauss-Newton iterations per step
 // (1..8, default 3 as `sideslip estimate`).
-// Exit status: 0 ok; 1 a configuration rejected; 2 no estimator step; 3 a fault (startup.cpp).
+// Prints the frames replayed, the estimator steps and each estimator's output digest
+// (other_estimators.hpp). Exit status: 0 ok; 1 a configuration rejected; 2 no estimator step; 3 a
+// fault (startup.cpp).
 #include <cstddef>
 #include <cstdint>
 
 #include "console.hpp"
 #include "marker_definitions.hpp"
+#include "other_estimators.hpp"
 #include "replay.hpp"
-#include "sideslip/core/kalman_filter.hpp"
-#include "sideslip/core/model_blend.hpp"
-#include "sideslip/core/nonlinear_smoother.hpp"
 #include "startup.hpp"
 
 #ifndef SIDESLIP_FIRMWARE_SCALAR
@@ -51,54 +51,38 @@ __attribute__((noinline, used)) void sideslip_mark_blend_end() {
 namespace {
 
 using Scalar = SIDESLIP_FIRMWARE_SCALAR;
-constexpr std::size_t kWindow = 5;  // the ECU's window, the saturating smoother's too
+
+struct EstimatorMarkers {
+  static void kalman_begin() { sideslip_mark_kalman_begin(); }
+  static void kalman_end() { sideslip_mark_kalman_end(); }
+  static void saturating_begin() { sideslip_mark_saturating_begin(); }
+  static void saturating_end() { sideslip_mark_saturating_end(); }
+  static void blend_begin() { sideslip_mark_blend_begin(); }
+  static void blend_end() { sideslip_mark_blend_end(); }
+};
 
 // Static: the estimators are the ECU's kind of objects, not stack frames.
-core::LinearKalmanFilter<Scalar> g_kalman;
-core::SaturatingFixedLagSmoother<Scalar, kWindow> g_saturating;
-core::KalmanSaturatingBlend<Scalar, kWindow> g_blend;
-
-// Keeps each estimate observable, so the compiler cannot drop a step.
-volatile Scalar g_sink = Scalar(0);
+sideslip::baremetal::OtherEstimators<Scalar> g_others;
 
 }  // namespace
 
 int sideslip::baremetal::app_main() {
   const firmware::EcuConfig<Scalar> cfg = replay_config<Scalar>();
-  // Each estimator's defaults (the saturating one with friction 1.0), on the ECU's vehicle.
-  const core::KalmanConfig<Scalar> kalman{};
-  core::SaturatingConfig<Scalar> saturating{};
-  saturating.gauss_newton_iterations = static_cast<int>(command_line_number("iterations", 3));
-  const core::BlendConfig<Scalar> blend{};
-  if (g_kalman.configure(cfg.estimator, kalman) != core::kStatusOk ||
-      g_saturating.configure(cfg.estimator, saturating, kWindow) != core::kStatusOk ||
-      g_blend.configure(cfg.estimator, kalman, saturating, blend) != core::kStatusOk) {
+  if (!g_others.configure(cfg.estimator, static_cast<int>(command_line_number("iterations", 3)))) {
     return 1;
   }
-  std::uint32_t steps = 0;
   // After each output of the ECU's replay: the sample its smoother was just stepped on (stale
   // signals NaN, as it saw them) through the other estimators.
-  auto others = [&](const firmware::EcuStep<Scalar>& step) {
-    const core::Sample<Scalar>& s = step.input.sample;
-    sideslip_mark_kalman_begin();
-    const core::KalmanOutput<Scalar> k = g_kalman.step(s);
-    sideslip_mark_kalman_end();
-    sideslip_mark_saturating_begin();
-    const auto sat = g_saturating.step(s);
-    sideslip_mark_saturating_end();
-    sideslip_mark_blend_begin();
-    const core::BlendOutput<Scalar> b = g_blend.step(s);
-    sideslip_mark_blend_end();
-    core::Estimate<Scalar> e{};
-    (void)g_saturating.estimate_at_lag(0, &e);
-    g_sink = k.estimate.state.beta_rad + e.state.beta_rad + b.estimate.state.beta_rad +
-             static_cast<Scalar>(sat.status & 1U);
-    ++steps;
+  auto others = [](const firmware::EcuStep<Scalar>& step) {
+    g_others.step<EstimatorMarkers>(step.input.sample);
   };
   const ReplayResult r =
       replay<Scalar>([](const char*) {}, command_line_number("frames", 0), others);
   if (!r.configured) return 1;
   write_number("step-cost: frames ", r.frames);
-  write_number("step-cost: estimator steps ", steps);
-  return steps == 0U ? 2 : 0;
+  write_number("step-cost: estimator steps ", g_others.steps());
+  write_number("other-estimators: kf digest ", g_others.kalman_digest());
+  write_number("other-estimators: nonlinear digest ", g_others.saturating_digest());
+  write_number("other-estimators: blend digest ", g_others.blend_digest());
+  return g_others.steps() == 0U ? 2 : 0;
 }

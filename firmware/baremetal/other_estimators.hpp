@@ -1,0 +1,111 @@
+// The estimators the ECU does not run (the Kalman filter, the saturating smoother, the blend),
+// stepped on the samples the ECU application's smoother is stepped on, with a digest of every
+// output: the step-cost image (step_cost.cpp) counts their instructions between markers, and
+// the digests hold every target to the same bits. The bare-metal images print them, the Linux
+// cross builds' step_cost_replay (tests/cross/) too, and the host computes them from
+// run_ecu_offline's samples (tests/firmware/test_other_estimators_digest.cpp); all are compared
+// with tests/cross/expected/other_estimators_{float,double}.txt. A default other than fgls on the
+// ECU would need exactly this: the same bits on the M4F, the M7, the Linux ECUs and the host.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+#include "sideslip/core/config.hpp"
+#include "sideslip/core/kalman_filter.hpp"
+#include "sideslip/core/model_blend.hpp"
+#include "sideslip/core/nonlinear_smoother.hpp"
+#include "sideslip/core/status.hpp"
+#include "sideslip/core/types.hpp"
+
+namespace sideslip::baremetal {
+
+// FNV-1a, 32 bits, over the bytes of each output: any changed bit changes it (with
+// probability 1 - 2^-32), and it prints as one number on a console without formatting of floats.
+class OutputDigest {
+ public:
+  template <typename Scalar>
+  void add(const core::Estimate<Scalar>& e, core::Status status) {
+    add_bytes(e.state.beta_rad);
+    add_bytes(e.state.yaw_rate_radps);
+    add_bytes(e.beta_sigma_rad);
+    add_bytes(static_cast<std::uint32_t>(status));
+  }
+  std::uint32_t value() const { return h_; }
+
+ private:
+  template <typename T>
+  void add_bytes(T v) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    for (unsigned char c : b) {
+      h_ ^= c;
+      h_ *= 16777619U;
+    }
+  }
+  std::uint32_t h_{2166136261U};
+};
+
+// No instruction-count markers (the host, the Linux cross builds).
+struct NoEstimatorMarkers {
+  static void kalman_begin() {}
+  static void kalman_end() {}
+  static void saturating_begin() {}
+  static void saturating_end() {}
+  static void blend_begin() {}
+  static void blend_end() {}
+};
+
+template <typename Scalar, std::size_t Window = 5>
+class OtherEstimators {
+ public:
+  // Each estimator's defaults (the saturating one with friction 1.0) on the ECU's vehicle;
+  // gauss_newton_iterations for the saturating smoother, alone and in the blend.
+  bool configure(const core::EstimatorConfig<Scalar>& vehicle, int gauss_newton_iterations) {
+    const core::KalmanConfig<Scalar> kalman{};
+    core::SaturatingConfig<Scalar> saturating{};
+    saturating.gauss_newton_iterations = gauss_newton_iterations;
+    const core::BlendConfig<Scalar> blend{};
+    steps_ = 0;
+    return kalman_.configure(vehicle, kalman) == core::kStatusOk &&
+           saturating_.configure(vehicle, saturating, Window) == core::kStatusOk &&
+           blend_.configure(vehicle, kalman, saturating, blend) == core::kStatusOk;
+  }
+
+  // One sample (stale signals NaN, as the ECU's smoother saw them) through each estimator,
+  // each between its markers; the lag-0 outputs go into the digests.
+  template <typename Markers = NoEstimatorMarkers>
+  void step(const core::Sample<Scalar>& s) {
+    Markers::kalman_begin();
+    const core::KalmanOutput<Scalar> k = kalman_.step(s);
+    Markers::kalman_end();
+    Markers::saturating_begin();
+    const auto sat = saturating_.step(s);
+    Markers::saturating_end();
+    Markers::blend_begin();
+    const core::BlendOutput<Scalar> b = blend_.step(s);
+    Markers::blend_end();
+    core::Estimate<Scalar> e{};
+    (void)saturating_.estimate_at_lag(0, &e);
+    kalman_digest_.add(k.estimate, k.status);
+    saturating_digest_.add(e, sat.status);
+    blend_digest_.add(b.estimate, b.status);
+    ++steps_;
+  }
+
+  std::uint32_t steps() const { return steps_; }
+  std::uint32_t kalman_digest() const { return kalman_digest_.value(); }
+  std::uint32_t saturating_digest() const { return saturating_digest_.value(); }
+  std::uint32_t blend_digest() const { return blend_digest_.value(); }
+
+ private:
+  core::LinearKalmanFilter<Scalar> kalman_;
+  core::SaturatingFixedLagSmoother<Scalar, Window> saturating_;
+  core::KalmanSaturatingBlend<Scalar, Window> blend_;
+  OutputDigest kalman_digest_;
+  OutputDigest saturating_digest_;
+  OutputDigest blend_digest_;
+  std::uint32_t steps_{0};
+};
+
+}  // namespace sideslip::baremetal

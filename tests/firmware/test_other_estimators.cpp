@@ -1,0 +1,108 @@
+// The estimators the ECU does not run (firmware/baremetal/other_estimators.hpp: Kalman filter,
+// saturating smoother, blend) on the samples the ECU application steps its smoother on, over the
+// 60 s excerpt the cross builds embed: their output digests on this x86-64 host must equal the
+// checked-in ones (tests/cross/expected/other_estimators_{float,double}.txt), which the
+// bare-metal images (M4F float, M7 double) and the Linux cross builds print and are compared
+// with as well. So every target computes the same bits for them, as for the ECU's frames.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../core/test_support.hpp"
+#include "host/can_drive.hpp"
+#include "host/dataset.hpp"
+#include "host/vehicle_file.hpp"
+#include "other_estimators.hpp"
+
+namespace {
+
+namespace host = sideslip::host;
+namespace core = sideslip::core;
+
+constexpr std::size_t kExcerptFrames = 21000;  // SIDESLIP_REPLAY_FRAMES (cmake/CrossReplay.cmake)
+
+// "other-estimators: NAME digest N" and "step-cost: estimator steps N" lines of a target's output.
+std::map<std::string, std::uint32_t> read_expected(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  std::map<std::string, std::uint32_t> m;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string tag;
+    std::string name;
+    std::string what;
+    std::uint32_t v = 0;
+    ls >> tag >> name >> what >> v;
+    if (tag == "other-estimators:" && what == "digest") m[name] = v;
+    if (tag == "step-cost:" && name == "estimator" && what == "steps") m["steps"] = v;
+  }
+  return m;
+}
+
+template <typename Scalar>
+void check_digests(const char* scalar_name) {
+  const auto ds = host::load_dataset(sideslip::test::stanford_dir());
+  const auto vehicle =
+      host::load_vehicle_file(std::string(SIDESLIP_SOURCE_DIR) + "/vehicles/ferrari_250lm.toml");
+  std::vector<sideslip::canlog::LogFrame> frames = host::convert_to_frames(ds, vehicle);
+  ASSERT_GT(frames.size(), kExcerptFrames);
+  frames.resize(kExcerptFrames);
+  host::EcuRunOptions o;
+  o.use_float = sizeof(Scalar) == sizeof(float);
+  const host::EcuRunResult run = host::run_ecu_offline(vehicle, frames, o);
+  core::EstimatorConfig<Scalar> cfg = host::estimator_config_as<Scalar>(vehicle.estimator);
+  cfg.prior_mode = core::PriorMode::kPaper;  // as replay_config (firmware/baremetal/replay.hpp)
+  auto others = std::make_unique<sideslip::baremetal::OtherEstimators<Scalar>>();
+  ASSERT_TRUE(others->configure(cfg, 3));
+  for (const core::Sample<double>& d : run.samples) {
+    core::Sample<Scalar> s;  // the ECU's own Scalar samples, widened exactly to double and back
+    s.speed_mps = static_cast<Scalar>(d.speed_mps);
+    s.steering_angle_rad = static_cast<Scalar>(d.steering_angle_rad);
+    s.lateral_accel_mps2 = static_cast<Scalar>(d.lateral_accel_mps2);
+    s.yaw_rate_radps = static_cast<Scalar>(d.yaw_rate_radps);
+    others->step(s);
+  }
+  const std::string path = std::string(SIDESLIP_SOURCE_DIR) +
+                           "/tests/cross/expected/other_estimators_" + scalar_name + ".txt";
+  const auto expected = read_expected(path);
+  ASSERT_EQ(expected.size(), 4U) << path;
+  EXPECT_EQ(others->steps(), expected.at("steps"));
+  EXPECT_EQ(others->kalman_digest(), expected.at("kf")) << path;
+  EXPECT_EQ(others->saturating_digest(), expected.at("nonlinear")) << path;
+  EXPECT_EQ(others->blend_digest(), expected.at("blend")) << path;
+}
+
+TEST(OtherEstimators, HostDigestsAreTheCheckedInOnesFloat) {
+  SIDESLIP_REQUIRE_STANFORD();
+  check_digests<float>("float");
+}
+
+TEST(OtherEstimators, HostDigestsAreTheCheckedInOnesDouble) {
+  SIDESLIP_REQUIRE_STANFORD();
+  check_digests<double>("double");
+}
+
+// The digest sees every bit: one ulp of beta on one step changes it.
+TEST(OtherEstimators, DigestChangesWithOneUlp) {
+  sideslip::baremetal::OutputDigest a;
+  sideslip::baremetal::OutputDigest b;
+  core::Estimate<float> e{};
+  e.state.beta_rad = 0.01F;
+  a.add(e, core::kStatusOk);
+  e.state.beta_rad = std::nextafter(0.01F, 1.0F);
+  b.add(e, core::kStatusOk);
+  EXPECT_NE(a.value(), b.value());
+  sideslip::baremetal::OutputDigest c;
+  e.state.beta_rad = 0.01F;
+  c.add(e, core::kStatusOk);
+  EXPECT_EQ(a.value(), c.value());
+}
+
+}  // namespace

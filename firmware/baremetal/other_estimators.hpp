@@ -1,11 +1,12 @@
 // The estimators the ECU does not run (the Kalman filter, the saturating smoother, the blend),
 // stepped on the samples the ECU application's smoother is stepped on, with a digest of every
-// output: the step-cost image (step_cost.cpp) counts their instructions between markers, and
-// the digests hold every target to the same bits. The bare-metal images print them, the Linux
-// cross builds' step_cost_replay (tests/cross/) too, and the host computes them from
-// run_ecu_offline's samples (tests/firmware/test_other_estimators_digest.cpp); all are compared
-// with tests/cross/expected/other_estimators_{float,double}.txt. A default other than fgls on the
-// ECU would need exactly this: the same bits on the M4F, the M7, the Linux ECUs and the host.
+// output (and of the application's own fgls output, unquantised): the step-cost image
+// (step_cost.cpp) counts their instructions between markers, and the digests hold every target to
+// the same bits. The bare-metal images print them, the Linux cross builds' step_cost_replay
+// (tests/cross/) too, and the host computes them from run_ecu_offline's samples
+// (tests/firmware/test_other_estimators_digest.cpp); all are compared with
+// tests/cross/expected/other_estimators_{float,double}.txt. A default other than fgls on the ECU
+// would need exactly this: the same bits on the M4F, the M7, the Linux ECUs and the host.
 #pragma once
 
 #include <cstdint>
@@ -93,7 +94,14 @@ class OtherEstimators {
     ++steps_;
   }
 
+  // The ECU application's own output of the same step (its smoother's lag 0), unquantised: the
+  // frames it transmits are rounded to the DBC's resolution, which hides the last bits.
+  void record_ecu(const core::Estimate<Scalar>& newest, core::Status status) {
+    ecu_digest_.add(newest, status);
+  }
+
   std::uint32_t steps() const { return steps_; }
+  std::uint32_t ecu_digest() const { return ecu_digest_.value(); }
   std::uint32_t kalman_digest() const { return kalman_digest_.value(); }
   std::uint32_t saturating_digest() const { return saturating_digest_.value(); }
   std::uint32_t blend_digest() const { return blend_digest_.value(); }
@@ -102,6 +110,7 @@ class OtherEstimators {
   core::LinearKalmanFilter<Scalar> kalman_;
   core::SaturatingFixedLagSmoother<Scalar, Window> saturating_;
   core::KalmanSaturatingBlend<Scalar, Window> blend_;
+  OutputDigest ecu_digest_;
   OutputDigest kalman_digest_;
   OutputDigest saturating_digest_;
   OutputDigest blend_digest_;

@@ -75,12 +75,14 @@ int sideslip::baremetal::app_main() {
   // signals NaN, as it saw them) through the other estimators.
   auto others = [](const firmware::EcuStep<Scalar>& step) {
     g_others.step<EstimatorMarkers>(step.input.sample);
+    g_others.record_ecu(step.smoother.newest, step.smoother.status);
   };
   const ReplayResult r =
       replay<Scalar>([](const char*) {}, command_line_number("frames", 0), others);
   if (!r.configured) return 1;
   write_number("step-cost: frames ", r.frames);
   write_number("step-cost: estimator steps ", g_others.steps());
+  write_number("other-estimators: fgls digest ", g_others.ecu_digest());
   write_number("other-estimators: kf digest ", g_others.kalman_digest());
   write_number("other-estimators: nonlinear digest ", g_others.saturating_digest());
   write_number("other-estimators: blend digest ", g_others.blend_digest());

@@ -28,9 +28,13 @@ int run() {
   if (!others->configure(cfg.estimator, 3)) return 1;  // the image's default iterations
   const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<Scalar>(
       [](const char*) {}, 0,
-      [&](const sideslip::firmware::EcuStep<Scalar>& step) { others->step(step.input.sample); });
+      [&](const sideslip::firmware::EcuStep<Scalar>& step) {
+        others->step(step.input.sample);
+        others->record_ecu(step.smoother.newest, step.smoother.status);
+      });
   if (!r.configured) return 1;
   std::printf("step-cost: estimator steps %u\n", static_cast<unsigned>(others->steps()));
+  std::printf("other-estimators: fgls digest %u\n", static_cast<unsigned>(others->ecu_digest()));
   std::printf("other-estimators: kf digest %u\n", static_cast<unsigned>(others->kalman_digest()));
   std::printf("other-estimators: nonlinear digest %u\n",
               static_cast<unsigned>(others->saturating_digest()));

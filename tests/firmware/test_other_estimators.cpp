@@ -1,9 +1,10 @@
 // The estimators the ECU does not run (firmware/baremetal/other_estimators.hpp: Kalman filter,
-// saturating smoother, blend) on the samples the ECU application steps its smoother on, over the
-// 60 s excerpt the cross builds embed: their output digests on this x86-64 host must equal the
-// checked-in ones (tests/cross/expected/other_estimators_{float,double}.txt), which the
-// bare-metal images (M4F float, M7 double) and the Linux cross builds print and are compared
-// with as well. So every target computes the same bits for them, as for the ECU's frames.
+// saturating smoother, blend; and the ECU's own fgls output, unquantised) on the samples the ECU
+// application steps its smoother on, over the 60 s excerpt the cross builds embed: their output
+// digests on this x86-64 host must equal the checked-in ones
+// (tests/cross/expected/other_estimators_{float,double}.txt), which the bare-metal images (M4F
+// float, M7 double) and the Linux cross builds print and are compared with as well. So every target
+// computes the same bits for them, as for the ECU's frames.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -56,24 +57,34 @@ void check_digests(const char* scalar_name) {
   frames.resize(kExcerptFrames);
   host::EcuRunOptions o;
   o.use_float = sizeof(Scalar) == sizeof(float);
+  o.lag = 0;  // rows at lag 0: the application's own output of each step
   const host::EcuRunResult run = host::run_ecu_offline(vehicle, frames, o);
+  ASSERT_EQ(run.rows.size(), run.samples.size());
   core::EstimatorConfig<Scalar> cfg = host::estimator_config_as<Scalar>(vehicle.estimator);
   cfg.prior_mode = core::PriorMode::kPaper;  // as replay_config (firmware/baremetal/replay.hpp)
   auto others = std::make_unique<sideslip::baremetal::OtherEstimators<Scalar>>();
   ASSERT_TRUE(others->configure(cfg, 3));
-  for (const core::Sample<double>& d : run.samples) {
+  for (std::size_t i = 0; i < run.samples.size(); ++i) {
+    const core::Sample<double>& d = run.samples[i];
     core::Sample<Scalar> s;  // the ECU's own Scalar samples, widened exactly to double and back
     s.speed_mps = static_cast<Scalar>(d.speed_mps);
     s.steering_angle_rad = static_cast<Scalar>(d.steering_angle_rad);
     s.lateral_accel_mps2 = static_cast<Scalar>(d.lateral_accel_mps2);
     s.yaw_rate_radps = static_cast<Scalar>(d.yaw_rate_radps);
     others->step(s);
+    const host::EstimateRow& row = run.rows[i].estimate;
+    core::Estimate<Scalar> ecu;
+    ecu.state.beta_rad = static_cast<Scalar>(row.beta_rad);
+    ecu.state.yaw_rate_radps = static_cast<Scalar>(row.yaw_rate_radps);
+    ecu.beta_sigma_rad = static_cast<Scalar>(row.beta_sigma_rad);
+    others->record_ecu(ecu, row.status);
   }
   const std::string path = std::string(SIDESLIP_SOURCE_DIR) +
                            "/tests/cross/expected/other_estimators_" + scalar_name + ".txt";
   const auto expected = read_expected(path);
-  ASSERT_EQ(expected.size(), 4U) << path;
+  ASSERT_EQ(expected.size(), 5U) << path;
   EXPECT_EQ(others->steps(), expected.at("steps"));
+  EXPECT_EQ(others->ecu_digest(), expected.at("fgls")) << path;
   EXPECT_EQ(others->kalman_digest(), expected.at("kf")) << path;
   EXPECT_EQ(others->saturating_digest(), expected.at("nonlinear")) << path;
   EXPECT_EQ(others->blend_digest(), expected.at("blend")) << path;

@@ -25,31 +25,6 @@ sideslip_project_options(ecu_replay)
 set_source_files_properties(ecu_replay_main.cpp PROPERTIES OBJECT_DEPENDS
                             ${SIDESLIP_REPLAY_DIR}/replay_calibration.hpp)
 
-# The estimators the ECU does not run, on the same replay's samples: their output digests are
-# the x86-64 host's and the bare-metal images' (tests/cross/expected/other_estimators_*.txt).
-if(NOT SIDESLIP_CAR_INPUT_MAP)
-  add_executable(other_estimators_replay other_estimators_main.cpp
-                 ${SIDESLIP_REPLAY_DIR}/replay_frames.cpp)
-  target_include_directories(other_estimators_replay PRIVATE
-                             ${PROJECT_SOURCE_DIR}/firmware/baremetal ${SIDESLIP_REPLAY_DIR})
-  target_link_libraries(other_estimators_replay PRIVATE sideslip_firmware sideslip_core_strict
-                                                        sideslip_dbc_generated)
-  target_compile_options(other_estimators_replay PRIVATE -fno-exceptions -fno-rtti)
-  sideslip_project_options(other_estimators_replay)
-  set_source_files_properties(other_estimators_main.cpp PROPERTIES OBJECT_DEPENDS
-                              ${SIDESLIP_REPLAY_DIR}/replay_calibration.hpp)
-  foreach(_scalar double float)
-    add_test(NAME cross.other_estimators_bitexact_${_scalar}
-      COMMAND ${CMAKE_COMMAND}
-              "-DCMD=${CMAKE_CROSSCOMPILING_EMULATOR};$<TARGET_FILE:other_estimators_replay>;${_scalar}"
-              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/other_estimators_${_scalar}.txt
-              -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/cross/expected/other_estimators_${_scalar}.txt
-              -P ${SIDESLIP_RUN_AND_COMPARE})
-    set_tests_properties(cross.other_estimators_bitexact_${_scalar} PROPERTIES LABELS cross
-                         TIMEOUT 600)
-  endforeach()
-endif()
-
 foreach(_scalar double float)
   add_test(NAME cross.replay_bitexact_${_scalar}
     COMMAND ${CMAKE_COMMAND}
@@ -58,4 +33,16 @@ foreach(_scalar double float)
             -DREFERENCE=${SIDESLIP_REPLAY_DIR}/host_${_scalar}.log
             -P ${SIDESLIP_RUN_AND_COMPARE})
   set_tests_properties(cross.replay_bitexact_${_scalar} PROPERTIES LABELS cross TIMEOUT 600)
+  # The ECU's unquantised output and the estimators it does not run, on the same replay's
+  # samples: their digests are the x86-64 host's and the bare-metal images'.
+  if(NOT SIDESLIP_CAR_INPUT_MAP)
+    add_test(NAME cross.other_estimators_bitexact_${_scalar}
+      COMMAND ${CMAKE_COMMAND}
+              "-DCMD=${CMAKE_CROSSCOMPILING_EMULATOR};$<TARGET_FILE:ecu_replay>;${_scalar};others"
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/other_estimators_${_scalar}.txt
+              -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/cross/expected/other_estimators_${_scalar}.txt
+              -P ${SIDESLIP_RUN_AND_COMPARE})
+    set_tests_properties(cross.other_estimators_bitexact_${_scalar} PROPERTIES LABELS cross
+                         TIMEOUT 600)
+  endif()
 endforeach()

@@ -1,10 +1,16 @@
 // Cross-built replay (aarch64 / armv7 Linux under qemu-user): the firmware's replay loop
 // (firmware/baremetal/replay.hpp) over the embedded 60 s excerpt, output frames as candump
 // lines on stdout, for the bit-exact diff against the x86-64 host (tests/cross/CMakeLists.txt).
-// Usage: ecu_replay float|double
+// With "others": instead the digests of the ECU's unquantised output and of the estimators it
+// does not run, stepped on the same samples (firmware/baremetal/other_estimators.hpp), printed as
+// the bare-metal step-cost image prints them, for the diff against
+// tests/cross/expected/other_estimators_{float,double}.txt.
+// Usage: ecu_replay float|double [others]
 #include <cstdio>
 #include <cstring>
+#include <memory>
 
+#include "other_estimators.hpp"
 #include "replay.hpp"
 
 extern "C" {
@@ -17,22 +23,52 @@ void sideslip_mark_step_end() {}
 }
 
 namespace {
+
 void write_stdout(const char* s) {
   std::fputs(s, stdout);
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  const bool use_float = argc == 2 && std::strcmp(argv[1], "float") == 0;
-  if (argc != 2 || (!use_float && std::strcmp(argv[1], "double") != 0)) {
-    std::fprintf(stderr, "usage: %s float|double\n", argv[0]);
-    return 2;
-  }
-  const sideslip::baremetal::ReplayResult r =
-      use_float ? sideslip::baremetal::replay<float>(write_stdout, 0)
-                : sideslip::baremetal::replay<double>(write_stdout, 0);
-  std::fprintf(stderr, "ecu_replay %s: %u frames, %u output frames\n", argv[1],
+template <typename Scalar>
+int replay_frames(const char* name) {
+  const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<Scalar>(write_stdout, 0);
+  std::fprintf(stderr, "ecu_replay %s: %u frames, %u output frames\n", name,
                static_cast<unsigned>(r.frames), static_cast<unsigned>(r.outputs));
   if (std::fflush(stdout) != 0) return 1;
   return r.configured && r.outputs > 0 ? 0 : 1;
+}
+
+template <typename Scalar>
+int replay_others() {
+  auto others = std::make_unique<sideslip::baremetal::OtherEstimators<Scalar>>();
+  const auto cfg = sideslip::baremetal::replay_config<Scalar>();
+  if (!others->configure(cfg.estimator, 3)) return 1;  // the image's default iterations
+  const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<Scalar>(
+      [](const char*) {}, 0,
+      [&](const sideslip::firmware::EcuStep<Scalar>& step) {
+        others->step(step.input.sample);
+        others->record_ecu(step.smoother.newest, step.smoother.status);
+      });
+  if (!r.configured) return 1;
+  std::printf("step-cost: estimator steps %u\n", static_cast<unsigned>(others->steps()));
+  std::printf("other-estimators: fgls digest %u\n", static_cast<unsigned>(others->ecu_digest()));
+  std::printf("other-estimators: kf digest %u\n", static_cast<unsigned>(others->kalman_digest()));
+  std::printf("other-estimators: nonlinear digest %u\n",
+              static_cast<unsigned>(others->saturating_digest()));
+  std::printf("other-estimators: blend digest %u\n", static_cast<unsigned>(others->blend_digest()));
+  if (std::fflush(stdout) != 0) return 1;
+  return others->steps() > 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool use_float = argc >= 2 && std::strcmp(argv[1], "float") == 0;
+  const bool others = argc == 3 && std::strcmp(argv[2], "others") == 0;
+  if (argc < 2 || argc > 3 || (argc == 3 && !others) ||
+      (!use_float && std::strcmp(argv[1], "double") != 0)) {
+    std::fprintf(stderr, "usage: %s float|double [others]\n", argv[0]);
+    return 2;
+  }
+  if (others) return use_float ? replay_others<float>() : replay_others<double>();
+  return use_float ? replay_frames<float>(argv[1]) : replay_frames<double>(argv[1]);
 }

@@ -4,15 +4,16 @@
 # STDERR_LINES: compare instead the lines of its stderr that match the regex (a program that
 # reports on stderr, as the step-cost image's semihosting console does).
 if(DEFINED STDERR_LINES)
-  execute_process(COMMAND ${CMD} OUTPUT_QUIET ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT 600)
-  string(REPLACE "\r" "" err "${err}")
-  string(REPLACE "\n" ";" lines "${err}")
-  set(kept "")
-  foreach(l IN LISTS lines)
-    if(l MATCHES "${STDERR_LINES}")
-      string(APPEND kept "${l}\n")
-    endif()
-  endforeach()
+  # Filtered by file(STRINGS ... REGEX) before any list handling, so a ';', '[' or '\' in other
+  # lines cannot split or merge them.
+  execute_process(COMMAND ${CMD} OUTPUT_QUIET ERROR_FILE ${OUT}.stderr RESULT_VARIABLE rc
+                  TIMEOUT 600)
+  file(READ ${OUT}.stderr err)
+  file(STRINGS ${OUT}.stderr kept REGEX "${STDERR_LINES}")
+  list(JOIN kept "\n" kept)
+  if(NOT kept STREQUAL "")
+    string(APPEND kept "\n")
+  endif()
   file(WRITE ${OUT} "${kept}")
 else()
   execute_process(COMMAND ${CMD} OUTPUT_FILE ${OUT} ERROR_VARIABLE err RESULT_VARIABLE rc

@@ -6,7 +6,10 @@ target_compile_definitions(sideslip_core INTERFACE EIGEN_MPL2_ONLY)
 # Eigen's NEON packets on aarch64 multiply-add with the fused instruction (vfmaq, under
 # __ARM_FEATURE_FMA) whatever -ffp-contract says, so the saturating smoother's bits differed from
 # every other target's there (cross.other_estimators_bitexact_*, 24 Dec 2026). Without Eigen's
-# vectorisation the aarch64 build computes what x86-64, armv7 and both bare-metal targets do.
+# vectorisation the aarch64 build computes what x86-64, armv7 and both bare-metal targets do
+# (core/types.hpp stops a build that vectorises with FMA anyway). It also changes Eigen's
+# alignment, so every translation unit must see it: it is on the interface of the core, the only
+# way any target here gets Eigen.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
   target_compile_definitions(sideslip_core INTERFACE EIGEN_DONT_VECTORIZE)
 endif()

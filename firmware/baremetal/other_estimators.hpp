@@ -2,11 +2,12 @@
 // stepped on the samples the ECU application's smoother is stepped on, with a digest of every
 // output (and of the application's own fgls output, unquantised): the step-cost image
 // (step_cost.cpp) counts their instructions between markers, and the digests hold every target to
-// the same bits. The bare-metal images print them, the Linux cross builds' step_cost_replay
-// (tests/cross/) too, and the host computes them from run_ecu_offline's samples
-// (tests/firmware/test_other_estimators_digest.cpp); all are compared with
-// tests/cross/expected/other_estimators_{float,double}.txt. A default other than fgls on the ECU
-// would need exactly this: the same bits on the M4F, the M7, the Linux ECUs and the host.
+// the same bits. The bare-metal images print them, the Linux cross builds'
+// `ecu_replay float|double others` (tests/cross/) too, and the host computes them from
+// run_ecu_offline's samples (tests/firmware/test_other_estimators.cpp); all are compared with
+// tests/cross/expected/other_estimators_{float,double}.txt (the whole embedded excerpt:
+// SIDESLIP_REPLAY_FRAMES = 21,000 frames, cmake/CrossReplay.cmake). A default other than fgls on
+// the ECU would need exactly this: the same bits on the M4F, the M7, the Linux ECUs and the host.
 #pragma once
 
 #include <cstdint>

@@ -26,7 +26,9 @@ namespace {
 namespace host = sideslip::host;
 namespace core = sideslip::core;
 
-constexpr std::size_t kExcerptFrames = 21000;  // SIDESLIP_REPLAY_FRAMES (cmake/CrossReplay.cmake)
+// The expected files are of the cross builds' excerpt: SIDESLIP_REPLAY_FRAMES's default
+// (cmake/CrossReplay.cmake; a cross build configured with another count fails their diff).
+constexpr std::size_t kExcerptFrames = 21000;
 
 // "other-estimators: NAME digest N" and "step-cost: estimator steps N" lines of a target's output.
 std::map<std::string, std::uint32_t> read_expected(const std::string& path) {

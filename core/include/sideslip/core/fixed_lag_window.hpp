@@ -31,7 +31,7 @@
 // sample and give, at a linearisation point, the factors' normal-equation pieces and cost:
 //   static constexpr int kMaxIterations;  State initial_point() const;
 //   Kept keep(gated sample) const;  State predict(x, kept) const;
-//   Linearised linearise(kept, x_b, x_b+1, const PointCache*) const;
+//   Linearised linearise(kept, x_b, x_b+1, const PointCache* or nullptr: compute) const;
 //   Scalar sample_cost(kept, x_b, x_b+1, PointCache*) const;  (PointCache: what a cost
 //   evaluation at x_b leaves for a linearisation at the same x_b, e.g. the tyre forces)
 //   bool diverged(x) const;  and the monitor hooks named in step() (reset_state, begin_step,
@@ -401,7 +401,8 @@ class FixedLagWindow
   void slide() {
     if constexpr (kRelinearise) {
       // At the current estimates: the prior is stored with its linearisation point x_1.
-      const typename Model::Linearised l = model_.linearise(kept_[index(0)], x_[0], x_[1]);
+      // No cost evaluation has left forces here: the model computes them (nullptr).
+      const typename Model::Linearised l = model_.linearise(kept_[index(0)], x_[0], x_[1], nullptr);
       const Mat a00 = prior_info_ + l.own;
       const State g0 = prior_gradient(x_[0]) + l.own_g;
       if (!marginalise_oldest(a00, g0, l.next, l.cross, l.next_g)) {

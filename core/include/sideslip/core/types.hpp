@@ -3,6 +3,15 @@
 
 #include <Eigen/Core>
 
+// Determinism: Eigen's vectorised multiply-add is the fused instruction wherever the target has
+// one (NEON with __ARM_FEATURE_FMA, x86 with -mfma), whatever -ffp-contract says, and the same
+// input would then give other bits than on every other target. The build defines
+// EIGEN_DONT_VECTORIZE where that happens (core/CMakeLists.txt: aarch64); a build that vectorises
+// with FMA anyway stops here.
+#if defined(EIGEN_VECTORIZE_FMA) || (defined(EIGEN_VECTORIZE_NEON) && defined(__ARM_FEATURE_FMA))
+#error "Eigen vectorises with fused multiply-add here: define EIGEN_DONT_VECTORIZE (bit-exactness)"
+#endif
+
 namespace sideslip::core {
 
 template <typename Scalar>

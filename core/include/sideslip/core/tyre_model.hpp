@@ -20,12 +20,11 @@ namespace sideslip::core {
 constexpr double kStandardGravityMps2 = 9.80665;
 
 namespace detail {
-// Terms of expm1_neg_series: the first whose tail is below a quarter of the precision.
-// Relative to the result (>= 0.82 y), the tail after term K is about y^K / (K+1)! / 0.82 at
-// y = ln2/2: K = 8 gives 6e-10 against float's epsilon 1.2e-7, K = 16 gives 1e-24 against
-// double's 2.2e-16. float stops at 8: half the Horner steps of a tanh on the M4F, where the
-// tyre model was half of a saturating step (scripts/step-cost --profile nonlinear); double keeps
-// 16, so the host's numbers are unchanged.
+// Terms of expm1_neg_series. Relative to the result (>= 0.82 y), the tail after term K is about
+// y^K / (K+1)! / 0.82 at y = ln2/2: 7e-10 at K = 8, far below float's epsilon of 1.2e-7 (7 would
+// do), and 1.5e-22 at K = 16 against double's 2.2e-16 (13 would do). float stops at 8: half the
+// Horner steps of a tanh on the M4F, where the tyre model was half of a saturating step
+// (scripts/step-cost --profile nonlinear); double keeps 16, so the host's numbers are unchanged.
 template <typename Scalar>
 constexpr int kExpm1SeriesTerms = std::numeric_limits<Scalar>::digits <= 24 ? 8 : 16;
 

@@ -61,9 +61,15 @@ struct NoEstimatorMarkers {
 template <typename Scalar, std::size_t Window = 5>
 class OtherEstimators {
  public:
+  // The saturating smoother's default (`sideslip estimate --gn-iterations`).
+  static int default_iterations() {
+    return core::SaturatingConfig<Scalar>{}.gauss_newton_iterations;
+  }
+
   // Each estimator's defaults (the saturating one with friction 1.0) on the ECU's vehicle;
   // gauss_newton_iterations for the saturating smoother, alone and in the blend.
-  bool configure(const core::EstimatorConfig<Scalar>& vehicle, int gauss_newton_iterations) {
+  bool configure(const core::EstimatorConfig<Scalar>& vehicle,
+                 int gauss_newton_iterations = default_iterations()) {
     const core::KalmanConfig<Scalar> kalman{};
     core::SaturatingConfig<Scalar> saturating{};
     saturating.gauss_newton_iterations = gauss_newton_iterations;
@@ -99,6 +105,25 @@ class OtherEstimators {
   // frames it transmits are rounded to the DBC's resolution, which hides the last bits.
   void record_ecu(const core::Estimate<Scalar>& newest, core::Status status) {
     ecu_digest_.add(newest, status);
+  }
+
+  // Both of the above for one step of the replay loop (firmware::EcuStep<Scalar>: its input
+  // sample, its smoother's output).
+  template <typename Markers = NoEstimatorMarkers, typename EcuStep>
+  void on_ecu_step(const EcuStep& step) {
+    this->step<Markers>(step.input.sample);
+    record_ecu(step.smoother.newest, step.smoother.status);
+  }
+
+  // The lines every target prints and tests/cross/expected/other_estimators_*.txt holds, through
+  // write(label, value) printing "<label><value>\n".
+  template <typename WriteNumber>
+  void report(WriteNumber write) const {
+    write("step-cost: estimator steps ", steps_);
+    write("other-estimators: fgls digest ", ecu_digest_.value());
+    write("other-estimators: kf digest ", kalman_digest_.value());
+    write("other-estimators: nonlinear digest ", saturating_digest_.value());
+    write("other-estimators: blend digest ", blend_digest_.value());
   }
 
   std::uint32_t steps() const { return steps_; }

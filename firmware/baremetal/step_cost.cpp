@@ -68,23 +68,18 @@ sideslip::baremetal::OtherEstimators<Scalar> g_others;
 
 int sideslip::baremetal::app_main() {
   const firmware::EcuConfig<Scalar> cfg = replay_config<Scalar>();
-  if (!g_others.configure(cfg.estimator, static_cast<int>(command_line_number("iterations", 3)))) {
-    return 1;
-  }
+  const auto iterations = static_cast<int>(
+      command_line_number("iterations", static_cast<std::size_t>(g_others.default_iterations())));
+  if (!g_others.configure(cfg.estimator, iterations)) return 1;
   // After each output of the ECU's replay: the sample its smoother was just stepped on (stale
   // signals NaN, as it saw them) through the other estimators.
   auto others = [](const firmware::EcuStep<Scalar>& step) {
-    g_others.step<EstimatorMarkers>(step.input.sample);
-    g_others.record_ecu(step.smoother.newest, step.smoother.status);
+    g_others.on_ecu_step<EstimatorMarkers>(step);
   };
   const ReplayResult r =
       replay<Scalar>([](const char*) {}, command_line_number("frames", 0), others);
   if (!r.configured) return 1;
   write_number("step-cost: frames ", r.frames);
-  write_number("step-cost: estimator steps ", g_others.steps());
-  write_number("other-estimators: fgls digest ", g_others.ecu_digest());
-  write_number("other-estimators: kf digest ", g_others.kalman_digest());
-  write_number("other-estimators: nonlinear digest ", g_others.saturating_digest());
-  write_number("other-estimators: blend digest ", g_others.blend_digest());
+  g_others.report(write_number);
   return g_others.steps() == 0U ? 2 : 0;
 }

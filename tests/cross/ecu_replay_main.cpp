@@ -6,6 +6,7 @@
 // the bare-metal step-cost image prints them, for the diff against
 // tests/cross/expected/other_estimators_{float,double}.txt.
 // Usage: ecu_replay float|double [others]
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -40,21 +41,14 @@ int replay_frames(const char* name) {
 template <typename Scalar>
 int replay_others() {
   auto others = std::make_unique<sideslip::baremetal::OtherEstimators<Scalar>>();
-  const auto cfg = sideslip::baremetal::replay_config<Scalar>();
-  if (!others->configure(cfg.estimator, 3)) return 1;  // the image's default iterations
+  if (!others->configure(sideslip::baremetal::replay_config<Scalar>().estimator)) return 1;
   const sideslip::baremetal::ReplayResult r = sideslip::baremetal::replay<Scalar>(
       [](const char*) {}, 0,
-      [&](const sideslip::firmware::EcuStep<Scalar>& step) {
-        others->step(step.input.sample);
-        others->record_ecu(step.smoother.newest, step.smoother.status);
-      });
+      [&](const sideslip::firmware::EcuStep<Scalar>& step) { others->on_ecu_step(step); });
   if (!r.configured) return 1;
-  std::printf("step-cost: estimator steps %u\n", static_cast<unsigned>(others->steps()));
-  std::printf("other-estimators: fgls digest %u\n", static_cast<unsigned>(others->ecu_digest()));
-  std::printf("other-estimators: kf digest %u\n", static_cast<unsigned>(others->kalman_digest()));
-  std::printf("other-estimators: nonlinear digest %u\n",
-              static_cast<unsigned>(others->saturating_digest()));
-  std::printf("other-estimators: blend digest %u\n", static_cast<unsigned>(others->blend_digest()));
+  others->report([](const char* label, std::uint32_t v) {
+    std::printf("%s%u\n", label, static_cast<unsigned>(v));
+  });
   if (std::fflush(stdout) != 0) return 1;
   return others->steps() > 0 ? 0 : 1;
 }

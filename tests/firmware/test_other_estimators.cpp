@@ -65,7 +65,7 @@ void check_digests(const char* scalar_name) {
   core::EstimatorConfig<Scalar> cfg = host::estimator_config_as<Scalar>(vehicle.estimator);
   cfg.prior_mode = core::PriorMode::kPaper;  // as replay_config (firmware/baremetal/replay.hpp)
   auto others = std::make_unique<sideslip::baremetal::OtherEstimators<Scalar>>();
-  ASSERT_TRUE(others->configure(cfg, 3));
+  ASSERT_TRUE(others->configure(cfg));  // the image's default iterations
   for (std::size_t i = 0; i < run.samples.size(); ++i) {
     const core::Sample<double>& d = run.samples[i];
     core::Sample<Scalar> s;  // the ECU's own Scalar samples, widened exactly to double and back

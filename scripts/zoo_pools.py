@@ -1,10 +1,11 @@
 """The zoo's held-out seed pools (tools/host/zoo.hpp), for the scripts that make a choice: they
-refuse a drive folder of either pool, since choices are made on training seeds only."""
+refuse a drive folder of any of them, since choices are made on training seeds only."""
 import os
 import sys
 
-# name, seeds: kZooScoredSeeds and kZooConfirmationSeeds.
-HELD_OUT = (("scored", range(2000, 2300)), ("confirmation", range(5000, 5300)))
+# name, seeds: kZooScoredSeeds, kZooConfirmationSeeds and kZooFreshSeeds.
+HELD_OUT = (("scored", range(2000, 2300)), ("confirmation", range(5000, 5300)),
+            ("fresh", range(6000, 6300)))
 
 
 def refuse_held_out(dirs):

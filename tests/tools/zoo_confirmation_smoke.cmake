@@ -8,7 +8,7 @@ execute_process(COMMAND "${SIDESLIP}" zoo --seeds 5000-5004 --output "${WORK}"
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "zoo --seeds 5000-5004: rc=${rc} ${err}")
 endif()
-if(NOT out MATCHES "held out \\(scored or confirmation\\): report only")
+if(NOT out MATCHES "held out \\(scored, confirmation or fresh\\): report only")
   message(FATAL_ERROR "zoo --seeds 5000-5004 does not say it is held out:\n${out}")
 endif()
 execute_process(COMMAND "${PYTHON}" "${TABLE}" "${EXPECTED}/zoo_confirmation_summary.json"
@@ -23,7 +23,7 @@ endif()
 # defines.
 file(READ "${ZOO_HPP}" _hpp)
 set(_want "")
-foreach(_name kZooScoredSeeds kZooConfirmationSeeds)
+foreach(_name kZooScoredSeeds kZooConfirmationSeeds kZooFreshSeeds)
   if(NOT _hpp MATCHES "${_name}\\{([0-9]+), ([0-9]+)\\}")
     message(FATAL_ERROR "${ZOO_HPP}: no ${_name}{FIRST, LAST}")
   endif()

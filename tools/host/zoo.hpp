@@ -35,6 +35,11 @@ constexpr SeedRange kZooExtraTrainingSeeds{3000, 3799};
 // repository had been made, to see whether the scored figures hold on drives no one had looked
 // at (the scored seeds had been read by many sessions). Report only: choose nothing here.
 constexpr SeedRange kZooConfirmationSeeds{5000, 5299};
+// A third held-out pool, declared on 24 Dec 2026 before any drive of it was run, when the friction
+// gates were re-chosen with a margin (docs/consistency-monitor.md, "A margin"): the other two
+// pools had shown the gates chosen at the training drives' edge failing. First run only after
+// that choice was made and committed. Report only: choose nothing here.
+constexpr SeedRange kZooFreshSeeds{6000, 6299};
 
 // A drive is discarded (not scored) when the car spins or slides out: the
 // simulator leaves its valid range (|beta| >= 20 deg, u <= 2 m/s) or the true

@@ -158,12 +158,12 @@ TEST(FrictionGate, EachEstimatorStartsFromItsTrainingChoiceWithTheGateOff) {
   EXPECT_EQ(fgls.friction_mu, 0.0);
   EXPECT_EQ(kf.monitor.friction_mu, 0.0);
   EXPECT_EQ(sat.monitor.friction_mu, 0.0);
-  EXPECT_EQ(fgls.friction_utilisation, 0.7);
-  EXPECT_EQ(fgls.friction_hold_samples, 50);
-  EXPECT_EQ(kf.monitor.friction_utilisation, 0.9);
+  EXPECT_EQ(fgls.friction_utilisation, 0.5);
+  EXPECT_EQ(fgls.friction_hold_samples, 25);
+  EXPECT_EQ(kf.monitor.friction_utilisation, 0.7);
   EXPECT_EQ(kf.monitor.friction_hold_samples, 25);
-  EXPECT_EQ(sat.monitor.friction_utilisation, 0.6);
-  EXPECT_EQ(sat.monitor.friction_hold_samples, 25);
+  EXPECT_EQ(sat.monitor.friction_utilisation, 0.5);
+  EXPECT_EQ(sat.monitor.friction_hold_samples, 100);
   // The other rules are the shared defaults.
   EXPECT_EQ(kf.monitor.nis_z, fgls.nis_z);
   EXPECT_EQ(sat.monitor.model_sigma_rear_slip_fraction, fgls.model_sigma_rear_slip_fraction);

@@ -79,6 +79,16 @@ add_test(NAME scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
     -P ${CMAKE_CURRENT_SOURCE_DIR}/friction_gate_stats.cmake)
 set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
   PROPERTIES LABELS tools)
+# The blend's gate choice script, likewise.
+add_test(NAME scripts.blend_gate_stats_runs_and_refuses_held_out_seeds
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/blend-gate-stats
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/blend_gate_stats
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/blend_gate_stats.cmake)
+set_tests_properties(scripts.blend_gate_stats_runs_and_refuses_held_out_seeds
+  PROPERTIES LABELS tools)
 
 # The oracle (scripts/zoo-oracle, docs/zoo.md): the true parameters on the smoke drives.
 add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures

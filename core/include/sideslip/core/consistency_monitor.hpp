@@ -76,18 +76,20 @@ struct ConsistencyMonitorConfig {
   // friction_hold_samples steps after it (beta lags the force), are mismatched. The values here
   // are the linear fixed-lag smoother's (the ECU's); the Kalman filter and the saturating
   // smoother have their own (kalman_monitor_defaults, saturating_monitor_defaults). Each was
-  // chosen on the zoo's training seeds (scripts/friction-gate-stats): the largest utilisation,
-  // then the shortest hold, with no training sample wrong by > 3 deg and usable.
+  // chosen on the zoo's training seeds (scripts/friction-gate-stats --proxy-deg 2): the largest
+  // utilisation, then the shortest hold, with no training sample wrong by > 2 deg and usable, a
+  // margin under the 3 deg that counts (docs/consistency-monitor.md, "A margin": gates chosen
+  // at the 3-deg edge of the training drives failed on held-out cars).
   Scalar friction_mu{Scalar(0)};
-  Scalar friction_utilisation{Scalar(0.7)};
-  int friction_hold_samples{50};
+  Scalar friction_utilisation{Scalar(0.5)};
+  int friction_hold_samples{25};
 };
 
 // The Kalman filter's friction gate (ConsistencyMonitorConfig: how it was chosen).
 template <typename Scalar>
 ConsistencyMonitorConfig<Scalar> kalman_monitor_defaults() {
   ConsistencyMonitorConfig<Scalar> mc{};
-  mc.friction_utilisation = Scalar(0.9);
+  mc.friction_utilisation = Scalar(0.7);
   mc.friction_hold_samples = 25;
   return mc;
 }

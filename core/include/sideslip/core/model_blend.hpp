@@ -33,9 +33,10 @@ struct BlendConfig {
   // RMSE over the zoo's 183 training drives of the grid 0.3 .. 0.9 (docs/estimators.md).
   Scalar linear_weight{Scalar(0.8)};
   // The friction gate: |a_y measured| / lateral_accel_gain > friction_margin * max(front_mu,
-  // rear_mu) * g is a mismatch. The largest of {0.9, 1.0, 1.1, 1.2} that left no sample wrong
-  // by > 3 deg and usable on the training drives (docs/estimators.md).
-  Scalar friction_margin{Scalar(1.1)};
+  // rear_mu) * g is a mismatch. The largest of {0.6, 0.7, ..., 1.2} that left no sample wrong
+  // by > 2 deg and usable on the training drives, a margin under the 3 deg that counts
+  // (scripts/blend-gate-stats --proxy-deg 2; docs/consistency-monitor.md, "A margin").
+  Scalar friction_margin{Scalar(0.7)};
 };
 
 template <typename Scalar>

@@ -63,12 +63,12 @@ struct SaturatingMonitorConfig : ConsistencyMonitorConfig<Scalar> {
 
 // The saturating smoother's friction gate (ConsistencyMonitorConfig: how it was chosen). Its
 // tanh model over-reads |beta| where the believed mu is below the car's, from well below the
-// limit on the training seeds, so its utilisation is the lowest.
+// limit on the training seeds, so it needs the longest hold.
 template <typename Scalar>
 SaturatingMonitorConfig<Scalar> saturating_monitor_defaults() {
   SaturatingMonitorConfig<Scalar> mc{};
-  mc.friction_utilisation = Scalar(0.6);
-  mc.friction_hold_samples = 25;
+  mc.friction_utilisation = Scalar(0.5);
+  mc.friction_hold_samples = 100;
   return mc;
 }
 

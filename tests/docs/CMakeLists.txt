@@ -31,6 +31,20 @@ add_test(NAME docs.zoo_confirmation_report_matches_the_checked_in_run
                  --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label confirmation --check
                  --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_confirmation_drives.csv
                  --min-drive-coverage 80)
+# The fresh seeds' tables (the third held-out pool), likewise.
+add_test(NAME docs.zoo_fresh_report_matches_the_checked_in_run
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
+                 ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_fresh_summary.json
+                 --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label fresh --check
+                 --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_fresh_drives.csv
+                 --min-drive-coverage 80)
+# The same pool run with the gates before the margin (commit 5737d65): its tables, recomputed
+# from its rows (no coverage assertion: those gates miss 80 % on one drive, docs/zoo.md).
+add_test(NAME docs.zoo_fresh_before_margin_report_matches_the_checked_in_run
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
+                 ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_fresh_before_margin_summary.json
+                 --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label fresh-before-margin --check
+                 --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_fresh_before_margin_drives.csv)
 # The oracle tables (scripts/zoo-oracle): the checked-in figures, their smoke subset, and the
 # zoo's own checked-in rows for the nominal-file estimators.
 add_test(NAME docs.zoo_oracle_scored_table_matches_the_checked_in_run
@@ -48,6 +62,8 @@ add_test(NAME docs.zoo_report_self_test
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.zoo_report_matches_the_checked_in_run docs.zoo_report_self_test
                      docs.zoo_confirmation_report_matches_the_checked_in_run
+                     docs.zoo_fresh_report_matches_the_checked_in_run
+                     docs.zoo_fresh_before_margin_report_matches_the_checked_in_run
                      docs.zoo_oracle_scored_table_matches_the_checked_in_run
                      docs.zoo_oracle_training_table_matches_the_checked_in_run
                      PROPERTIES LABELS docs)

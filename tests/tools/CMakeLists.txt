@@ -103,18 +103,26 @@ add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures
 set_tests_properties(scripts.zoo_oracle_smoke_matches_the_checked_in_figures
   PROPERTIES LABELS tools)
 
-# The second held-out pool (confirmation seeds): its smoke rows against the checked-in run.
-add_test(NAME zoo.confirmation_smoke_rows_are_the_checked_in_run
-  COMMAND ${CMAKE_COMMAND}
-    -DSIDESLIP=$<TARGET_FILE:sideslip>
-    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
-    -DTABLE=${CMAKE_SOURCE_DIR}/scripts/zoo-table
-    -DSCRIPTS=${CMAKE_SOURCE_DIR}/scripts
-    -DZOO_HPP=${CMAKE_SOURCE_DIR}/tools/host/zoo.hpp
-    -DEXPECTED=${CMAKE_SOURCE_DIR}/tests/sim/expected
-    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/zoo_confirmation_smoke
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_confirmation_smoke.cmake)
-set_tests_properties(zoo.confirmation_smoke_rows_are_the_checked_in_run PROPERTIES LABELS tools)
+# The second and third held-out pools (confirmation, fresh seeds): their smoke rows against the
+# checked-in runs.
+foreach(_pool_seeds confirmation:5000-5004 fresh:6000-6004)
+  string(REPLACE ":" ";" _ps "${_pool_seeds}")
+  list(GET _ps 0 _pool)
+  list(GET _ps 1 _seeds)
+  add_test(NAME zoo.${_pool}_smoke_rows_are_the_checked_in_run
+    COMMAND ${CMAKE_COMMAND}
+      -DSIDESLIP=$<TARGET_FILE:sideslip>
+      -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+      -DTABLE=${CMAKE_SOURCE_DIR}/scripts/zoo-table
+      -DSCRIPTS=${CMAKE_SOURCE_DIR}/scripts
+      -DZOO_HPP=${CMAKE_SOURCE_DIR}/tools/host/zoo.hpp
+      -DEXPECTED=${CMAKE_SOURCE_DIR}/tests/sim/expected
+      -DPOOL=${_pool}
+      -DSEEDS=${_seeds}
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/zoo_${_pool}_smoke
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_held_out_smoke.cmake)
+  set_tests_properties(zoo.${_pool}_smoke_rows_are_the_checked_in_run PROPERTIES LABELS tools)
+endforeach()
 
 # The input map (tools/host/input_map.hpp, docs/input-map.md) on a second bus layout.
 # BOUND_DEG, |beta RMSE via car_b - beta RMSE of the text drive|: |RMSE_a - RMSE_b| <= RMS(beta_a -

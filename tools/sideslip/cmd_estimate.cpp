@@ -280,7 +280,7 @@ void register_estimate_command(CLI::App& app) {
                   "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");
   cmd->add_option("--blend-friction-margin", args->blend_friction_margin,
                   "blend: a measured |a_y| above this times the believed mu g is a model "
-                  "mismatch, 0.5..10 (default 1.1)");
+                  "mismatch, 0.5..10 (default 0.7)");
   cmd->add_option("--road-mu", args->road_mu,
                   "the believed road friction (peak a_y / g, [0.05, 3]): arms the monitor's "
                   "friction gate, which flags a |a_y| near it as a model mismatch (not with "

@@ -1,18 +1,19 @@
-# The confirmation pool's first five seeds (5000-5004), run by the current code, must be rows of
-# the checked-in confirmation run (tests/sim/expected/zoo_confirmation_drives.csv, numbers to
-# 1e-6 relative): a change that moves them fails until `SEEDS=confirmation scripts/run-zoo` is
-# redone and checked in (docs/zoo.md, "A second held-out pool").
+# A held-out pool's first five seeds (POOL confirmation: 5000-5004, fresh: 6000-6004; SEEDS),
+# run by the current code, must be rows of the checked-in run of that pool
+# (tests/sim/expected/zoo_POOL_drives.csv, numbers to 1e-6 relative): a change that moves them
+# fails until `SEEDS=POOL scripts/run-zoo` is redone and checked in (docs/zoo.md, "A second
+# held-out pool", "A third held-out pool").
 file(REMOVE_RECURSE "${WORK}")
-execute_process(COMMAND "${SIDESLIP}" zoo --seeds 5000-5004 --output "${WORK}"
+execute_process(COMMAND "${SIDESLIP}" zoo --seeds ${SEEDS} --output "${WORK}"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "zoo --seeds 5000-5004: rc=${rc} ${err}")
+  message(FATAL_ERROR "zoo --seeds ${SEEDS}: rc=${rc} ${err}")
 endif()
 if(NOT out MATCHES "held out \\(scored, confirmation or fresh\\): report only")
-  message(FATAL_ERROR "zoo --seeds 5000-5004 does not say it is held out:\n${out}")
+  message(FATAL_ERROR "zoo --seeds ${SEEDS} does not say it is held out:\n${out}")
 endif()
-execute_process(COMMAND "${PYTHON}" "${TABLE}" "${EXPECTED}/zoo_confirmation_summary.json"
-                        --drives "${EXPECTED}/zoo_confirmation_drives.csv"
+execute_process(COMMAND "${PYTHON}" "${TABLE}" "${EXPECTED}/zoo_${POOL}_summary.json"
+                        --drives "${EXPECTED}/zoo_${POOL}_drives.csv"
                         --smoke "${WORK}/drives.csv"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

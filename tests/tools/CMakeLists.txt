@@ -79,6 +79,16 @@ add_test(NAME scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
     -P ${CMAKE_CURRENT_SOURCE_DIR}/friction_gate_stats.cmake)
 set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
   PROPERTIES LABELS tools)
+# The model band's choice script, likewise.
+add_test(NAME scripts.coverage_band_stats_runs_and_refuses_held_out_seeds
+  COMMAND ${CMAKE_COMMAND}
+    -DSIDESLIP=$<TARGET_FILE:sideslip>
+    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/coverage-band-stats
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/coverage_band_stats
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/coverage_band_stats.cmake)
+set_tests_properties(scripts.coverage_band_stats_runs_and_refuses_held_out_seeds
+  PROPERTIES LABELS tools)
 # The blend's gate choice script, likewise.
 add_test(NAME scripts.blend_gate_stats_runs_and_refuses_held_out_seeds
   COMMAND ${CMAKE_COMMAND}

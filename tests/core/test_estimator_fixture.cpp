@@ -17,7 +17,10 @@
 // ConsistencyMonitor.BatchFlagsWrongStiffnessWithoutMovingBeta also assert bit for bit), with
 // the other estimators' recorded rows kept; the fgls rows when it gained the monitor (issue 12
 // item 4; sigma_beta and status only, beta and r of every recorded row unchanged), the rows
-// before it kept as the *_no_monitor variants, which must still match them bit for bit.
+// before it kept as the *_no_monitor variants, which must still match them bit for bit; every
+// monitored estimator's sigma_beta when the model band's rear-slip fraction went from 0.5 to 0.4
+// (chosen with the friction gates, docs/consistency-monitor.md; beta, r and status of every row
+// unchanged, the *_no_monitor rows unchanged).
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>

@@ -274,7 +274,7 @@ void register_estimate_command(CLI::App& app) {
                   "0.001; docs/consistency-monitor.md)");
   cmd->add_option("--model-sigma-rear-slip-fraction", args->model_sigma_rear_slip_fraction,
                   "the monitor's model band: sigma_beta gets this fraction of the rear slip "
-                  "angle in quadrature (default 0.5)");
+                  "angle in quadrature (default 0.4)");
   cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
                   "blend: weight of the Kalman filter, 0..1 (default: the vehicle file's "
                   "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");

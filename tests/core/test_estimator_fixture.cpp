@@ -20,7 +20,8 @@
 // before it kept as the *_no_monitor variants, which must still match them bit for bit; every
 // monitored estimator's sigma_beta when the model band's rear-slip fraction went from 0.5 to 0.4
 // (chosen with the friction gates, docs/consistency-monitor.md; beta, r and status of every row
-// unchanged, the *_no_monitor rows unchanged).
+// unchanged, the *_no_monitor rows unchanged); the offset smoother's sigma_beta and status when
+// it gained the monitor (beta, r of every recorded row unchanged).
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>

@@ -13,6 +13,7 @@
 #include "sideslip/core/fixed_lag_smoother.hpp"
 #include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
+#include "sideslip/core/offset_smoother.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -169,6 +170,24 @@ TEST(ModelBand, FixedLagSmootherSigmaCarriesIt) {
   for (const bool wrong : {false, true}) {
     typename sideslip::core::BicycleWindowModel<double>::Settings on;
     typename sideslip::core::BicycleWindowModel<double>::Settings off;
+    off.monitor.model_sigma_base_rad = 0.0;
+    off.monitor.model_sigma_rear_slip_fraction = 0.0;
+    auto a = std::make_unique<Smoother>();
+    auto b = std::make_unique<Smoother>();
+    ASSERT_EQ(a->configure(car(wrong), on, 5), kStatusOk);
+    ASSERT_EQ(b->configure(car(wrong), off, 5), kStatusOk);
+    BandCount c;
+    compare_windows(a.get(), b.get(), s, &c);
+    expect_counts(c, wrong);
+  }
+}
+
+TEST(ModelBand, OffsetSmootherSigmaCarriesIt) {
+  const auto s = sideslip::test::synthetic_drive(3000);
+  using Smoother = sideslip::core::OffsetFixedLagSmoother<double, 5>;
+  for (const bool wrong : {false, true}) {
+    sideslip::core::OffsetSettings<double> on;
+    sideslip::core::OffsetSettings<double> off;
     off.monitor.model_sigma_base_rad = 0.0;
     off.monitor.model_sigma_rear_slip_fraction = 0.0;
     auto a = std::make_unique<Smoother>();

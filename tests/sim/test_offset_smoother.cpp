@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
+#include <cstdio>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -96,7 +98,10 @@ TEST(OffsetSmoother, LagsEqualTheDenseBatchSolution) {
   on.offset_initial_mps2 = 1.0;
   const auto s = drive(120);
   sideslip::core::OffsetFixedLagSmoother<double, 5> sm;
-  ASSERT_EQ(sm.configure(cfg, on), sideslip::core::kStatusOk);
+  // The dense solve knows no consistency monitor: compare the plain smoother's sigma.
+  sideslip::core::OffsetSettings<double> plain(on);
+  plain.monitor.enabled = false;
+  ASSERT_EQ(sm.configure(cfg, plain), sideslip::core::kStatusOk);
   int checked = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto out = sm.step(s[k]);
@@ -127,21 +132,69 @@ TEST(OffsetSmoother, PinnedOffsetEqualsTwoStateSmoother) {
   on.offset_walk_mps2 = 1e-9;
   on.offset_initial_mps2 = 1e-9;
   const auto s = drive(400);
+  // Both carry the consistency monitor with its defaults; with the offset pinned, the same
+  // verdicts and sigma (the two-state monitor's rules on the same innovations).
   sideslip::core::OffsetFixedLagSmoother<double, 5> a;
-  // The offset model carries no consistency monitor: compare with the plain smoother.
-  sideslip::core::FixedLagSmootherWithoutMonitor<double, 5> b;
+  sideslip::core::FixedLagSmoother<double, 5> b;
   ASSERT_EQ(a.configure(cfg, on), sideslip::core::kStatusOk);
   ASSERT_EQ(b.configure(cfg), sideslip::core::kStatusOk);
+  // And without it, the plain two-state smoother.
+  sideslip::core::OffsetSettings<double> plain(on);
+  plain.monitor.enabled = false;
+  sideslip::core::OffsetFixedLagSmoother<double, 5> c;
+  sideslip::core::FixedLagSmootherWithoutMonitor<double, 5> d;
+  ASSERT_EQ(c.configure(cfg, plain), sideslip::core::kStatusOk);
+  ASSERT_EQ(d.configure(cfg), sideslip::core::kStatusOk);
   for (const auto& x : s) {
-    a.step(x);
-    b.step(x);
+    const auto oa = a.step(x);
+    const auto ob = b.step(x);
+    c.step(x);
+    d.step(x);
+    EXPECT_EQ(oa.status, ob.status);
     sideslip::core::Estimate<double> ea;
     sideslip::core::Estimate<double> eb;
     ASSERT_TRUE(a.estimate_at_lag(0, &ea));
     ASSERT_TRUE(b.estimate_at_lag(0, &eb));
     EXPECT_NEAR(ea.state.beta_rad, eb.state.beta_rad, 1e-9);
     EXPECT_NEAR(ea.beta_sigma_rad, eb.beta_sigma_rad, 1e-9);
+    ASSERT_TRUE(c.estimate_at_lag(0, &ea));
+    ASSERT_TRUE(d.estimate_at_lag(0, &eb));
+    EXPECT_NEAR(ea.state.beta_rad, eb.state.beta_rad, 1e-9);
+    EXPECT_NEAR(ea.beta_sigma_rad, eb.beta_sigma_rad, 1e-9);
   }
+}
+
+// The monitor never moves beta or r; it only adds kStatusModelMismatch and widens sigma. With
+// the rear stiffness x 0.3 (a file far off) it flags many steps, on the nominal file few.
+TEST(OffsetSmoother, MonitorFlagsWrongStiffnessWithoutMovingBeta) {
+  const auto s = sideslip::test::synthetic_drive(3000);
+  std::size_t flagged[2] = {0, 0};
+  for (const bool wrong : {false, true}) {
+    auto cfg = sideslip::test::ferrari_config<double>(sideslip::core::PriorMode::kMarginal);
+    if (wrong) cfg.vehicle.cornering_stiffness_rear_npr *= 0.3;
+    sideslip::core::OffsetSettings<double> plain;
+    plain.monitor.enabled = false;
+    sideslip::core::OffsetFixedLagSmoother<double, 5> a;
+    sideslip::core::OffsetFixedLagSmoother<double, 5> b;
+    ASSERT_EQ(a.configure(cfg), sideslip::core::kStatusOk);
+    ASSERT_EQ(b.configure(cfg, plain), sideslip::core::kStatusOk);
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const auto x = a.step(s[k]);
+      const auto y = b.step(s[k]);
+      ASSERT_EQ(x.status & ~sideslip::core::kStatusModelMismatch, y.status) << k;
+      sideslip::core::Estimate<double> ea;
+      sideslip::core::Estimate<double> eb;
+      ASSERT_EQ(a.estimate_at_lag(0, &ea), b.estimate_at_lag(0, &eb)) << k;
+      ASSERT_EQ(ea.state.beta_rad, eb.state.beta_rad) << k;
+      ASSERT_EQ(ea.state.yaw_rate_radps, eb.state.yaw_rate_radps) << k;
+      EXPECT_GE(ea.beta_sigma_rad, eb.beta_sigma_rad) << k;
+      if ((x.status & sideslip::core::kStatusModelMismatch) != 0U) ++flagged[wrong ? 1 : 0];
+    }
+  }
+  std::printf("offset smoother, 3000 steps: model_mismatch on %zu (nominal), %zu (C_r x 0.3)\n",
+              flagged[0], flagged[1]);
+  EXPECT_GT(flagged[1], 100U);
+  EXPECT_LT(flagged[0] * 10, flagged[1]);
 }
 
 TEST(OffsetSmoother, LowSpeedAndInvalidConfig) {

@@ -53,11 +53,12 @@ endif()
 if(EXISTS "${WORK}/out.csv")
   message(FATAL_ERROR "a refused --no-monitor with --log left an output file")
 endif()
-# The model band: refused where there is no monitor or it is built in, and out of range named.
+# The model band: refused where there is no monitor (--no-monitor, the a_y-offset smoother's
+# included) or it is built in, and out of range named.
 foreach(_case "ayoffset" "log" "range" "batch" "nomonitor")
   if(_case STREQUAL "ayoffset")
-    set(_args --dataset "${WORK}/ds" --ay-offset --model-sigma-base 0)
-    set(_want "--model-sigma-rear-slip-fraction: the a_y-offset smoother")
+    set(_args --dataset "${WORK}/ds" --ay-offset --no-monitor --model-sigma-base 0)
+    set(_want "--no-monitor turns it off")
   elseif(_case STREQUAL "log")
     set(_args --log "${WORK}/never_read.log" --dbc "${_vehicles}/../dbc/sideslip.dbc"
               --model-sigma-rear-slip-fraction 0)
@@ -120,7 +121,7 @@ foreach(_case "lag" "other" "range" "log" "margin" "margin_other" "log_option")
   endif()
 endforeach()
 # The monitor's friction gate (--road-mu): range named; refused with the blend (its own gate),
-# with --ay-offset and --no-monitor (no monitor), and with --log for the ECU's fgls.
+# with --no-monitor (no monitor; the a_y-offset smoother's too), and with --log for the ECU's fgls.
 foreach(_case "range" "zero" "blend" "ayoffset" "nomonitor" "log")
   if(_case STREQUAL "range")
     set(_args --dataset "${WORK}/ds" --estimator kf --road-mu 3.5)
@@ -132,8 +133,8 @@ foreach(_case "range" "zero" "blend" "ayoffset" "nomonitor" "log")
     set(_args --dataset "${WORK}/ds" --estimator blend --tyre-mu 1 --road-mu 1)
     set(_want "option --road-mu: not with --estimator blend")
   elseif(_case STREQUAL "ayoffset")
-    set(_args --dataset "${WORK}/ds" --ay-offset --road-mu 1)
-    set(_want "option --road-mu: arms the consistency monitor's friction gate")
+    set(_args --dataset "${WORK}/ds" --ay-offset --no-monitor --road-mu 1)
+    set(_want "option --road-mu: arms the consistency monitor's friction gate, which --no-monitor")
   elseif(_case STREQUAL "nomonitor")
     set(_args --dataset "${WORK}/ds" --estimator kf --no-monitor --road-mu 1)
     set(_want "option --road-mu: arms the consistency monitor's friction gate")

@@ -108,24 +108,17 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
     throw InputError("options --ay-offset / --ay-offset-walk: only with --estimator fgls");
   }
   const bool has_monitor_switch =
-      (opt.kind == EstimatorKind::kFixedLag && !opt.ay_offset && !opt.offset_walk_mps2) ||
-      opt.kind == EstimatorKind::kKalman;
-  if ((opt.model_sigma_base_rad || opt.model_sigma_rear_slip_fraction) &&
-      (opt.ay_offset || opt.offset_walk_mps2)) {
-    throw InputError(
-        "options --model-sigma-base / --model-sigma-rear-slip-fraction: the a_y-offset "
-        "smoother (--ay-offset) carries no consistency monitor");
-  }
+      opt.kind == EstimatorKind::kFixedLag || opt.kind == EstimatorKind::kKalman;
   if ((opt.model_sigma_base_rad || opt.model_sigma_rear_slip_fraction) &&
       !opt.consistency_monitor) {
     throw InputError(
         "options --model-sigma-base / --model-sigma-rear-slip-fraction: the band is the "
         "consistency monitor's, and --no-monitor turns it off");
   }
-  if (opt.road_mu && (opt.ay_offset || opt.offset_walk_mps2 || !opt.consistency_monitor)) {
+  if (opt.road_mu && !opt.consistency_monitor) {
     throw InputError(
-        "option --road-mu: arms the consistency monitor's friction gate, which --ay-offset and "
-        "--no-monitor do not run");
+        "option --road-mu: arms the consistency monitor's friction gate, which --no-monitor does "
+        "not run");
   }
   if (opt.road_mu && opt.kind == EstimatorKind::kBlend) {
     throw InputError(
@@ -137,7 +130,7 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
   }
   if (!opt.consistency_monitor && !has_monitor_switch) {
     throw InputError(
-        "option --no-monitor: only with --estimator fgls (without --ay-offset) or kf (the "
+        "option --no-monitor: only with --estimator fgls (--ay-offset included) or kf (the "
         "saturating smoother's monitor is in its settings; batch runs it after the solve)");
   }
   if (opt.kind == EstimatorKind::kFixedLag) {
@@ -175,7 +168,7 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
 
 RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& opt) {
   RunOptions o = opt;
-  const bool monitored = o.consistency_monitor && !o.ay_offset && !o.offset_walk_mps2;
+  const bool monitored = o.consistency_monitor;
   if (vehicle.has_model_band && monitored) {
     if (!o.model_sigma_base_rad) o.model_sigma_base_rad = vehicle.model_band.base_rad;
     if (!o.model_sigma_rear_slip_fraction) {
@@ -218,12 +211,14 @@ std::string describe_estimator(const RunOptions& o) {
     case EstimatorKind::kFixedLag:
       break;
   }
+  const char* no_monitor = o.consistency_monitor ? "" : " no-monitor";
   if (o.offset_walk_mps2) {
-    return fmt::format("fgls-offset(sb={:g}) M={} lag={}", *o.offset_walk_mps2, o.window,
-                       o.lag.value_or(o.window - 1));
+    return fmt::format("fgls-offset(sb={:g}) M={} lag={}{}", *o.offset_walk_mps2, o.window,
+                       o.lag.value_or(o.window - 1), no_monitor);
   }
   if (o.ay_offset) {
-    return fmt::format("fgls-offset M={} lag={}", o.window, o.lag.value_or(o.window - 1));
+    return fmt::format("fgls-offset M={} lag={}{}", o.window, o.lag.value_or(o.window - 1),
+                       no_monitor);
   }
   return fmt::format("fgls-{} M={} lag={}{}",
                      o.prior_mode == core::PriorMode::kPaper ? "paper" : "marginal", o.window,

@@ -29,7 +29,10 @@ void run_offset(const core::EstimatorConfig<Scalar>& cfg, const core::OffsetNois
                 std::vector<EstimateRow>* rows) {
   const std::size_t lag = opt.lag.value_or(opt.window - 1);
   auto s = std::make_unique<core::OffsetFixedLagSmoother<Scalar, kMaxWindow>>();
-  if (s->configure(cfg, on, opt.window) != core::kStatusOk) throw_config(s->check());
+  core::OffsetSettings<Scalar> settings(on);
+  settings.monitor.enabled = opt.consistency_monitor;
+  apply_monitor_options(opt, &settings.monitor);
+  if (s->configure(cfg, settings, opt.window) != core::kStatusOk) throw_config(s->check());
   run_window(s.get(), samples, lag, rows);
 }
 

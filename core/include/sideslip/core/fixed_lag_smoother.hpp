@@ -23,7 +23,9 @@ namespace sideslip::core {
 constexpr int kLinearMonitorCapacity = 100;
 
 namespace detail {
-// The monitor's state (a base of the model, so that it takes no byte without the monitor).
+// The monitor's state and the window hooks every monitored linear model shares (a base of the
+// model, so that it takes no byte without the monitor): fixed_lag_smoother.hpp's [beta, r] and
+// offset_smoother.hpp's [beta, r, b].
 template <typename Scalar, bool Monitored, typename Ring>
 struct LinearMonitorState {
   ConsistencyMonitorConfig<Scalar> config{};
@@ -33,9 +35,44 @@ struct LinearMonitorState {
   Scalar sigma_inflation{1};
   Scalar sigma_floor_rad{0};
   Scalar model_sigma_rad{0};  // the monitor's model band (0 before a verdict)
+
+  void configure_monitor(const EstimatorConfig<Scalar>& cfg,
+                         const ConsistencyMonitorConfig<Scalar>& mc) {
+    config = mc;
+    dt_s = cfg.sample_period_s;
+    lr_m = cfg.vehicle.cog_to_rear_axle_m;
+  }
+  void reset_monitor() { ring.reset(); }
+  void begin_step() {
+    sigma_inflation = Scalar(1);
+    sigma_floor_rad = Scalar(0);
+    model_sigma_rad = Scalar(0);
+  }
+  // The verdict on a successful step from the monitor's input: sets kStatusModelMismatch and
+  // the sigma inflation, floor and band the readout applies.
+  void judge(const MonitorInput<Scalar>& in, Status* status) {
+    const MonitorVerdict<Scalar> v = ring.step(config, in, dt_s, lr_m);
+    if (v.mismatch) *status |= kStatusModelMismatch;
+    sigma_inflation = v.sigma_inflation;
+    sigma_floor_rad = v.sigma_floor_rad;
+    model_sigma_rad = v.model_sigma_rad;
+  }
+  // Every lag read out after a step gets that step's verdict and model band (of the lag-0
+  // estimate's rear slip angle), as the inflation always did: the ECU transmits lag 0, where
+  // it is the sample's own; at a lag L > 0 it is the band of the sample L steps newer.
+  Scalar readout_sigma(Scalar sigma) const {
+    if (!config.enabled) return sigma;
+    return monitored_sigma(sigma, sigma_inflation, sigma_floor_rad, model_sigma_rad);
+  }
 };
+// Without the monitor: no state; the hooks exist for the model's using-declarations only (the
+// window never calls them then).
 template <typename Scalar, typename Ring>
-struct LinearMonitorState<Scalar, false, Ring> {};
+struct LinearMonitorState<Scalar, false, Ring> {
+  void reset_monitor() {}
+  void begin_step() {}
+  Scalar readout_sigma(Scalar sigma) const { return sigma; }
+};
 
 // The model's settings: the monitor's, or none.
 template <typename Scalar, bool Monitored>
@@ -53,6 +90,10 @@ struct LinearWindowSettings<Scalar, false> {};
 template <typename ScalarT, bool Monitored = true,
           typename Ring = RunningConsistencyMonitor<ScalarT, kLinearMonitorCapacity>>
 struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitored, Ring> {
+ private:
+  using MonitorBase = detail::LinearMonitorState<ScalarT, Monitored, Ring>;
+
+ public:
   using Scalar = ScalarT;
   static constexpr int kN = 2;
   static constexpr bool kPaperPrior = true;
@@ -78,9 +119,7 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
   void configure(const EstimatorConfig<Scalar>& cfg, const Settings& settings) {
     constants_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
     if constexpr (Monitored) {
-      this->config = settings.monitor;
-      this->dt_s = cfg.sample_period_s;
-      this->lr_m = cfg.vehicle.cog_to_rear_axle_m;
+      this->configure_monitor(cfg, settings.monitor);
     } else {
       (void)settings;
     }
@@ -116,12 +155,9 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
 
   // ---- Monitor hooks of the window.
   // (Called by the window only when Monitored.)
-  void reset_monitor() { this->ring.reset(); }
-  void begin_step() {
-    this->sigma_inflation = Scalar(1);
-    this->sigma_floor_rad = Scalar(0);
-    this->model_sigma_rad = Scalar(0);
-  }
+  using MonitorBase::begin_step;
+  using MonitorBase::readout_sigma;
+  using MonitorBase::reset_monitor;
 
   // NIS of the sample's yaw-rate and a_y innovations against the predicted state x with
   // covariance p: e^T (J p J^T + I)^-1 e with the whitened residuals e and Jacobians J of
@@ -152,21 +188,7 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
   void monitor(const GatedSample<Scalar>& gs, Scalar nis, int dof, const Vec2<Scalar>& x_newest,
                Output* out) {
     if (!this->config.enabled) return;
-    const MonitorInput<Scalar> in = monitor_input(gs, x_newest(0), x_newest(1), nis, dof);
-    const MonitorVerdict<Scalar> v = this->ring.step(this->config, in, this->dt_s, this->lr_m);
-    if (v.mismatch) out->status |= kStatusModelMismatch;
-    this->sigma_inflation = v.sigma_inflation;
-    this->sigma_floor_rad = v.sigma_floor_rad;
-    this->model_sigma_rad = v.model_sigma_rad;
-  }
-
-  // Every lag read out after a step gets that step's verdict and model band (of the lag-0
-  // estimate's rear slip angle), as the inflation always did: the ECU transmits lag 0, where
-  // it is the sample's own; at a lag L > 0 it is the band of the sample L steps newer.
-  Scalar readout_sigma(Scalar sigma) const {
-    if (!this->config.enabled) return sigma;
-    return monitored_sigma(sigma, this->sigma_inflation, this->sigma_floor_rad,
-                           this->model_sigma_rad);
+    this->judge(monitor_input(gs, x_newest(0), x_newest(1), nis, dof), &out->status);
   }
 
  private:

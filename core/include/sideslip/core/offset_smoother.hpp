@@ -10,7 +10,11 @@
 // exact marginalisation is FixedLagSmoother's `marginal` mode (lag 0 equals the batch
 // solution of all samples so far; PriorMode::kPaper is not offered). The factor rows are
 // bicycle_model.hpp's, with the offset's column appended; the offset is the third state
-// (FixedLagWindow::state_at_lag).
+// (FixedLagWindow::state_at_lag). It carries the consistency monitor of the two-state smoother
+// (fixed_lag_smoother.hpp) with the same rules and values (ConsistencyMonitorConfig's defaults,
+// chosen for fgls, not on this smoother): the NIS of the newest sample's yaw-rate and a_y
+// innovations (the offset's column included) against the previous solve's prediction, and the
+// kinematic and friction gates on lag 0 (on the a_y reading, as fgls's).
 // Fixed capacities, no heap, no exceptions; statuses as status.hpp.
 #pragma once
 
@@ -21,6 +25,8 @@
 #include <Eigen/Core>
 
 #include "sideslip/core/bicycle_model.hpp"
+#include "sideslip/core/consistency_monitor.hpp"
+#include "sideslip/core/fixed_lag_smoother.hpp"
 #include "sideslip/core/fixed_lag_window.hpp"
 #include "sideslip/core/normal_equations.hpp"
 
@@ -41,25 +47,51 @@ ParamCheck validate(const OffsetNoise<Scalar>& n) {
   return {};
 }
 
+// The offset's noise and the consistency monitor's settings (enabled = false: no monitor). A
+// bare OffsetNoise converts, with the monitor's defaults.
+template <typename Scalar>
+struct OffsetSettings {
+  OffsetSettings() = default;
+  OffsetSettings(const OffsetNoise<Scalar>& n) : offset(n) {}  // NOLINT: implicit on purpose
+  OffsetNoise<Scalar> offset{};
+  ConsistencyMonitorConfig<Scalar> monitor{};
+};
+
 template <typename ScalarT>
-struct OffsetWindowModel {
+struct OffsetWindowModel
+    : private detail::LinearMonitorState<
+          ScalarT, true, RunningConsistencyMonitor<ScalarT, kLinearMonitorCapacity>> {
+ private:
+  using MonitorBase =
+      detail::LinearMonitorState<ScalarT, true,
+                                 RunningConsistencyMonitor<ScalarT, kLinearMonitorCapacity>>;
+
+ public:
   using Scalar = ScalarT;
   static constexpr int kN = 3;
   static constexpr bool kPaperPrior = false;
-  using Settings = OffsetNoise<Scalar>;
+  using Settings = OffsetSettings<Scalar>;
   static constexpr bool kRelinearise = false;  // linear: terms built once, kept
-  static constexpr bool kLinearMonitorHooks =
-      false;  // no consistency monitor (not a zoo estimator)
+  static constexpr bool kLinearMonitorHooks = true;
   using Kept = WindowTerms<Scalar, kN>;
   using Output = SmootherOutput<Scalar>;
   using Mat = Eigen::Matrix<Scalar, 3, 3>;
   using Vec = Eigen::Matrix<Scalar, 3, 1>;
 
-  static ParamCheck validate(const Settings& on) { return core::validate(on); }
+  static ParamCheck validate(const Settings& settings) {
+    const ParamCheck c = core::validate(settings.offset);
+    if (!c.ok()) return c;
+    const int n = settings.monitor.nis_window_samples;
+    if (n < 1 || n > kLinearMonitorCapacity) {
+      return {"nis_window_samples", "must be in 1..100 for the linear smoother"};
+    }
+    return core::validate(settings.monitor);
+  }
 
-  void configure(const EstimatorConfig<Scalar>& cfg, const Settings& on) {
+  void configure(const EstimatorConfig<Scalar>& cfg, const Settings& settings) {
     constants_ = ModelConstants<Scalar>::make(cfg.vehicle, cfg.sample_period_s);
-    on_ = on;
+    on_ = settings.offset;
+    this->configure_monitor(cfg, settings.monitor);
   }
 
   const ModelConstants<Scalar>& constants() const { return constants_; }
@@ -136,6 +168,51 @@ struct OffsetWindowModel {
       w.next_rhs[i] = dyn_rhs_next(i);
     }
     return w;
+  }
+
+  // ---- Monitor hooks of the window (the two-state smoother's, fixed_lag_smoother.hpp).
+  using MonitorBase::begin_step;
+  using MonitorBase::readout_sigma;
+  using MonitorBase::reset_monitor;
+
+  // NIS of the sample's yaw-rate and a_y innovations against the predicted state x with
+  // covariance p, the offset's column included: e^T (J p J^T + I)^-1 e with the whitened
+  // residuals e and Jacobians J of terms() at x. 0 with *dof = 0 when it cannot be formed.
+  Scalar innovation_nis(const EstimatorConfig<Scalar>& cfg, const GatedSample<Scalar>& gs,
+                        const Vec& x, const Mat& p, int* dof) const {
+    *dof = 0;
+    if (!this->config.enabled) return Scalar(0);
+    Scalar e[2] = {Scalar(0), Scalar(0)};
+    Eigen::Matrix<Scalar, 1, 3> j[2] = {Eigen::Matrix<Scalar, 1, 3>::Zero(),
+                                        Eigen::Matrix<Scalar, 1, 3>::Zero()};
+    const Vec2<Scalar> x2(x(0), x(1));
+    int m = 0;
+    RowVec2<Scalar> j2;
+    if (gs.use_yaw_rate) {
+      yaw_rate_factor(x2, gs.sample.yaw_rate_radps, cfg.noise.yaw_rate_meas_radps, &e[m], &j2);
+      j[m] << j2(0), j2(1), Scalar(0);
+      ++m;
+    }
+    if (gs.use_lateral_accel) {
+      lateral_accel_factor(constants_, x2, gs.sample.lateral_accel_mps2, gs.sample.speed_mps,
+                           gs.sample.steering_angle_rad, cfg.noise.lateral_accel_mps2, &e[m], &j2);
+      const Scalar w = Scalar(1) / cfg.noise.lateral_accel_mps2;
+      e[m] -= w * x(2);  // the offset's share of the reading
+      j[m] << j2(0), j2(1), -w;
+      ++m;
+    }
+    const Scalar unit[2] = {Scalar(1), Scalar(1)};  // whitened: R = I
+    return core::innovation_nis(e, j, unit, m, p, dof);
+  }
+
+  // The verdict on a successful step. The gates see the a_y reading, as the two-state
+  // smoother's do (their thresholds were chosen on it): the reading minus the estimated offset
+  // made them flag 64 % of the Stanford lap's samples (12 % with the reading; fgls 12.5 %),
+  // since the offset state also absorbs what the linear model misses.
+  void monitor(const GatedSample<Scalar>& gs, Scalar nis, int dof, const Vec& x_newest,
+               Output* out) {
+    if (!this->config.enabled) return;
+    this->judge(monitor_input(gs, x_newest(0), x_newest(1), nis, dof), &out->status);
   }
 
  private:

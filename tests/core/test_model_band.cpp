@@ -164,12 +164,14 @@ TEST(ModelBand, KalmanFilterSigmaCarriesIt) {
   }
 }
 
-TEST(ModelBand, FixedLagSmootherSigmaCarriesIt) {
+// A window with the band (the settings' defaults) against one with it off, on the nominal car
+// and the wrong one.
+template <typename Smoother, typename Settings>
+void check_window_band() {
   const auto s = sideslip::test::synthetic_drive(3000);
-  using Smoother = FixedLagSmoother<double, 5>;
   for (const bool wrong : {false, true}) {
-    typename sideslip::core::BicycleWindowModel<double>::Settings on;
-    typename sideslip::core::BicycleWindowModel<double>::Settings off;
+    Settings on;
+    Settings off;
     off.monitor.model_sigma_base_rad = 0.0;
     off.monitor.model_sigma_rear_slip_fraction = 0.0;
     auto a = std::make_unique<Smoother>();
@@ -182,22 +184,14 @@ TEST(ModelBand, FixedLagSmootherSigmaCarriesIt) {
   }
 }
 
+TEST(ModelBand, FixedLagSmootherSigmaCarriesIt) {
+  check_window_band<FixedLagSmoother<double, 5>,
+                    typename sideslip::core::BicycleWindowModel<double>::Settings>();
+}
+
 TEST(ModelBand, OffsetSmootherSigmaCarriesIt) {
-  const auto s = sideslip::test::synthetic_drive(3000);
-  using Smoother = sideslip::core::OffsetFixedLagSmoother<double, 5>;
-  for (const bool wrong : {false, true}) {
-    sideslip::core::OffsetSettings<double> on;
-    sideslip::core::OffsetSettings<double> off;
-    off.monitor.model_sigma_base_rad = 0.0;
-    off.monitor.model_sigma_rear_slip_fraction = 0.0;
-    auto a = std::make_unique<Smoother>();
-    auto b = std::make_unique<Smoother>();
-    ASSERT_EQ(a->configure(car(wrong), on, 5), kStatusOk);
-    ASSERT_EQ(b->configure(car(wrong), off, 5), kStatusOk);
-    BandCount c;
-    compare_windows(a.get(), b.get(), s, &c);
-    expect_counts(c, wrong);
-  }
+  check_window_band<sideslip::core::OffsetFixedLagSmoother<double, 5>,
+                    sideslip::core::OffsetSettings<double>>();
 }
 
 TEST(ModelBand, BatchSigmaCarriesItPerSample) {

@@ -23,21 +23,16 @@ add_test(NAME docs.zoo_report_matches_the_checked_in_run
                  --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_drives.csv
                  --smoke ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_smoke.csv
                  --min-drive-coverage 80)
-# The confirmation seeds' tables (scripts/zoo-table --label confirmation): those of the
+# The confirmation and the fresh seeds' tables (scripts/zoo-table --label L): those of the
 # checked-in run, recomputed from its rows, every drive's 2-sigma coverage >= 80 %.
-add_test(NAME docs.zoo_confirmation_report_matches_the_checked_in_run
-         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
-                 ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_confirmation_summary.json
-                 --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label confirmation --check
-                 --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_confirmation_drives.csv
-                 --min-drive-coverage 80)
-# The fresh seeds' tables (the third held-out pool), likewise.
-add_test(NAME docs.zoo_fresh_report_matches_the_checked_in_run
-         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
-                 ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_fresh_summary.json
-                 --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label fresh --check
-                 --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_fresh_drives.csv
-                 --min-drive-coverage 80)
+foreach(_pool confirmation fresh)
+  add_test(NAME docs.zoo_${_pool}_report_matches_the_checked_in_run
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
+                   ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_${_pool}_summary.json
+                   --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label ${_pool} --check
+                   --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_${_pool}_drives.csv
+                   --min-drive-coverage 80)
+endforeach()
 # The same pool run with the gates before the margin (commit 5737d65): its tables, recomputed
 # from its rows (no coverage assertion: those gates miss 80 % on one drive, docs/zoo.md).
 add_test(NAME docs.zoo_fresh_before_margin_report_matches_the_checked_in_run

@@ -68,37 +68,20 @@ add_test(NAME cli.ecu_frames_match_fixture
 set_tests_properties(cli.ecu_frames_match_fixture PROPERTIES LABELS tools
   SKIP_REGULAR_EXPRESSION "SKIPPED:")
 
-# The friction gate's choice script (numpy: the fixture python) runs on a few training drives
-# and refuses scored seeds.
-add_test(NAME scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
-  COMMAND ${CMAKE_COMMAND}
-    -DSIDESLIP=$<TARGET_FILE:sideslip>
-    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
-    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/friction-gate-stats
-    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/friction_gate_stats
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/friction_gate_stats.cmake)
-set_tests_properties(scripts.friction_gate_stats_runs_and_refuses_held_out_seeds
-  PROPERTIES LABELS tools)
-# The model band's choice script, likewise.
-add_test(NAME scripts.coverage_band_stats_runs_and_refuses_held_out_seeds
-  COMMAND ${CMAKE_COMMAND}
-    -DSIDESLIP=$<TARGET_FILE:sideslip>
-    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
-    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/coverage-band-stats
-    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/coverage_band_stats
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/coverage_band_stats.cmake)
-set_tests_properties(scripts.coverage_band_stats_runs_and_refuses_held_out_seeds
-  PROPERTIES LABELS tools)
-# The blend's gate choice script, likewise.
-add_test(NAME scripts.blend_gate_stats_runs_and_refuses_held_out_seeds
-  COMMAND ${CMAKE_COMMAND}
-    -DSIDESLIP=$<TARGET_FILE:sideslip>
-    -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
-    -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/blend-gate-stats
-    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/blend_gate_stats
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/blend_gate_stats.cmake)
-set_tests_properties(scripts.blend_gate_stats_runs_and_refuses_held_out_seeds
-  PROPERTIES LABELS tools)
+# The choice scripts (numpy: the fixture python) run on a few training drives and refuse
+# held-out seeds: the friction gates', the blend's gate and the model band's.
+foreach(_choice friction_gate blend_gate coverage_band)
+  string(REPLACE "_" "-" _script "${_choice}-stats")
+  add_test(NAME scripts.${_choice}_stats_runs_and_refuses_held_out_seeds
+    COMMAND ${CMAKE_COMMAND}
+      -DSIDESLIP=$<TARGET_FILE:sideslip>
+      -DPYTHON=${SIDESLIP_FIXTURE_PYTHON3}
+      -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/${_script}
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${_choice}_stats
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/${_choice}_stats.cmake)
+  set_tests_properties(scripts.${_choice}_stats_runs_and_refuses_held_out_seeds
+    PROPERTIES LABELS tools)
+endforeach()
 
 # The oracle (scripts/zoo-oracle, docs/zoo.md): the true parameters on the smoke drives.
 add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures

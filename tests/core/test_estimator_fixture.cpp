@@ -21,7 +21,8 @@
 // monitored estimator's sigma_beta when the model band's rear-slip fraction went from 0.5 to 0.4
 // (chosen with the friction gates, docs/consistency-monitor.md; beta, r and status of every row
 // unchanged, the *_no_monitor rows unchanged); the offset smoother's sigma_beta and status when
-// it gained the monitor (beta, r of every recorded row unchanged).
+// it gained the monitor (beta, r of every recorded row unchanged within 1e-12 relative: the
+// build type's rounding of its generic block solve).
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>

@@ -413,6 +413,32 @@ TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
     batch_flagged += (xa[k].status & ~xc[k].status & sideslip::core::kStatusModelMismatch) != 0U;
   }
   EXPECT_GT(batch_flagged, xa.size() / 10);
+  // The a_y-offset smoother too: the file's mu and band reach it as the options do, and
+  // --no-monitor runs it plain (the same beta, no mismatch bit).
+  sideslip::host::RunOptions offset;
+  offset.ay_offset = true;
+  auto with_mu_band = with_mu;
+  with_mu_band.model_band.rear_slip_fraction = 0.25;
+  sideslip::host::RunOptions offset_by_option = offset;
+  offset_by_option.road_mu = 0.3;
+  offset_by_option.model_sigma_base_rad = with_mu_band.model_band.base_rad;
+  offset_by_option.model_sigma_rear_slip_fraction = 0.25;
+  sideslip::host::RunOptions offset_plain = offset;
+  offset_plain.consistency_monitor = false;
+  const auto oa = sideslip::host::run_estimator(with_mu_band, samples, offset);
+  const auto ob = sideslip::host::run_estimator(plain, samples, offset_by_option);
+  const auto oc = sideslip::host::run_estimator(plain, samples, offset);
+  const auto op = sideslip::host::run_estimator(with_mu_band, samples, offset_plain);
+  std::size_t offset_flagged = 0;
+  for (std::size_t k = 0; k < oa.size(); ++k) {
+    EXPECT_EQ(oa[k].status, ob[k].status) << k;
+    EXPECT_EQ(oa[k].beta_sigma_rad, ob[k].beta_sigma_rad) << k;
+    EXPECT_EQ(oa[k].beta_rad, oc[k].beta_rad) << k;
+    EXPECT_EQ(op[k].beta_rad, oc[k].beta_rad) << k;
+    EXPECT_EQ(op[k].status & sideslip::core::kStatusModelMismatch, 0U) << k;
+    offset_flagged += (oa[k].status & ~oc[k].status & sideslip::core::kStatusModelMismatch) != 0U;
+  }
+  EXPECT_GT(offset_flagged, oa.size() / 10);
   // The ECU application's monitor settings (sideslip-ecu, estimate --log) take it from the file,
   // with or without a model band in the file; a file built without [monitor] writes one for it.
   auto no_band = plain;

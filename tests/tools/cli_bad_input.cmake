@@ -53,6 +53,23 @@ endif()
 if(EXISTS "${WORK}/out.csv")
   message(FATAL_ERROR "a refused --no-monitor with --log left an output file")
 endif()
+# --ay-offset with --log: the ECU application runs the two-state smoother (it was ignored).
+foreach(_flag --ay-offset --ay-offset-walk)
+  set(_val "")
+  if(_flag STREQUAL "--ay-offset-walk")
+    set(_val 0.01)
+  endif()
+  execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/never_read.log" --vehicle "${VEHICLE}"
+                          --dbc "${_vehicles}/../dbc/sideslip.dbc" ${_flag} ${_val}
+                          --output "${WORK}/out.csv"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(rc EQUAL 0 OR NOT err MATCHES "options --ay-offset / --ay-offset-walk: with --log, fgls is")
+    message(FATAL_ERROR "${_flag} with --log: rc=${rc} err=${err}")
+  endif()
+  if(EXISTS "${WORK}/out.csv")
+    message(FATAL_ERROR "a refused ${_flag} with --log left an output file")
+  endif()
+endforeach()
 # The model band: refused where there is no monitor (--no-monitor, the a_y-offset smoother's
 # included) or it is built in, and out of range named.
 foreach(_case "ayoffset" "log" "range" "batch" "nomonitor")

@@ -13,4 +13,12 @@ choice_expect_strings("${out}" "drives under" "(with the friction gates)" "\n0.0
 if(NOT out MATCHES "chosen: model_sigma_base_rad [0-9.]+, model_sigma_rear_slip_fraction [0-9.]+|no candidate keeps")
   message(FATAL_ERROR "coverage-band-stats: no choice line in\n${out}")
 endif()
+# The gate's floor reaches the written sigma: the band-off row differs without the flag.
+choice_run(plain rc "${WORK}/z/drives")
+string(REGEX MATCH "\n0.000 0.0 [|] [^\n]*" _gated "${out}")
+string(REGEX MATCH "\n0.000 0.0 [|] [^\n]*" _plain "${plain}")
+if(_gated STREQUAL "" OR _gated STREQUAL _plain)
+  message(FATAL_ERROR "coverage-band-stats: the band-off row is the same with and without the "
+                      "friction gates:${_gated}")
+endif()
 choice_expect_refusal(fresh 6000 6000-6299)

@@ -84,7 +84,7 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
       std::vector<core::Status> status(samples.size());
       batch.solve(samples.data(), samples.size(), cells.data(), cells.size(), est.data(),
                   status.data());
-      // Its consistency monitor, with the values the KF and the saturating smoother use.
+      // Its consistency monitor, with the shared defaults (fgls's friction gate).
       std::size_t next = 0;
       core::ConsistencyMonitorConfig<Scalar> mc{};
       detail::apply_monitor_options(opt, &mc);

@@ -38,7 +38,8 @@ constexpr SeedRange kZooConfirmationSeeds{5000, 5299};
 // A third held-out pool, declared on 24 Dec 2026 before any drive of it was run, when the friction
 // gates were re-chosen with a margin (docs/consistency-monitor.md, "A margin"): the other two
 // pools had shown the gates chosen at the training drives' edge failing. First run only after
-// that choice was made and committed. Report only: choose nothing here.
+// that choice was made and committed (but for seed 6000, run once before it, its output deleted
+// unread: docs/zoo.md). Report only: choose nothing here.
 constexpr SeedRange kZooFreshSeeds{6000, 6299};
 
 // A drive is discarded (not scored) when the car spins or slides out: the

@@ -77,6 +77,11 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
         "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend, "
         "which runs from --dataset only");
   }
+  if (a.ay_offset || a.offset_walk) {
+    throw host::InputError(
+        "options --ay-offset / --ay-offset-walk: with --log, fgls is the ECU application's "
+        "two-state smoother (the a_y-offset smoother runs from --dataset)");
+  }
   if (a.no_monitor && a.estimator == "fgls") {
     throw host::InputError(
         "option --no-monitor: with --log, fgls is the ECU application's smoother, which carries "

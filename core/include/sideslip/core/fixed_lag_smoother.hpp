@@ -165,7 +165,12 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
   Scalar innovation_nis(const EstimatorConfig<Scalar>& cfg, const GatedSample<Scalar>& gs,
                         const Vec2<Scalar>& x, const Mat2<Scalar>& p, int* dof) const {
     *dof = 0;
-    if (!this->config.enabled) return Scalar(0);
+    if constexpr (!Monitored) {
+      (void)cfg, (void)gs, (void)x, (void)p;
+      return Scalar(0);
+    } else {
+      if (!this->config.enabled) return Scalar(0);
+    }
     Scalar e[2] = {Scalar(0), Scalar(0)};
     RowVec2<Scalar> j[2] = {RowVec2<Scalar>::Zero(), RowVec2<Scalar>::Zero()};
     int m = 0;
@@ -187,8 +192,12 @@ struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitore
   // readout applies.
   void monitor(const GatedSample<Scalar>& gs, Scalar nis, int dof, const Vec2<Scalar>& x_newest,
                Output* out) {
-    if (!this->config.enabled) return;
-    this->judge(monitor_input(gs, x_newest(0), x_newest(1), nis, dof), &out->status);
+    if constexpr (Monitored) {
+      if (!this->config.enabled) return;
+      this->judge(monitor_input(gs, x_newest(0), x_newest(1), nis, dof), &out->status);
+    } else {
+      (void)gs, (void)nis, (void)dof, (void)x_newest, (void)out;
+    }
   }
 
  private:

@@ -1,6 +1,9 @@
 """The zoo's held-out seed pools (tools/host/zoo.hpp), for the scripts that make a choice: they
-refuse a drive folder of any of them, since choices are made on training seeds only."""
+refuse a drive folder of any of them, since choices are made on training seeds only; and what
+those scripts share (their drive folders, --proxy-deg, the parallel runs)."""
+import multiprocessing
 import os
+import subprocess
 import sys
 
 # name, seeds: kZooScoredSeeds, kZooConfirmationSeeds and kZooFreshSeeds.
@@ -18,3 +21,43 @@ def refuse_held_out(dirs):
                 sys.exit(f"{os.path.basename(sys.argv[0])}: {d} is a {name} seed "
                          f"({seeds.start}-{seeds.stop - 1}): choices are made on training seeds "
                          "only")
+
+
+def proxy_option(args, prog):
+    """--proxy-deg D (0.5 ... 3) at the front of args: (D, the rest); 3 without it."""
+    if len(args) < 2 or args[0] != "--proxy-deg":
+        return 3.0, args
+    try:
+        proxy = float(args[1])
+    except ValueError:
+        proxy = -1.0
+    if not 0.5 <= proxy <= 3.0:
+        sys.exit(f"{prog}: --proxy-deg takes 0.5 ... 3")
+    return proxy, args[2:]
+
+
+def training_drives(roots, usage):
+    """The drive folders under roots (sideslip zoo --write-drives: OUT/drives), none held out."""
+    if not roots or not all(os.path.isdir(r) for r in roots):
+        sys.exit(usage)
+    drives = [os.path.join(r, d) for r in roots for d in sorted(os.listdir(r))
+              if os.path.isdir(os.path.join(r, d))]
+    if not drives:
+        sys.exit(f"{os.path.basename(sys.argv[0])}: {', '.join(roots)}: no drives")
+    refuse_held_out(drives)
+    return drives
+
+
+def map_drives(run_drive, extra, drives):
+    """run_drive(d, extra) for every drive on every core; a failed sideslip run, a missing drive
+    file or a ValueError the worker raises (a worker must not sys.exit: the pool would hang) ends
+    the script with its message."""
+    prog = os.path.basename(sys.argv[0])
+    try:
+        with multiprocessing.Pool(os.cpu_count()) as pool:
+            return pool.starmap(run_drive, [(d, extra) for d in drives], chunksize=4)
+    except subprocess.CalledProcessError as e:
+        sys.exit(f"{prog}: {' '.join(e.cmd)} exited {e.returncode}: "
+                 f"{e.stderr.decode(errors='replace').strip()}")
+    except (ValueError, OSError) as e:  # a bad or missing drive file: its path is in e
+        sys.exit(f"{prog}: {e}")

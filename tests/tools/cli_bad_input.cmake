@@ -41,33 +41,23 @@ endif()
 if(EXISTS "${WORK}/out.csv")
   message(FATAL_ERROR "a refused --no-monitor left an output file")
 endif()
-# With --log, fgls is the ECU's monitored smoother: --no-monitor is refused, not ignored.
+# With --log, fgls is the ECU application's monitored two-state smoother: --no-monitor and the
+# a_y-offset smoother's options are refused, not ignored (--ay-offset once was).
 get_filename_component(_vehicles "${VEHICLE}" DIRECTORY)
-execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/never_read.log" --vehicle "${VEHICLE}"
-                        --dbc "${_vehicles}/../dbc/sideslip.dbc" --no-monitor
-                        --output "${WORK}/out.csv"
-                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-if(rc EQUAL 0 OR NOT err MATCHES "option --no-monitor: with --log, fgls is the ECU")
-  message(FATAL_ERROR "--no-monitor with --log: rc=${rc} err=${err}")
-endif()
-if(EXISTS "${WORK}/out.csv")
-  message(FATAL_ERROR "a refused --no-monitor with --log left an output file")
-endif()
-# --ay-offset with --log: the ECU application runs the two-state smoother (it was ignored).
-foreach(_flag --ay-offset --ay-offset-walk)
-  set(_val "")
-  if(_flag STREQUAL "--ay-offset-walk")
-    set(_val 0.01)
-  endif()
+foreach(_case "--no-monitor|option --no-monitor: with --log, fgls is the ECU"
+              "--ay-offset|options --ay-offset / --ay-offset-walk: with --log, fgls is"
+              "--ay-offset-walk;0.01|options --ay-offset / --ay-offset-walk: with --log, fgls is")
+  string(REPLACE "|" ";" _parts "${_case}")
+  list(POP_BACK _parts _want)
   execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/never_read.log" --vehicle "${VEHICLE}"
-                          --dbc "${_vehicles}/../dbc/sideslip.dbc" ${_flag} ${_val}
+                          --dbc "${_vehicles}/../dbc/sideslip.dbc" ${_parts}
                           --output "${WORK}/out.csv"
                   RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-  if(rc EQUAL 0 OR NOT err MATCHES "options --ay-offset / --ay-offset-walk: with --log, fgls is")
-    message(FATAL_ERROR "${_flag} with --log: rc=${rc} err=${err}")
+  if(rc EQUAL 0 OR NOT err MATCHES "${_want}")
+    message(FATAL_ERROR "${_parts} with --log: rc=${rc} err=${err}")
   endif()
   if(EXISTS "${WORK}/out.csv")
-    message(FATAL_ERROR "a refused ${_flag} with --log left an output file")
+    message(FATAL_ERROR "a refused ${_parts} with --log left an output file")
   endif()
 endforeach()
 # The model band: refused where there is no monitor (--no-monitor, the a_y-offset smoother's

@@ -6,9 +6,9 @@ import os
 import subprocess
 import sys
 
-# name, seeds: kZooScoredSeeds, kZooConfirmationSeeds and kZooFreshSeeds.
+# name, seeds: kZooScoredSeeds, kZooConfirmationSeeds, kZooFreshSeeds and kZooFourthSeeds.
 HELD_OUT = (("scored", range(2000, 2300)), ("confirmation", range(5000, 5300)),
-            ("fresh", range(6000, 6300)))
+            ("fresh", range(6000, 6300)), ("fourth", range(7000, 7300)))
 
 
 def refuse_held_out(dirs):

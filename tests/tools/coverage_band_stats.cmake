@@ -22,3 +22,9 @@ if(_gated STREQUAL "" OR _gated STREQUAL _plain)
                       "friction gates:${_gated}")
 endif()
 choice_expect_refusal(fresh 6000 6000-6299)
+choice_expect_refusal(fourth 7000 7000-7299)
+# The margin's option: its percentage heads the grid; out of range it is refused.
+choice_run(margin rc --with-friction-gate --min-drive-coverage 85 "${WORK}/z/drives")
+choice_expect_strings("${margin}" "drives < 85 %")
+choice_expect_bad_option("--min-drive-coverage '79' is not a percentage" --min-drive-coverage 79
+                         "${WORK}/z/drives")

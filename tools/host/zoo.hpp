@@ -41,6 +41,12 @@ constexpr SeedRange kZooConfirmationSeeds{5000, 5299};
 // that choice was made and committed (but for seed 6000, run once before it, its output deleted
 // unread: docs/zoo.md). Report only: choose nothing here.
 constexpr SeedRange kZooFreshSeeds{6000, 6299};
+// A fourth held-out pool, declared on 24 Dec 2026 (session 19) before any drive of it was run,
+// when the model band was re-chosen with a margin over the 80 % per-drive coverage
+// (docs/consistency-monitor.md, "The band with a margin"): all three pools above had been read
+// before the band's previous choice. First run only after that choice was made and committed.
+// Report only: choose nothing here.
+constexpr SeedRange kZooFourthSeeds{7000, 7299};
 
 // A drive is discarded (not scored) when the car spins or slides out: the
 // simulator leaves its valid range (|beta| >= 20 deg, u <= 2 m/s) or the true

@@ -36,6 +36,7 @@ host::SeedRange parse_seeds(const std::string& s) {
   if (s == "training-extra") return host::kZooExtraTrainingSeeds;
   if (s == "confirmation") return host::kZooConfirmationSeeds;
   if (s == "fresh") return host::kZooFreshSeeds;
+  if (s == "fourth") return host::kZooFourthSeeds;
   const std::size_t dash = s.find('-');
   try {
     std::size_t used = 0;
@@ -53,7 +54,7 @@ host::SeedRange parse_seeds(const std::string& s) {
   } catch (const std::logic_error&) {
     throw host::InputError(fmt::format(
         "option --seeds: '{}' is not scored, training, training-extra, confirmation, fresh, "
-        "N or FIRST-LAST (FIRST <= LAST)",
+        "fourth, N or FIRST-LAST (FIRST <= LAST)",
         s));
   }
 }
@@ -65,14 +66,15 @@ bool overlaps(host::SeedRange a, host::SeedRange b) {
 void run(const ZooArgs& a) {
   const host::SeedRange range = parse_seeds(a.seeds);
   // The held-out pools: a range overlapping any is reported, never chosen on.
-  const bool held_out = overlaps(range, host::kZooScoredSeeds) ||
-                        overlaps(range, host::kZooConfirmationSeeds) ||
-                        overlaps(range, host::kZooFreshSeeds);
-  std::printf("zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
-              static_cast<unsigned long long>(range.last),
-              held_out
-                  ? "held out (scored, confirmation or fresh): report only, choose nothing here"
-                  : "not held out");
+  const bool held_out =
+      overlaps(range, host::kZooScoredSeeds) || overlaps(range, host::kZooConfirmationSeeds) ||
+      overlaps(range, host::kZooFreshSeeds) || overlaps(range, host::kZooFourthSeeds);
+  std::printf(
+      "zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
+      static_cast<unsigned long long>(range.last),
+      held_out
+          ? "held out (scored, confirmation, fresh or fourth): report only, choose nothing here"
+          : "not held out");
   host::ZooOptions opt;
   opt.calibrate = !a.no_calibrate;
   opt.fit_offsets = a.fit_offsets;

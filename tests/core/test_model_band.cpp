@@ -34,13 +34,13 @@ using sideslip::core::SaturatingConfig;
 using sideslip::core::SaturatingFixedLagSmoother;
 
 // Hand-computed: beta -0.01 rad, r 0.3 rad/s, u 20 m/s, lr 1.3 m: alpha_r = 0.01 + 0.0195 =
-// 0.0295 rad; the band sqrt(0.001^2 + (0.4 * 0.0295)^2) = sqrt(1.4024e-4) rad. A consistent
+// 0.0295 rad; the band sqrt(0.002^2 + (0.3 * 0.0295)^2) = sqrt(8.23225e-5) rad. A consistent
 // step (a_y = u r, alpha_r below 0.03 + 0.1 |a_y| / g), so only the band widens sigma.
 template <typename Ring>
 void check_first_step_band() {
   ConsistencyMonitorConfig<double> mc;
-  EXPECT_EQ(mc.model_sigma_base_rad, 0.001);
-  EXPECT_EQ(mc.model_sigma_rear_slip_fraction, 0.4);
+  EXPECT_EQ(mc.model_sigma_base_rad, 0.002);
+  EXPECT_EQ(mc.model_sigma_rear_slip_fraction, 0.3);
   MonitorInput<double> in;
   in.nis = 1.0;
   in.dof = 2;
@@ -54,9 +54,9 @@ void check_first_step_band() {
   EXPECT_FALSE(v.mismatch);
   EXPECT_EQ(v.sigma_inflation, 1.0);
   EXPECT_EQ(v.sigma_floor_rad, 0.0);
-  EXPECT_NEAR(v.model_sigma_rad, std::sqrt(1.4024e-4), 1e-15);
-  // sigma 0.01 rad: sqrt(1e-4 + 1.4024e-4).
-  EXPECT_NEAR(sideslip::core::monitored_sigma(0.01, v), std::sqrt(2.4024e-4), 1e-15);
+  EXPECT_NEAR(v.model_sigma_rad, std::sqrt(8.23225e-5), 1e-15);
+  // sigma 0.01 rad: sqrt(1e-4 + 8.23225e-5).
+  EXPECT_NEAR(sideslip::core::monitored_sigma(0.01, v), std::sqrt(1.823225e-4), 1e-15);
   // Band off: the model's sigma bit for bit.
   mc.model_sigma_base_rad = 0.0;
   mc.model_sigma_rear_slip_fraction = 0.0;
@@ -88,7 +88,7 @@ TEST(ModelBand, ValidatedRanges) {
 // the rear stiffness x 0.3, where the monitor flags steps.
 double expected_band_sq(const Estimate<double>& e, double u, double lr) {
   const double alpha_r = -e.state.beta_rad + lr * e.state.yaw_rate_radps / u;
-  return 0.001 * 0.001 + 0.16 * alpha_r * alpha_r;  // (0.4 alpha_r)^2
+  return 0.002 * 0.002 + 0.09 * alpha_r * alpha_r;  // (0.3 alpha_r)^2
 }
 
 bool fused(sideslip::core::Status st) {

@@ -316,13 +316,13 @@ TEST(VehicleFileTables, MonitorBandIsValidatedNamedRoundTripsAndUsed) {
       "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
   const auto none = sideslip::host::parse_vehicle_toml(base, "x.toml");
   EXPECT_FALSE(none.has_model_band);
-  EXPECT_EQ(none.model_band.base_rad, 0.001);
-  EXPECT_EQ(none.model_band.rear_slip_fraction, 0.4);
+  EXPECT_EQ(none.model_band.base_rad, 0.002);
+  EXPECT_EQ(none.model_band.rear_slip_fraction, 0.3);
   EXPECT_EQ(sideslip::host::to_toml(none).find("[monitor]"), std::string::npos);
   const auto v = sideslip::host::parse_vehicle_toml(
       base + "[monitor]\nmodel_sigma_rear_slip_fraction = 0.25\n", "x.toml");
   ASSERT_TRUE(v.has_model_band);
-  EXPECT_EQ(v.model_band.base_rad, 0.001);
+  EXPECT_EQ(v.model_band.base_rad, 0.002);
   EXPECT_EQ(v.model_band.rear_slip_fraction, 0.25);
   const std::string t = sideslip::host::to_toml(v);
   EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
@@ -333,7 +333,7 @@ TEST(VehicleFileTables, MonitorBandIsValidatedNamedRoundTripsAndUsed) {
   file_default.has_model_band = false;  // the core's defaults (the sedan file states 0 0)
   auto file_quarter = file_default;
   file_quarter.has_model_band = true;
-  file_quarter.model_band.base_rad = 0.001;
+  file_quarter.model_band.base_rad = 0.002;
   file_quarter.model_band.rear_slip_fraction = 0.25;
   sideslip::host::RunOptions by_option;
   by_option.model_sigma_rear_slip_fraction = 0.25;
@@ -341,7 +341,7 @@ TEST(VehicleFileTables, MonitorBandIsValidatedNamedRoundTripsAndUsed) {
   const auto b = sideslip::host::run_estimator(file_default, samples, by_option);
   const auto c = sideslip::host::run_estimator(file_default, samples, sideslip::host::RunOptions{});
   sideslip::host::RunOptions override_file;
-  override_file.model_sigma_rear_slip_fraction = 0.4;
+  override_file.model_sigma_rear_slip_fraction = 0.3;
   const auto e = sideslip::host::run_estimator(file_quarter, samples, override_file);
   ASSERT_EQ(a.size(), c.size());
   std::size_t differ = 0;
@@ -369,7 +369,7 @@ TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
   const auto v = sideslip::host::parse_vehicle_toml(base + "[monitor]\nroad_mu = 0.8\n", "x.toml");
   ASSERT_TRUE(v.road_mu.has_value());
   EXPECT_EQ(*v.road_mu, 0.8);
-  EXPECT_EQ(v.model_band.rear_slip_fraction, 0.4);  // the band keeps the core's defaults
+  EXPECT_EQ(v.model_band.rear_slip_fraction, 0.3);  // the band keeps the core's defaults
   const std::string t = sideslip::host::to_toml(v);
   EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
   // Used: on the sedan's drive a believed mu of 0.3 puts much of it over 0.7 mu g.

@@ -64,12 +64,13 @@ struct ConsistencyMonitorConfig {
   // alpha_r, and the rear slip angle alpha_r = F_r / C_r errs by the rear stiffness's relative
   // error (a user's file is off by up to 30 %; roll, load transfer and tyre shape add to it),
   // plus a base for the sensors' offsets (steering zero, a_y bias). Chosen on the zoo's
-  // training seeds (scripts/coverage-band-stats --with-friction-gate, both pools): of the grid
-  // pairs for which every training drive of every configuration has 2-sigma coverage >= 80 %,
-  // the one with the lowest mean pooled coverage (docs/consistency-monitor.md). 0.5 before the
-  // friction gates' floor was counted.
-  Scalar model_sigma_base_rad{Scalar(0.001)};
-  Scalar model_sigma_rear_slip_fraction{Scalar(0.4)};
+  // training seeds (scripts/coverage-band-stats --with-friction-gate --min-drive-coverage 85,
+  // both pools): of the grid pairs for which every training drive of every configuration has
+  // 2-sigma coverage >= 85 % (a margin over issue 12's 80 %), the one with the lowest mean
+  // pooled coverage (docs/consistency-monitor.md, "The band with a margin"). Before: 0.001 rad
+  // with 0.4 (needing 80 %), 0.5 before the friction gates' floor was counted.
+  Scalar model_sigma_base_rad{Scalar(0.002)};
+  Scalar model_sigma_rear_slip_fraction{Scalar(0.3)};
   // The friction gate: a linear (or tanh) model's beta is not trusted near the friction limit,
   // where the car's tyres leave the model while r and a_y stay consistent with it. With a
   // believed road friction friction_mu > 0 (peak a_y / g; 0: unknown, the gate is off), a step

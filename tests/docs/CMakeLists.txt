@@ -23,9 +23,11 @@ add_test(NAME docs.zoo_report_matches_the_checked_in_run
                  --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_drives.csv
                  --smoke ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_smoke.csv
                  --min-drive-coverage 80)
-# The confirmation and the fresh seeds' tables (scripts/zoo-table --label L): those of the
-# checked-in run, recomputed from its rows, every drive's 2-sigma coverage >= 80 %.
-foreach(_pool confirmation fresh)
+# The confirmation, the fresh and the fourth seeds' tables (scripts/zoo-table --label L): those
+# of the checked-in run, recomputed from its rows, every drive's 2-sigma coverage >= 80 %; and the
+# fourth pool run with the model band before its margin (0.001 rad, 0.4; commit e03bb25), which
+# meets 80 % there too.
+foreach(_pool confirmation fresh fourth fourth_band_before)
   add_test(NAME docs.zoo_${_pool}_report_matches_the_checked_in_run
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
                    ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_${_pool}_summary.json
@@ -58,6 +60,8 @@ add_test(NAME docs.zoo_report_self_test
 set_tests_properties(docs.zoo_report_matches_the_checked_in_run docs.zoo_report_self_test
                      docs.zoo_confirmation_report_matches_the_checked_in_run
                      docs.zoo_fresh_report_matches_the_checked_in_run
+                     docs.zoo_fourth_report_matches_the_checked_in_run
+                     docs.zoo_fourth_band_before_report_matches_the_checked_in_run
                      docs.zoo_fresh_before_margin_report_matches_the_checked_in_run
                      docs.zoo_oracle_scored_table_matches_the_checked_in_run
                      docs.zoo_oracle_training_table_matches_the_checked_in_run

@@ -1,7 +1,7 @@
 # scripts/coverage-band-stats (the model band's choice, docs/consistency-monitor.md section 4)
 # on three training drives with the friction gates: it runs, prints the grid and a choice (or
-# that none qualifies); it refuses a fresh seed's directory (choices are made on training seeds
-# only).
+# that none qualifies); it refuses a directory of every held-out pool's seeds (choices are made on
+# training seeds only); its --min-drive-coverage and --trade-off options.
 include("${CMAKE_CURRENT_LIST_DIR}/choice_script_common.cmake")
 choice_training_drives(1000-1002)
 choice_run(out rc --with-friction-gate "${WORK}/z/drives")
@@ -21,10 +21,56 @@ if(_gated STREQUAL "" OR _gated STREQUAL _plain)
   message(FATAL_ERROR "coverage-band-stats: the band-off row is the same with and without the "
                       "friction gates:${_gated}")
 endif()
+choice_expect_refusal(scored 2000 2000-2299)
+choice_expect_refusal(confirmation 5000 5000-5299)
 choice_expect_refusal(fresh 6000 6000-6299)
 choice_expect_refusal(fourth 7000 7000-7299)
 # The margin's option: its percentage heads the grid; out of range it is refused.
 choice_run(margin rc --with-friction-gate --min-drive-coverage 85 "${WORK}/z/drives")
 choice_expect_strings("${margin}" "drives < 85 %")
+# P binds: in every cell of every row, a worst drive below P (and only then) counts drives
+# below P; the chosen candidate's row counts none.
+function(expect_counts_use text p)
+  string(REGEX MATCHALL "[a-z_]+ [0-9.]+/[0-9.]+\\[[0-9]*\\]/[0-9]+" _cells "${text}")
+  list(LENGTH _cells _n)
+  if(_n LESS 224)
+    message(FATAL_ERROR "coverage-band-stats: ${_n} cells (32 rows x 7) in\n${text}")
+  endif()
+  foreach(_cell ${_cells})
+    string(REGEX MATCH "/([0-9.]+)\\[[0-9]*\\]/([0-9]+)$" _ "${_cell}")
+    if((CMAKE_MATCH_1 LESS p AND CMAKE_MATCH_2 EQUAL 0) OR
+       (NOT CMAKE_MATCH_1 LESS p AND NOT CMAKE_MATCH_2 EQUAL 0))
+      message(FATAL_ERROR "coverage-band-stats at ${p} %: the cell '${_cell}'")
+    endif()
+  endforeach()
+  if(text MATCHES "chosen: model_sigma_base_rad ([0-9.]+), model_sigma_rear_slip_fraction ([0-9.]+)")
+    string(REGEX MATCH "\n${CMAKE_MATCH_1} ${CMAKE_MATCH_2} [|][^\n]*" _row "${text}")
+    string(REGEX MATCHALL "/[0-9]+  " _counts "${_row}")
+    list(LENGTH _counts _nc)
+    if(NOT _nc EQUAL 7 OR NOT _counts MATCHES "^(/0  ;)*/0  $")
+      message(FATAL_ERROR "coverage-band-stats at ${p} %: the chosen row counts drives:${_row}")
+    endif()
+  endif()
+endfunction()
+expect_counts_use("${margin}" 85)
+choice_run(all rc --with-friction-gate --min-drive-coverage 99.5 "${WORK}/z/drives")
+expect_counts_use("${all}" 99.5)
 choice_expect_bad_option("--min-drive-coverage '79' is not a percentage" --min-drive-coverage 79
                          "${WORK}/z/drives")
+# --trade-off chooses nothing: a line (a) and (b) per configuration.
+choice_run(trade rc --with-friction-gate --trade-off "${WORK}/z/drives")
+if(NOT rc EQUAL 0 OR trade MATCHES "chosen:")
+  message(FATAL_ERROR "coverage-band-stats --trade-off: rc=${rc} ${trade}")
+endif()
+foreach(_c kf fgls fgls_cal fgls_noise nonlinear nonlinear_cal nonlinear_noise)
+  # (a) keeps every drive >= 80 %, (b) the pooled coverage <= 98 %.
+  if(trade MATCHES "\n${_c}: \\(a\\) pooled [0-9.]+ worst ([0-9.]+)" AND CMAKE_MATCH_1 LESS 80)
+    message(FATAL_ERROR "coverage-band-stats --trade-off: ${_c} (a) has a drive below 80 %")
+  endif()
+  if(trade MATCHES "\n${_c}: [^\n]*\\(b\\) pooled ([0-9.]+)" AND CMAKE_MATCH_1 GREATER 98)
+    message(FATAL_ERROR "coverage-band-stats --trade-off: ${_c} (b) pooled above 98 %")
+  endif()
+  if(NOT trade MATCHES "\n${_c}: \\(a\\) (none|pooled [0-9.]+ worst [0-9.]+ at \\([0-9.]+, [0-9.]+, [0-9.]+\\))  \\(b\\) ")
+    message(FATAL_ERROR "coverage-band-stats --trade-off: no line for ${_c} in\n${trade}")
+  endif()
+endforeach()

@@ -41,7 +41,7 @@
 //   offset_walk_mps2 (1e-3, 1e-9..10: sigma of the a_y offset's random walk per sample),
 //   offset_initial_mps2 (1, 1e-6..100: sigma of its prior).
 //   [monitor]                          (optional; the consistency monitor's model band)
-//   model_sigma_base_rad (0.001, 0..1.5), model_sigma_rear_slip_fraction (0.4, 0..10).
+//   model_sigma_base_rad (0.002, 0..1.5), model_sigma_rear_slip_fraction (0.3, 0..10).
 //   [blend]                            (optional; estimate --estimator blend)
 //   linear_weight (0.8, 0..1: the Kalman filter's weight, core/model_blend.hpp).
 //   docs/settings.md documents every key.

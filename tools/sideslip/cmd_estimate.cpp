@@ -276,10 +276,10 @@ void register_estimate_command(CLI::App& app) {
                 "not with --log)");
   cmd->add_option("--model-sigma-base", args->model_sigma_base,
                   "the monitor's model band: base sigma added to sigma_beta, rad (default "
-                  "0.001; docs/consistency-monitor.md)");
+                  "0.002; docs/consistency-monitor.md)");
   cmd->add_option("--model-sigma-rear-slip-fraction", args->model_sigma_rear_slip_fraction,
                   "the monitor's model band: sigma_beta gets this fraction of the rear slip "
-                  "angle in quadrature (default 0.4)");
+                  "angle in quadrature (default 0.3)");
   cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
                   "blend: weight of the Kalman filter, 0..1 (default: the vehicle file's "
                   "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");

@@ -119,7 +119,7 @@ void register_zoo_command(CLI::App& app) {
   cmd->add_option("--seeds", args->seeds,
                   "scored (2000-2299, the default) | training (1000-1199) | training-extra "
                   "(3000-3799) | confirmation (5000-5299, a second held-out pool) | fresh "
-                  "(6000-6299, a third) | N | FIRST-LAST");
+                  "(6000-6299, a third) | fourth (7000-7299, a fourth) | N | FIRST-LAST");
   cmd->add_option("--output", args->output, "folder for drives.csv and summary.json")->required();
   cmd->add_flag("--write-drives", args->write_drives,
                 "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");

@@ -1,7 +1,7 @@
 # scripts/blend-gate-stats (the blend's friction margin, docs/consistency-monitor.md "A margin")
 # on three training drives: it runs, prints the grid with the 3-deg and the 2-deg counts
-# (--proxy-deg 2, the shipped rule) and both picks; it refuses a proxy out of range and a fresh
-# seed's directory (choices are made on training seeds only).
+# (--proxy-deg 2, the shipped rule) and both picks; it refuses a proxy out of range and a directory
+# of any held-out pool's seeds (choices are made on training seeds only).
 include("${CMAKE_CURRENT_LIST_DIR}/choice_script_common.cmake")
 choice_training_drives(1000-1002 --no-calibrate)
 choice_run(out rc --proxy-deg 2 "${WORK}/z/drives")
@@ -14,6 +14,8 @@ foreach(_deg 3 2)
     message(FATAL_ERROR "blend-gate-stats: no ${_deg}-deg pick line in\n${out}")
   endif()
 endforeach()
+choice_expect_refusal(scored 2000 2000-2299)
+choice_expect_refusal(confirmation 5000 5000-5299)
 choice_expect_refusal(fresh 6000 6000-6299)
 choice_expect_refusal(fourth 7000 7000-7299)
 choice_expect_bad_option("--proxy-deg takes 0.5 ... 3" --proxy-deg x "${WORK}/z/drives")

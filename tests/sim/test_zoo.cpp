@@ -20,7 +20,7 @@ namespace h = sideslip::host;
 TEST(Zoo, SeedSplitIsDisjointAndLargeEnough) {
   EXPECT_LT(h::kZooTrainingSeeds.last, h::kZooScoredSeeds.first);
   EXPECT_GE(h::kZooScoredSeeds.last - h::kZooScoredSeeds.first + 1, 200U);
-  // Ascending and apart: training, scored, extra training, confirmation, fresh, fourth.
+  // Ascending and apart: training, scored, extra training, confirmation, fresh, fourth, fifth.
   EXPECT_LT(h::kZooScoredSeeds.last, h::kZooExtraTrainingSeeds.first);
   EXPECT_LT(h::kZooExtraTrainingSeeds.last, h::kZooConfirmationSeeds.first);
   EXPECT_GE(h::kZooConfirmationSeeds.last - h::kZooConfirmationSeeds.first + 1, 200U);
@@ -28,6 +28,8 @@ TEST(Zoo, SeedSplitIsDisjointAndLargeEnough) {
   EXPECT_GE(h::kZooFreshSeeds.last - h::kZooFreshSeeds.first + 1, 200U);
   EXPECT_LT(h::kZooFreshSeeds.last, h::kZooFourthSeeds.first);
   EXPECT_GE(h::kZooFourthSeeds.last - h::kZooFourthSeeds.first + 1, 200U);
+  EXPECT_LT(h::kZooFourthSeeds.last, h::kZooFifthSeeds.first);
+  EXPECT_GE(h::kZooFifthSeeds.last - h::kZooFifthSeeds.first + 1, 200U);
 }
 
 TEST(Zoo, CasesRespectTheStatedRanges) {

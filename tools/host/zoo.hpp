@@ -47,6 +47,11 @@ constexpr SeedRange kZooFreshSeeds{6000, 6299};
 // before the band's previous choice. First run only after that choice was made and committed.
 // Report only: choose nothing here.
 constexpr SeedRange kZooFourthSeeds{7000, 7299};
+// A fifth held-out pool, declared on 24 Dec 2026 (session 20) before any drive of it was run,
+// when calibration's limit on raising the rear stiffness was chosen (docs/calibration.md, "A
+// stiffer rear axle"): all four pools above had been read. First run only after that choice was
+// made and committed. Report only: choose nothing here.
+constexpr SeedRange kZooFifthSeeds{8000, 8299};
 
 // A drive is discarded (not scored) when the car spins or slides out: the
 // simulator leaves its valid range (|beta| >= 20 deg, u <= 2 m/s) or the true

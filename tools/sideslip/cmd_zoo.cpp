@@ -37,6 +37,7 @@ host::SeedRange parse_seeds(const std::string& s) {
   if (s == "confirmation") return host::kZooConfirmationSeeds;
   if (s == "fresh") return host::kZooFreshSeeds;
   if (s == "fourth") return host::kZooFourthSeeds;
+  if (s == "fifth") return host::kZooFifthSeeds;
   const std::size_t dash = s.find('-');
   try {
     std::size_t used = 0;
@@ -54,7 +55,7 @@ host::SeedRange parse_seeds(const std::string& s) {
   } catch (const std::logic_error&) {
     throw host::InputError(fmt::format(
         "option --seeds: '{}' is not scored, training, training-extra, confirmation, fresh, "
-        "fourth, N or FIRST-LAST (FIRST <= LAST)",
+        "fourth, fifth, N or FIRST-LAST (FIRST <= LAST)",
         s));
   }
 }
@@ -68,12 +69,14 @@ void run(const ZooArgs& a) {
   // The held-out pools: a range overlapping any is reported, never chosen on.
   const bool held_out =
       overlaps(range, host::kZooScoredSeeds) || overlaps(range, host::kZooConfirmationSeeds) ||
-      overlaps(range, host::kZooFreshSeeds) || overlaps(range, host::kZooFourthSeeds);
+      overlaps(range, host::kZooFreshSeeds) || overlaps(range, host::kZooFourthSeeds) ||
+      overlaps(range, host::kZooFifthSeeds);
   std::printf(
       "zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
       static_cast<unsigned long long>(range.last),
       held_out
-          ? "held out (scored, confirmation, fresh or fourth): report only, choose nothing here"
+          ? "held out (scored, confirmation, fresh, fourth or fifth): report only, choose nothing "
+            "here"
           : "not held out");
   host::ZooOptions opt;
   opt.calibrate = !a.no_calibrate;
@@ -119,7 +122,8 @@ void register_zoo_command(CLI::App& app) {
   cmd->add_option("--seeds", args->seeds,
                   "scored (2000-2299, the default) | training (1000-1199) | training-extra "
                   "(3000-3799) | confirmation (5000-5299, a second held-out pool) | fresh "
-                  "(6000-6299, a third) | fourth (7000-7299, a fourth) | N | FIRST-LAST");
+                  "(6000-6299, a third) | fourth (7000-7299, a fourth) | fifth (8000-8299, a "
+                  "fifth) | N | FIRST-LAST");
   cmd->add_option("--output", args->output, "folder for drives.csv and summary.json")->required();
   cmd->add_flag("--write-drives", args->write_drives,
                 "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <Eigen/Dense>
 
 #include "host/calibration.hpp"
@@ -163,6 +164,36 @@ TEST(SafeCalibration, RefusesWhenTheHeldOutTailGetsWorse) {
   }
   const std::string why = reason(scaled_start(truth, 1.0, 1.0, 1.0), d, {});
   EXPECT_EQ(why.rfind("the fit does not improve the held-out", 0), 0U) << why;
+}
+
+TEST(SafeCalibration, RefusesRaisingTheRearStiffnessAboveItsLimit) {
+  // Start with C_r at 0.8 x the truth: the gentle lap asks for a stiffer rear axle.
+  const auto truth = linear_sedan();
+  const auto d = gentle_lap(truth);
+  const auto start = scaled_start(truth, 1.0, 0.8, 1.0);
+  const double cr_start = start.estimator.vehicle.cornering_stiffness_rear_npr;
+  h::CalibrationOptions free;
+  free.limits.max_rear_stiffness_raise = 3.0;  // no limit beyond the physical bound
+  const auto r = h::calibrate(start, d, free);
+  ASSERT_FALSE(r.refused) << r.reason;
+  const double raise = r.vehicle.estimator.vehicle.cornering_stiffness_rear_npr / cr_start;
+  EXPECT_GT(raise, 1.02);
+  // The same fit, limited just under and just over the raise it makes.
+  h::CalibrationOptions under = free;
+  under.limits.max_rear_stiffness_raise = raise * (1.0 - 1e-6);
+  const std::string why = reason(start, d, under);
+  EXPECT_EQ(why.rfind("raises cornering_stiffness_rear_npr", 0), 0U) << why;
+  EXPECT_NE(why.find(fmt::format("x{:.3f}", raise)), std::string::npos) << why;
+  h::CalibrationOptions over = free;
+  over.limits.max_rear_stiffness_raise = raise * (1.0 + 1e-6);
+  EXPECT_FALSE(h::calibrate(start, d, over).refused);
+  // A fit that lowers C_r passes any limit, 1.0 included.
+  h::CalibrationOptions strict = free;
+  strict.limits.max_rear_stiffness_raise = 1.0;
+  const auto lowered = h::calibrate(scaled_start(truth, 1.0, 1.25, 1.0), d, strict);
+  ASSERT_FALSE(lowered.refused) << lowered.reason;
+  EXPECT_LT(lowered.vehicle.estimator.vehicle.cornering_stiffness_rear_npr,
+            1.25 * truth.estimator.vehicle.cornering_stiffness_rear_npr);
 }
 
 TEST(SafeCalibration, StiffnessStaysWithinItsBoundsAndABoundIsARefusal) {

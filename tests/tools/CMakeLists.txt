@@ -69,8 +69,9 @@ set_tests_properties(cli.ecu_frames_match_fixture PROPERTIES LABELS tools
   SKIP_REGULAR_EXPRESSION "SKIPPED:")
 
 # The choice scripts (numpy: the fixture python) run on a few training drives and refuse
-# held-out seeds: the friction gates', the blend's gate and the model band's.
-foreach(_choice friction_gate blend_gate coverage_band)
+# held-out seeds: the friction gates', the blend's gate, the model band's and calibration's limit on
+# raising C_r.
+foreach(_choice friction_gate blend_gate coverage_band rear_raise)
   string(REPLACE "_" "-" _script "${_choice}-stats")
   add_test(NAME scripts.${_choice}_stats_runs_and_refuses_held_out_seeds
     COMMAND ${CMAKE_COMMAND}

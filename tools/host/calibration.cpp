@@ -805,6 +805,15 @@ CalibrationResult calibrate(const VehicleFile& start, const Dataset& d,
             fv.name, rel_se, prior_sigma, o.limits.max_se_over_prior));
       }
     }
+    const double rear_raise = rf.fit.cr_npr / start.estimator.vehicle.cornering_stiffness_rear_npr;
+    if (!(rear_raise <= o.limits.max_rear_stiffness_raise)) {
+      return refuse(fmt::format(
+          "raises cornering_stiffness_rear_npr {:.6g} -> {:.6g} (x{:.3f}, allowed x{:.2f}): a "
+          "stiffer rear axle makes a linear estimator state a smaller |beta| beyond this drive's "
+          "excitation",
+          start.estimator.vehicle.cornering_stiffness_rear_npr, rf.fit.cr_npr, rear_raise,
+          o.limits.max_rear_stiffness_raise));
+    }
     v.estimator.vehicle.cornering_stiffness_front_npr = rf.fit.cf_npr;
     v.estimator.vehicle.cornering_stiffness_rear_npr = rf.fit.cr_npr;
     if (o.fit_inertia) v.estimator.vehicle.yaw_inertia_kgm2 = rf.fit.yaw_inertia_kgm2;

@@ -107,6 +107,12 @@ struct CalibrationLimits {
   double max_fisher_condition{1e6};           // of the data information (log parameters)
   double max_se_over_prior{0.7};        // posterior SE / prior sigma: the drive taught nothing
   double min_heldout_improvement{0.0};  // relative output-error cost decrease on the tail
+  // Fitted C_r / start C_r above this is refused: a stiffer rear axle makes a linear estimator
+  // state a smaller |beta| beyond the calibration drive's (linear-range) excitation, where the
+  // tyres' secant stiffness falls (docs/calibration.md, "A stiffer rear axle"). 3.0 (the
+  // physical bound, stiffness_max_ratio) is no limit; the value is chosen on the zoo's training
+  // seeds.
+  double max_rear_stiffness_raise{3.0};
 };
 
 struct CalibrationOptions {

@@ -263,6 +263,9 @@ ZooDriveResult run_zoo_drive(std::uint64_t seed, const ZooOptions& options) {
     if (options.calibration_stiffness_sigma) {
       co.prior.log_stiffness_sigma = *options.calibration_stiffness_sigma;
     }
+    if (options.max_rear_stiffness_raise) {
+      co.limits.max_rear_stiffness_raise = *options.max_rear_stiffness_raise;
+    }
     const CalibrationResult c = calibrate(z.nominal, cal_drive.measured, co);
     res.calibration_status = c.refused ? c.reason : "ok";
     if (!c.refused) calibrated = c.vehicle;

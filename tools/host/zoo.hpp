@@ -103,6 +103,8 @@ struct ZooOptions {
   // CalibrationPrior::log_stiffness_sigma (unset: calibrate's default): a calibration variant,
   // compared on training seeds only (docs/zoo.md).
   std::optional<double> calibration_stiffness_sigma;
+  // CalibrationLimits::max_rear_stiffness_raise (unset: calibrate's default), likewise.
+  std::optional<double> max_rear_stiffness_raise;
   // The believed friction for every configuration's monitor (its friction gate); false: the
   // gate off, an ablation that shows what the gate costs and buys (the blend keeps its own).
   bool friction_gate{true};

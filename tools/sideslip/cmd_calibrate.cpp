@@ -30,6 +30,7 @@ struct CalibrateArgs {
   bool keep_stiffness = false;
   bool fit_offsets = false;
   bool fit_inertia = false;
+  double max_rear_stiffness_raise = host::CalibrationLimits{}.max_rear_stiffness_raise;
 };
 
 void run(const CalibrateArgs& a) {
@@ -44,6 +45,7 @@ void run(const CalibrateArgs& a) {
   o.rows = rows;
   o.validation_fraction = a.validation_fraction;
   o.road_mu = a.road_mu;
+  o.limits.max_rear_stiffness_raise = a.max_rear_stiffness_raise;
   const host::CalibrationResult r = host::calibrate(v, d, o);
   std::printf(
       "calibrate: rows [0, %zu) of %zu: fit on [0, %zu), held-out validation [%zu, %zu) "
@@ -106,6 +108,11 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_flag("--fit-inertia", args->fit_inertia,
                 "also fit the yaw inertia J_z (dynamic index J_z/(m lf lr) within [0.6, 1.5])");
   cmd->add_flag("--keep-stiffness", args->keep_stiffness, "do not fit Cf, Cr");
+  cmd->add_option("--max-rear-stiffness-raise", args->max_rear_stiffness_raise,
+                  fmt::format("refuse a fitted C_r above R x the start value (default {}; 3: no "
+                              "limit beyond the physical bound)",
+                              host::CalibrationLimits{}.max_rear_stiffness_raise))
+      ->check(CLI::Range(1.0, 3.0));
   cmd->callback([args]() { run(*args); });
 }
 

@@ -28,6 +28,7 @@ struct ZooArgs {
   bool no_friction_gate = false;
   double min_heldout_improvement = 0.0;
   std::optional<double> calibration_stiffness_sigma;
+  std::optional<double> max_rear_stiffness_raise;
 };
 
 host::SeedRange parse_seeds(const std::string& s) {
@@ -84,6 +85,7 @@ void run(const ZooArgs& a) {
   opt.friction_gate = !a.no_friction_gate;
   opt.min_heldout_improvement = a.min_heldout_improvement;
   opt.calibration_stiffness_sigma = a.calibration_stiffness_sigma;
+  opt.max_rear_stiffness_raise = a.max_rear_stiffness_raise;
   const std::filesystem::path out(a.output);
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -140,6 +142,11 @@ void register_zoo_command(CLI::App& app) {
   cmd->add_option("--calibration-prior-sigma", args->calibration_stiffness_sigma,
                   "calibration: prior sigma of log C_f, log C_r (default 0.1, calibrate's)")
       ->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--max-rear-stiffness-raise", args->max_rear_stiffness_raise,
+                  fmt::format("calibration: refuse a fitted C_r above R x the nominal (default {}, "
+                              "calibrate's)",
+                              host::CalibrationLimits{}.max_rear_stiffness_raise))
+      ->check(CLI::Range(1.0, 3.0));
   cmd->callback([args]() { run(*args); });
 }
 

@@ -1,0 +1,44 @@
+# scripts/rear-raise-stats (calibration's limit on raising C_r, docs/calibration.md "A stiffer rear
+# axle") on ten training drives: it runs, prints the grid and a pick; its rows for no limit and for
+# R 1 are the zoo's own counts with that limit (`sideslip zoo --max-rear-stiffness-raise`: the
+# refused calibrations and the fgls_cal drives more than 10 % worse), which is what its shortcut
+# (one unlimited calibration per drive, then the ratio against each R) claims; it refuses a
+# directory of any held-out pool's seeds (choices are made on training seeds only).
+include("${CMAKE_CURRENT_LIST_DIR}/choice_script_common.cmake")
+choice_training_drives(1000-1009)
+choice_run(out rc "${WORK}/z/drives")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "rear-raise-stats: rc=${rc} ${out}")
+endif()
+choice_expect_strings("${out}" "10 training drives" "fgls with the nominal files: median ")
+if(NOT out MATCHES "chosen: R [0-9.a-z]+ \\([0-9]+ drives more than 10 % worse, median [0-9.]+ deg\\)|no R of the grid keeps")
+  message(FATAL_ERROR "rear-raise-stats: no pick line in\n${out}")
+endif()
+foreach(_pair "none:3" "1:1")
+  string(REPLACE ":" ";" _pair "${_pair}")
+  list(GET _pair 0 _name)
+  list(GET _pair 1 _limit)
+  if(NOT out MATCHES "\n +${_name} +([0-9]+) +[0-9.]+ +([0-9]+) +[0-9]+\n")
+    message(FATAL_ERROR "rear-raise-stats: no row for R ${_name} in\n${out}")
+  endif()
+  set(_refused "${CMAKE_MATCH_1}")
+  set(_worse "${CMAKE_MATCH_2}")
+  execute_process(COMMAND "${SIDESLIP}" zoo --seeds 1000-1009 --max-rear-stiffness-raise ${_limit}
+                          --output "${WORK}/zoo_${_limit}"
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "zoo --max-rear-stiffness-raise ${_limit}: rc=${rc} ${err}")
+  endif()
+  file(READ "${WORK}/zoo_${_limit}/summary.json" _summary)
+  string(JSON _zoo_refused GET "${_summary}" calibration_refused)
+  string(JSON _zoo_worse GET "${_summary}" calibration_effect fgls_cal_vs_fgls drives_worse_10pct)
+  if(NOT _refused EQUAL _zoo_refused OR NOT _worse EQUAL _zoo_worse)
+    message(FATAL_ERROR "rear-raise-stats R ${_name}: refused ${_refused}, worse ${_worse}; the "
+                        "zoo with that limit: refused ${_zoo_refused}, worse ${_zoo_worse}")
+  endif()
+endforeach()
+choice_expect_refusal(scored 2000 2000-2299)
+choice_expect_refusal(confirmation 5000 5000-5299)
+choice_expect_refusal(fresh 6000 6000-6299)
+choice_expect_refusal(fourth 7000 7000-7299)
+choice_expect_refusal(fifth 8000 8000-8299)

@@ -223,7 +223,7 @@ PYBIND11_MODULE(_sideslip, m) {
          const DoubleArray& steering, const DoubleArray& lateral_accel, const DoubleArray& yaw_rate,
          double fit_fraction, std::optional<std::size_t> fit_rows, bool fit_noise,
          bool keep_stiffness, bool fit_offsets, bool fit_inertia, double validation_fraction,
-         double road_mu) {
+         double road_mu, double max_rear_stiffness_raise) {
         const f::Inputs in = make_inputs(t, speed, steering, lateral_accel, yaw_rate, std::nullopt);
         f::CalibrateOptions o;
         o.fit_fraction = fit_fraction;
@@ -234,6 +234,7 @@ PYBIND11_MODULE(_sideslip, m) {
         o.fit_inertia = fit_inertia;
         o.validation_fraction = validation_fraction;
         o.road_mu = road_mu;
+        o.max_rear_stiffness_raise = max_rear_stiffness_raise;
         std::optional<f::CalibrateResult> r;
         {
           py::gil_scoped_release nogil;
@@ -246,7 +247,8 @@ PYBIND11_MODULE(_sideslip, m) {
       py::arg("vehicle"), py::arg("t"), py::arg("speed"), py::arg("steering"),
       py::arg("lateral_accel"), py::arg("yaw_rate"), py::arg("fit_fraction"), py::arg("fit_rows"),
       py::arg("fit_noise"), py::arg("keep_stiffness"), py::arg("fit_offsets"),
-      py::arg("fit_inertia"), py::arg("validation_fraction"), py::arg("road_mu"));
+      py::arg("fit_inertia"), py::arg("validation_fraction"), py::arg("road_mu"),
+      py::arg("max_rear_stiffness_raise"));
 
   m.def("status_bits", &f::status_bits);
   m.attr("STATUS_INVALID_MASK") = f::status_invalid_mask();

@@ -322,6 +322,35 @@ def test_calibrate_refuses_what_the_cli_refuses(lane_change, tmp_path):
     assert isinstance(e.value, sideslip.InputError)
 
 
+def test_calibrate_refuses_raising_the_rear_stiffness_as_the_cli(gentle_lap, tmp_path):
+    # A start with C_r 25 % low: the gentle lap asks for a stiffer rear axle, which the default
+    # limit (never raise) refuses and --max-rear-stiffness-raise 3 (no limit) writes.
+    start = tmp_path / "soft_rear.toml"
+    text, n = re.subn(r"(?m)^cornering_stiffness_rear_npr = .*$",
+                      "cornering_stiffness_rear_npr = 97821.3", Path(VEHICLE).read_text())
+    assert n == 1
+    start.write_text(text)
+    d = sideslip.load_dataset(gentle_lap)
+    out = tmp_path / "cal.toml"
+    r = run_cli("calibrate", "--dataset", gentle_lap, "--vehicle", start, "--fit-fraction", 1,
+                "--output", out)
+    assert r.returncode == 1 and not out.exists()
+    with pytest.raises(sideslip.CalibrationRefused) as e:
+        sideslip.calibrate(sideslip.Vehicle.from_toml(str(start)), d, fit_fraction=1.0)
+    assert str(e.value) in r.stderr
+    assert str(e.value).startswith("calibrate: raises cornering_stiffness_rear_npr 97821.3 -> ")
+    r = run_cli("calibrate", "--dataset", gentle_lap, "--vehicle", start, "--fit-fraction", 1,
+                "--max-rear-stiffness-raise", 3, "--output", out)
+    assert r.returncode == 0, r.stderr
+    v, fit = sideslip.calibrate(sideslip.Vehicle.from_toml(str(start)), d, fit_fraction=1.0,
+                                max_rear_stiffness_raise=3.0)
+    assert v.to_toml() == out.read_text()
+    assert fit["cornering_stiffness_rear_npr"] > 97821.3
+    with pytest.raises(sideslip.InputError, match="max-rear-stiffness-raise"):
+        sideslip.calibrate(sideslip.Vehicle.from_toml(str(start)), d, fit_fraction=1.0,
+                           max_rear_stiffness_raise=0.5)
+
+
 def test_gil_is_released_while_a_drive_runs(lap):
     v = sideslip.Vehicle.from_toml(VEHICLE)
     d = sideslip.load_dataset(lap)

@@ -757,6 +757,11 @@ CalibrationResult calibrate(const VehicleFile& start, const Dataset& d,
     throw InputError(
         fmt::format("option --validation-fraction: {} is outside (0, 1)", o.validation_fraction));
   }
+  const double raise_limit = o.limits.max_rear_stiffness_raise;
+  if (!(raise_limit >= 1.0 && raise_limit <= o.prior.stiffness_max_ratio)) {
+    throw InputError(fmt::format("option --max-rear-stiffness-raise: {} is outside [1, {}]",
+                                 raise_limit, o.prior.stiffness_max_ratio));
+  }
   auto refuse = [&](std::string why) {
     res.refused = true;
     res.reason = std::move(why);

@@ -110,9 +110,10 @@ struct CalibrationLimits {
   // Fitted C_r / start C_r above this is refused: a stiffer rear axle makes a linear estimator
   // state a smaller |beta| beyond the calibration drive's (linear-range) excitation, where the
   // tyres' secant stiffness falls (docs/calibration.md, "A stiffer rear axle"). 3.0 (the
-  // physical bound, stiffness_max_ratio) is no limit; the value is chosen on the zoo's training
-  // seeds.
-  double max_rear_stiffness_raise{3.0};
+  // physical bound, stiffness_max_ratio) is no limit. 1.0 (never raise) was chosen on the zoo's
+  // training seeds by a rule declared first (scripts/rear-raise-stats: fewest fgls drives made
+  // more than 10 % worse, 190 -> 46 of 931).
+  double max_rear_stiffness_raise{1.0};
 };
 
 struct CalibrationOptions {

@@ -59,7 +59,7 @@ def map_drives(run_drive, extra, drives):
         with multiprocessing.Pool(os.cpu_count()) as pool:
             return pool.starmap(run_drive, [(d, extra) for d in drives], chunksize=4)
     except subprocess.CalledProcessError as e:
-        sys.exit(f"{prog}: {' '.join(e.cmd)} exited {e.returncode}: "
-                 f"{e.stderr.decode(errors='replace').strip()}")
+        err = e.stderr if isinstance(e.stderr, str) else e.stderr.decode(errors="replace")
+        sys.exit(f"{prog}: {' '.join(e.cmd)} exited {e.returncode}: {err.strip()}")
     except (ValueError, OSError) as e:  # a bad or missing drive file: its path is in e
         sys.exit(f"{prog}: {e}")

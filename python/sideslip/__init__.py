@@ -438,14 +438,14 @@ def calibrate(
     fit_inertia: bool = False,
     validation_fraction: float = 0.25,
     road_mu: float = 1.0,
-    max_rear_stiffness_raise: float = 1.0,
+    max_rear_stiffness_raise: Optional[float] = None,
 ) -> Tuple[Vehicle, Dict[str, float]]:
     """Identify cornering stiffness (and optionally yaw inertia, offsets, factor noise)
     without the sideslip reference, safely, as ``sideslip calibrate``: bounded, regularised
     towards the start values, validated on the held-out tail (``validation_fraction``) of
     rows [0, fit_rows) (default the first half). A fitted rear cornering stiffness above
-    ``max_rear_stiffness_raise`` x the start value (1 ... 3; default 1: never raised) is a
-    refusal, as ``--max-rear-stiffness-raise`` (docs/calibration.md).
+    ``max_rear_stiffness_raise`` x the start value (1 ... 3; None: the CLI's default, 1, never
+    raised) is a refusal, as ``--max-rear-stiffness-raise`` (docs/calibration.md).
 
     Returns the calibrated vehicle (its :meth:`Vehicle.to_toml` is the file the CLI
     writes) and the report: per fitted vehicle-file key its value, ``<key>_start`` and
@@ -464,7 +464,7 @@ def calibrate(
         vehicle._native, ta, sp, st, ay, yr, float(fit_fraction),
         None if fit_rows is None else int(fit_rows), bool(fit_noise), bool(keep_stiffness),
         bool(fit_offsets), bool(fit_inertia), float(validation_fraction), float(road_mu),
-        float(max_rear_stiffness_raise),
+        None if max_rear_stiffness_raise is None else float(max_rear_stiffness_raise),
     )
     rep = {str(k): float(v) for k, v in dict(report).items()}
     rep["rows_used"] = float(rows_used)

@@ -39,8 +39,8 @@ def format_csv(t: _F, beta: _F, yaw_rate: _F, sigma: _F, status: _F,
 def calibrate(vehicle: Vehicle, t: _F, speed: _F, steering: _F, lateral_accel: _F,
               yaw_rate: _F, fit_fraction: float, fit_rows: Optional[int], fit_noise: bool,
               keep_stiffness: bool, fit_offsets: bool, fit_inertia: bool,
-              validation_fraction: float,
-              road_mu: float) -> Tuple[Vehicle, int, Dict[str, float]]: ...
+              validation_fraction: float, road_mu: float,
+              max_rear_stiffness_raise: Optional[float]) -> Tuple[Vehicle, int, Dict[str, float]]: ...
 def status_bits() -> List[Tuple[str, int]]: ...
 
 class Streaming:

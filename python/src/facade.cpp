@@ -340,10 +340,6 @@ std::string format_csv(const std::vector<double>& t_s, const Rows& rows,
   return host::format_estimate_csv(t_s, from_rows(rows), beta_true_rad);
 }
 
-static_assert(CalibrateOptions{}.max_rear_stiffness_raise ==
-                  host::CalibrationLimits{}.max_rear_stiffness_raise,
-              "the Python default is calibrate's");
-
 CalibrateResult calibrate(const Vehicle& vehicle, const Inputs& in, const CalibrateOptions& o) {
   return guarded([&] {
     const host::Dataset d = to_dataset(in);
@@ -355,7 +351,8 @@ CalibrateResult calibrate(const Vehicle& vehicle, const Inputs& in, const Calibr
     co.rows = host::calibration_rows(d.size(), o.fit_fraction, o.fit_rows);
     co.validation_fraction = o.validation_fraction;
     co.road_mu = o.road_mu;
-    co.limits.max_rear_stiffness_raise = o.max_rear_stiffness_raise;
+    if (o.max_rear_stiffness_raise)
+      co.limits.max_rear_stiffness_raise = *o.max_rear_stiffness_raise;
     const host::CalibrationResult r = host::calibrate(vehicle.file(), d, co);
     // The CLI's message (tools/sideslip/cmd_calibrate.cpp).
     if (r.refused) throw host::Refusal(fmt::format("calibrate: {} (nothing written)", r.reason));

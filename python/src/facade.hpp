@@ -115,9 +115,9 @@ struct CalibrateOptions {
   bool fit_inertia{false};
   double validation_fraction{0.25};  // tail of the used rows held out for validation
   double road_mu{1.0};               // for the linear-range check
-  // Refuse a fitted C_r above this x the start value (1..3): host::CalibrationLimits' default,
-  // held equal to it in facade.cpp.
-  double max_rear_stiffness_raise{1.0};
+  // Refuse a fitted C_r above this x the start value (1..3); unset: calibrate's default
+  // (host::CalibrationLimits).
+  std::optional<double> max_rear_stiffness_raise;
 };
 
 struct CalibrateResult {

@@ -223,7 +223,7 @@ PYBIND11_MODULE(_sideslip, m) {
          const DoubleArray& steering, const DoubleArray& lateral_accel, const DoubleArray& yaw_rate,
          double fit_fraction, std::optional<std::size_t> fit_rows, bool fit_noise,
          bool keep_stiffness, bool fit_offsets, bool fit_inertia, double validation_fraction,
-         double road_mu, double max_rear_stiffness_raise) {
+         double road_mu, std::optional<double> max_rear_stiffness_raise) {
         const f::Inputs in = make_inputs(t, speed, steering, lateral_accel, yaw_rate, std::nullopt);
         f::CalibrateOptions o;
         o.fit_fraction = fit_fraction;

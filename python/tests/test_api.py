@@ -346,9 +346,10 @@ def test_calibrate_refuses_raising_the_rear_stiffness_as_the_cli(gentle_lap, tmp
                                 max_rear_stiffness_raise=3.0)
     assert v.to_toml() == out.read_text()
     assert fit["cornering_stiffness_rear_npr"] > 97821.3
-    with pytest.raises(sideslip.InputError, match="max-rear-stiffness-raise"):
-        sideslip.calibrate(sideslip.Vehicle.from_toml(str(start)), d, fit_fraction=1.0,
-                           max_rear_stiffness_raise=0.5)
+    for bad in (0.5, 3.5, float("nan")):
+        with pytest.raises(sideslip.InputError, match="max-rear-stiffness-raise"):
+            sideslip.calibrate(sideslip.Vehicle.from_toml(str(start)), d, fit_fraction=1.0,
+                               max_rear_stiffness_raise=bad)
 
 
 def test_gil_is_released_while_a_drive_runs(lap):

@@ -1,7 +1,8 @@
 # `sideslip calibrate` on a 6-s sine with dwell (too short), on the demo sedan's limit circle
 # (saturation) and, from a start file with a soft rear axle, on a gentle lap whose fit raises C_r
-# x1.27 (refused at --max-rear-stiffness-raise 1.2, written at 1.3): exit 1, the reason on stderr,
-# no file; an out-of-range limit is bad input (exit 2, naming the option).
+# x1.27 (refused by default and at --max-rear-stiffness-raise 1.2, written at 1.3 with that C_r):
+# exit 1, the reason on stderr, no file; an out-of-range limit is bad input (exit 2, naming the
+# option); --help exits 0.
 file(REMOVE_RECURSE "${WORK}")
 execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${VEHICLE}" --manoeuvre sine-dwell
                         --output "${WORK}/short" RESULT_VARIABLE rc OUTPUT_QUIET)
@@ -22,6 +23,13 @@ endif()
 file(WRITE "${WORK}/soft_rear.toml" "${_soft}")
 # The fit from the soft rear axle: C_r 100000 -> 126900 (x1.269, docs/calibration.md).
 execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicle "${WORK}/soft_rear.toml"
+                        --fit-fraction 1 --output "${WORK}/lap_default.toml"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "refused: calibrate: raises cornering_stiffness_rear_npr 100000 -> [0-9]+ \\(x1\\.2[0-9]+, allowed x1\\.00\\)"
+   OR EXISTS "${WORK}/lap_default.toml")
+  message(FATAL_ERROR "soft rear, default limit: exit ${rc}, expected 1, the reason, no file (${err})")
+endif()
+execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicle "${WORK}/soft_rear.toml"
                         --fit-fraction 1 --max-rear-stiffness-raise 1.2 --output "${WORK}/lap_1.2.toml"
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
 if(NOT rc EQUAL 1 OR NOT err MATCHES "refused: calibrate: raises cornering_stiffness_rear_npr 100000 -> [0-9]+ \\(x1\\.2[0-9]+, allowed x1\\.20\\)"
@@ -34,11 +42,19 @@ execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicl
 if(NOT rc EQUAL 0 OR NOT EXISTS "${WORK}/lap_1.3.toml")
   message(FATAL_ERROR "soft rear, limit 1.3: exit ${rc}, expected 0 and a file (${err})")
 endif()
+file(STRINGS "${WORK}/lap_1.3.toml" _cr REGEX "^cornering_stiffness_rear_npr = ")
+if(NOT _cr MATCHES "^cornering_stiffness_rear_npr = 12[0-9][0-9][0-9][0-9]\\.")
+  message(FATAL_ERROR "soft rear, limit 1.3: the written C_r is not the fit's ~126900: ${_cr}")
+endif()
 execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicle "${WORK}/soft_rear.toml"
                         --fit-fraction 1 --max-rear-stiffness-raise 0.5 --output "${WORK}/lap_0.5.toml"
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "--max-rear-stiffness-raise" OR EXISTS "${WORK}/lap_0.5.toml")
   message(FATAL_ERROR "limit 0.5: exit ${rc}, expected 2 naming the option, no file (${err})")
+endif()
+execute_process(COMMAND "${SIDESLIP}" calibrate --help RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "--max-rear-stiffness-raise")
+  message(FATAL_ERROR "calibrate --help: exit ${rc}, expected 0 and the option listed")
 endif()
 foreach(case "short;too short" "circle;leaves the linear range (saturation)")
   list(GET case 0 drive)

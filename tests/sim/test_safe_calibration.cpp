@@ -177,13 +177,13 @@ TEST(SafeCalibration, RefusesRaisingTheRearStiffnessAboveItsLimit) {
   const auto r = h::calibrate(start, d, free);
   ASSERT_FALSE(r.refused) << r.reason;
   const double raise = r.vehicle.estimator.vehicle.cornering_stiffness_rear_npr / cr_start;
-  EXPECT_GT(raise, 1.02);
+  ASSERT_GT(raise, 1.02);
   // The same fit, limited just under and just over the raise it makes.
   h::CalibrationOptions under = free;
   under.limits.max_rear_stiffness_raise = raise * (1.0 - 1e-6);
   const std::string why = reason(start, d, under);
   EXPECT_EQ(why.rfind("raises cornering_stiffness_rear_npr", 0), 0U) << why;
-  EXPECT_NE(why.find(fmt::format("x{:.3f}", raise)), std::string::npos) << why;
+  EXPECT_NE(why.find(fmt::format("x{:.4f}", raise)), std::string::npos) << why;
   h::CalibrationOptions over = free;
   over.limits.max_rear_stiffness_raise = raise * (1.0 + 1e-6);
   EXPECT_FALSE(h::calibrate(start, d, over).refused);

@@ -1,5 +1,5 @@
 # Shared by the choice scripts' smoke tests (friction_gate_stats.cmake, blend_gate_stats.cmake,
-# coverage_band_stats.cmake): SIDESLIP, PYTHON, SCRIPT and WORK come from the test's -D options.
+# coverage_band_stats.cmake, rear_raise_stats.cmake): SIDESLIP, PYTHON, SCRIPT and WORK come from the test's -D options.
 
 # Writes the zoo's drives of SEEDS (training seeds) to ${WORK}/z/drives; extra zoo options after.
 function(choice_training_drives seeds)

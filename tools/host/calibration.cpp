@@ -813,9 +813,9 @@ CalibrationResult calibrate(const VehicleFile& start, const Dataset& d,
     const double rear_raise = rf.fit.cr_npr / start.estimator.vehicle.cornering_stiffness_rear_npr;
     if (!(rear_raise <= o.limits.max_rear_stiffness_raise)) {
       return refuse(fmt::format(
-          "raises cornering_stiffness_rear_npr {:.6g} -> {:.6g} (x{:.3f}, allowed x{:.2f}): a "
-          "stiffer rear axle makes a linear estimator state a smaller |beta| beyond this drive's "
-          "excitation",
+          "raises cornering_stiffness_rear_npr {:.6g} -> {:.6g} (x{:.4f}, allowed x{:.2f}): a "
+          "stiffer rear axle makes a linear estimator state a smaller |beta|, so calibration only "
+          "lowers C_r (--max-rear-stiffness-raise; not a property of the drive)",
           start.estimator.vehicle.cornering_stiffness_rear_npr, rf.fit.cr_npr, rear_raise,
           o.limits.max_rear_stiffness_raise));
     }

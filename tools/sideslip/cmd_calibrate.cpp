@@ -112,7 +112,7 @@ void register_calibrate_command(CLI::App& app) {
                   fmt::format("refuse a fitted C_r above R x the start value (default {}; 3: no "
                               "limit beyond the physical bound)",
                               host::CalibrationLimits{}.max_rear_stiffness_raise))
-      ->check(CLI::Range(1.0, 3.0));
+      ->check(CLI::Range(1.0, host::CalibrationPrior{}.stiffness_max_ratio));
   cmd->callback([args]() { run(*args); });
 }
 

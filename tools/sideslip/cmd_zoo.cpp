@@ -146,7 +146,7 @@ void register_zoo_command(CLI::App& app) {
                   fmt::format("calibration: refuse a fitted C_r above R x the nominal (default {}, "
                               "calibrate's)",
                               host::CalibrationLimits{}.max_rear_stiffness_raise))
-      ->check(CLI::Range(1.0, 3.0));
+      ->check(CLI::Range(1.0, host::CalibrationPrior{}.stiffness_max_ratio));
   cmd->callback([args]() { run(*args); });
 }
 

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // --help prints and exits 0; a bad option or value is bad input: 2, as documented (CLI11's
-    // own codes, 105 and up, would say nothing to a script).
+    // own codes, 100 and up, would say nothing to a script).
     return app.exit(e) == 0 ? 0 : 2;
   } catch (const sideslip::host::Refusal& e) {
     std::fprintf(stderr, "sideslip: refused: %s\n", e.what());

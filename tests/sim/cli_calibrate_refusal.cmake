@@ -21,21 +21,19 @@ if(_soft STREQUAL _vehicle)
   message(FATAL_ERROR "${VEHICLE}: no cornering_stiffness_rear_npr line")
 endif()
 file(WRITE "${WORK}/soft_rear.toml" "${_soft}")
-# The fit from the soft rear axle: C_r 100000 -> 126900 (x1.269, docs/calibration.md).
-execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicle "${WORK}/soft_rear.toml"
-                        --fit-fraction 1 --output "${WORK}/lap_default.toml"
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(NOT rc EQUAL 1 OR NOT err MATCHES "refused: calibrate: raises cornering_stiffness_rear_npr 100000 -> [0-9]+ \\(x1\\.2[0-9]+, allowed x1\\.00\\)"
-   OR EXISTS "${WORK}/lap_default.toml")
-  message(FATAL_ERROR "soft rear, default limit: exit ${rc}, expected 1, the reason, no file (${err})")
-endif()
-execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicle "${WORK}/soft_rear.toml"
-                        --fit-fraction 1 --max-rear-stiffness-raise 1.2 --output "${WORK}/lap_1.2.toml"
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(NOT rc EQUAL 1 OR NOT err MATCHES "refused: calibrate: raises cornering_stiffness_rear_npr 100000 -> [0-9]+ \\(x1\\.2[0-9]+, allowed x1\\.20\\)"
-   OR EXISTS "${WORK}/lap_1.2.toml")
-  message(FATAL_ERROR "soft rear, limit 1.2: exit ${rc}, expected 1, the reason, no file (${err})")
-endif()
+# The fit from the soft rear axle: C_r 100000 -> 126900 (x1.269, docs/calibration.md), refused
+# with ALLOWED (the limit as the message prints it) by the options after it.
+function(expect_raise_refused label allowed)
+  execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicle "${WORK}/soft_rear.toml"
+                          --fit-fraction 1 ${ARGN} --output "${WORK}/lap_${label}.toml"
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+  if(NOT rc EQUAL 1 OR NOT err MATCHES "refused: calibrate: raises cornering_stiffness_rear_npr 100000 -> [0-9]+ \\(x1\\.2[0-9]+, allowed x${allowed}\\)"
+     OR EXISTS "${WORK}/lap_${label}.toml")
+    message(FATAL_ERROR "soft rear, ${label}: exit ${rc}, expected 1, the reason, no file (${err})")
+  endif()
+endfunction()
+expect_raise_refused(default "1\\.00")
+expect_raise_refused(1.2 "1\\.20" --max-rear-stiffness-raise 1.2)
 execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/lap" --vehicle "${WORK}/soft_rear.toml"
                         --fit-fraction 1 --max-rear-stiffness-raise 1.3 --output "${WORK}/lap_1.3.toml"
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)

@@ -40,6 +40,15 @@ function(choice_expect_refusal pool seed range)
   endif()
 endfunction()
 
+# The script refuses a drive folder of every held-out pool (tools/host/zoo.hpp, scripts/zoo_pools.py).
+function(choice_expect_held_out_refusals)
+  choice_expect_refusal(scored 2000 2000-2299)
+  choice_expect_refusal(confirmation 5000 5000-5299)
+  choice_expect_refusal(fresh 6000 6000-6299)
+  choice_expect_refusal(fourth 7000 7000-7299)
+  choice_expect_refusal(fifth 8000 8000-8299)
+endfunction()
+
 # The script refuses ARGN (a bad option) with MESSAGE.
 function(choice_expect_bad_option message)
   choice_run(out rc ${ARGN})

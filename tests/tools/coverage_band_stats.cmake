@@ -21,11 +21,7 @@ if(_gated STREQUAL "" OR _gated STREQUAL _plain)
   message(FATAL_ERROR "coverage-band-stats: the band-off row is the same with and without the "
                       "friction gates:${_gated}")
 endif()
-choice_expect_refusal(scored 2000 2000-2299)
-choice_expect_refusal(confirmation 5000 5000-5299)
-choice_expect_refusal(fresh 6000 6000-6299)
-choice_expect_refusal(fourth 7000 7000-7299)
-choice_expect_refusal(fifth 8000 8000-8299)
+choice_expect_held_out_refusals()
 # The margin's option: its percentage heads the grid; out of range it is refused.
 choice_run(margin rc --with-friction-gate --min-drive-coverage 85 "${WORK}/z/drives")
 choice_expect_strings("${margin}" "drives < 85 %")

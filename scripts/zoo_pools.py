@@ -6,11 +6,10 @@ import os
 import subprocess
 import sys
 
-# name, seeds: kZooScoredSeeds, kZooConfirmationSeeds, kZooFreshSeeds, kZooFourthSeeds and
-# kZooFifthSeeds.
+# name, seeds: kZooHeldOutPools (kZooScoredSeeds ... kZooSixthSeeds).
 HELD_OUT = (("scored", range(2000, 2300)), ("confirmation", range(5000, 5300)),
             ("fresh", range(6000, 6300)), ("fourth", range(7000, 7300)),
-            ("fifth", range(8000, 8300)))
+            ("fifth", range(8000, 8300)), ("sixth", range(9000, 9300)))
 
 
 def refuse_held_out(dirs):

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,7 +21,8 @@ namespace h = sideslip::host;
 TEST(Zoo, SeedSplitIsDisjointAndLargeEnough) {
   EXPECT_LT(h::kZooTrainingSeeds.last, h::kZooScoredSeeds.first);
   EXPECT_GE(h::kZooScoredSeeds.last - h::kZooScoredSeeds.first + 1, 200U);
-  // Ascending and apart: training, scored, extra training, confirmation, fresh, fourth, fifth.
+  // Ascending and apart: training, scored, extra training, confirmation, fresh, fourth, fifth,
+  // sixth.
   EXPECT_LT(h::kZooScoredSeeds.last, h::kZooExtraTrainingSeeds.first);
   EXPECT_LT(h::kZooExtraTrainingSeeds.last, h::kZooConfirmationSeeds.first);
   EXPECT_GE(h::kZooConfirmationSeeds.last - h::kZooConfirmationSeeds.first + 1, 200U);
@@ -30,6 +32,15 @@ TEST(Zoo, SeedSplitIsDisjointAndLargeEnough) {
   EXPECT_GE(h::kZooFourthSeeds.last - h::kZooFourthSeeds.first + 1, 200U);
   EXPECT_LT(h::kZooFourthSeeds.last, h::kZooFifthSeeds.first);
   EXPECT_GE(h::kZooFifthSeeds.last - h::kZooFifthSeeds.first + 1, 200U);
+  EXPECT_LT(h::kZooFifthSeeds.last, h::kZooSixthSeeds.first);
+  EXPECT_GE(h::kZooSixthSeeds.last - h::kZooSixthSeeds.first + 1, 200U);
+  // The table cmd_zoo.cpp parses and refuses from holds every held-out pool, in that order.
+  ASSERT_EQ(std::size(h::kZooHeldOutPools), 6U);
+  EXPECT_EQ(h::kZooHeldOutPools[0].seeds.first, h::kZooScoredSeeds.first);
+  EXPECT_EQ(h::kZooHeldOutPools[5].seeds.first, h::kZooSixthSeeds.first);
+  for (std::size_t i = 1; i < std::size(h::kZooHeldOutPools); ++i) {
+    EXPECT_LT(h::kZooHeldOutPools[i - 1].seeds.last, h::kZooHeldOutPools[i].seeds.first);
+  }
 }
 
 TEST(Zoo, CasesRespectTheStatedRanges) {

@@ -47,6 +47,7 @@ function(choice_expect_held_out_refusals)
   choice_expect_refusal(fresh 6000 6000-6299)
   choice_expect_refusal(fourth 7000 7000-7299)
   choice_expect_refusal(fifth 8000 8000-8299)
+  choice_expect_refusal(sixth 9000 9000-9299)
 endfunction()
 
 # The script refuses ARGN (a bad option) with MESSAGE.

@@ -72,6 +72,16 @@ expect_estimate_refused("model band (batch)" "'model_sigma_rear_slip_fraction' m
                         ${_ds} --estimator batch --model-sigma-rear-slip-fraction 11)
 expect_estimate_refused("model band (nomonitor)" "--no-monitor turns it off"
                         ${_ds} --estimator kf --no-monitor --model-sigma-base 0)
+# The mismatch floor: the same refusals, and out of range named by the core's field.
+expect_estimate_refused("mismatch floor (nomonitor)" "the floor is the consistency monitor's, and --no-monitor turns it off"
+                        ${_ds} --estimator kf --no-monitor --mismatch-sigma-floor 0)
+expect_estimate_refused("mismatch floor (log)"
+                        "whose monitor has the built-in floor"
+                        ${_log} --mismatch-sigma-fraction 0)
+expect_estimate_refused("mismatch floor (range)" "'mismatch_sigma_floor_rad' must be in \\[0, 1.5\\]"
+                        ${_ds} --estimator nonlinear --tyre-mu 1 --mismatch-sigma-floor 2)
+expect_estimate_refused("mismatch fraction (range)" "'mismatch_sigma_fraction' must be in \\[0, 10\\]"
+                        ${_ds} --mismatch-sigma-fraction -0.1)
 # The blend (core/model_blend.hpp): lag 0 only, its weight named and range-checked, and not
 # with --log (the ECU application runs fgls).
 set(_blend_only "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend")
@@ -107,6 +117,6 @@ expect_estimate_refused("road mu (log)" "option --road-mu: with --log, fgls is t
 # zoo: a seed set that is none of the names or ranges is named.
 execute_process(COMMAND "${SIDESLIP}" zoo --seeds "3000-x" --output "${WORK}/zoo_bad"
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-if(rc EQUAL 0 OR NOT err MATCHES "option --seeds: '3000-x' is not scored, training, training-extra")
+if(rc EQUAL 0 OR NOT err MATCHES "option --seeds: '3000-x' is not training, training-extra, scored, confirmation, fresh, fourth, fifth, sixth, N or FIRST-LAST")
   message(FATAL_ERROR "zoo --seeds 3000-x: rc=${rc} err=${err}")
 endif()

@@ -1,7 +1,7 @@
 # scripts/friction-gate-stats (the friction gate's choice, docs/consistency-monitor.md section 5)
 # on five training drives: it runs, prints each estimator's grid at 3 deg and at the margin's
 # 2 deg (--proxy-deg 2, the shipped rule) and a choice; it refuses a proxy out of range and a
-# scored, confirmation, fresh, fourth or fifth seed's directory (choices are made on training seeds only).
+# scored, confirmation, fresh, fourth, fifth or sixth seed's directory (choices are made on training seeds only).
 include("${CMAKE_CURRENT_LIST_DIR}/choice_script_common.cmake")
 choice_training_drives(1000-1004)
 choice_run(out rc --proxy-deg 2 "${WORK}/z/drives")

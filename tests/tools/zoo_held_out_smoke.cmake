@@ -9,7 +9,7 @@ execute_process(COMMAND "${SIDESLIP}" zoo --seeds ${SEEDS} --output "${WORK}"
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "zoo --seeds ${SEEDS}: rc=${rc} ${err}")
 endif()
-if(NOT out MATCHES "held out \\(scored, confirmation, fresh, fourth or fifth\\): report only")
+if(NOT out MATCHES "held out \\(scored, confirmation, fresh, fourth, fifth or sixth\\): report only")
   message(FATAL_ERROR "zoo --seeds ${SEEDS} does not say it is held out:\n${out}")
 endif()
 execute_process(COMMAND "${PYTHON}" "${TABLE}" "${EXPECTED}/zoo_${POOL}_summary.json"
@@ -24,7 +24,8 @@ endif()
 # defines.
 file(READ "${ZOO_HPP}" _hpp)
 set(_want "")
-foreach(_name kZooScoredSeeds kZooConfirmationSeeds kZooFreshSeeds kZooFourthSeeds kZooFifthSeeds)
+foreach(_name kZooScoredSeeds kZooConfirmationSeeds kZooFreshSeeds kZooFourthSeeds kZooFifthSeeds
+              kZooSixthSeeds)
   if(NOT _hpp MATCHES "${_name}\\{([0-9]+), ([0-9]+)\\}")
     message(FATAL_ERROR "${ZOO_HPP}: no ${_name}{FIRST, LAST}")
   endif()

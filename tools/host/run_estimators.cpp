@@ -115,6 +115,11 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
         "options --model-sigma-base / --model-sigma-rear-slip-fraction: the band is the "
         "consistency monitor's, and --no-monitor turns it off");
   }
+  if ((opt.mismatch_sigma_floor_rad || opt.mismatch_sigma_fraction) && !opt.consistency_monitor) {
+    throw InputError(
+        "options --mismatch-sigma-floor / --mismatch-sigma-fraction: the floor is the "
+        "consistency monitor's, and --no-monitor turns it off");
+  }
   if (opt.road_mu && !opt.consistency_monitor) {
     throw InputError(
         "option --road-mu: arms the consistency monitor's friction gate, which --no-monitor does "

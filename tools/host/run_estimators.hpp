@@ -55,6 +55,11 @@ struct RunOptions {
   // --ay-offset).
   std::optional<double> model_sigma_base_rad;
   std::optional<double> model_sigma_rear_slip_fraction;
+  // The monitor's sigma_beta floor while mismatched, max(floor, fraction |beta|) (unset: the
+  // core's defaults); for the choice of those values on training drives
+  // (scripts/coverage-floor-stats).
+  std::optional<double> mismatch_sigma_floor_rad;
+  std::optional<double> mismatch_sigma_fraction;
   // kBlend: the Kalman filter's weight (unset: core::BlendConfig's default).
   std::optional<double> blend_linear_weight;
   std::optional<double> blend_friction_margin;  // kBlend: the friction gate's margin

@@ -34,8 +34,8 @@ EstimateRow row_of(const core::Estimate<Scalar>& e, core::Status status) {
                                c.reason ? c.reason : "is invalid"));
 }
 
-// The model band and the believed road friction of RunOptions onto a monitor's settings (unset:
-// the core's defaults; no road friction: the friction gate is off).
+// The model band, the mismatch floor and the believed road friction of RunOptions onto a monitor's
+// settings (unset: the core's defaults; no road friction: the friction gate is off).
 template <typename Scalar>
 void apply_monitor_options(const RunOptions& opt, core::ConsistencyMonitorConfig<Scalar>* mc) {
   if (opt.road_mu) mc->friction_mu = static_cast<Scalar>(*opt.road_mu);
@@ -44,6 +44,12 @@ void apply_monitor_options(const RunOptions& opt, core::ConsistencyMonitorConfig
   }
   if (opt.model_sigma_rear_slip_fraction) {
     mc->model_sigma_rear_slip_fraction = static_cast<Scalar>(*opt.model_sigma_rear_slip_fraction);
+  }
+  if (opt.mismatch_sigma_floor_rad) {
+    mc->mismatch_sigma_floor_rad = static_cast<Scalar>(*opt.mismatch_sigma_floor_rad);
+  }
+  if (opt.mismatch_sigma_fraction) {
+    mc->mismatch_sigma_fraction = static_cast<Scalar>(*opt.mismatch_sigma_fraction);
   }
 }
 

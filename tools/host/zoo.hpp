@@ -52,6 +52,24 @@ constexpr SeedRange kZooFourthSeeds{7000, 7299};
 // stiffer rear axle"): all four pools above had been read. First run only after that choice was
 // made and committed. Report only: choose nothing here.
 constexpr SeedRange kZooFifthSeeds{8000, 8299};
+// A sixth held-out pool, declared on 24 Dec 2026 (session 21) before any drive of it was run,
+// when the monitor's sigma floor while mismatched was chosen on the training seeds
+// (docs/consistency-monitor.md, "The mismatch floor"): all five pools above had been read.
+// First run only after that choice was made and committed. Report only: choose nothing here.
+constexpr SeedRange kZooSixthSeeds{9000, 9299};
+
+// The held-out pools by their --seeds names, oldest first: a new pool is a constant above and a
+// row here (cmd_zoo.cpp parses, refuses and lists from this table; scripts/zoo_pools.py must
+// hold the same ranges, tested).
+struct NamedSeedRange {
+  const char* name;
+  SeedRange seeds;
+};
+constexpr NamedSeedRange kZooHeldOutPools[] = {
+    {"scored", kZooScoredSeeds}, {"confirmation", kZooConfirmationSeeds},
+    {"fresh", kZooFreshSeeds},   {"fourth", kZooFourthSeeds},
+    {"fifth", kZooFifthSeeds},   {"sixth", kZooSixthSeeds},
+};
 
 // A drive is discarded (not scored) when the car spins or slides out: the
 // simulator leaves its valid range (|beta| >= 20 deg, u <= 2 m/s) or the true

@@ -40,6 +40,8 @@ struct EstimateArgs {
   bool no_monitor = false;
   std::optional<double> model_sigma_base;
   std::optional<double> model_sigma_rear_slip_fraction;
+  std::optional<double> mismatch_sigma_floor;
+  std::optional<double> mismatch_sigma_fraction;
   std::optional<double> blend_linear_weight;
   std::optional<double> blend_friction_margin;
   std::optional<double> road_mu;
@@ -99,6 +101,12 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
         "ECU application's smoother, whose monitor has the built-in band or the vehicle file's "
         "[monitor] table (the options work with --dataset)");
   }
+  if ((a.mismatch_sigma_floor || a.mismatch_sigma_fraction) && a.estimator == "fgls") {
+    throw host::InputError(
+        "options --mismatch-sigma-floor / --mismatch-sigma-fraction: with --log, fgls is the "
+        "ECU application's smoother, whose monitor has the built-in floor (the options work "
+        "with --dataset)");
+  }
   // --inputs: the car's own layout, decoded at run time; else this build's dbc/sideslip.dbc.
   std::optional<host::InputMap> map;
   if (a.inputs.empty()) {
@@ -135,6 +143,8 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     ro.model_sigma_base_rad = a.model_sigma_base;
     ro.road_mu = a.road_mu;
     ro.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
+    ro.mismatch_sigma_floor_rad = a.mismatch_sigma_floor;
+    ro.mismatch_sigma_fraction = a.mismatch_sigma_fraction;
     const auto est = host::run_estimator(vehicle, r.samples, ro);
     for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
   }
@@ -214,6 +224,8 @@ void run(const EstimateArgs& a) {
   opt.model_sigma_base_rad = a.model_sigma_base;
   opt.road_mu = a.road_mu;
   opt.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
+  opt.mismatch_sigma_floor_rad = a.mismatch_sigma_floor;
+  opt.mismatch_sigma_fraction = a.mismatch_sigma_fraction;
   // The file's [monitor] band and [blend] weight where the options leave them, so that the
   // summary below names what runs.
   opt = host::with_file_settings(vehicles.for_run(opt), opt);
@@ -280,6 +292,12 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_option("--model-sigma-rear-slip-fraction", args->model_sigma_rear_slip_fraction,
                   "the monitor's model band: sigma_beta gets this fraction of the rear slip "
                   "angle in quadrature (default 0.3)");
+  cmd->add_option("--mismatch-sigma-floor", args->mismatch_sigma_floor,
+                  "the monitor's sigma_beta floor while mismatched, rad (default 0.035; "
+                  "docs/consistency-monitor.md)");
+  cmd->add_option("--mismatch-sigma-fraction", args->mismatch_sigma_fraction,
+                  "while mismatched, sigma_beta is at least this fraction of |beta| (default "
+                  "0.5)");
   cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
                   "blend: weight of the Kalman filter, 0..1 (default: the vehicle file's "
                   "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");

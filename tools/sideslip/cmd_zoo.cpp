@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -31,14 +32,23 @@ struct ZooArgs {
   std::optional<double> max_rear_stiffness_raise;
 };
 
+// "scored, confirmation, ... or sixth": the held-out pools' names, for messages.
+std::string held_out_names(const char* last_joint) {
+  std::string names;
+  const std::size_t n = std::size(host::kZooHeldOutPools);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) names += i + 1 == n ? last_joint : ", ";
+    names += host::kZooHeldOutPools[i].name;
+  }
+  return names;
+}
+
 host::SeedRange parse_seeds(const std::string& s) {
-  if (s == "scored") return host::kZooScoredSeeds;
   if (s == "training") return host::kZooTrainingSeeds;
   if (s == "training-extra") return host::kZooExtraTrainingSeeds;
-  if (s == "confirmation") return host::kZooConfirmationSeeds;
-  if (s == "fresh") return host::kZooFreshSeeds;
-  if (s == "fourth") return host::kZooFourthSeeds;
-  if (s == "fifth") return host::kZooFifthSeeds;
+  for (const host::NamedSeedRange& p : host::kZooHeldOutPools) {
+    if (s == p.name) return p.seeds;
+  }
   const std::size_t dash = s.find('-');
   try {
     std::size_t used = 0;
@@ -54,10 +64,10 @@ host::SeedRange parse_seeds(const std::string& s) {
     if (last < first || last - first > 100000U) throw std::invalid_argument(s);
     return {first, last};
   } catch (const std::logic_error&) {
-    throw host::InputError(fmt::format(
-        "option --seeds: '{}' is not scored, training, training-extra, confirmation, fresh, "
-        "fourth, fifth, N or FIRST-LAST (FIRST <= LAST)",
-        s));
+    throw host::InputError(
+        fmt::format("option --seeds: '{}' is not training, training-extra, {}, N or FIRST-LAST "
+                    "(FIRST <= LAST)",
+                    s, held_out_names(", ")));
   }
 }
 
@@ -68,17 +78,16 @@ bool overlaps(host::SeedRange a, host::SeedRange b) {
 void run(const ZooArgs& a) {
   const host::SeedRange range = parse_seeds(a.seeds);
   // The held-out pools: a range overlapping any is reported, never chosen on.
-  const bool held_out =
-      overlaps(range, host::kZooScoredSeeds) || overlaps(range, host::kZooConfirmationSeeds) ||
-      overlaps(range, host::kZooFreshSeeds) || overlaps(range, host::kZooFourthSeeds) ||
-      overlaps(range, host::kZooFifthSeeds);
-  std::printf(
-      "zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
-      static_cast<unsigned long long>(range.last),
-      held_out
-          ? "held out (scored, confirmation, fresh, fourth or fifth): report only, choose nothing "
-            "here"
-          : "not held out");
+  bool held_out = false;
+  for (const host::NamedSeedRange& p : host::kZooHeldOutPools) {
+    held_out = held_out || overlaps(range, p.seeds);
+  }
+  std::printf("zoo: seeds %llu..%llu (%s)\n", static_cast<unsigned long long>(range.first),
+              static_cast<unsigned long long>(range.last),
+              held_out ? fmt::format("held out ({}): report only, choose nothing here",
+                                     held_out_names(" or "))
+                             .c_str()
+                       : "not held out");
   host::ZooOptions opt;
   opt.calibrate = !a.no_calibrate;
   opt.fit_offsets = a.fit_offsets;
@@ -121,11 +130,12 @@ void register_zoo_command(CLI::App& app) {
   auto args = std::make_shared<ZooArgs>();
   CLI::App* cmd = app.add_subcommand(
       "zoo", "Randomised vehicles: generate the drives, run the estimators, score (docs/zoo.md)");
-  cmd->add_option("--seeds", args->seeds,
-                  "scored (2000-2299, the default) | training (1000-1199) | training-extra "
-                  "(3000-3799) | confirmation (5000-5299, a second held-out pool) | fresh "
-                  "(6000-6299, a third) | fourth (7000-7299, a fourth) | fifth (8000-8299, a "
-                  "fifth) | N | FIRST-LAST");
+  std::string seeds_help = "training (1000-1199) | training-extra (3000-3799)";
+  for (const host::NamedSeedRange& p : host::kZooHeldOutPools) {
+    seeds_help += fmt::format(" | {} ({}-{}, held out{})", p.name, p.seeds.first, p.seeds.last,
+                              std::string(p.name) == "scored" ? ", the default" : "");
+  }
+  cmd->add_option("--seeds", args->seeds, seeds_help + " | N | FIRST-LAST");
   cmd->add_option("--output", args->output, "folder for drives.csv and summary.json")->required();
   cmd->add_flag("--write-drives", args->write_drives,
                 "also write each drive (text layout + truth.csv + nominal.toml) to OUTPUT/drives");

@@ -55,7 +55,8 @@ constexpr SeedRange kZooFifthSeeds{8000, 8299};
 // A sixth held-out pool, declared on 24 Dec 2026 (session 21) before any drive of it was run,
 // when the monitor's sigma floor while mismatched was chosen on the training seeds
 // (docs/consistency-monitor.md, "The mismatch floor"): all five pools above had been read.
-// First run only after that choice was made and committed. Report only: choose nothing here.
+// That choice qualified nothing and changed nothing, so the pool was not run: it is unread, the
+// test pool of the next choice declared. Report only: choose nothing here.
 constexpr SeedRange kZooSixthSeeds{9000, 9299};
 
 // The held-out pools by their --seeds names, oldest first: a new pool is a constant above and a

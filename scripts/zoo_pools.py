@@ -1,6 +1,7 @@
 """The zoo's held-out seed pools (tools/host/zoo.hpp), for the scripts that make a choice: they
 refuse a drive folder of any of them, since choices are made on training seeds only; and what
 those scripts share (their drive folders, --proxy-deg, the parallel runs)."""
+import json
 import multiprocessing
 import os
 import subprocess
@@ -62,3 +63,20 @@ def map_drives(run_drive, extra, drives):
         sys.exit(f"{prog}: {' '.join(e.cmd)} exited {e.returncode}: {err.strip()}")
     except (ValueError, OSError) as e:  # a bad or missing drive file: its path is in e
         sys.exit(f"{prog}: {e}")
+
+
+def whole_drive_rmse_deg(exe, drive, vehicle, args, tmp_prefix):
+    """The whole drive's beta RMSE (deg) of `sideslip estimate` on a drive folder with the given
+    vehicle file and options, read from its --json (10 digits, not the printed line's 4, which
+    would decide "better" on rounded values). Its files are tmp_prefix.csv and .json, removed
+    afterwards. A failed run raises subprocess.CalledProcessError (stderr in e.stderr)."""
+    out, js = tmp_prefix + ".csv", tmp_prefix + ".json"
+    try:
+        subprocess.run([exe, "estimate", "--dataset", drive, "--vehicle", vehicle, "--output", out,
+                        "--json", js, *args], check=True, capture_output=True, text=True)
+        with open(js, encoding="utf-8") as f:
+            return float(json.load(f)["beta_rmse_deg"]["whole"])
+    finally:
+        for p in (out, js):
+            if os.path.exists(p):
+                os.remove(p)

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "host/zoo.hpp"
@@ -35,11 +36,15 @@ TEST(Zoo, SeedSplitIsDisjointAndLargeEnough) {
   EXPECT_LT(h::kZooFifthSeeds.last, h::kZooSixthSeeds.first);
   EXPECT_GE(h::kZooSixthSeeds.last - h::kZooSixthSeeds.first + 1, 200U);
   // The table cmd_zoo.cpp parses and refuses from holds every held-out pool, in that order.
-  ASSERT_EQ(std::size(h::kZooHeldOutPools), 6U);
-  EXPECT_EQ(h::kZooHeldOutPools[0].seeds.first, h::kZooScoredSeeds.first);
-  EXPECT_EQ(h::kZooHeldOutPools[5].seeds.first, h::kZooSixthSeeds.first);
-  for (std::size_t i = 1; i < std::size(h::kZooHeldOutPools); ++i) {
-    EXPECT_LT(h::kZooHeldOutPools[i - 1].seeds.last, h::kZooHeldOutPools[i].seeds.first);
+  const std::pair<std::string, h::SeedRange> want[] = {
+      {"scored", h::kZooScoredSeeds}, {"confirmation", h::kZooConfirmationSeeds},
+      {"fresh", h::kZooFreshSeeds},   {"fourth", h::kZooFourthSeeds},
+      {"fifth", h::kZooFifthSeeds},   {"sixth", h::kZooSixthSeeds}};
+  ASSERT_EQ(std::size(h::kZooHeldOutPools), std::size(want));
+  for (std::size_t i = 0; i < std::size(want); ++i) {
+    EXPECT_EQ(h::kZooHeldOutPools[i].name, want[i].first);
+    EXPECT_EQ(h::kZooHeldOutPools[i].seeds.first, want[i].second.first);
+    EXPECT_EQ(h::kZooHeldOutPools[i].seeds.last, want[i].second.last);
   }
 }
 

@@ -55,9 +55,9 @@ struct RunOptions {
   // --ay-offset).
   std::optional<double> model_sigma_base_rad;
   std::optional<double> model_sigma_rear_slip_fraction;
-  // The monitor's sigma_beta floor while mismatched, max(floor, fraction |beta|) (unset: the
-  // core's defaults); for the choice of those values on training drives
-  // (scripts/coverage-floor-stats).
+  // The monitor's sigma_beta floor while mismatched: sigma_beta^2 gets max(floor, fraction |beta|,
+  // the gates' excess)^2 (unset: the core's defaults); for choosing those values on training
+  // drives (scripts/coverage-band-stats --mismatch-floor).
   std::optional<double> mismatch_sigma_floor_rad;
   std::optional<double> mismatch_sigma_fraction;
   // kBlend: the Kalman filter's weight (unset: core::BlendConfig's default).

@@ -66,7 +66,7 @@ struct NamedSeedRange {
   const char* name;
   SeedRange seeds;
 };
-constexpr NamedSeedRange kZooHeldOutPools[] = {
+inline constexpr NamedSeedRange kZooHeldOutPools[] = {
     {"scored", kZooScoredSeeds}, {"confirmation", kZooConfirmationSeeds},
     {"fresh", kZooFreshSeeds},   {"fourth", kZooFourthSeeds},
     {"fifth", kZooFifthSeeds},   {"sixth", kZooSixthSeeds},

@@ -108,9 +108,10 @@ struct CalibrationLimits {
   double max_se_over_prior{0.7};        // posterior SE / prior sigma: the drive taught nothing
   double min_heldout_improvement{0.0};  // relative output-error cost decrease on the tail
   // Fitted C_r / start C_r above this is refused: a stiffer rear axle makes a linear estimator
-  // state a smaller |beta| beyond the calibration drive's (linear-range) excitation, where the
-  // tyres' secant stiffness falls (docs/calibration.md, "A stiffer rear axle"). 3.0 (the
-  // physical bound, stiffness_max_ratio) is no limit. 1.0 (never raise) was chosen on the zoo's
+  // state a smaller |beta| for the same r and a_y. A conservative policy, not a law: raises
+  // towards the true C_r help, but overshooting ones harm, and without beta calibration cannot
+  // tell them apart (docs/calibration.md, "A stiffer rear axle"). 3.0 (the physical bound,
+  // stiffness_max_ratio) is no limit. 1.0 (never raise) was chosen on the zoo's
   // training seeds by a rule declared first (scripts/rear-raise-stats: fewest fgls drives made
   // more than 10 % worse, 190 -> 46 of 931).
   double max_rear_stiffness_raise{1.0};

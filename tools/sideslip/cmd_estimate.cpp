@@ -17,6 +17,7 @@
 #include "host/metrics.hpp"
 #include "host/run_estimators.hpp"
 #include "sideslip/commands.hpp"
+#include "sideslip/core/consistency_monitor.hpp"
 
 namespace sideslip::cli {
 
@@ -69,6 +70,16 @@ void print_rmse(const EstimateArgs& a, const std::string& name,
 }
 
 // --log: the firmware application run offline over a candump log.
+// The consistency monitor's options, as --dataset and --log (kf, batch) both pass them.
+void set_monitor_options(const EstimateArgs& a, host::RunOptions* o) {
+  o->consistency_monitor = !a.no_monitor;
+  o->model_sigma_base_rad = a.model_sigma_base;
+  o->model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
+  o->mismatch_sigma_floor_rad = a.mismatch_sigma_floor;
+  o->mismatch_sigma_fraction = a.mismatch_sigma_fraction;
+  o->road_mu = a.road_mu;
+}
+
 void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   if (a.estimator == "nonlinear" || a.estimator == "adaptive" || a.estimator == "blend") {
     throw host::InputError("option --estimator: " + a.estimator +
@@ -139,12 +150,7 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     host::RunOptions ro;
     ro.kind = a.estimator == "kf" ? host::EstimatorKind::kKalman : host::EstimatorKind::kBatch;
     ro.use_float = a.use_float;
-    ro.consistency_monitor = !a.no_monitor;
-    ro.model_sigma_base_rad = a.model_sigma_base;
-    ro.road_mu = a.road_mu;
-    ro.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
-    ro.mismatch_sigma_floor_rad = a.mismatch_sigma_floor;
-    ro.mismatch_sigma_fraction = a.mismatch_sigma_fraction;
+    set_monitor_options(a, &ro);
     const auto est = host::run_estimator(vehicle, r.samples, ro);
     for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
   }
@@ -220,12 +226,7 @@ void run(const EstimateArgs& a) {
   opt.use_float = a.use_float;
   opt.offset_walk_mps2 = a.offset_walk;
   opt.ay_offset = a.ay_offset;
-  opt.consistency_monitor = !a.no_monitor;
-  opt.model_sigma_base_rad = a.model_sigma_base;
-  opt.road_mu = a.road_mu;
-  opt.model_sigma_rear_slip_fraction = a.model_sigma_rear_slip_fraction;
-  opt.mismatch_sigma_floor_rad = a.mismatch_sigma_floor;
-  opt.mismatch_sigma_fraction = a.mismatch_sigma_fraction;
+  set_monitor_options(a, &opt);
   // The file's [monitor] band and [blend] weight where the options leave them, so that the
   // summary below names what runs.
   opt = host::with_file_settings(vehicles.for_run(opt), opt);
@@ -242,6 +243,8 @@ void run(const EstimateArgs& a) {
 }  // namespace
 
 void register_estimate_command(CLI::App& app) {
+  // The help's defaults are the core's (one source, not a copy in the text).
+  const core::ConsistencyMonitorConfig<double> kMonitorDefaults{};
   auto args = std::make_shared<EstimateArgs>();
   CLI::App* cmd = app.add_subcommand("estimate", "Run one estimator over a drive, write CSV");
   CLI::Option* dataset =
@@ -287,17 +290,21 @@ void register_estimate_command(CLI::App& app) {
                 "fgls and kf without the consistency monitor (fgls: the paper's plain smoother; "
                 "not with --log)");
   cmd->add_option("--model-sigma-base", args->model_sigma_base,
-                  "the monitor's model band: base sigma added to sigma_beta, rad (default "
-                  "0.002; docs/consistency-monitor.md)");
+                  fmt::format("the monitor's model band: base sigma added to sigma_beta, rad "
+                              "(default {}; docs/consistency-monitor.md)",
+                              kMonitorDefaults.model_sigma_base_rad));
   cmd->add_option("--model-sigma-rear-slip-fraction", args->model_sigma_rear_slip_fraction,
-                  "the monitor's model band: sigma_beta gets this fraction of the rear slip "
-                  "angle in quadrature (default 0.3)");
+                  fmt::format("the monitor's model band: sigma_beta gets this fraction of the "
+                              "rear slip angle in quadrature (default {})",
+                              kMonitorDefaults.model_sigma_rear_slip_fraction));
   cmd->add_option("--mismatch-sigma-floor", args->mismatch_sigma_floor,
-                  "the monitor's sigma_beta floor while mismatched, rad (default 0.035; "
-                  "docs/consistency-monitor.md)");
+                  fmt::format("the monitor's sigma_beta floor while mismatched, rad (default "
+                              "{}; docs/consistency-monitor.md)",
+                              kMonitorDefaults.mismatch_sigma_floor_rad));
   cmd->add_option("--mismatch-sigma-fraction", args->mismatch_sigma_fraction,
-                  "while mismatched, sigma_beta is at least this fraction of |beta| (default "
-                  "0.5)");
+                  fmt::format("while mismatched, sigma_beta is at least this fraction of |beta| "
+                              "(default {})",
+                              kMonitorDefaults.mismatch_sigma_fraction));
   cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
                   "blend: weight of the Kalman filter, 0..1 (default: the vehicle file's "
                   "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");

@@ -22,7 +22,10 @@
 // (chosen with the friction gates, docs/consistency-monitor.md; beta, r and status of every row
 // unchanged, the *_no_monitor rows unchanged); the offset smoother's sigma_beta and status when
 // it gained the monitor (beta, r of every recorded row unchanged within 1e-12 relative: the
-// build type's rounding of its generic block solve).
+// build type's rounding of its generic block solve); the KF's rows (kf, kf_float) when its
+// monitor moved to the running fixed-point sums (25 Dec 2026: sigma_beta only, by <= 2e-9
+// relative on the recorded rows; beta, r and status unchanged; the saturating rows, which are
+// held to 1e-6, kept).
 // Record (only on purpose, e.g. before a refactor):
 //   SIDESLIP_RECORD_FIXTURE=1 build/dev/tests/core/core_stanford_tests --gtest_filter='Fixture*'
 #include <gtest/gtest.h>

@@ -4,6 +4,7 @@
 // solve of the same window written here from the model equations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -192,6 +193,54 @@ TEST(SaturatingSmoother, LinearLimitEqualsLinearMarginalSmoother) {
     }
   }
   RecordProperty("max_beta_difference_rad", std::to_string(worst));
+}
+
+// The saturating smoother's running fixed-point monitor sums (its default ring) against the
+// re-summing ring, on a file whose stiffness is halved and a_y sigma understated (the NIS and
+// drift rules fire): beta and r bit for bit the same (the monitor never moves the state), the
+// verdicts the same on this drive, sigma_beta within the sums' quantisation (the bound is
+// derived at KalmanFilter.RunningMonitorSumsMoveOnlySigmaWithinTheirQuantisation; the NIS here
+// adds the dynamics residual's 2 dof a sample, so the inflation's relative bound is smaller).
+TEST(SaturatingSmoother, RunningMonitorSumsMoveOnlySigmaWithinTheirQuantisation) {
+  auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
+  cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
+  cfg.noise.lateral_accel_mps2 = 0.05;
+  const auto s = sideslip::test::synthetic_drive(3000, 3);
+  SaturatingConfig<double> sc;
+  sc.front_mu = 0.9;
+  sc.rear_mu = 0.9;
+  auto running = std::make_unique<SaturatingFixedLagSmoother<double, 5>>();
+  auto resum = std::make_unique<
+      FixedLagWindow<SaturatingWindowModel<double, false, 8, ConsistencyMonitor<double>>, 5>>();
+  ASSERT_EQ(running->configure(cfg, sc), kStatusOk);
+  ASSERT_EQ(resum->configure(cfg, sc), kStatusOk);
+  std::size_t flagged = 0;
+  std::size_t inflated = 0;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto a = running->step(s[k]);
+    const auto b = resum->step(s[k]);
+    ASSERT_EQ(a.status, b.status) << k;
+    if ((a.status & kStatusModelMismatch) != 0U) ++flagged;
+    if (b.sigma_inflation > 1.0) ++inflated;
+    Estimate<double> ea;
+    Estimate<double> eb;
+    ASSERT_TRUE(running->estimate_at_lag(0, &ea));
+    ASSERT_TRUE(resum->estimate_at_lag(0, &eb));
+    ASSERT_EQ(ea.state.beta_rad, eb.state.beta_rad) << k;
+    ASSERT_EQ(ea.state.yaw_rate_radps, eb.state.yaw_rate_radps) << k;
+    const double d = std::fabs(ea.beta_sigma_rad - eb.beta_sigma_rad);
+    worst = std::max(worst, d);
+    ASSERT_LE(d, 1e-3 * eb.beta_sigma_rad + 3e-6) << k;
+  }
+  std::printf(
+      "saturating running vs re-summed monitor: %zu of %zu flagged, %zu by NIS, max |dsigma| "
+      "%.3g rad\n",
+      flagged, s.size(), inflated, worst);
+  EXPECT_GT(worst, 0.0);  // the two rings are different sums (not one type twice)
+  EXPECT_GT(inflated, 100U);
+  EXPECT_LT(flagged + 100U, s.size());
 }
 
 // A drive deep into saturation for the sedan with low friction (mu 0.5):

@@ -1,6 +1,8 @@
 // Fixed-lag smoother, batch and Kalman filter against independent references.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -90,22 +92,32 @@ TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
       cfg.noise.beta_dynamics_rad = 1e-4;
       cfg.noise.yaw_rate_dynamics_radps = 1e-4;
     }
+    // Both with the shipped running sums, and both with the re-summing ring, so that in each
+    // pair the sums are the same and only the wiring differs.
     LinearKalmanFilter<double> kf;
     ASSERT_EQ(kf.configure(cfg, kalman_like(cfg)), kStatusOk);
-    // With the KF's re-summing ring (the shipped running sums are compared with it in
-    // RunningConsistencyMonitor.*), so that the sums are the same and only the wiring differs.
-    FixedLagWindow<BicycleWindowModel<double, true, ConsistencyMonitor<double, 100>>, 5> fl;
+    FixedLagSmoother<double, 5> fl;
     ASSERT_EQ(fl.configure(cfg), kStatusOk);
+    LinearKalmanFilter<double, ConsistencyMonitor<double>> kf_resum;
+    ASSERT_EQ(kf_resum.configure(cfg, kalman_like(cfg)), kStatusOk);
+    FixedLagWindow<BicycleWindowModel<double, true, ConsistencyMonitor<double, 100>>, 5> fl_resum;
+    ASSERT_EQ(fl_resum.configure(cfg), kStatusOk);
     std::size_t flagged = 0;
     std::size_t inflated = 0;  // steps whose NIS test failed (sigma inflated by sqrt(NIS / dof))
     for (std::size_t k = 0; k < s.size(); ++k) {
       const auto a = fl.step(s[k]);
       const auto b = kf.step(s[k]);
+      const auto ar = fl_resum.step(s[k]);
+      const auto br = kf_resum.step(s[k]);
       ASSERT_EQ(a.status & kStatusModelMismatch, b.status & kStatusModelMismatch) << k;
+      ASSERT_EQ(ar.status & kStatusModelMismatch, br.status & kStatusModelMismatch) << k;
       if ((a.status & kStatusModelMismatch) != 0U) ++flagged;
       if (b.monitor.sigma_inflation > 1.0) ++inflated;
       ASSERT_NEAR(a.newest.beta_sigma_rad, b.estimate.beta_sigma_rad,
                   1e-9 * b.estimate.beta_sigma_rad + 1e-12)
+          << k;
+      ASSERT_NEAR(ar.newest.beta_sigma_rad, br.estimate.beta_sigma_rad,
+                  1e-9 * br.estimate.beta_sigma_rad + 1e-12)
           << k;
     }
     std::printf("monitored fgls = monitored KF (%s): %zu of %zu samples flagged, %zu by NIS\n",
@@ -113,6 +125,60 @@ TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
                 inflated);
     if (understated) {
       EXPECT_GT(inflated, 100U);  // NIS failures, whose sigma inflation is compared
+    } else {
+      EXPECT_GT(flagged, 100U);  // a mix of flagged and unflagged verdicts
+      EXPECT_LT(flagged + 100U, s.size());
+    }
+  }
+}
+
+// The Kalman filter's running fixed-point sums (its default monitor ring) against the
+// re-summing ring: the monitor never moves the state, so beta and r are bit for bit the same,
+// the verdicts are the same on this drive, and sigma_beta moves by no more than the sums'
+// stated quantisation (consistency_monitor.hpp): the NIS sum by at most 100/2 units of 2^-8
+// (0.2), so the inflation sqrt(NIS/dof), applied only when NIS exceeds its chi-square bound
+// (> dof >= 100 over a full window), by < 0.5 * 0.2 / 100 = 1e-3 relative; the drift gate's
+// floor by the kinematic sum's 99/2 units of 2^-24 rad (3e-6 rad).
+TEST(KalmanFilter, RunningMonitorSumsMoveOnlySigmaWithinTheirQuantisation) {
+  const auto s = sideslip::test::synthetic_drive(3000, 3);
+  // The two files of MonitorVerdictsEqualTheMonitoredKalmanFilters: the stiffness halved (the
+  // kinematic gates flag part of the drive), and the sigmas understated as well (the NIS test
+  // fails and sets the inflation).
+  for (const bool understated : {false, true}) {
+    auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+    cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
+    cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
+    if (understated) {
+      cfg.noise.lateral_accel_mps2 = 0.05;
+      cfg.noise.beta_dynamics_rad = 1e-4;
+      cfg.noise.yaw_rate_dynamics_radps = 1e-4;
+    }
+    LinearKalmanFilter<double> running;
+    LinearKalmanFilter<double, ConsistencyMonitor<double>> resum;
+    ASSERT_EQ(running.configure(cfg, kalman_like(cfg)), kStatusOk);
+    ASSERT_EQ(resum.configure(cfg, kalman_like(cfg)), kStatusOk);
+    std::size_t flagged = 0;
+    std::size_t inflated = 0;
+    double worst = 0.0;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const auto a = running.step(s[k]);
+      const auto b = resum.step(s[k]);
+      ASSERT_EQ(a.estimate.state.beta_rad, b.estimate.state.beta_rad) << k;
+      ASSERT_EQ(a.estimate.state.yaw_rate_radps, b.estimate.state.yaw_rate_radps) << k;
+      ASSERT_EQ(a.status, b.status) << k;
+      if ((a.status & kStatusModelMismatch) != 0U) ++flagged;
+      if (b.monitor.sigma_inflation > 1.0) ++inflated;
+      const double d = std::fabs(a.estimate.beta_sigma_rad - b.estimate.beta_sigma_rad);
+      worst = std::max(worst, d);
+      ASSERT_LE(d, 1e-3 * b.estimate.beta_sigma_rad + 3e-6) << k;
+    }
+    std::printf(
+        "KF running vs re-summed monitor (%s): %zu of %zu flagged, %zu by NIS, max "
+        "|dsigma| %.3g rad\n",
+        understated ? "sigmas understated" : "stiffness x 0.5", flagged, s.size(), inflated, worst);
+    EXPECT_GT(worst, 0.0);  // the two rings are different sums (not one type twice)
+    if (understated) {
+      EXPECT_GT(inflated, 100U);  // the NIS rule fires, so its sums are compared
     } else {
       EXPECT_GT(flagged, 100U);  // a mix of flagged and unflagged verdicts
       EXPECT_LT(flagged + 100U, s.size());

@@ -339,8 +339,8 @@ constexpr int ceil_log2(int n) {
 }
 }  // namespace detail
 
-// The monitor that re-sums its ring every step, oldest first (O(window) a step; the Kalman
-// filter's, the batch's and the saturating smoother's).
+// The monitor that re-sums its ring every step, oldest first, in Scalar (O(window) a step; the
+// batch's, which runs offline, and the tests' reference for the running sums below).
 template <typename Scalar, int Capacity = kMonitorCapacity>
 class ConsistencyMonitor {
   static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");
@@ -406,15 +406,15 @@ class ConsistencyMonitor {
 };
 
 // The same rules with the window's sums kept as running sums in fixed point: O(1) a step, the
-// worst step too (the ECU's fixed-lag smoother; a re-sum of 100 cells cost ~2,400 instructions
-// a step on the M4F). Integer sums are exact: the new cell is added, the evicted one subtracted,
-// and nothing drifts, so no periodic re-sum is needed. Each cell is quantised once: NIS in
-// 2^-8, the step's kinematic increments dt (a_y/(gain u) - r), dt |a_y/(gain u)| and
-// dt a_y/(gain u) in 2^-24 rad
-// (the window's sums are off by at most Capacity/2 units: 0.2 in NIS, 3e-6 rad at 100 cells),
-// and clamped so that Capacity cells cannot overflow int32 (at Capacity 100: a cell's NIS at
-// 32,768, where one cell exceeds the bound of any window, so only the NIS rule's sigma
-// inflation saturates; an increment at 0.5 rad, beyond any physical step).
+// worst step too (the monitor of every stepped estimator: the fixed-lag smoother, the Kalman
+// filter, the saturating smoother and so the blend; a re-sum of 100 cells cost ~1,400-2,400
+// instructions a step on the M4F). Integer sums are exact: the new cell is added, the evicted one
+// subtracted, and nothing drifts, so no periodic re-sum is needed. Each cell is quantised once: NIS
+// in 2^-8, the step's kinematic increments dt (a_y/(gain u) - r), dt |a_y/(gain u)| and dt
+// a_y/(gain u) in 2^-24 rad (the window's sums are off by at most Capacity/2 units: 0.2 in NIS,
+// 3e-6 rad at 100 cells), and clamped so that Capacity cells cannot overflow int32 (at Capacity
+// 100: a cell's NIS at 32,768, where one cell exceeds the bound of any window, so only the NIS
+// rule's sigma inflation saturates; an increment at 0.5 rad, beyond any physical step).
 template <typename Scalar, int Capacity>
 class RunningConsistencyMonitor {
   static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");

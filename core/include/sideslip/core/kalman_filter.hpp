@@ -56,7 +56,11 @@ struct KalmanOutput {
   MonitorVerdict<Scalar> monitor{};
 };
 
-template <typename Scalar>
+// Ring: the monitor's window. By default the running fixed-point sums (O(1) a step, the worst
+// step too: a re-sum of the default 100 cells cost ~1,400 instructions a step on the M4F);
+// ConsistencyMonitor<Scalar> re-sums in Scalar (a test checks the two agree but for the sums'
+// quantisation).
+template <typename Scalar, typename Ring = RunningConsistencyMonitor<Scalar, kMonitorCapacity>>
 class LinearKalmanFilter {
  public:
   Status configure(const EstimatorConfig<Scalar>& cfg, const KalmanConfig<Scalar>& kcfg) {
@@ -219,7 +223,7 @@ class LinearKalmanFilter {
   Mat2<Scalar> p_{};
   Scalar prev_speed_mps_{0};
   Scalar prev_steering_rad_{0};
-  ConsistencyMonitor<Scalar> monitor_{};
+  Ring monitor_{};
   Scalar nis_{0};  // this step's NIS so far (innovations against a prediction only)
   int nis_dof_{0};
   bool have_prev_{false};

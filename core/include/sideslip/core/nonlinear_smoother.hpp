@@ -316,7 +316,9 @@ using SaturatingOutput = GaussNewtonOutput<Scalar, MaxIterations>;
 // relinearising path): what it keeps per sample, its factors' normal-equation pieces and cost
 // at a linearisation point, the warm start, the divergence bound with its linear-tyre fallback,
 // and the consistency monitor.
-template <typename ScalarT, bool AdaptStiffness, int MaxIterations>
+// Ring: the monitor's window, as LinearKalmanFilter's (running fixed-point sums by default).
+template <typename ScalarT, bool AdaptStiffness, int MaxIterations,
+          typename Ring = RunningConsistencyMonitor<ScalarT, kMonitorCapacity>>
 class SaturatingWindowModel {
   static_assert(MaxIterations >= 1 && MaxIterations <= 32, "iteration cap is bounded");
 
@@ -620,7 +622,7 @@ class SaturatingWindowModel {
   SaturatingModel<Scalar> sat_{};
   SaturatingModel<Scalar> sat_linear_{};
   SaturatingNoise<Scalar> noise_{};
-  ConsistencyMonitor<Scalar> mon_{};
+  Ring mon_{};
   int fallback_left_{0};
   Scalar sigma_inflation_{1};
   Scalar sigma_floor_rad_{0};

@@ -1,7 +1,7 @@
 // The consistency monitor's friction gate (core/consistency_monitor.hpp): a step whose |a_y|
 // exceeds utilisation * mu * g, and the hold after it, is a model mismatch; off without a
-// believed mu. Both rings (the re-summing one of the Kalman filter and the saturating smoother,
-// the running one of the fixed-lag smoother) against hand-computed flags, float and double.
+// believed mu. Both rings (the re-summing one of batch, the running one of every stepped
+// estimator) against hand-computed flags, float and double.
 #include <gtest/gtest.h>
 
 #include <cmath>

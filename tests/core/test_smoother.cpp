@@ -93,7 +93,10 @@ TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
       cfg.noise.yaw_rate_dynamics_radps = 1e-4;
     }
     // Both with the shipped running sums, and both with the re-summing ring, so that in each
-    // pair the sums are the same and only the wiring differs.
+    // pair the sums are the same and only the wiring differs. (The two estimators' step NIS
+    // agree to rounding, so their running cells quantise to the same unit unless one lands
+    // within rounding of a half unit: sigma would then differ by ~1e-5 relative and this test
+    // would fail on that step. It does not on this drive.)
     LinearKalmanFilter<double> kf;
     ASSERT_EQ(kf.configure(cfg, kalman_like(cfg)), kStatusOk);
     FixedLagSmoother<double, 5> fl;
@@ -135,53 +138,62 @@ TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
 // The Kalman filter's running fixed-point sums (its default monitor ring) against the
 // re-summing ring: the monitor never moves the state, so beta and r are bit for bit the same,
 // the verdicts are the same on this drive, and sigma_beta moves by no more than the sums'
-// stated quantisation (consistency_monitor.hpp): the NIS sum by at most 100/2 units of 2^-8
-// (0.2), so the inflation sqrt(NIS/dof), applied only when NIS exceeds its chi-square bound
-// (> dof >= 100 over a full window), by < 0.5 * 0.2 / 100 = 1e-3 relative; the drift gate's
-// floor by the kinematic sum's 99/2 units of 2^-24 rad (3e-6 rad).
+// stated quantisation (consistency_monitor.hpp), at the default NIS window of 100 samples and
+// at the largest, 400: the NIS sum is off by at most window/2 units of 2^-8, and the inflation
+// sqrt(NIS/dof) is applied only when NIS exceeds its chi-square bound (> dof >= the window's
+// fused samples), so it is off by < (window/512) / (2 window) < 1e-3 relative; the drift gate's
+// floor is off by at most (window - 1)/2 units of 2^-24 rad (< window 2^-25 rad).
 TEST(KalmanFilter, RunningMonitorSumsMoveOnlySigmaWithinTheirQuantisation) {
   const auto s = sideslip::test::synthetic_drive(3000, 3);
   // The two files of MonitorVerdictsEqualTheMonitoredKalmanFilters: the stiffness halved (the
   // kinematic gates flag part of the drive), and the sigmas understated as well (the NIS test
   // fails and sets the inflation).
-  for (const bool understated : {false, true}) {
-    auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
-    cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
-    cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
-    if (understated) {
-      cfg.noise.lateral_accel_mps2 = 0.05;
-      cfg.noise.beta_dynamics_rad = 1e-4;
-      cfg.noise.yaw_rate_dynamics_radps = 1e-4;
-    }
-    LinearKalmanFilter<double> running;
-    LinearKalmanFilter<double, ConsistencyMonitor<double>> resum;
-    ASSERT_EQ(running.configure(cfg, kalman_like(cfg)), kStatusOk);
-    ASSERT_EQ(resum.configure(cfg, kalman_like(cfg)), kStatusOk);
-    std::size_t flagged = 0;
-    std::size_t inflated = 0;
-    double worst = 0.0;
-    for (std::size_t k = 0; k < s.size(); ++k) {
-      const auto a = running.step(s[k]);
-      const auto b = resum.step(s[k]);
-      ASSERT_EQ(a.estimate.state.beta_rad, b.estimate.state.beta_rad) << k;
-      ASSERT_EQ(a.estimate.state.yaw_rate_radps, b.estimate.state.yaw_rate_radps) << k;
-      ASSERT_EQ(a.status, b.status) << k;
-      if ((a.status & kStatusModelMismatch) != 0U) ++flagged;
-      if (b.monitor.sigma_inflation > 1.0) ++inflated;
-      const double d = std::fabs(a.estimate.beta_sigma_rad - b.estimate.beta_sigma_rad);
-      worst = std::max(worst, d);
-      ASSERT_LE(d, 1e-3 * b.estimate.beta_sigma_rad + 3e-6) << k;
-    }
-    std::printf(
-        "KF running vs re-summed monitor (%s): %zu of %zu flagged, %zu by NIS, max "
-        "|dsigma| %.3g rad\n",
-        understated ? "sigmas understated" : "stiffness x 0.5", flagged, s.size(), inflated, worst);
-    EXPECT_GT(worst, 0.0);  // the two rings are different sums (not one type twice)
-    if (understated) {
-      EXPECT_GT(inflated, 100U);  // the NIS rule fires, so its sums are compared
-    } else {
-      EXPECT_GT(flagged, 100U);  // a mix of flagged and unflagged verdicts
-      EXPECT_LT(flagged + 100U, s.size());
+  for (const int window : {100, 400}) {
+    for (const bool understated : {false, true}) {
+      auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+      cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
+      cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
+      if (understated) {
+        cfg.noise.lateral_accel_mps2 = 0.05;
+        cfg.noise.beta_dynamics_rad = 1e-4;
+        cfg.noise.yaw_rate_dynamics_radps = 1e-4;
+      }
+      KalmanConfig<double> kc = kalman_like(cfg);
+      kc.monitor.nis_window_samples = window;
+      LinearKalmanFilter<double> running;
+      LinearKalmanFilter<double, ConsistencyMonitor<double>> resum;
+      ASSERT_EQ(running.configure(cfg, kc), kStatusOk);
+      ASSERT_EQ(resum.configure(cfg, kc), kStatusOk);
+      const double drift_bound_rad = window * std::ldexp(1.0, -25);
+      std::size_t flagged = 0;
+      std::size_t inflated = 0;
+      double worst = 0.0;
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        const auto a = running.step(s[k]);
+        const auto b = resum.step(s[k]);
+        ASSERT_EQ(a.estimate.state.beta_rad, b.estimate.state.beta_rad) << k;
+        ASSERT_EQ(a.estimate.state.yaw_rate_radps, b.estimate.state.yaw_rate_radps) << k;
+        ASSERT_EQ(a.status, b.status) << k;
+        if ((a.status & kStatusModelMismatch) != 0U) ++flagged;
+        if (b.monitor.sigma_inflation > 1.0) ++inflated;
+        const double d = std::fabs(a.estimate.beta_sigma_rad - b.estimate.beta_sigma_rad);
+        worst = std::max(worst, d);
+        ASSERT_LE(d, 1e-3 * b.estimate.beta_sigma_rad + drift_bound_rad) << k;
+      }
+      std::printf(
+          "KF running vs re-summed monitor (window %d, %s): %zu of %zu flagged, %zu by "
+          "NIS, max |dsigma| %.3g rad\n",
+          window, understated ? "sigmas understated" : "stiffness x 0.5", flagged, s.size(),
+          inflated, worst);
+      EXPECT_GT(worst, 0.0);  // the two rings are different sums (not one type twice)
+      if (understated) {
+        EXPECT_GT(inflated, 100U);  // the NIS rule fires, so its sums are compared
+      } else if (window == 100) {
+        // A mix of flagged and unflagged verdicts. (At 400 the drift gate's allowance, which
+        // grows with the window's kinematic sums, flags only a few steps of this drive.)
+        EXPECT_GT(flagged, 100U);
+        EXPECT_LT(flagged + 100U, s.size());
+      }
     }
   }
 }

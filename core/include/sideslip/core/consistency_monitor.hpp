@@ -411,10 +411,16 @@ class ConsistencyMonitor {
 // instructions a step on the M4F). Integer sums are exact: the new cell is added, the evicted one
 // subtracted, and nothing drifts, so no periodic re-sum is needed. Each cell is quantised once: NIS
 // in 2^-8, the step's kinematic increments dt (a_y/(gain u) - r), dt |a_y/(gain u)| and dt
-// a_y/(gain u) in 2^-24 rad (the window's sums are off by at most Capacity/2 units: 0.2 in NIS,
-// 3e-6 rad at 100 cells), and clamped so that Capacity cells cannot overflow int32 (at Capacity
-// 100: a cell's NIS at 32,768, where one cell exceeds the bound of any window, so only the NIS
-// rule's sigma inflation saturates; an increment at 0.5 rad, beyond any physical step).
+// a_y/(gain u) in 2^-24 rad (the window's sums are off by at most window/2 units: 0.2 in NIS,
+// 3e-6 rad at 100 samples; 0.8 and 1.2e-5 rad at 400), and clamped so that Capacity cells cannot
+// overflow int32. The clamp follows Capacity, not the window in use: at Capacity 100 (the
+// fixed-lag smoother's) a cell's NIS at 32,768 and an increment at 0.5 rad; at Capacity 400 (the
+// Kalman filter's and the saturating smoother's, whose window may be set up to 400) 8,192 and
+// 0.125 rad. One clamped NIS cell exceeds the chi-square bound of any window (< 1,800 at 400
+// samples of 4 dof), so a clamped step is always flagged and only the NIS rule's sigma
+// inflation saturates (after a yaw-rate spike it is smaller than the re-summed one for as long
+// as the cell stays in the window; the mismatch floor still applies). An increment of 0.125
+// rad in one step needs |a_y/u - r| >= 12.5 rad/s at 100 Hz: beyond any physical step.
 template <typename Scalar, int Capacity>
 class RunningConsistencyMonitor {
   static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");

@@ -84,9 +84,9 @@ struct LinearWindowSettings<Scalar, false> {};
 }  // namespace detail
 
 // Monitored = false drops the monitor's state and hooks. Ring: the monitor's window, by default
-// the running fixed-point sums (O(1) a step, the ECU's budget); the re-summing
-// ConsistencyMonitor<Scalar, kLinearMonitorCapacity> gives the Kalman filter's exact sums (a
-// test compares the two estimators' verdicts with it).
+// the running fixed-point sums (O(1) a step, the ECU's budget; the Kalman filter's default ring
+// too); the re-summing ConsistencyMonitor<Scalar, kLinearMonitorCapacity> sums in Scalar (a test
+// compares the two estimators' verdicts with both rings).
 template <typename ScalarT, bool Monitored = true,
           typename Ring = RunningConsistencyMonitor<ScalarT, kLinearMonitorCapacity>>
 struct BicycleWindowModel : private detail::LinearMonitorState<ScalarT, Monitored, Ring> {

@@ -75,23 +75,30 @@ TEST(FixedLagMarginal, EqualsKalmanFilterWithTheSameNoiseModel) {
   }
 }
 
+// The two files that make the monitor fire on synthetic_drive(3000, 3): the stiffness halved
+// (the kinematic gates flag part of the drive), and in addition the sigmas understated (a_y
+// 0.05 m/s^2 against the drive's 0.17, dynamics 1e-4: the NIS test fails and sets the sigma
+// inflation).
+EstimatorConfig<double> wrong_file(bool understated) {
+  auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
+  cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
+  cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
+  if (understated) {
+    cfg.noise.lateral_accel_mps2 = 0.05;
+    cfg.noise.beta_dynamics_rad = 1e-4;
+    cfg.noise.yaw_rate_dynamics_radps = 1e-4;
+  }
+  return cfg;
+}
+
 // The window's monitor wiring: marginal lag 0 is the KF's estimate and the window's prediction
 // block the KF's prediction, so the monitored smoother (NIS of the joint innovation against the
 // kept prediction covariance) and the monitored KF (sequential innovations) give the same
-// verdicts and sigma. Two files that make the monitor fire: the stiffness halved (the kinematic
-// gates flag part of the drive), and in addition the sigmas understated (a_y 0.05 m/s^2 against
-// the drive's 0.17, dynamics 1e-4: the NIS test fails and sets the sigma inflation).
+// verdicts and sigma, on the two files of wrong_file().
 TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
   const auto s = sideslip::test::synthetic_drive(3000, 3);
   for (const bool understated : {false, true}) {
-    auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
-    cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
-    cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
-    if (understated) {
-      cfg.noise.lateral_accel_mps2 = 0.05;
-      cfg.noise.beta_dynamics_rad = 1e-4;
-      cfg.noise.yaw_rate_dynamics_radps = 1e-4;
-    }
+    const auto cfg = wrong_file(understated);
     // Both with the shipped running sums, and both with the re-summing ring, so that in each
     // pair the sums are the same and only the wiring differs. (The two estimators' step NIS
     // agree to rounding, so their running cells quantise to the same unit unless one lands
@@ -145,19 +152,10 @@ TEST(FixedLagMarginal, MonitorVerdictsEqualTheMonitoredKalmanFilters) {
 // floor is off by at most (window - 1)/2 units of 2^-24 rad (< window 2^-25 rad).
 TEST(KalmanFilter, RunningMonitorSumsMoveOnlySigmaWithinTheirQuantisation) {
   const auto s = sideslip::test::synthetic_drive(3000, 3);
-  // The two files of MonitorVerdictsEqualTheMonitoredKalmanFilters: the stiffness halved (the
-  // kinematic gates flag part of the drive), and the sigmas understated as well (the NIS test
-  // fails and sets the inflation).
+  // The two files of wrong_file().
   for (const int window : {100, 400}) {
     for (const bool understated : {false, true}) {
-      auto cfg = sideslip::test::ferrari_config<double>(PriorMode::kMarginal);
-      cfg.vehicle.cornering_stiffness_front_npr *= 0.5;
-      cfg.vehicle.cornering_stiffness_rear_npr *= 0.5;
-      if (understated) {
-        cfg.noise.lateral_accel_mps2 = 0.05;
-        cfg.noise.beta_dynamics_rad = 1e-4;
-        cfg.noise.yaw_rate_dynamics_radps = 1e-4;
-      }
+      const auto cfg = wrong_file(understated);
       KalmanConfig<double> kc = kalman_like(cfg);
       kc.monitor.nis_window_samples = window;
       LinearKalmanFilter<double> running;

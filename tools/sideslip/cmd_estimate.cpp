@@ -69,7 +69,6 @@ void print_rmse(const EstimateArgs& a, const std::string& name,
                   s.yaw_rate_rmse_dps[0], s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2]));
 }
 
-// --log: the firmware application run offline over a candump log.
 // The consistency monitor's options, as --dataset and --log (kf, batch) both pass them.
 void set_monitor_options(const EstimateArgs& a, host::RunOptions* o) {
   o->consistency_monitor = !a.no_monitor;
@@ -80,6 +79,7 @@ void set_monitor_options(const EstimateArgs& a, host::RunOptions* o) {
   o->road_mu = a.road_mu;
 }
 
+// --log: the firmware application run offline over a candump log.
 void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   if (a.estimator == "nonlinear" || a.estimator == "adaptive" || a.estimator == "blend") {
     throw host::InputError("option --estimator: " + a.estimator +

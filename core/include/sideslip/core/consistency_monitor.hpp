@@ -407,19 +407,20 @@ class ConsistencyMonitor {
 
 // The same rules with the window's sums kept as running sums in fixed point: O(1) a step, the
 // worst step too (the monitor of every stepped estimator: the fixed-lag smoother, the Kalman
-// filter, the saturating smoother and so the blend; a re-sum of 100 cells cost ~1,400-2,400
-// instructions a step on the M4F). Integer sums are exact: the new cell is added, the evicted one
-// subtracted, and nothing drifts, so no periodic re-sum is needed. Each cell is quantised once: NIS
-// in 2^-8, the step's kinematic increments dt (a_y/(gain u) - r), dt |a_y/(gain u)| and dt
-// a_y/(gain u) in 2^-24 rad (the window's sums are off by at most window/2 units: 0.2 in NIS,
-// 3e-6 rad at 100 samples; 0.8 and 1.2e-5 rad at 400), and clamped so that Capacity cells cannot
-// overflow int32. The clamp follows Capacity, not the window in use: at Capacity 100 (the
-// fixed-lag smoother's) a cell's NIS at 32,768 and an increment at 0.5 rad; at Capacity 400 (the
-// Kalman filter's and the saturating smoother's, whose window may be set up to 400) 8,192 and
-// 0.125 rad. One clamped NIS cell exceeds the chi-square bound of any window (< 1,800 at 400
-// samples of 4 dof), so a clamped step is always flagged and only the NIS rule's sigma
-// inflation saturates (after a yaw-rate spike it is smaller than the re-summed one for as long
-// as the cell stays in the window; the mismatch floor still applies). An increment of 0.125
+// filter, the saturating smoother and so the blend; re-summing a full window of 100 cells cost
+// ~2,500 instructions a step on the M4F: the KF's and the saturating smoother's worst steps in
+// scripts/step-cost, 25 Dec 2026). Integer sums are exact: the new
+// cell is added, the evicted one subtracted, and nothing drifts, so no periodic re-sum is needed.
+// Each cell is quantised once: NIS in 2^-8, the step's kinematic increments dt (a_y/(gain u) - r),
+// dt |a_y/(gain u)| and dt a_y/(gain u) in 2^-24 rad (the window's sums are off by at most window/2
+// units: 0.2 in NIS, 3e-6 rad at 100 samples; 0.8 and 1.2e-5 rad at 400), and clamped so that
+// Capacity cells cannot overflow int32. The clamp follows Capacity, not the window in use: at
+// Capacity 100 (the fixed-lag smoother's) a cell's NIS at 32,768 and an increment at 0.5 rad; at
+// Capacity 400 (the Kalman filter's and the saturating smoother's, whose window may be set up to
+// 400) 8,192 and 0.125 rad. One clamped NIS cell exceeds the chi-square bound of any window
+// (below 1,800 at 400 samples of 4 dof), so a clamped step is always flagged and only the NIS
+// rule's sigma inflation saturates (after a yaw-rate spike it is smaller than the re-summed one for
+// as long as the cell stays in the window; the mismatch floor still applies). An increment of 0.125
 // rad in one step needs |a_y/u - r| >= 12.5 rad/s at 100 Hz: beyond any physical step.
 template <typename Scalar, int Capacity>
 class RunningConsistencyMonitor {

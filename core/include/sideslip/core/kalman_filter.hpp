@@ -57,7 +57,8 @@ struct KalmanOutput {
 };
 
 // Ring: the monitor's window. By default the running fixed-point sums (O(1) a step, the worst
-// step too: a re-sum of the default 100 cells cost ~1,400 instructions a step on the M4F);
+// step too: re-summing a full window of the default 100 cells cost ~2,500 instructions a step
+// on the M4F, scripts/step-cost: worst step 3,207 -> 725);
 // ConsistencyMonitor<Scalar> re-sums in Scalar (a test checks the two agree but for the sums'
 // quantisation).
 template <typename Scalar, typename Ring = RunningConsistencyMonitor<Scalar, kMonitorCapacity>>

@@ -179,7 +179,7 @@ EcuRunResult run_typed(const VehicleFile& v, ForEachFrame for_each_frame, std::s
     const std::size_t deepest = std::min(lag, step.smoother.window_samples - 1);
     for (std::size_t l = 0; l <= deepest && l <= n; ++l) {
       core::Estimate<Scalar> e;
-      if (app->smoother().estimate_at_lag(l, &e)) fill(n - l, e);
+      if (app->estimator().estimate_at_lag(l, &e)) fill(n - l, e);
     }
   };
   for_each_frame([&](const hal::TimedCanFrame& f) {

@@ -334,6 +334,16 @@ MonitorVerdict<Scalar> judge(const ConsistencyMonitorConfig<Scalar>& mc,
   return v;
 }
 
+// A monitor window longer than the ring that holds it (a ring of fewer cells than
+// kMonitorCapacity, as a RAM-bound image builds) is a configuration error, not a shorter window.
+template <typename Ring, typename Scalar>
+ParamCheck check_ring_capacity(const ConsistencyMonitorConfig<Scalar>& mc) {
+  if (mc.enabled && mc.nis_window_samples > Ring::kCapacity) {
+    return {"nis_window_samples", "exceeds the monitor ring's capacity in this build"};
+  }
+  return {};
+}
+
 constexpr int ceil_log2(int n) {
   return n <= 1 ? 0 : 1 + ceil_log2((n + 1) / 2);
 }
@@ -346,6 +356,8 @@ class ConsistencyMonitor {
   static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");
 
  public:
+  static constexpr int kCapacity = Capacity;  // the longest NIS window it holds
+
   void reset() {
     head_ = 0;
     filled_ = 0;
@@ -427,6 +439,7 @@ class RunningConsistencyMonitor {
   static_assert(Capacity >= 1 && Capacity <= kMonitorCapacity, "ring capacity is bounded");
 
  public:
+  static constexpr int kCapacity = Capacity;  // the longest NIS window it holds
   static constexpr Scalar kNisUnit = Scalar(1) / Scalar(256);
   static constexpr Scalar kRadUnit = Scalar(1) / Scalar(16777216);  // 2^-24 rad
   // A power of two (exact in float) with Capacity * kCellMax <= 2^30.

@@ -67,6 +67,7 @@ class LinearKalmanFilter {
   Status configure(const EstimatorConfig<Scalar>& cfg, const KalmanConfig<Scalar>& kcfg) {
     check_ = validate(cfg);
     if (check_.ok()) check_ = validate(kcfg);
+    if (check_.ok()) check_ = detail::check_ring_capacity<Ring>(kcfg.monitor);
     configured_ = check_.ok();
     if (!configured_) return kStatusInvalidConfig;
     cfg_ = cfg;

@@ -92,11 +92,18 @@ BlendOutput<Scalar> blend_estimates(Scalar linear_weight, const Estimate<Scalar>
 }
 
 // The blended estimator: the Kalman filter and the saturating fixed-lag smoother (lag 0) on the
-// same samples. Capacity bounds the saturating window (configure picks 1 .. Capacity).
-template <typename Scalar, std::size_t Capacity = 5, int MaxIterations = 8>
+// same samples. Capacity bounds the saturating window (configure picks 1 .. Capacity);
+// MonitorCapacity the NIS window of both components' monitors (their rings are most of the
+// blend's RAM: 400 cells hold any window a config may set; an ECU image builds the window it
+// uses, and configure refuses a longer one).
+template <typename Scalar, std::size_t Capacity = 5, int MaxIterations = 8,
+          int MonitorCapacity = kMonitorCapacity>
 class KalmanSaturatingBlend {
  public:
-  using Saturating = SaturatingFixedLagSmoother<Scalar, Capacity, false, MaxIterations>;
+  using Ring = RunningConsistencyMonitor<Scalar, MonitorCapacity>;
+  using Kalman = LinearKalmanFilter<Scalar, Ring>;
+  using Saturating =
+      FixedLagWindow<SaturatingWindowModel<Scalar, false, MaxIterations, Ring>, Capacity>;
 
   Status configure(const EstimatorConfig<Scalar>& cfg, const KalmanConfig<Scalar>& kalman,
                    const SaturatingConfig<Scalar>& saturating, const BlendConfig<Scalar>& blend,
@@ -163,7 +170,7 @@ class KalmanSaturatingBlend {
   }
 
  private:
-  LinearKalmanFilter<Scalar> kf_{};
+  Kalman kf_{};
   Saturating sat_{};
   BlendConfig<Scalar> blend_{};
   ConsistencyMonitorConfig<Scalar> gate_{};  // its friction gate and mismatch floor

@@ -358,6 +358,8 @@ class SaturatingWindowModel {
   static ParamCheck validate(const Settings& sc) {
     const ParamCheck c = core::validate(sc, MaxIterations);
     if (!c.ok()) return c;
+    const ParamCheck ring = detail::check_ring_capacity<Ring>(sc.monitor);
+    if (!ring.ok()) return ring;
     if (AdaptStiffness && !std::is_same_v<Scalar, double>) {
       // Measured: float differs from double by 4.5e-3 rad of beta on a saturating drive
       // (the stiffness scales are weakly observable; tests/core/test_nonlinear_smoother.cpp).

@@ -20,8 +20,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "sideslip/core/fixed_lag_smoother.hpp"
 #include "sideslip/dbc/sideslip_dbc.hpp"
+#include "sideslip/firmware/ecu_estimator.hpp"
 #include "sideslip/firmware/sample_assembler.hpp"
 #include "sideslip/hal/bus_units.hpp"
 #include "sideslip/hal/e2e.hpp"
@@ -67,11 +67,12 @@ struct EcuCounters {
 template <typename Scalar>
 struct EcuConfig {
   core::EstimatorConfig<Scalar> estimator{};
-  std::size_t output_lag{0};                // transmit the estimate at this lag (< window)
+  std::size_t output_lag{0};  // transmit the estimate at this lag (<= Estimator::kMaxOutputLag)
   std::int64_t cycle_us{10000};             // the estimator's sample period on the bus
   std::int64_t silence_timeout_us{100000};  // on_timer(): steps when no step for this long
-  // The smoother's consistency monitor (its defaults: the rules and the model band a user's
-  // vehicle file gets; a host may set the band its vehicle file states).
+  // The fixed-lag smoother's consistency monitor (its defaults: the rules and the model band a
+  // user's vehicle file gets; a host may set the band its vehicle file states). An estimator with
+  // monitors of its own (the blend) takes them in its Options (ecu_estimator.hpp).
   core::ConsistencyMonitorConfig<Scalar> monitor{};
 };
 
@@ -132,13 +133,15 @@ struct NoStepMarkers {
   static void end() {}
 };
 
-template <typename Scalar, std::size_t WindowLength = 5, typename StepMarkers = NoStepMarkers>
+// Estimator: what each cycle steps (ecu_estimator.hpp); by default the fixed-lag smoother with its
+// consistency monitor (O(1) ring, docs/consistency-monitor.md). A monitor's mismatch sets
+// kStatusModelMismatch, which is not valid, so the frame says EstimateState not usable.
+template <typename Scalar, std::size_t WindowLength = 5, typename StepMarkers = NoStepMarkers,
+          typename EstimatorT = FixedLagEcuEstimator<Scalar, WindowLength>>
 class EcuApplication {
  public:
-  // The fixed-lag smoother with its consistency monitor (O(1) ring, docs/consistency-monitor.md):
-  // a mismatch sets kStatusModelMismatch, which is not valid, so the frame says EstimateState
-  // not usable; beta is the plain smoother's.
-  using Smoother = core::FixedLagSmoother<Scalar, WindowLength>;
+  using Estimator = EstimatorT;
+  using Options = typename Estimator::Options;
   using Step = EcuStep<Scalar>;
 
   // Unconfigured (every frame ignored until configure()); the E2E receivers and the
@@ -147,15 +150,15 @@ class EcuApplication {
     set_receivers();
   }
 
-  // Returns kStatusOk, or kStatusInvalidConfig (smoother().check() names the field).
-  core::Status configure(const EcuConfig<Scalar>& cfg) {
-    if (cfg.output_lag >= WindowLength || cfg.cycle_us <= 0 || cfg.silence_timeout_us <= 0) {
+  // Returns kStatusOk, or kStatusInvalidConfig (estimator().check() names the estimator's
+  // field). options: what the estimator needs beyond cfg (none for the fixed-lag smoother).
+  core::Status configure(const EcuConfig<Scalar>& cfg, const Options& options = Options{}) {
+    if (cfg.output_lag > Estimator::kMaxOutputLag || cfg.cycle_us <= 0 ||
+        cfg.silence_timeout_us <= 0) {
       configured_ = false;
       return core::kStatusInvalidConfig;
     }
-    typename Smoother::Settings settings;
-    settings.monitor = cfg.monitor;
-    const core::Status s = smoother_.configure(cfg.estimator, settings);
+    const core::Status s = estimator_.configure(cfg.estimator, cfg.monitor, options);
     configured_ = s == core::kStatusOk;
     if (!configured_) return s;
     cfg_ = cfg;
@@ -206,7 +209,7 @@ class EcuApplication {
   }
 
   const EcuCounters& counters() const { return counters_; }
-  const Smoother& smoother() const { return smoother_; }
+  const Estimator& estimator() const { return estimator_; }
 
   // E2E receiver diagnostics of the message that carries an input.
   const hal::E2eReceiver& e2e(InputSignal input) const { return rx_[index_of(input)]; }
@@ -331,7 +334,7 @@ class EcuApplication {
       if ((s.input.stale_mask & (1U << i)) != 0U) ++counters_.stale_signal_cycles;
     }
     StepMarkers::begin();
-    s.smoother = smoother_.step(s.input.sample);
+    s.smoother = estimator_.step(s.input.sample);
     StepMarkers::end();
     s.state = classify(s.smoother.status, s.input.stale_mask);
     last_step_us_ = t_us;
@@ -360,7 +363,7 @@ class EcuApplication {
       const std::size_t lag = cfg_.output_lag < s.smoother.window_samples
                                   ? cfg_.output_lag
                                   : s.smoother.window_samples - 1;
-      smoother_.estimate_at_lag(lag, &e);
+      estimator_.estimate_at_lag(lag, &e);
     }
     bus::SseSideslipEstimate::Values<Scalar> v;
     v.estimate_state = static_cast<std::uint8_t>(s.state);
@@ -400,7 +403,7 @@ class EcuApplication {
   bool heard_[kInputSignalCount]{};  // a frame of the message since configure()
   bool silent_{false};  // stepping by the clock: no input frames for silence_timeout_us
   bool configured_{false};
-  Smoother smoother_{};  // last: its monitor ring is 2.4 KB (short load offsets for the rest)
+  Estimator estimator_{};  // last: its monitor ring is 2.4 KB (short load offsets for the rest)
 };
 
 }  // namespace sideslip::firmware

@@ -3,6 +3,10 @@
 # unchanged portable firmware/ application, with the replay data of cmake/CrossReplay.cmake.
 #   sideslip-ecu.elf        the image with the embedded 60 s log excerpt (ctest runs it)
 #   sideslip-ecu-nolog.elf  the same firmware without test data (the flash budget's figure)
+#   sideslip-ecu-blend.elf, sideslip-ecu-blend-nolog.elf
+#                           the same application with the Kalman/saturating blend as its
+#                           estimator (main.cpp with SIDESLIP_ECU_BLEND; ecu_blend.hpp): a
+#                           measured candidate for the ECU's default, not the default
 include(${PROJECT_SOURCE_DIR}/cmake/CrossReplay.cmake)
 
 if(NOT SIDESLIP_FIRMWARE_SCALAR MATCHES "^(float|double)$")
@@ -20,9 +24,9 @@ foreach(_s IN LISTS _no_heap_symbols)
 endforeach()
 set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
 
-function(sideslip_baremetal_image name)
+function(sideslip_baremetal_image name app)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE sideslip_baremetal_app)
+  target_link_libraries(${name} PRIVATE ${app})
   target_link_options(${name} PRIVATE -T ${_ld} ${SIDESLIP_NO_HEAP_LINK_OPTIONS}
                       LINKER:-Map=$<TARGET_FILE:${name}>.map LINKER:--print-memory-usage)
   set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_ld})
@@ -32,16 +36,18 @@ endfunction()
 # The application and platform code, compiled once for both images. -fstack-usage and
 # -fcallgraph-info=su write <obj>.su / <obj>.ci next to each object for scripts/firmware-budget;
 # -Wstack-usage makes any function frame above 2 KiB an error under -Werror.
-add_library(sideslip_baremetal_app OBJECT main.cpp startup.cpp)
-target_include_directories(sideslip_baremetal_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                                                         ${SIDESLIP_REPLAY_DIR})
-target_link_libraries(sideslip_baremetal_app PUBLIC sideslip_firmware sideslip_core_strict
-                                                    sideslip_dbc_generated)
-target_compile_definitions(sideslip_baremetal_app PRIVATE
-                           SIDESLIP_FIRMWARE_SCALAR=${SIDESLIP_FIRMWARE_SCALAR})
-target_compile_options(sideslip_baremetal_app PRIVATE -fstack-usage -fcallgraph-info=su
-                       -Wstack-usage=2048)
-sideslip_project_options(sideslip_baremetal_app)
+# Each image's objects are their own library, so that scripts/firmware-budget reads one image's
+# call graph from its own CMakeFiles/<library>.dir.
+function(sideslip_baremetal_app_library name)
+  add_library(${name} OBJECT main.cpp startup.cpp)
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${SIDESLIP_REPLAY_DIR})
+  target_link_libraries(${name} PUBLIC sideslip_firmware sideslip_core_strict
+                                       sideslip_dbc_generated)
+  target_compile_definitions(${name} PRIVATE SIDESLIP_FIRMWARE_SCALAR=${SIDESLIP_FIRMWARE_SCALAR})
+  target_compile_options(${name} PRIVATE -fstack-usage -fcallgraph-info=su -Wstack-usage=2048)
+  sideslip_project_options(${name})
+endfunction()
+sideslip_baremetal_app_library(sideslip_baremetal_app)
 # On a car's own bus (SIDESLIP_CAR_DBC / SIDESLIP_CAR_INPUT_MAP): the generated car layout in front
 # of the application; the replay data is then the lap in that layout (cmake/CrossReplay.cmake).
 if(SIDESLIP_CAR_INPUT_MAP)
@@ -52,8 +58,10 @@ endif()
 set_source_files_properties(main.cpp PROPERTIES OBJECT_DEPENDS
                             ${SIDESLIP_REPLAY_DIR}/replay_calibration.hpp)
 
-sideslip_baremetal_image(sideslip-ecu ${SIDESLIP_REPLAY_DIR}/replay_frames.cpp)
-sideslip_baremetal_image(sideslip-ecu-nolog ${SIDESLIP_REPLAY_DIR}/replay_frames_empty.cpp)
+sideslip_baremetal_image(sideslip-ecu sideslip_baremetal_app
+                         ${SIDESLIP_REPLAY_DIR}/replay_frames.cpp)
+sideslip_baremetal_image(sideslip-ecu-nolog sideslip_baremetal_app
+                         ${SIDESLIP_REPLAY_DIR}/replay_frames_empty.cpp)
 
 set(SIDESLIP_QEMU_COMMAND ${SIDESLIP_QEMU_SYSTEM_ARM} -M ${SIDESLIP_QEMU_MACHINE}
     -cpu ${SIDESLIP_QEMU_CPU} -nographic -monitor none -serial none
@@ -93,6 +101,40 @@ if(NOT SIDESLIP_CAR_INPUT_MAP)
             "-DSTDERR_LINES=^(step-cost: estimator steps|other-estimators:)"
             -P ${SIDESLIP_RUN_AND_COMPARE})
   set_tests_properties(baremetal.other_estimators_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+                       PROPERTIES TIMEOUT 600)
+
+  # The blend as the ECU's estimator (ecu_blend.hpp; on the native bus layout only, as above).
+  sideslip_baremetal_app_library(sideslip_baremetal_blend_app)
+  target_compile_definitions(sideslip_baremetal_blend_app PRIVATE SIDESLIP_ECU_BLEND=1)
+  sideslip_baremetal_image(sideslip-ecu-blend sideslip_baremetal_blend_app
+                           ${SIDESLIP_REPLAY_DIR}/replay_frames.cpp)
+  sideslip_baremetal_image(sideslip-ecu-blend-nolog sideslip_baremetal_blend_app
+                           ${SIDESLIP_REPLAY_DIR}/replay_frames_empty.cpp)
+  # At 3 Gauss-Newton iterations its unquantised output over the whole excerpt is the step-cost
+  # image's blend bit for bit (the checked-in digest every target and the host hold; its monitor
+  # rings of 100 cells, not 400, and the application around it change no bit).
+  set(_ref3 ${CMAKE_CURRENT_BINARY_DIR}/ecu_blend_3_iterations_${SIDESLIP_FIRMWARE_SCALAR}.txt)
+  file(STRINGS ${PROJECT_SOURCE_DIR}/tests/cross/expected/other_estimators_${SIDESLIP_FIRMWARE_SCALAR}.txt
+       _blend_line REGEX "^other-estimators: blend digest [0-9]+$")
+  if(NOT _blend_line)
+    message(FATAL_ERROR "no blend digest line in other_estimators_${SIDESLIP_FIRMWARE_SCALAR}.txt")
+  endif()
+  string(REPLACE "other-estimators: " "ecu-blend: " _blend_line "${_blend_line}")
+  file(WRITE ${_ref3} "ecu-blend: gauss-newton iterations 3\n${_blend_line}\n")
+  add_test(NAME baremetal.ecu_blend_3_iterations_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+    COMMAND ${CMAKE_COMMAND}
+            "-DCMD=${SIDESLIP_QEMU_COMMAND};-kernel;$<TARGET_FILE:sideslip-ecu-blend>;-append;iterations=3"
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ecu_blend_3_${SIDESLIP_FIRMWARE_SCALAR}.txt
+            -DREFERENCE=${_ref3} "-DSTDERR_LINES=^ecu-blend:" -P ${SIDESLIP_RUN_AND_COMPARE})
+  # At the image's own iterations (kEcuBlendIterations): the digest the host computes
+  # (OtherEstimators.BlendEcuEstimatorIsTheCheckedInOne*, tests/firmware/).
+  add_test(NAME baremetal.ecu_blend_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+    COMMAND ${CMAKE_COMMAND} "-DCMD=${SIDESLIP_QEMU_COMMAND};-kernel;$<TARGET_FILE:sideslip-ecu-blend>"
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ecu_blend_${SIDESLIP_FIRMWARE_SCALAR}.txt
+            -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/cross/expected/ecu_blend_${SIDESLIP_FIRMWARE_SCALAR}.txt
+            "-DSTDERR_LINES=^ecu-blend:" -P ${SIDESLIP_RUN_AND_COMPARE})
+  set_tests_properties(baremetal.ecu_blend_3_iterations_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+                       baremetal.ecu_blend_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
                        PROPERTIES TIMEOUT 600)
 endif()
 # For scripts/firmware-budget: how this build runs an image.

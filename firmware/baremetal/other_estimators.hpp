@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "ecu_blend.hpp"
 #include "sideslip/core/config.hpp"
 #include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/model_blend.hpp"
@@ -68,16 +69,14 @@ class OtherEstimators {
 
   // Each estimator's defaults (the saturating one with friction 1.0) on the ECU's vehicle;
   // gauss_newton_iterations for the saturating smoother, alone and in the blend.
+  // The same options as the blend image's (ecu_blend.hpp).
   bool configure(const core::EstimatorConfig<Scalar>& vehicle,
                  int gauss_newton_iterations = default_iterations()) {
-    const core::KalmanConfig<Scalar> kalman{};
-    core::SaturatingConfig<Scalar> saturating{};
-    saturating.gauss_newton_iterations = gauss_newton_iterations;
-    const core::BlendConfig<Scalar> blend{};
+    const firmware::BlendEcuOptions<Scalar> o = blend_options<Scalar>(gauss_newton_iterations);
     steps_ = 0;
-    return kalman_.configure(vehicle, kalman) == core::kStatusOk &&
-           saturating_.configure(vehicle, saturating, Window) == core::kStatusOk &&
-           blend_.configure(vehicle, kalman, saturating, blend) == core::kStatusOk;
+    return kalman_.configure(vehicle, o.kalman) == core::kStatusOk &&
+           saturating_.configure(vehicle, o.saturating, Window) == core::kStatusOk &&
+           blend_.configure(vehicle, o.kalman, o.saturating, o.blend) == core::kStatusOk;
   }
 
   // One sample (stale signals NaN, as the ECU's smoother saw them) through each estimator,

@@ -127,15 +127,18 @@ struct NoStepHook {
 
 // Replays the first frame_limit frames (all when 0). Write: void(const char* nul_terminated).
 // on_step: void(const firmware::EcuStep<Scalar>&) after each output, outside the measured
-// regions (the step-cost image steps its other estimators there). The app is static (the budget
-// counts it as RAM, not stack).
-template <typename Scalar, typename Write, typename OnStep = NoStepHook>
-ReplayResult replay(Write write, std::size_t frame_limit, OnStep on_step = {}) {
-  using App = firmware::EcuApplication<Scalar, 5, BudgetStepMarkers>;
+// regions (the step-cost image steps its other estimators there). Estimator: the application's
+// (firmware/ecu_estimator.hpp; the fixed-lag smoother by default), configured with options. The
+// app is static (the budget counts it as RAM, not stack).
+template <typename Scalar, typename Estimator = firmware::FixedLagEcuEstimator<Scalar, 5>,
+          typename Write, typename OnStep = NoStepHook>
+ReplayResult replay(Write write, std::size_t frame_limit, OnStep on_step = {},
+                    const typename Estimator::Options& options = {}) {
+  using App = firmware::EcuApplication<Scalar, 5, BudgetStepMarkers, Estimator>;
   static App app;
   ReplayResult r;
   const firmware::EcuConfig<Scalar> cfg = replay_config<Scalar>();
-  if (app.configure(cfg) != core::kStatusOk) return r;
+  if (app.configure(cfg, options) != core::kStatusOk) return r;
   r.configured = true;
   const std::size_t n =
       frame_limit == 0 || frame_limit > kReplayFrameCount ? kReplayFrameCount : frame_limit;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <vector>
@@ -445,6 +446,76 @@ TEST(EcuApp, CanPathMatchesTextPathOnTheStanfordLap) {
         mode == sideslip::core::PriorMode::kPaper ? "paper_max_diff_deg" : "marginal_max_diff_deg",
         std::to_string(worst / kDeg));
   }
+}
+
+// The blend as the application's estimator (firmware/ecu_estimator.hpp): the same cycle (the
+// same samples as the default app's), each step's output the core blend's own on that sample,
+// bit for bit, the transmitted angle that estimate at the DBC's resolution, and a lag or a
+// monitor window it cannot hold refused with the field named.
+TEST(EcuApp, BlendEstimatorStepsTheCoreBlendAndTransmitsItsLagZeroEstimate) {
+  namespace core = sideslip::core;
+  namespace fw = sideslip::firmware;
+  namespace bus = sideslip::bus;
+  using Blend = fw::BlendEcuEstimator<double, 5, 8, core::kLinearMonitorCapacity>;
+  using BlendApp = fw::EcuApplication<double, 5, fw::NoStepMarkers, Blend>;
+  const auto frames = sideslip::host::convert_to_frames(synthetic_dataset(600), ferrari());
+  fw::EcuConfig<double> cfg;
+  cfg.estimator = ferrari().estimator;
+  fw::BlendEcuOptions<double> options;
+  options.saturating.gauss_newton_iterations = 1;
+  auto app = std::make_unique<BlendApp>();
+  auto plain = std::make_unique<fw::EcuApplication<double, 5>>();
+  auto reference = std::make_unique<core::KalmanSaturatingBlend<double, 5>>();
+  ASSERT_EQ(app->configure(cfg, options), core::kStatusOk);
+  ASSERT_EQ(plain->configure(cfg), core::kStatusOk);
+  ASSERT_EQ(reference->configure(cfg.estimator, options.kalman, options.saturating, options.blend),
+            core::kStatusOk);
+  std::size_t steps = 0;
+  std::size_t fused = 0;
+  for (const LogFrame& f : frames) {
+    sideslip::hal::CanFrame out;
+    sideslip::hal::CanFrame plain_out;
+    fw::EcuStep<double> step;
+    fw::EcuStep<double> plain_step;
+    const bool sent = app->on_frame(f.timed.frame, f.timed.timestamp_us, &out, &step);
+    const bool plain_sent =
+        plain->on_frame(f.timed.frame, f.timed.timestamp_us, &plain_out, &plain_step);
+    ASSERT_EQ(sent, plain_sent);
+    if (!sent) continue;
+    ++steps;
+    // The application's bus logic is the estimator's independent: the same sample.
+    ASSERT_EQ(std::memcmp(&step.input.sample, &plain_step.input.sample, sizeof step.input.sample),
+              0);
+    const core::BlendOutput<double> want = reference->step(step.input.sample);
+    ASSERT_EQ(step.smoother.status, want.status) << "step " << steps;
+    ASSERT_EQ(step.smoother.newest.state.beta_rad, want.estimate.state.beta_rad);
+    ASSERT_EQ(step.smoother.newest.state.yaw_rate_radps, want.estimate.state.yaw_rate_radps);
+    ASSERT_EQ(step.smoother.newest.beta_sigma_rad, want.estimate.beta_sigma_rad);
+    if (step.state == fw::EstimateState::kNotUsable) continue;  // its signals say invalid
+    ++fused;
+    bus::SseSideslipEstimate::Values<double> v;
+    ASSERT_EQ(bus::SseSideslipEstimate::decode(out, &v), sideslip::hal::DecodeStatus::kOk);
+    EXPECT_NEAR(v.sideslip_angle_deg, want.estimate.state.beta_rad * 180.0 / M_PI, 0.0005 + 1e-9);
+  }
+  EXPECT_GT(steps, 500U);
+  EXPECT_GT(fused, 400U);  // the comparison of transmitted angles is not vacuous
+
+  fw::EcuConfig<double> lagged = cfg;
+  lagged.output_lag = 1;  // the blend has no window: lag 0 only
+  EXPECT_EQ(app->configure(lagged, options), core::kStatusInvalidConfig);
+  fw::BlendEcuOptions<double> long_window = options;
+  long_window.kalman.monitor.nis_window_samples = core::kLinearMonitorCapacity + 1;
+  EXPECT_EQ(app->configure(cfg, long_window), core::kStatusInvalidConfig);
+  ASSERT_NE(app->estimator().check().bad_field, nullptr);
+  EXPECT_STREQ(app->estimator().check().bad_field, "nis_window_samples");
+  long_window = options;
+  long_window.saturating.monitor.nis_window_samples = core::kLinearMonitorCapacity + 1;
+  EXPECT_EQ(app->configure(cfg, long_window), core::kStatusInvalidConfig);
+  EXPECT_STREQ(app->estimator().check().bad_field, "nis_window_samples");
+  // The core's default blend (rings of 400 cells) holds that window.
+  EXPECT_EQ(reference->configure(cfg.estimator, long_window.kalman, long_window.saturating,
+                                 long_window.blend),
+            core::kStatusOk);
 }
 
 }  // namespace

@@ -66,6 +66,17 @@ void check_digests(const char* scalar_name) {
   cfg.prior_mode = core::PriorMode::kPaper;  // as replay_config (firmware/baremetal/replay.hpp)
   auto others = std::make_unique<sideslip::baremetal::OtherEstimators<Scalar>>();
   ASSERT_TRUE(others->configure(cfg));  // the image's default iterations
+  // The blend image's estimator (ecu_blend.hpp: monitor rings of 100 cells, the adapter of
+  // firmware/ecu_estimator.hpp) at 3 iterations, as OtherEstimators' blend, and at its own.
+  namespace bm = sideslip::baremetal;
+  using EcuBlend = bm::EcuBlendEstimator<Scalar>;
+  auto blend3 = std::make_unique<EcuBlend>();
+  auto blend_ecu = std::make_unique<EcuBlend>();
+  ASSERT_EQ(blend3->configure(cfg, {}, bm::blend_options<Scalar>(3)), core::kStatusOk);
+  ASSERT_EQ(blend_ecu->configure(cfg, {}, bm::blend_options<Scalar>(bm::kEcuBlendIterations)),
+            core::kStatusOk);
+  bm::OutputDigest digest3;
+  bm::OutputDigest digest_ecu;
   for (std::size_t i = 0; i < run.samples.size(); ++i) {
     const core::Sample<double>& d = run.samples[i];
     core::Sample<Scalar> s;  // the ECU's own Scalar samples, widened exactly to double and back
@@ -74,6 +85,10 @@ void check_digests(const char* scalar_name) {
     s.lateral_accel_mps2 = static_cast<Scalar>(d.lateral_accel_mps2);
     s.yaw_rate_radps = static_cast<Scalar>(d.yaw_rate_radps);
     others->step(s);
+    const core::SmootherOutput<Scalar> b3 = blend3->step(s);
+    digest3.add(b3.newest, b3.status);
+    const core::SmootherOutput<Scalar> be = blend_ecu->step(s);
+    digest_ecu.add(be.newest, be.status);
     const host::EstimateRow& row = run.rows[i].estimate;
     core::Estimate<Scalar> ecu;
     ecu.state.beta_rad = static_cast<Scalar>(row.beta_rad);
@@ -90,6 +105,25 @@ void check_digests(const char* scalar_name) {
   EXPECT_EQ(others->kalman_digest(), expected.at("kf")) << path;
   EXPECT_EQ(others->saturating_digest(), expected.at("nonlinear")) << path;
   EXPECT_EQ(others->blend_digest(), expected.at("blend")) << path;
+  EXPECT_EQ(digest3.value(), expected.at("blend")) << "the blend image's estimator at 3 iterations";
+  // The blend image's own output (baremetal.ecu_blend_bitexact_*): "ecu-blend: gauss-newton
+  // iterations N" and "ecu-blend: blend digest N".
+  const std::string ecu_path = std::string(SIDESLIP_SOURCE_DIR) +
+                               "/tests/cross/expected/ecu_blend_" + scalar_name + ".txt";
+  std::ifstream in(ecu_path);
+  ASSERT_TRUE(in.good()) << ecu_path;
+  std::string iterations_line;
+  std::string digest_line;
+  std::getline(in, iterations_line);
+  std::getline(in, digest_line);
+  EXPECT_EQ(iterations_line,
+            "ecu-blend: gauss-newton iterations " + std::to_string(bm::kEcuBlendIterations));
+  EXPECT_EQ(digest_line, "ecu-blend: blend digest " + std::to_string(digest_ecu.value()))
+      << ecu_path;
+  // A test that could not fail if the iterations did not reach the step.
+  if (bm::kEcuBlendIterations != 3) {
+    EXPECT_NE(digest_ecu.value(), digest3.value());
+  }
 }
 
 TEST(OtherEstimators, HostDigestsAreTheCheckedInOnesFloat) {

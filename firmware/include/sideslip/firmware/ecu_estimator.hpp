@@ -54,20 +54,23 @@ class FixedLagEcuEstimator {
 // Options::saturating.monitor, as `sideslip estimate --estimator blend` does. MonitorCapacity:
 // the cells of each component's monitor ring (their RAM), 100 by default as the fixed-lag
 // smoother's; a longer NIS window in Options is refused by configure().
+template <typename Scalar>
+struct BlendEcuOptions {
+  core::KalmanConfig<Scalar> kalman{};
+  // Its front_mu / rear_mu: the friction the saturating model believes (the platform states it);
+  // gauss_newton_iterations: the largest part of the step's cost on the ECU.
+  core::SaturatingConfig<Scalar> saturating{};
+  core::BlendConfig<Scalar> blend{};
+  std::size_t saturating_window{5};  // 1 .. the estimator's SaturatingWindowLength
+};
+
 template <typename Scalar, std::size_t SaturatingWindowLength = 5, int MaxIterations = 8,
           int MonitorCapacity = core::kLinearMonitorCapacity>
 class BlendEcuEstimator {
  public:
   using Blend =
       core::KalmanSaturatingBlend<Scalar, SaturatingWindowLength, MaxIterations, MonitorCapacity>;
-  struct Options {
-    core::KalmanConfig<Scalar> kalman{};
-    // Its front_mu / rear_mu: the friction the saturating model believes (no default fits every
-    // road; the platform states it). gauss_newton_iterations: the step's cost on the ECU.
-    core::SaturatingConfig<Scalar> saturating{};
-    core::BlendConfig<Scalar> blend{};
-    std::size_t saturating_window{SaturatingWindowLength};
-  };
+  using Options = BlendEcuOptions<Scalar>;
   static constexpr std::size_t kMaxOutputLag = 0;
 
   core::Status configure(const core::EstimatorConfig<Scalar>& estimator,

@@ -129,10 +129,11 @@ struct NoStepHook {
 // on_step: void(const firmware::EcuStep<Scalar>&) after each output, outside the measured
 // regions (the step-cost image steps its other estimators there). Estimator: the application's
 // (firmware/ecu_estimator.hpp; the fixed-lag smoother by default), configured with options. The
-// app is static (the budget counts it as RAM, not stack).
+// app is static (the budget counts it as RAM, not stack). noinline: scripts/firmware-budget roots
+// the cycle's stack at this function's node of the call graph.
 template <typename Scalar, typename Estimator = firmware::FixedLagEcuEstimator<Scalar, 5>,
           typename Write, typename OnStep = NoStepHook>
-ReplayResult replay(Write write, std::size_t frame_limit, OnStep on_step = {},
+__attribute__((noinline)) ReplayResult replay(Write write, std::size_t frame_limit, OnStep on_step = {},
                     const typename Estimator::Options& options = {}) {
   using App = firmware::EcuApplication<Scalar, 5, BudgetStepMarkers, Estimator>;
   static App app;

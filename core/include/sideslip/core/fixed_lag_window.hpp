@@ -131,12 +131,32 @@ struct PredictionCovariance {
 };
 template <typename Scalar, int N>
 struct PredictionCovariance<Scalar, N, false> {};
+// The Gauss-Newton iteration's scratch of a relinearising model (normal-equation blocks, step,
+// trial point, the cost evaluations' caches): in the object, not on the stack, so that the
+// cycle's worst-case stack stays within an ECU's budget (~720 bytes in float at window 5;
+// scripts/firmware-budget --image blend). Every field is written before it is read in each
+// step. A base of the window, so that a linear model's takes no byte.
+template <typename Model, std::size_t Blocks, bool Relinearise = Model::kRelinearise>
+struct GaussNewtonScratch {};
+template <typename Model, std::size_t Blocks>
+struct GaussNewtonScratch<Model, Blocks, true> {
+  using Mat = BlockMat<typename Model::Scalar, Model::kN>;
+  using State = BlockVec<typename Model::Scalar, Model::kN>;
+  Mat gn_d[Blocks]{};
+  Mat gn_s[Blocks]{};
+  State gn_g[Blocks]{};
+  State gn_dx[Blocks]{};
+  Mat gn_cov[Blocks]{};
+  State gn_trial[Blocks]{};
+  typename Model::PointCache gn_caches[2][Blocks]{};
+};
 }  // namespace detail
 
 template <typename Model, std::size_t Capacity>
 class FixedLagWindow
     : private detail::PredictionCovariance<typename Model::Scalar, Model::kN,
-                                           !Model::kRelinearise && Model::kLinearMonitorHooks> {
+                                           !Model::kRelinearise && Model::kLinearMonitorHooks>,
+      private detail::GaussNewtonScratch<Model, Capacity + 1> {
   static_assert(Capacity >= 1, "window holds at least one sample");
   static_assert(Capacity <= 64, "window capacity is bounded");
 
@@ -547,20 +567,19 @@ class FixedLagWindow
   template <int = 0>
   Solve gauss_newton(Output* out) {
     const std::size_t n = count_ + 1;
-    Mat d[kBlocks];
-    Mat s[kBlocks];
-    State g[kBlocks];
-    State dx[kBlocks];
-    Mat cov[kBlocks];
-    State trial[kBlocks];
+    Mat* const d = this->gn_d;
+    Mat* const s = this->gn_s;
+    State* const g = this->gn_g;
+    State* const dx = this->gn_dx;
+    Mat* const cov = this->gn_cov;
+    State* const trial = this->gn_trial;
     // Rounding slack of the descent test: a step that changes the cost by rounding only is
     // accepted, so an exactly linear model keeps the plain Gauss-Newton iterates.
     const Scalar eps = std::numeric_limits<Scalar>::epsilon();
     // The cost evaluations' caches at x_ and at the trial point; an accepted trial becomes x_,
     // so its cache serves the next linearisation (the same bits as recomputing them).
-    typename Model::PointCache caches[2][kBlocks];
-    typename Model::PointCache* at_x = caches[0];
-    typename Model::PointCache* at_trial = caches[1];
+    typename Model::PointCache* at_x = this->gn_caches[0];
+    typename Model::PointCache* at_trial = this->gn_caches[1];
     Scalar cost = window_cost(x_, at_x);
     out->cost[0] = cost;
     out->accepted_steps = 0;

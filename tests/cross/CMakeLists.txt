@@ -44,5 +44,13 @@ foreach(_scalar double float)
               -P ${SIDESLIP_RUN_AND_COMPARE})
     set_tests_properties(cross.other_estimators_bitexact_${_scalar} PROPERTIES LABELS cross
                          TIMEOUT 600)
+    # The blend as the application's estimator: the bare-metal blend images' and the host's.
+    add_test(NAME cross.ecu_blend_bitexact_${_scalar}
+      COMMAND ${CMAKE_COMMAND}
+              "-DCMD=${CMAKE_CROSSCOMPILING_EMULATOR};$<TARGET_FILE:ecu_replay>;${_scalar};blend"
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ecu_blend_${_scalar}.txt
+              -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/cross/expected/ecu_blend_${_scalar}.txt
+              -P ${SIDESLIP_RUN_AND_COMPARE})
+    set_tests_properties(cross.ecu_blend_bitexact_${_scalar} PROPERTIES LABELS cross TIMEOUT 600)
   endif()
 endforeach()

@@ -4,13 +4,17 @@
 // With "others": instead the digests of the ECU's unquantised output and of the estimators it
 // does not run, stepped on the same samples (firmware/baremetal/other_estimators.hpp), printed as
 // the bare-metal step-cost image prints them, for the diff against
-// tests/cross/expected/other_estimators_{float,double}.txt.
-// Usage: ecu_replay float|double [others]
+// tests/cross/expected/other_estimators_{float,double}.txt. With "blend": the application with
+// the blend as its estimator (firmware/baremetal/ecu_blend.hpp), its Gauss-Newton iterations and
+// the digest of its unquantised output printed as sideslip-ecu-blend.elf prints them, for the diff
+// against tests/cross/expected/ecu_blend_{float,double}.txt.
+// Usage: ecu_replay float|double [others|blend]
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 
+#include "ecu_blend.hpp"
 #include "other_estimators.hpp"
 #include "replay.hpp"
 
@@ -53,16 +57,34 @@ int replay_others() {
   return others->steps() > 0 ? 0 : 1;
 }
 
+template <typename Scalar>
+int replay_blend() {
+  namespace bm = sideslip::baremetal;
+  bm::OutputDigest digest;
+  const bm::ReplayResult r = bm::replay<Scalar, bm::EcuBlendEstimator<Scalar>>(
+      [](const char*) {}, 0,
+      [&](const sideslip::firmware::EcuStep<Scalar>& step) {
+        digest.add(step.smoother.newest, step.smoother.status);
+      },
+      bm::blend_options<Scalar>(bm::kEcuBlendIterations));
+  if (!r.configured || r.outputs == 0U) return 1;
+  std::printf("ecu-blend: gauss-newton iterations %d\necu-blend: blend digest %u\n",
+              bm::kEcuBlendIterations, static_cast<unsigned>(digest.value()));
+  return std::fflush(stdout) != 0 ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool use_float = argc >= 2 && std::strcmp(argv[1], "float") == 0;
   const bool others = argc == 3 && std::strcmp(argv[2], "others") == 0;
-  if (argc < 2 || argc > 3 || (argc == 3 && !others) ||
+  const bool blend = argc == 3 && std::strcmp(argv[2], "blend") == 0;
+  if (argc < 2 || argc > 3 || (argc == 3 && !others && !blend) ||
       (!use_float && std::strcmp(argv[1], "double") != 0)) {
-    std::fprintf(stderr, "usage: %s float|double [others]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s float|double [others|blend]\n", argv[0]);
     return 2;
   }
   if (others) return use_float ? replay_others<float>() : replay_others<double>();
+  if (blend) return use_float ? replay_blend<float>() : replay_blend<double>();
   return use_float ? replay_frames<float>(argv[1]) : replay_frames<double>(argv[1]);
 }

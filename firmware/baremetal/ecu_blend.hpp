@@ -19,8 +19,7 @@ constexpr int kEcuBlendIterations = 1;
 // Both components' monitor rings hold the default NIS window (100 cells), not the 400 a host
 // config may set: their RAM is most of the blend's.
 template <typename Scalar>
-using EcuBlendEstimator =
-    firmware::BlendEcuEstimator<Scalar, 5, 8, core::kLinearMonitorCapacity>;
+using EcuBlendEstimator = firmware::BlendEcuEstimator<Scalar, 5, 8, core::kLinearMonitorCapacity>;
 
 // Every component at its defaults (the saturating smoother's friction 1.0, window 5) but for the
 // Gauss-Newton iterations; a vehicle file's [monitor] band is applied by the image.

@@ -48,10 +48,10 @@ sideslip::baremetal::ReplayResult run(std::size_t frames) {
   // The vehicle file's [monitor] band on both components' monitors, as `sideslip estimate
   // --estimator blend` applies it (replay_config applies it to the fixed-lag smoother's).
   const sideslip::firmware::EcuConfig<Scalar> cfg = bm::replay_config<Scalar>();
-  for (auto* m : {static_cast<sideslip::core::ConsistencyMonitorConfig<Scalar>*>(
-                      &options.kalman.monitor),
-                  static_cast<sideslip::core::ConsistencyMonitorConfig<Scalar>*>(
-                      &options.saturating.monitor)}) {
+  for (auto* m :
+       {static_cast<sideslip::core::ConsistencyMonitorConfig<Scalar>*>(&options.kalman.monitor),
+        static_cast<sideslip::core::ConsistencyMonitorConfig<Scalar>*>(
+            &options.saturating.monitor)}) {
     if constexpr (bm::calibration::k_has_model_sigma_base_rad) {
       m->model_sigma_base_rad = cfg.monitor.model_sigma_base_rad;
     }

@@ -133,8 +133,9 @@ struct NoStepHook {
 // the cycle's stack at this function's node of the call graph.
 template <typename Scalar, typename Estimator = firmware::FixedLagEcuEstimator<Scalar, 5>,
           typename Write, typename OnStep = NoStepHook>
-__attribute__((noinline)) ReplayResult replay(Write write, std::size_t frame_limit, OnStep on_step = {},
-                    const typename Estimator::Options& options = {}) {
+__attribute__((noinline)) ReplayResult replay(Write write, std::size_t frame_limit,
+                                              OnStep on_step = {},
+                                              const typename Estimator::Options& options = {}) {
   using App = firmware::EcuApplication<Scalar, 5, BudgetStepMarkers, Estimator>;
   static App app;
   ReplayResult r;

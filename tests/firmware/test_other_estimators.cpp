@@ -108,8 +108,8 @@ void check_digests(const char* scalar_name) {
   EXPECT_EQ(digest3.value(), expected.at("blend")) << "the blend image's estimator at 3 iterations";
   // The blend image's own output (baremetal.ecu_blend_bitexact_*): "ecu-blend: gauss-newton
   // iterations N" and "ecu-blend: blend digest N".
-  const std::string ecu_path = std::string(SIDESLIP_SOURCE_DIR) +
-                               "/tests/cross/expected/ecu_blend_" + scalar_name + ".txt";
+  const std::string ecu_path =
+      std::string(SIDESLIP_SOURCE_DIR) + "/tests/cross/expected/ecu_blend_" + scalar_name + ".txt";
   std::ifstream in(ecu_path);
   ASSERT_TRUE(in.good()) << ecu_path;
   std::string iterations_line;

@@ -67,8 +67,8 @@ struct EcuCounters {
 template <typename Scalar>
 struct EcuConfig {
   core::EstimatorConfig<Scalar> estimator{};
-  std::size_t output_lag{0};  // transmit the estimate at this lag (<= Estimator::kMaxOutputLag)
-  std::int64_t cycle_us{10000};             // the estimator's sample period on the bus
+  std::size_t output_lag{0};     // transmit the estimate at this lag (<= Estimator::kMaxOutputLag)
+  std::int64_t cycle_us{10000};  // the estimator's sample period on the bus
   std::int64_t silence_timeout_us{100000};  // on_timer(): steps when no step for this long
   // The fixed-lag smoother's consistency monitor (its defaults: the rules and the model band a
   // user's vehicle file gets; a host may set the band its vehicle file states). An estimator with

@@ -15,6 +15,7 @@
 #include "host/can_drive.hpp"
 #include "host/metrics.hpp"
 #include "host/run_estimators.hpp"
+#include "host/saturating_settings.hpp"
 #include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/firmware/ecu_app.hpp"
 #include "sideslip/hal/e2e.hpp"
@@ -516,6 +517,49 @@ TEST(EcuApp, BlendEstimatorStepsTheCoreBlendAndTransmitsItsLagZeroEstimate) {
   EXPECT_EQ(reference->configure(cfg.estimator, long_window.kalman, long_window.saturating,
                                  long_window.blend),
             core::kStatusOk);
+}
+
+// `estimate --log --estimator blend`: the application runs the blend on the samples it assembles
+// (as sideslip-ecu-blend.elf), and every row is the host's blend (run_estimator: another
+// instantiation, rings of 400 cells, window capacity 10) on those samples, bit for bit, in double
+// and in float; the transmitted frames carry its beta at the DBC's resolution.
+TEST(EcuApp, BlendOnALogIsTheBlendOnTheSamplesItAssembled) {
+  namespace host = sideslip::host;
+  namespace bus = sideslip::bus;
+  const VehicleFile v = host::load_vehicle_file(std::filesystem::path(SIDESLIP_SOURCE_DIR) /
+                                                "vehicles/ferrari_250lm_nonlinear.toml");
+  const auto frames = host::convert_to_frames(synthetic_dataset(800), v);
+  for (const bool use_float : {false, true}) {
+    host::RunOptions ro = host::saturating_run(v, false, 0, host::kEcuWindow);
+    ro.kind = host::EstimatorKind::kBlend;
+    ro.use_float = use_float;
+    ro = host::with_file_settings(v, ro);
+    host::EcuRunOptions o;
+    o.use_float = use_float;
+    o.blend = ro;
+    const host::EcuRunResult r = host::run_ecu_offline(v, frames, o);
+    const std::vector<host::EstimateRow> want = host::run_estimator(v, r.samples, ro);
+    ASSERT_EQ(want.size(), r.rows.size());
+    ASSERT_EQ(r.output_frames.size(), r.rows.size());
+    std::size_t usable = 0;
+    for (std::size_t k = 0; k < want.size(); ++k) {
+      const host::EstimateRow& got = r.rows[k].estimate;
+      ASSERT_EQ(got.beta_rad, want[k].beta_rad) << "row " << k << (use_float ? " float" : "");
+      ASSERT_EQ(got.yaw_rate_radps, want[k].yaw_rate_radps) << "row " << k;
+      ASSERT_EQ(got.beta_sigma_rad, want[k].beta_sigma_rad) << "row " << k;
+      ASSERT_EQ(got.status, want[k].status) << "row " << k;
+      if (r.rows[k].estimate_state ==
+          static_cast<std::uint8_t>(sideslip::firmware::EstimateState::kNotUsable)) {
+        continue;
+      }
+      ++usable;
+      bus::SseSideslipEstimate::Values<double> fv;
+      ASSERT_EQ(bus::SseSideslipEstimate::decode(r.output_frames[k].timed.frame, &fv),
+                sideslip::hal::DecodeStatus::kOk);
+      EXPECT_NEAR(fv.sideslip_angle_deg, want[k].beta_rad * 180.0 / M_PI, 0.0005 + 1e-6);
+    }
+    EXPECT_GT(usable, 600U);
+  }
 }
 
 }  // namespace

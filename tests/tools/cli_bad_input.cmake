@@ -82,8 +82,8 @@ expect_estimate_refused("mismatch floor (range)" "'mismatch_sigma_floor_rad' mus
                         ${_ds} --estimator nonlinear --tyre-mu 1 --mismatch-sigma-floor 2)
 expect_estimate_refused("mismatch fraction (range)" "'mismatch_sigma_fraction' must be in \\[0, 10\\]"
                         ${_ds} --mismatch-sigma-fraction -0.1)
-# The blend (core/model_blend.hpp): lag 0 only, its weight named and range-checked, and not
-# with --log (the ECU application runs fgls).
+# The blend (core/model_blend.hpp): lag 0 only, its weight named and range-checked; with --log
+# (the ECU application running the blend) a tyre mu is needed and the lags are 0.
 set(_blend_only "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend")
 expect_estimate_refused("blend (lag)" "option --lag: 2: the blend reports lag 0 only"
                         ${_ds} --estimator blend --tyre-mu 1 --lag 2)
@@ -95,10 +95,16 @@ expect_estimate_refused("blend (margin)" "'friction_margin' must be finite and w
                         ${_ds} --estimator blend --tyre-mu 1 --blend-friction-margin 0.2)
 expect_estimate_refused("blend (margin_other)" "${_blend_only}"
                         ${_ds} --estimator nonlinear --tyre-mu 1 --blend-friction-margin 2)
-expect_estimate_refused("blend (log_option)" "only with --estimator blend, which runs from --dataset only"
+expect_estimate_refused("blend (log_option)" "${_blend_only}"
                         ${_log} --estimator kf --blend-linear-weight 0.5)
-expect_estimate_refused("blend (log)" "option --estimator: blend runs from --dataset only"
+expect_estimate_refused("blend (log)" "no \\[tyre\\] table for the saturating-tyre smoother's friction coefficient"
                         ${_log} --estimator blend)
+expect_estimate_refused("blend (log lag)" "option --lag: 1: the blend reports lag 0 only"
+                        ${_log} --estimator blend --tyre-mu 1 --lag 1)
+expect_estimate_refused("blend (log transmit lag)" "option --transmit-lag: the blend runs at lag 0 only"
+                        ${_log} --estimator blend --tyre-mu 1 --transmit-lag 1)
+expect_estimate_refused("nonlinear (log)" "option --estimator: nonlinear runs from --dataset only \\(the ECU application runs fgls or blend\\)"
+                        ${_log} --estimator nonlinear --tyre-mu 1)
 # The monitor's friction gate (--road-mu): range named; refused with the blend (its own gate),
 # with --no-monitor (no monitor; the a_y-offset smoother's too), and with --log for the ECU's fgls.
 expect_estimate_refused("road mu (range)" "option --road-mu: 3.5 is outside \\[0.05, 3\\]"

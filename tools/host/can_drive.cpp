@@ -130,20 +130,25 @@ namespace {
 
 // for_each_frame(fn) calls fn(const hal::TimedCanFrame&) for every frame of the log, in order;
 // frames_hint: about how many (for reserving the rows).
-template <typename Scalar, std::size_t M, typename ForEachFrame>
+template <typename Scalar, std::size_t M, typename Estimator, typename ForEachFrame>
 EcuRunResult run_typed(const VehicleFile& v, ForEachFrame for_each_frame, std::size_t frames_hint,
-                       std::size_t lag, std::size_t transmit_lag, core::PriorMode mode) {
+                       std::size_t lag, std::size_t transmit_lag, core::PriorMode mode,
+                       const typename Estimator::Options& options) {
   firmware::EcuConfig<Scalar> cfg;
   cfg.estimator = estimator_config_as<Scalar>(v.estimator);
   cfg.estimator.prior_mode = mode;
   cfg.output_lag = transmit_lag;
   apply_file_model_band(v, &cfg.monitor);
   cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
-  auto app = std::make_unique<firmware::EcuApplication<Scalar, M>>();
-  if (app->configure(cfg) != core::kStatusOk) {
-    throw InputError(
-        "configuration rejected by the ECU application (check the vehicle file and "
-        "--lag)");
+  auto app = std::make_unique<firmware::EcuApplication<Scalar, M, firmware::NoStepMarkers,
+                                                       Estimator>>();
+  if (app->configure(cfg, options) != core::kStatusOk) {
+    const core::ParamCheck c = app->estimator().check();
+    throw InputError(fmt::format(
+        "configuration rejected by the ECU application{}{}{} (check the vehicle file and "
+        "--lag)",
+        c.ok() ? "" : ": ", c.ok() ? "" : c.bad_field,
+        c.ok() ? "" : std::string(" ") + c.reason));
   }
   EcuRunResult res;
   res.rows.reserve(frames_hint / 3);
@@ -206,6 +211,14 @@ std::size_t checked_lag(const EcuRunOptions& o, std::size_t transmit_lag) {
                     "not {}",
                     kEcuWindow, o.window));
   }
+  if (o.blend) {
+    // The blend has no window to look back into (firmware/ecu_estimator.hpp).
+    const std::size_t lag = o.lag.value_or(0);
+    if (lag != 0 || transmit_lag != 0) {
+      throw InputError("option --lag / --transmit-lag: the blend runs at lag 0 only");
+    }
+    return lag;
+  }
   const std::size_t lag = o.lag.value_or(o.window - 1);
   if (lag >= o.window || transmit_lag >= o.window) {
     throw InputError(fmt::format("option --lag: must be below the window length {}", o.window));
@@ -213,14 +226,31 @@ std::size_t checked_lag(const EcuRunOptions& o, std::size_t transmit_lag) {
   return lag;
 }
 
+// The ECU's estimators on the host: the fixed-lag smoother, or the blend as the blend image
+// builds it (firmware/baremetal/ecu_blend.hpp's parameters: window 5, 8 iterations at most,
+// monitor rings of 100 cells).
+template <typename Scalar>
+using HostEcuBlend =
+    firmware::BlendEcuEstimator<Scalar, kEcuWindow, 8, core::kLinearMonitorCapacity>;
+
+template <typename Scalar, typename ForEachFrame>
+EcuRunResult run_scalar(const VehicleFile& v, ForEachFrame for_each_frame, std::size_t frames_hint,
+                        const EcuRunOptions& o, std::size_t lag, std::size_t transmit_lag) {
+  if (o.blend) {
+    return run_typed<Scalar, kEcuWindow, HostEcuBlend<Scalar>>(
+        v, for_each_frame, frames_hint, lag, transmit_lag, o.prior_mode,
+        blend_options_for<Scalar>(v, *o.blend));
+  }
+  return run_typed<Scalar, kEcuWindow, firmware::FixedLagEcuEstimator<Scalar, kEcuWindow>>(
+      v, for_each_frame, frames_hint, lag, transmit_lag, o.prior_mode, {});
+}
+
 template <typename ForEachFrame>
 EcuRunResult run_either(const VehicleFile& v, ForEachFrame for_each_frame, std::size_t frames_hint,
                         const EcuRunOptions& o, std::size_t transmit_lag) {
   const std::size_t lag = checked_lag(o, transmit_lag);
-  return o.use_float ? run_typed<float, kEcuWindow>(v, for_each_frame, frames_hint, lag,
-                                                    transmit_lag, o.prior_mode)
-                     : run_typed<double, kEcuWindow>(v, for_each_frame, frames_hint, lag,
-                                                     transmit_lag, o.prior_mode);
+  return o.use_float ? run_scalar<float>(v, for_each_frame, frames_hint, o, lag, transmit_lag)
+                     : run_scalar<double>(v, for_each_frame, frames_hint, o, lag, transmit_lag);
 }
 
 }  // namespace

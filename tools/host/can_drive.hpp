@@ -43,8 +43,13 @@ constexpr std::size_t kEcuWindow = 5;
 struct EcuRunOptions {
   core::PriorMode prior_mode{core::PriorMode::kPaper};
   std::size_t window{5};
-  std::optional<std::size_t> lag;  // CSV lag (default M-1); also the transmitted lag
+  std::optional<std::size_t> lag;  // CSV lag (default M-1, the blend's 0)
   bool use_float{false};
+  // Set: the application runs the Kalman/saturating blend (firmware/ecu_estimator.hpp, as
+  // sideslip-ecu-blend.elf: monitor rings of 100 cells, at most 8 Gauss-Newton iterations)
+  // configured from the vehicle file and these options (blend_options_for: a tyre mu is
+  // needed), at lag 0 only; else the fixed-lag smoother.
+  std::optional<RunOptions> blend;
 };
 
 struct EcuRow {

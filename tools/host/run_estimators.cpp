@@ -101,9 +101,7 @@ std::vector<EstimateRow> run_typed(const VehicleFile& vehicle,
 
 }  // namespace
 
-std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
-                                       const std::vector<core::Sample<double>>& samples,
-                                       const RunOptions& opt) {
+void check_run_options(const RunOptions& opt) {
   if ((opt.ay_offset || opt.offset_walk_mps2) && opt.kind != EstimatorKind::kFixedLag) {
     throw InputError("options --ay-offset / --ay-offset-walk: only with --estimator fgls");
   }
@@ -166,6 +164,12 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
+}
+
+std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
+                                       const std::vector<core::Sample<double>>& samples,
+                                       const RunOptions& opt) {
+  check_run_options(opt);
   const RunOptions o = with_file_settings(vehicle, opt);
   return o.use_float ? run_typed<float>(vehicle, samples, o)
                      : run_typed<double>(vehicle, samples, o);

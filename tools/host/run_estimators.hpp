@@ -10,6 +10,7 @@
 
 #include "host/vehicle_file.hpp"
 #include "sideslip/core/types.hpp"
+#include "sideslip/firmware/ecu_estimator.hpp"
 
 namespace sideslip::host {
 
@@ -79,6 +80,10 @@ struct EstimateRow {
   std::uint32_t status{0};
 };
 
+// Throws InputError naming the option when the options do not go together (run_estimator's
+// checks, for a caller that runs an estimator another way: estimate --log --estimator blend).
+void check_run_options(const RunOptions& opt);
+
 // Row k holds the estimate of sample k at lag min(lag, lags reached): rows at
 // the end of the log that never reach the lag keep their latest estimate.
 // Throws InputError for an invalid option (window, lag) or configuration.
@@ -93,5 +98,14 @@ std::vector<EstimateRow> run_estimator(const VehicleFile& vehicle,
 RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& options);
 
 std::string describe(const RunOptions& options);
+
+// The blend's configurations from a vehicle file and the run's options, as run_estimator's
+// kBlend takes them ([kalman] for the Kalman filter, the saturating settings with the tyre mu of
+// [tyre] or --tyre-mu, the blend weight and margin, the monitor options on both components'
+// monitors, the window): for run_estimator and for the ECU application's blend
+// (run_ecu_offline, sideslip-ecu). Throws InputError without a tyre mu.
+template <typename Scalar>
+firmware::BlendEcuOptions<Scalar> blend_options_for(const VehicleFile& vehicle,
+                                                    const RunOptions& opt);
 
 }  // namespace sideslip::host

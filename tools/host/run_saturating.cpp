@@ -33,18 +33,12 @@ template <typename Scalar>
 void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& cfg,
                const std::vector<core::Sample<Scalar>>& samples, const RunOptions& opt,
                std::vector<EstimateRow>* rows) {
-  core::KalmanConfig<Scalar> kc = kalman_config_as<Scalar>(vehicle.kalman);
-  apply_monitor_options(opt, &kc.monitor);
-  core::SaturatingConfig<Scalar> sc = saturating_config<Scalar>(vehicle, opt.saturating);
-  apply_monitor_options(opt, &sc.monitor);
-  core::BlendConfig<Scalar> bc;
-  // Unset: the core's default (run_estimator has put the file's [blend] weight in opt).
-  if (opt.blend_linear_weight) bc.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
-  if (opt.blend_friction_margin) {
-    bc.friction_margin = static_cast<Scalar>(*opt.blend_friction_margin);
-  }
+  const firmware::BlendEcuOptions<Scalar> o = blend_options_for<Scalar>(vehicle, opt);
   auto b = std::make_unique<core::KalmanSaturatingBlend<Scalar, kMaxSaturatingWindow>>();
-  if (b->configure(cfg, kc, sc, bc, opt.window) != core::kStatusOk) throw_config(b->check());
+  if (b->configure(cfg, o.kalman, o.saturating, o.blend, o.saturating_window) !=
+      core::kStatusOk) {
+    throw_config(b->check());
+  }
   for (std::size_t n = 0; n < samples.size(); ++n) {
     const core::BlendOutput<Scalar> out = b->step(samples[n]);
     (*rows)[n] = row_of(out.estimate, out.status);
@@ -70,3 +64,31 @@ template void run_saturating<double, false>(const VehicleFile&,
                                             const RunOptions&, std::vector<EstimateRow>*);
 
 }  // namespace sideslip::host::detail
+
+namespace sideslip::host {
+
+template <typename Scalar>
+firmware::BlendEcuOptions<Scalar> blend_options_for(const VehicleFile& vehicle,
+                                                    const RunOptions& opt) {
+  firmware::BlendEcuOptions<Scalar> o;
+  o.kalman = kalman_config_as<Scalar>(vehicle.kalman);
+  detail::apply_monitor_options(opt, &o.kalman.monitor);
+  o.saturating = detail::saturating_config<Scalar>(vehicle, opt.saturating);
+  detail::apply_monitor_options(opt, &o.saturating.monitor);
+  // Unset: the core's default (with_file_settings has put the file's [blend] weight in opt).
+  if (opt.blend_linear_weight) {
+    o.blend.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
+  }
+  if (opt.blend_friction_margin) {
+    o.blend.friction_margin = static_cast<Scalar>(*opt.blend_friction_margin);
+  }
+  o.saturating_window = opt.window;
+  return o;
+}
+
+template firmware::BlendEcuOptions<float> blend_options_for<float>(const VehicleFile&,
+                                                                   const RunOptions&);
+template firmware::BlendEcuOptions<double> blend_options_for<double>(const VehicleFile&,
+                                                                     const RunOptions&);
+
+}  // namespace sideslip::host

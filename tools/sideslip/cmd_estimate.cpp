@@ -79,17 +79,43 @@ void set_monitor_options(const EstimateArgs& a, host::RunOptions* o) {
   o->road_mu = a.road_mu;
 }
 
-// --log: the firmware application run offline over a candump log.
-void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
-  if (a.estimator == "nonlinear" || a.estimator == "adaptive" || a.estimator == "blend") {
+// The blend's run options as --dataset builds them (the saturating vehicle file, its
+// [nonlinear] settings and the overrides, the blend's weight and margin, the monitor options,
+// the file's [monitor] band and [blend] weight), checked as run_estimator checks them.
+host::RunOptions blend_run(const EstimateArgs& a, const RunVehicles& vehicles) {
+  if (a.transmit_lag != 0) {
+    throw host::InputError("option --transmit-lag: the blend runs at lag 0 only");
+  }
+  host::RunOptions opt = saturating_run(vehicles.saturating, a.saturating, false, 0, a.window);
+  opt.kind = host::EstimatorKind::kBlend;
+  opt.blend_linear_weight = a.blend_linear_weight;
+  opt.blend_friction_margin = a.blend_friction_margin;
+  opt.window = a.window;
+  opt.lag = a.lag;
+  opt.use_float = a.use_float;
+  set_monitor_options(a, &opt);
+  host::check_run_options(opt);
+  opt = host::with_file_settings(vehicles.saturating, opt);
+  // A file without a tyre mu (and no --tyre-mu) is refused here, before the log is read.
+  (void)host::blend_options_for<double>(vehicles.saturating, opt);
+  return opt;
+}
+
+// --log: the firmware application run offline over a candump log. Its estimator is fgls (the
+// ECU's) or, with --estimator blend, the blend (as sideslip-ecu-blend.elf); kf and batch run
+// afterwards on the samples it assembled.
+void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
+  if (a.estimator == "nonlinear" || a.estimator == "adaptive") {
     throw host::InputError("option --estimator: " + a.estimator +
-                           " runs from --dataset only (the ECU application runs fgls)");
+                           " runs from --dataset only (the ECU application runs fgls or blend)");
   }
-  if (a.blend_linear_weight || a.blend_friction_margin) {
+  const bool blend = a.estimator == "blend";
+  if ((a.blend_linear_weight || a.blend_friction_margin) && !blend) {
     throw host::InputError(
-        "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend, "
-        "which runs from --dataset only");
+        "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend");
   }
+  // The blend's saturating smoother takes [nonlinear]'s noise (as with --dataset).
+  const host::VehicleFile& vehicle = blend ? vehicles.saturating : vehicles.linear;
   if (a.ay_offset || a.offset_walk) {
     throw host::InputError(
         "options --ay-offset / --ay-offset-walk: with --log, fgls is the ECU application's "
@@ -131,6 +157,7 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
   opt.window = a.window;
   opt.lag = a.lag;
   opt.use_float = a.use_float;
+  if (blend) opt.blend = blend_run(a, vehicles);
   // candump, Vector ASC or BLF, chosen by content. On this build's own layout the log is
   // parsed on a reader thread while the ECU application runs (canlog::LogStream); a car layout
   // is transcoded from the frames read in one go.
@@ -145,7 +172,7 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
     r = host::run_ecu_offline(vehicle, in.get(), opt, a.transmit_lag);
     frame_count = in->frames_handed_out();
   }
-  if (a.estimator != "fgls") {
+  if (a.estimator != "fgls" && !blend) {
     // kf and batch run on the samples the ECU assembled from the frames.
     host::RunOptions ro;
     ro.kind = a.estimator == "kf" ? host::EstimatorKind::kKalman : host::EstimatorKind::kBatch;
@@ -202,7 +229,7 @@ void run_log(const EstimateArgs& a, const host::VehicleFile& vehicle) {
 void run(const EstimateArgs& a) {
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   if (!a.log.empty()) {
-    run_log(a, vehicles.linear);
+    run_log(a, vehicles);
     return;
   }
   const host::Dataset data = host::load_dataset(a.dataset);

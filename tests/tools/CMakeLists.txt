@@ -46,6 +46,12 @@ add_test(NAME cli.bad_input_fails_with_file_and_line
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
 set_tests_properties(cli.estimate_is_deterministic cli.bad_input_fails_with_file_and_line
   PROPERTIES LABELS tools)
+if(TARGET sideslip-ecu)
+  add_test(NAME cli.ecu_refuses_bad_options
+    COMMAND ${CMAKE_COMMAND} -DECU=$<TARGET_FILE:sideslip-ecu>
+      -DVEHICLES=${CMAKE_SOURCE_DIR}/vehicles -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_ecu_bad_options.cmake)
+  set_tests_properties(cli.ecu_refuses_bad_options PROPERTIES LABELS tools)
+endif()
 set_tests_properties(cli.estimate_is_deterministic PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
 
 # The ECU's output frames for the 60 s excerpt, double and float, byte for byte against the

@@ -41,6 +41,7 @@ def make_logs(work):
     t0 = lap[0][0]
     excerpt = [x for x in lap if x[0] < t0 + 20_000_000]
     write(work + "/excerpt.log", excerpt)
+    write(work + "/blend.log", excerpt)  # the same frames into sideslip-ecu --estimator blend
     try:  # the lap in the VW MQB layout (vw_lap.log), for the VW-layout ECU build
         vw = parse(work + "/vw_lap.log")
         write(work + "/vw.log", [x for x in vw if x[0] < vw[0][0] + 20_000_000])
@@ -186,6 +187,17 @@ def main_check(work):
           and [(x[2], x[3]) for x in played] == [(x[2], x[3]) for x in log],
           "canplayer: accepted our log and put the same %d frames on vcan0 (%d seen)"
           % (len(log), len(played)))
+    # sideslip-ecu --estimator blend on the excerpt: its outputs equal `sideslip estimate --log
+    # --estimator blend` bit for bit, and they are not the fixed-lag smoother's.
+    _, blend_live, _ = compare(work, "blend")
+    check("estimator blend" in open(work + "/blend.ecu.err").read(),
+          "blend: the ECU says it runs the blend")
+    fgls_off = outputs(parse(work + "/excerpt.offline.log"))
+    blend_off = outputs(parse(work + "/blend.offline.log"))
+    differ = sum(a[3] != b[3] for a, b in zip(fgls_off, blend_off))
+    check(len(blend_off) == len(fgls_off) and differ > len(blend_off) // 2,
+          "blend: its frames differ from the fixed-lag smoother's on %d of %d outputs"
+          % (differ, len(blend_off)))
     # Interface deleted and re-created.
     err = open(work + "/iface.ecu.err").read()
     check("interface lost" in err, "iface: the ECU reported the lost interface")

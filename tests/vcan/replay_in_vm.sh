@@ -6,7 +6,7 @@
 # set to 2 s: under emulation the sender can stall for more than the default
 # 100 ms, which is a property of the VM, not of the bus.
 set -uo pipefail
-work=$1 sideslip=$2 ecu=$3 vehicle=$4 ecu_vw=${5:-}
+work=$1 sideslip=$2 ecu=$3 vehicle=$4 ecu_vw=${5:-} nl_vehicle=${6:-}
 ip link set up vcan0 2>/dev/null || true
 # Receive buffers large enough for a whole lap sent at --max (SO_RCVBUF is capped by this).
 sysctl -q -w net.core.rmem_max=268435456 || echo "replay_in_vm: cannot raise rmem_max" >&2
@@ -15,11 +15,15 @@ sysctl -q -w net.core.netdev_max_backlog=262144 || echo "replay_in_vm: cannot ra
 
 # Captures go to local disk first: a capture written over 9p stalls candump.
 cap_dir=$(mktemp -d)
-start() {  # start NAME [ECU]: capture and ECU (default: the dbc/sideslip.dbc build) for NAME
+# start NAME [ECU [VEHICLE [ARGS...]]]: capture and ECU (default: the dbc/sideslip.dbc build on
+# $vehicle) for NAME; ARGS go to the ECU.
+start() {
+  local prog=${2:-$ecu} veh=${3:-$vehicle}
+  local -a extra=("${@:4}")
   candump -L -r 268435456 vcan0 >"$cap_dir/$1.capture.log" 2>"$work/$1.candump.err" &
   cap=$!
-  "${2:-$ecu}" --iface vcan0 --vehicle "$vehicle" --prior-mode marginal --lag 0 \
-    --rcvbuf 268435456 --silence-timeout-ms 2000 2>"$work/$1.ecu.err" &
+  "$prog" --iface vcan0 --vehicle "$veh" --prior-mode marginal --lag 0 \
+    --rcvbuf 268435456 --silence-timeout-ms 2000 "${extra[@]}" 2>"$work/$1.ecu.err" &
   ecu_pid=$!
   for _ in $(seq 100); do  # until the ECU listens
     grep -q "running on" "$work/$1.ecu.err" 2>/dev/null && break
@@ -91,5 +95,11 @@ if [[ -n $ecu_vw ]]; then
   start vw "$ecu_vw"
   "$sideslip" replay "$work/vw.log" --iface vcan0 >"$work/vw.replay.txt" 2>&1
   stop vw
+fi
+# 7. The blend as the ECU's estimator, on the excerpt at twice its speed.
+if [[ -n $nl_vehicle ]]; then
+  start blend "$ecu" "$nl_vehicle" --estimator blend
+  "$sideslip" replay "$work/blend.log" --iface vcan0 --speed 2 >"$work/blend.replay.txt" 2>&1
+  stop blend
 fi
 exit 0

@@ -13,6 +13,7 @@ set -euo pipefail
 src=$1 sideslip=$2 ecu=$3 work=$4 data=$5 ecu_vw=${6:-}
 vw_dbc=$src/vehicles/can/vw_mqb.dbc vw_map=$src/vehicles/can/vw_mqb.toml
 vehicle=$src/vehicles/ferrari_250lm.toml
+nl_vehicle=$src/vehicles/ferrari_250lm_nonlinear.toml  # the blend's: [nonlinear], [tyre], [blend]
 dbc=$src/dbc/sideslip.dbc
 py=/usr/bin/python3
 if [[ ! -f $data/t.txt ]]; then
@@ -38,7 +39,10 @@ for name in excerpt lap faults; do
     --prior-mode marginal --lag 0 --transmit-lag 0 --output "$work/$name.offline.csv" \
     --output-log "$work/$name.offline.log" >"$work/$name.offline.txt"
 done
+# The blend as the application's estimator (sideslip-ecu --estimator blend; lag 0 only).
+"$sideslip" estimate --log "$work/blend.log" --dbc "$dbc" --vehicle "$nl_vehicle" --estimator blend \
+  --output "$work/blend.offline.csv" --output-log "$work/blend.offline.log" >"$work/blend.offline.txt"
 SIDESLIP_VCAN_WRITABLE=$work SIDESLIP_VCAN_TIMEOUT=${SIDESLIP_VCAN_TIMEOUT:-900} \
   SIDESLIP_VCAN_VM_MEM=${SIDESLIP_VCAN_VM_MEM:-2048} \
-  "$src/scripts/vcan-run" -- "$src/tests/vcan/replay_in_vm.sh" "$work" "$sideslip" "$ecu" "$vehicle" "$ecu_vw"
+  "$src/scripts/vcan-run" -- "$src/tests/vcan/replay_in_vm.sh" "$work" "$sideslip" "$ecu" "$vehicle" "$ecu_vw" "$nl_vehicle"
 "$py" "$src/tests/vcan/check_replay.py" check "$work"

@@ -8,16 +8,22 @@
 // re-opened when it returns. Built with a car layout (SIDESLIP_CAR_DBC /
 // SIDESLIP_CAR_INPUT_MAP, cmake/CarLayout.cmake) it listens to that car's own messages instead and
 // hands them to the application through firmware::CarBusEcu, exactly as `sideslip estimate --log
-// --inputs` does offline.
+// --inputs` does offline. With --estimator blend the application runs the Kalman/saturating
+// blend instead of the fixed-lag smoother, exactly as `sideslip estimate --log --estimator blend`
+// does offline (and sideslip-ecu-blend.elf on bare metal).
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "host/errors.hpp"
+#include "host/run_estimators.hpp"
+#include "host/saturating_settings.hpp"
 #include "host/vehicle_file.hpp"
 #include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/firmware/ecu_app.hpp"
@@ -46,9 +52,16 @@ std::int64_t now_us() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
 
-using App = sideslip::firmware::EcuApplication<double, 5>;
+// The ECU's two estimators (firmware/ecu_estimator.hpp): the fixed-lag smoother (the default),
+// or with --estimator blend the Kalman/saturating blend as sideslip-ecu-blend.elf builds it (window
+// 5, at most 8 Gauss-Newton iterations, monitor rings of 100 cells).
+using FixedLagApp = sideslip::firmware::EcuApplication<double, 5>;
+using BlendApp = sideslip::firmware::EcuApplication<
+    double, 5, sideslip::firmware::NoStepMarkers,
+    sideslip::firmware::BlendEcuEstimator<double, 5, 8, sideslip::core::kLinearMonitorCapacity>>;
 
 // The bus the application listens on: the car's own layout compiled in, or dbc/sideslip.dbc.
+template <typename App>
 class BusFront {
  public:
   BusFront(double steering_ratio, double cycle_s)
@@ -122,6 +135,7 @@ class BusFront {
 #endif
 };
 
+template <typename App>
 void print_counters(const App& app, const sideslip::hal::socketcan::SocketCanPort& port,
                     std::uint32_t tx_failed) {
   const sideslip::firmware::EcuCounters& c = app.counters();
@@ -139,32 +153,28 @@ void print_counters(const App& app, const sideslip::hal::socketcan::SocketCanPor
                b.error_frames, b.rx_dropped);
 }
 
-int run(const std::string& iface, const std::string& vehicle_path, const std::string& prior_mode,
-        std::size_t lag, int rcvbuf_bytes, int silence_ms) {
-  sideslip::host::VehicleFile vehicle;
-  try {
-    vehicle = sideslip::host::load_vehicle_file(vehicle_path);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "sideslip-ecu: error: %s\n", e.what());
-    return 2;
-  }
-  sideslip::firmware::EcuConfig<double> cfg;
-  cfg.estimator = vehicle.estimator;
-  cfg.estimator.prior_mode = prior_mode == "paper" ? sideslip::core::PriorMode::kPaper
-                                                   : sideslip::core::PriorMode::kMarginal;
-  cfg.output_lag = lag;
-  sideslip::host::apply_file_model_band(vehicle, &cfg.monitor);
-  cfg.silence_timeout_us = static_cast<std::int64_t>(silence_ms) * 1000;
-  auto app = std::make_unique<App>();
-  if (app->configure(cfg) != sideslip::core::kStatusOk) {
-    std::fprintf(stderr, "sideslip-ecu: error: configuration rejected (--lag must be < 5)\n");
-    return 2;
-  }
+struct Settings {
+  std::string iface;
+  std::string vehicle;
+  std::string prior_mode = "marginal";
+  std::string estimator = "fgls";
+  std::optional<double> tyre_mu;
+  std::size_t lag = 0;
+  int rcvbuf_bytes = 64 << 20;
+  int silence_ms = 100;
+};
+
+// The configured application on the SocketCAN interface until SIGINT/SIGTERM.
+template <typename App>
+int serve(App* app, const Settings& s, const sideslip::host::VehicleFile& vehicle) {
+  const std::string& iface = s.iface;
+  const std::string& prior_mode = s.prior_mode;
+  const std::size_t lag = s.lag;
   sideslip::hal::socketcan::SocketCanConfig pc;
   pc.interface_name = iface.c_str();
-  pc.receive_buffer_bytes = rcvbuf_bytes;
-  BusFront::add_filters(pc);
-  BusFront front(vehicle.estimator.vehicle.steering_ratio, vehicle.estimator.sample_period_s);
+  pc.receive_buffer_bytes = s.rcvbuf_bytes;
+  BusFront<App>::add_filters(pc);
+  BusFront<App> front(vehicle.estimator.vehicle.steering_ratio, vehicle.estimator.sample_period_s);
   sideslip::hal::socketcan::SocketCanPort port;
   const sideslip::hal::CanStatus os = port.open(pc);
   if (os != sideslip::hal::CanStatus::kOk && os != sideslip::hal::CanStatus::kInterfaceLost) {
@@ -176,8 +186,9 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
   std::signal(SIGTERM, on_stop);
   std::signal(SIGUSR1, on_report);
   std::fprintf(stderr,
-               "sideslip-ecu: running on %s (bus layout %s, prior mode %s, transmit lag %zu)\n",
-               iface.c_str(), BusFront::name(), prior_mode.c_str(), lag);
+               "sideslip-ecu: running on %s (bus layout %s, estimator %s, prior mode %s, "
+               "transmit lag %zu)\n",
+               iface.c_str(), BusFront<App>::name(), s.estimator.c_str(), prior_mode.c_str(), lag);
   bool lost = os == sideslip::hal::CanStatus::kInterfaceLost;
   if (lost)
     std::fprintf(stderr, "sideslip-ecu: %s: interface lost: %s\n", iface.c_str(),
@@ -198,11 +209,11 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
       lost = now_lost;
     }
     for (std::size_t i = 0; i < r.count; ++i) {
-      front.on_frame(app.get(), frames[i].frame, frames[i].timestamp_us, send);
+      front.on_frame(app, frames[i].frame, frames[i].timestamp_us, send);
     }
     // The clock only matters when the bus is silent: never step by the clock
     // while frames are queued (a late ECU would otherwise invent cycles).
-    if (r.count == 0) front.on_timer(app.get(), now_us(), send);
+    if (r.count == 0) front.on_timer(app, now_us(), send);
     if (g_report != 0) {
       g_report = 0;
       print_counters(*app, port, tx_failed);
@@ -212,25 +223,83 @@ int run(const std::string& iface, const std::string& vehicle_path, const std::st
   return 0;
 }
 
+// A rejected configuration: exit 2 with the estimator's field.
+template <typename App>
+int rejected(const App& app, const char* hint) {
+  const sideslip::core::ParamCheck c = app.estimator().check();
+  std::fprintf(stderr, "sideslip-ecu: error: configuration rejected%s%s%s%s (%s)\n",
+               c.ok() ? "" : ": ", c.ok() ? "" : c.bad_field, c.ok() ? "" : " ",
+               c.ok() ? "" : c.reason, hint);
+  return 2;
+}
+
+int run(const Settings& s) {
+  namespace host = sideslip::host;
+  const bool blend = s.estimator == "blend";
+  host::VehicleFile vehicle;
+  sideslip::firmware::BlendEcuOptions<double> blend_options;
+  try {
+    vehicle = host::load_vehicle_file(s.vehicle);
+    if (blend) {
+      // As `sideslip estimate --log --estimator blend`: [nonlinear]'s noise and settings, the
+      // tyre mu of [tyre] or --tyre-mu, the file's [blend] weight and [monitor] band.
+      vehicle = host::saturating_vehicle(vehicle);
+      host::RunOptions ro = host::saturating_run(vehicle, false, 0, 5);
+      ro.kind = host::EstimatorKind::kBlend;
+      if (s.tyre_mu) ro.saturating.tyre_mu = s.tyre_mu;
+      ro = host::with_file_settings(vehicle, ro);
+      blend_options = host::blend_options_for<double>(vehicle, ro);
+    } else if (s.tyre_mu) {
+      throw host::InputError("option --tyre-mu: only with --estimator blend");
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sideslip-ecu: error: %s\n", e.what());
+    return 2;
+  }
+  sideslip::firmware::EcuConfig<double> cfg;
+  cfg.estimator = vehicle.estimator;
+  cfg.estimator.prior_mode = s.prior_mode == "paper" ? sideslip::core::PriorMode::kPaper
+                                                     : sideslip::core::PriorMode::kMarginal;
+  cfg.output_lag = s.lag;
+  host::apply_file_model_band(vehicle, &cfg.monitor);
+  cfg.silence_timeout_us = static_cast<std::int64_t>(s.silence_ms) * 1000;
+  if (blend) {
+    auto app = std::make_unique<BlendApp>();
+    if (app->configure(cfg, blend_options) != sideslip::core::kStatusOk) {
+      return rejected(*app, "the blend transmits lag 0 only");
+    }
+    return serve(app.get(), s, vehicle);
+  }
+  auto app = std::make_unique<FixedLagApp>();
+  if (app->configure(cfg) != sideslip::core::kStatusOk) {
+    return rejected(*app, "--lag must be < 5");
+  }
+  return serve(app.get(), s, vehicle);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App cli{"sideslip-ecu: the sideslip estimator ECU on a SocketCAN interface"};
-  std::string iface;
-  std::string vehicle;
-  std::string prior_mode = "marginal";
-  std::size_t lag = 0;
-  cli.add_option("--iface", iface, "CAN interface (e.g. can0, vcan0)")->required();
-  cli.add_option("--vehicle", vehicle, "vehicle TOML file")->required();
-  cli.add_option("--prior-mode", prior_mode, "paper | marginal")
+  Settings s;
+  cli.add_option("--iface", s.iface, "CAN interface (e.g. can0, vcan0)")->required();
+  cli.add_option("--vehicle", s.vehicle, "vehicle TOML file")->required();
+  cli.add_option("--estimator", s.estimator,
+                 "fgls (the fixed-lag smoother, default) | blend (Kalman filter + saturating "
+                 "smoother, lag 0; needs a tyre mu: [tyre] or --tyre-mu)")
+      ->check(CLI::IsMember({"fgls", "blend"}));
+  cli.add_option("--tyre-mu", s.tyre_mu,
+                 "with --estimator blend: the friction the saturating model believes (default "
+                 "the vehicle file's [tyre] mu)")
+      ->check(CLI::Range(0.05, 3.0));
+  cli.add_option("--prior-mode", s.prior_mode, "paper | marginal (fgls)")
       ->check(CLI::IsMember({"paper", "marginal"}));
-  int rcvbuf = 64 << 20;
-  cli.add_option("--lag", lag, "transmit the estimate at this lag (0..4)");
-  int silence_ms = 100;
-  cli.add_option("--rcvbuf", rcvbuf, "socket receive buffer, bytes (bursts at replay --max)");
-  cli.add_option("--silence-timeout-ms", silence_ms,
+  cli.add_option("--lag", s.lag, "transmit the estimate at this lag (0..4; the blend: 0)");
+  cli.add_option("--rcvbuf", s.rcvbuf_bytes,
+                 "socket receive buffer, bytes (bursts at replay --max)");
+  cli.add_option("--silence-timeout-ms", s.silence_ms,
                  "no input frame for this long: keep stepping by the clock, inputs stale")
       ->check(CLI::Range(1, 60000));
   CLI11_PARSE(cli, argc, argv);
-  return run(iface, vehicle, prior_mode, lag, rcvbuf, silence_ms);
+  return run(s);
 }

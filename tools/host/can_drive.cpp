@@ -140,15 +140,14 @@ EcuRunResult run_typed(const VehicleFile& v, ForEachFrame for_each_frame, std::s
   cfg.output_lag = transmit_lag;
   apply_file_model_band(v, &cfg.monitor);
   cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
-  auto app = std::make_unique<firmware::EcuApplication<Scalar, M, firmware::NoStepMarkers,
-                                                       Estimator>>();
+  auto app =
+      std::make_unique<firmware::EcuApplication<Scalar, M, firmware::NoStepMarkers, Estimator>>();
   if (app->configure(cfg, options) != core::kStatusOk) {
     const core::ParamCheck c = app->estimator().check();
     throw InputError(fmt::format(
         "configuration rejected by the ECU application{}{}{} (check the vehicle file and "
         "--lag)",
-        c.ok() ? "" : ": ", c.ok() ? "" : c.bad_field,
-        c.ok() ? "" : std::string(" ") + c.reason));
+        c.ok() ? "" : ": ", c.ok() ? "" : c.bad_field, c.ok() ? "" : std::string(" ") + c.reason));
   }
   EcuRunResult res;
   res.rows.reserve(frames_hint / 3);

@@ -35,8 +35,7 @@ void run_blend(const VehicleFile& vehicle, const core::EstimatorConfig<Scalar>& 
                std::vector<EstimateRow>* rows) {
   const firmware::BlendEcuOptions<Scalar> o = blend_options_for<Scalar>(vehicle, opt);
   auto b = std::make_unique<core::KalmanSaturatingBlend<Scalar, kMaxSaturatingWindow>>();
-  if (b->configure(cfg, o.kalman, o.saturating, o.blend, o.saturating_window) !=
-      core::kStatusOk) {
+  if (b->configure(cfg, o.kalman, o.saturating, o.blend, o.saturating_window) != core::kStatusOk) {
     throw_config(b->check());
   }
   for (std::size_t n = 0; n < samples.size(); ++n) {

@@ -8,6 +8,11 @@
 #   host_double.log / host_float.log
 #                           the host's output frames for the excerpt (`sideslip estimate --log
 #                           excerpt.log --output-log ...` = run_ecu_offline), the bit-exact reference
+#   host_blend_double.log / host_blend_float.log
+#                           the same with the blend as the application's estimator, as the blend
+#                           images build it (`--estimator blend --tyre-mu 1 --gn-iterations N`,
+#                           N = kEcuBlendIterations of firmware/baremetal/ecu_blend.hpp); not on a
+#                           car layout (the blend images are built on dbc/sideslip.dbc only)
 # Cross builds have no host tools, so the host CLI is given from a host build (scripts/run-cross).
 set(SIDESLIP_HOST_SIDESLIP "" CACHE FILEPATH "sideslip CLI of a host build (for cross replay data)")
 set(SIDESLIP_REPLAY_FRAMES 21000 CACHE STRING
@@ -70,9 +75,36 @@ foreach(_scalar double float)
     DEPENDS ${_cli} ${_rd}/excerpt.log ${_layout_deps}
     COMMENT "Host reference (x86-64 ${_scalar}): replay/host_${_scalar}.log" VERBATIM)
 endforeach()
+set(_blend_refs "")
+if(NOT SIDESLIP_CAR_INPUT_MAP)
+  # The blend images' settings: their Gauss-Newton iterations from ecu_blend.hpp (one source) and
+  # the saturating model's default friction, 1.0 (core::SaturatingConfig).
+  file(STRINGS "${PROJECT_SOURCE_DIR}/firmware/baremetal/ecu_blend.hpp" _it
+       REGEX "^constexpr int kEcuBlendIterations = [0-9]+;")
+  string(REGEX MATCH "kEcuBlendIterations = ([0-9]+)" _m "${_it}")
+  set(_blend_iterations "${CMAKE_MATCH_1}")
+  if(NOT _blend_iterations MATCHES "^[0-9]+$")
+    message(FATAL_ERROR "kEcuBlendIterations not found in firmware/baremetal/ecu_blend.hpp")
+  endif()
+  foreach(_scalar double float)
+    set(_flag "")
+    if(_scalar STREQUAL "float")
+      set(_flag --float)
+    endif()
+    add_custom_command(OUTPUT ${_rd}/host_blend_${_scalar}.log
+      COMMAND ${_cli} estimate --log ${_rd}/excerpt.log --dbc ${_dbc}
+              --vehicle ${SIDESLIP_VEHICLE_FILE} ${_flag} --estimator blend --tyre-mu 1
+              --gn-iterations ${_blend_iterations} --output ${_rd}/host_blend_${_scalar}.csv
+              --output-log ${_rd}/host_blend_${_scalar}.log
+      DEPENDS ${_cli} ${_rd}/excerpt.log ${PROJECT_SOURCE_DIR}/firmware/baremetal/ecu_blend.hpp
+      COMMENT "Host reference of the blend (x86-64 ${_scalar}): replay/host_blend_${_scalar}.log"
+      VERBATIM)
+    list(APPEND _blend_refs ${_rd}/host_blend_${_scalar}.log)
+  endforeach()
+endif()
 add_custom_target(sideslip_replay_reference ALL
   DEPENDS ${_rd}/host_double.log ${_rd}/host_float.log ${_rd}/replay_frames.cpp
-          ${_rd}/replay_frames_empty.cpp)
+          ${_rd}/replay_frames_empty.cpp ${_blend_refs})
 
 # The host references equal the frames checked in before the estimator refactor (issue 11), so
 # each target's replay_bitexact test (target == host) also holds the target to those frames.

@@ -133,8 +133,17 @@ if(NOT SIDESLIP_CAR_INPUT_MAP)
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ecu_blend_${SIDESLIP_FIRMWARE_SCALAR}.txt
             -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/cross/expected/ecu_blend_${SIDESLIP_FIRMWARE_SCALAR}.txt
             "-DSTDERR_LINES=^ecu-blend:" -P ${SIDESLIP_RUN_AND_COMPARE})
+  # Its transmitted frames equal the host's `sideslip estimate --log --estimator blend` with the
+  # image's settings byte for byte (cmake/CrossReplay.cmake: host_blend_*.log).
+  add_test(NAME baremetal.ecu_blend_replay_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+    COMMAND ${CMAKE_COMMAND}
+            "-DCMD=${SIDESLIP_QEMU_COMMAND};-kernel;$<TARGET_FILE:sideslip-ecu-blend>"
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ecu_blend_${SIDESLIP_FIRMWARE_SCALAR}.log
+            -DREFERENCE=${SIDESLIP_REPLAY_DIR}/host_blend_${SIDESLIP_FIRMWARE_SCALAR}.log
+            -P ${SIDESLIP_RUN_AND_COMPARE})
   set_tests_properties(baremetal.ecu_blend_3_iterations_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
                        baremetal.ecu_blend_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
+                       baremetal.ecu_blend_replay_bitexact_${SIDESLIP_FIRMWARE_SCALAR}
                        PROPERTIES TIMEOUT 600)
 endif()
 # For scripts/firmware-budget: how this build runs an image.

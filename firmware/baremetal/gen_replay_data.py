@@ -13,7 +13,10 @@ Usage:
 --header  the vehicle calibration from FILE.toml as double constants (the ECU has no file
           system; firmware casts them to its scalar exactly as tools/host/vehicle_file.hpp does),
           and the optional [monitor] keys (model band, believed road friction) each with a
-          k_has_<key> flag: absent, the firmware keeps the core's default, as the host does
+          k_has_<key> flag: absent, the firmware keeps the core's default, as the host does;
+          the optional [kalman] keys the same way (k_has_kalman_<key>, the blend image's Kalman
+          filter), and k_has_saturating_tables: whether the file states [nonlinear], [tyre] or
+          [blend], which the blend image does not carry (it refuses to run on such a file)
 --empty   an empty frame array (the image without test data, for the flash budget)
 Only classic standard-ID data frames of at most 8 bytes are accepted; anything else is an error
 naming file:line.
@@ -42,6 +45,11 @@ KEYS = [
 # Optional [monitor] keys (tools/host/vehicle_file.cpp read_monitor_table): the consistency
 # monitor's model band and the believed road friction that arms its friction gate.
 MONITOR_KEYS = ("model_sigma_base_rad", "model_sigma_rear_slip_fraction", "road_mu")
+# Optional [kalman] keys (tools/host/vehicle_file.cpp): the Kalman filter of the blend image.
+KALMAN_KEYS = ("steering_noise_rad", "beta_process_rad", "yaw_rate_process_radps",
+               "lateral_accel_meas_mps2", "yaw_rate_meas_radps", "initial_sigma")
+# Tables of the saturating smoother and the blend that the blend image does not carry.
+SATURATING_TABLES = ("nonlinear", "tyre", "blend")
 
 
 def fail(msg):
@@ -122,6 +130,27 @@ def write_header(path, toml_path):
             fail(f"{toml_path}:0: key monitor.road_mu must be in [0.05, 3]")
         out.append(f"constexpr bool k_has_{key} = {'true' if value is not None else 'false'};")
         out.append(f"constexpr double k_{key} = {float(value or 0.0)!r};")
+    kalman = doc.get("kalman", {})
+    if not isinstance(kalman, dict):
+        fail(f"{toml_path}:0: [kalman] is not a table")
+    unknown = sorted(set(kalman) - set(KALMAN_KEYS) - {"process_noise"})
+    if unknown:
+        fail(f"{toml_path}:0: unknown key kalman.{unknown[0]}")
+    mode = kalman.get("process_noise", "steering")
+    if mode not in ("steering", "diagonal"):
+        fail(f"{toml_path}:0: key kalman.process_noise must be \"steering\" or \"diagonal\"")
+    out.append(f"constexpr bool k_kalman_process_noise_diagonal = "
+               f"{'true' if mode == 'diagonal' else 'false'};")
+    for key in KALMAN_KEYS:
+        value = kalman.get(key)
+        if value is not None and (not isinstance(value, (int, float)) or isinstance(value, bool)
+                                  or not math.isfinite(value) or value <= 0):
+            fail(f"{toml_path}:0: key kalman.{key} not a finite number > 0")
+        out.append(f"constexpr bool k_has_kalman_{key} = {'true' if value is not None else 'false'};")
+        out.append(f"constexpr double k_kalman_{key} = {float(value or 0.0)!r};")
+    stated = [t for t in SATURATING_TABLES if t in doc]
+    out.append(f"constexpr bool k_has_saturating_tables = {'true' if stated else 'false'};"
+               + (f"  // {', '.join(stated)}" if stated else ""))
     period = float(doc["sample_period_s"])
     out.append(f"constexpr std::int64_t k_cycle_us = {round(period * 1e6)};  // llround(period*1e6)")
     out += ["", "}  // namespace sideslip::baremetal::calibration", ""]

@@ -8,6 +8,9 @@
 //   frames=N      replay only the first N frames
 //   iterations=N  (blend image) Gauss-Newton iterations of its saturating smoother, 1..8
 //                 (default kEcuBlendIterations)
+// The blend image takes its vehicle file's [vehicle], [factor_noise], [limits], [monitor] band
+// and [kalman]; the saturating smoother and the blend at the core's defaults (tyre mu 1.0). A
+// file that states [nonlinear], [tyre] or [blend] is refused (exit 1): the host would apply them.
 // The blend image also prints its Gauss-Newton iterations and the digest of its estimator's
 // unquantised lag-0 output at every step (other_estimators.hpp's OutputDigest), which the
 // bit-exact tests compare with the host's.
@@ -42,9 +45,42 @@ sideslip::baremetal::OutputDigest g_digest;
 
 sideslip::baremetal::ReplayResult run(std::size_t frames) {
   namespace bm = sideslip::baremetal;
+  namespace cal = bm::calibration;
+  if constexpr (cal::k_has_saturating_tables) {
+    // The host would apply them (`sideslip estimate --log --estimator blend`); this image would
+    // not: refuse rather than run other settings than the file states.
+    sh::write_stderr(
+        "ecu-blend: configuration refused: the vehicle file states [nonlinear], [tyre] or "
+        "[blend], which this image does not carry\n");
+    return {};
+  }
   const auto iterations = static_cast<int>(
       bm::command_line_number("iterations", static_cast<std::size_t>(bm::kEcuBlendIterations)));
   sideslip::firmware::BlendEcuOptions<Scalar> options = bm::blend_options<Scalar>(iterations);
+  // The file's [kalman] keys, as tools/host/vehicle_file.cpp reads them (absent: the core's).
+  auto s = [](double x) { return static_cast<Scalar>(x); };
+  sideslip::core::KalmanConfig<Scalar>& k = options.kalman;
+  k.process_noise = cal::k_kalman_process_noise_diagonal
+                        ? sideslip::core::ProcessNoiseModel::kDiagonal
+                        : sideslip::core::ProcessNoiseModel::kSteering;
+  if constexpr (cal::k_has_kalman_steering_noise_rad) {
+    k.steering_noise_rad = s(cal::k_kalman_steering_noise_rad);
+  }
+  if constexpr (cal::k_has_kalman_beta_process_rad) {
+    k.beta_process_rad = s(cal::k_kalman_beta_process_rad);
+  }
+  if constexpr (cal::k_has_kalman_yaw_rate_process_radps) {
+    k.yaw_rate_process_radps = s(cal::k_kalman_yaw_rate_process_radps);
+  }
+  if constexpr (cal::k_has_kalman_lateral_accel_meas_mps2) {
+    k.lateral_accel_meas_mps2 = s(cal::k_kalman_lateral_accel_meas_mps2);
+  }
+  if constexpr (cal::k_has_kalman_yaw_rate_meas_radps) {
+    k.yaw_rate_meas_radps = s(cal::k_kalman_yaw_rate_meas_radps);
+  }
+  if constexpr (cal::k_has_kalman_initial_sigma) {
+    k.initial_sigma = s(cal::k_kalman_initial_sigma);
+  }
   // The vehicle file's [monitor] band on both components' monitors, as `sideslip estimate
   // --estimator blend` applies it (replay_config applies it to the fixed-lag smoother's).
   const sideslip::firmware::EcuConfig<Scalar> cfg = bm::replay_config<Scalar>();

@@ -112,7 +112,8 @@ if(NOT SIDESLIP_CAR_INPUT_MAP)
                            ${SIDESLIP_REPLAY_DIR}/replay_frames_empty.cpp)
   # At 3 Gauss-Newton iterations its unquantised output over the whole excerpt is the step-cost
   # image's blend bit for bit (the checked-in digest every target and the host hold; its monitor
-  # rings of 100 cells, not 400, and the application around it change no bit). The step-cost image
+  # rings of 100 cells, not 400, and the application around it change no bit on this excerpt:
+  # the rings' NIS clamp follows their capacity, docs/cross-builds.md). The step-cost image
   # runs the core's Kalman defaults; the blend image the file's [kalman], which for
   # vehicles/ferrari_250lm.toml states the defaults (another file could fail this test only).
   set(_ref3 ${CMAKE_CURRENT_BINARY_DIR}/ecu_blend_3_iterations_${SIDESLIP_FIRMWARE_SCALAR}.txt)

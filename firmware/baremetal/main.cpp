@@ -45,55 +45,14 @@ sideslip::baremetal::OutputDigest g_digest;
 
 sideslip::baremetal::ReplayResult run(std::size_t frames) {
   namespace bm = sideslip::baremetal;
-  namespace cal = bm::calibration;
-  if constexpr (cal::k_has_saturating_tables) {
-    // The host would apply them (`sideslip estimate --log --estimator blend`); this image would
-    // not: refuse rather than run other settings than the file states.
+  const auto iterations = static_cast<int>(
+      bm::command_line_number("iterations", static_cast<std::size_t>(bm::kEcuBlendIterations)));
+  sideslip::firmware::BlendEcuOptions<Scalar> options;
+  if (!bm::replay_blend_options<Scalar>(iterations, &options)) {
     sh::write_stderr(
         "ecu-blend: configuration refused: the vehicle file states [nonlinear], [tyre] or "
         "[blend], which this image does not carry\n");
     return {};
-  }
-  const auto iterations = static_cast<int>(
-      bm::command_line_number("iterations", static_cast<std::size_t>(bm::kEcuBlendIterations)));
-  sideslip::firmware::BlendEcuOptions<Scalar> options = bm::blend_options<Scalar>(iterations);
-  // The file's [kalman] keys, as tools/host/vehicle_file.cpp reads them (absent: the core's).
-  auto s = [](double x) { return static_cast<Scalar>(x); };
-  sideslip::core::KalmanConfig<Scalar>& k = options.kalman;
-  k.process_noise = cal::k_kalman_process_noise_diagonal
-                        ? sideslip::core::ProcessNoiseModel::kDiagonal
-                        : sideslip::core::ProcessNoiseModel::kSteering;
-  if constexpr (cal::k_has_kalman_steering_noise_rad) {
-    k.steering_noise_rad = s(cal::k_kalman_steering_noise_rad);
-  }
-  if constexpr (cal::k_has_kalman_beta_process_rad) {
-    k.beta_process_rad = s(cal::k_kalman_beta_process_rad);
-  }
-  if constexpr (cal::k_has_kalman_yaw_rate_process_radps) {
-    k.yaw_rate_process_radps = s(cal::k_kalman_yaw_rate_process_radps);
-  }
-  if constexpr (cal::k_has_kalman_lateral_accel_meas_mps2) {
-    k.lateral_accel_meas_mps2 = s(cal::k_kalman_lateral_accel_meas_mps2);
-  }
-  if constexpr (cal::k_has_kalman_yaw_rate_meas_radps) {
-    k.yaw_rate_meas_radps = s(cal::k_kalman_yaw_rate_meas_radps);
-  }
-  if constexpr (cal::k_has_kalman_initial_sigma) {
-    k.initial_sigma = s(cal::k_kalman_initial_sigma);
-  }
-  // The vehicle file's [monitor] band on both components' monitors, as `sideslip estimate
-  // --estimator blend` applies it (replay_config applies it to the fixed-lag smoother's).
-  const sideslip::firmware::EcuConfig<Scalar> cfg = bm::replay_config<Scalar>();
-  for (auto* m :
-       {static_cast<sideslip::core::ConsistencyMonitorConfig<Scalar>*>(&options.kalman.monitor),
-        static_cast<sideslip::core::ConsistencyMonitorConfig<Scalar>*>(
-            &options.saturating.monitor)}) {
-    if constexpr (bm::calibration::k_has_model_sigma_base_rad) {
-      m->model_sigma_base_rad = cfg.monitor.model_sigma_base_rad;
-    }
-    if constexpr (bm::calibration::k_has_model_sigma_rear_slip_fraction) {
-      m->model_sigma_rear_slip_fraction = cfg.monitor.model_sigma_rear_slip_fraction;
-    }
   }
   bm::write_number("ecu-blend: gauss-newton iterations ", static_cast<std::uint32_t>(iterations));
   auto digest = [](const sideslip::firmware::EcuStep<Scalar>& step) {

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "ecu_blend.hpp"
 #include "replay_calibration.hpp"  // generated from the vehicle file
 #include "replay_frames.hpp"
 #include "sideslip/firmware/ecu_app.hpp"
@@ -59,6 +60,49 @@ firmware::EcuConfig<Scalar> replay_config() {
   c.output_lag = 0;                        // --transmit-lag default
   c.cycle_us = cal::k_cycle_us;
   return c;
+}
+
+// The blend's options from the vehicle file (ecu_blend.hpp's blend_options with its [kalman] keys
+// and its [monitor] band on both components' monitors, as tools/host/vehicle_file.cpp and
+// `sideslip estimate --estimator blend` apply them), for the blend image and the Linux cross
+// replay. False when the file states [nonlinear], [tyre] or [blend], which they do not carry (the
+// host would apply them): the caller refuses to run.
+template <typename Scalar>
+bool replay_blend_options(int gauss_newton_iterations, firmware::BlendEcuOptions<Scalar>* o) {
+  namespace cal = calibration;
+  if constexpr (cal::k_has_saturating_tables) return false;
+  auto s = [](double x) { return static_cast<Scalar>(x); };
+  *o = blend_options<Scalar>(gauss_newton_iterations);
+  core::KalmanConfig<Scalar>& k = o->kalman;
+  k.process_noise = cal::k_kalman_process_noise_diagonal ? core::ProcessNoiseModel::kDiagonal
+                                                         : core::ProcessNoiseModel::kSteering;
+  if constexpr (cal::k_has_kalman_steering_noise_rad) {
+    k.steering_noise_rad = s(cal::k_kalman_steering_noise_rad);
+  }
+  if constexpr (cal::k_has_kalman_beta_process_rad) {
+    k.beta_process_rad = s(cal::k_kalman_beta_process_rad);
+  }
+  if constexpr (cal::k_has_kalman_yaw_rate_process_radps) {
+    k.yaw_rate_process_radps = s(cal::k_kalman_yaw_rate_process_radps);
+  }
+  if constexpr (cal::k_has_kalman_lateral_accel_meas_mps2) {
+    k.lateral_accel_meas_mps2 = s(cal::k_kalman_lateral_accel_meas_mps2);
+  }
+  if constexpr (cal::k_has_kalman_yaw_rate_meas_radps) {
+    k.yaw_rate_meas_radps = s(cal::k_kalman_yaw_rate_meas_radps);
+  }
+  if constexpr (cal::k_has_kalman_initial_sigma) k.initial_sigma = s(cal::k_kalman_initial_sigma);
+  for (core::ConsistencyMonitorConfig<Scalar>* m :
+       {static_cast<core::ConsistencyMonitorConfig<Scalar>*>(&o->kalman.monitor),
+        static_cast<core::ConsistencyMonitorConfig<Scalar>*>(&o->saturating.monitor)}) {
+    if constexpr (cal::k_has_model_sigma_base_rad) {
+      m->model_sigma_base_rad = s(cal::k_model_sigma_base_rad);
+    }
+    if constexpr (cal::k_has_model_sigma_rear_slip_fraction) {
+      m->model_sigma_rear_slip_fraction = s(cal::k_model_sigma_rear_slip_fraction);
+    }
+  }
+  return true;
 }
 
 // One candump line, at most 64 characters with the newline.

@@ -61,12 +61,17 @@ template <typename Scalar>
 int replay_blend() {
   namespace bm = sideslip::baremetal;
   bm::OutputDigest digest;
+  sideslip::firmware::BlendEcuOptions<Scalar> options;
+  if (!bm::replay_blend_options<Scalar>(bm::kEcuBlendIterations, &options)) {
+    std::fprintf(stderr, "ecu_replay: the vehicle file states tables the blend does not carry\n");
+    return 1;
+  }
   const bm::ReplayResult r = bm::replay<Scalar, bm::EcuBlendEstimator<Scalar>>(
       [](const char*) {}, 0,
       [&](const sideslip::firmware::EcuStep<Scalar>& step) {
         digest.add(step.smoother.newest, step.smoother.status);
       },
-      bm::blend_options<Scalar>(bm::kEcuBlendIterations));
+      options);
   if (!r.configured || r.outputs == 0U) return 1;
   std::printf("ecu-blend: gauss-newton iterations %d\necu-blend: blend digest %u\n",
               bm::kEcuBlendIterations, static_cast<unsigned>(digest.value()));

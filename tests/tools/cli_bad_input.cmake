@@ -101,6 +101,10 @@ expect_estimate_refused("blend (log)" "no \\[tyre\\] table for the saturating-ty
                         ${_log} --estimator blend)
 expect_estimate_refused("blend (log lag)" "option --lag: 1: the blend reports lag 0 only"
                         ${_log} --estimator blend --tyre-mu 1 --lag 1)
+expect_estimate_refused("blend (log weight)" "'linear_weight' must be finite and within \\[0, 1\\]"
+                        ${_log} --estimator blend --tyre-mu 1 --blend-linear-weight 2)
+expect_estimate_refused("blend (log window)" "option --window: the ECU application is built with window 5"
+                        ${_log} --estimator blend --tyre-mu 1 --window 3)
 expect_estimate_refused("blend (log transmit lag)" "option --transmit-lag: the blend runs at lag 0 only"
                         ${_log} --estimator blend --tyre-mu 1 --transmit-lag 1)
 expect_estimate_refused("nonlinear (log)" "option --estimator: nonlinear runs from --dataset only \\(the ECU application runs fgls or blend\\)"

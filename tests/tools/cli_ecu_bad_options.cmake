@@ -12,7 +12,7 @@ endfunction()
 expect_ecu_refused("blend without a tyre mu"
                    "no \\[tyre\\] table for the saturating-tyre smoother's friction coefficient"
                    --vehicle "${VEHICLES}/ferrari_250lm.toml" --estimator blend)
-expect_ecu_refused("tyre mu without the blend" "option --tyre-mu: only with --estimator blend"
+expect_ecu_refused("tyre mu without the blend" "options --tyre-mu / --gn-iterations: only with --estimator blend"
                    --vehicle "${VEHICLES}/ferrari_250lm.toml" --tyre-mu 1)
 expect_ecu_refused("blend at a lag" "configuration rejected \\(the blend transmits lag 0 only\\)"
                    --vehicle "${VEHICLES}/ferrari_250lm_nonlinear.toml" --estimator blend --lag 1)

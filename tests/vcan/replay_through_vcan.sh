@@ -13,7 +13,7 @@ set -euo pipefail
 src=$1 sideslip=$2 ecu=$3 work=$4 data=$5 ecu_vw=${6:-}
 vw_dbc=$src/vehicles/can/vw_mqb.dbc vw_map=$src/vehicles/can/vw_mqb.toml
 vehicle=$src/vehicles/ferrari_250lm.toml
-nl_vehicle=$src/vehicles/ferrari_250lm_nonlinear.toml  # the blend's: [nonlinear], [tyre], [blend]
+nl_vehicle=$src/vehicles/ferrari_250lm_nonlinear.toml  # the blend's: [nonlinear] (tyre_mu), [blend]
 dbc=$src/dbc/sideslip.dbc
 py=/usr/bin/python3
 if [[ ! -f $data/t.txt ]]; then

@@ -11,6 +11,7 @@
 // --inputs` does offline. With --estimator blend the application runs the Kalman/saturating
 // blend instead of the fixed-lag smoother, exactly as `sideslip estimate --log --estimator blend`
 // does offline (and sideslip-ecu-blend.elf on bare metal).
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -54,7 +55,9 @@ std::int64_t now_us() {
 
 // The ECU's two estimators (firmware/ecu_estimator.hpp): the fixed-lag smoother (the default),
 // or with --estimator blend the Kalman/saturating blend as sideslip-ecu-blend.elf builds it (window
-// 5, at most 8 Gauss-Newton iterations, monitor rings of 100 cells).
+// 5, at most 8 Gauss-Newton iterations, monitor rings of 100 cells); its settings are those of
+// `sideslip estimate --log --estimator blend` ([nonlinear], [tyre], [blend], --tyre-mu,
+// --gn-iterations), not the image's fixed 1 iteration and tyre mu 1.0.
 using FixedLagApp = sideslip::firmware::EcuApplication<double, 5>;
 using BlendApp = sideslip::firmware::EcuApplication<
     double, 5, sideslip::firmware::NoStepMarkers,
@@ -159,6 +162,7 @@ struct Settings {
   std::string prior_mode = "marginal";
   std::string estimator = "fgls";
   std::optional<double> tyre_mu;
+  std::optional<int> gauss_newton_iterations;
   std::size_t lag = 0;
   int rcvbuf_bytes = 64 << 20;
   int silence_ms = 100;
@@ -188,7 +192,8 @@ int serve(App* app, const Settings& s, const sideslip::host::VehicleFile& vehicl
   std::fprintf(stderr,
                "sideslip-ecu: running on %s (bus layout %s, estimator %s, prior mode %s, "
                "transmit lag %zu)\n",
-               iface.c_str(), BusFront<App>::name(), s.estimator.c_str(), prior_mode.c_str(), lag);
+               iface.c_str(), BusFront<App>::name(), s.estimator.c_str(),
+               s.estimator == "blend" ? "- (fgls only)" : prior_mode.c_str(), lag);
   bool lost = os == sideslip::hal::CanStatus::kInterfaceLost;
   if (lost)
     std::fprintf(stderr, "sideslip-ecu: %s: interface lost: %s\n", iface.c_str(),
@@ -224,12 +229,17 @@ int serve(App* app, const Settings& s, const sideslip::host::VehicleFile& vehicl
 }
 
 // A rejected configuration: exit 2 with the estimator's field.
+// A rejected configuration: exit 2 with the estimator's field, else the application's hint (its
+// own checks: the lag, the cycle).
 template <typename App>
 int rejected(const App& app, const char* hint) {
   const sideslip::core::ParamCheck c = app.estimator().check();
-  std::fprintf(stderr, "sideslip-ecu: error: configuration rejected%s%s%s%s (%s)\n",
-               c.ok() ? "" : ": ", c.ok() ? "" : c.bad_field, c.ok() ? "" : " ",
-               c.ok() ? "" : c.reason, hint);
+  if (!c.ok()) {
+    std::fprintf(stderr, "sideslip-ecu: error: configuration rejected: %s %s\n", c.bad_field,
+                 c.reason);
+  } else {
+    std::fprintf(stderr, "sideslip-ecu: error: configuration rejected (%s)\n", hint);
+  }
   return 2;
 }
 
@@ -247,10 +257,13 @@ int run(const Settings& s) {
       host::RunOptions ro = host::saturating_run(vehicle, false, 0, 5);
       ro.kind = host::EstimatorKind::kBlend;
       if (s.tyre_mu) ro.saturating.tyre_mu = s.tyre_mu;
+      if (s.gauss_newton_iterations) {
+        ro.saturating.gauss_newton_iterations = *s.gauss_newton_iterations;
+      }
       ro = host::with_file_settings(vehicle, ro);
       blend_options = host::blend_options_for<double>(vehicle, ro);
-    } else if (s.tyre_mu) {
-      throw host::InputError("option --tyre-mu: only with --estimator blend");
+    } else if (s.tyre_mu || s.gauss_newton_iterations) {
+      throw host::InputError("options --tyre-mu / --gn-iterations: only with --estimator blend");
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sideslip-ecu: error: %s\n", e.what());
@@ -261,6 +274,8 @@ int run(const Settings& s) {
   cfg.estimator.prior_mode = s.prior_mode == "paper" ? sideslip::core::PriorMode::kPaper
                                                      : sideslip::core::PriorMode::kMarginal;
   cfg.output_lag = s.lag;
+  // The file's sample period is the bus cycle, as `sideslip estimate --log` takes it.
+  cfg.cycle_us = static_cast<std::int64_t>(std::llround(vehicle.estimator.sample_period_s * 1e6));
   host::apply_file_model_band(vehicle, &cfg.monitor);
   cfg.silence_timeout_us = static_cast<std::int64_t>(s.silence_ms) * 1000;
   if (blend) {
@@ -290,8 +305,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fgls", "blend"}));
   cli.add_option("--tyre-mu", s.tyre_mu,
                  "with --estimator blend: the friction the saturating model believes (default "
-                 "the vehicle file's [tyre] mu)")
-      ->check(CLI::Range(0.05, 3.0));
+                 "the vehicle file's [nonlinear] tyre_mu, else its [tyre] mu)")
+      ->check(CLI::Range(0.05, 1e12));  // as `sideslip estimate --tyre-mu`
+  cli.add_option("--gn-iterations", s.gauss_newton_iterations,
+                 "with --estimator blend: Gauss-Newton iterations of its saturating smoother per "
+                 "step, 1..8 (default the vehicle file's [nonlinear], else 3; the M4F blend image "
+                 "runs 1)")
+      ->check(CLI::Range(1, 8));
   cli.add_option("--prior-mode", s.prior_mode, "paper | marginal (fgls)")
       ->check(CLI::IsMember({"paper", "marginal"}));
   cli.add_option("--lag", s.lag, "transmit the estimate at this lag (0..4; the blend: 0)");

@@ -272,6 +272,23 @@ EcuRunResult run_ecu_offline(const VehicleFile& v, canlog::LogStream* frames,
   return run_either(v, each, 0, o, transmit_lag);
 }
 
+void check_ecu_run(const VehicleFile& v, const EcuRunOptions& o, std::size_t transmit_lag) {
+  (void)checked_lag(o, transmit_lag);
+  if (!o.blend) return;
+  // Configured as run_typed configures it (the estimator's own checks name the field).
+  firmware::EcuConfig<double> cfg;
+  cfg.estimator = estimator_config_as<double>(v.estimator);
+  cfg.estimator.prior_mode = o.prior_mode;
+  cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
+  auto blend = std::make_unique<HostEcuBlend<double>>();
+  if (blend->configure(cfg.estimator, cfg.monitor, blend_options_for<double>(v, *o.blend)) !=
+      core::kStatusOk) {
+    const core::ParamCheck c = blend->check();
+    throw InputError(fmt::format("configuration rejected by the ECU application's blend: '{}' {}",
+                                 c.ok() ? "?" : c.bad_field, c.ok() ? "" : c.reason));
+  }
+}
+
 std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const Dataset& d) {
   std::vector<long> match(d.size(), -1);
   std::size_t k = 0;

@@ -77,6 +77,12 @@ EcuRunResult run_ecu_offline(const VehicleFile& v, const std::vector<canlog::Log
 EcuRunResult run_ecu_offline(const VehicleFile& v, canlog::LogStream* frames,
                              const EcuRunOptions& options, std::size_t transmit_lag = 0);
 
+// The checks run_ecu_offline makes before its first frame (the window and lags against the
+// build; with the blend, its configuration as the application would take it), for a caller that
+// wants them before it reads a log: throws InputError naming the option or field.
+void check_ecu_run(const VehicleFile& v, const EcuRunOptions& options,
+                   std::size_t transmit_lag = 0);
+
 // Matches step rows to the text drive by time (the sample whose time is the
 // latest not after the step, within one sample period) and returns, per
 // dataset row, the index of its step row or -1.

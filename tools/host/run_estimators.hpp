@@ -71,7 +71,7 @@ struct RunOptions {
 };
 
 constexpr std::size_t kMaxWindow = 20;
-constexpr std::size_t kMaxSaturatingWindow = 10;  // the window's capacity (its stack arrays)
+constexpr std::size_t kMaxSaturatingWindow = 10;  // the window's capacity (its fixed arrays)
 
 struct EstimateRow {
   double beta_rad{0};

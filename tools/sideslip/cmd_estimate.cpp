@@ -95,10 +95,7 @@ host::RunOptions blend_run(const EstimateArgs& a, const RunVehicles& vehicles) {
   opt.use_float = a.use_float;
   set_monitor_options(a, &opt);
   host::check_run_options(opt);
-  opt = host::with_file_settings(vehicles.saturating, opt);
-  // A file without a tyre mu (and no --tyre-mu) is refused here, before the log is read.
-  (void)host::blend_options_for<double>(vehicles.saturating, opt);
-  return opt;
+  return host::with_file_settings(vehicles.saturating, opt);
 }
 
 // --log: the firmware application run offline over a candump log. Its estimator is fgls (the
@@ -158,6 +155,9 @@ void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
   opt.lag = a.lag;
   opt.use_float = a.use_float;
   if (blend) opt.blend = blend_run(a, vehicles);
+  // Everything the run would refuse (the window and lags, the blend's configuration: a missing
+  // tyre mu, a weight out of range) is refused here, before the log is read.
+  host::check_ecu_run(vehicle, opt, a.transmit_lag);
   // candump, Vector ASC or BLF, chosen by content. On this build's own layout the log is
   // parsed on a reader thread while the ECU application runs (canlog::LogStream); a car layout
   // is transcoded from the frames read in one go.

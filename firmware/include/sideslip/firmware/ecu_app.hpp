@@ -19,6 +19,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "sideslip/dbc/sideslip_dbc.hpp"
 #include "sideslip/firmware/ecu_estimator.hpp"
@@ -150,9 +151,16 @@ class EcuApplication {
     set_receivers();
   }
 
+  // An estimator that needs nothing beyond cfg (the fixed-lag smoother). One with options (the
+  // blend: its tyre mu) must be given them, not a silent default.
+  core::Status configure(const EcuConfig<Scalar>& cfg) {
+    static_assert(std::is_empty_v<Options>, "this estimator needs its Options: configure(cfg, o)");
+    return configure(cfg, Options{});
+  }
+
   // Returns kStatusOk, or kStatusInvalidConfig (estimator().check() names the estimator's
-  // field). options: what the estimator needs beyond cfg (none for the fixed-lag smoother).
-  core::Status configure(const EcuConfig<Scalar>& cfg, const Options& options = Options{}) {
+  // field). options: what the estimator needs beyond cfg.
+  core::Status configure(const EcuConfig<Scalar>& cfg, const Options& options) {
     if (cfg.output_lag > Estimator::kMaxOutputLag || cfg.cycle_us <= 0 ||
         cfg.silence_timeout_us <= 0) {
       configured_ = false;
@@ -403,7 +411,9 @@ class EcuApplication {
   bool heard_[kInputSignalCount]{};  // a frame of the message since configure()
   bool silent_{false};  // stepping by the clock: no input frames for silence_timeout_us
   bool configured_{false};
-  Estimator estimator_{};  // last: its monitor ring is 2.4 KB (short load offsets for the rest)
+  // Last: its monitor rings are the biggest member (the fixed-lag smoother's 2.4 KB in float, the
+  // blend's two ~4.8 KB), so the rest stays within short load offsets.
+  Estimator estimator_{};
 };
 
 }  // namespace sideslip::firmware

@@ -85,8 +85,9 @@ class BlendEcuEstimator {
   core::ParamCheck check() const { return check_; }
 
   // The blend's lag-0 estimate as the window's newest (and oldest: a window of one); no
-  // one-step prediction (predicted stays zero). window_samples is 0 while either model does
-  // not fuse (low speed: both give their kinematic estimate) or has no estimate, else 1.
+  // one-step prediction (predicted stays zero). window_samples is 0 at low speed (both give
+  // their kinematic estimate) or when neither model has an estimate, else 1 (with one model's
+  // estimate only, the blend reports it flagged model_mismatch: model_blend.hpp).
   core::SmootherOutput<Scalar> step(const core::Sample<Scalar>& sample) {
     const core::BlendOutput<Scalar> b = blend_.step(sample);
     core::SmootherOutput<Scalar> o;

@@ -79,6 +79,16 @@ void set_monitor_options(const EstimateArgs& a, host::RunOptions* o) {
   o->road_mu = a.road_mu;
 }
 
+// The options every estimator takes from the command line, as --dataset and --log set them.
+void set_common_options(const EstimateArgs& a, host::RunOptions* opt) {
+  opt->blend_linear_weight = a.blend_linear_weight;
+  opt->blend_friction_margin = a.blend_friction_margin;
+  opt->window = a.window;
+  opt->lag = a.lag;
+  opt->use_float = a.use_float;
+  set_monitor_options(a, opt);
+}
+
 // The blend's run options as --dataset builds them (the saturating vehicle file, its
 // [nonlinear] settings and the overrides, the blend's weight and margin, the monitor options,
 // the file's [monitor] band and [blend] weight), checked as run_estimator checks them.
@@ -88,12 +98,7 @@ host::RunOptions blend_run(const EstimateArgs& a, const RunVehicles& vehicles) {
   }
   host::RunOptions opt = saturating_run(vehicles.saturating, a.saturating, false, 0, a.window);
   opt.kind = host::EstimatorKind::kBlend;
-  opt.blend_linear_weight = a.blend_linear_weight;
-  opt.blend_friction_margin = a.blend_friction_margin;
-  opt.window = a.window;
-  opt.lag = a.lag;
-  opt.use_float = a.use_float;
-  set_monitor_options(a, &opt);
+  set_common_options(a, &opt);
   host::check_run_options(opt);
   return host::with_file_settings(vehicles.saturating, opt);
 }
@@ -244,16 +249,11 @@ void run(const EstimateArgs& a) {
              : saturating             ? host::EstimatorKind::kSaturating
              : blend                  ? host::EstimatorKind::kBlend
                                       : host::EstimatorKind::kFixedLag;
-  opt.blend_linear_weight = a.blend_linear_weight;
-  opt.blend_friction_margin = a.blend_friction_margin;
   opt.prior_mode =
       a.prior_mode == "marginal" ? core::PriorMode::kMarginal : core::PriorMode::kPaper;
-  opt.window = a.window;
-  opt.lag = a.lag;
-  opt.use_float = a.use_float;
   opt.offset_walk_mps2 = a.offset_walk;
   opt.ay_offset = a.ay_offset;
-  set_monitor_options(a, &opt);
+  set_common_options(a, &opt);
   // The file's [monitor] band and [blend] weight where the options leave them, so that the
   // summary below names what runs.
   opt = host::with_file_settings(vehicles.for_run(opt), opt);

@@ -63,6 +63,19 @@ add_custom_command(OUTPUT ${_rd}/replay_frames_empty.cpp
   COMMAND ${SIDESLIP_REPLAY_PYTHON3} ${_gen} --empty --vehicle ${SIDESLIP_VEHICLE_FILE}
           --cpp ${_rd}/replay_frames_empty.cpp --header ${_rd}/replay_calibration_empty.hpp
   DEPENDS ${_gen} ${SIDESLIP_VEHICLE_FILE} VERBATIM)
+# The blend images' settings (not on a car layout: they are built on dbc/sideslip.dbc only): their
+# Gauss-Newton iterations from ecu_blend.hpp (one source) and the saturating model's default
+# friction, 1.0 (core::SaturatingConfig).
+if(NOT SIDESLIP_CAR_INPUT_MAP)
+  file(STRINGS "${PROJECT_SOURCE_DIR}/firmware/baremetal/ecu_blend.hpp" _it
+       REGEX "^constexpr int kEcuBlendIterations = [0-9]+;")
+  string(REGEX MATCH "kEcuBlendIterations = ([0-9]+)" _m "${_it}")
+  set(_blend_iterations "${CMAKE_MATCH_1}")
+  if(NOT _blend_iterations MATCHES "^[0-9]+$")
+    message(FATAL_ERROR "kEcuBlendIterations not found in firmware/baremetal/ecu_blend.hpp")
+  endif()
+endif()
+set(_refs "")
 foreach(_scalar double float)
   set(_flag "")
   if(_scalar STREQUAL "float")
@@ -74,23 +87,8 @@ foreach(_scalar double float)
             --output-log ${_rd}/host_${_scalar}.log
     DEPENDS ${_cli} ${_rd}/excerpt.log ${_layout_deps}
     COMMENT "Host reference (x86-64 ${_scalar}): replay/host_${_scalar}.log" VERBATIM)
-endforeach()
-set(_blend_refs "")
-if(NOT SIDESLIP_CAR_INPUT_MAP)
-  # The blend images' settings: their Gauss-Newton iterations from ecu_blend.hpp (one source) and
-  # the saturating model's default friction, 1.0 (core::SaturatingConfig).
-  file(STRINGS "${PROJECT_SOURCE_DIR}/firmware/baremetal/ecu_blend.hpp" _it
-       REGEX "^constexpr int kEcuBlendIterations = [0-9]+;")
-  string(REGEX MATCH "kEcuBlendIterations = ([0-9]+)" _m "${_it}")
-  set(_blend_iterations "${CMAKE_MATCH_1}")
-  if(NOT _blend_iterations MATCHES "^[0-9]+$")
-    message(FATAL_ERROR "kEcuBlendIterations not found in firmware/baremetal/ecu_blend.hpp")
-  endif()
-  foreach(_scalar double float)
-    set(_flag "")
-    if(_scalar STREQUAL "float")
-      set(_flag --float)
-    endif()
+  list(APPEND _refs ${_rd}/host_${_scalar}.log)
+  if(NOT SIDESLIP_CAR_INPUT_MAP)
     add_custom_command(OUTPUT ${_rd}/host_blend_${_scalar}.log
       COMMAND ${_cli} estimate --log ${_rd}/excerpt.log --dbc ${_dbc}
               --vehicle ${SIDESLIP_VEHICLE_FILE} ${_flag} --estimator blend --tyre-mu 1
@@ -99,12 +97,11 @@ if(NOT SIDESLIP_CAR_INPUT_MAP)
       DEPENDS ${_cli} ${_rd}/excerpt.log ${PROJECT_SOURCE_DIR}/firmware/baremetal/ecu_blend.hpp
       COMMENT "Host reference of the blend (x86-64 ${_scalar}): replay/host_blend_${_scalar}.log"
       VERBATIM)
-    list(APPEND _blend_refs ${_rd}/host_blend_${_scalar}.log)
-  endforeach()
-endif()
+    list(APPEND _refs ${_rd}/host_blend_${_scalar}.log)
+  endif()
+endforeach()
 add_custom_target(sideslip_replay_reference ALL
-  DEPENDS ${_rd}/host_double.log ${_rd}/host_float.log ${_rd}/replay_frames.cpp
-          ${_rd}/replay_frames_empty.cpp ${_blend_refs})
+  DEPENDS ${_refs} ${_rd}/replay_frames.cpp ${_rd}/replay_frames_empty.cpp)
 
 # The host references equal the frames checked in before the estimator refactor (issue 11), so
 # each target's replay_bitexact test (target == host) also holds the target to those frames.

@@ -22,7 +22,8 @@ template <typename Scalar>
 using EcuBlendEstimator = firmware::BlendEcuEstimator<Scalar, 5, 8, core::kLinearMonitorCapacity>;
 
 // Every component at its defaults (the saturating smoother's friction 1.0, window 5) but for the
-// Gauss-Newton iterations; a vehicle file's [monitor] band is applied by the image.
+// Gauss-Newton iterations (the step-cost image's and the host test's); the images add their
+// vehicle file's [kalman] and [monitor] band (replay_blend_options, replay.hpp).
 template <typename Scalar>
 firmware::BlendEcuOptions<Scalar> blend_options(int gauss_newton_iterations) {
   firmware::BlendEcuOptions<Scalar> o;

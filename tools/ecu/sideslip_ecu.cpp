@@ -228,7 +228,6 @@ int serve(App* app, const Settings& s, const sideslip::host::VehicleFile& vehicl
   return 0;
 }
 
-// A rejected configuration: exit 2 with the estimator's field.
 // A rejected configuration: exit 2 with the estimator's field, else the application's hint (its
 // own checks: the lag, the cycle).
 template <typename App>

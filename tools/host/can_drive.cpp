@@ -130,16 +130,24 @@ namespace {
 
 // for_each_frame(fn) calls fn(const hal::TimedCanFrame&) for every frame of the log, in order;
 // frames_hint: about how many (for reserving the rows).
-template <typename Scalar, std::size_t M, typename Estimator, typename ForEachFrame>
-EcuRunResult run_typed(const VehicleFile& v, ForEachFrame for_each_frame, std::size_t frames_hint,
-                       std::size_t lag, std::size_t transmit_lag, core::PriorMode mode,
-                       const typename Estimator::Options& options) {
+// The application's configuration from the vehicle file, as every offline run and check takes it.
+template <typename Scalar>
+firmware::EcuConfig<Scalar> ecu_config(const VehicleFile& v, core::PriorMode mode,
+                                       std::size_t transmit_lag) {
   firmware::EcuConfig<Scalar> cfg;
   cfg.estimator = estimator_config_as<Scalar>(v.estimator);
   cfg.estimator.prior_mode = mode;
   cfg.output_lag = transmit_lag;
   apply_file_model_band(v, &cfg.monitor);
   cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
+  return cfg;
+}
+
+template <typename Scalar, std::size_t M, typename Estimator, typename ForEachFrame>
+EcuRunResult run_typed(const VehicleFile& v, ForEachFrame for_each_frame, std::size_t frames_hint,
+                       std::size_t lag, std::size_t transmit_lag, core::PriorMode mode,
+                       const typename Estimator::Options& options) {
+  const firmware::EcuConfig<Scalar> cfg = ecu_config<Scalar>(v, mode, transmit_lag);
   auto app =
       std::make_unique<firmware::EcuApplication<Scalar, M, firmware::NoStepMarkers, Estimator>>();
   if (app->configure(cfg, options) != core::kStatusOk) {
@@ -276,10 +284,7 @@ void check_ecu_run(const VehicleFile& v, const EcuRunOptions& o, std::size_t tra
   (void)checked_lag(o, transmit_lag);
   if (!o.blend) return;
   // Configured as run_typed configures it (the estimator's own checks name the field).
-  firmware::EcuConfig<double> cfg;
-  cfg.estimator = estimator_config_as<double>(v.estimator);
-  cfg.estimator.prior_mode = o.prior_mode;
-  cfg.cycle_us = static_cast<std::int64_t>(std::llround(v.estimator.sample_period_s * 1e6));
+  const firmware::EcuConfig<double> cfg = ecu_config<double>(v, o.prior_mode, transmit_lag);
   auto blend = std::make_unique<HostEcuBlend<double>>();
   if (blend->configure(cfg.estimator, cfg.monitor, blend_options_for<double>(v, *o.blend)) !=
       core::kStatusOk) {

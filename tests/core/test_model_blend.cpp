@@ -18,6 +18,7 @@
 namespace {
 
 using sideslip::core::blend_estimates;
+using sideslip::core::blend_linear_weight;
 using sideslip::core::BlendConfig;
 using sideslip::core::BlendOutput;
 using sideslip::core::Estimate;
@@ -162,6 +163,7 @@ void check_against_components(bool wrong_rear, GateCase g) {
   std::size_t disagree = 0;
   std::size_t gated = 0;
   std::size_t low_speed = 0;
+  std::size_t weight_moved = 0;
   for (std::size_t k = 0; k < sd.size(); ++k) {
     sideslip::core::Sample<Scalar> s;
     s.speed_mps = static_cast<Scalar>(sd[k].speed_mps);
@@ -174,7 +176,8 @@ void check_against_components(bool wrong_rear, GateCase g) {
     Estimate<Scalar> se;
     ASSERT_TRUE(sat->estimate_at_lag(0, &se)) << k;
     const BlendOutput<Scalar> want =
-        blend_estimates(bc.linear_weight, ko.estimate, ko.status, se, so.status);
+        blend_estimates(blend_linear_weight(bc, ko.estimate.beta_sigma_rad, se.beta_sigma_rad),
+                        ko.estimate, ko.status, se, so.status);
     const Status both = ko.status | so.status;
     const bool judged = (both & (sideslip::core::kStatusLowSpeed | kStatusNoEstimate |
                                  sideslip::core::kStatusLateralAccelRejected)) == 0U;
@@ -193,13 +196,17 @@ void check_against_components(bool wrong_rear, GateCase g) {
     }
     ASSERT_TRUE(std::isfinite(o.estimate.beta_sigma_rad)) << k;
     ASSERT_TRUE(std::isfinite(o.estimate.state.beta_rad)) << k;
-    // Independent of blend_estimates: the mixture's mean and variance, and under the gate at
-    // least the monitor's floor 0.035 rad and 0.5 |beta|.
-    const double w = 0.8;
+    // Independent of blend_estimates and blend_linear_weight: the default weight rule
+    // (w0 0.9, p 2) in double without the normalisation, the mixture's mean and variance, and
+    // under the gate at least the monitor's floor 0.035 rad and 0.5 |beta|.
     const double bk = static_cast<double>(ko.estimate.state.beta_rad);
     const double bs = static_cast<double>(se.state.beta_rad);
     const double sk = static_cast<double>(ko.estimate.beta_sigma_rad);
     const double ss = static_cast<double>(se.beta_sigma_rad);
+    // (both sigmas 0, as before the first fused sample: no sigma to go by, w0)
+    const double den = 0.9 * std::pow(ss, 4) + 0.1 * std::pow(sk, 4);
+    const double w = den > 0.0 ? 0.9 * std::pow(ss, 4) / den : 0.9;
+    if (w > 0.01 && w < 0.99) ++weight_moved;
     const double tol = std::is_same_v<Scalar, float> ? 1e-6 : 1e-14;
     const double beta = w * bk + (1 - w) * bs;
     ASSERT_NEAR(static_cast<double>(o.estimate.state.beta_rad), beta, tol) << k;
@@ -209,8 +216,9 @@ void check_against_components(bool wrong_rear, GateCase g) {
     if (!is_valid(o.status)) ++flagged;
     if (std::fabs(bk - bs) > 1e-4) ++disagree;
   }
-  EXPECT_GT(disagree, 100U);  // the two models do differ on this drive
-  EXPECT_GT(gated, 10U);      // and the drive goes beyond the believed friction
+  EXPECT_GT(disagree, 100U);      // the two models do differ on this drive
+  EXPECT_GT(weight_moved, 100U);  // and their sigmas move the weight away from 0.9
+  EXPECT_GT(gated, 10U);          // and the drive goes beyond the believed friction
   EXPECT_GE(low_speed, 100U);
   if (wrong_rear) {
     EXPECT_GT(flagged, 100U);
@@ -232,6 +240,44 @@ TEST(ModelBlend, EqualsItsComponentsStepByStepFloat) {
   check_against_components<float>(false, kDefaultGate);
   check_against_components<float>(true, kDefaultGate);
   check_against_components<float>(false, kOtherGate);
+}
+
+// The weight rule against hand-computed values: sigma_kf 0.01, sigma_sat 0.02 rad, w0 0.9.
+//   p 0: 0.9; p 1: 0.9 * 4 / (0.9 * 4 + 0.1 * 1) = 3.6 / 3.7;
+//   p 2: 0.9 * 16 / (0.9 * 16 + 0.1) = 14.4 / 14.5; p 3: 57.6 / 57.7.
+// The sigmas swapped give the saturating smoother the say: p 2: 0.9 / (0.9 + 0.1 * 16) = 0.36.
+TEST(ModelBlend, WeightFollowsTheSigmasAsHandComputed) {
+  BlendConfig<double> b;
+  EXPECT_EQ(b.linear_weight, 0.9);
+  EXPECT_EQ(b.sigma_power, 2);
+  const double want[] = {0.9, 3.6 / 3.7, 14.4 / 14.5, 57.6 / 57.7};
+  for (int p = 0; p <= 3; ++p) {
+    b.sigma_power = p;
+    EXPECT_NEAR(blend_linear_weight(b, 0.01, 0.02), want[p], 1e-15) << p;
+  }
+  b.sigma_power = 2;
+  EXPECT_NEAR(blend_linear_weight(b, 0.02, 0.01), 0.36, 1e-15);
+  EXPECT_EQ(blend_linear_weight(b, 0.015, 0.015), 0.9);  // equal sigmas: w0
+  // w0 0 or 1 stays; no sigma to go by (both 0, a NaN, an infinity) leaves w0.
+  b.linear_weight = 1.0;
+  EXPECT_EQ(blend_linear_weight(b, 0.01, 0.5), 1.0);
+  b.linear_weight = 0.0;
+  EXPECT_EQ(blend_linear_weight(b, 0.5, 0.01), 0.0);
+  b.linear_weight = 0.9;
+  EXPECT_EQ(blend_linear_weight(b, 0.0, 0.0), 0.9);
+  EXPECT_EQ(blend_linear_weight(b, std::nan(""), 0.01), 0.9);
+  EXPECT_EQ(blend_linear_weight(b, 0.01, HUGE_VAL), 0.9);
+  // Float: sigma^4 of a few mrad would be near FLT_MIN unnormalised; 1e-3 and 2e-3 at p 3:
+  // 0.9 / (0.9 + 0.1 / 64).
+  BlendConfig<float> f;
+  f.sigma_power = 3;
+  EXPECT_NEAR(blend_linear_weight(f, 1e-3F, 2e-3F), 0.9F / (0.9F + 0.1F / 64.0F), 1e-6F);
+  EXPECT_NEAR(blend_linear_weight(f, 1e-12F, 2e-12F), 0.9F / (0.9F + 0.1F / 64.0F), 1e-6F);
+  // Refused powers are named.
+  b.sigma_power = 4;
+  EXPECT_STREQ(sideslip::core::validate(b).bad_field, "sigma_power");
+  b.sigma_power = -1;
+  EXPECT_STREQ(sideslip::core::validate(b).bad_field, "sigma_power");
 }
 
 // A refusal of the Kalman filter's settings is named with its field, and so is a NaN margin.

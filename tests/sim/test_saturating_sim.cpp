@@ -133,8 +133,9 @@ TEST(SaturatingStanford, MatchesCheckedInTable) {
 }
 
 // The blend's weight in ferrari_250lm_nonlinear.toml ([blend]) is the first-half choice over
-// {0, 0.1, ..., 1} (recomputed here, so the file cannot drift from it), and the held-out half
-// with it meets the shipped files' 0.50 deg at lag 0 (issue 12 item 5); measured 0.4697 deg.
+// w0 in {0, 0.1, ..., 1} x sigma power p in {0, 1, 2, 3} (recomputed here, so the file cannot
+// drift from it), and the held-out half with it meets the shipped files' 0.50 deg at lag 0
+// (issue 12 item 5); measured 0.4777 deg (0.4697 with the fixed weight 0.1, before p).
 TEST(SaturatingStanford, BlendWeightIsTheFirstHalfChoice) {
   SIDESLIP_REQUIRE_STANFORD();
   const auto data = sideslip::host::load_dataset(sideslip::test::stanford_dir());
@@ -145,21 +146,29 @@ TEST(SaturatingStanford, BlendWeightIsTheFirstHalfChoice) {
   o.kind = sideslip::host::EstimatorKind::kBlend;
   double best_first = 1e9;
   double best_w = -1;
+  int best_p = -1;
   double file_heldout = 0;
-  for (int i = 0; i <= 10; ++i) {
-    o.blend_linear_weight = 0.1 * i;
-    const auto rows = sideslip::host::run_estimator(sideslip::host::saturating_vehicle(v),
-                                                    data.samples<double>(), o);
-    const auto s = sideslip::host::score("blend", rows, data.beta_true_rad, data.yaw_rate_radps);
-    if (s.beta_rmse_deg[0] < best_first) {
-      best_first = s.beta_rmse_deg[0];
-      best_w = 0.1 * i;
+  for (int p = 0; p <= 3; ++p) {
+    for (int i = 0; i <= 10; ++i) {
+      o.blend_linear_weight = 0.1 * i;
+      o.blend_sigma_power = p;
+      const auto rows = sideslip::host::run_estimator(sideslip::host::saturating_vehicle(v),
+                                                      data.samples<double>(), o);
+      const auto s = sideslip::host::score("blend", rows, data.beta_true_rad, data.yaw_rate_radps);
+      if (s.beta_rmse_deg[0] < best_first) {
+        best_first = s.beta_rmse_deg[0];
+        best_w = 0.1 * i;
+        best_p = p;
+      }
+      if (std::fabs(0.1 * i - v.blend_linear_weight) < 1e-9 && p == v.blend_sigma_power) {
+        file_heldout = s.beta_rmse_deg[1];
+      }
     }
-    if (std::fabs(0.1 * i - v.blend_linear_weight) < 1e-9) file_heldout = s.beta_rmse_deg[1];
   }
   EXPECT_NEAR(v.blend_linear_weight, best_w, 1e-9);
+  EXPECT_EQ(v.blend_sigma_power, best_p);
   EXPECT_LE(file_heldout, 0.50);
-  EXPECT_NEAR(file_heldout, 0.4697, 5e-4);
+  EXPECT_NEAR(file_heldout, 0.4777, 5e-4);
 }
 
 }  // namespace

@@ -466,26 +466,42 @@ TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
   }
 }
 
-// [blend]: the blend's weight (absent: core::BlendConfig's 0.8), validated and named with
-// file:line, round trip exact; the blend uses it unless --blend-linear-weight sets it.
+// [blend]: the blend's weight w0 and sigma power (absent: core::BlendConfig's 0.9 and 2),
+// validated and named with file:line, round trip exact; the blend uses them unless
+// --blend-linear-weight / --blend-sigma-power set them.
 TEST(VehicleFileTables, BlendWeightIsValidatedNamedRoundTripsAndUsed) {
   expect_error("[blend]\nlinear_weight = 1.5\n",
                "x.toml:10: key 'blend.linear_weight' must be finite and within [0, 1]");
   expect_error("[blend]\n\nlinear_weight = -0.1\n",
                "x.toml:11: key 'blend.linear_weight' must be finite and within [0, 1]");
   expect_error("[blend]\nweight = 0.5\n", "x.toml:10: unknown key 'blend.weight'");
+  expect_error("[blend]\nsigma_power = 1.5\n",
+               "x.toml:10: key 'blend.sigma_power' must be 0, 1, 2 or 3");
+  expect_error("[blend]\nlinear_weight = 0.5\nsigma_power = 4\n",
+               "x.toml:11: key 'blend.sigma_power' must be 0, 1, 2 or 3");
+  expect_error("[blend]\nsigma_power = -1\n",
+               "x.toml:10: key 'blend.sigma_power' must be 0, 1, 2 or 3");
   const std::string base =
       "[vehicle]\nmass_kg = 1500\nyaw_inertia_kgm2 = 2500\ncog_to_front_axle_m = 1.2\n"
       "cog_to_rear_axle_m = 1.5\ncornering_stiffness_front_npr = 1e5\n"
       "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
   const auto none = sideslip::host::parse_vehicle_toml(base, "x.toml");
   EXPECT_FALSE(none.has_blend);
-  EXPECT_EQ(none.blend_linear_weight, 0.8);
+  EXPECT_EQ(none.blend_linear_weight, 0.9);
+  EXPECT_EQ(none.blend_sigma_power, 2);
   EXPECT_EQ(sideslip::host::to_toml(none).find("[blend]"), std::string::npos);
   const auto v =
       sideslip::host::parse_vehicle_toml(base + "[blend]\nlinear_weight = 0.25\n", "x.toml");
   ASSERT_TRUE(v.has_blend);
   EXPECT_EQ(v.blend_linear_weight, 0.25);
+  EXPECT_EQ(v.blend_sigma_power, 2);
+  const auto fixed =
+      sideslip::host::parse_vehicle_toml(base + "[blend]\nsigma_power = 0\n", "x.toml");
+  EXPECT_EQ(fixed.blend_sigma_power, 0);
+  EXPECT_EQ(fixed.blend_linear_weight, 0.9);
+  const std::string tf = sideslip::host::to_toml(fixed);
+  EXPECT_NE(tf.find("sigma_power = 0\n"), std::string::npos);
+  EXPECT_EQ(sideslip::host::parse_vehicle_toml(tf, "rt.toml").blend_sigma_power, 0);
   const std::string t = sideslip::host::to_toml(v);
   EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
   // Used: the file's weight gives the rows of the option stating it; the option wins.
@@ -502,19 +518,35 @@ TEST(VehicleFileTables, BlendWeightIsValidatedNamedRoundTripsAndUsed) {
   sideslip::host::RunOptions by_option = blend;
   by_option.blend_linear_weight = 0.25;
   sideslip::host::RunOptions override_file = blend;
-  override_file.blend_linear_weight = 0.8;
+  override_file.blend_linear_weight = 0.9;
   const auto a = sideslip::host::run_estimator(file_quarter, samples, blend);
   const auto b = sideslip::host::run_estimator(file_default, samples, by_option);
   const auto c = sideslip::host::run_estimator(file_default, samples, blend);
   const auto e = sideslip::host::run_estimator(file_quarter, samples, override_file);
+  // The sigma power likewise: the file's 0 is the option's 0, and the option wins over it.
+  auto file_fixed = file_default;
+  file_fixed.has_blend = true;
+  file_fixed.blend_sigma_power = 0;
+  sideslip::host::RunOptions fixed_by_option = blend;
+  fixed_by_option.blend_sigma_power = 0;
+  sideslip::host::RunOptions power_over_file = blend;
+  power_over_file.blend_sigma_power = 2;
+  const auto f = sideslip::host::run_estimator(file_fixed, samples, blend);
+  const auto g = sideslip::host::run_estimator(file_default, samples, fixed_by_option);
+  const auto h = sideslip::host::run_estimator(file_fixed, samples, power_over_file);
   ASSERT_EQ(a.size(), c.size());
   std::size_t differ = 0;
+  std::size_t differ_power = 0;
   for (std::size_t k = 0; k < a.size(); ++k) {
     EXPECT_EQ(a[k].beta_rad, b[k].beta_rad) << k;
     EXPECT_EQ(e[k].beta_rad, c[k].beta_rad) << k;
+    EXPECT_EQ(f[k].beta_rad, g[k].beta_rad) << k;
+    EXPECT_EQ(h[k].beta_rad, c[k].beta_rad) << k;
     differ += a[k].beta_rad != c[k].beta_rad ? 1U : 0U;
+    differ_power += f[k].beta_rad != c[k].beta_rad ? 1U : 0U;
   }
   EXPECT_GT(differ, a.size() / 2);
+  EXPECT_GT(differ_power, a.size() / 2);
 }
 
 // [ay_offset]: the 3-state smoother's settings (defaults = core::OffsetNoise's), validated and

@@ -84,13 +84,17 @@ expect_estimate_refused("mismatch fraction (range)" "'mismatch_sigma_fraction' m
                         ${_ds} --mismatch-sigma-fraction -0.1)
 # The blend (core/model_blend.hpp): lag 0 only, its weight named and range-checked; with --log
 # (the ECU application running the blend) a tyre mu is needed and the lags are 0.
-set(_blend_only "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend")
+set(_blend_only "options --blend-linear-weight / --blend-sigma-power / --blend-friction-margin: only with --estimator blend")
 expect_estimate_refused("blend (lag)" "option --lag: 2: the blend reports lag 0 only"
                         ${_ds} --estimator blend --tyre-mu 1 --lag 2)
 expect_estimate_refused("blend (other)" "${_blend_only}"
                         ${_ds} --estimator kf --blend-linear-weight 0.5)
 expect_estimate_refused("blend (range)" "'linear_weight' must be finite and within \\[0, 1\\]"
                         ${_ds} --estimator blend --tyre-mu 1 --blend-linear-weight 1.5)
+expect_estimate_refused("blend (sigma power)" "'sigma_power' must be 0, 1, 2 or 3"
+                        ${_ds} --estimator blend --tyre-mu 1 --blend-sigma-power 4)
+expect_estimate_refused("blend (sigma power other)" "${_blend_only}"
+                        ${_ds} --estimator fgls --blend-sigma-power 1)
 expect_estimate_refused("blend (margin)" "'friction_margin' must be finite and within \\[0.5, 10\\]"
                         ${_ds} --estimator blend --tyre-mu 1 --blend-friction-margin 0.2)
 expect_estimate_refused("blend (margin_other)" "${_blend_only}"
@@ -103,6 +107,8 @@ expect_estimate_refused("blend (log lag)" "option --lag: 1: the blend reports la
                         ${_log} --estimator blend --tyre-mu 1 --lag 1)
 expect_estimate_refused("blend (log weight)" "'linear_weight' must be finite and within \\[0, 1\\]"
                         ${_log} --estimator blend --tyre-mu 1 --blend-linear-weight 2)
+expect_estimate_refused("blend (log sigma power)" "'sigma_power' must be 0, 1, 2 or 3"
+                        ${_log} --estimator blend --tyre-mu 1 --blend-sigma-power -1)
 expect_estimate_refused("blend (log window)" "option --window: the ECU application is built with window 5"
                         ${_log} --estimator blend --tyre-mu 1 --window 3)
 expect_estimate_refused("blend (log transmit lag)" "option --transmit-lag: the blend runs at lag 0 only"

@@ -145,9 +145,11 @@ void check_run_options(const RunOptions& opt) {
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
-  if ((opt.blend_linear_weight || opt.blend_friction_margin) && opt.kind != EstimatorKind::kBlend) {
+  if ((opt.blend_linear_weight || opt.blend_friction_margin || opt.blend_sigma_power) &&
+      opt.kind != EstimatorKind::kBlend) {
     throw InputError(
-        "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend");
+        "options --blend-linear-weight / --blend-sigma-power / --blend-friction-margin: only "
+        "with --estimator blend");
   }
   if (opt.kind == EstimatorKind::kBlend && opt.lag && *opt.lag != 0) {
     throw InputError(fmt::format(
@@ -189,8 +191,9 @@ RunOptions with_file_settings(const VehicleFile& vehicle, const RunOptions& opt)
   if (vehicle.road_mu && !o.road_mu && monitored && o.kind != EstimatorKind::kBlend) {
     o.road_mu = vehicle.road_mu;
   }
-  if (vehicle.has_blend && o.kind == EstimatorKind::kBlend && !o.blend_linear_weight) {
-    o.blend_linear_weight = vehicle.blend_linear_weight;
+  if (vehicle.has_blend && o.kind == EstimatorKind::kBlend) {
+    if (!o.blend_linear_weight) o.blend_linear_weight = vehicle.blend_linear_weight;
+    if (!o.blend_sigma_power) o.blend_sigma_power = vehicle.blend_sigma_power;
   }
   return o;
 }
@@ -204,8 +207,9 @@ std::string describe_estimator(const RunOptions& o) {
       return "batch";
     case EstimatorKind::kBlend:
       return fmt::format(
-          "blend(w={:g}, k={:g}, kf + nonlinear(mu={}) M={}) lag=0",
+          "blend(w={:g}, p={}, k={:g}, kf + nonlinear(mu={}) M={}) lag=0",
           o.blend_linear_weight.value_or(core::BlendConfig<double>{}.linear_weight),
+          o.blend_sigma_power.value_or(core::BlendConfig<double>{}.sigma_power),
           o.blend_friction_margin.value_or(core::BlendConfig<double>{}.friction_margin),
           o.saturating.tyre_mu ? fmt::format("{:g}", *o.saturating.tyre_mu) : std::string("tyre"),
           o.window);

@@ -64,6 +64,9 @@ struct RunOptions {
   // kBlend: the Kalman filter's weight (unset: core::BlendConfig's default).
   std::optional<double> blend_linear_weight;
   std::optional<double> blend_friction_margin;  // kBlend: the friction gate's margin
+  // kBlend: how the weight follows the two models' sigma (0 .. 3; unset: the file's or the
+  // core's default).
+  std::optional<int> blend_sigma_power;
   // The believed road friction (peak a_y / g): arms the monitor's friction gate
   // (core/consistency_monitor.hpp) of every estimator that carries the monitor; unset: off.
   // kBlend keeps its own friction gate and its components' off.

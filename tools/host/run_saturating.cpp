@@ -78,6 +78,7 @@ firmware::BlendEcuOptions<Scalar> blend_options_for(const VehicleFile& vehicle,
   if (opt.blend_linear_weight) {
     o.blend.linear_weight = static_cast<Scalar>(*opt.blend_linear_weight);
   }
+  if (opt.blend_sigma_power) o.blend.sigma_power = *opt.blend_sigma_power;
   if (opt.blend_friction_margin) {
     o.blend.friction_margin = static_cast<Scalar>(*opt.blend_friction_margin);
   }

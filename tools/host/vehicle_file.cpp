@@ -245,14 +245,23 @@ void read_monitor_table(const toml::table& root, const std::string& label, Vehic
   }
 }
 
-// [blend]: the Kalman filter's weight in the blend. Errors name FILE:LINE and the key.
+// [blend]: the Kalman filter's weight in the blend and how it follows the two models' sigma.
+// Errors name FILE:LINE and the key.
 void read_blend_table(const toml::table& root, const std::string& label, VehicleFile* v) {
   const toml::table* t = sub_table(root, "blend", label, false);
   if (t == nullptr) return;
   v->has_blend = true;
-  read_table(*t, "blend", label, {{"linear_weight", &v->blend_linear_weight, false}});
+  double sigma_power = v->blend_sigma_power;
+  read_table(
+      *t, "blend", label,
+      {{"linear_weight", &v->blend_linear_weight, false}, {"sigma_power", &sigma_power, false}});
+  if (!(sigma_power == std::floor(sigma_power) && sigma_power >= 0.0 && sigma_power <= 3.0)) {
+    throw_if_refused(core::ParamCheck{"sigma_power", "must be 0, 1, 2 or 3"}, *t, "blend", label);
+  }
+  v->blend_sigma_power = static_cast<int>(sigma_power);
   core::BlendConfig<double> bc;
   bc.linear_weight = v->blend_linear_weight;
+  bc.sigma_power = v->blend_sigma_power;
   throw_if_refused(core::validate(bc), *t, "blend", label);
 }
 
@@ -526,6 +535,7 @@ std::string to_toml(const VehicleFile& v) {
   if (v.has_blend) {
     s += "\n[blend]\n";
     s += fmt::format("linear_weight = {:.17g}\n", v.blend_linear_weight);
+    s += fmt::format("sigma_power = {}\n", v.blend_sigma_power);
   }
   if (v.has_ay_offset) {
     s += "\n[ay_offset]\n";

@@ -43,7 +43,8 @@
 //   [monitor]                          (optional; the consistency monitor's model band)
 //   model_sigma_base_rad (0.002, 0..1.5), model_sigma_rear_slip_fraction (0.3, 0..10).
 //   [blend]                            (optional; estimate --estimator blend)
-//   linear_weight (0.8, 0..1: the Kalman filter's weight, core/model_blend.hpp).
+//   linear_weight (0.9, 0..1: the Kalman filter's weight w0, core/model_blend.hpp),
+//   sigma_power (2; 0, 1, 2 or 3: how the weight follows the two models' sigma, 0 fixed).
 //   docs/settings.md documents every key.
 // Any unknown key, missing required key, wrong type or non-physical value is
 // an error naming FILE:LINE and the key.
@@ -142,6 +143,7 @@ struct VehicleFile {
   // [blend]: the blend's weight for this car (absent: core::BlendConfig's, chosen on the zoo).
   bool has_blend{false};
   double blend_linear_weight{core::BlendConfig<double>{}.linear_weight};
+  int blend_sigma_power{core::BlendConfig<double>{}.sigma_power};
 };
 
 VehicleFile load_vehicle_file(const std::filesystem::path& file);

@@ -45,6 +45,7 @@ struct EstimateArgs {
   std::optional<double> mismatch_sigma_fraction;
   std::optional<double> blend_linear_weight;
   std::optional<double> blend_friction_margin;
+  std::optional<int> blend_sigma_power;
   std::optional<double> road_mu;
   SaturatingOverrides saturating;
   std::string output;
@@ -83,6 +84,7 @@ void set_monitor_options(const EstimateArgs& a, host::RunOptions* o) {
 void set_common_options(const EstimateArgs& a, host::RunOptions* opt) {
   opt->blend_linear_weight = a.blend_linear_weight;
   opt->blend_friction_margin = a.blend_friction_margin;
+  opt->blend_sigma_power = a.blend_sigma_power;
   opt->window = a.window;
   opt->lag = a.lag;
   opt->use_float = a.use_float;
@@ -112,9 +114,10 @@ void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
                            " runs from --dataset only (the ECU application runs fgls or blend)");
   }
   const bool blend = a.estimator == "blend";
-  if ((a.blend_linear_weight || a.blend_friction_margin) && !blend) {
+  if ((a.blend_linear_weight || a.blend_friction_margin || a.blend_sigma_power) && !blend) {
     throw host::InputError(
-        "options --blend-linear-weight / --blend-friction-margin: only with --estimator blend");
+        "options --blend-linear-weight / --blend-sigma-power / --blend-friction-margin: only "
+        "with --estimator blend");
   }
   // The blend's saturating smoother takes [nonlinear]'s noise (as with --dataset).
   const host::VehicleFile& vehicle = blend ? vehicles.saturating : vehicles.linear;
@@ -333,8 +336,11 @@ void register_estimate_command(CLI::App& app) {
                               "(default {})",
                               kMonitorDefaults.mismatch_sigma_fraction));
   cmd->add_option("--blend-linear-weight", args->blend_linear_weight,
-                  "blend: weight of the Kalman filter, 0..1 (default: the vehicle file's "
-                  "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");
+                  "blend: weight w0 of the Kalman filter, 0..1 (default: the vehicle file's "
+                  "[blend] linear_weight, else 0.9; the saturating smoother gets the rest)");
+  cmd->add_option("--blend-sigma-power", args->blend_sigma_power,
+                  "blend: how the weight follows the two models' sigma_beta, 0 (fixed w0) .. 3 "
+                  "(default: the vehicle file's [blend] sigma_power, else 2)");
   cmd->add_option("--blend-friction-margin", args->blend_friction_margin,
                   "blend: a measured |a_y| above this times the believed mu g is a model "
                   "mismatch, 0.5..10 (default 0.7)");

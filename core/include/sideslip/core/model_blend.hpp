@@ -2,24 +2,33 @@
 //
 // Near the limit the two models err in opposite directions: the linear filter cannot saturate
 // and under-reads |beta|, the saturating smoother with a believed friction over-reads it where
-// that friction is too low. The blend runs both on every sample and reports their fixed-weight
+// that friction is too low. The blend runs both on every sample and reports their weighted
 // average with the variance of the two-component mixture,
 //
 //     beta  = w beta_kf + (1 - w) beta_sat
 //     sigma^2 = w sigma_kf^2 + (1 - w) sigma_sat^2 + w (1 - w) (beta_kf - beta_sat)^2,
 //
-// so the models' disagreement is in sigma, and its status is the union of both: usable only
-// when both are (a model_mismatch or divergence of either is the blend's). One more physical
-// gate: a measured |a_y| / gain above friction_margin x the believed mu g contradicts the
-// friction the saturating model was given, so neither model's beta can be trusted there: the
-// step gets kStatusModelMismatch and sigma_beta at least the monitor's mismatch floor and
-// fraction of |beta|. w and the margin were chosen on the zoo's training seeds
-// (docs/estimators.md, "The blend"). No heap; both components are the project's own estimators
-// with their consistency monitors.
+// so the models' disagreement is in sigma. The weight follows the two models' own sigma_beta
+// (their consistency monitors' band and verdict included):
+//
+//     w = w0 sigma_sat^(2p) / (w0 sigma_sat^(2p) + (1 - w0) sigma_kf^(2p)),
+//
+// p = 0 being the fixed weight w0; with p > 0 the model that is surer of itself gets more of
+// the say, which is what keeps the blend from being much worse than the Kalman filter where the
+// believed friction or stiffness is off (docs/estimators.md, "The blend's weight follows the
+// models' sigma"). Its status is the union of both: usable only when both are (a
+// model_mismatch or divergence of either is the blend's). One more physical gate: a measured
+// |a_y| / gain above friction_margin x the believed mu g contradicts the friction the saturating
+// model was given, so neither model's beta can be trusted there: the step gets
+// kStatusModelMismatch and sigma_beta at least the monitor's mismatch floor and fraction of
+// |beta|. w0, p and the margin were chosen on the zoo's training seeds (docs/estimators.md,
+// "The blend"). No heap; both components are the project's own estimators with their
+// consistency monitors.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "sideslip/core/kalman_filter.hpp"
 #include "sideslip/core/nonlinear_smoother.hpp"
@@ -29,9 +38,15 @@ namespace sideslip::core {
 
 template <typename Scalar>
 struct BlendConfig {
-  // Weight of the Kalman filter; the saturating smoother gets 1 - w. The lowest median beta
-  // RMSE over the zoo's 183 training drives of the grid 0.3 .. 0.9 (docs/estimators.md).
-  Scalar linear_weight{Scalar(0.8)};
+  // w0: the Kalman filter's weight when both sigmas are equal (sigma_power > 0) or always
+  // (sigma_power 0); the saturating smoother gets the rest. With sigma_power, the pick of
+  // scripts/blend-sigma-stats over w0 in {0.5 .. 0.9} x p in {0 .. 3} on the zoo's 931 training
+  // drives: the most wins against the KF minus drives more than 10 % worse than it
+  // (docs/estimators.md). 0.8 at p = 0 before (the lowest median of 183 training drives).
+  Scalar linear_weight{Scalar(0.9)};
+  // p of the weight rule above: 0 (fixed weight) .. 3. An integer, so that the weight is
+  // products and one division on every target (no pow).
+  int sigma_power{2};
   // The friction gate: |a_y measured| / lateral_accel_gain > friction_margin * max(front_mu,
   // rear_mu) * g is a mismatch. The largest of {0.6, 0.7, ..., 1.2} that left no sample wrong
   // by > 2 deg and usable on the training drives, a margin under the 3 deg that counts
@@ -45,6 +60,7 @@ ParamCheck validate(const BlendConfig<Scalar>& b) {
         b.linear_weight <= Scalar(1))) {
     return {"linear_weight", "must be finite and within [0, 1]"};
   }
+  if (b.sigma_power < 0 || b.sigma_power > 3) return {"sigma_power", "must be 0, 1, 2 or 3"};
   if (!(std::isfinite(b.friction_margin) && b.friction_margin >= Scalar(0.5) &&
         b.friction_margin <= Scalar(10))) {
     return {"friction_margin", "must be finite and within [0.5, 10]"};
@@ -60,10 +76,41 @@ struct BlendOutput {
   Status saturating_status{kStatusNoEstimate};  // the saturating smoother's own
 };
 
-// The combination rule above. A component without an estimate (kStatusNoEstimate) leaves the
-// other's estimate with the union of both statuses minus kStatusNoEstimate plus
-// kStatusModelMismatch: the blend is then not the two models it claims, so it is not usable
-// whatever flags the failed one carried. With neither, zeros and kStatusNoEstimate.
+// The Kalman filter's weight w of the rule above for one step. Both variances are divided by
+// the larger, so that sigma^(2p) cannot underflow in float (sigma_beta is a few mrad) and the
+// denominator is at least min(w0, 1 - w0); w0 itself when p is 0, w0 is 0 or 1, or the larger
+// variance is not a positive finite number (no sigma to go by).
+template <typename Scalar>
+Scalar blend_linear_weight(const BlendConfig<Scalar>& b, Scalar linear_sigma_rad,
+                           Scalar saturating_sigma_rad) {
+  const Scalar w0 = b.linear_weight;
+  if (b.sigma_power <= 0 || !(w0 > Scalar(0)) || !(w0 < Scalar(1))) return w0;
+  const Scalar var_linear = linear_sigma_rad * linear_sigma_rad;
+  const Scalar var_saturating = saturating_sigma_rad * saturating_sigma_rad;
+  const Scalar larger = var_linear > var_saturating ? var_linear : var_saturating;
+  // Written so that a NaN fails every comparison and leaves w0.
+  const Scalar most = std::numeric_limits<Scalar>::max();
+  if (!(var_linear <= most && var_saturating <= most &&
+        larger >= std::numeric_limits<Scalar>::min())) {
+    return w0;
+  }
+  const Scalar ratio_linear = var_linear / larger;
+  const Scalar ratio_saturating = var_saturating / larger;
+  Scalar pow_linear{1};
+  Scalar pow_saturating{1};
+  for (int i = 0; i < b.sigma_power; ++i) {
+    pow_linear *= ratio_linear;
+    pow_saturating *= ratio_saturating;
+  }
+  const Scalar num = w0 * pow_saturating;
+  return num / (num + (Scalar(1) - w0) * pow_linear);
+}
+
+// The combination rule above at the Kalman filter's weight linear_weight. A component without an
+// estimate (kStatusNoEstimate) leaves the other's estimate with the union of both statuses minus
+// kStatusNoEstimate plus kStatusModelMismatch: the blend is then not the two models it claims, so
+// it is not usable whatever flags the failed one carried. With neither, zeros and
+// kStatusNoEstimate.
 template <typename Scalar>
 BlendOutput<Scalar> blend_estimates(Scalar linear_weight, const Estimate<Scalar>& linear,
                                     Status linear_status, const Estimate<Scalar>& saturating,
@@ -150,7 +197,8 @@ class KalmanSaturatingBlend {
     Estimate<Scalar> se{};
     Status ss = s.status;
     if (!sat_.estimate_at_lag(0, &se)) ss |= kStatusNoEstimate;  // defensive: lag 0 always reads
-    BlendOutput<Scalar> o = blend_estimates(blend_.linear_weight, k.estimate, k.status, se, ss);
+    const Scalar w = blend_linear_weight(blend_, k.estimate.beta_sigma_rad, se.beta_sigma_rad);
+    BlendOutput<Scalar> o = blend_estimates(w, k.estimate, k.status, se, ss);
     // The friction gate, on steps both models fused with an a_y the input gate accepted.
     const Status both = k.status | ss;
     const bool judged =

@@ -23,12 +23,12 @@ add_test(NAME docs.zoo_report_matches_the_checked_in_run
                  --drives ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_scored_drives.csv
                  --smoke ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_smoke.csv
                  --min-drive-coverage 80)
-# The confirmation, the fresh, the fourth and the fifth seeds' tables (scripts/zoo-table --label
+# The confirmation, the fresh, the fourth, the fifth and the sixth seeds' tables (scripts/zoo-table --label
 # L): those of the checked-in run, recomputed from its rows, every drive's 2-sigma coverage >= 80 %;
 # the fourth pool run with the model band before its margin (0.001 rad, 0.4; commit e03bb25),
 # which meets 80 % there too; and the fifth run without calibration's limit on raising C_r
 # (--max-rear-stiffness-raise 3).
-foreach(_pool confirmation fresh fourth fourth_band_before fifth fifth_no_rear_limit)
+foreach(_pool confirmation fresh fourth fourth_band_before fifth fifth_no_rear_limit sixth)
   add_test(NAME docs.zoo_${_pool}_report_matches_the_checked_in_run
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-table
                    ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_${_pool}_summary.json

@@ -103,9 +103,10 @@ add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures
 set_tests_properties(scripts.zoo_oracle_smoke_matches_the_checked_in_figures
   PROPERTIES LABELS tools)
 
-# The second to fifth held-out pools (confirmation, fresh, fourth, fifth seeds): their smoke
-# rows against the checked-in runs.
-foreach(_pool_seeds confirmation:5000-5004 fresh:6000-6004 fourth:7000-7004 fifth:8000-8004)
+# The second to sixth held-out pools (confirmation, fresh, fourth, fifth, sixth seeds): their
+# smoke rows against the checked-in runs.
+foreach(_pool_seeds confirmation:5000-5004 fresh:6000-6004 fourth:7000-7004 fifth:8000-8004
+                    sixth:9000-9004)
   string(REPLACE ":" ";" _ps "${_pool_seeds}")
   list(GET _ps 0 _pool)
   list(GET _ps 1 _seeds)

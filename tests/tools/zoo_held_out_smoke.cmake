@@ -1,8 +1,8 @@
 # A held-out pool's first five seeds (POOL confirmation: 5000-5004, fresh: 6000-6004, fourth:
-# 7000-7004, fifth: 8000-8004; SEEDS), run by the current code, must be rows of the checked-in run of that pool
+# 7000-7004, fifth: 8000-8004, sixth: 9000-9004; SEEDS), run by the current code, must be rows of the checked-in run of that pool
 # (tests/sim/expected/zoo_POOL_drives.csv, numbers to 1e-6 relative): a change that moves them
 # fails until `SEEDS=POOL scripts/run-zoo` is redone and checked in (docs/zoo.md, "A second
-# held-out pool", "A third held-out pool", "A fourth held-out pool", "A fifth held-out pool").
+# held-out pool", "A third held-out pool", "A fourth held-out pool", "A fifth held-out pool", "A sixth held-out pool").
 file(REMOVE_RECURSE "${WORK}")
 execute_process(COMMAND "${SIDESLIP}" zoo --seeds ${SEEDS} --output "${WORK}"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)

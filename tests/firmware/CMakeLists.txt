@@ -16,7 +16,7 @@ gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS firmw
 find_program(SIDESLIP_FIRMWARE_TEST_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(SIDESLIP_FIRMWARE_TEST_PYTHON3 python3 REQUIRED)
 set(_gen ${PROJECT_SOURCE_DIR}/firmware/baremetal/gen_replay_data.py)
-function(sideslip_replay_config_test name vehicle has_band)
+function(sideslip_replay_config_test name vehicle has_band has_saturating_tables)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/${name}_generated)
   add_custom_command(OUTPUT ${_dir}/replay_calibration.hpp ${_dir}/replay_frames_empty.cpp
     COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir}
@@ -28,12 +28,16 @@ function(sideslip_replay_config_test name vehicle has_band)
   target_link_libraries(${name} PRIVATE sideslip_host GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ${SIDESLIP_TEST_DEFINES}
                              SIDESLIP_MONITOR_VEHICLE="${vehicle}"
-                             SIDESLIP_FIXTURE_HAS_BAND=${has_band})
+                             SIDESLIP_FIXTURE_HAS_BAND=${has_band}
+                             SIDESLIP_FIXTURE_HAS_SATURATING_TABLES=${has_saturating_tables})
   sideslip_project_options(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
                        PROPERTIES LABELS firmware)
 endfunction()
 sideslip_replay_config_test(replay_config_band_and_mu
-                            ${CMAKE_CURRENT_SOURCE_DIR}/monitor_vehicle.toml 1)
+                            ${CMAKE_CURRENT_SOURCE_DIR}/monitor_vehicle.toml 1 0)
 sideslip_replay_config_test(replay_config_mu_only
-                            ${CMAKE_CURRENT_SOURCE_DIR}/monitor_road_mu_only.toml 0)
+                            ${CMAKE_CURRENT_SOURCE_DIR}/monitor_road_mu_only.toml 0 0)
+# A file with a table the blend image does not carry ([blend]): the image refuses it.
+sideslip_replay_config_test(replay_config_saturating_tables
+                            ${CMAKE_CURRENT_SOURCE_DIR}/saturating_tables_vehicle.toml 1 1)

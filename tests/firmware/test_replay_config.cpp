@@ -3,14 +3,18 @@
 // (tools/host/vehicle_file.hpp), bit for bit, in float and double. The build generates the
 // calibration header from a vehicle file with a [monitor] table, built twice: with the band and
 // road_mu (monitor_vehicle.toml) and with road_mu only (monitor_road_mu_only.toml, the band's
-// keys absent: the core's defaults on both sides).
+// keys absent: the core's defaults on both sides), and a third time from a file with a [blend]
+// table (saturating_tables_vehicle.toml), which the blend image refuses: its options
+// (replay_blend_options) are the host's for the other two files, and there is none for it.
 #include <gtest/gtest.h>
 
+#include "host/run_estimators.hpp"
 #include "host/vehicle_file.hpp"
 #include "replay.hpp"
 
-#if !defined(SIDESLIP_MONITOR_VEHICLE) || !defined(SIDESLIP_FIXTURE_HAS_BAND)
-#error "SIDESLIP_MONITOR_VEHICLE and SIDESLIP_FIXTURE_HAS_BAND must be defined (CMakeLists.txt)"
+#if !defined(SIDESLIP_MONITOR_VEHICLE) || !defined(SIDESLIP_FIXTURE_HAS_BAND) || \
+    !defined(SIDESLIP_FIXTURE_HAS_SATURATING_TABLES)
+#error "SIDESLIP_MONITOR_VEHICLE and the SIDESLIP_FIXTURE_ flags must be defined (CMakeLists.txt)"
 #endif
 
 namespace {
@@ -68,6 +72,64 @@ void expect_image_config_is_the_hosts() {
   // The rest of the monitor is the core's (the files have no other [monitor] key).
   EXPECT_EQ(got.monitor.nis_window_samples, defaults.nis_window_samples);
   EXPECT_EQ(got.monitor.friction_utilisation, defaults.friction_utilisation);
+}
+
+// The blend image's options: refused for a file with [nonlinear], [tyre] or [blend]; otherwise
+// the host's for the same file with a believed tyre mu 1 and 1 Gauss-Newton iteration (what
+// `estimate --log --estimator blend --tyre-mu 1 --gn-iterations 1` runs): the [kalman] keys,
+// the [monitor] band on both components' monitors, the blend's and the saturating smoother's
+// settings.
+template <typename Scalar>
+void expect_blend_image_options_are_the_hosts() {
+  sideslip::firmware::BlendEcuOptions<Scalar> got{};
+  const bool ok = sideslip::baremetal::replay_blend_options<Scalar>(1, &got);
+  if (SIDESLIP_FIXTURE_HAS_SATURATING_TABLES) {
+    EXPECT_FALSE(ok);
+    return;
+  }
+  ASSERT_TRUE(ok);
+  const h::VehicleFile v = h::load_vehicle_file(SIDESLIP_MONITOR_VEHICLE);
+  h::RunOptions o;
+  o.kind = h::EstimatorKind::kBlend;
+  o.saturating.tyre_mu = 1.0;
+  o.saturating.gauss_newton_iterations = 1;
+  const auto want = h::blend_options_for<Scalar>(v, h::with_file_settings(v, o));
+  const auto& gk = got.kalman;
+  const auto& wk = want.kalman;
+  EXPECT_EQ(gk.process_noise, wk.process_noise);
+  EXPECT_EQ(gk.steering_noise_rad, wk.steering_noise_rad);
+  EXPECT_EQ(gk.beta_process_rad, wk.beta_process_rad);
+  EXPECT_EQ(gk.yaw_rate_process_radps, wk.yaw_rate_process_radps);
+  EXPECT_EQ(gk.lateral_accel_meas_mps2, wk.lateral_accel_meas_mps2);
+  EXPECT_EQ(gk.yaw_rate_meas_radps, wk.yaw_rate_meas_radps);
+  EXPECT_EQ(gk.initial_sigma, wk.initial_sigma);
+  // monitor_vehicle.toml states 1.9, not the core's 2.3: the key was carried.
+  if (SIDESLIP_FIXTURE_HAS_BAND) {
+    EXPECT_EQ(gk.steering_noise_rad, static_cast<Scalar>(1.9));
+  }
+  EXPECT_EQ(got.kalman.monitor.model_sigma_base_rad, want.kalman.monitor.model_sigma_base_rad);
+  EXPECT_EQ(got.kalman.monitor.model_sigma_rear_slip_fraction,
+            want.kalman.monitor.model_sigma_rear_slip_fraction);
+  EXPECT_EQ(got.saturating.monitor.model_sigma_base_rad,
+            want.saturating.monitor.model_sigma_base_rad);
+  EXPECT_EQ(got.saturating.monitor.model_sigma_rear_slip_fraction,
+            want.saturating.monitor.model_sigma_rear_slip_fraction);
+  EXPECT_EQ(got.saturating.front_mu, want.saturating.front_mu);
+  EXPECT_EQ(got.saturating.rear_mu, want.saturating.rear_mu);
+  EXPECT_EQ(got.saturating.front_mu, static_cast<Scalar>(1));
+  EXPECT_EQ(got.saturating.gauss_newton_iterations, want.saturating.gauss_newton_iterations);
+  EXPECT_EQ(got.blend.linear_weight, want.blend.linear_weight);
+  EXPECT_EQ(got.blend.sigma_power, want.blend.sigma_power);
+  EXPECT_EQ(got.blend.friction_margin, want.blend.friction_margin);
+  EXPECT_EQ(got.saturating_window, want.saturating_window);
+}
+
+TEST(BareMetalConfig, BlendImageOptionsAreTheHostsOrRefusedFloat) {
+  expect_blend_image_options_are_the_hosts<float>();
+}
+
+TEST(BareMetalConfig, BlendImageOptionsAreTheHostsOrRefusedDouble) {
+  expect_blend_image_options_are_the_hosts<double>();
 }
 
 TEST(BareMetalConfig, VehicleFileMonitorKeysReachTheImageAsTheyReachSideslipEcuFloat) {

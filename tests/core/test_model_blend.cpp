@@ -148,7 +148,11 @@ void check_against_components(bool wrong_rear, GateCase g) {
   sc.rear_mu = static_cast<Scalar>(g.rear_mu);
   sc.lateral_accel_gain = static_cast<Scalar>(g.gain);
   const KalmanConfig<Scalar> kc{};
+  // The weight that follows the sigmas (w0 0.9, p 2), not the shipped fixed 0.8, so that every
+  // step's weight is computed; the fixed weight is the case w0 of the same rule.
   BlendConfig<Scalar> bc{};
+  bc.linear_weight = static_cast<Scalar>(0.9);
+  bc.sigma_power = 2;
   bc.friction_margin = static_cast<Scalar>(g.margin);
   auto blend = std::make_unique<KalmanSaturatingBlend<Scalar, 5>>();
   auto sat = std::make_unique<SaturatingFixedLagSmoother<Scalar, 5>>();
@@ -196,8 +200,8 @@ void check_against_components(bool wrong_rear, GateCase g) {
     }
     ASSERT_TRUE(std::isfinite(o.estimate.beta_sigma_rad)) << k;
     ASSERT_TRUE(std::isfinite(o.estimate.state.beta_rad)) << k;
-    // Independent of blend_estimates and blend_linear_weight: the default weight rule
-    // (w0 0.9, p 2) in double without the normalisation, the mixture's mean and variance, and
+    // Independent of blend_estimates and blend_linear_weight: the weight rule (w0 0.9, p 2)
+    // in double without the normalisation, the mixture's mean and variance, and
     // under the gate at least the monitor's floor 0.035 rad and 0.5 |beta|.
     const double bk = static_cast<double>(ko.estimate.state.beta_rad);
     const double bs = static_cast<double>(se.state.beta_rad);
@@ -206,7 +210,7 @@ void check_against_components(bool wrong_rear, GateCase g) {
     // (both sigmas 0, as before the first fused sample: no sigma to go by, w0)
     const double den = 0.9 * std::pow(ss, 4) + 0.1 * std::pow(sk, 4);
     const double w = den > 0.0 ? 0.9 * std::pow(ss, 4) / den : 0.9;
-    if (w > 0.01 && w < 0.99) ++weight_moved;
+    if (std::fabs(w - 0.9) > 1e-3) ++weight_moved;
     const double tol = std::is_same_v<Scalar, float> ? 1e-6 : 1e-14;
     const double beta = w * bk + (1 - w) * bs;
     ASSERT_NEAR(static_cast<double>(o.estimate.state.beta_rad), beta, tol) << k;
@@ -242,14 +246,17 @@ TEST(ModelBlend, EqualsItsComponentsStepByStepFloat) {
   check_against_components<float>(false, kOtherGate);
 }
 
-// The weight rule against hand-computed values: sigma_kf 0.01, sigma_sat 0.02 rad, w0 0.9.
+// The weight rule against hand-computed values: sigma_kf 0.01, sigma_sat 0.02 rad, w0 0.9
+// (the shipped rule is the fixed 0.8: sigma_power 0).
 //   p 0: 0.9; p 1: 0.9 * 4 / (0.9 * 4 + 0.1 * 1) = 3.6 / 3.7;
 //   p 2: 0.9 * 16 / (0.9 * 16 + 0.1) = 14.4 / 14.5; p 3: 57.6 / 57.7.
 // The sigmas swapped give the saturating smoother the say: p 2: 0.9 / (0.9 + 0.1 * 16) = 0.36.
 TEST(ModelBlend, WeightFollowsTheSigmasAsHandComputed) {
   BlendConfig<double> b;
-  EXPECT_EQ(b.linear_weight, 0.9);
-  EXPECT_EQ(b.sigma_power, 2);
+  EXPECT_EQ(b.linear_weight, 0.8);
+  EXPECT_EQ(b.sigma_power, 0);
+  EXPECT_EQ(blend_linear_weight(b, 0.01, 0.02), 0.8);
+  b.linear_weight = 0.9;
   const double want[] = {0.9, 3.6 / 3.7, 14.4 / 14.5, 57.6 / 57.7};
   for (int p = 0; p <= 3; ++p) {
     b.sigma_power = p;
@@ -258,18 +265,22 @@ TEST(ModelBlend, WeightFollowsTheSigmasAsHandComputed) {
   b.sigma_power = 2;
   EXPECT_NEAR(blend_linear_weight(b, 0.02, 0.01), 0.36, 1e-15);
   EXPECT_EQ(blend_linear_weight(b, 0.015, 0.015), 0.9);  // equal sigmas: w0
-  // w0 0 or 1 stays; no sigma to go by (both 0, a NaN, an infinity) leaves w0.
+  // w0 0 or 1 stays, also where one sigma is 0 (without the guard 0 / 0 would be NaN there);
+  // no sigma to go by (both 0, a NaN, an infinity) leaves w0.
   b.linear_weight = 1.0;
   EXPECT_EQ(blend_linear_weight(b, 0.01, 0.5), 1.0);
+  EXPECT_EQ(blend_linear_weight(b, 0.01, 0.0), 1.0);
   b.linear_weight = 0.0;
   EXPECT_EQ(blend_linear_weight(b, 0.5, 0.01), 0.0);
+  EXPECT_EQ(blend_linear_weight(b, 0.0, 0.01), 0.0);
   b.linear_weight = 0.9;
   EXPECT_EQ(blend_linear_weight(b, 0.0, 0.0), 0.9);
   EXPECT_EQ(blend_linear_weight(b, std::nan(""), 0.01), 0.9);
   EXPECT_EQ(blend_linear_weight(b, 0.01, HUGE_VAL), 0.9);
-  // Float: sigma^4 of a few mrad would be near FLT_MIN unnormalised; 1e-3 and 2e-3 at p 3:
-  // 0.9 / (0.9 + 0.1 / 64).
+  // Float at p 3: 1e-3 and 2e-3 rad, 0.9 / (0.9 + 0.1 / 64); and 1e-12, 2e-12 rad, whose
+  // sigma^6 (~1e-72) would underflow unnormalised: the same weight.
   BlendConfig<float> f;
+  f.linear_weight = 0.9F;
   f.sigma_power = 3;
   EXPECT_NEAR(blend_linear_weight(f, 1e-3F, 2e-3F), 0.9F / (0.9F + 0.1F / 64.0F), 1e-6F);
   EXPECT_NEAR(blend_linear_weight(f, 1e-12F, 2e-12F), 0.9F / (0.9F + 0.1F / 64.0F), 1e-6F);

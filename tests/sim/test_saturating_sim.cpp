@@ -133,9 +133,9 @@ TEST(SaturatingStanford, MatchesCheckedInTable) {
 }
 
 // The blend's weight in ferrari_250lm_nonlinear.toml ([blend]) is the first-half choice over
-// w0 in {0, 0.1, ..., 1} x sigma power p in {0, 1, 2, 3} (recomputed here, so the file cannot
-// drift from it), and the held-out half with it meets the shipped files' 0.50 deg at lag 0
-// (issue 12 item 5); measured 0.4777 deg (0.4697 with the fixed weight 0.1, before p).
+// the fixed weights {0, 0.1, ..., 1} (sigma power 0; recomputed here, so the file cannot drift
+// from it), and the held-out half with it meets the shipped files' 0.50 deg at lag 0 (issue 12
+// item 5); measured 0.4697 deg.
 TEST(SaturatingStanford, BlendWeightIsTheFirstHalfChoice) {
   SIDESLIP_REQUIRE_STANFORD();
   const auto data = sideslip::host::load_dataset(sideslip::test::stanford_dir());
@@ -148,7 +148,8 @@ TEST(SaturatingStanford, BlendWeightIsTheFirstHalfChoice) {
   double best_w = -1;
   int best_p = -1;
   double file_heldout = 0;
-  for (int p = 0; p <= 3; ++p) {
+  {
+    const int p = 0;  // the fixed weights
     for (int i = 0; i <= 10; ++i) {
       o.blend_linear_weight = 0.1 * i;
       o.blend_sigma_power = p;
@@ -168,7 +169,7 @@ TEST(SaturatingStanford, BlendWeightIsTheFirstHalfChoice) {
   EXPECT_NEAR(v.blend_linear_weight, best_w, 1e-9);
   EXPECT_EQ(v.blend_sigma_power, best_p);
   EXPECT_LE(file_heldout, 0.50);
-  EXPECT_NEAR(file_heldout, 0.4777, 5e-4);
+  EXPECT_NEAR(file_heldout, 0.4697, 5e-4);
 }
 
 }  // namespace

@@ -466,7 +466,7 @@ TEST(VehicleFileTables, MonitorRoadMuIsValidatedNamedRoundTripsAndUsed) {
   }
 }
 
-// [blend]: the blend's weight w0 and sigma power (absent: core::BlendConfig's 0.9 and 2),
+// [blend]: the blend's weight w0 and sigma power (absent: core::BlendConfig's 0.8 and 0),
 // validated and named with file:line, round trip exact; the blend uses them unless
 // --blend-linear-weight / --blend-sigma-power set them.
 TEST(VehicleFileTables, BlendWeightIsValidatedNamedRoundTripsAndUsed) {
@@ -487,21 +487,21 @@ TEST(VehicleFileTables, BlendWeightIsValidatedNamedRoundTripsAndUsed) {
       "cornering_stiffness_rear_npr = 1e5\nsteering_ratio = 16\n";
   const auto none = sideslip::host::parse_vehicle_toml(base, "x.toml");
   EXPECT_FALSE(none.has_blend);
-  EXPECT_EQ(none.blend_linear_weight, 0.9);
-  EXPECT_EQ(none.blend_sigma_power, 2);
+  EXPECT_EQ(none.blend_linear_weight, 0.8);
+  EXPECT_EQ(none.blend_sigma_power, 0);
   EXPECT_EQ(sideslip::host::to_toml(none).find("[blend]"), std::string::npos);
   const auto v =
       sideslip::host::parse_vehicle_toml(base + "[blend]\nlinear_weight = 0.25\n", "x.toml");
   ASSERT_TRUE(v.has_blend);
   EXPECT_EQ(v.blend_linear_weight, 0.25);
-  EXPECT_EQ(v.blend_sigma_power, 2);
-  const auto fixed =
-      sideslip::host::parse_vehicle_toml(base + "[blend]\nsigma_power = 0\n", "x.toml");
-  EXPECT_EQ(fixed.blend_sigma_power, 0);
-  EXPECT_EQ(fixed.blend_linear_weight, 0.9);
-  const std::string tf = sideslip::host::to_toml(fixed);
-  EXPECT_NE(tf.find("sigma_power = 0\n"), std::string::npos);
-  EXPECT_EQ(sideslip::host::parse_vehicle_toml(tf, "rt.toml").blend_sigma_power, 0);
+  EXPECT_EQ(v.blend_sigma_power, 0);
+  const auto powered =
+      sideslip::host::parse_vehicle_toml(base + "[blend]\nsigma_power = 2\n", "x.toml");
+  EXPECT_EQ(powered.blend_sigma_power, 2);
+  EXPECT_EQ(powered.blend_linear_weight, 0.8);
+  const std::string tf = sideslip::host::to_toml(powered);
+  EXPECT_NE(tf.find("sigma_power = 2\n"), std::string::npos);
+  EXPECT_EQ(sideslip::host::parse_vehicle_toml(tf, "rt.toml").blend_sigma_power, 2);
   const std::string t = sideslip::host::to_toml(v);
   EXPECT_EQ(sideslip::host::to_toml(sideslip::host::parse_vehicle_toml(t, "rt.toml")), t);
   // Used: the file's weight gives the rows of the option stating it; the option wins.
@@ -518,19 +518,19 @@ TEST(VehicleFileTables, BlendWeightIsValidatedNamedRoundTripsAndUsed) {
   sideslip::host::RunOptions by_option = blend;
   by_option.blend_linear_weight = 0.25;
   sideslip::host::RunOptions override_file = blend;
-  override_file.blend_linear_weight = 0.9;
+  override_file.blend_linear_weight = 0.8;
   const auto a = sideslip::host::run_estimator(file_quarter, samples, blend);
   const auto b = sideslip::host::run_estimator(file_default, samples, by_option);
   const auto c = sideslip::host::run_estimator(file_default, samples, blend);
   const auto e = sideslip::host::run_estimator(file_quarter, samples, override_file);
-  // The sigma power likewise: the file's 0 is the option's 0, and the option wins over it.
+  // The sigma power likewise: the file's 2 is the option's 2, and the option wins over it.
   auto file_fixed = file_default;
   file_fixed.has_blend = true;
-  file_fixed.blend_sigma_power = 0;
+  file_fixed.blend_sigma_power = 2;
   sideslip::host::RunOptions fixed_by_option = blend;
-  fixed_by_option.blend_sigma_power = 0;
+  fixed_by_option.blend_sigma_power = 2;
   sideslip::host::RunOptions power_over_file = blend;
-  power_over_file.blend_sigma_power = 2;
+  power_over_file.blend_sigma_power = 0;
   const auto f = sideslip::host::run_estimator(file_fixed, samples, blend);
   const auto g = sideslip::host::run_estimator(file_default, samples, fixed_by_option);
   const auto h = sideslip::host::run_estimator(file_fixed, samples, power_over_file);

@@ -61,7 +61,8 @@ struct RunOptions {
   // drives (scripts/coverage-band-stats --mismatch-floor).
   std::optional<double> mismatch_sigma_floor_rad;
   std::optional<double> mismatch_sigma_fraction;
-  // kBlend: the Kalman filter's weight (unset: core::BlendConfig's default).
+  // kBlend: the Kalman filter's weight (unset: the vehicle file's [blend], else
+  // core::BlendConfig's default; with_file_settings applies the file's).
   std::optional<double> blend_linear_weight;
   std::optional<double> blend_friction_margin;  // kBlend: the friction gate's margin
   // kBlend: how the weight follows the two models' sigma (0 .. 3; unset: the file's or the

@@ -43,8 +43,8 @@
 //   [monitor]                          (optional; the consistency monitor's model band)
 //   model_sigma_base_rad (0.002, 0..1.5), model_sigma_rear_slip_fraction (0.3, 0..10).
 //   [blend]                            (optional; estimate --estimator blend)
-//   linear_weight (0.9, 0..1: the Kalman filter's weight w0, core/model_blend.hpp),
-//   sigma_power (2; 0, 1, 2 or 3: how the weight follows the two models' sigma, 0 fixed).
+//   linear_weight (0.8, 0..1: the Kalman filter's weight w0, core/model_blend.hpp),
+//   sigma_power (0; 0, 1, 2 or 3: how the weight follows the two models' sigma, 0 fixed).
 //   docs/settings.md documents every key.
 // Any unknown key, missing required key, wrong type or non-physical value is
 // an error naming FILE:LINE and the key.

@@ -14,16 +14,16 @@
 //     w = w0 sigma_sat^(2p) / (w0 sigma_sat^(2p) + (1 - w0) sigma_kf^(2p)),
 //
 // p = 0 being the fixed weight w0; with p > 0 the model that is surer of itself gets more of
-// the say, which is what keeps the blend from being much worse than the Kalman filter where the
-// believed friction or stiffness is off (docs/estimators.md, "The blend's weight follows the
-// models' sigma"). Its status is the union of both: usable only when both are (a
-// model_mismatch or divergence of either is the blend's). One more physical gate: a measured
-// |a_y| / gain above friction_margin x the believed mu g contradicts the friction the saturating
-// model was given, so neither model's beta can be trusted there: the step gets
-// kStatusModelMismatch and sigma_beta at least the monitor's mismatch floor and fraction of
-// |beta|. w0, p and the margin were chosen on the zoo's training seeds (docs/estimators.md,
-// "The blend"). No heap; both components are the project's own estimators with their
-// consistency monitors.
+// the say. The shipped rule is the fixed weight (p = 0): on the zoo's training drives a p > 0
+// only looked better while a win against the Kalman filter counted by any margin
+// (docs/estimators.md, "Weighting by the models' sigma: tried, not shipped"). Its status is the
+// union of both: usable only when both are (a model_mismatch or divergence of either is the
+// blend's). One more physical gate: a measured |a_y| / gain above friction_margin x the believed mu
+// g contradicts the friction the saturating model was given, so neither model's beta can be trusted
+// there: the step gets kStatusModelMismatch and sigma_beta at least the monitor's mismatch floor
+// and fraction of |beta|. w0 and the margin were chosen on the zoo's training seeds
+// (docs/estimators.md, "The blend"). No heap; both components are the project's own estimators with
+// their consistency monitors.
 #pragma once
 
 #include <cmath>
@@ -38,15 +38,13 @@ namespace sideslip::core {
 
 template <typename Scalar>
 struct BlendConfig {
-  // w0: the Kalman filter's weight when both sigmas are equal (sigma_power > 0) or always
-  // (sigma_power 0); the saturating smoother gets the rest. With sigma_power, the pick of
-  // scripts/blend-sigma-stats over w0 in {0.5 .. 0.9} x p in {0 .. 3} on the zoo's 931 training
-  // drives: the most wins against the KF minus drives more than 10 % worse than it
-  // (docs/estimators.md). 0.8 at p = 0 before (the lowest median of 183 training drives).
-  Scalar linear_weight{Scalar(0.9)};
-  // p of the weight rule above: 0 (fixed weight) .. 3. An integer, so that the weight is
-  // products and one division on every target (no pow).
-  int sigma_power{2};
+  // w0: the Kalman filter's weight (always with sigma_power 0, where both sigmas are equal
+  // otherwise); the saturating smoother gets the rest. The lowest median beta RMSE over the
+  // zoo's 183 training drives of the grid 0.3 .. 0.9 (docs/estimators.md).
+  Scalar linear_weight{Scalar(0.8)};
+  // p of the weight rule above: 0 (the fixed weight, shipped) .. 3. An integer, so that the
+  // weight needs no pow on any target.
+  int sigma_power{0};
   // The friction gate: |a_y measured| / lateral_accel_gain > friction_margin * max(front_mu,
   // rear_mu) * g is a mismatch. The largest of {0.6, 0.7, ..., 1.2} that left no sample wrong
   // by > 2 deg and usable on the training drives, a margin under the 3 deg that counts
@@ -77,9 +75,9 @@ struct BlendOutput {
 };
 
 // The Kalman filter's weight w of the rule above for one step. Both variances are divided by
-// the larger, so that sigma^(2p) cannot underflow in float (sigma_beta is a few mrad) and the
-// denominator is at least min(w0, 1 - w0); w0 itself when p is 0, w0 is 0 or 1, or the larger
-// variance is not a positive finite number (no sigma to go by).
+// the larger, so that sigma^(2p) cannot underflow in float for sigmas down to ~1e-7 rad and the
+// denominator is at least min(w0, 1 - w0); w0 itself when p is 0, w0 is 0 or 1, or either
+// variance is not a finite number or the larger is not positive (no sigma to go by).
 template <typename Scalar>
 Scalar blend_linear_weight(const BlendConfig<Scalar>& b, Scalar linear_sigma_rad,
                            Scalar saturating_sigma_rad) {

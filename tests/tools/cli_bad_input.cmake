@@ -107,6 +107,8 @@ expect_estimate_refused("blend (log lag)" "option --lag: 1: the blend reports la
                         ${_log} --estimator blend --tyre-mu 1 --lag 1)
 expect_estimate_refused("blend (log weight)" "'linear_weight' must be finite and within \\[0, 1\\]"
                         ${_log} --estimator blend --tyre-mu 1 --blend-linear-weight 2)
+expect_estimate_refused("blend (log sigma power other)" "${_blend_only}"
+                        ${_log} --estimator fgls --blend-sigma-power 1)
 expect_estimate_refused("blend (log sigma power)" "'sigma_power' must be 0, 1, 2 or 3"
                         ${_log} --estimator blend --tyre-mu 1 --blend-sigma-power -1)
 expect_estimate_refused("blend (log window)" "option --window: the ECU application is built with window 5"

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "ecu_blend.hpp"
 #include "replay_calibration.hpp"  // generated from the vehicle file
@@ -172,14 +173,15 @@ struct NoStepHook {
 // Replays the first frame_limit frames (all when 0). Write: void(const char* nul_terminated).
 // on_step: void(const firmware::EcuStep<Scalar>&) after each output, outside the measured
 // regions (the step-cost image steps its other estimators there). Estimator: the application's
-// (firmware/ecu_estimator.hpp; the fixed-lag smoother by default), configured with options. The
-// app is static (the budget counts it as RAM, not stack). noinline: scripts/firmware-budget roots
-// the cycle's stack at this function's node of the call graph.
+// (firmware/ecu_estimator.hpp; the fixed-lag smoother by default), configured with options (no
+// default: the overload below, without them, exists only for an estimator that has none, so the
+// blend cannot run on silently default settings). The app is static (the budget counts it as RAM,
+// not stack). noinline: scripts/firmware-budget roots the cycle's stack at this function's node of
+// the call graph (the overload below is always inlined, so it is the only node).
 template <typename Scalar, typename Estimator = firmware::FixedLagEcuEstimator<Scalar, 5>,
           typename Write, typename OnStep = NoStepHook>
-__attribute__((noinline)) ReplayResult replay(Write write, std::size_t frame_limit,
-                                              OnStep on_step = {},
-                                              const typename Estimator::Options& options = {}) {
+__attribute__((noinline)) ReplayResult replay(Write write, std::size_t frame_limit, OnStep on_step,
+                                              const typename Estimator::Options& options) {
   using App = firmware::EcuApplication<Scalar, 5, BudgetStepMarkers, Estimator>;
   static App app;
   ReplayResult r;
@@ -237,6 +239,16 @@ __attribute__((noinline)) ReplayResult replay(Write write, std::size_t frame_lim
     ++r.frames;
   }
   return r;
+}
+
+// The replay of an estimator without options (the fixed-lag smoother's).
+template <typename Scalar, typename Estimator = firmware::FixedLagEcuEstimator<Scalar, 5>,
+          typename Write, typename OnStep = NoStepHook>
+__attribute__((always_inline)) inline ReplayResult replay(Write write, std::size_t frame_limit,
+                                                          OnStep on_step = {}) {
+  static_assert(std::is_empty_v<typename Estimator::Options>,
+                "replay: this estimator has options; pass them");
+  return replay<Scalar, Estimator>(write, frame_limit, on_step, typename Estimator::Options{});
 }
 
 }  // namespace sideslip::baremetal

@@ -144,30 +144,23 @@ TEST(SaturatingStanford, BlendWeightIsTheFirstHalfChoice) {
   ASSERT_TRUE(v.has_blend);
   RunOptions o = sideslip::host::saturating_run(v, false, 0U);
   o.kind = sideslip::host::EstimatorKind::kBlend;
+  o.blend_sigma_power = 0;  // the fixed weights
+  EXPECT_EQ(v.blend_sigma_power, 0);
   double best_first = 1e9;
   double best_w = -1;
-  int best_p = -1;
   double file_heldout = 0;
-  {
-    const int p = 0;  // the fixed weights
-    for (int i = 0; i <= 10; ++i) {
-      o.blend_linear_weight = 0.1 * i;
-      o.blend_sigma_power = p;
-      const auto rows = sideslip::host::run_estimator(sideslip::host::saturating_vehicle(v),
-                                                      data.samples<double>(), o);
-      const auto s = sideslip::host::score("blend", rows, data.beta_true_rad, data.yaw_rate_radps);
-      if (s.beta_rmse_deg[0] < best_first) {
-        best_first = s.beta_rmse_deg[0];
-        best_w = 0.1 * i;
-        best_p = p;
-      }
-      if (std::fabs(0.1 * i - v.blend_linear_weight) < 1e-9 && p == v.blend_sigma_power) {
-        file_heldout = s.beta_rmse_deg[1];
-      }
+  for (int i = 0; i <= 10; ++i) {
+    o.blend_linear_weight = 0.1 * i;
+    const auto rows = sideslip::host::run_estimator(sideslip::host::saturating_vehicle(v),
+                                                    data.samples<double>(), o);
+    const auto s = sideslip::host::score("blend", rows, data.beta_true_rad, data.yaw_rate_radps);
+    if (s.beta_rmse_deg[0] < best_first) {
+      best_first = s.beta_rmse_deg[0];
+      best_w = 0.1 * i;
     }
+    if (std::fabs(0.1 * i - v.blend_linear_weight) < 1e-9) file_heldout = s.beta_rmse_deg[1];
   }
   EXPECT_NEAR(v.blend_linear_weight, best_w, 1e-9);
-  EXPECT_EQ(v.blend_sigma_power, best_p);
   EXPECT_LE(file_heldout, 0.50);
   EXPECT_NEAR(file_heldout, 0.4697, 5e-4);
 }

@@ -145,12 +145,9 @@ void check_run_options(const RunOptions& opt) {
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
   }
-  if ((opt.blend_linear_weight || opt.blend_friction_margin || opt.blend_sigma_power) &&
-      opt.kind != EstimatorKind::kBlend) {
-    throw InputError(
-        "options --blend-linear-weight / --blend-sigma-power / --blend-friction-margin: only "
-        "with --estimator blend");
-  }
+  check_blend_options_only_with_blend(
+      opt.blend_linear_weight || opt.blend_friction_margin || opt.blend_sigma_power,
+      opt.kind == EstimatorKind::kBlend);
   if (opt.kind == EstimatorKind::kBlend && opt.lag && *opt.lag != 0) {
     throw InputError(fmt::format(
         "option --lag: {}: the blend reports lag 0 only (its Kalman filter is causal)", *opt.lag));
@@ -165,6 +162,14 @@ void check_run_options(const RunOptions& opt) {
       throw InputError(
           fmt::format("option --lag: {} must be below the window length {}", *opt.lag, opt.window));
     }
+  }
+}
+
+void check_blend_options_only_with_blend(bool any_blend_option, bool blend) {
+  if (any_blend_option && !blend) {
+    throw InputError(
+        "options --blend-linear-weight / --blend-sigma-power / --blend-friction-margin: only "
+        "with --estimator blend");
   }
 }
 

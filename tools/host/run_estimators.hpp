@@ -88,6 +88,11 @@ struct EstimateRow {
 // checks, for a caller that runs an estimator another way: estimate --log --estimator blend).
 void check_run_options(const RunOptions& opt);
 
+// Throws InputError when a blend option (--blend-linear-weight, --blend-sigma-power,
+// --blend-friction-margin) is given to another estimator: check_run_options's and
+// `estimate --log`'s one refusal.
+void check_blend_options_only_with_blend(bool any_blend_option, bool blend);
+
 // Row k holds the estimate of sample k at lag min(lag, lags reached): rows at
 // the end of the log that never reach the lag keep their latest estimate.
 // Throws InputError for an invalid option (window, lag) or configuration.

@@ -114,11 +114,8 @@ void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
                            " runs from --dataset only (the ECU application runs fgls or blend)");
   }
   const bool blend = a.estimator == "blend";
-  if ((a.blend_linear_weight || a.blend_friction_margin || a.blend_sigma_power) && !blend) {
-    throw host::InputError(
-        "options --blend-linear-weight / --blend-sigma-power / --blend-friction-margin: only "
-        "with --estimator blend");
-  }
+  host::check_blend_options_only_with_blend(
+      a.blend_linear_weight || a.blend_friction_margin || a.blend_sigma_power, blend);
   // The blend's saturating smoother takes [nonlinear]'s noise (as with --dataset).
   const host::VehicleFile& vehicle = blend ? vehicles.saturating : vehicles.linear;
   if (a.ay_offset || a.offset_walk) {

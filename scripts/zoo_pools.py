@@ -1,6 +1,7 @@
 """The zoo's held-out seed pools (tools/host/zoo.hpp), for the scripts that make a choice: they
 refuse a drive folder of any of them, since choices are made on training seeds only; and what
 those scripts share (their drive folders, --proxy-deg, the parallel runs)."""
+import csv
 import json
 import multiprocessing
 import os
@@ -70,12 +71,26 @@ def whole_drive_rmse_deg(exe, drive, vehicle, args, tmp_prefix):
     vehicle file and options, read from its --json (10 digits, not the printed line's 4, which
     would decide "better" on rounded values). Its files are tmp_prefix.csv and .json, removed
     afterwards. A failed run raises subprocess.CalledProcessError (stderr in e.stderr)."""
+    return estimate_drive(exe, drive, vehicle, args, tmp_prefix)[0]
+
+
+def estimate_drive(exe, drive, vehicle, args, tmp_prefix, samples=False):
+    """whole_drive_rmse_deg's run, returning (RMSE deg, beta_rad, beta_true_rad): with samples,
+    the two columns of its CSV as lists of floats, else None, None."""
     out, js = tmp_prefix + ".csv", tmp_prefix + ".json"
     try:
         subprocess.run([exe, "estimate", "--dataset", drive, "--vehicle", vehicle, "--output", out,
                         "--json", js, *args], check=True, capture_output=True, text=True)
         with open(js, encoding="utf-8") as f:
-            return float(json.load(f)["beta_rmse_deg"]["whole"])
+            rmse = float(json.load(f)["beta_rmse_deg"]["whole"])
+        if not samples:
+            return rmse, None, None
+        with open(out, encoding="utf-8", newline="") as f:
+            rows = list(csv.DictReader(f))
+        if not rows or "beta_true_rad" not in rows[0]:
+            raise ValueError(f"{out}: no beta_true_rad column (drive {drive})")
+        return (rmse, [float(r["beta_rad"]) for r in rows],
+                [float(r["beta_true_rad"]) for r in rows])
     finally:
         for p in (out, js):
             if os.path.exists(p):

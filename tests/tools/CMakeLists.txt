@@ -102,6 +102,12 @@ add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures
     -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_oracle.cmake)
 set_tests_properties(scripts.zoo_oracle_smoke_matches_the_checked_in_figures
   PROPERTIES LABELS tools)
+# Its mixture bounds against a dense grid and hand-computed cases (numpy: the fixture python).
+add_test(NAME scripts.zoo_oracle_mixture_bounds_match_independent_references
+  COMMAND ${SIDESLIP_FIXTURE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_oracle_mixtures_test.py
+          ${CMAKE_SOURCE_DIR}/scripts)
+set_tests_properties(scripts.zoo_oracle_mixture_bounds_match_independent_references
+  PROPERTIES LABELS tools)
 
 # The second to sixth held-out pools (confirmation, fresh, fourth, fifth, sixth seeds): their
 # smoke rows against the checked-in runs.

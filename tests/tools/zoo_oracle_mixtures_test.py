@@ -1,0 +1,78 @@
+#!/usr/bin/python3
+"""scripts/zoo-oracle's mixture bounds against independent references: a dense grid over the
+simplex, hand-computed cases, and the rule that a figure equal to the KF's is the KF's.
+usage: zoo_oracle_mixtures_test.py SCRIPTS_DIR (needs python3-numpy)."""
+import importlib.machinery
+import importlib.util
+import os
+import sys
+
+import numpy as np
+
+scripts = sys.argv[1]
+sys.path.insert(0, scripts)
+loader = importlib.machinery.SourceFileLoader("zoo_oracle", os.path.join(scripts, "zoo-oracle"))
+spec = importlib.util.spec_from_loader("zoo_oracle", loader)
+oracle = importlib.util.module_from_spec(spec)
+loader.exec_module(oracle)
+failures = []
+
+
+def check(what, ok):
+    if not ok:
+        failures.append(what)
+
+
+# Hand-computed: e and -e mix to zero at w = 1/2; e and 2e are best at the vertex e (mse 1).
+e = np.array([1.0, -1.0, 1.0, -1.0])
+check("e, -e -> 0", abs(oracle.best_convex_mse(np.stack([e, -e], 1))) < 1e-15)
+check("e, 2e -> vertex e", abs(oracle.best_convex_mse(np.stack([e, 2 * e], 1)) - 1.0) < 1e-15)
+# Orthogonal unit-mse errors: w = (1/3, 1/3, 1/3), mse 1/3.
+o = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]) * np.sqrt(3.0)
+check("orthogonal -> 1/3", abs(oracle.best_convex_mse(o) - 1.0 / 3.0) < 1e-14)
+# Identical columns: a singular Gram matrix is not an error.
+check("identical columns", abs(oracle.best_convex_mse(np.stack([e, e, e], 1)) - 1.0) < 1e-14)
+
+# Random errors: never above a dense grid's minimum, and within its resolution of it.
+rng = np.random.default_rng(12)
+steps = np.linspace(0.0, 1.0, 201)
+for trial in range(40):
+    m = 2 + trial % 2
+    base = rng.normal(size=(500, 1))
+    err = base * rng.uniform(-1, 2, size=m) + 0.3 * rng.normal(size=(500, m))
+    exact = oracle.best_convex_mse(err)
+    if m == 2:
+        grid = [np.array([w, 1 - w]) for w in steps]
+    else:
+        grid = [np.array([a, b, 1 - a - b]) for a in steps[::4] for b in steps[::4] if a + b <= 1]
+    dense = min(float(np.mean((err @ w) ** 2)) for w in grid)
+    check(f"trial {trial}: exact {exact} above the grid's {dense}", exact <= dense * (1 + 1e-12))
+    check(f"trial {trial}: exact {exact} far below the grid's {dense}", exact >= dense * 0.99)
+
+# mixture_rows: a KF that is nearest everywhere gives every bound the KF's own figure (not a
+# rounding "win"); otherwise the mixtures order as they must (mix_all <= mix_kf_nonlinear < kf
+# here), and the pick is below each of the three (not below a mixture, which can cancel errors).
+truth = np.zeros(300)
+kf = 0.01 * np.sin(np.arange(300.0))
+row = {"kf": 0.123}
+oracle.mixture_rows(row, {"kf": kf, "fgls": 2 * kf, "nonlinear": 3 * kf}, truth)
+check(f"kf nearest everywhere: {row}", all(row[n] == 0.123 for n, _ in oracle.MIXTURES))
+fg = kf + 0.01 * rng.normal(size=300)
+nl = -0.5 * kf + 0.01 * rng.normal(size=300)
+kf_deg = float(np.degrees(np.sqrt(np.mean(kf ** 2))))
+row = {"kf": kf_deg}
+oracle.mixture_rows(row, {"kf": kf, "fgls": fg, "nonlinear": nl}, truth)
+check(f"ordering: {row}", row["mix_all"] <= row["mix_kf_nonlinear"] < row["kf"])
+check(f"pick below each: {row}", row["pick_per_sample"] < min(
+    row["kf"], *(float(np.degrees(np.sqrt(np.mean(x ** 2)))) for x in (fg, nl))))
+w = np.linspace(0, 1, 10001)
+two = min(float(np.degrees(np.sqrt(np.mean((x * kf + (1 - x) * nl) ** 2)))) for x in w)
+check(f"mix_kf_nonlinear {row['mix_kf_nonlinear']} vs grid {two}",
+      abs(row["mix_kf_nonlinear"] - two) <= 1e-6 * two)
+pick = float(np.degrees(np.sqrt(np.mean(np.minimum(np.minimum(kf ** 2, fg ** 2), nl ** 2)))))
+check(f"pick_per_sample {row['pick_per_sample']} vs {pick}",
+      abs(row["pick_per_sample"] - pick) <= 1e-12 * pick)
+
+if failures:
+    sys.exit("zoo-oracle mixtures: " + "; ".join(failures))
+print("zoo-oracle mixtures: all checks passed")

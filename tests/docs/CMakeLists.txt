@@ -55,6 +55,26 @@ add_test(NAME docs.zoo_oracle_training_table_matches_the_checked_in_run
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-oracle
                  --from-json ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_oracle_training.json
                  --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md --label training)
+# The other held-out pools' oracle runs: their nominal-file rows are the checked-in zoo runs',
+# and the bounds table of docs/zoo.md is theirs (each summary recomputed from its rows).
+set(_bounds_args)
+foreach(_pool training scored confirmation fresh fourth fifth sixth)
+  list(APPEND _bounds_args ${_pool}=${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_oracle_${_pool}.json)
+  if(NOT _pool MATCHES "^(training|scored)$")
+    add_test(NAME docs.zoo_oracle_${_pool}_rows_are_the_checked_in_zoo_run
+             COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-oracle
+                     --from-json ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_oracle_${_pool}.json
+                     --zoo-csv ${PROJECT_SOURCE_DIR}/tests/sim/expected/zoo_${_pool}_drives.csv)
+    set_tests_properties(docs.zoo_oracle_${_pool}_rows_are_the_checked_in_zoo_run
+                         PROPERTIES LABELS docs)
+  endif()
+endforeach()
+add_test(NAME docs.zoo_oracle_bounds_table_matches_the_checked_in_runs
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/zoo-oracle
+                 --bounds-table ${_bounds_args} --doc ${PROJECT_SOURCE_DIR}/docs/zoo.md
+                 --label bounds)
+set_tests_properties(docs.zoo_oracle_bounds_table_matches_the_checked_in_runs
+                     PROPERTIES LABELS docs)
 add_test(NAME docs.zoo_report_self_test
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_report_self_test.py
                  ${PROJECT_SOURCE_DIR})

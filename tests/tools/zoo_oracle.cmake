@@ -73,3 +73,39 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "${PYTHON
 if(rc EQUAL 0 OR NOT err MATCHES "no drive folders")
   message(FATAL_ERROR "zoo-oracle on an empty folder: rc=${rc} err=${err}")
 endif()
+
+# --bounds-table: a pool's JSON whose summary is not its rows', a spec without '=', and a doc
+# bounds table that is not the figures' are each refused.
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table "smoke=${WORK}/got.json"
+                        "bad=${WORK}/bad.json"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "bad.json: its summary is not that of its per-drive rows")
+  message(FATAL_ERROR "zoo-oracle --bounds-table with a changed row: rc=${rc} err=${err}")
+endif()
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table "${WORK}/got.json"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "is not POOL=FILE")
+  message(FATAL_ERROR "zoo-oracle --bounds-table without POOL=: rc=${rc} err=${err}")
+endif()
+string(REGEX REPLACE "(zoo-oracle:bounds:begin -->\n[^\n]*\n[^\n]*\n\\| training \\| 183 \\| )[0-9]"
+       "\\19" _bad_doc "${_doc}")
+if(_bad_doc STREQUAL _doc)
+  message(FATAL_ERROR "zoo-oracle test: could not change the bounds table")
+endif()
+file(WRITE "${WORK}/zoo_bounds.md" "${_bad_doc}")
+set(_pools)
+foreach(_pool training scored confirmation fresh fourth fifth sixth)
+  list(APPEND _pools "${_pool}=${EXPECTED}/zoo_oracle_${_pool}.json")
+endforeach()
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table ${_pools} --doc "${DOC}"
+                        --label bounds
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)  # the same call on the unchanged doc passes
+  message(FATAL_ERROR "zoo-oracle --bounds-table --doc on the doc: rc=${rc} err=${err}")
+endif()
+execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table ${_pools}
+                        --doc "${WORK}/zoo_bounds.md" --label bounds
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "the bounds table is not that of the figures")
+  message(FATAL_ERROR "zoo-oracle --bounds-table --doc on a changed table: rc=${rc} err=${err}")
+endif()

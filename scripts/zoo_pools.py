@@ -86,11 +86,21 @@ def estimate_drive(exe, drive, vehicle, args, tmp_prefix, samples=False):
         if not samples:
             return rmse, None, None
         with open(out, encoding="utf-8", newline="") as f:
-            rows = list(csv.DictReader(f))
-        if not rows or "beta_true_rad" not in rows[0]:
-            raise ValueError(f"{out}: no beta_true_rad column (drive {drive})")
-        return (rmse, [float(r["beta_rad"]) for r in rows],
-                [float(r["beta_true_rad"]) for r in rows])
+            reader = csv.DictReader(f)
+            if not {"beta_rad", "beta_true_rad"} <= set(reader.fieldnames or ()):
+                raise ValueError(f"{drive}: sideslip estimate {' '.join(args)} wrote no beta_rad "
+                                 "and beta_true_rad columns")
+            beta, truth = [], []
+            for line, r in enumerate(reader, start=2):
+                try:
+                    beta.append(float(r["beta_rad"]))
+                    truth.append(float(r["beta_true_rad"]))
+                except (TypeError, ValueError):
+                    raise ValueError(f"{drive}: sideslip estimate {' '.join(args)}: CSV line "
+                                     f"{line} has no number for beta_rad or beta_true_rad") from None
+        if not beta:
+            raise ValueError(f"{drive}: sideslip estimate {' '.join(args)} wrote no rows")
+        return rmse, beta, truth
     finally:
         for p in (out, js):
             if os.path.exists(p):

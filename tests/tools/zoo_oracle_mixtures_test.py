@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """scripts/zoo-oracle's mixture bounds against independent references: a dense grid over the
-simplex, hand-computed cases, and the rule that a figure equal to the KF's is the KF's.
+simplex, hand-computed cases, the scale of the KF's own figure with its tie rule, and bad rows.
 usage: zoo_oracle_mixtures_test.py SCRIPTS_DIR (needs python3-numpy)."""
 import importlib.machinery
 import importlib.util
@@ -55,13 +55,13 @@ for trial in range(40):
 truth = np.zeros(300)
 kf = 0.01 * np.sin(np.arange(300.0))
 row = {"kf": 0.123}
-oracle.mixture_rows(row, {"kf": kf, "fgls": 2 * kf, "nonlinear": 3 * kf}, truth)
+oracle.mixture_rows(row, {"kf": kf, "fgls": 2 * kf, "nonlinear": 3 * kf}, truth, "drive 1")
 check(f"kf nearest everywhere: {row}", all(row[n] == 0.123 for n, _ in oracle.MIXTURES))
 fg = kf + 0.01 * rng.normal(size=300)
 nl = -0.5 * kf + 0.01 * rng.normal(size=300)
 kf_deg = float(np.degrees(np.sqrt(np.mean(kf ** 2))))
 row = {"kf": kf_deg}
-oracle.mixture_rows(row, {"kf": kf, "fgls": fg, "nonlinear": nl}, truth)
+oracle.mixture_rows(row, {"kf": kf, "fgls": fg, "nonlinear": nl}, truth, "drive 2")
 check(f"ordering: {row}", row["mix_all"] <= row["mix_kf_nonlinear"] < row["kf"])
 check(f"pick below each: {row}", row["pick_per_sample"] < min(
     row["kf"], *(float(np.degrees(np.sqrt(np.mean(x ** 2)))) for x in (fg, nl))))
@@ -72,6 +72,40 @@ check(f"mix_kf_nonlinear {row['mix_kf_nonlinear']} vs grid {two}",
 pick = float(np.degrees(np.sqrt(np.mean(np.minimum(np.minimum(kf ** 2, fg ** 2), nl ** 2)))))
 check(f"pick_per_sample {row['pick_per_sample']} vs {pick}",
       abs(row["pick_per_sample"] - pick) <= 1e-12 * pick)
+
+# mix_all against a grid over three weights, and strictly below mix_kf_nonlinear where fgls
+# helps (fgls's error cancels part of the KF's that nonlinear cannot).
+fg3 = -0.8 * kf + 0.002 * rng.normal(size=300)
+nl3 = 0.9 * kf + 0.002 * rng.normal(size=300)
+row = {"kf": kf_deg}
+oracle.mixture_rows(row, {"kf": kf, "fgls": fg3, "nonlinear": nl3}, truth, "drive 3")
+grid3 = min(float(np.degrees(np.sqrt(np.mean((a * kf + b * nl3 + (1 - a - b) * fg3) ** 2))))
+            for a in steps for b in steps if a + b <= 1)
+check(f"mix_all {row['mix_all']} vs grid {grid3}",
+      row["mix_all"] <= grid3 * (1 + 1e-12) and row["mix_all"] >= grid3 * 0.99)
+check(f"fgls helps: {row}", row["mix_all"] < 0.5 * row["mix_kf_nonlinear"])
+
+# The scale and the tie: a bound is kf's figure times its ratio to kf's RMSE from the same
+# samples, so a win of 1e-6 relative counts (kf's figure given here is not the samples' RMSE);
+# 1e-13 relative is a tie, reported as kf's own figure.
+for rel, win in ((1e-6, True), (1e-13, False)):
+    row = {"kf": 0.5}
+    oracle.mixture_rows(row, {"kf": kf, "fgls": kf * (1 - rel), "nonlinear": 2 * kf}, truth,
+                        "drive 4")
+    got = row["mix_all"]
+    want = 0.5 * (1 - rel) if win else 0.5
+    check(f"relative {rel}: mix_all {got!r}, want {want!r}",
+          (got < 0.5) == win and abs(got - want) <= 1e-15)
+
+# Bad rows are named with their drive, not a traceback.
+for what, beta in (("a shorter run", {"kf": kf[:-1], "fgls": fg, "nonlinear": nl}),
+                   ("a NaN", {"kf": kf, "fgls": np.where(np.arange(300) == 7, np.nan, fg),
+                              "nonlinear": nl})):
+    try:
+        oracle.mixture_rows({"kf": 1.0}, beta, truth, "drive 5")
+        failures.append(f"{what}: accepted")
+    except SystemExit as e:
+        check(f"{what}: {e}", "drive 5: " in str(e) and "same length" in str(e))
 
 if failures:
     sys.exit("zoo-oracle mixtures: " + "; ".join(failures))

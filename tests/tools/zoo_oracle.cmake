@@ -2,6 +2,15 @@
 # smoke drives (scored seeds 2000-2004: the oracle chooses nothing). Its figures must be the
 # checked-in ones, its nominal-file rows the zoo's own, and its checks must fail on a changed
 # figure, a changed doc table and an empty folder.
+# Runs the script with ARGN and requires it to fail with stderr matching PATTERN.
+function(oracle_refuses what pattern)
+  execute_process(COMMAND "${PYTHON}" "${SCRIPT}" ${ARGN}
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+  if(rc EQUAL 0 OR NOT err MATCHES "${pattern}")
+    message(FATAL_ERROR "zoo-oracle ${what}: rc=${rc} err=${err}")
+  endif()
+endfunction()
+
 file(REMOVE_RECURSE "${WORK}")
 execute_process(COMMAND "${SIDESLIP}" zoo --seeds 2000-2004 --write-drives --output "${WORK}/z"
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
@@ -31,17 +40,10 @@ if(_bad STREQUAL _json)
   message(FATAL_ERROR "zoo-oracle test: could not change a figure")
 endif()
 file(WRITE "${WORK}/bad.json" "${_bad}")
-execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${WORK}/got.json"
-                        --check "${WORK}/bad.json"
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "differs from .*bad.json: .per_drive")
-  message(FATAL_ERROR "zoo-oracle --check on a changed figure: rc=${rc} err=${err}")
-endif()
-execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${WORK}/bad.json"
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "its summary is not that of its per-drive rows")
-  message(FATAL_ERROR "zoo-oracle --from-json on a changed row: rc=${rc} err=${err}")
-endif()
+oracle_refuses("--check on a changed figure" "differs from .*bad.json: .per_drive"
+               --from-json "${WORK}/got.json" --check "${WORK}/bad.json")
+oracle_refuses("--from-json on a changed row" "its summary is not that of its per-drive rows"
+               --from-json "${WORK}/bad.json")
 
 # A doc table that is not the checked-in figures' fails.
 file(READ "${DOC}" _doc)
@@ -51,20 +53,13 @@ if(_bad_doc STREQUAL _doc)
   message(FATAL_ERROR "zoo-oracle test: could not change the doc table")
 endif()
 file(WRITE "${WORK}/zoo.md" "${_bad_doc}")
-execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${EXPECTED}/zoo_oracle_scored.json"
-                        --doc "${WORK}/zoo.md" --label scored
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "the scored table is not that of the figures")
-  message(FATAL_ERROR "zoo-oracle --doc on a changed table: rc=${rc} err=${err}")
-endif()
+oracle_refuses("--doc on a changed table" "the scored table is not that of the figures"
+               --from-json "${EXPECTED}/zoo_oracle_scored.json" --doc "${WORK}/zoo.md" --label scored)
 
 # A JSON without rows is named, not a traceback.
 file(WRITE "${WORK}/norows.json" "{}")
-execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --from-json "${WORK}/norows.json"
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "norows.json: no per_drive rows with a seed")
-  message(FATAL_ERROR "zoo-oracle --from-json on a JSON without rows: rc=${rc} err=${err}")
-endif()
+oracle_refuses("--from-json on a JSON without rows" "norows.json: no per_drive rows with a seed"
+               --from-json "${WORK}/norows.json")
 
 file(MAKE_DIRECTORY "${WORK}/empty")
 execute_process(COMMAND ${CMAKE_COMMAND} -E env "SIDESLIP=${SIDESLIP}" "${PYTHON}" "${SCRIPT}"
@@ -76,17 +71,10 @@ endif()
 
 # --bounds-table: a pool's JSON whose summary is not its rows', a spec without '=', and a doc
 # bounds table that is not the figures' are each refused.
-execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table "smoke=${WORK}/got.json"
-                        "bad=${WORK}/bad.json"
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "bad.json: its summary is not that of its per-drive rows")
-  message(FATAL_ERROR "zoo-oracle --bounds-table with a changed row: rc=${rc} err=${err}")
-endif()
-execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table "${WORK}/got.json"
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "is not POOL=FILE")
-  message(FATAL_ERROR "zoo-oracle --bounds-table without POOL=: rc=${rc} err=${err}")
-endif()
+oracle_refuses("--bounds-table with a changed row" "bad.json: its summary is not that of its per-drive rows"
+               --bounds-table "smoke=${WORK}/got.json" "bad=${WORK}/bad.json")
+oracle_refuses("--bounds-table without POOL=" "is not POOL=FILE"
+               --bounds-table "${WORK}/got.json")
 string(REGEX REPLACE "(zoo-oracle:bounds:begin -->\n[^\n]*\n[^\n]*\n\\| training \\| 183 \\| )[0-9]"
        "\\19" _bad_doc "${_doc}")
 if(_bad_doc STREQUAL _doc)
@@ -103,9 +91,5 @@ execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table ${_pools} --doc "
 if(NOT rc EQUAL 0)  # the same call on the unchanged doc passes
   message(FATAL_ERROR "zoo-oracle --bounds-table --doc on the doc: rc=${rc} err=${err}")
 endif()
-execute_process(COMMAND "${PYTHON}" "${SCRIPT}" --bounds-table ${_pools}
-                        --doc "${WORK}/zoo_bounds.md" --label bounds
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "the bounds table is not that of the figures")
-  message(FATAL_ERROR "zoo-oracle --bounds-table --doc on a changed table: rc=${rc} err=${err}")
-endif()
+oracle_refuses("--bounds-table --doc on a changed table" "the bounds table is not that of the figures"
+               --bounds-table ${_pools} --doc "${WORK}/zoo_bounds.md" --label bounds)

@@ -86,9 +86,10 @@ check(f"mix_all {row['mix_all']} vs grid {grid3}",
 check(f"fgls helps: {row}", row["mix_all"] < 0.5 * row["mix_kf_nonlinear"])
 
 # The scale and the tie: a bound is kf's figure times its ratio to kf's RMSE from the same
-# samples, so a win of 1e-6 relative counts (kf's figure given here is not the samples' RMSE);
-# 1e-13 relative is a tie, reported as kf's own figure.
-for rel, win in ((1e-6, True), (1e-13, False)):
+# samples, so a win of 1e-6 relative counts (kf's figure given here is not the samples' RMSE),
+# and so does one of 1e-11 (drive 2180's margin); 1e-13 relative is a tie, reported as kf's own
+# figure.
+for rel, win in ((1e-6, True), (1e-11, True), (1e-13, False)):
     row = {"kf": 0.5}
     oracle.mixture_rows(row, {"kf": kf, "fgls": kf * (1 - rel), "nonlinear": 2 * kf}, truth,
                         "drive 4")
@@ -105,7 +106,8 @@ for what, beta in (("a shorter run", {"kf": kf[:-1], "fgls": fg, "nonlinear": nl
         oracle.mixture_rows({"kf": 1.0}, beta, truth, "drive 5")
         failures.append(f"{what}: accepted")
     except SystemExit as e:
-        check(f"{what}: {e}", "drive 5: " in str(e) and "same length" in str(e))
+        check(f"{what}: {e}", str(e).startswith("zoo-oracle: drive 5: ")
+              and ("rows, the other runs" in str(e) if "shorter" in what else "not finite" in str(e)))
 
 if failures:
     sys.exit("zoo-oracle mixtures: " + "; ".join(failures))

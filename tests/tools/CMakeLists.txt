@@ -102,6 +102,13 @@ add_test(NAME scripts.zoo_oracle_smoke_matches_the_checked_in_figures
     -P ${CMAKE_CURRENT_SOURCE_DIR}/zoo_oracle.cmake)
 set_tests_properties(scripts.zoo_oracle_smoke_matches_the_checked_in_figures
   PROPERTIES LABELS tools)
+# scripts/calibration-harm-stats (docs/calibration.md) on a hand-built zoo folder.
+add_test(NAME scripts.calibration_harm_stats_matches_hand_computed_figures
+  COMMAND ${SIDESLIP_FIXTURE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/calibration_harm_stats_test.py
+          ${CMAKE_SOURCE_DIR}/scripts/calibration-harm-stats
+          ${CMAKE_CURRENT_BINARY_DIR}/calibration_harm_stats)
+set_tests_properties(scripts.calibration_harm_stats_matches_hand_computed_figures
+  PROPERTIES LABELS tools)
 # Its mixture bounds against a dense grid and hand-computed cases (numpy: the fixture python).
 add_test(NAME scripts.zoo_oracle_mixture_bounds_match_independent_references
   COMMAND ${SIDESLIP_FIXTURE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_oracle_mixtures_test.py

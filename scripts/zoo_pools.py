@@ -7,6 +7,7 @@ import multiprocessing
 import os
 import subprocess
 import sys
+import tomllib
 
 # name, seeds: kZooHeldOutPools (kZooScoredSeeds ... kZooSixthSeeds).
 HELD_OUT = (("scored", range(2000, 2300)), ("confirmation", range(5000, 5300)),
@@ -105,3 +106,17 @@ def estimate_drive(exe, drive, vehicle, args, tmp_prefix, samples=False):
         for p in (out, js):
             if os.path.exists(p):
                 os.remove(p)
+
+
+def rear_stiffness(path):
+    """[vehicle] cornering_stiffness_rear_npr of a vehicle file (N/rad). A file that cannot be
+    read or parsed, or whose value is missing or not a positive finite number, raises ValueError
+    naming the file (a worker of map_drives must not sys.exit)."""
+    try:
+        with open(path, "rb") as f:
+            c = tomllib.load(f)["vehicle"]["cornering_stiffness_rear_npr"]
+    except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError) as e:
+        raise ValueError(f"{path}: no [vehicle] cornering_stiffness_rear_npr ({e})") from None
+    if isinstance(c, bool) or not isinstance(c, (int, float)) or not 0.0 < c < float("inf"):
+        raise ValueError(f"{path}: [vehicle] has no positive cornering_stiffness_rear_npr")
+    return float(c)

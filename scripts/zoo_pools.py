@@ -1,6 +1,7 @@
 """The zoo's held-out seed pools (tools/host/zoo.hpp), for the scripts that make a choice: they
 refuse a drive folder of any of them, since choices are made on training seeds only; and what
 those scripts share (their drive folders, --proxy-deg, the parallel runs)."""
+import contextlib
 import csv
 import json
 import multiprocessing
@@ -52,60 +53,87 @@ def training_drives(roots, usage):
     return drives
 
 
-def map_drives(run_drive, extra, drives):
-    """run_drive(d, extra) for every drive on every core; a failed sideslip run, a missing drive
-    file or a ValueError the worker raises (a worker must not sys.exit: the pool would hang) ends
-    the script with its message."""
+@contextlib.contextmanager
+def runs_exit_on_error():
+    """Within it, a failed sideslip run, a missing drive file or a ValueError (a bad output,
+    naming its drive) ends the script with its message instead of a traceback."""
     prog = os.path.basename(sys.argv[0])
     try:
-        with multiprocessing.Pool(os.cpu_count()) as pool:
-            return pool.starmap(run_drive, [(d, extra) for d in drives], chunksize=4)
+        yield
     except subprocess.CalledProcessError as e:
-        err = e.stderr if isinstance(e.stderr, str) else e.stderr.decode(errors="replace")
+        err = e.stderr if isinstance(e.stderr, str) else (e.stderr or b"").decode(errors="replace")
         sys.exit(f"{prog}: {' '.join(e.cmd)} exited {e.returncode}: {err.strip()}")
     except (ValueError, OSError) as e:  # a bad or missing drive file: its path is in e
         sys.exit(f"{prog}: {e}")
 
 
+def map_drives(run_drive, extra, drives):
+    """run_drive(d, extra) for every drive on every core; a failed sideslip run, a missing drive
+    file or a ValueError the worker raises (a worker must not sys.exit: the pool would hang) ends
+    the script with its message."""
+    with runs_exit_on_error():
+        with multiprocessing.Pool(os.cpu_count()) as pool:
+            return pool.starmap(run_drive, [(d, extra) for d in drives], chunksize=4)
+
+
+def run_estimate(exe, drive, vehicle, args, tmp_prefix, columns=(), summary=False):
+    """Run `sideslip estimate --dataset drive --vehicle vehicle ARGS` and read what it wrote:
+    (cols, js, stdout). cols maps each name of columns to that CSV column as a list of floats
+    (the one reader of the estimate CSV for every script); js is the --json object with summary,
+    else None. Its files are tmp_prefix.csv and .json, removed afterwards. A failed run raises
+    subprocess.CalledProcessError (stderr in e.stderr); a CSV without one of the columns, a row
+    without a number in one, or no rows raises ValueError naming the drive, the options and the
+    CSV line (a worker of map_drives must not sys.exit)."""
+    out, js = tmp_prefix + ".csv", tmp_prefix + ".json"
+    what = f"{drive}: sideslip estimate {' '.join(args)}"
+    try:
+        done = subprocess.run([exe, "estimate", "--dataset", drive, "--vehicle", vehicle,
+                               "--output", out, *(["--json", js] if summary else []), *args],
+                              check=True, capture_output=True, text=True)
+        parsed = None
+        if summary:
+            with open(js, encoding="utf-8") as f:
+                parsed = json.load(f)
+        cols = {name: [] for name in columns}
+        if columns:
+            with open(out, encoding="utf-8", newline="") as f:
+                reader = csv.DictReader(f)
+                missing = [c for c in columns if c not in (reader.fieldnames or ())]
+                if missing:
+                    raise ValueError(f"{what}: its CSV has no column {', '.join(missing)}")
+                for line, r in enumerate(reader, start=2):
+                    for name in columns:
+                        try:
+                            cols[name].append(float(r[name]))
+                        except (TypeError, ValueError):
+                            raise ValueError(f"{what}: CSV line {line} has no number for "
+                                             f"{name}") from None
+            if not cols[columns[0]]:
+                raise ValueError(f"{what} wrote no rows")
+        return cols, parsed, done.stdout
+    finally:
+        for p in (out, js):
+            if os.path.exists(p):
+                os.remove(p)
+
+
 def whole_drive_rmse_deg(exe, drive, vehicle, args, tmp_prefix):
     """The whole drive's beta RMSE (deg) of `sideslip estimate` on a drive folder with the given
     vehicle file and options, read from its --json (10 digits, not the printed line's 4, which
-    would decide "better" on rounded values). Its files are tmp_prefix.csv and .json, removed
-    afterwards. A failed run raises subprocess.CalledProcessError (stderr in e.stderr)."""
+    would decide "better" on rounded values). A failed run raises subprocess.CalledProcessError
+    (stderr in e.stderr)."""
     return estimate_drive(exe, drive, vehicle, args, tmp_prefix)[0]
 
 
 def estimate_drive(exe, drive, vehicle, args, tmp_prefix, samples=False):
     """whole_drive_rmse_deg's run, returning (RMSE deg, beta_rad, beta_true_rad): with samples,
     the two columns of its CSV as lists of floats, else None, None."""
-    out, js = tmp_prefix + ".csv", tmp_prefix + ".json"
-    try:
-        subprocess.run([exe, "estimate", "--dataset", drive, "--vehicle", vehicle, "--output", out,
-                        "--json", js, *args], check=True, capture_output=True, text=True)
-        with open(js, encoding="utf-8") as f:
-            rmse = float(json.load(f)["beta_rmse_deg"]["whole"])
-        if not samples:
-            return rmse, None, None
-        with open(out, encoding="utf-8", newline="") as f:
-            reader = csv.DictReader(f)
-            if not {"beta_rad", "beta_true_rad"} <= set(reader.fieldnames or ()):
-                raise ValueError(f"{drive}: sideslip estimate {' '.join(args)} wrote no beta_rad "
-                                 "and beta_true_rad columns")
-            beta, truth = [], []
-            for line, r in enumerate(reader, start=2):
-                try:
-                    beta.append(float(r["beta_rad"]))
-                    truth.append(float(r["beta_true_rad"]))
-                except (TypeError, ValueError):
-                    raise ValueError(f"{drive}: sideslip estimate {' '.join(args)}: CSV line "
-                                     f"{line} has no number for beta_rad or beta_true_rad") from None
-        if not beta:
-            raise ValueError(f"{drive}: sideslip estimate {' '.join(args)} wrote no rows")
-        return rmse, beta, truth
-    finally:
-        for p in (out, js):
-            if os.path.exists(p):
-                os.remove(p)
+    cols, js, _ = run_estimate(exe, drive, vehicle, args, tmp_prefix,
+                               ("beta_rad", "beta_true_rad") if samples else (), summary=True)
+    rmse = float(js["beta_rmse_deg"]["whole"])
+    if not samples:
+        return rmse, None, None
+    return rmse, cols["beta_rad"], cols["beta_true_rad"]
 
 
 def rear_stiffness(path):

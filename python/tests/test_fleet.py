@@ -7,7 +7,6 @@ import signal
 import shutil
 import subprocess
 import sys
-import threading
 
 import pytest
 
@@ -15,7 +14,9 @@ import sideslip
 from sideslip import fleet
 from conftest import DBC, SOURCE_DIR, VEHICLE, run_cli, simulate
 
-import distributed  # noqa: E402,F401 - Debian python3-distributed (scripts/setup-deps); no skip
+import distributed  # noqa: E402 - Debian python3-distributed (scripts/setup-deps): fails, never skips
+
+assert distributed.__version__
 
 
 @pytest.fixture(scope="module")

@@ -109,6 +109,13 @@ add_test(NAME scripts.calibration_harm_stats_matches_hand_computed_figures
           ${CMAKE_CURRENT_BINARY_DIR}/calibration_harm_stats)
 set_tests_properties(scripts.calibration_harm_stats_matches_hand_computed_figures
   PROPERTIES LABELS tools)
+# The scripts' one reader of `sideslip estimate` output (scripts/zoo_pools.py) against a
+# stand-in CLI: its columns, and each bad output refused naming drive, options and line.
+add_test(NAME scripts.zoo_pools_reads_estimate_output_and_refuses_bad_output
+  COMMAND ${SIDESLIP_FIXTURE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_pools_run_estimate_test.py
+          ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_CURRENT_BINARY_DIR}/zoo_pools_run_estimate)
+set_tests_properties(scripts.zoo_pools_reads_estimate_output_and_refuses_bad_output
+  PROPERTIES LABELS tools)
 # Its mixture bounds against a dense grid and hand-computed cases (numpy: the fixture python).
 add_test(NAME scripts.zoo_oracle_mixture_bounds_match_independent_references
   COMMAND ${SIDESLIP_FIXTURE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/zoo_oracle_mixtures_test.py

@@ -318,11 +318,13 @@ void register_estimate_command(CLI::App& app) {
                 "not with --log)");
   cmd->add_option("--model-sigma-base", args->model_sigma_base,
                   fmt::format("the monitor's model band: base sigma added to sigma_beta, rad "
-                              "(default {}; docs/consistency-monitor.md)",
+                              "(default: the vehicle file's [monitor] model_sigma_base_rad, "
+                              "else {}; docs/consistency-monitor.md)",
                               kMonitorDefaults.model_sigma_base_rad));
   cmd->add_option("--model-sigma-rear-slip-fraction", args->model_sigma_rear_slip_fraction,
                   fmt::format("the monitor's model band: sigma_beta gets this fraction of the "
-                              "rear slip angle in quadrature (default {})",
+                              "rear slip angle in quadrature (default: the vehicle file's "
+                              "[monitor] model_sigma_rear_slip_fraction, else {})",
                               kMonitorDefaults.model_sigma_rear_slip_fraction));
   cmd->add_option("--mismatch-sigma-floor", args->mismatch_sigma_floor,
                   fmt::format("the monitor's sigma_beta floor while mismatched, rad (default "

@@ -71,12 +71,58 @@ TEST(VehicleFile, NonPhysicalValueIsNamed) {
   std::string t = kGoodVehicle;
   t.replace(t.find("cornering_stiffness_rear_npr = 120000.0"), 39,
             "cornering_stiffness_rear_npr = -5.0");
-  EXPECT_NE(error_of(t).find("'vehicle.cornering_stiffness_rear_npr'"), std::string::npos)
-      << error_of(t);
+  EXPECT_EQ(error_of(t),
+            "car.toml:8: key 'vehicle.cornering_stiffness_rear_npr' must be in [500, 5e6] N/rad");
   std::string n = kGoodVehicle;
   n += "[factor_noise]\nlateral_accel_mps2 = 0.0\n";
-  EXPECT_NE(error_of(n).find("'factor_noise.lateral_accel_mps2'"), std::string::npos)
-      << error_of(n);
+  EXPECT_EQ(error_of(n),
+            "car.toml:11: key 'factor_noise.lateral_accel_mps2' sigma must be in [1e-9, 1e8)");
+}
+
+// Values that pass "> 0" but that no car has: each refused with its line (issue 12: "a
+// non-physical vehicle file stays an error naming file, line and key").
+TEST(VehicleFile, TinyAndHugeValuesAreNamedWithLine) {
+  const struct {
+    const char* from;
+    const char* to;
+    const char* error;
+  } cases[] = {
+      {"mass_kg = 982", "mass_kg = 1e-300",
+       "car.toml:3: key 'vehicle.mass_kg' must be in [50, 60000] kg"},
+      {"mass_kg = 982", "mass_kg = 49.9",
+       "car.toml:3: key 'vehicle.mass_kg' must be in [50, 60000] kg"},
+      {"yaw_inertia_kgm2 = 1605.4", "yaw_inertia_kgm2 = 1e-300",
+       "car.toml:4: key 'vehicle.yaw_inertia_kgm2' must be in [5, 1e6] kg*m^2"},
+      {"cog_to_rear_axle_m = 1.07", "cog_to_rear_axle_m = 1e-300",
+       "car.toml:6: key 'vehicle.cog_to_rear_axle_m' must be in [0.05, 10] m"},
+      {"cornering_stiffness_front_npr = 70000.0", "cornering_stiffness_front_npr = 499",
+       "car.toml:7: key 'vehicle.cornering_stiffness_front_npr' must be in [500, 5e6] N/rad"},
+      {"steering_ratio = 13.529", "steering_ratio = 0.4",
+       "car.toml:9: key 'vehicle.steering_ratio' must be in [0.5, 100]"},
+  };
+  for (const auto& c : cases) {
+    std::string t = kGoodVehicle;
+    t.replace(t.find(c.from), std::string(c.from).size(), c.to);
+    EXPECT_EQ(error_of(t), c.error) << c.to;
+  }
+  // The bounds themselves are physical: a kart-sized car at the lower ends loads.
+  std::string kart = kGoodVehicle;
+  kart.replace(kart.find("mass_kg = 982"), 13, "mass_kg = 50");
+  EXPECT_EQ(error_of(kart), "");
+  std::string s = kGoodVehicle;
+  s += "[factor_noise]\nbeta_dynamics_rad = 1e-300\n";
+  EXPECT_EQ(error_of(s),
+            "car.toml:11: key 'factor_noise.beta_dynamics_rad' sigma must be in [1e-9, 1e8)");
+  std::string k = kGoodVehicle;
+  k += "[kalman]\ninitial_sigma = 1e300\n";
+  EXPECT_EQ(error_of(k), "car.toml:11: key 'kalman.initial_sigma' must be in [1e-9, 1e8)");
+  std::string lim = kGoodVehicle;
+  lim += "[limits]\nmin_speed_mps = 5\nmax_speed_mps = 4\n";
+  EXPECT_EQ(error_of(lim),
+            "car.toml:12: key 'limits.max_speed_mps' must be finite and > min_speed_mps");
+  std::string period = "sample_period_s = 2\n";
+  period += kGoodVehicle;
+  EXPECT_EQ(error_of(period), "car.toml:1: key 'sample_period_s' must be in (0, 1] s");
 }
 
 TEST(VehicleFile, SyntaxErrorHasLineAndColumn) {

@@ -403,30 +403,25 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
   read_ay_offset_table(root, file_label, &v);
   read_monitor_table(root, file_label, &v);
   read_blend_table(root, file_label, &v);
-  // Physical plausibility: name the offending key.
-  const core::ParamCheck veh_check = core::validate(est.vehicle);
-  if (!veh_check.ok()) {
-    throw InputError(
-        fmt::format("{}: key 'vehicle.{}' {}", file_label, veh_check.bad_field, veh_check.reason));
-  }
-  const core::ParamCheck noise_check = core::validate(est.noise);
-  if (!noise_check.ok()) {
-    throw InputError(fmt::format("{}: key 'factor_noise.{}' {}", file_label, noise_check.bad_field,
-                                 noise_check.reason));
-  }
-  const core::ParamCheck lim_check = core::validate(est.limits);
-  if (!lim_check.ok()) {
-    throw InputError(
-        fmt::format("{}: key 'limits.{}' {}", file_label, lim_check.bad_field, lim_check.reason));
-  }
+  // Physical plausibility: name the offending key and its line (the table's when the key is
+  // left at its default; a default that fails is only possible through another table's value).
+  const auto refuse = [&](const core::ParamCheck& c, const char* table) {
+    if (c.ok()) return;
+    const toml::table* t = root.get_as<toml::table>(table);
+    if (t != nullptr) throw_if_refused(c, *t, table, file_label);
+    throw InputError(fmt::format("{}: key '{}.{}' {}", file_label, table, c.bad_field, c.reason));
+  };
+  refuse(core::validate(est.vehicle), "vehicle");
+  refuse(core::validate(est.noise), "factor_noise");
+  refuse(core::validate(est.limits), "limits");
   const core::ParamCheck all = core::validate(est);
   if (!all.ok()) {
-    throw InputError(fmt::format("{}: key '{}' {}", file_label, all.bad_field, all.reason));
+    const toml::node* n = root.get(all.bad_field);
+    throw InputError(fmt::format("{}: key '{}' {}",
+                                 n != nullptr ? where(file_label, n->source()) : file_label,
+                                 all.bad_field, all.reason));
   }
-  const core::ParamCheck kf = core::validate(v.kalman);
-  if (!kf.ok()) {
-    throw InputError(fmt::format("{}: key 'kalman.{}' {}", file_label, kf.bad_field, kf.reason));
-  }
+  refuse(core::validate(v.kalman), "kalman");
   return v;
 }
 

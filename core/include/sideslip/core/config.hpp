@@ -48,27 +48,28 @@ struct EstimatorConfig {
 };
 
 namespace detail {
+// [1e-9, 1e8): below, 1/sigma^2 nears float's range on the M4F (1e-300 passed "> 0").
 template <typename Scalar>
 bool sigma_ok(Scalar s) {
-  return std::isfinite(s) && s > Scalar(0) && s < Scalar(1e8);
+  return std::isfinite(s) && s >= Scalar(1e-9) && s < Scalar(1e8);
 }
 }  // namespace detail
 
 template <typename Scalar>
 ParamCheck validate(const FactorNoise<Scalar>& n) {
   using detail::sigma_ok;
-  if (!sigma_ok(n.beta_dynamics_rad)) return {"beta_dynamics_rad", "sigma must be finite and > 0"};
+  if (!sigma_ok(n.beta_dynamics_rad)) return {"beta_dynamics_rad", "sigma must be in [1e-9, 1e8)"};
   if (!sigma_ok(n.yaw_rate_dynamics_radps)) {
-    return {"yaw_rate_dynamics_radps", "sigma must be finite and > 0"};
+    return {"yaw_rate_dynamics_radps", "sigma must be in [1e-9, 1e8)"};
   }
   if (!sigma_ok(n.yaw_rate_meas_radps)) {
-    return {"yaw_rate_meas_radps", "sigma must be finite and > 0"};
+    return {"yaw_rate_meas_radps", "sigma must be in [1e-9, 1e8)"};
   }
   if (!sigma_ok(n.lateral_accel_mps2)) {
-    return {"lateral_accel_mps2", "sigma must be finite and > 0"};
+    return {"lateral_accel_mps2", "sigma must be in [1e-9, 1e8)"};
   }
-  if (!sigma_ok(n.initial_prior)) return {"initial_prior", "sigma must be finite and > 0"};
-  if (!sigma_ok(n.window_prior)) return {"window_prior", "sigma must be finite and > 0"};
+  if (!sigma_ok(n.initial_prior)) return {"initial_prior", "sigma must be in [1e-9, 1e8)"};
+  if (!sigma_ok(n.window_prior)) return {"window_prior", "sigma must be in [1e-9, 1e8)"};
   return {};
 }
 

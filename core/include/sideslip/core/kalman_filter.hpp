@@ -36,16 +36,16 @@ struct KalmanConfig {
 template <typename Scalar>
 ParamCheck validate(const KalmanConfig<Scalar>& k) {
   using detail::sigma_ok;
-  if (!sigma_ok(k.steering_noise_rad)) return {"steering_noise_rad", "must be finite and > 0"};
-  if (!sigma_ok(k.beta_process_rad)) return {"beta_process_rad", "must be finite and > 0"};
+  if (!sigma_ok(k.steering_noise_rad)) return {"steering_noise_rad", "must be in [1e-9, 1e8)"};
+  if (!sigma_ok(k.beta_process_rad)) return {"beta_process_rad", "must be in [1e-9, 1e8)"};
   if (!sigma_ok(k.yaw_rate_process_radps)) {
-    return {"yaw_rate_process_radps", "must be finite and > 0"};
+    return {"yaw_rate_process_radps", "must be in [1e-9, 1e8)"};
   }
   if (!sigma_ok(k.lateral_accel_meas_mps2)) {
-    return {"lateral_accel_meas_mps2", "must be finite and > 0"};
+    return {"lateral_accel_meas_mps2", "must be in [1e-9, 1e8)"};
   }
-  if (!sigma_ok(k.yaw_rate_meas_radps)) return {"yaw_rate_meas_radps", "must be finite and > 0"};
-  if (!sigma_ok(k.initial_sigma)) return {"initial_sigma", "must be finite and > 0"};
+  if (!sigma_ok(k.yaw_rate_meas_radps)) return {"yaw_rate_meas_radps", "must be in [1e-9, 1e8)"};
+  if (!sigma_ok(k.initial_sigma)) return {"initial_sigma", "must be in [1e-9, 1e8)"};
   return validate(k.monitor);
 }
 

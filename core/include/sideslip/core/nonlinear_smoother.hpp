@@ -107,9 +107,9 @@ ParamCheck validate(const SaturatingConfig<Scalar>& c, int max_iterations) {
   if (c.gauss_newton_iterations < 1 || c.gauss_newton_iterations > max_iterations) {
     return {"gauss_newton_iterations", "must be in 1..MaxIterations"};
   }
-  if (!detail::sigma_ok(c.stiffness_walk)) return {"stiffness_walk", "must be finite and > 0"};
+  if (!detail::sigma_ok(c.stiffness_walk)) return {"stiffness_walk", "must be in [1e-9, 1e8)"};
   if (!detail::sigma_ok(c.stiffness_initial)) {
-    return {"stiffness_initial", "must be finite and > 0"};
+    return {"stiffness_initial", "must be in [1e-9, 1e8)"};
   }
   if (!(std::isfinite(c.force_error_fraction) && c.force_error_fraction >= Scalar(0) &&
         c.force_error_fraction <= Scalar(1))) {

@@ -40,9 +40,9 @@ struct OffsetNoise {
 
 template <typename Scalar>
 ParamCheck validate(const OffsetNoise<Scalar>& n) {
-  if (!detail::sigma_ok(n.offset_walk_mps2)) return {"offset_walk_mps2", "must be finite and > 0"};
+  if (!detail::sigma_ok(n.offset_walk_mps2)) return {"offset_walk_mps2", "must be in [1e-9, 1e8)"};
   if (!detail::sigma_ok(n.offset_initial_mps2)) {
-    return {"offset_initial_mps2", "must be finite and > 0"};
+    return {"offset_initial_mps2", "must be in [1e-9, 1e8)"};
   }
   return {};
 }

@@ -30,35 +30,39 @@ template <typename Scalar>
 bool positive_finite(Scalar v) {
   return std::isfinite(v) && v > Scalar(0);
 }
+// lo <= v <= hi, false for NaN.
+template <typename Scalar>
+bool within(Scalar v, Scalar lo, Scalar hi) {
+  return std::isfinite(v) && v >= lo && v <= hi;
+}
 }  // namespace detail
 
 // Physical plausibility limits are generous (a kart to a heavy truck) but
-// catch unit mistakes such as grams or kN/deg.
+// catch unit mistakes such as grams, kN/deg or mm, and values no car has (a 1e-300 kg mass
+// passes "> 0" and leaves the model without an estimate on every sample).
 template <typename Scalar>
 ParamCheck validate(const VehicleParams<Scalar>& p) {
-  using detail::positive_finite;
-  if (!positive_finite(p.mass_kg) || p.mass_kg > Scalar(60000)) {
-    return {"mass_kg", "must be finite, > 0 and <= 60000 kg"};
+  using detail::within;
+  if (!within(p.mass_kg, Scalar(50), Scalar(60000))) {
+    return {"mass_kg", "must be in [50, 60000] kg"};
   }
-  if (!positive_finite(p.yaw_inertia_kgm2) || p.yaw_inertia_kgm2 > Scalar(1e6)) {
-    return {"yaw_inertia_kgm2", "must be finite, > 0 and <= 1e6 kg*m^2"};
+  if (!within(p.yaw_inertia_kgm2, Scalar(5), Scalar(1e6))) {
+    return {"yaw_inertia_kgm2", "must be in [5, 1e6] kg*m^2"};
   }
-  if (!positive_finite(p.cog_to_front_axle_m) || p.cog_to_front_axle_m > Scalar(10)) {
-    return {"cog_to_front_axle_m", "must be finite, > 0 and <= 10 m"};
+  if (!within(p.cog_to_front_axle_m, Scalar(0.05), Scalar(10))) {
+    return {"cog_to_front_axle_m", "must be in [0.05, 10] m"};
   }
-  if (!positive_finite(p.cog_to_rear_axle_m) || p.cog_to_rear_axle_m > Scalar(10)) {
-    return {"cog_to_rear_axle_m", "must be finite, > 0 and <= 10 m"};
+  if (!within(p.cog_to_rear_axle_m, Scalar(0.05), Scalar(10))) {
+    return {"cog_to_rear_axle_m", "must be in [0.05, 10] m"};
   }
-  if (!positive_finite(p.cornering_stiffness_front_npr) ||
-      p.cornering_stiffness_front_npr > Scalar(5e6)) {
-    return {"cornering_stiffness_front_npr", "must be finite, > 0 and <= 5e6 N/rad"};
+  if (!within(p.cornering_stiffness_front_npr, Scalar(500), Scalar(5e6))) {
+    return {"cornering_stiffness_front_npr", "must be in [500, 5e6] N/rad"};
   }
-  if (!positive_finite(p.cornering_stiffness_rear_npr) ||
-      p.cornering_stiffness_rear_npr > Scalar(5e6)) {
-    return {"cornering_stiffness_rear_npr", "must be finite, > 0 and <= 5e6 N/rad"};
+  if (!within(p.cornering_stiffness_rear_npr, Scalar(500), Scalar(5e6))) {
+    return {"cornering_stiffness_rear_npr", "must be in [500, 5e6] N/rad"};
   }
-  if (!positive_finite(p.steering_ratio) || p.steering_ratio > Scalar(100)) {
-    return {"steering_ratio", "must be finite, > 0 and <= 100"};
+  if (!within(p.steering_ratio, Scalar(0.5), Scalar(100))) {
+    return {"steering_ratio", "must be in [0.5, 100]"};
   }
   return {};
 }

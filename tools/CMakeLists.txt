@@ -12,6 +12,7 @@ add_library(sideslip_host STATIC
   host/run_adaptive.cpp
   host/metrics.cpp
   host/csv_output.cpp
+  host/output_file.cpp
   host/can_drive.cpp
   host/simulator.cpp
   host/calibration.cpp

@@ -54,11 +54,19 @@ if(TARGET sideslip-ecu)
 endif()
 set_tests_properties(cli.estimate_is_deterministic PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
 
+# The fixture python: /usr/bin/python3 (Debian's, with numpy) before any other on PATH.
+find_program(SIDESLIP_FIXTURE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(SIDESLIP_FIXTURE_PYTHON3 python3 REQUIRED)
+# Outputs never clobber inputs, each other, a user's FILE.tmp or a device; wrong --truth, empty
+# logs and unscoreable drives are refused (host/output_file.hpp; the fixture python).
+add_test(NAME cli.outputs_never_clobber_inputs_and_bad_runs_write_nothing
+  COMMAND ${SIDESLIP_FIXTURE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_safety_test.py
+          $<TARGET_FILE:sideslip> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/output_safety)
+set_tests_properties(cli.outputs_never_clobber_inputs_and_bad_runs_write_nothing
+  PROPERTIES LABELS tools)
 # The ECU's output frames for the 60 s excerpt, double and float, byte for byte against the
 # frames checked in before the estimator refactor (tests/cross/expected/; cross builds compare
 # their replays with the same files in cmake/CrossReplay.cmake).
-find_program(SIDESLIP_FIXTURE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-find_program(SIDESLIP_FIXTURE_PYTHON3 python3 REQUIRED)
 add_test(NAME cli.ecu_frames_match_fixture
   COMMAND ${CMAKE_COMMAND}
     -DSIDESLIP=$<TARGET_FILE:sideslip>

@@ -307,4 +307,21 @@ std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const D
   return match;
 }
 
+void check_truth_spans_log(const std::vector<EcuRow>& rows, const Dataset& d,
+                           const std::string& truth_dir) {
+  if (rows.empty() || d.size() == 0) return;  // nothing to score either way
+  const double first = d.t_s.front();
+  const double last = d.t_s.back();
+  const double period = d.size() > 1 ? (last - first) / static_cast<double>(d.size() - 1) : 0.01;
+  const double tolerance = 10.0 * period;
+  if (std::abs(rows.front().t_s - first) > tolerance ||
+      std::abs(rows.back().t_s - last) > tolerance) {
+    throw InputError(fmt::format(
+        "option --truth: {} is not the drive the log came from: its {} samples span t {:.3f} .. "
+        "{:.3f} s, the log's {} steps t {:.3f} .. {:.3f} s (allowed: {:.3f} s at either end)",
+        truth_dir, d.size(), first, last, rows.size(), rows.front().t_s, rows.back().t_s,
+        tolerance));
+  }
+}
+
 }  // namespace sideslip::host

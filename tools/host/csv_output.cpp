@@ -1,7 +1,5 @@
 #include "host/csv_output.hpp"
 
-#include <fstream>
-
 #include <fmt/format.h>
 
 namespace sideslip::host {
@@ -21,21 +19,6 @@ std::string format_estimate_csv(const std::vector<double>& t_s,
     out += '\n';
   }
   return out;
-}
-
-void write_text_file(const std::filesystem::path& file, const std::string& text) {
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(fmt::format("{}:0: cannot create output file", tmp.string()));
-    out << text;
-    out.flush();
-    if (!out) throw InputError(fmt::format("{}:0: write error", tmp.string()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec)
-    throw InputError(fmt::format("{}:0: cannot rename output: {}", file.string(), ec.message()));
 }
 
 }  // namespace sideslip::host

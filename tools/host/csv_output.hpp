@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "host/dataset.hpp"
+#include "host/output_file.hpp"  // write_text_file, for every caller of this header
 #include "host/run_estimators.hpp"
 
 namespace sideslip::host {
@@ -15,9 +16,5 @@ namespace sideslip::host {
 std::string format_estimate_csv(const std::vector<double>& t_s,
                                 const std::vector<EstimateRow>& rows,
                                 const std::vector<double>& beta_true_rad);
-
-// Writes to FILE.tmp and renames, so a failed run never leaves a truncated file
-// in place of an earlier good one.
-void write_text_file(const std::filesystem::path& file, const std::string& text);
 
 }  // namespace sideslip::host

@@ -13,6 +13,7 @@
 
 #include "host/calibration.hpp"
 #include "host/csv_output.hpp"
+#include "host/output_file.hpp"
 #include "sideslip/commands.hpp"
 
 namespace sideslip::cli {
@@ -34,6 +35,10 @@ struct CalibrateArgs {
 };
 
 void run(const CalibrateArgs& a) {
+  // The start file is the prior's centre: a calibration written over it would lose it.
+  std::vector<host::NamedPath> inputs = host::dataset_inputs("--dataset", a.dataset);
+  inputs.emplace_back("--vehicle", a.vehicle);
+  host::refuse_output_clashes({{"--output", a.output}}, inputs);
   const host::VehicleFile v = host::load_vehicle_file(a.vehicle);
   const host::Dataset d = host::load_dataset(a.dataset);
   const std::size_t rows = host::calibration_rows(d.size(), a.fit_fraction, a.fit_rows);

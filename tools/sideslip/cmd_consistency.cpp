@@ -11,6 +11,7 @@
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
+#include "host/output_file.hpp"
 #include "host/run_estimators.hpp"
 #include "sideslip/commands.hpp"
 
@@ -32,7 +33,13 @@ struct ConsistencyArgs {
 
 struct Coverage {
   double within1{0}, within2{0}, nees{0};
+  std::size_t samples{0};  // with an estimate and a sigma: what the figures are over
 };
+
+// A figure for the JSON: null where the span had no sample to score (JSON has no NaN or inf).
+std::string json_number(double v, const Coverage& c) {
+  return c.samples > 0 && std::isfinite(v) ? fmt::format("{:.10g}", v) : "null";
+}
 
 Coverage coverage(const std::vector<host::EstimateRow>& rows, const std::vector<double>& truth,
                   std::size_t b, std::size_t e, double scale) {
@@ -47,6 +54,7 @@ Coverage coverage(const std::vector<host::EstimateRow>& rows, const std::vector<
     c.nees += z * z;
     ++n;
   }
+  c.samples = n;
   if (n > 0) {
     c.within1 *= 100.0 / static_cast<double>(n);
     c.within2 *= 100.0 / static_cast<double>(n);
@@ -62,9 +70,16 @@ void run(const ConsistencyArgs& a) {
     throw host::InputError(
         fmt::format("{}/beta_true.txt:0: consistency needs the reference sideslip", a.dataset));
   }
-  if (!(a.sigma_scale > 0.0 && std::isfinite(a.sigma_scale))) {
-    throw host::InputError(fmt::format("option --sigma-scale: {} must be > 0", a.sigma_scale));
+  // Bounded so that NEES stays finite: 1e-300 made it inf, which no JSON can hold.
+  if (!(a.sigma_scale >= 1e-6 && a.sigma_scale <= 1e6)) {
+    throw host::InputError(
+        fmt::format("option --sigma-scale: {} must be in [1e-6, 1e6]", a.sigma_scale));
   }
+  host::refuse_output_clashes({{"--json", a.json}}, [&] {
+    auto in = host::dataset_inputs("--dataset", a.dataset);
+    in.emplace_back("--vehicle", a.vehicle);
+    return in;
+  }());
   if (vehicles.linear.road_mu) {
     // The file arms every run's friction gate: its floor is in the sigma scored here.
     std::printf("friction gate armed: the vehicle file's [monitor] road_mu = %g\n",
@@ -100,20 +115,36 @@ void run(const ConsistencyArgs& a) {
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const auto rows = host::run_estimator(vehicles.for_run(runs[i].second), data.samples<double>(),
                                           runs[i].second);
+    const Coverage whole = coverage(rows, data.beta_true_rad, 0, data.size(), 1.0);
+    if (whole.samples == 0) {
+      throw host::InputError(
+          fmt::format("{}: {} has no sample with an estimate and a sigma (every speed below "
+                      "[limits] min_speed_mps?): nothing to score",
+                      a.dataset, runs[i].first));
+    }
     double scale = a.sigma_scale;
     if (a.fit_scale) {
       // Inflation fitted on the first half only: mean NEES there becomes 1.
-      scale = std::sqrt(coverage(rows, data.beta_true_rad, spans[0].begin, spans[0].end, 1.0).nees);
+      const Coverage first = coverage(rows, data.beta_true_rad, spans[0].begin, spans[0].end, 1.0);
+      if (first.samples == 0 || !(first.nees > 0.0) || !std::isfinite(first.nees)) {
+        throw host::InputError(fmt::format(
+            "option --fit-scale: {} has no first-half sample to fit the scale on", runs[i].first));
+      }
+      scale = std::sqrt(first.nees);
     }
     std::printf("%-22s %6.2f", runs[i].first.c_str(), scale);
     j += fmt::format("    {{\"name\": \"{}\", \"sigma_scale\": {:.10g}", runs[i].first, scale);
     for (const host::Span& sp : spans) {
       const Coverage c = coverage(rows, data.beta_true_rad, sp.begin, sp.end, scale);
-      std::printf(" | %9.1f %9.1f %9.2f", c.within1, c.within2, c.nees);
+      if (c.samples > 0) {
+        std::printf(" | %9.1f %9.1f %9.2f", c.within1, c.within2, c.nees);
+      } else {
+        std::printf(" | %9s %9s %9s", "n/a", "n/a", "n/a");  // an empty half: no figure, not 0
+      }
       j += fmt::format(
-          ", \"{}\": {{\"within_1sigma_pct\": {:.10g}, \"within_2sigma_pct\": {:.10g}, "
-          "\"mean_nees\": {:.10g}}}",
-          sp.name, c.within1, c.within2, c.nees);
+          ", \"{}\": {{\"within_1sigma_pct\": {}, \"within_2sigma_pct\": {}, "
+          "\"mean_nees\": {}}}",
+          sp.name, json_number(c.within1, c), json_number(c.within2, c), json_number(c.nees, c));
     }
     std::printf("\n");
     j += i + 1 < runs.size() ? "},\n" : "}\n";

@@ -1,5 +1,6 @@
 // sideslip convert: a Stanford-layout text drive -> a candump log via the DBC.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,6 +13,7 @@
 #include "host/can_drive.hpp"
 #include "host/dataset.hpp"
 #include "host/input_map.hpp"
+#include "host/output_file.hpp"
 #include "host/vehicle_file.hpp"
 #include "sideslip/commands.hpp"
 
@@ -28,6 +30,9 @@ struct ConvertArgs {
 };
 
 void run(const ConvertArgs& a) {
+  std::vector<host::NamedPath> inputs = host::dataset_inputs("--dataset", a.dataset);
+  inputs.insert(inputs.end(), {{"--dbc", a.dbc}, {"--inputs", a.inputs}, {"--vehicle", a.vehicle}});
+  host::refuse_output_clashes({{"--output", a.output}}, inputs);
   // --inputs: the car's own layout, encoded at run time; else this build's dbc/sideslip.dbc.
   std::optional<host::InputMap> map;
   if (a.inputs.empty()) {
@@ -61,11 +66,9 @@ void run(const ConvertArgs& a) {
   } else {
     frames = host::convert_to_frames(data, vehicle, a.options);
   }
-  const std::string tmp = a.output + ".tmp";
-  canlog::write_candump_file(tmp, frames);
-  if (std::rename(tmp.c_str(), a.output.c_str()) != 0) {
-    throw host::InputError(a.output + ":0: cannot rename the written log into place");
-  }
+  host::write_file_atomically(a.output, [&](const std::filesystem::path& p) {
+    canlog::write_candump_file(p.string(), frames);
+  });
   std::printf("convert: %zu samples -> %zu frames -> %s\n", data.size(), frames.size(),
               a.output.c_str());
   if (saturated != 0) {

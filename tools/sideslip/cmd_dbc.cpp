@@ -10,6 +10,7 @@
 #include "host/car_layout_header.hpp"
 #include "host/errors.hpp"
 #include "host/input_map.hpp"
+#include "host/output_file.hpp"
 #include "sideslip/commands.hpp"
 
 namespace sideslip::cli {
@@ -67,16 +68,7 @@ void register_dbc_command(CLI::App& app) {
         if (old && current == text) return;
       }
       // Written beside the target, then renamed: a build never sees half a header.
-      const std::string tmp = *emit + ".tmp";
-      {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        if (!out.flush()) throw host::InputError(tmp + ":0: cannot write the car layout header");
-      }
-      if (std::rename(tmp.c_str(), emit->c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw host::InputError(*emit + ":0: cannot rename the written header into place");
-      }
+      host::write_text_file(*emit, text);
       return;
     }
     std::string out;

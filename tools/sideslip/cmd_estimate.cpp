@@ -1,9 +1,13 @@
 // sideslip estimate: run one estimator over a drive and write CSV.
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -15,6 +19,7 @@
 #include "host/dataset.hpp"
 #include "host/input_map.hpp"
 #include "host/metrics.hpp"
+#include "host/output_file.hpp"
 #include "host/run_estimators.hpp"
 #include "sideslip/commands.hpp"
 #include "sideslip/core/consistency_monitor.hpp"
@@ -177,6 +182,10 @@ void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
     r = host::run_ecu_offline(vehicle, in.get(), opt, a.transmit_lag);
     frame_count = in->frames_handed_out();
   }
+  if (frame_count == 0) {
+    // Exit 3, as for a corrupt log (docs/logs.md).
+    throw std::runtime_error(fmt::format("{}:0: no CAN frames: nothing to estimate", a.log));
+  }
   if (a.estimator != "fgls" && !blend) {
     // kf and batch run on the samples the ECU assembled from the frames.
     host::RunOptions ro;
@@ -186,20 +195,27 @@ void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
     const auto est = host::run_estimator(vehicle, r.samples, ro);
     for (std::size_t k = 0; k < est.size(); ++k) r.rows[k].estimate = est[k];
   }
-  if (!a.output_log.empty()) {
-    const std::string tmp = a.output_log + ".tmp";
-    canlog::write_candump_file(tmp, r.output_frames);
-    if (std::rename(tmp.c_str(), a.output_log.c_str()) != 0) {
-      throw host::InputError(a.output_log + ":0: cannot rename the written log into place");
-    }
-  }
   std::vector<double> t;
   std::vector<host::EstimateRow> rows;
   host::Dataset truth;
+  std::vector<long> match;
+  if (!a.truth.empty()) {
+    // Checked before any output is written.
+    truth = host::load_dataset(a.truth);
+    if (!a.json.empty() && !truth.has_beta_true()) {
+      throw host::InputError(
+          fmt::format("option --json: needs beta_true ({}/beta_true.txt is missing)", a.truth));
+    }
+    host::check_truth_spans_log(r.rows, truth, a.truth);
+    match = host::match_rows_to_dataset(r.rows, truth);
+  }
+  if (!a.output_log.empty()) {
+    host::write_file_atomically(a.output_log, [&](const std::filesystem::path& p) {
+      canlog::write_candump_file(p.string(), r.output_frames);
+    });
+  }
   if (!a.truth.empty()) {
     // One row per sample of the text drive the log came from.
-    truth = host::load_dataset(a.truth);
-    const std::vector<long> match = host::match_rows_to_dataset(r.rows, truth);
     t = truth.t_s;
     rows.resize(truth.size());
     for (std::size_t k = 0; k < truth.size(); ++k) {
@@ -224,20 +240,38 @@ void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
       frame_count, c.accepted, c.transmitted, c.timer_steps, c.rejected_crc,
       c.rejected_counter_repeated, c.rejected_counter_jump, c.rejected_length,
       c.rejected_initializing, c.rejected_signal, c.e2e_timeouts, a.output.c_str());
-  if (truth.has_beta_true()) {
-    print_rmse(a, "log", rows, truth);
-  } else if (!a.json.empty()) {
-    throw host::InputError("option --json: needs beta_true (--truth with beta_true.txt)");
+  if (truth.has_beta_true()) print_rmse(a, "log", rows, truth);
+}
+
+// An output that is an input, or two outputs on one path, is refused before anything is read.
+void refuse_output_clashes(const EstimateArgs& a) {
+  std::vector<host::NamedPath> inputs = {
+      {"--vehicle", a.vehicle}, {"--log", a.log}, {"--dbc", a.dbc}, {"--inputs", a.inputs}};
+  if (!a.dataset.empty()) {
+    for (auto& in : host::dataset_inputs("--dataset", a.dataset)) inputs.push_back(std::move(in));
   }
+  if (!a.truth.empty()) {
+    for (auto& in : host::dataset_inputs("--truth", a.truth)) inputs.push_back(std::move(in));
+  }
+  host::refuse_output_clashes(
+      {{"--output", a.output}, {"--json", a.json}, {"--output-log", a.output_log}}, inputs);
 }
 
 void run(const EstimateArgs& a) {
+  refuse_output_clashes(a);
+  if (!a.json.empty() && !a.log.empty() && a.truth.empty()) {
+    throw host::InputError("option --json: needs beta_true (--truth with beta_true.txt)");
+  }
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   if (!a.log.empty()) {
     run_log(a, vehicles);
     return;
   }
   const host::Dataset data = host::load_dataset(a.dataset);
+  // Refused before the CSV is written, so a failed --json loses no earlier output.
+  if (!a.json.empty() && !data.has_beta_true()) {
+    throw host::InputError(fmt::format("option --json: {}/beta_true.txt is missing", a.dataset));
+  }
   const bool saturating = a.estimator == "nonlinear" || a.estimator == "adaptive";
   const bool blend = a.estimator == "blend";
   host::RunOptions opt;
@@ -261,11 +295,7 @@ void run(const EstimateArgs& a) {
   host::write_text_file(a.output, host::format_estimate_csv(data.t_s, rows, data.beta_true_rad));
   std::printf("%s: %zu samples -> %s\n", host::describe(opt).c_str(), rows.size(),
               a.output.c_str());
-  if (data.has_beta_true()) {
-    print_rmse(a, host::describe(opt), rows, data);
-  } else if (!a.json.empty()) {
-    throw host::InputError(fmt::format("option --json: {}/beta_true.txt is missing", a.dataset));
-  }
+  if (data.has_beta_true()) print_rmse(a, host::describe(opt), rows, data);
 }
 }  // namespace
 

@@ -10,6 +10,7 @@
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
+#include "host/output_file.hpp"
 #include "host/run_estimators.hpp"
 #include "sideslip/commands.hpp"
 
@@ -67,6 +68,9 @@ std::vector<host::RunOptions> standard_runs(const EvalArgs& a, const host::Vehic
 }
 
 void run(const EvalArgs& a) {
+  std::vector<host::NamedPath> inputs = host::dataset_inputs("--dataset", a.dataset);
+  inputs.emplace_back("--vehicle", a.vehicle);
+  host::refuse_output_clashes({{"--json", a.json}}, inputs);
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   const host::Dataset data = host::load_dataset(a.dataset);
   if (!data.has_beta_true()) {

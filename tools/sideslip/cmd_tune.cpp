@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -23,6 +24,7 @@
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
+#include "host/output_file.hpp"
 #include "host/run_estimators.hpp"
 #include "host/saturating_settings.hpp"
 #include "sideslip/commands.hpp"
@@ -179,7 +181,20 @@ void run_saturating(const TuneArgs& a) {
   std::printf("  -> %s\n", a.output.c_str());
 }
 
+// Every drive and the start file are inputs; the tuned file is written elsewhere.
+void refuse_output_clashes(const TuneArgs& a) {
+  std::vector<host::NamedPath> inputs = {{"--vehicle", a.vehicle}};
+  if (!a.dataset.empty()) {
+    for (auto& in : host::dataset_inputs("--dataset", a.dataset)) inputs.push_back(std::move(in));
+  }
+  for (const std::string& d : a.train) {
+    for (auto& in : host::dataset_inputs("--train", d)) inputs.push_back(std::move(in));
+  }
+  host::refuse_output_clashes({{"--output", a.output}}, inputs);
+}
+
 void run(const TuneArgs& a) {
+  refuse_output_clashes(a);
   if (!a.saturating.empty()) {
     run_saturating(a);
     return;

@@ -1,0 +1,159 @@
+#!/usr/bin/python3
+"""Nothing a user already has is lost to a mistaken or failed run, and no output is silently
+wrong (host/output_file.hpp and the commands' checks): an output that is an input or another
+output is refused before anything is written; --json's need for beta_true is refused before the
+CSV is written; a user's FILE.tmp is never touched and no temporary is left behind; a symlink
+keeps being a link and /dev/stdout is written, not replaced; an empty log, a --truth drive the
+log did not come from, an unbounded --sigma-scale and a drive with nothing to score are refused.
+usage: cli_output_safety_test.py SIDESLIP SOURCE_DIR WORK_DIR"""
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+
+exe, src, work = sys.argv[1], sys.argv[2], sys.argv[3]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+failures = []
+DBC = os.path.join(src, "dbc", "sideslip.dbc")
+SEDAN = os.path.join(src, "vehicles", "demo_sedan.toml")
+
+
+def run(*args):
+    return subprocess.run([exe, *args], capture_output=True, text=True)
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+
+
+def digest(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def expect_refused(label, r, rc, want):
+    check(r.returncode == rc and want in r.stderr,
+          f"{label}: rc {r.returncode} (want {rc}), stderr {r.stderr.strip()!r} (want {want!r})")
+
+
+def strays(d):
+    return sorted(f for f in os.listdir(d) if ".tmp." in f)
+
+
+drive = os.path.join(work, "drive")
+r = run("simulate", "--vehicle", SEDAN, "--manoeuvre", "step-steer", "--output", drive)
+if r.returncode != 0:
+    sys.exit(f"simulate failed: {r.stderr}")
+log = os.path.join(drive, "can.log")
+before = {f: digest(os.path.join(drive, f)) for f in os.listdir(drive)}
+est = ["estimate", "--dataset", drive, "--vehicle", SEDAN]
+
+# An output that is an input: refused, the input unchanged.
+for target in ("t.txt", "beta_true.txt"):
+    expect_refused(f"--output {target}", run(*est, "--output", os.path.join(drive, target)), 2,
+                   f"option --output: {os.path.join(drive, target)} is also the input")
+expect_refused("--output = --vehicle", run(*est, "--output", SEDAN), 2, "is also the input")
+expect_refused("--json = t.txt", run(*est, "--output", os.path.join(work, "o.csv"), "--json",
+                                     os.path.join(drive, "t.txt")), 2, "option --json:")
+cal_out = os.path.join(drive, "vx.txt")
+expect_refused("calibrate --output vx.txt",
+               run("calibrate", "--dataset", drive, "--vehicle", SEDAN, "--output", cal_out), 2,
+               "option --output:")
+expect_refused("convert --output delta.txt",
+               run("convert", "--dataset", drive, "--dbc", DBC, "--vehicle", SEDAN, "--output",
+                   os.path.join(drive, "delta.txt")), 2, "option --output:")
+expect_refused("log -o LOG", run("log", log, "--to", "asc", "-o", log), 2, "option --output:")
+check({f: digest(os.path.join(drive, f)) for f in os.listdir(drive)} == before,
+      "a refused run changed the drive's files")
+
+# Two outputs on one path.
+same = os.path.join(work, "same.csv")
+expect_refused("--output = --json", run(*est, "--output", same, "--json", same), 2,
+               "options --output and --json name the same file")
+check(not os.path.exists(same), "refused --output = --json wrote a file")
+
+# --json without beta_true: refused before the CSV replaces an earlier one.
+no_truth = os.path.join(work, "no_truth")
+shutil.copytree(drive, no_truth)
+os.remove(os.path.join(no_truth, "beta_true.txt"))
+old = os.path.join(work, "old.csv")
+with open(old, "w", encoding="utf-8") as f:
+    f.write("OLD\n")
+expect_refused("--json without beta_true",
+               run("estimate", "--dataset", no_truth, "--vehicle", SEDAN, "--output", old,
+                   "--json", os.path.join(work, "e.json")), 2, "beta_true.txt is missing")
+with open(old, encoding="utf-8") as f:
+    check(f.read() == "OLD\n", "a refused --json replaced the earlier CSV")
+
+# A user's FILE.tmp is not touched; a good run leaves no temporary; a failed one neither.
+out = os.path.join(work, "out.csv")
+with open(out + ".tmp", "w", encoding="utf-8") as f:
+    f.write("mine\n")
+r = run(*est, "--output", out)
+check(r.returncode == 0 and open(out, encoding="utf-8").readline().startswith("t_s,beta_rad"),
+      f"a plain run failed: {r.stderr}")
+check(open(out + ".tmp", encoding="utf-8").read() == "mine\n", "the user's out.csv.tmp changed")
+os.makedirs(os.path.join(work, "a_dir"))
+expect_refused("--output DIR", run(*est, "--output", os.path.join(work, "a_dir")), 2,
+               "output is a directory")
+check(strays(work) == [], f"temporaries left: {strays(work)}")
+
+# A symlink stays a link, its target gets the CSV; /dev/stdout is written, not replaced.
+target = os.path.join(work, "target.csv")
+link = os.path.join(work, "link.csv")
+with open(target, "w", encoding="utf-8") as f:
+    f.write("OLD\n")
+os.symlink(target, link)
+r = run(*est, "--output", link)
+check(r.returncode == 0 and os.path.islink(link) and
+      open(target, encoding="utf-8").readline().startswith("t_s,beta_rad"),
+      f"through a symlink: rc {r.returncode}, link {os.path.islink(link)}")
+r = run(*est, "--output", "/dev/stdout")
+check(r.returncode == 0 and r.stdout.startswith("t_s,beta_rad,"),
+      f"--output /dev/stdout: rc {r.returncode}, stdout {r.stdout[:40]!r}, {r.stderr}")
+check(strays(work) == [], f"temporaries left: {strays(work)}")
+
+# log: -o without --to, an empty log.
+expect_refused("log -o without --to", run("log", log, "-o", os.path.join(work, "x.asc")), 2,
+               "-o/--output needs --to")
+empty = os.path.join(work, "empty.log")
+open(empty, "w", encoding="utf-8").close()
+expect_refused("log of an empty file", run("log", empty), 3, "no CAN frames")
+expect_refused("estimate --log of an empty file",
+               run("estimate", "--log", empty, "--dbc", DBC, "--vehicle", SEDAN, "--output",
+                   os.path.join(work, "empty.csv")), 3, "no CAN frames")
+check(not os.path.exists(os.path.join(work, "empty.csv")), "an empty log wrote a CSV")
+
+# estimate --log --truth of another drive (a circle for the step steer's log): refused.
+circle = os.path.join(work, "circle")
+r = run("simulate", "--vehicle", SEDAN, "--manoeuvre", "circle", "--output", circle)
+check(r.returncode == 0, f"simulate circle: {r.stderr}")
+with_log = ["estimate", "--log", log, "--dbc", DBC, "--vehicle", SEDAN]
+r = run(*with_log, "--truth", drive, "--output", os.path.join(work, "log.csv"))
+check(r.returncode == 0, f"--log with its own --truth: {r.stderr}")
+expect_refused("--truth of another drive",
+               run(*with_log, "--truth", circle, "--output", os.path.join(work, "wrong.csv")), 2,
+               f"option --truth: {circle} is not the drive the log came from")
+check(not os.path.exists(os.path.join(work, "wrong.csv")), "a wrong --truth wrote a CSV")
+
+# consistency: an unbounded --sigma-scale (inf NEES in the JSON once); a drive with nothing to
+# score (every speed below min_speed_mps) printed 0 % and NEES 0 once.
+cons = ["consistency", "--dataset", drive, "--vehicle", SEDAN]
+expect_refused("--sigma-scale 1e-300", run(*cons, "--sigma-scale", "1e-300"), 2,
+               "option --sigma-scale: 1e-300 must be in [1e-6, 1e6]")
+slow = os.path.join(work, "slow")
+shutil.copytree(drive, slow)
+n = len(open(os.path.join(slow, "t.txt"), encoding="utf-8").read().split())
+with open(os.path.join(slow, "vx.txt"), "w", encoding="utf-8") as f:
+    f.write("1.0\n" * n)
+expect_refused("consistency with nothing to score",
+               run("consistency", "--dataset", slow, "--vehicle", SEDAN, "--json",
+                   os.path.join(work, "c.json")), 2, "nothing to score")
+check(not os.path.exists(os.path.join(work, "c.json")), "nothing to score wrote a JSON")
+
+if failures:
+    sys.exit("cli_output_safety_test: FAILED\n  " + "\n  ".join(failures))
+print("cli_output_safety_test: all checks passed")

@@ -154,6 +154,34 @@ expect_refused("consistency with nothing to score",
                    os.path.join(work, "c.json")), 2, "nothing to score")
 check(not os.path.exists(os.path.join(work, "c.json")), "nothing to score wrote a JSON")
 
+# convert: a value its DBC signal cannot carry, a time a log cannot carry and a time step
+# that is not the file's sample period are refused with file and line, nothing written (a
+# clamped a_y once looked valid on the bus; -100 s gave "-99999000 us").
+def edited_drive(name, file, edit):
+    d = os.path.join(work, name)
+    shutil.copytree(drive, d)
+    path = os.path.join(d, file)
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().split()
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("".join(f"{v}\n" for v in edit(lines)))
+    return d
+
+
+for name, file, edit, want in [
+        ("big_ay", "ayCG.txt", lambda v: v[:10] + ["1e30"] + v[11:],
+         "ayCG.txt:11: 1e+30 is outside the range of ESC_LateralAccel.LateralAccel"),
+        ("negative_t", "t.txt", lambda v: [f"{float(x) - 100:.9e}" for x in v],
+         "t.txt:1: time -100 s is outside [0, 1e9) s"),
+        ("t_jump", "t.txt", lambda v: v[:300] + [f"{float(x) + 10:.9e}" for x in v[300:]],
+         "t.txt:301: step 10.01 s from the previous sample")]:
+    d = edited_drive(name, file, edit)
+    out_log = os.path.join(work, name + ".log")
+    expect_refused(f"convert {name}", run("convert", "--dataset", d, "--dbc", DBC, "--vehicle",
+                                          SEDAN, "--output", out_log), 2, want)
+    check(not os.path.exists(out_log), f"convert {name} wrote a log")
+check(strays(work) == [], f"temporaries left: {strays(work)}")
+
 if failures:
     sys.exit("cli_output_safety_test: FAILED\n  " + "\n  ".join(failures))
 print("cli_output_safety_test: all checks passed")

@@ -37,6 +37,23 @@ canlog::LogFrame make_frame(const Values& values, hal::E2eSender* sender, std::i
   return lf;
 }
 
+// With o.refuse_out_of_range_in set, throws when value is outside Message's signal's DBC range.
+template <typename Message>
+void check_in_dbc_range(const ConvertOptions& o, const char* signal, double value, double scale,
+                        const char* file, std::size_t row) {
+  if (o.refuse_out_of_range_in.empty()) return;
+  for (const hal::SignalDescriptor& sd : Message::kSignals) {
+    if (std::string(sd.name) != signal) continue;
+    if (value >= sd.minimum && value <= sd.maximum) return;
+    throw InputError(fmt::format(
+        "{}/{}:{}: {:.9g} is outside the range of {}.{} in the DBC ([{}, {}] after the unit "
+        "conversion x{:.9g}): a frame cannot carry it, and clamping would make it look valid "
+        "(nothing written)",
+        o.refuse_out_of_range_in, file, row + 1, value / scale, Message::kName, signal, sd.minimum,
+        sd.maximum, scale));
+  }
+}
+
 }  // namespace
 
 std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleFile& v,
@@ -56,11 +73,31 @@ std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleF
   std::vector<canlog::LogFrame> frames;
   frames.reserve(d.size() * 4);
   double prev_swa_deg = d.size() ? d.steering_angle_rad[0] * ratio * kRadToDeg : 0.0;
+  const std::string t_file =
+      o.refuse_out_of_range_in.empty() ? std::string("t.txt") : o.refuse_out_of_range_in + "/t.txt";
   for (std::size_t k = 0; k < d.size(); ++k) {
+    // A log's timestamps are microseconds from 0; beyond 1e9 s llround would overflow.
+    if (!(d.t_s[k] >= 0.0 && d.t_s[k] < 1e9)) {
+      throw InputError(
+          fmt::format("{}:{}: time {:.9g} s is outside [0, 1e9) s: a CAN log's "
+                      "timestamps cannot carry it",
+                      t_file, k + 1, d.t_s[k]));
+    }
+    // The messages' phases (up to 7 ms) assume the file's sample period: a drive sampled
+    // otherwise would give frames out of order or at the wrong rate.
+    if (!o.refuse_out_of_range_in.empty() && k > 0 &&
+        std::fabs((d.t_s[k] - d.t_s[k - 1]) - dt) > 0.5 * dt) {
+      throw InputError(fmt::format(
+          "{}:{}: step {:.9g} s from the previous sample, not the vehicle file's sample_period_s "
+          "{:.9g} s (within half of it): the log's cycle times assume that period",
+          t_file, k + 1, d.t_s[k] - d.t_s[k - 1], dt));
+    }
     const std::int64_t t0 = to_us(d.t_s[k]);
     if (speed_every == 0 || k % speed_every == 0) {
       EscVehicleSpeed::Values<double> s;
       s.vehicle_speed_kph = hal::mps_to_kph(d.speed_mps[k]);
+      check_in_dbc_range<EscVehicleSpeed>(o, "VehicleSpeed", s.vehicle_speed_kph,
+                                          hal::mps_to_kph(1.0), "vx.txt", k);
       s.vehicle_direction = d.speed_mps[k] > 0.0 ? 1U : 0U;  // forward / standstill
       frames.push_back(
           make_frame<EscVehicleSpeed>(s, &speed_tx, t0 + o.speed_phase_us, o.interface_name, k));
@@ -68,6 +105,8 @@ std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleF
     SasSteeringAngle::Values<double> st;
     const double swa_deg = d.steering_angle_rad[k] * ratio * kRadToDeg;
     st.steering_angle_deg = swa_deg;
+    check_in_dbc_range<SasSteeringAngle>(o, "SteeringAngle", swa_deg, ratio * kRadToDeg,
+                                         "delta.txt", k);
     st.steering_angle_calibrated = true;
     st.steering_angle_speed_degps = std::fabs(swa_deg - prev_swa_deg) / dt;
     prev_swa_deg = swa_deg;
@@ -75,11 +114,15 @@ std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleF
         make_frame<SasSteeringAngle>(st, &steer_tx, t0 + o.steering_phase_us, o.interface_name, k));
     EscLateralAccel::Values<double> a;
     a.lateral_accel_mps2 = d.lateral_accel_mps2[k];
+    check_in_dbc_range<EscLateralAccel>(o, "LateralAccel", a.lateral_accel_mps2, 1.0, "ayCG.txt",
+                                        k);
     a.longitudinal_accel_status = hal::SignalStatus::kInvalid;  // not in the text layout
     frames.push_back(
         make_frame<EscLateralAccel>(a, &ay_tx, t0 + o.lateral_accel_phase_us, o.interface_name, k));
     EscYawRate::Values<double> y;
     y.yaw_rate_degps = hal::radps_to_degps(d.yaw_rate_radps[k]);
+    check_in_dbc_range<EscYawRate>(o, "YawRate", y.yaw_rate_degps, hal::radps_to_degps(1.0),
+                                   "yawRate.txt", k);
     y.yaw_rate_qualifier = 0U;
     frames.push_back(
         make_frame<EscYawRate>(y, &yaw_tx, t0 + o.yaw_rate_phase_us, o.interface_name, k));

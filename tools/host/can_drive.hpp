@@ -26,6 +26,10 @@ struct ConvertOptions {
   std::int64_t steering_phase_us{3000};
   std::int64_t lateral_accel_phase_us{5000};
   std::int64_t yaw_rate_phase_us{7000};
+  // Set (sideslip convert): a yaw rate, a_y, steering angle or speed outside its DBC signal's
+  // range is refused, naming DATASET/FILE:LINE, rather than clamped into a valid-looking frame
+  // (the text path rejects the same sample). Unset (simulate's can.log, tests): clamped.
+  std::string refuse_out_of_range_in;  // the drive folder to name; empty: clamp
 };
 
 // Stanford text drive -> frames quantised by the DBC, counters and CRCs filled in.

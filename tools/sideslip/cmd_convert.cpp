@@ -64,7 +64,9 @@ void run(const ConvertArgs& a) {
       flagged += "; clamped without a qualifier or invalid value to flag them:" + unflagged;
     }
   } else {
-    frames = host::convert_to_frames(data, vehicle, a.options);
+    host::ConvertOptions options = a.options;
+    options.refuse_out_of_range_in = a.dataset;  // this layout has no qualifier to flag them
+    frames = host::convert_to_frames(data, vehicle, options);
   }
   host::write_file_atomically(a.output, [&](const std::filesystem::path& p) {
     canlog::write_candump_file(p.string(), frames);

@@ -156,6 +156,16 @@ const std::vector<std::string>& corner_lines() {
       "0.64 1 1A0 Rx d 1                   ",
       "0.65 1 1A0 Rx d 2 01                   ",
       "0.66 1 1A0x Rx d 8 01 02 03 04 05 06 07 08 09",
+      // A frame line but for its time or its direction: an error, not a line passed over.
+      "abc 1 100 Rx d 1 01",
+      "nan 1 100 Rx d 1 01",
+      "-5.0 1 100 Rx d 1 01",
+      "1e999 1 100 Rx d 1 01",
+      "abc CANFD 1 Rx 1 0 0 0 0 0",
+      "0.67 1 100 Qx d 1 01",
+      "0.68 1 100x Qx r",
+      "0.69 1 Foo Qx d 1 01",
+      "abc 1 Foo Rx d 1 01",
       "Begin Triggerblock Mon Jan 01 11:59:59 am 2024",
       "Begin Triggerblock Mon Jan 01 12:00:00.5 pm 2024",
       "Begin Triggerblock garbage",
@@ -377,6 +387,39 @@ TEST(AscScanner, BadLineNamesFileAndLine) {
   } catch (const canlog::LogParseError& e) {
     EXPECT_STREQ(e.what(), "lap.asc:8: DLC 3 but 1 data bytes");
     EXPECT_EQ(e.line(), 8U);
+  }
+}
+
+TEST(AscScanner, FrameLineWithBadTimeOrDirectionIsAnError) {
+  // Once passed over as a header or statistics line, so a log lost frames with "0 skipped".
+  const struct {
+    const char* line;
+    const char* error;
+  } cases[] = {
+      {"abc 1 100 Rx d 1 01", "lap.asc:7: expected a time in seconds, got 'abc'"},
+      {"nan 1 100 Rx d 1 01", "lap.asc:7: expected a time in seconds, got 'nan'"},
+      {"-5.0 1 100 Rx d 1 01", "lap.asc:7: expected a time in seconds, got '-5.0'"},
+      {"1e999 1 100x Tx r", "lap.asc:7: expected a time in seconds, got '1e999'"},
+      {"x CANFD 1 Rx 1 0 0 0 0 0", "lap.asc:7: expected a time in seconds, got 'x'"},
+      {"0.1 1 100 Qx d 1 01", "lap.asc:7: expected Rx or Tx after the ID, got 'Qx'"},
+  };
+  for (const auto& c : cases) {
+    const std::string text = std::string(kHeader) + c.line + "\n";
+    canlog::AscScanner scanner(text, "lap.asc");
+    canlog::LogFrameView v;
+    try {
+      scanner.next(&v);
+      ADD_FAILURE() << "no error for " << c.line;
+    } catch (const canlog::LogParseError& e) {
+      EXPECT_STREQ(e.what(), c.error) << c.line;
+    }
+  }
+  // Not frame lines: passed over as before (an event, a statistics line, an odd word).
+  for (const char* other : {"0.1 1 Statistic: D 0 R 0", "abc 1 Foo Rx d 1 01", "0.1 Start"}) {
+    const std::string text = std::string(kHeader) + other + "\n";
+    canlog::AscScanner scanner(text, "lap.asc");
+    canlog::LogFrameView v;
+    EXPECT_FALSE(scanner.next(&v)) << other;
   }
 }
 

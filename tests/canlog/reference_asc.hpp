@@ -188,8 +188,23 @@ class AscReader {
     }
     split_ws(s, &words_);
     const std::vector<std::string_view>& w = words_;
+    // The grammar's "starts like a CAN frame": <channel> <id> <Rx|Tx> d|r, or CANFD <channel>
+    // <Rx|Tx>, after the time.
+    const auto frame_shape = [&] {
+      std::uint64_t number = 0;
+      if (w.size() < 5) return false;
+      const bool direction = w[3] == "Rx" || w[3] == "Tx";
+      if (w[1] == "CANFD") return parse_u64(w[2], 10, &number) && direction;
+      std::string_view id = w[2];
+      if (!id.empty() && (id.back() == 'x' || id.back() == 'X')) id.remove_suffix(1);
+      return parse_u64(w[1], 10, &number) && parse_u64(id, base_, &number) && direction &&
+             (w[4] == "d" || w[4] == "r");
+    };
     std::int64_t t_us = 0;
-    if (w.size() < 3 || !parse_seconds_us(w[0], &t_us)) return;  // header/statistics lines
+    if (w.size() < 3 || !parse_seconds_us(w[0], &t_us)) {
+      if (frame_shape()) fail(line_no, fmt::format("expected a time in seconds, got '{}'", w[0]));
+      return;  // header/statistics lines
+    }
     if (relative_) {
       last_us_ += t_us;
       t_us = last_us_;
@@ -205,7 +220,15 @@ class AscReader {
       ++result->skipped_count;
       return;
     }
-    if (w.size() < 5 || (w[3] != "Rx" && w[3] != "Tx")) return;  // statistics, J1939, ...
+    if (w.size() < 5 || (w[3] != "Rx" && w[3] != "Tx")) {
+      std::string_view id = w.size() > 2 ? w[2] : std::string_view{};
+      if (!id.empty() && (id.back() == 'x' || id.back() == 'X')) id.remove_suffix(1);
+      std::uint64_t number = 0;
+      if (w.size() >= 5 && parse_u64(id, base_, &number) && (w[4] == "d" || w[4] == "r")) {
+        fail(line_no, fmt::format("expected Rx or Tx after the ID, got '{}'", w[3]));
+      }
+      return;  // statistics, J1939, ...
+    }
     LogFrame f;
     f.timed.timestamp_us = t_us;
     f.interface_name = interface_for_channel(channel);

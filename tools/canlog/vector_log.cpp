@@ -638,7 +638,11 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
   if (c0 >= '0' && c0 <= '9' && classic_frame(s, out)) return true;
   Words w(s);
   std::int64_t t_us = 0;
-  if (!w.has(3) || !parse_seconds_us(w[0], &t_us)) return false;  // header/statistics lines
+  if (!w.has(3) || !parse_seconds_us(w[0], &t_us)) {
+    // A frame line but for its time ("abc", "nan", "-5.0", "1e999") is an error, not a header.
+    if (frame_shape(w)) fail(fmt::format("expected a time in seconds, got '{}'", w[0]));
+    return false;  // header/statistics lines
+  }
   t_us = absolute_us(t_us);
   if (is(w[1], "CANFD")) {
     *out = LogFrameView{};
@@ -652,7 +656,13 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
     ++skipped_count_;
     return false;
   }
-  if (!w.has(5) || (!is(w[3], "Rx") && !is(w[3], "Tx"))) return false;  // statistics, J1939, ...
+  if (!w.has(5) || (!is(w[3], "Rx") && !is(w[3], "Tx"))) {
+    // "<t> <ch> <id> Qx d ..." starts like a frame: an error, not a line to pass over.
+    if (w.has(5) && looks_like_id(w[2]) && (is(w[4], "d") || is(w[4], "r"))) {
+      fail(fmt::format("expected Rx or Tx after the ID, got '{}'", w[3]));
+    }
+    return false;  // statistics, J1939, ...
+  }
   *out = LogFrameView{};
   out->timed.timestamp_us = t_us;
   out->interface_name = interface_for_channel(channel);
@@ -851,6 +861,21 @@ void AscScanner::parse_id(std::string_view s, hal::CanFrame* frame) const {
   }
   frame->id = static_cast<std::uint32_t>(id);
   frame->extended = extended;
+}
+
+bool AscScanner::looks_like_id(std::string_view s) const {
+  if (!s.empty() && (s.back() == 'x' || s.back() == 'X')) s.remove_suffix(1);
+  std::uint64_t id = 0;
+  return parse_u64(s, base_, &id);
+}
+
+bool AscScanner::frame_shape(const Words& w) const {
+  std::uint64_t channel = 0;
+  if (!w.has(5)) return false;
+  const bool direction = is(w[3], "Rx") || is(w[3], "Tx");
+  if (is(w[1], "CANFD")) return parse_u64(w[2], 10, &channel) && direction;
+  return parse_u64(w[1], 10, &channel) && looks_like_id(w[2]) && direction &&
+         (is(w[4], "d") || is(w[4], "r"));
 }
 
 std::uint8_t AscScanner::parse_byte(std::string_view s) const {

@@ -12,7 +12,8 @@
 // resolution; none -> times start at 0); <channel> 1-based (channel N becomes
 // interface "can<N-1>"), ids and bytes hex (or decimal under `base dec`); trailing fields
 // (Length = ..., BitCount, message duration, CRC, ...) are ignored. A line that starts like a
-// CAN frame but does not parse is an error naming file:line.
+// CAN frame but does not parse is an error naming file:line -- a bad time ("abc", "nan", "-5.0")
+// before "<channel> <id> <Rx|Tx> d|r", or a direction other than Rx/Tx before "d"/"r", included.
 //
 // BLF (python-can's reader is the reference for the layout): "LOGG" file header (144 bytes,
 // start time as SYSTEMTIME taken as UTC; all-zero -> times start at 0, which is what
@@ -83,6 +84,9 @@ class AscScanner {
   std::int64_t absolute_us(std::int64_t t_us);
   void fd_frame(const Words& w, LogFrameView* out);
   void parse_id(std::string_view s, hal::CanFrame* frame) const;
+  bool looks_like_id(std::string_view s) const;
+  // "<t> <channel> <id> <Rx|Tx> d|r" or "<t> CANFD <channel> <Rx|Tx> ...", whatever <t> is.
+  bool frame_shape(const Words& w) const;
   std::uint8_t parse_byte(std::string_view s) const;
   std::string_view interface_for_channel(std::uint64_t channel_1_based);
   [[noreturn]] void fail(const std::string& what) const;

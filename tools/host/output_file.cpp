@@ -24,9 +24,8 @@ std::atomic<unsigned> g_temp_counter{0};
 fs::path create_temporary_beside(const fs::path& target) {
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   for (int attempt = 0; attempt < 100; ++attempt) {
-    const fs::path tmp =
-        dir / fmt::format(".{}.tmp.{}.{}", target.filename().string(), static_cast<long>(getpid()),
-                          g_temp_counter.fetch_add(1));
+    fs::path tmp = dir / fmt::format(".{}.tmp.{}.{}", target.filename().string(),
+                                     static_cast<long>(getpid()), g_temp_counter.fetch_add(1));
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {
       ::close(fd);

@@ -4,7 +4,8 @@ wrong (host/output_file.hpp and the commands' checks): an output that is an inpu
 output is refused before anything is written; --json's need for beta_true is refused before the
 CSV is written; a user's FILE.tmp is never touched and no temporary is left behind; a symlink
 keeps being a link and /dev/stdout is written, not replaced; an empty log, a --truth drive the
-log did not come from, an unbounded --sigma-scale and a drive with nothing to score are refused.
+log did not come from, an unbounded --sigma-scale, a drive with nothing to score or off the
+sample period, values a frame cannot carry and folders where files belong are refused.
 usage: cli_output_safety_test.py SIDESLIP SOURCE_DIR WORK_DIR"""
 import hashlib
 import os
@@ -181,6 +182,19 @@ for name, file, edit, want in [
                                           SEDAN, "--output", out_log), 2, want)
     check(not os.path.exists(out_log), f"convert {name} wrote a log")
 check(strays(work) == [], f"temporaries left: {strays(work)}")
+
+# A folder where a file is expected is named as such (a DBC folder read as "messages 0", a
+# vehicle folder as "missing table [vehicle]" once).
+folder = os.path.join(work, "a_dir")
+expect_refused("dbc FOLDER", run("dbc", folder), 1, "is a folder, not a DBC file")
+expect_refused("--vehicle FOLDER", run("estimate", "--dataset", drive, "--vehicle", folder,
+                                       "--output", os.path.join(work, "v.csv")), 2,
+               "is a folder, not a vehicle file")
+# A drive sampled off the vehicle file's period (a 10-s gap) is refused, not read as contiguous.
+gap = edited_drive("gap", "t.txt", lambda v: v[:300] + [f"{float(x) + 10:.9e}" for x in v[300:]])
+expect_refused("estimate on a 10-s gap",
+               run("estimate", "--dataset", gap, "--vehicle", SEDAN, "--output",
+                   os.path.join(work, "gap.csv")), 2, "t.txt:301: time step 10.01 s")
 
 if failures:
     sys.exit("cli_output_safety_test: FAILED\n  " + "\n  ".join(failures))

@@ -189,4 +189,49 @@ TEST_F(DatasetErrors, TimeMustIncrease) {
   EXPECT_EQ(error(), (dir_ / "t.txt").string() + ":3: time does not increase");
 }
 
+// A NUL once hid trailing garbage ("21.2\0junk" read as 21.2) and strtod read hex ("0x15"); a
+// subnormal (1e-310) is a finite number, not an overflow.
+TEST_F(DatasetErrors, NulAndHexAreRefusedSubnormalsAccepted) {
+  write("vx.txt", std::string("1.0\n21.2\0junk\n3.0\n", 18));
+  EXPECT_EQ(error(), (dir_ / "vx.txt").string() + ":2: expected one number, got '21.2'");
+  write("vx.txt", "1.0\n0x15\n3.0\n");
+  EXPECT_EQ(error(), (dir_ / "vx.txt").string() + ":2: expected one number, got '0x15'");
+  write("vx.txt", "1.0\n1e-310\n3.0\n");
+  EXPECT_EQ(error(), "");
+  write("vx.txt", "1.0\n1e999\n3.0\n");
+  EXPECT_EQ(error(), (dir_ / "vx.txt").string() + ":2: value '1e999' is not a finite number");
+}
+
+// Every estimator steps by the vehicle file's period: a gap or another rate is refused.
+TEST_F(DatasetErrors, TimeStepMustBeTheSamplePeriod) {
+  const auto check = [&](const std::string& t) {
+    write("t.txt", t);
+    try {
+      sideslip::host::check_sample_period(sideslip::host::load_dataset(dir_), 0.01, dir_);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(check("0.00\n0.01\n0.02\n"), "");
+  EXPECT_EQ(check("0.00\n0.014\n0.02\n"), "");  // jitter within half a period
+  EXPECT_EQ(check("0.00\n0.01\n10.01\n"),
+            (dir_ / "t.txt").string() +
+                ":3: time step 10 s from the previous sample, not the vehicle file's "
+                "sample_period_s 0.01 s (within half of it): the estimators step by that period");
+  EXPECT_NE(check("0.00\n0.02\n0.04\n").find("t.txt:2: time step 0.02 s"), std::string::npos);
+}
+
+TEST(VehicleFile, FolderIsNamed) {
+  const fs::path dir = fs::temp_directory_path() / "sideslip_vehicle_folder_test";
+  fs::create_directories(dir);
+  try {
+    sideslip::host::load_vehicle_file(dir);
+    ADD_FAILURE() << "a folder loaded as a vehicle file";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.string() + ":0: is a folder, not a vehicle file");
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -1094,6 +1095,12 @@ ParseResult parse_dbc(std::string_view text) {
 }
 
 ParseResult parse_dbc_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {  // opens, reads as empty: "messages 0" once
+    ParseResult r;
+    r.error = ParseError{{0, 0}, "is a folder, not a DBC file"};
+    return r;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     ParseResult r;

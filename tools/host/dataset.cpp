@@ -38,11 +38,15 @@ std::vector<double> read_column_file(const std::filesystem::path& file) {
     char* end = nullptr;
     errno = 0;
     const double v = std::strtod(begin, &end);
-    if (end == begin || !is_blank(std::string(end))) {
+    // A NUL would end the C string early and hide what follows it; strtod also reads
+    // hexadecimal ("0x15"), which no drive file writes.
+    if (end == begin || line.find('\0') != std::string::npos ||
+        line.find_first_of("xX") != std::string::npos || !is_blank(std::string(end))) {
       throw InputError(fmt::format("{}:{}: expected one number, got '{}'", file.string(), line_no,
-                                   line.substr(0, 60)));
+                                   line.substr(0, line.find('\0')).substr(0, 60)));
     }
-    if (!std::isfinite(v) || errno == ERANGE) {
+    // ERANGE also flags a subnormal (1e-310), which is a finite number: only overflow is refused.
+    if (!std::isfinite(v) || (errno == ERANGE && std::fabs(v) > 1.0)) {
       throw InputError(fmt::format("{}:{}: value '{}' is not a finite number", file.string(),
                                    line_no, line.substr(0, 60)));
     }
@@ -51,6 +55,19 @@ std::vector<double> read_column_file(const std::filesystem::path& file) {
   if (in.bad()) throw InputError(fmt::format("{}:{}: read error", file.string(), line_no));
   if (values.empty()) throw InputError(fmt::format("{}:0: file holds no values", file.string()));
   return values;
+}
+
+void check_sample_period(const Dataset& d, double sample_period_s,
+                         const std::filesystem::path& dir) {
+  for (std::size_t k = 1; k < d.t_s.size(); ++k) {
+    const double step = d.t_s[k] - d.t_s[k - 1];
+    if (std::fabs(step - sample_period_s) > 0.5 * sample_period_s) {
+      throw InputError(fmt::format(
+          "{}:{}: time step {:.9g} s from the previous sample, not the vehicle file's "
+          "sample_period_s {:.9g} s (within half of it): the estimators step by that period",
+          (dir / "t.txt").string(), k + 1, step, sample_period_s));
+    }
+  }
 }
 
 Dataset load_dataset(const std::filesystem::path& dir) {

@@ -46,6 +46,12 @@ struct Dataset {
 // Reads one column file; throws InputError("FILE:LINE: ...") on a bad line.
 std::vector<double> read_column_file(const std::filesystem::path& file);
 
+// Refuses (InputError naming DIR/t.txt and the line) a drive whose time step is more than half a
+// period away from the vehicle file's sample_period_s anywhere: every estimator steps by that
+// period, so a gap (a 10-s jump) or another rate would be read as contiguous samples.
+void check_sample_period(const Dataset& d, double sample_period_s,
+                         const std::filesystem::path& dir);
+
 // Reads a folder in the Stanford layout; throws InputError on a missing file,
 // a bad line or unequal row counts (naming both files).
 Dataset load_dataset(const std::filesystem::path& dir);

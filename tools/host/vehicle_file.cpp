@@ -426,6 +426,9 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
 }
 
 VehicleFile load_vehicle_file(const std::filesystem::path& file) {
+  if (std::filesystem::is_directory(file)) {
+    throw InputError(fmt::format("{}:0: is a folder, not a vehicle file", file.string()));
+  }
   std::ifstream in(file);
   if (!in) throw InputError(fmt::format("{}:0: cannot open vehicle file", file.string()));
   std::stringstream ss;

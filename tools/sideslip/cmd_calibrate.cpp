@@ -41,6 +41,7 @@ void run(const CalibrateArgs& a) {
   host::refuse_output_clashes({{"--output", a.output}}, inputs);
   const host::VehicleFile v = host::load_vehicle_file(a.vehicle);
   const host::Dataset d = host::load_dataset(a.dataset);
+  host::check_sample_period(d, v.estimator.sample_period_s, a.dataset);
   const std::size_t rows = host::calibration_rows(d.size(), a.fit_fraction, a.fit_rows);
   host::CalibrationOptions o;
   o.fit_stiffness = !a.keep_stiffness;

@@ -66,6 +66,7 @@ Coverage coverage(const std::vector<host::EstimateRow>& rows, const std::vector<
 void run(const ConsistencyArgs& a) {
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   const host::Dataset data = host::load_dataset(a.dataset);
+  host::check_sample_period(data, vehicles.linear.estimator.sample_period_s, a.dataset);
   if (!data.has_beta_true()) {
     throw host::InputError(
         fmt::format("{}/beta_true.txt:0: consistency needs the reference sideslip", a.dataset));

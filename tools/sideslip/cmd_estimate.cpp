@@ -268,6 +268,7 @@ void run(const EstimateArgs& a) {
     return;
   }
   const host::Dataset data = host::load_dataset(a.dataset);
+  host::check_sample_period(data, vehicles.linear.estimator.sample_period_s, a.dataset);
   // Refused before the CSV is written, so a failed --json loses no earlier output.
   if (!a.json.empty() && !data.has_beta_true()) {
     throw host::InputError(fmt::format("option --json: {}/beta_true.txt is missing", a.dataset));

@@ -73,6 +73,7 @@ void run(const EvalArgs& a) {
   host::refuse_output_clashes({{"--json", a.json}}, inputs);
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   const host::Dataset data = host::load_dataset(a.dataset);
+  host::check_sample_period(data, vehicles.linear.estimator.sample_period_s, a.dataset);
   if (!data.has_beta_true()) {
     throw host::InputError(
         fmt::format("{}/beta_true.txt:0: eval needs the measured sideslip", a.dataset));

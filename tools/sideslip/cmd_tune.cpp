@@ -89,6 +89,7 @@ void run_saturating(const TuneArgs& a) {
   std::vector<host::Dataset> drives;
   for (const std::string& dir : a.train) {
     drives.push_back(host::load_dataset(dir));
+    host::check_sample_period(drives.back(), v.estimator.sample_period_s, dir);
     if (!drives.back().has_beta_true()) {
       throw host::InputError(fmt::format("{}/beta_true.txt:0: tune needs the reference", dir));
     }
@@ -202,6 +203,7 @@ void run(const TuneArgs& a) {
   if (a.dataset.empty()) throw host::InputError("option --dataset: required (or --saturating)");
   host::VehicleFile v = host::load_vehicle_file(a.vehicle);
   host::Dataset d = host::load_dataset(a.dataset);
+  host::check_sample_period(d, v.estimator.sample_period_s, a.dataset);
   if (!d.has_beta_true()) {
     throw host::InputError(fmt::format("{}/beta_true.txt:0: tune needs the reference", a.dataset));
   }

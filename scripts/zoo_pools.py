@@ -4,6 +4,7 @@ those scripts share (their drive folders, --proxy-deg, the parallel runs)."""
 import contextlib
 import csv
 import json
+import math
 import multiprocessing
 import os
 import subprocess
@@ -79,7 +80,7 @@ def map_drives(run_drive, extra, drives):
 def run_estimate(exe, drive, vehicle, args, tmp_prefix, columns=(), summary=False):
     """Run `sideslip estimate --dataset drive --vehicle vehicle ARGS` and read what it wrote:
     (cols, js, stdout). cols maps each name of columns to that CSV column as a list of floats
-    (the one reader of the estimate CSV for every script); js is the --json object with summary,
+    (the reader of the estimate CSV for the scripts that share it); js is the --json object with summary,
     else None. Its files are tmp_prefix.csv and .json, removed afterwards. A failed run raises
     subprocess.CalledProcessError (stderr in e.stderr); a CSV without one of the columns, a row
     without a number in one, or no rows raises ValueError naming the drive, the options and the
@@ -104,10 +105,13 @@ def run_estimate(exe, drive, vehicle, args, tmp_prefix, columns=(), summary=Fals
                 for line, r in enumerate(reader, start=2):
                     for name in columns:
                         try:
-                            cols[name].append(float(r[name]))
+                            v = float(r[name])
                         except (TypeError, ValueError):
+                            v = math.nan
+                        if not math.isfinite(v):  # the CLI never writes nan or inf
                             raise ValueError(f"{what}: CSV line {line} has no number for "
-                                             f"{name}") from None
+                                             f"{name}")
+                        cols[name].append(v)
             if not cols[columns[0]]:
                 raise ValueError(f"{what} wrote no rows")
         return cols, parsed, done.stdout

@@ -21,6 +21,7 @@ import json
 import math
 import os
 import sys
+import tempfile
 from typing import Any, Dict, List, Optional
 
 import numpy as np
@@ -262,10 +263,25 @@ def fleet_page(records: List[Dict[str, Any]], *, title: str = "sideslip fleet re
 
 
 def _write(path: str, text: str) -> None:
-    tmp = path + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    """Written beside PATH under a temporary name of its own (never a user's PATH.tmp), then
+    renamed onto it, so a failed write keeps the old page; the temporary is removed on error."""
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".tmp.",
+                               dir=os.path.dirname(os.path.abspath(path)))
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def write_drive_page(path: str, est: pd.DataFrame, inputs: Optional[pd.DataFrame] = None,
@@ -276,6 +292,24 @@ def write_drive_page(path: str, est: pd.DataFrame, inputs: Optional[pd.DataFrame
 def write_fleet_page(path: str, records: List[Dict[str, Any]],
                      title: str = "sideslip fleet report") -> None:
     _write(path, fleet_page(records, title=title))
+
+
+_DRIVE_FILES = ("t.txt", "vx.txt", "yawRate.txt", "ayCG.txt", "delta.txt", "beta_true.txt",
+                "axCG.txt", "vy.txt", "truth.csv")
+
+
+def _output_clash(a: argparse.Namespace) -> Optional[str]:
+    """The input --output would overwrite (a drive's column file, the vehicle file, the log, the
+    DBC, the summary), as the CLI refuses it (host/output_file.hpp), else None."""
+    inputs = [getattr(a, k, None) for k in ("vehicle", "log", "dbc", "summary")]
+    for folder in (getattr(a, "dataset", None), getattr(a, "truth", None)):
+        if folder:
+            inputs += [os.path.join(folder, f) for f in _DRIVE_FILES]
+    for path in inputs:
+        if path and os.path.exists(path) and os.path.exists(a.output) and \
+                os.path.samefile(path, a.output):
+            return path
+    return None
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -303,6 +337,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     f.add_argument("--title", default="sideslip fleet report")
     f.add_argument("--output", required=True)
     a = p.parse_args(argv)
+    clash = _output_clash(a)
+    if clash:
+        print(f"error: option --output: {a.output} is also the input {clash}: nothing written",
+              file=sys.stderr)
+        return 2
     try:
         if a.kind == "drive":
             v = sideslip.Vehicle.from_toml(a.vehicle)

@@ -165,6 +165,7 @@ const std::vector<std::string>& corner_lines() {
       "0.67 1 100 Qx d 1 01",
       "0.68 1 100x Qx r",
       "0.69 1 Foo Qx d 1 01",
+      "0.70 1 100 TxRq d 1 01",
       "abc 1 Foo Rx d 1 01",
       "Begin Triggerblock Mon Jan 01 11:59:59 am 2024",
       "Begin Triggerblock Mon Jan 01 12:00:00.5 pm 2024",
@@ -415,7 +416,8 @@ TEST(AscScanner, FrameLineWithBadTimeOrDirectionIsAnError) {
     }
   }
   // Not frame lines: passed over as before (an event, a statistics line, an odd word).
-  for (const char* other : {"0.1 1 Statistic: D 0 R 0", "abc 1 Foo Rx d 1 01", "0.1 Start"}) {
+  for (const char* other :
+       {"0.1 1 Statistic: D 0 R 0", "abc 1 Foo Rx d 1 01", "0.1 Start", "0.1 1 100 TxRq d 1 01"}) {
     const std::string text = std::string(kHeader) + other + "\n";
     canlog::AscScanner scanner(text, "lap.asc");
     canlog::LogFrameView v;

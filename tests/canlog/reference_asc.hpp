@@ -224,7 +224,8 @@ class AscReader {
       std::string_view id = w.size() > 2 ? w[2] : std::string_view{};
       if (!id.empty() && (id.back() == 'x' || id.back() == 'X')) id.remove_suffix(1);
       std::uint64_t number = 0;
-      if (w.size() >= 5 && parse_u64(id, base_, &number) && (w[4] == "d" || w[4] == "r")) {
+      if (w.size() >= 5 && w[3] != "TxRq" && parse_u64(id, base_, &number) &&
+          (w[4] == "d" || w[4] == "r")) {
         fail(line_no, fmt::format("expected Rx or Tx after the ID, got '{}'", w[3]));
       }
       return;  // statistics, J1939, ...

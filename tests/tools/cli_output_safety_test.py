@@ -10,6 +10,7 @@ usage: cli_output_safety_test.py SIDESLIP SOURCE_DIR WORK_DIR"""
 import hashlib
 import os
 import shutil
+import stat
 import subprocess
 import sys
 
@@ -175,7 +176,7 @@ for name, file, edit, want in [
         ("negative_t", "t.txt", lambda v: [f"{float(x) - 100:.9e}" for x in v],
          "t.txt:1: time -100 s is outside [0, 1e9) s"),
         ("t_jump", "t.txt", lambda v: v[:300] + [f"{float(x) + 10:.9e}" for x in v[300:]],
-         "t.txt:301: step 10.01 s from the previous sample")]:
+         "t.txt:301: time step 10.01 s from the previous sample")]:
     d = edited_drive(name, file, edit)
     out_log = os.path.join(work, name + ".log")
     expect_refused(f"convert {name}", run("convert", "--dataset", d, "--dbc", DBC, "--vehicle",
@@ -195,6 +196,57 @@ gap = edited_drive("gap", "t.txt", lambda v: v[:300] + [f"{float(x) + 10:.9e}" f
 expect_refused("estimate on a 10-s gap",
                run("estimate", "--dataset", gap, "--vehicle", SEDAN, "--output",
                    os.path.join(work, "gap.csv")), 2, "t.txt:301: time step 10.01 s")
+
+# A dangling symlink is written through (the link stays, its target appears); an existing
+# file keeps its permissions; /dev/stdout redirected to a file with >> appends to it (it once
+# was renamed over); /dev/null twice is no clash.
+dangling = os.path.join(work, "dangling.csv")
+os.symlink("not_yet.csv", dangling)
+r = run(*est, "--output", dangling)
+check(r.returncode == 0 and os.path.islink(dangling) and
+      os.path.isfile(os.path.join(work, "not_yet.csv")), f"dangling link: {r.stderr}")
+private = os.path.join(work, "private.csv")
+with open(private, "w", encoding="utf-8") as f:
+    f.write("OLD\n")
+os.chmod(private, 0o600)
+r = run(*est, "--output", private)
+check(r.returncode == 0 and (os.stat(private).st_mode & 0o777) == 0o600,
+      f"permissions: {oct(os.stat(private).st_mode & 0o777)}")
+kept = os.path.join(work, "kept.log")
+with open(kept, "w", encoding="utf-8") as f:
+    f.write("PRECIOUS\n")
+sh = subprocess.run(["sh", "-c", '"$0" "$@" --output /dev/stdout >> "$KEPT"', exe, *est],
+                    env={**os.environ, "KEPT": kept}, capture_output=True, text=True)
+with open(kept, encoding="utf-8") as f:
+    text = f.read()
+check(sh.returncode == 0 and text.startswith("PRECIOUS\nt_s,beta_rad,") and
+      not os.path.islink(kept), f"/dev/stdout >> file: rc {sh.returncode}, {text[:30]!r}")
+null_kind = stat.S_IFMT(os.stat("/dev/null").st_mode)
+r = run(*est, "--output", "/dev/null", "--json", "/dev/null")
+check(r.returncode == 0 and stat.S_IFMT(os.stat("/dev/null").st_mode) == null_kind,
+      f"/dev/null twice: rc {r.returncode} {r.stderr}")
+# dbc --emit-car-layout onto its own input map: refused (it once overwrote the map).
+vw_map = os.path.join(work, "vw_mqb.toml")
+shutil.copy(os.path.join(src, "vehicles", "can", "vw_mqb.toml"), vw_map)
+vw_before = digest(vw_map)
+expect_refused("--emit-car-layout onto --inputs",
+               run("dbc", os.path.join(src, "vehicles", "can", "vw_mqb.dbc"), "--inputs",
+                   vw_map, "--emit-car-layout", vw_map), 2, "is also the input")
+check(digest(vw_map) == vw_before, "the input map changed")
+# convert: a negative speed (noise at standstill) is sent as 0 km/h, not refused; with --inputs
+# the time checks hold as well.
+slow_start = edited_drive("reverse", "vx.txt", lambda v: ["-0.01"] + v[1:])
+r = run("convert", "--dataset", slow_start, "--dbc", DBC, "--vehicle", SEDAN, "--output",
+        os.path.join(work, "reverse.log"))
+check(r.returncode == 0, f"convert of a -0.01 m/s speed: {r.stderr}")
+vw = ["--dbc", os.path.join(src, "vehicles", "can", "vw_mqb.dbc"), "--inputs",
+      os.path.join(src, "vehicles", "can", "vw_mqb.toml"), "--vehicle", SEDAN]
+for name, want in [("negative_t", "t.txt:1: time -100 s is outside [0, 1e9) s"),
+                   ("t_jump", "t.txt:301: time step 10.01 s")]:
+    expect_refused(f"convert --inputs {name}",
+                   run("convert", "--dataset", os.path.join(work, name), *vw, "--output",
+                       os.path.join(work, name + "_vw.log")), 2, want)
+check(strays(work) == [], f"temporaries left: {strays(work)}")
 
 if failures:
     sys.exit("cli_output_safety_test: FAILED\n  " + "\n  ".join(failures))

@@ -80,6 +80,10 @@ for text, columns, want in [
          "beta_rad"),
         ("t_s,beta_rad,beta_true_rad\n0,1,2\n0,1\n", ("beta_rad", "beta_true_rad"),
          "CSV line 3 has no number for beta_true_rad"),
+        ("t_s,beta_rad,beta_true_rad\n0,1,2\n0,nan,2\n", ("beta_rad", "beta_true_rad"),
+         "CSV line 3 has no number for beta_rad"),
+        ("t_s,beta_rad,beta_true_rad\n0,inf,2\n", ("beta_rad",),
+         "CSV line 2 has no number for beta_rad"),
         ("t_s,beta_rad,beta_true_rad\n", ("beta_rad",),
          "/drives/1234: sideslip estimate --estimator kf wrote no rows"),
         ("", ("beta_rad",), "its CSV has no column beta_rad")]:

@@ -658,7 +658,8 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
   }
   if (!w.has(5) || (!is(w[3], "Rx") && !is(w[3], "Tx"))) {
     // "<t> <ch> <id> Qx d ..." starts like a frame: an error, not a line to pass over.
-    if (w.has(5) && looks_like_id(w[2]) && (is(w[4], "d") || is(w[4], "r"))) {
+    // TxRq (a transmit request, which real logs hold) is an event, not a frame: passed over.
+    if (w.has(5) && !is(w[3], "TxRq") && looks_like_id(w[2]) && (is(w[4], "d") || is(w[4], "r"))) {
       fail(fmt::format("expected Rx or Tx after the ID, got '{}'", w[3]));
     }
     return false;  // statistics, J1939, ...

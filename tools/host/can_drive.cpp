@@ -1,5 +1,6 @@
 #include "host/can_drive.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -73,30 +74,16 @@ std::vector<canlog::LogFrame> convert_to_frames(const Dataset& d, const VehicleF
   std::vector<canlog::LogFrame> frames;
   frames.reserve(d.size() * 4);
   double prev_swa_deg = d.size() ? d.steering_angle_rad[0] * ratio * kRadToDeg : 0.0;
-  const std::string t_file =
-      o.refuse_out_of_range_in.empty() ? std::string("t.txt") : o.refuse_out_of_range_in + "/t.txt";
+  check_log_times(d,
+                  o.refuse_out_of_range_in.empty() ? std::string(".") : o.refuse_out_of_range_in);
   for (std::size_t k = 0; k < d.size(); ++k) {
-    // A log's timestamps are microseconds from 0; beyond 1e9 s llround would overflow.
-    if (!(d.t_s[k] >= 0.0 && d.t_s[k] < 1e9)) {
-      throw InputError(
-          fmt::format("{}:{}: time {:.9g} s is outside [0, 1e9) s: a CAN log's "
-                      "timestamps cannot carry it",
-                      t_file, k + 1, d.t_s[k]));
-    }
-    // The messages' phases (up to 7 ms) assume the file's sample period: a drive sampled
-    // otherwise would give frames out of order or at the wrong rate.
-    if (!o.refuse_out_of_range_in.empty() && k > 0 &&
-        std::fabs((d.t_s[k] - d.t_s[k - 1]) - dt) > 0.5 * dt) {
-      throw InputError(fmt::format(
-          "{}:{}: step {:.9g} s from the previous sample, not the vehicle file's sample_period_s "
-          "{:.9g} s (within half of it): the log's cycle times assume that period",
-          t_file, k + 1, d.t_s[k] - d.t_s[k - 1], dt));
-    }
     const std::int64_t t0 = to_us(d.t_s[k]);
     if (speed_every == 0 || k % speed_every == 0) {
       EscVehicleSpeed::Values<double> s;
       s.vehicle_speed_kph = hal::mps_to_kph(d.speed_mps[k]);
-      check_in_dbc_range<EscVehicleSpeed>(o, "VehicleSpeed", s.vehicle_speed_kph,
+      // A negative speed (noise at standstill, reversing) is sent as 0 km/h, standstill, as the
+      // estimators do not fuse it either; only a speed above the signal's range is refused.
+      check_in_dbc_range<EscVehicleSpeed>(o, "VehicleSpeed", std::max(s.vehicle_speed_kph, 0.0),
                                           hal::mps_to_kph(1.0), "vx.txt", k);
       s.vehicle_direction = d.speed_mps[k] > 0.0 ? 1U : 0U;  // forward / standstill
       frames.push_back(
@@ -348,6 +335,18 @@ std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const D
     if (rows[r].t_s - d.t_s[k] < period) match[k] = static_cast<long>(r);
   }
   return match;
+}
+
+void check_log_times(const Dataset& d, const std::string& dir) {
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    // A log's timestamps are microseconds from 0; beyond 1e9 s llround would overflow.
+    if (!(d.t_s[k] >= 0.0 && d.t_s[k] < 1e9)) {
+      throw InputError(
+          fmt::format("{}/t.txt:{}: time {:.9g} s is outside [0, 1e9) s: a CAN "
+                      "log's timestamps cannot carry it",
+                      dir, k + 1, d.t_s[k]));
+    }
+  }
 }
 
 void check_truth_spans_log(const std::vector<EcuRow>& rows, const Dataset& d,

@@ -92,6 +92,10 @@ void check_ecu_run(const VehicleFile& v, const EcuRunOptions& options,
 // dataset row, the index of its step row or -1.
 std::vector<long> match_rows_to_dataset(const std::vector<EcuRow>& rows, const Dataset& d);
 
+// Refuses (InputError naming DIR/t.txt and the line) a time a CAN log cannot carry: outside
+// [0, 1e9) s (its timestamps are microseconds from 0).
+void check_log_times(const Dataset& d, const std::string& dir);
+
 // Refuses (InputError naming the folder) a --truth drive that is not the one the log came from:
 // the log's steps must start and end within ten sample periods of the drive's first and last
 // samples (a drive cut short or another drive would score samples the log never estimated,

@@ -4,10 +4,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <fmt/format.h>
 #include <fmt/std.h>
+
+#include "host/output_file.hpp"
 
 namespace sideslip::host {
 
@@ -113,11 +116,10 @@ Dataset load_dataset(const std::filesystem::path& dir) {
 void write_dataset(const std::filesystem::path& dir, const Dataset& d) {
   std::filesystem::create_directories(dir);
   auto write = [&](const char* name, const std::vector<double>& v) {
-    const std::filesystem::path p = dir / name;
-    std::ofstream out(p);
-    if (!out) throw InputError(fmt::format("{}:0: cannot create file", p.string()));
-    for (double x : v) out << fmt::format("{:.9e}\n", x);
-    if (!out) throw InputError(fmt::format("{}:0: write error", p.string()));
+    std::string text;
+    text.reserve(v.size() * 17);
+    for (double x : v) fmt::format_to(std::back_inserter(text), "{:.9e}\n", x);
+    write_text_file(dir / name, text);  // the commands' one writer (output_file.hpp)
   };
   write("t.txt", d.t_s);
   write("vx.txt", d.speed_mps);

@@ -6,6 +6,8 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -39,6 +41,23 @@ fs::path create_temporary_beside(const fs::path& target) {
   throw InputError(fmt::format("{}:0: cannot create a temporary beside it", target.string()));
 }
 
+// /dev/... and /proc/...: devices and the process's own descriptors, never replaced.
+bool is_system_path(const fs::path& p) {
+  std::error_code ec;
+  const std::string a = fs::absolute(p, ec).lexically_normal().string();
+  return a.rfind("/dev/", 0) == 0 || a.rfind("/proc/", 0) == 0;
+}
+
+// An error message about the temporary, told about the user's file instead.
+std::string renamed(std::string what, const fs::path& tmp, const fs::path& file) {
+  const std::string from = tmp.string();
+  for (std::size_t at = what.find(from); at != std::string::npos;
+       at = what.find(from, at + file.string().size())) {
+    what.replace(at, from.size(), file.string());
+  }
+  return what;
+}
+
 bool same_existing_file(const fs::path& a, const fs::path& b) {
   std::error_code ec;
   const bool same = fs::equivalent(a, b, ec);
@@ -61,22 +80,39 @@ void write_file_atomically(const fs::path& file,
   if (fs::is_directory(st)) {
     throw InputError(fmt::format("{}:0: output is a directory", file.string()));
   }
-  if (fs::exists(st) && !fs::is_regular_file(st)) {
-    write(file);  // a FIFO, a pipe, /dev/stdout, a device: written in place
+  // A FIFO, a pipe, a device, and anything under /dev or /proc (/dev/stdout redirected to a
+  // file resolves to that file: renaming onto it would replace the shell's file): in place.
+  if ((fs::exists(st) && !fs::is_regular_file(st)) || is_system_path(file)) {
+    write(file);
     return;
   }
+  // A symlink (a chain, a dangling one included) keeps being a link: its target is written.
   fs::path target = file;
-  if (fs::is_symlink(fs::symlink_status(file, ec))) {
-    std::error_code link_ec;  // the link's target is replaced, the link kept
-    target = fs::weakly_canonical(file, link_ec);
-    if (link_ec) {
-      throw InputError(
-          fmt::format("{}:0: cannot resolve output link: {}", file.string(), link_ec.message()));
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    std::error_code link_ec;
+    const fs::path next = fs::read_symlink(target, link_ec);
+    if (link_ec || hops == 40) {
+      throw InputError(fmt::format("{}:0: cannot resolve output link: {}", file.string(),
+                                   link_ec ? link_ec.message() : "too many levels"));
     }
+    target = next.is_absolute() ? next : target.parent_path() / next;
+  }
+  if (is_system_path(target)) {
+    write(target);
+    return;
   }
   const fs::path tmp = create_temporary_beside(target);
+  // An existing file keeps its permissions (a 0600 file stays 0600).
+  const fs::file_status old = fs::status(target, ec);
+  if (fs::is_regular_file(old)) fs::permissions(tmp, old.permissions(), ec);
   try {
     write(tmp);
+  } catch (const InputError& e) {
+    fs::remove(tmp, ec);
+    throw InputError(renamed(e.what(), tmp, file));  // name the user's file, not the temporary
+  } catch (const std::exception& e) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(renamed(e.what(), tmp, file));
   } catch (...) {
     fs::remove(tmp, ec);
     throw;
@@ -92,7 +128,9 @@ void write_file_atomically(const fs::path& file,
 
 void write_text_file(const fs::path& file, const std::string& text) {
   write_file_atomically(file, [&](const fs::path& p) {
-    std::FILE* f = std::fopen(p.c_str(), "wb");
+    // Written in place (a device, /dev/stdout): appended, so "--output /dev/stdout >> log"
+    // keeps what the log held; a temporary is new either way.
+    std::FILE* f = std::fopen(p.c_str(), p == file || is_system_path(p) ? "ab" : "wb");
     if (f == nullptr) {
       throw InputError(
           fmt::format("{}:0: cannot create output file: {}", file.string(), std::strerror(errno)));
@@ -114,6 +152,7 @@ void refuse_output_clashes(const std::vector<NamedPath>& outputs,
                                      option, path.string(), in_path.string(), in_option));
       }
     }
+    if (is_system_path(path)) continue;  // /dev/null twice is no clash
     for (std::size_t j = 0; j < i; ++j) {
       if (!outputs[j].second.empty() && comparable(outputs[j].second) == comparable(path)) {
         throw InputError(fmt::format("options {} and {} name the same file {}: nothing written",

@@ -42,6 +42,10 @@ void run(const ConvertArgs& a) {
   }
   const host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
   const host::Dataset data = host::load_dataset(a.dataset);
+  // Both layouts: times a log can carry, stepping by the file's period (the messages' cycle
+  // times and phases assume it).
+  host::check_log_times(data, a.dataset);
+  host::check_sample_period(data, vehicle.estimator.sample_period_s, a.dataset);
   std::vector<canlog::LogFrame> frames;
   std::size_t saturated = 0;
   std::string flagged;

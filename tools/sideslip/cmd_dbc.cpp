@@ -49,6 +49,8 @@ void register_dbc_command(CLI::App& app) {
   inputs_opt->needs("--emit-car-layout");
   cmd->callback([file, json, dump, inputs, emit, name]() {
     if (!emit->empty()) {
+      host::refuse_output_clashes({{"--emit-car-layout", *emit}},
+                                  {{"DBC", *file}, {"--inputs", *inputs}});
       const host::InputMap map = host::load_input_map(*inputs, *file);
       const std::string layout_name =
           name->empty() ? std::filesystem::path(*inputs).stem().string() : *name;

@@ -6,11 +6,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "canlog/candump.hpp"
 #include "host/can_drive.hpp"
+#include "host/output_file.hpp"
 #include "host/simulator.hpp"
 #include "sideslip/commands.hpp"
 
@@ -44,8 +46,10 @@ void run(const SimulateArgs& a) {
   const host::SimulatedDrive d = host::simulate(vehicle, spec);
   host::write_simulated_drive(a.output, d);
   // The same drive as the bus carries it (dbc/sideslip.dbc): the input of the ECU path.
-  canlog::write_candump_file((std::filesystem::path(a.output) / "can.log").string(),
-                             host::convert_to_frames(d.measured, vehicle));
+  const std::vector<canlog::LogFrame> frames = host::convert_to_frames(d.measured, vehicle);
+  host::write_file_atomically(
+      std::filesystem::path(a.output) / "can.log",
+      [&](const std::filesystem::path& p) { canlog::write_candump_file(p.string(), frames); });
   double beta_max = 0;
   double ay_max = 0;
   for (const host::TruthRow& r : d.truth) {

@@ -48,7 +48,8 @@ struct EstimatorConfig {
 };
 
 namespace detail {
-// [1e-9, 1e8): below, 1/sigma^2 nears float's range on the M4F (1e-300 passed "> 0").
+// [1e-9, 1e8): no sensor or model is exact to 1e-9, so a smaller sigma is a unit mistake
+// (1e-300 passed "> 0"); a bad noise fit's 1e-5 still loads and is the monitor's to catch.
 template <typename Scalar>
 bool sigma_ok(Scalar s) {
   return std::isfinite(s) && s >= Scalar(1e-9) && s < Scalar(1e8);

@@ -98,6 +98,23 @@ def test_cli_report_command_writes_the_same_page(lane_change, tmp_path):
     assert bad.returncode == 2 and "none.toml" in bad.stderr and not (tmp_path / "x.html").exists()
 
 
+def test_report_never_clobbers_an_input_or_a_users_tmp(lane_change, tmp_path):
+    # --output onto the drive's own t.txt: refused, t.txt keeps its bytes (the page once
+    # replaced it); a user's PAGE.tmp is not touched and no temporary is left behind.
+    drive = tmp_path / "drive"
+    shutil.copytree(lane_change, drive)
+    before = (drive / "t.txt").read_bytes()
+    args = ["drive", "--vehicle", str(VEHICLE), "--dataset", str(drive)]
+    assert report.main([*args, "--output", str(drive / "t.txt")]) == 2
+    assert (drive / "t.txt").read_bytes() == before
+    page = tmp_path / "page.html"
+    (tmp_path / "page.html.tmp").write_text("mine\n")
+    assert report.main([*args, "--output", str(page)]) == 0
+    assert (tmp_path / "page.html.tmp").read_text() == "mine\n"
+    assert page.read_text().startswith("<!DOCTYPE html>")
+    assert [f for f in os.listdir(tmp_path) if ".tmp." in f] == []
+
+
 def test_fleet_page(tmp_path, lane_change):
     recs = [{"log": f"/data/drive{i}/can.log", "status": "ok", "samples": 800 + i,
              "beta_rmse_deg": 0.05 + 0.01 * i, "rejected_frames": 0, "valid_samples": 800,

@@ -138,3 +138,61 @@ execute_process(COMMAND "${SIDESLIP}" zoo --seeds "3000-x" --output "${WORK}/zoo
 if(rc EQUAL 0 OR NOT err MATCHES "option --seeds: '3000-x' is not training, training-extra, scored, confirmation, fresh, fourth, fifth, sixth, N or FIRST-LAST")
   message(FATAL_ERROR "zoo --seeds 3000-x: rc=${rc} err=${err}")
 endif()
+# Counts and indices take decimal digits only: CLI11 read --window=-1 as 18446744073709551615,
+# 010 as 8 (octal) and 0x5 as 5 (host/cli_count.hpp).
+expect_estimate_refused("--window=-1" "--window: expected a count \\(decimal digits\\), got '-1'"
+                        ${_ds} --window=-1)
+expect_estimate_refused("--lag 010"
+                        "--lag: expected a count \\(decimal digits, no leading zero\\), got '010'"
+                        ${_ds} --lag 010)
+expect_estimate_refused("--window 0x5" "--window: expected a count \\(decimal digits\\), got '0x5'"
+                        ${_ds} --window 0x5)
+foreach(_cmd eval consistency)
+  execute_process(COMMAND "${SIDESLIP}" ${_cmd} --dataset "${WORK}/ds" --vehicle "${VEHICLE}"
+                          --window=-1
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(rc EQUAL 0 OR NOT err MATCHES "--window: expected a count \\(decimal digits\\), got '-1'")
+    message(FATAL_ERROR "${_cmd} --window=-1: rc=${rc} err=${err}")
+  endif()
+endforeach()
+# calibrate: a --fit-fraction that leaves under 100 rows names --fit-fraction, not the
+# --fit-rows the user never gave.
+execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/ds" --vehicle "${VEHICLE}"
+                        --fit-fraction 0.0001 --output "${WORK}/cal.toml"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "option --fit-fraction: 0.0001 of the drive's 3 rows is 0 rows; calibration needs at least 100"
+   OR EXISTS "${WORK}/cal.toml")
+  message(FATAL_ERROR "calibrate --fit-fraction 0.0001: rc=${rc} err=${err}")
+endif()
+execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/ds" --vehicle "${VEHICLE}"
+                        --fit-rows 50 --output "${WORK}/cal.toml"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "option --fit-rows: 50 is outside 100..3" OR EXISTS "${WORK}/cal.toml")
+  message(FATAL_ERROR "calibrate --fit-rows 50: rc=${rc} err=${err}")
+endif()
+# A one-row drive: its first half has no sample, so no RMSE: n/a in the tables, null in the JSON
+# (an RMSE of 0 there read as a perfect score); the second half and the whole are figures.
+file(MAKE_DIRECTORY "${WORK}/one")
+foreach(_f t.txt:0.00 vx.txt:20.0 ayCG.txt:0.5 delta.txt:0.01 yawRate.txt:0.02 beta_true.txt:0.001)
+  string(REPLACE ":" ";" _pair "${_f}")
+  list(GET _pair 0 _name)
+  list(GET _pair 1 _value)
+  file(WRITE "${WORK}/one/${_name}" "${_value}\n")
+endforeach()
+execute_process(COMMAND "${SIDESLIP}" eval --dataset "${WORK}/one" --vehicle "${VEHICLE}"
+                        --json "${WORK}/one_eval.json"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(READ "${WORK}/one_eval.json" _json)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "\nkf +n/a +[0-9]+\\.[0-9]+ +[0-9]+\\.[0-9]+ +n/a +[0-9]"
+   OR NOT _json MATCHES "\"first_half\": null, \"second_half\": [0-9]"
+   OR _json MATCHES "\"first_half\": 0[,}]")
+  message(FATAL_ERROR "eval on a one-row drive: rc=${rc} ${err}\n${out}\n${_json}")
+endif()
+execute_process(COMMAND "${SIDESLIP}" estimate --dataset "${WORK}/one" --vehicle "${VEHICLE}"
+                        --output "${WORK}/one.csv" --json "${WORK}/one_est.json"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(READ "${WORK}/one_est.json" _json)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "beta RMSE \\(deg\\): first half n/a, second half [0-9]+\\.[0-9]+, whole [0-9]"
+   OR NOT _json MATCHES "\"beta_rmse_deg\": {\"first_half\": null, \"second_half\": [0-9]")
+  message(FATAL_ERROR "estimate on a one-row drive: rc=${rc} ${err}\n${out}\n${_json}")
+endif()

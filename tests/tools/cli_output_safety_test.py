@@ -246,6 +246,12 @@ for name, want in [("negative_t", "t.txt:1: time -100 s is outside [0, 1e9) s"),
     expect_refused(f"convert --inputs {name}",
                    run("convert", "--dataset", os.path.join(work, name), *vw, "--output",
                        os.path.join(work, name + "_vw.log")), 2, want)
+# A file name of 255 bytes (NAME_MAX) is a valid output: the temporary beside it is shortened
+# (".NAME.tmp.PID.N" would be ENAMETOOLONG and the run was refused).
+long_name = os.path.join(work, "b" * 251 + ".csv")
+r = run(*est, "--output", long_name)
+check(r.returncode == 0 and os.path.isfile(long_name) and os.path.getsize(long_name) > 0,
+      f"255-byte output name: rc {r.returncode} {r.stderr}")
 check(strays(work) == [], f"temporaries left: {strays(work)}")
 
 if failures:

@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "host/cli_count.hpp"
 #include "host/errors.hpp"
 #include "host/run_estimators.hpp"
 #include "host/saturating_settings.hpp"
@@ -313,7 +314,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 8));
   cli.add_option("--prior-mode", s.prior_mode, "paper | marginal (fgls)")
       ->check(CLI::IsMember({"paper", "marginal"}));
-  cli.add_option("--lag", s.lag, "transmit the estimate at this lag (0..4; the blend: 0)");
+  cli.add_option("--lag", s.lag, "transmit the estimate at this lag (0..4; the blend: 0)")
+      ->check(sideslip::host::decimal_count());
   cli.add_option("--rcvbuf", s.rcvbuf_bytes,
                  "socket receive buffer, bytes (bursts at replay --max)");
   cli.add_option("--silence-timeout-ms", s.silence_ms,

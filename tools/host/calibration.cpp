@@ -736,10 +736,20 @@ std::size_t calibration_rows(std::size_t drive_rows, double fit_fraction,
       fit_fraction == 0.5
           ? drive_rows / 2
           : static_cast<std::size_t>(std::floor(fit_fraction * static_cast<double>(drive_rows)));
-  if (fit_rows) rows = *fit_rows;
-  if (rows < 100 || rows > drive_rows) {
-    throw InputError(fmt::format("option --fit-rows: {} is outside 100..{} (rows of the drive)",
-                                 rows, drive_rows));
+  if (fit_rows) {
+    rows = *fit_rows;
+    if (rows < 100 || rows > drive_rows) {
+      throw InputError(fmt::format("option --fit-rows: {} is outside 100..{} (rows of the drive)",
+                                   rows, drive_rows));
+    }
+    return rows;
+  }
+  // The row count came from --fit-fraction: blame that option, not --fit-rows the user never gave.
+  if (rows < 100) {
+    throw InputError(
+        fmt::format("option --fit-fraction: {} of the drive's {} rows is {} rows; calibration "
+                    "needs at least 100",
+                    fit_fraction, drive_rows, rows));
   }
   return rows;
 }

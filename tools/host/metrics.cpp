@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 namespace sideslip::host {
 
 namespace {
@@ -36,8 +38,17 @@ Scores score(const std::string& name, const std::vector<EstimateRow>& rows,
     s.beta_rmse_deg.push_back(
         beta_true_rad.empty() ? 0.0 : kRadToDeg * rms_error(beta, beta_true_rad, sp.begin, sp.end));
     s.yaw_rate_rmse_dps.push_back(kRadToDeg * rms_error(yaw, yaw_rate_radps, sp.begin, sp.end));
+    s.span_samples.push_back(sp.end - sp.begin);
   }
   return s;
+}
+
+std::string table_figure(double value, std::size_t span_samples) {
+  return span_samples > 0 ? fmt::format("{:.4f}", value) : "n/a";
+}
+
+std::string json_figure(double value, std::size_t span_samples) {
+  return span_samples > 0 ? fmt::format("{:.10g}", value) : "null";
 }
 
 }  // namespace sideslip::host

@@ -25,9 +25,13 @@ std::atomic<unsigned> g_temp_counter{0};
 // ofstream would create it).
 fs::path create_temporary_beside(const fs::path& target) {
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  // A name of up to 255 bytes is a valid output; with ".tmp.PID.N" around it the temporary's
+  // would not be (ENAMETOOLONG), so a long name is shortened in the temporary only.
+  constexpr std::size_t kMaxNameBytesKept = 200;
+  const std::string name = target.filename().string().substr(0, kMaxNameBytesKept);
   for (int attempt = 0; attempt < 100; ++attempt) {
-    fs::path tmp = dir / fmt::format(".{}.tmp.{}.{}", target.filename().string(),
-                                     static_cast<long>(getpid()), g_temp_counter.fetch_add(1));
+    fs::path tmp = dir / fmt::format(".{}.tmp.{}.{}", name, static_cast<long>(getpid()),
+                                     g_temp_counter.fetch_add(1));
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {
       ::close(fd);

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "host/calibration.hpp"
+#include "host/cli_count.hpp"
 #include "host/csv_output.hpp"
 #include "host/output_file.hpp"
 #include "sideslip/commands.hpp"
@@ -100,7 +101,8 @@ void register_calibrate_command(CLI::App& app) {
       ->required();
   cmd->add_option("--fit-fraction", args->fit_fraction,
                   "use the first fraction of rows (default 0.5: rows [0, n/2))");
-  cmd->add_option("--fit-rows", args->fit_rows, "use rows [0, N) (overrides --fit-fraction)");
+  cmd->add_option("--fit-rows", args->fit_rows, "use rows [0, N) (overrides --fit-fraction)")
+      ->check(host::decimal_count());
   cmd->add_option("--validation-fraction", args->validation_fraction,
                   "tail of the used rows held out for validation (default 0.25)")
       ->check(CLI::Range(0.05, 0.5));

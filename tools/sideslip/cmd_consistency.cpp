@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "host/cli_count.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
@@ -164,7 +165,8 @@ void register_consistency_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
-  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
+  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)")
+      ->check(host::decimal_count());
   cmd->add_option("--sigma-scale", args->sigma_scale, "multiply every sigma by this factor");
   cmd->add_flag("--fit-scale", args->fit_scale,
                 "fit the sigma scale on the first half (mean NEES = 1 there)");

@@ -15,6 +15,7 @@
 #include "canlog/log_stream.hpp"
 #include "canlog/vector_log.hpp"
 #include "host/can_drive.hpp"
+#include "host/cli_count.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/input_map.hpp"
@@ -62,17 +63,23 @@ struct EstimateArgs {
 void print_rmse(const EstimateArgs& a, const std::string& name,
                 const std::vector<host::EstimateRow>& rows, const host::Dataset& truth) {
   const host::Scores s = host::score(name, rows, truth.beta_true_rad, truth.yaw_rate_radps);
-  std::printf("beta RMSE (deg): first half %.4f, second half %.4f, whole %.4f\n",
-              s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2]);
+  const auto& n = s.span_samples;
+  std::printf("beta RMSE (deg): first half %s, second half %s, whole %s\n",
+              host::table_figure(s.beta_rmse_deg[0], n[0]).c_str(),
+              host::table_figure(s.beta_rmse_deg[1], n[1]).c_str(),
+              host::table_figure(s.beta_rmse_deg[2], n[2]).c_str());
   if (a.json.empty()) return;
   host::write_text_file(
-      a.json,
-      fmt::format("{{\n  \"estimator\": \"{}\",\n  \"samples\": {},\n  \"beta_rmse_deg\": "
-                  "{{\"first_half\": {:.10g}, \"second_half\": {:.10g}, \"whole\": {:.10g}}},\n"
-                  "  \"yaw_rate_rmse_dps\": {{\"first_half\": {:.10g}, \"second_half\": "
-                  "{:.10g}, \"whole\": {:.10g}}}\n}}\n",
-                  name, rows.size(), s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2],
-                  s.yaw_rate_rmse_dps[0], s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2]));
+      a.json, fmt::format("{{\n  \"estimator\": \"{}\",\n  \"samples\": {},\n  \"beta_rmse_deg\": "
+                          "{{\"first_half\": {}, \"second_half\": {}, \"whole\": {}}},\n"
+                          "  \"yaw_rate_rmse_dps\": {{\"first_half\": {}, \"second_half\": "
+                          "{}, \"whole\": {}}}\n}}\n",
+                          name, rows.size(), host::json_figure(s.beta_rmse_deg[0], n[0]),
+                          host::json_figure(s.beta_rmse_deg[1], n[1]),
+                          host::json_figure(s.beta_rmse_deg[2], n[2]),
+                          host::json_figure(s.yaw_rate_rmse_dps[0], n[0]),
+                          host::json_figure(s.yaw_rate_rmse_dps[1], n[1]),
+                          host::json_figure(s.yaw_rate_rmse_dps[2], n[2])));
 }
 
 // The consistency monitor's options, as --dataset and --log (kf, batch) both pass them.
@@ -327,16 +334,19 @@ void register_estimate_command(CLI::App& app) {
       ->needs(log);
   cmd->add_option("--transmit-lag", args->transmit_lag,
                   "with --log: lag of the transmitted estimate (default 0, as sideslip-ecu)")
+      ->check(host::decimal_count())
       ->needs(log);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--estimator", args->estimator,
                   "fgls | kf | batch | nonlinear (saturating tyres) | adaptive (saturating tyres "
                   "+ online stiffness) | blend (kf and nonlinear averaged, lag 0)")
       ->check(CLI::IsMember({"fgls", "kf", "batch", "nonlinear", "adaptive", "blend"}));
-  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
+  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)")
+      ->check(host::decimal_count());
   cmd->add_option("--prior-mode", args->prior_mode, "paper | marginal")
       ->check(CLI::IsMember({"paper", "marginal"}));
-  cmd->add_option("--lag", args->lag, "report each sample at this lag (default M-1)");
+  cmd->add_option("--lag", args->lag, "report each sample at this lag (default M-1)")
+      ->check(host::decimal_count());
   cmd->add_flag("--float", args->use_float, "run the float build of the estimator");
   cmd->add_flag("--ay-offset", args->ay_offset,
                 "fgls: 3-state smoother with a random-walk a_y offset, settings from the vehicle "

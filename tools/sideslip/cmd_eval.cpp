@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "host/cli_count.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
@@ -94,21 +95,29 @@ void run(const EvalArgs& a) {
   std::printf("%-44s %9s %9s %9s   %9s %9s %9s\n", "estimator", "first", "second", "whole", "first",
               "second", "whole");
   for (const host::Scores& s : all) {
-    std::printf("%-44s %9.4f %9.4f %9.4f   %9.4f %9.4f %9.4f\n", s.estimator.c_str(),
-                s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2], s.yaw_rate_rmse_dps[0],
-                s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2]);
+    const auto& n = s.span_samples;
+    std::printf("%-44s %9s %9s %9s   %9s %9s %9s\n", s.estimator.c_str(),
+                host::table_figure(s.beta_rmse_deg[0], n[0]).c_str(),
+                host::table_figure(s.beta_rmse_deg[1], n[1]).c_str(),
+                host::table_figure(s.beta_rmse_deg[2], n[2]).c_str(),
+                host::table_figure(s.yaw_rate_rmse_dps[0], n[0]).c_str(),
+                host::table_figure(s.yaw_rate_rmse_dps[1], n[1]).c_str(),
+                host::table_figure(s.yaw_rate_rmse_dps[2], n[2]).c_str());
   }
   if (!a.json.empty()) {
     std::string j = "{\n  \"samples\": " + std::to_string(data.size()) + ",\n  \"estimators\": [\n";
     for (std::size_t i = 0; i < all.size(); ++i) {
       const host::Scores& s = all[i];
+      const auto& n = s.span_samples;
       j += fmt::format(
-          "    {{\"name\": \"{}\", \"beta_rmse_deg\": {{\"first_half\": {:.10g}, \"second_half\": "
-          "{:.10g}, \"whole\": {:.10g}}}, \"yaw_rate_rmse_dps\": {{\"first_half\": {:.10g}, "
-          "\"second_half\": {:.10g}, \"whole\": {:.10g}}}}}{}\n",
-          s.estimator, s.beta_rmse_deg[0], s.beta_rmse_deg[1], s.beta_rmse_deg[2],
-          s.yaw_rate_rmse_dps[0], s.yaw_rate_rmse_dps[1], s.yaw_rate_rmse_dps[2],
-          i + 1 < all.size() ? "," : "");
+          "    {{\"name\": \"{}\", \"beta_rmse_deg\": {{\"first_half\": {}, \"second_half\": "
+          "{}, \"whole\": {}}}, \"yaw_rate_rmse_dps\": {{\"first_half\": {}, "
+          "\"second_half\": {}, \"whole\": {}}}}}{}\n",
+          s.estimator, host::json_figure(s.beta_rmse_deg[0], n[0]),
+          host::json_figure(s.beta_rmse_deg[1], n[1]), host::json_figure(s.beta_rmse_deg[2], n[2]),
+          host::json_figure(s.yaw_rate_rmse_dps[0], n[0]),
+          host::json_figure(s.yaw_rate_rmse_dps[1], n[1]),
+          host::json_figure(s.yaw_rate_rmse_dps[2], n[2]), i + 1 < all.size() ? "," : "");
     }
     j += "  ]\n}\n";
     host::write_text_file(a.json, j);
@@ -124,7 +133,8 @@ void register_eval_command(CLI::App& app) {
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--json", args->json, "also write the table as JSON");
-  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
+  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)")
+      ->check(host::decimal_count());
   cmd->add_flag("--ay-offset", args->ay_offset,
                 "also run the 3-state a_y-offset smoother (settings: the vehicle's [ay_offset])");
   cmd->add_option("--ay-offset-walk", args->offset_walk,

@@ -21,6 +21,7 @@
 
 #include <fmt/format.h>
 
+#include "host/cli_count.hpp"
 #include "host/csv_output.hpp"
 #include "host/dataset.hpp"
 #include "host/metrics.hpp"
@@ -275,9 +276,12 @@ void register_tune_command(CLI::App& app) {
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file (start values)")->required();
   cmd->add_option("--output", args->output, "vehicle TOML file to write")->required();
-  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)");
-  cmd->add_option("--lag", args->lag, "lag whose RMSE is minimised (default 0)");
-  cmd->add_option("--fit-rows", args->fit_rows, "fit on rows [0, N) (default: first half, n/2)");
+  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)")
+      ->check(host::decimal_count());
+  cmd->add_option("--lag", args->lag, "lag whose RMSE is minimised (default 0)")
+      ->check(host::decimal_count());
+  cmd->add_option("--fit-rows", args->fit_rows, "fit on rows [0, N) (default: first half, n/2)")
+      ->check(host::decimal_count());
   cmd->add_option("--saturating", args->saturating,
                   "tune the saturating smoother's [nonlinear] settings instead (nonlinear | "
                   "adaptive) on the --train drives")

@@ -234,6 +234,9 @@ void write_dataset(const std::string& dir, const Inputs& in) {
 Rows estimate(const Vehicle& v, const Inputs& in, const EstimateOptions& o) {
   return guarded([&] {
     const host::Dataset d = to_dataset(in);
+    // As the CLI's check_sample_period: the estimators step by the file's period, so a gap in
+    // the times would be read as contiguous samples.
+    host::check_time_steps(d.t_s, v.sample_period_s(), "inputs.t_s");
     const host::RunOptions opt = run_options(v.file(), o);
     // The saturating smoother runs with [nonlinear]'s factor noise, as in the CLI.
     if (opt.kind == host::EstimatorKind::kSaturating) {
@@ -343,6 +346,7 @@ std::string format_csv(const std::vector<double>& t_s, const Rows& rows,
 CalibrateResult calibrate(const Vehicle& vehicle, const Inputs& in, const CalibrateOptions& o) {
   return guarded([&] {
     const host::Dataset d = to_dataset(in);
+    host::check_time_steps(d.t_s, vehicle.sample_period_s(), "inputs.t_s");
     host::CalibrationOptions co;
     co.fit_stiffness = !o.keep_stiffness;
     co.fit_inertia = o.fit_inertia;

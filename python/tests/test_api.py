@@ -255,6 +255,26 @@ def test_option_errors_carry_the_cli_message(lane_change, tmp_path):
         sideslip.estimate(v, [0.0, 0.01], [1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
 
 
+def test_a_gap_in_the_times_is_refused_as_the_cli_refuses_it(lane_change):
+    """The estimators step by the vehicle file's sample period: a 10-s gap read as one step gave
+    a valid-looking estimate; it is refused naming the sample, by estimate and calibrate alike."""
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(lane_change)
+    t = d["t_s"].to_numpy().copy()
+    t[300:] += 10.0
+    gapped = d.assign(t_s=t)
+    want = r"^inputs\.t_s\[300\]: time step 10\.01 s from the previous sample, not the vehicle"
+    with pytest.raises(sideslip.InputError, match=want):
+        sideslip.estimate(v, gapped)
+    with pytest.raises(sideslip.InputError, match=want):
+        sideslip.calibrate(v, gapped, fit_fraction=1.0)
+    t = d["t_s"].to_numpy().copy()
+    t[301] = float("nan")  # a NaN step is off the period too
+    with pytest.raises(sideslip.InputError, match=r"^inputs\.t_s\[301\]: time step nan s"):
+        sideslip.estimate(v, d.assign(t_s=t))
+    assert len(sideslip.estimate(v, d)) == len(d)  # the drive itself still runs
+
+
 def test_vehicle_from_dict_equals_file():
     v = sideslip.Vehicle.from_toml(VEHICLE)
     d = v.to_dict()

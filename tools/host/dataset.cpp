@@ -60,17 +60,36 @@ std::vector<double> read_column_file(const std::filesystem::path& file) {
   return values;
 }
 
+namespace {
+// The first sample whose step from the previous one is more than half a period off, or 0 (none).
+std::size_t first_off_period_step(const std::vector<double>& t_s, double sample_period_s) {
+  for (std::size_t k = 1; k < t_s.size(); ++k) {
+    const double step = t_s[k] - t_s[k - 1];
+    // Written as !(within) so that a NaN step is off-period too.
+    if (!(std::fabs(step - sample_period_s) <= 0.5 * sample_period_s)) return k;
+  }
+  return 0;
+}
+}  // namespace
+
 void check_sample_period(const Dataset& d, double sample_period_s,
                          const std::filesystem::path& dir) {
-  for (std::size_t k = 1; k < d.t_s.size(); ++k) {
-    const double step = d.t_s[k] - d.t_s[k - 1];
-    if (std::fabs(step - sample_period_s) > 0.5 * sample_period_s) {
-      throw InputError(fmt::format(
-          "{}:{}: time step {:.9g} s from the previous sample, not the vehicle file's "
-          "sample_period_s {:.9g} s (within half of it): the estimators step by that period",
-          (dir / "t.txt").string(), k + 1, step, sample_period_s));
-    }
-  }
+  const std::size_t k = first_off_period_step(d.t_s, sample_period_s);
+  if (k == 0) return;
+  throw InputError(fmt::format(
+      "{}:{}: time step {:.9g} s from the previous sample, not the vehicle file's "
+      "sample_period_s {:.9g} s (within half of it): the estimators step by that period",
+      (dir / "t.txt").string(), k + 1, d.t_s[k] - d.t_s[k - 1], sample_period_s));
+}
+
+void check_time_steps(const std::vector<double>& t_s, double sample_period_s,
+                      const std::string& label) {
+  const std::size_t k = first_off_period_step(t_s, sample_period_s);
+  if (k == 0) return;
+  throw InputError(fmt::format(
+      "{}[{}]: time step {:.9g} s from the previous sample, not the vehicle file's "
+      "sample_period_s {:.9g} s (within half of it): the estimators step by that period",
+      label, k, t_s[k] - t_s[k - 1], sample_period_s));
 }
 
 Dataset load_dataset(const std::filesystem::path& dir) {

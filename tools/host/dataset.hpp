@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "host/errors.hpp"
@@ -51,6 +52,10 @@ std::vector<double> read_column_file(const std::filesystem::path& file);
 // period, so a gap (a 10-s jump) or another rate would be read as contiguous samples.
 void check_sample_period(const Dataset& d, double sample_period_s,
                          const std::filesystem::path& dir);
+// The same check on times that came from no file (the Python API's arrays): names LABEL[k],
+// the 0-based index of the sample whose step is off.
+void check_time_steps(const std::vector<double>& t_s, double sample_period_s,
+                      const std::string& label);
 
 // Reads a folder in the Stanford layout; throws InputError on a missing file,
 // a bad line or unequal row counts (naming both files).

@@ -125,6 +125,16 @@ host::RunOptions run_options(const host::VehicleFile& v, const EstimateOptions& 
     throw InputError(fmt::format(
         "option estimator: '{}' is not one of fgls, kf, batch, nonlinear, adaptive", o.estimator));
   }
+  // As the CLI (check_saturating_options_used): ignored elsewhere, so refused.
+  if (opt.kind != host::EstimatorKind::kSaturating && (o.tyre_mu || o.gauss_newton_iterations)) {
+    throw InputError(fmt::format(
+        "option{} {}: for the saturating-tyre smoother, only with --estimator nonlinear, "
+        "adaptive or blend (elsewhere ignored)",
+        o.tyre_mu && o.gauss_newton_iterations ? "s" : "",
+        o.tyre_mu && o.gauss_newton_iterations ? "--tyre-mu, --gn-iterations"
+        : o.tyre_mu                            ? "--tyre-mu"
+                                               : "--gn-iterations"));
+  }
   opt.prior_mode = prior_mode_of(o.prior_mode);
   opt.window = o.window;
   opt.lag = o.lag;

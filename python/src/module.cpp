@@ -158,8 +158,9 @@ PYBIND11_MODULE(_sideslip, m) {
          const std::optional<std::string>& inputs_path, const std::string& estimator,
          std::size_t window, std::optional<std::size_t> lag, const std::string& prior_mode,
          bool use_float) {
-        const f::EstimateOptions o = make_options(estimator, window, lag, prior_mode, use_float,
-                                                  std::nullopt, std::nullopt, 3, std::nullopt);
+        const f::EstimateOptions o =
+            make_options(estimator, window, lag, prior_mode, use_float, std::nullopt, std::nullopt,
+                         std::nullopt, std::nullopt);
         f::LogRun run;
         {
           py::gil_scoped_release nogil;

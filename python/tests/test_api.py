@@ -253,6 +253,14 @@ def test_option_errors_carry_the_cli_message(lane_change, tmp_path):
     assert str(e.value) in r.stderr
     with pytest.raises(sideslip.InputError, match="differ in length|shape"):
         sideslip.estimate(v, [0.0, 0.01], [1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
+    # A saturating-tyre option with a linear estimator was ignored: refused as the CLI refuses it.
+    d = sideslip.load_dataset(lane_change)
+    with pytest.raises(sideslip.InputError) as e:
+        sideslip.estimate(v, d, estimator="fgls", tyre_mu=0.3)
+    r = run_cli("estimate", "--dataset", lane_change, "--vehicle", VEHICLE, "--tyre-mu", "0.3",
+                "--output", tmp_path / "o.csv")
+    assert str(e.value).startswith("option --tyre-mu: for the saturating-tyre smoother")
+    assert r.returncode == 2 and str(e.value) in r.stderr
 
 
 def test_a_gap_in_the_times_is_refused_as_the_cli_refuses_it(lane_change):

@@ -196,3 +196,32 @@ if(NOT rc EQUAL 0 OR NOT out MATCHES "beta RMSE \\(deg\\): first half n/a, secon
    OR NOT _json MATCHES "\"beta_rmse_deg\": {\"first_half\": null, \"second_half\": [0-9]")
   message(FATAL_ERROR "estimate on a one-row drive: rc=${rc} ${err}\n${out}\n${_json}")
 endif()
+# Saturating-tyre options where no saturating smoother runs were ignored (fgls --tyre-mu 0.3 ran
+# fgls unchanged): refused, naming them; the adaptive-only ones likewise outside adaptive.
+expect_estimate_refused("--tyre-mu with fgls"
+                        "option --tyre-mu: for the saturating-tyre smoother, only with --estimator nonlinear, adaptive or blend"
+                        ${_ds} --estimator fgls --tyre-mu 0.3)
+expect_estimate_refused("--ay-gain, --force-error with kf"
+                        "options --ay-gain, --force-error: for the saturating-tyre smoother"
+                        ${_ds} --estimator kf --ay-gain 1.2 --force-error 0.1)
+expect_estimate_refused("--gn-iterations with --log fgls" "option --gn-iterations: for the saturating-tyre smoother"
+                        ${_log} --gn-iterations 2)
+expect_estimate_refused("--stiffness-walk with nonlinear"
+                        "option --stiffness-walk: for the adaptive smoother's online stiffness, only with --estimator adaptive"
+                        ${_ds} --estimator nonlinear --tyre-mu 1 --stiffness-walk 0.01)
+expect_estimate_refused("--stiffness-initial with blend" "option --stiffness-initial: for the adaptive smoother's"
+                        ${_ds} --estimator blend --tyre-mu 1 --stiffness-initial 0.1)
+foreach(_cmd eval consistency)
+  execute_process(COMMAND "${SIDESLIP}" ${_cmd} --dataset "${WORK}/ds" --vehicle "${VEHICLE}"
+                          --tyre-mu 1
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(rc EQUAL 0 OR NOT err MATCHES "option --tyre-mu: for the saturating-tyre smoother, only with --nonlinear or --adaptive")
+    message(FATAL_ERROR "${_cmd} --tyre-mu without --nonlinear: rc=${rc} err=${err}")
+  endif()
+  execute_process(COMMAND "${SIDESLIP}" ${_cmd} --dataset "${WORK}/ds" --vehicle "${VEHICLE}"
+                          --nonlinear --stiffness-walk 0.01
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(rc EQUAL 0 OR NOT err MATCHES "option --stiffness-walk: for the adaptive smoother's online stiffness, only with --adaptive")
+    message(FATAL_ERROR "${_cmd} --stiffness-walk without --adaptive: rc=${rc} err=${err}")
+  endif()
+endforeach()

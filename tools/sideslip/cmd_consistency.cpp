@@ -65,6 +65,8 @@ Coverage coverage(const std::vector<host::EstimateRow>& rows, const std::vector<
 }
 
 void run(const ConsistencyArgs& a) {
+  check_saturating_options_used(a.saturating, a.nonlinear || a.adaptive, a.adaptive,
+                                "--nonlinear or --adaptive", "--adaptive");
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   const host::Dataset data = host::load_dataset(a.dataset);
   host::check_sample_period(data, vehicles.linear.estimator.sample_period_s, a.dataset);

@@ -269,6 +269,13 @@ void run(const EstimateArgs& a) {
   if (!a.json.empty() && !a.log.empty() && a.truth.empty()) {
     throw host::InputError("option --json: needs beta_true (--truth with beta_true.txt)");
   }
+  // With --log the saturating smoother runs inside the blend only (nonlinear, adaptive are
+  // refused there), so the same check holds for both paths.
+  check_saturating_options_used(
+      a.saturating,
+      a.estimator == "nonlinear" || a.estimator == "adaptive" || a.estimator == "blend",
+      a.estimator == "adaptive", "--estimator nonlinear, adaptive or blend",
+      "--estimator adaptive");
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   if (!a.log.empty()) {
     run_log(a, vehicles);

@@ -72,6 +72,8 @@ void run(const EvalArgs& a) {
   std::vector<host::NamedPath> inputs = host::dataset_inputs("--dataset", a.dataset);
   inputs.emplace_back("--vehicle", a.vehicle);
   host::refuse_output_clashes({{"--json", a.json}}, inputs);
+  check_saturating_options_used(a.saturating, a.nonlinear || a.adaptive, a.adaptive,
+                                "--nonlinear or --adaptive", "--adaptive");
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   const host::Dataset data = host::load_dataset(a.dataset);
   host::check_sample_period(data, vehicles.linear.estimator.sample_period_s, a.dataset);

@@ -1,3 +1,6 @@
+#include <string>
+#include <vector>
+
 #include <fmt/format.h>
 
 #include "host/saturating_settings.hpp"
@@ -46,6 +49,34 @@ void add_saturating_options(CLI::App* cmd, SaturatingOverrides* o) {
                   "saturating tyres: model error k2 a_y^2 / g added to --force-error's k1 |a_y|, "
                   "0..1")
       ->check(CLI::Range(0.0, 1.0));
+}
+
+void check_saturating_options_used(const SaturatingOverrides& o, bool saturating_runs,
+                                   bool adaptive_runs, const char* saturating_hint,
+                                   const char* adaptive_hint) {
+  const auto refuse = [](const std::vector<const char*>& given, const char* what,
+                         const char* hint) {
+    if (given.empty()) return;
+    std::string names;
+    for (const char* g : given) names += (names.empty() ? "" : ", ") + std::string(g);
+    throw host::InputError(fmt::format("option{} {}: for {}, only with {} (elsewhere ignored)",
+                                       given.size() > 1 ? "s" : "", names, what, hint));
+  };
+  std::vector<const char*> given;
+  if (!saturating_runs) {
+    if (o.tyre_mu) given.push_back("--tyre-mu");
+    if (o.gauss_newton_iterations) given.push_back("--gn-iterations");
+    if (o.lateral_accel_gain) given.push_back("--ay-gain");
+    if (o.force_error_fraction) given.push_back("--force-error");
+    if (o.force_error_quadratic) given.push_back("--force-error-quadratic");
+    refuse(given, "the saturating-tyre smoother", saturating_hint);
+  }
+  given.clear();
+  if (!adaptive_runs) {
+    if (o.stiffness_walk) given.push_back("--stiffness-walk");
+    if (o.stiffness_initial) given.push_back("--stiffness-initial");
+    refuse(given, "the adaptive smoother's online stiffness", adaptive_hint);
+  }
 }
 
 void apply_noise_overrides(const NoiseOverrides& o, host::VehicleFile* v) {

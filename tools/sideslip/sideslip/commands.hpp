@@ -49,6 +49,14 @@ struct SaturatingOverrides {
   std::optional<double> force_error_quadratic;
 };
 void add_saturating_options(CLI::App* cmd, SaturatingOverrides* o);
+// Refuses (InputError naming the options given) saturating-tyre options where no saturating
+// smoother runs, and --stiffness-walk / --stiffness-initial where the adaptive one does not:
+// they were ignored, so `estimate --estimator fgls --tyre-mu 0.3` ran fgls unchanged.
+// saturating_hint / adaptive_hint say where they work ("--estimator nonlinear, adaptive or
+// blend", "--estimator adaptive").
+void check_saturating_options_used(const SaturatingOverrides& o, bool saturating_runs,
+                                   bool adaptive_runs, const char* saturating_hint,
+                                   const char* adaptive_hint);
 
 // The vehicle files of one run: `linear` for every estimator but the saturating one, which runs
 // with `saturating` ([nonlinear]'s factor noise); the --sigma-* overrides apply to both.

@@ -225,3 +225,6 @@ foreach(_cmd eval consistency)
     message(FATAL_ERROR "${_cmd} --stiffness-walk without --adaptive: rc=${rc} err=${err}")
   endif()
 endforeach()
+expect_estimate_refused("--gn-iterations 010"
+                        "--gn-iterations: expected a count \\(decimal digits, no leading zero\\), got '010'"
+                        ${_ds} --estimator nonlinear --tyre-mu 1 --gn-iterations 010)

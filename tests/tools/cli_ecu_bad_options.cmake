@@ -18,3 +18,15 @@ expect_ecu_refused("blend at a lag" "configuration rejected \\(the blend transmi
                    --vehicle "${VEHICLES}/ferrari_250lm_nonlinear.toml" --estimator blend --lag 1)
 expect_ecu_refused("fgls beyond its window" "configuration rejected \\(--lag must be < 5\\)"
                    --vehicle "${VEHICLES}/ferrari_250lm.toml" --lag 5)
+# Counts take decimal digits only (host/cli_count.hpp): --lag=-1 once became lag
+# 18446744073709551615, --gn-iterations 010 became 8 (octal), a negative --rcvbuf was passed on.
+expect_ecu_refused("lag -1" "--lag: expected a count \\(decimal digits\\), got '-1'"
+                   --vehicle "${VEHICLES}/ferrari_250lm.toml" --lag=-1)
+expect_ecu_refused("gn-iterations 010"
+                   "--gn-iterations: expected a count \\(decimal digits, no leading zero\\), got '010'"
+                   --vehicle "${VEHICLES}/ferrari_250lm_nonlinear.toml" --estimator blend
+                   --gn-iterations 010)
+expect_ecu_refused("rcvbuf -5" "--rcvbuf: expected a count \\(decimal digits\\), got '-5'"
+                   --vehicle "${VEHICLES}/ferrari_250lm.toml" --rcvbuf=-5)
+expect_ecu_refused("silence 0x10" "--silence-timeout-ms: expected a count \\(decimal digits\\), got '0x10'"
+                   --vehicle "${VEHICLES}/ferrari_250lm.toml" --silence-timeout-ms 0x10)

@@ -311,16 +311,25 @@ int main(int argc, char** argv) {
                  "with --estimator blend: Gauss-Newton iterations of its saturating smoother per "
                  "step, 1..8 (default the vehicle file's [nonlinear], else 3; the M4F blend image "
                  "runs 1)")
+      ->check(sideslip::host::decimal_count())
       ->check(CLI::Range(1, 8));
   cli.add_option("--prior-mode", s.prior_mode, "paper | marginal (fgls)")
       ->check(CLI::IsMember({"paper", "marginal"}));
   cli.add_option("--lag", s.lag, "transmit the estimate at this lag (0..4; the blend: 0)")
       ->check(sideslip::host::decimal_count());
   cli.add_option("--rcvbuf", s.rcvbuf_bytes,
-                 "socket receive buffer, bytes (bursts at replay --max)");
+                 "socket receive buffer, bytes (bursts at replay --max)")
+      ->check(sideslip::host::decimal_count());
   cli.add_option("--silence-timeout-ms", s.silence_ms,
                  "no input frame for this long: keep stepping by the clock, inputs stale")
+      ->check(sideslip::host::decimal_count())
       ->check(CLI::Range(1, 60000));
-  CLI11_PARSE(cli, argc, argv);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a bad option or value is a configuration it cannot run: 2, as the
+    // sideslip CLI (CLI11's own codes, 100 and up, say nothing to a launcher script).
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
   return run(s);
 }

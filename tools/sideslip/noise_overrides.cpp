@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "host/cli_count.hpp"
 #include "host/saturating_settings.hpp"
 #include "sideslip/commands.hpp"
 
@@ -31,6 +32,7 @@ void add_saturating_options(CLI::App* cmd, SaturatingOverrides* o) {
       ->check(CLI::Range(0.05, 1e12));
   cmd->add_option("--gn-iterations", o->gauss_newton_iterations,
                   "saturating tyres: Gauss-Newton iterations per step (1..8)")
+      ->check(host::decimal_count())
       ->check(CLI::Range(1, 8));
   cmd->add_option("--stiffness-walk", o->stiffness_walk,
                   "adaptive: sigma of the stiffness-scale random walk per sample")

@@ -18,6 +18,7 @@ import argparse
 import csv
 import glob
 import hashlib
+import io
 import json
 import math
 import os
@@ -26,6 +27,8 @@ import time
 from typing import Any, Dict, Iterable, List, Optional
 
 import numpy as np
+
+from ._files import write_text_atomically
 
 FIELDS = [
     "log", "status", "error", "kind", "samples", "duration_s", "beta_rmse_deg",
@@ -163,13 +166,13 @@ def _csv_row(r: Dict[str, Any]) -> Dict[str, Any]:
 
 
 def write_csv(path: str, records: Iterable[Dict[str, Any]]) -> None:
-    tmp = path + ".tmp"
-    with open(tmp, "w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        for r in records:
-            w.writerow(_csv_row(r))
-    os.replace(tmp, path)
+    # Through a temporary of its own (a user's PATH.tmp was overwritten and renamed away).
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=FIELDS)
+    w.writeheader()
+    for r in records:
+        w.writerow(_csv_row(r))
+    write_text_atomically(path, buf.getvalue(), newline="")
 
 
 def make_client(scheduler: Optional[str], workers: int):

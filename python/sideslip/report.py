@@ -21,11 +21,12 @@ import json
 import math
 import os
 import sys
-import tempfile
 from typing import Any, Dict, List, Optional
 
 import numpy as np
 import pandas as pd
+
+from ._files import write_text_atomically
 
 _MAX_POINTS = 5000
 
@@ -263,25 +264,9 @@ def fleet_page(records: List[Dict[str, Any]], *, title: str = "sideslip fleet re
 
 
 def _write(path: str, text: str) -> None:
-    """Written beside PATH under a temporary name of its own (never a user's PATH.tmp), then
-    renamed onto it, so a failed write keeps the old page; the temporary is removed on error."""
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".tmp.",
-                               dir=os.path.dirname(os.path.abspath(path)))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+    """Written as every output of the package is (_files.write_text_atomically): a failed
+    write keeps the old page, a user's PATH.tmp is never touched."""
+    write_text_atomically(path, text)
 
 
 def write_drive_page(path: str, est: pd.DataFrame, inputs: Optional[pd.DataFrame] = None,

@@ -119,6 +119,7 @@ def test_killed_worker_logs_are_redone(fleet_dir, tmp_path, client):
 
 def test_fleet_command_line(fleet_dir, tmp_path):
     out = tmp_path / "s.csv"
+    (tmp_path / "s.csv.tmp").write_text("mine\n")  # a user's file: once overwritten, renamed away
     env = dict(os.environ)
     r = subprocess.run([sys.executable, "-m", "sideslip.fleet", "--logs",
                         str(fleet_dir / "drive[01]" / "can.log"), "--vehicle", str(VEHICLE),
@@ -131,6 +132,9 @@ def test_fleet_command_line(fleet_dir, tmp_path):
     recs = [json.loads(x) for x in (tmp_path / "s.csv.jsonl").read_text().splitlines()]
     assert len(recs) == 2 and all((tmp_path / "pages" / x["report"]).exists() for x in recs)
     assert (tmp_path / "pages" / "index.html").exists()
+    assert (tmp_path / "s.csv.tmp").read_text() == "mine\n"
+    assert out.read_text().startswith("log,status,")
+    assert [f for f in os.listdir(tmp_path) if ".tmp." in f] == []
 
 
 def test_fleet_with_an_input_map(fleet_dir, tmp_path):

@@ -113,6 +113,12 @@ def test_report_never_clobbers_an_input_or_a_users_tmp(lane_change, tmp_path):
     assert (tmp_path / "page.html.tmp").read_text() == "mine\n"
     assert page.read_text().startswith("<!DOCTYPE html>")
     assert [f for f in os.listdir(tmp_path) if ".tmp." in f] == []
+    # A 255-byte page name (NAME_MAX) is written: the temporary's name is shortened
+    # (".NAME.tmp.XXXXXXXX" was ENAMETOOLONG).
+    long_page = tmp_path / ("p" * 250 + ".html")
+    assert report.main([*args, "--output", str(long_page)]) == 0
+    assert long_page.read_text().startswith("<!DOCTYPE html>")
+    assert [f for f in os.listdir(tmp_path) if ".tmp." in f] == []
 
 
 def test_fleet_page(tmp_path, lane_change):

@@ -12,6 +12,7 @@
 
 #include "canlog/candump.hpp"
 #include "host/can_drive.hpp"
+#include "host/cli_count.hpp"
 #include "host/output_file.hpp"
 #include "host/simulator.hpp"
 #include "sideslip/commands.hpp"
@@ -23,9 +24,73 @@ struct SimulateArgs {
   std::string vehicle;
   std::string manoeuvre = "lap";
   std::string output;
-  host::ManoeuvreSpec spec;
+  // Unset unless given: the simulator's spec reads 0 / negative as "the manoeuvre's default",
+  // so a value given is checked here (--speed-mps -5 and --duration-s -1 ran the defaults).
+  std::optional<double> speed_mps;
+  std::optional<double> steer_amplitude_rad;
+  std::optional<double> steer_ramp_radps;
+  std::optional<double> duration_s;
+  std::optional<double> lap_lateral_accel_mps2;
   std::optional<double> seed;
 };
+
+// The spec of the options given; a value that the manoeuvre would ignore, or that reads as
+// "default", is refused naming the option.
+host::ManoeuvreSpec manoeuvre_spec(const SimulateArgs& a) {
+  host::ManoeuvreSpec spec;
+  spec.kind = host::parse_manoeuvre(a.manoeuvre);
+  const bool circle = spec.kind == host::ManoeuvreKind::kCircle;
+  const bool open_loop = circle || spec.kind == host::ManoeuvreKind::kStepSteer ||
+                         spec.kind == host::ManoeuvreKind::kSineWithDwell;
+  if (a.speed_mps) {
+    if (!(*a.speed_mps >= 3.0 && *a.speed_mps <= 80.0)) {
+      throw host::InputError(
+          fmt::format("option --speed-mps: {} is outside 3..80 m/s", *a.speed_mps));
+    }
+    spec.speed_mps = *a.speed_mps;
+  }
+  if (a.duration_s) {
+    if (!(*a.duration_s > 0.0 && *a.duration_s <= 3600.0)) {
+      throw host::InputError(
+          fmt::format("option --duration-s: {} is outside (0, 3600] s", *a.duration_s));
+    }
+    spec.duration_s = *a.duration_s;
+  }
+  if (a.steer_amplitude_rad) {
+    if (!open_loop) {
+      throw host::InputError(fmt::format(
+          "option --steer-rad: the {} is steered by the path-following driver; only with circle, "
+          "step-steer, sine-dwell",
+          a.manoeuvre));
+    }
+    if (*a.steer_amplitude_rad == 0.0 && !circle) {
+      throw host::InputError(fmt::format(
+          "option --steer-rad: 0 steers nothing (without the option the {} steers its default)",
+          a.manoeuvre));
+    }
+    spec.steer_amplitude_rad = *a.steer_amplitude_rad;  // range: the simulator's check
+  }
+  if (a.steer_ramp_radps) {
+    if (!circle) throw host::InputError("option --steer-ramp-radps: only with circle");
+    if (!(*a.steer_ramp_radps >= 0.0 && *a.steer_ramp_radps <= 1.0)) {
+      throw host::InputError(fmt::format("option --steer-ramp-radps: {} is outside [0, 1] rad/s",
+                                         *a.steer_ramp_radps));
+    }
+    spec.steer_ramp_radps = *a.steer_ramp_radps;
+  }
+  if (a.lap_lateral_accel_mps2) {
+    if (spec.kind != host::ManoeuvreKind::kLap) {
+      throw host::InputError("option --lap-lateral-accel-mps2: only with lap");
+    }
+    if (!(*a.lap_lateral_accel_mps2 >= 0.5 && *a.lap_lateral_accel_mps2 <= 15.0)) {
+      throw host::InputError(
+          fmt::format("option --lap-lateral-accel-mps2: {} is outside [0.5, 15] m/s^2",
+                      *a.lap_lateral_accel_mps2));
+    }
+    spec.lap_lateral_accel_mps2 = *a.lap_lateral_accel_mps2;
+  }
+  return spec;
+}
 
 void run(const SimulateArgs& a) {
   host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
@@ -41,9 +106,7 @@ void run(const SimulateArgs& a) {
     }
     vehicle.simulation.seed = *a.seed;
   }
-  host::ManoeuvreSpec spec = a.spec;
-  spec.kind = host::parse_manoeuvre(a.manoeuvre);
-  const host::SimulatedDrive d = host::simulate(vehicle, spec);
+  const host::SimulatedDrive d = host::simulate(vehicle, manoeuvre_spec(a));
   host::write_simulated_drive(a.output, d);
   // The same drive as the bus carries it (dbc/sideslip.dbc): the input of the ECU path.
   const std::vector<canlog::LogFrame> frames = host::convert_to_frames(d.measured, vehicle);
@@ -72,17 +135,17 @@ void register_simulate_command(CLI::App& app) {
                   "circle | step-steer | sine-dwell | lane-change | lap");
   cmd->add_option("--output", args->output, "folder to write (Stanford layout + truth.csv)")
       ->required();
-  cmd->add_option("--speed-mps", args->spec.speed_mps,
-                  "speed (lap: top speed); default per manoeuvre");
-  cmd->add_option("--steer-rad", args->spec.steer_amplitude_rad,
+  cmd->add_option("--speed-mps", args->speed_mps, "speed (lap: top speed); default per manoeuvre");
+  cmd->add_option("--steer-rad", args->steer_amplitude_rad,
                   "road-wheel steering amplitude (circle: initial angle)");
-  cmd->add_option("--steer-ramp-radps", args->spec.steer_ramp_radps,
+  cmd->add_option("--steer-ramp-radps", args->steer_ramp_radps,
                   "circle: road-wheel steering ramp rate");
-  cmd->add_option("--duration-s", args->spec.duration_s, "duration; default per manoeuvre");
-  cmd->add_option("--lap-lateral-accel-mps2", args->spec.lap_lateral_accel_mps2,
+  cmd->add_option("--duration-s", args->duration_s, "duration; default per manoeuvre");
+  cmd->add_option("--lap-lateral-accel-mps2", args->lap_lateral_accel_mps2,
                   "lap: |a_y| the speed profile allows (default 5.5 m/s^2)")
-      ->check(CLI::Range(0.5, 15.0));
-  cmd->add_option("--seed", args->seed, "override [simulation] seed");
+      ->check(CLI::Range(0.5, 15.0));  // NaN passes a Range: manoeuvre_spec checks it too
+  cmd->add_option("--seed", args->seed, "override [simulation] seed")
+      ->check(host::decimal_count());  // a double: 0x10 and 1e3 would read as numbers
   cmd->callback([args]() { run(*args); });
 }
 

@@ -127,13 +127,13 @@ host::RunOptions run_options(const host::VehicleFile& v, const EstimateOptions& 
   }
   // As the CLI (check_saturating_options_used): ignored elsewhere, so refused.
   if (opt.kind != host::EstimatorKind::kSaturating && (o.tyre_mu || o.gauss_newton_iterations)) {
+    const bool both = o.tyre_mu && o.gauss_newton_iterations;
     throw InputError(fmt::format(
-        "option{} {}: for the saturating-tyre smoother, only with --estimator nonlinear, "
-        "adaptive or blend (elsewhere ignored)",
-        o.tyre_mu && o.gauss_newton_iterations ? "s" : "",
-        o.tyre_mu && o.gauss_newton_iterations ? "--tyre-mu, --gn-iterations"
-        : o.tyre_mu                            ? "--tyre-mu"
-                                               : "--gn-iterations"));
+        "option{} {}: for the saturating-tyre smoother, only with estimator nonlinear or "
+        "adaptive (elsewhere ignored)",
+        both ? "s" : "",
+        both ? "tyre_mu, gauss_newton_iterations"
+             : (o.tyre_mu ? "tyre_mu" : "gauss_newton_iterations")));
   }
   opt.prior_mode = prior_mode_of(o.prior_mode);
   opt.window = o.window;

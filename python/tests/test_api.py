@@ -257,10 +257,13 @@ def test_option_errors_carry_the_cli_message(lane_change, tmp_path):
     d = sideslip.load_dataset(lane_change)
     with pytest.raises(sideslip.InputError) as e:
         sideslip.estimate(v, d, estimator="fgls", tyre_mu=0.3)
+    assert str(e.value) == ("option tyre_mu: for the saturating-tyre smoother, only with "
+                            "estimator nonlinear or adaptive (elsewhere ignored)")
+    with pytest.raises(sideslip.InputError, match="^options tyre_mu, gauss_newton_iterations: "):
+        sideslip.estimate(v, d, estimator="kf", tyre_mu=0.3, gauss_newton_iterations=2)
     r = run_cli("estimate", "--dataset", lane_change, "--vehicle", VEHICLE, "--tyre-mu", "0.3",
                 "--output", tmp_path / "o.csv")
-    assert str(e.value).startswith("option --tyre-mu: for the saturating-tyre smoother")
-    assert r.returncode == 2 and str(e.value) in r.stderr
+    assert r.returncode == 2 and "option --tyre-mu: for the saturating-tyre smoother" in r.stderr
 
 
 def test_a_gap_in_the_times_is_refused_as_the_cli_refuses_it(lane_change):

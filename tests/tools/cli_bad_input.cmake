@@ -110,7 +110,10 @@ expect_estimate_refused("blend (log weight)" "'linear_weight' must be finite and
 expect_estimate_refused("blend (log sigma power other)" "${_blend_only}"
                         ${_log} --estimator fgls --blend-sigma-power 1)
 expect_estimate_refused("blend (log sigma power)" "'sigma_power' must be 0, 1, 2 or 3"
-                        ${_log} --estimator blend --tyre-mu 1 --blend-sigma-power -1)
+                        ${_log} --estimator blend --tyre-mu 1 --blend-sigma-power 5)
+expect_estimate_refused("blend (sigma power count)"
+                        "--blend-sigma-power: expected a count \\(decimal digits\\), got '-1'"
+                        ${_log} --estimator blend --tyre-mu 1 --blend-sigma-power=-1)
 expect_estimate_refused("blend (log window)" "option --window: the ECU application is built with window 5"
                         ${_log} --estimator blend --tyre-mu 1 --window 3)
 expect_estimate_refused("blend (log transmit lag)" "option --transmit-lag: the blend runs at lag 0 only"
@@ -228,3 +231,37 @@ endforeach()
 expect_estimate_refused("--gn-iterations 010"
                         "--gn-iterations: expected a count \\(decimal digits, no leading zero\\), got '010'"
                         ${_ds} --estimator nonlinear --tyre-mu 1 --gn-iterations 010)
+# simulate: a value given is checked (0 and negative read as "the manoeuvre's default", so
+# --speed-mps -5 and --duration-s -1 ran the defaults), and an option the manoeuvre ignores is
+# refused; --seed takes decimal digits.
+get_filename_component(_sedan "${_vehicles}/demo_sedan.toml" ABSOLUTE)
+foreach(case
+    "circle;--speed-mps;-5;option --speed-mps: -5 is outside 3..80 m/s"
+    "circle;--duration-s;-1;option --duration-s: -1 is outside \\(0, 3600\\] s"
+    "circle;--steer-ramp-radps;-1;option --steer-ramp-radps: -1 is outside \\[0, 1\\] rad/s"
+    "lap;--steer-ramp-radps;0.001;option --steer-ramp-radps: only with circle"
+    "lane-change;--steer-rad;0.05;option --steer-rad: the lane-change is steered by the path-following driver"
+    "step-steer;--steer-rad;0;option --steer-rad: 0 steers nothing"
+    "circle;--lap-lateral-accel-mps2;4;option --lap-lateral-accel-mps2: only with lap"
+    "lap;--lap-lateral-accel-mps2;nan;option --lap-lateral-accel-mps2: nan is outside"
+    "lap;--seed;0x10;--seed: expected a count \\(decimal digits\\), got '0x10'")
+  list(GET case 0 _m)
+  list(GET case 1 _opt)
+  list(GET case 2 _val)
+  list(GET case 3 _want)
+  file(REMOVE_RECURSE "${WORK}/sim_bad")
+  execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${_sedan}" --manoeuvre ${_m}
+                          ${_opt}=${_val} --output "${WORK}/sim_bad"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/sim_bad")
+    message(FATAL_ERROR "simulate --manoeuvre ${_m} ${_opt}=${_val}: rc=${rc} err=${err}")
+  endif()
+endforeach()
+# tune on a drive too short for its default first half blames the drive, not --fit-rows.
+execute_process(COMMAND "${SIDESLIP}" tune --dataset "${WORK}/one" --vehicle "${VEHICLE}"
+                        --output "${WORK}/tuned.toml"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR err MATCHES "--fit-rows:" OR EXISTS "${WORK}/tuned.toml"
+   OR NOT err MATCHES "one: the first half of the drive's 1 rows is 0 rows; tune fits on at least 100")
+  message(FATAL_ERROR "tune on a one-row drive: rc=${rc} err=${err}")
+endif()

@@ -387,7 +387,8 @@ void register_estimate_command(CLI::App& app) {
                   "[blend] linear_weight, else 0.8; the saturating smoother gets the rest)");
   cmd->add_option("--blend-sigma-power", args->blend_sigma_power,
                   "blend: how the weight follows the two models' sigma_beta, 0 (fixed w0) .. 3 "
-                  "(default: the vehicle file's [blend] sigma_power, else 0)");
+                  "(default: the vehicle file's [blend] sigma_power, else 0)")
+      ->check(host::decimal_count());
   cmd->add_option("--blend-friction-margin", args->blend_friction_margin,
                   "blend: a measured |a_y| above this times the believed mu g is a model "
                   "mismatch, 0.5..10 (default 0.7)");

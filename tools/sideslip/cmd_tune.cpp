@@ -209,8 +209,14 @@ void run(const TuneArgs& a) {
     throw host::InputError(fmt::format("{}/beta_true.txt:0: tune needs the reference", a.dataset));
   }
   const std::size_t rows = a.fit_rows.value_or(d.size() / 2);
-  if (rows < 100 || rows > d.size()) {
+  if (a.fit_rows && (rows < 100 || rows > d.size())) {
     throw host::InputError(fmt::format("option --fit-rows: {} is outside 100..{}", rows, d.size()));
+  }
+  if (rows < 100) {  // the default first half: blame the drive, not an option never given
+    throw host::InputError(
+        fmt::format("{}: the first half of the drive's {} rows is {} rows; tune fits on at least "
+                    "100 (a longer drive, or --fit-rows)",
+                    a.dataset, d.size(), rows));
   }
   for (auto* col : {&d.t_s, &d.speed_mps, &d.lateral_accel_mps2, &d.yaw_rate_radps,
                     &d.steering_angle_rad, &d.beta_true_rad}) {

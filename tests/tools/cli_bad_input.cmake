@@ -265,3 +265,26 @@ if(NOT rc EQUAL 2 OR err MATCHES "--fit-rows:" OR EXISTS "${WORK}/tuned.toml"
    OR NOT err MATCHES "one: the first half of the drive's 1 rows is 0 rows; tune fits on at least 100")
   message(FATAL_ERROR "tune on a one-row drive: rc=${rc} err=${err}")
 endif()
+# A log whose frames the layout never maps (another car's bus) gives no estimator step: exit 3
+# naming the log and the counters, no CSV (it was placeholder rows, and with --truth a β RMSE
+# of them, exit 0).
+file(WRITE "${WORK}/foreign.log"
+     "(0.000000) vcan0 7FF#0011223344556677\n(0.010000) vcan0 7FF#0011223344556677\n")
+execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/foreign.log"
+                        --dbc "${_vehicles}/../dbc/sideslip.dbc" --vehicle "${VEHICLE}"
+                        --output "${WORK}/out.csv"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 3 OR EXISTS "${WORK}/out.csv"
+   OR NOT err MATCHES "foreign.log:0: 2 CAN frames but no estimator step .*0 accepted, 2 ignored id")
+  message(FATAL_ERROR "estimate on a log of unmapped frames: rc=${rc} err=${err}")
+endif()
+# A folder given as the log is named as one (it read as 'basic_string::_M_create').
+file(MAKE_DIRECTORY "${WORK}/a_folder")
+execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/a_folder"
+                        --dbc "${_vehicles}/../dbc/sideslip.dbc" --vehicle "${VEHICLE}"
+                        --output "${WORK}/out.csv"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR EXISTS "${WORK}/out.csv"
+   OR NOT err MATCHES "a_folder:0: a folder, not a CAN log \\(candump, ASC or BLF\\)")
+  message(FATAL_ERROR "estimate --log FOLDER: rc=${rc} err=${err}")
+endif()

@@ -1,6 +1,8 @@
 // candump log reader and writer; the grammar is documented in candump.hpp.
 #include "canlog/candump.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -638,6 +640,12 @@ ReadResult read_candump(std::istream& in, const std::string& file_name,
 std::string read_text_file(const std::string& path) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw std::runtime_error(path + ": cannot open candump log for reading");
+  // A folder opens for reading on Linux and its "size" is no size: named, not a length_error
+  // ("basic_string::_M_create") from the reserve below.
+  struct stat st {};
+  if (::fstat(::fileno(f.get()), &st) == 0 && S_ISDIR(st.st_mode)) {
+    throw std::runtime_error(path + ":0: a folder, not a CAN log (candump, ASC or BLF)");
+  }
   std::string text;
   if (std::fseek(f.get(), 0, SEEK_END) == 0) {  // size hint; pipes are read to EOF below
     const long size = std::ftell(f.get());

@@ -193,6 +193,17 @@ void run_log(const EstimateArgs& a, const RunVehicles& vehicles) {
     // Exit 3, as for a corrupt log (docs/logs.md).
     throw std::runtime_error(fmt::format("{}:0: no CAN frames: nothing to estimate", a.log));
   }
+  if (r.rows.empty()) {
+    // Frames, but none the layout maps (another car's bus, frames shorter than their DLC): no
+    // step, so no estimate; with --truth the rows would all be placeholders (beta 0) scored as
+    // if estimated. Exit 3, as for a log with no frame.
+    throw std::runtime_error(fmt::format(
+        "{}:0: {} CAN frames but no estimator step (no frame carried the inputs the layout "
+        "maps; ecu counters: {} accepted, {} ignored id, {} rejected length): nothing to "
+        "estimate",
+        a.log, frame_count, r.counters.accepted, r.counters.ignored_id,
+        r.counters.rejected_length));
+  }
   if (a.estimator != "fgls" && !blend) {
     // kf and batch run on the samples the ECU assembled from the frames.
     host::RunOptions ro;

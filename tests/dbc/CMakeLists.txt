@@ -75,6 +75,28 @@ add_test(NAME dbc.dbcgen_reports_parse_errors
                  -DEXPECT_RC=1 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late'"
                  -P ${_run})
 
+# Two messages with one struct name would be a header that does not compile; a namespace that
+# is not one likewise; the input given as the output would be overwritten (all: nothing written).
+add_test(NAME dbc.dbcgen_rejects_clashing_struct_names
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/duplicate_struct_name.dbc;${CMAKE_CURRENT_BINARY_DIR}/dup.hpp"
+                 -DEXPECT_RC=1
+                 "-DEXPECT_ERR=duplicate_struct_name.dbc:4:1: message 'Esp': its struct name Esp is also message 'ESP''s"
+                 -DEXPECT_NO_FILE=${CMAKE_CURRENT_BINARY_DIR}/dup.hpp
+                 -P ${_run})
+add_test(NAME dbc.dbcgen_rejects_bad_namespace
+         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
+                 "-DARGS=${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc;${CMAKE_CURRENT_BINARY_DIR}/ns.hpp;--namespace;a b"
+                 -DEXPECT_RC=2
+                 "-DEXPECT_ERR=option --namespace: 'a b' is not a C\\+\\+ namespace"
+                 -DEXPECT_NO_FILE=${CMAKE_CURRENT_BINARY_DIR}/ns.hpp
+                 -P ${_run})
+add_test(NAME dbc.dbcgen_refuses_output_onto_input
+         COMMAND ${CMAKE_COMMAND} -DDBCGEN=$<TARGET_FILE:sideslip-dbcgen>
+                 -DSOURCE=${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/dbcgen_onto_input
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/dbcgen_onto_input.cmake)
+
 # Real production-car DBCs (tests/dbc/corpus, commaai/opendbc, MIT): `sideslip dbc --dump` must
 # equal the structure dump canmatrix produced (checked in as *.canmatrix; regenerate with
 # `tests/dbc/corpus/dump_canmatrix.py --write tests/dbc/corpus/*.dbc`).

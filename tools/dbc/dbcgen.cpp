@@ -19,13 +19,17 @@
 //   kInputMap    which signal feeds which estimator input, its conversion to SI, when a frame's
 //                value must not be used (qualifier signals), and the message's role in the
 //                10 ms cycle. One row per input; a new input or message is one more row.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <fmt/format.h>
@@ -592,6 +596,18 @@ std::string generate(const Database& db, const std::string& source_name, const s
        "time;\n// a second frame since the last step proves the trigger was missed. kPlain: "
        "neither.\n";
   o += "enum class InputRole : std::uint8_t { kTrigger, kCycleWitness, kPlain };\n";
+  // Two messages whose names give one struct name (ESP and Esp, or a repeated BO_ name) would
+  // be a header that does not compile: named here instead.
+  for (std::size_t i = 0; i < db.messages.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (pascal(db.messages[i].name) == pascal(db.messages[j].name)) {
+        throw GenError{
+            db.messages[i].location,
+            fmt::format("message '{}': its struct name {} is also message '{}''s",
+                        db.messages[i].name, pascal(db.messages[i].name), db.messages[j].name)};
+      }
+    }
+  }
   for (const Message& m : db.messages) emit_message(db, m, &o);
   o += fmt::format("\nconstexpr std::size_t kMessageCount = {}U;\n\n", db.messages.size());
   o += "template <typename F>\nconstexpr void for_each_message(F&& f) {\n";
@@ -627,6 +643,23 @@ std::string base_name(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+// Identifiers joined by "::" (a leading "::" allowed): what `namespace NS {` accepts.
+bool valid_namespace(const std::string& ns) {
+  std::size_t i = ns.rfind("::", 0) == 0 ? 2 : 0;
+  if (i >= ns.size()) return false;
+  for (;;) {
+    const auto ident_char = [](char c, bool first) {
+      return c == '_' || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+             (!first && c >= '0' && c <= '9');
+    };
+    if (i >= ns.size() || !ident_char(ns[i], true)) return false;
+    while (i < ns.size() && ident_char(ns[i], false)) ++i;
+    if (i == ns.size()) return true;
+    if (ns.compare(i, 2, "::") != 0) return false;
+    i += 2;
+  }
+}
+
 int usage() {
   std::fprintf(stderr, "usage: sideslip-dbcgen INPUT.dbc OUTPUT.hpp [--namespace NS]\n");
   return 2;
@@ -650,6 +683,21 @@ int main(int argc, char** argv) {
   if (positional.size() != 2) return usage();
   const std::string& input = positional[0];
   const std::string& output = positional[1];
+  if (!valid_namespace(ns)) {
+    std::fprintf(stderr,
+                 "sideslip-dbcgen: option --namespace: '%s' is not a C++ namespace (identifiers "
+                 "joined by ::)\n",
+                 ns.c_str());
+    return 2;
+  }
+  {
+    std::error_code ec;
+    if (std::filesystem::equivalent(input, output, ec) && !ec) {
+      std::fprintf(stderr, "sideslip-dbcgen: %s is the input DBC as well: nothing written\n",
+                   output.c_str());
+      return 2;
+    }
+  }
   const sideslip::dbc::ParseResult r = sideslip::dbc::parse_dbc_file(input);
   if (r.error) {
     std::fprintf(stderr, "%s\n", sideslip::dbc::format_error(input, *r.error).c_str());
@@ -671,10 +719,16 @@ int main(int argc, char** argv) {
                  sideslip::dbc::format_error(input, {e.location, e.message}).c_str());
     return 1;
   }
-  std::ofstream out(output, std::ios::binary | std::ios::trunc);
+  // Beside the output under a name of its own, renamed onto it when complete: a failed write
+  // keeps the previous header (the build would otherwise see a truncated one as up to date).
+  const std::string tmp = output + ".dbcgen-tmp." + std::to_string(static_cast<long>(::getpid()));
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
   out << text;
   out.close();
-  if (!out) {
+  std::error_code ec;
+  if (out) std::filesystem::rename(tmp, output, ec);
+  if (!out || ec) {
+    std::filesystem::remove(tmp, ec);
     std::fprintf(stderr, "sideslip-dbcgen: cannot write %s\n", output.c_str());
     return 1;
   }

@@ -167,6 +167,11 @@ const std::vector<std::string>& corner_lines() {
       "0.69 1 Foo Qx d 1 01",
       "0.70 1 100 TxRq d 1 01",
       "abc 1 Foo Rx d 1 01",
+      "0.71 1x 100 Rx d 1 01",
+      "0.72 -1 100 Tx r",
+      "0.73 99999999999999999999 100 Rx d 1 01",
+      "0.74 Start 100 Rx d 1 01",
+      "0.75 Start of measurement",
       "Begin Triggerblock Mon Jan 01 11:59:59 am 2024",
       "Begin Triggerblock Mon Jan 01 12:00:00.5 pm 2024",
       "Begin Triggerblock garbage",
@@ -348,6 +353,33 @@ TEST(AscAgreement, LongWrittenLog) {
   expect_same(dec);
 }
 
+// Times that step back (a candump log's host clock) are written from the earliest frame, so no
+// line has a negative time (it was "0.-04000"), and read back as they were.
+TEST(AscWriter, TimesThatStepBackAreWrittenFromTheEarliestFrame) {
+  std::vector<canlog::LogFrame> frames(3);
+  const std::int64_t times_us[] = {5'000'000, 4'960'000, 5'010'000};
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    frames[i].interface_name = "can0";
+    frames[i].timed.timestamp_us = times_us[i];
+    frames[i].timed.frame.id = 0x100U + static_cast<std::uint32_t>(i);
+    frames[i].timed.frame.len = 1;
+  }
+  std::ostringstream os;
+  canlog::write_asc(os, frames);
+  const std::string text = os.str();
+  EXPECT_EQ(text.find(".-"), std::string::npos) << text;
+  EXPECT_NE(text.find("   0.040000 1  100"), std::string::npos) << text;
+  EXPECT_NE(text.find("   0.000000 1  101"), std::string::npos) << text;
+  EXPECT_NE(text.find("   0.050000 1  102"), std::string::npos) << text;
+  const Outcome back = run(canlog::read_asc, text);
+  ASSERT_FALSE(back.failed) << back.error;
+  ASSERT_EQ(back.result.frames.size(), 3U);
+  EXPECT_EQ(back.result.frames[0].timed.timestamp_us - back.result.frames[1].timed.timestamp_us,
+            40'000);
+  EXPECT_EQ(back.result.frames[2].timed.timestamp_us - back.result.frames[1].timed.timestamp_us,
+            50'000);
+}
+
 // The scanner by itself: the same frames as read_asc, the interface names shared per channel,
 // the ErrorFrame count and the line number of the last line.
 TEST(AscScanner, StreamsWhatReadAscReturns) {
@@ -391,7 +423,7 @@ TEST(AscScanner, BadLineNamesFileAndLine) {
   }
 }
 
-TEST(AscScanner, FrameLineWithBadTimeOrDirectionIsAnError) {
+TEST(AscScanner, FrameLineWithBadTimeChannelOrDirectionIsAnError) {
   // Once passed over as a header or statistics line, so a log lost frames with "0 skipped".
   const struct {
     const char* line;
@@ -403,6 +435,11 @@ TEST(AscScanner, FrameLineWithBadTimeOrDirectionIsAnError) {
       {"1e999 1 100x Tx r", "lap.asc:7: expected a time in seconds, got '1e999'"},
       {"x CANFD 1 Rx 1 0 0 0 0 0", "lap.asc:7: expected a time in seconds, got 'x'"},
       {"0.1 1 100 Qx d 1 01", "lap.asc:7: expected Rx or Tx after the ID, got 'Qx'"},
+      // A bad channel before a frame's ID and direction: the frame was dropped without a word.
+      {"0.1 1x 100 Rx d 1 01", "lap.asc:7: expected a channel number, got '1x'"},
+      {"0.1 -1 100x Tx r", "lap.asc:7: expected a channel number, got '-1'"},
+      {"0.1 99999999999999999999 100 Rx d 1 01",
+       "lap.asc:7: expected a channel number, got '99999999999999999999'"},
   };
   for (const auto& c : cases) {
     const std::string text = std::string(kHeader) + c.line + "\n";

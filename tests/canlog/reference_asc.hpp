@@ -215,7 +215,16 @@ class AscReader {
       return;
     }
     std::uint64_t channel = 0;
-    if (!parse_u64(w[1], 10, &channel)) return;  // other events ("Start of measurement", ...)
+    if (!parse_u64(w[1], 10, &channel)) {
+      std::string_view id = w.size() > 2 ? w[2] : std::string_view{};
+      if (!id.empty() && (id.back() == 'x' || id.back() == 'X')) id.remove_suffix(1);
+      std::uint64_t number = 0;
+      if (w.size() >= 5 && parse_u64(id, base_, &number) && (w[3] == "Rx" || w[3] == "Tx") &&
+          (w[4] == "d" || w[4] == "r")) {
+        fail(line_no, fmt::format("expected a channel number, got '{}'", w[1]));
+      }
+      return;  // other events ("Start of measurement", ...)
+    }
     if (w[2] == "ErrorFrame") {
       ++result->skipped_count;
       return;

@@ -10,9 +10,12 @@ Usage: vector_interop_check.py SIDESLIP WORKDIR
 2. `sideslip log --to asc` writes ASC from a candump log; python-can's ASCReader reads it.
 3. Every truncation of the BLF file (each byte length) and a set of byte corruptions must end
    in an error naming a byte offset (exit 3), or a clean read -- never a crash or a hang.
+4. An uncompressed BLF with a field no frame can have patched in (a standard ID above 0x7FF,
+   a DLC of 200, a CAN FD frame of 10 bytes) is an error naming the field and the byte offset.
 """
 import os
 import random
+import struct
 import subprocess
 import sys
 
@@ -128,7 +131,58 @@ def main(exe, work):
             ok = False
     print("broken BLF files: %d rejected with a byte offset, %d read cleanly, none crashed" %
           (errors, clean))
+    ok = field_corruptions(exe, work) and ok
     return 0 if ok else 1
+
+
+def field_corruptions(exe, work):
+    """Fields no frame can have, patched into an uncompressed BLF: each an error with the
+    object's byte offset (they were masked: a standard ID 0x923 read as 0x123, DLC 200 as 8, a
+    CAN FD frame of 10 bytes accepted)."""
+    classic = bytes([0xC1, 0xC2, 0xC3, 0xC4, 0xC5, 0xC6, 0xC7, 0xC8])
+    fd = bytes(range(0xA0, 0xA0 + 12))
+    path = os.path.join(work, "plain.blf")
+    with can.BLFWriter(path, compression_level=0) as w:
+        w.on_message_received(can.Message(timestamp=1700000000.0, arbitration_id=0x123,
+                                          is_extended_id=False, data=classic, channel=0))
+        w.on_message_received(can.Message(timestamp=1700000000.01, arbitration_id=0x3E0,
+                                          is_extended_id=False, is_fd=True, data=fd, channel=0))
+    data = open(path, "rb").read()
+    # CAN_MESSAGE body: channel u16, flags u8, dlc u8, id u32, 8 data bytes.
+    at = data.find(struct.pack("<L", 0x123) + classic)
+    # CAN_FD_MESSAGE body (python-can writes FD frames so): channel u16, flags u8, dlc u8,
+    # id u32, frame length u32, bit count u8, FD flags u8, valid bytes u8, 5 spare, 64 data.
+    fd_id = data.find(struct.pack("<L", 0x3E0) + bytes(5))
+    fd_at = fd_id + 10
+    if at < 4 or fd_id < 0 or data[fd_at] != len(fd):
+        print("plain.blf: the written frames were not found (python-can's layout changed?)")
+        return False
+    ok = True
+    r = sideslip(exe, "log", path)
+    if r.returncode != 0 or "2 frames" not in r.stdout:
+        print("plain.blf does not read cleanly: rc %d %s %s" % (r.returncode, r.stdout, r.stderr))
+        ok = False
+    cases = (
+        ("standard ID 0x923", at, struct.pack("<L", 0x923), "standard CAN ID 0x923 above 0x7FF"),
+        ("extended ID 0x7FFFFFFF", at, struct.pack("<L", 0xFFFFFFFF),
+         "extended CAN ID 0x7FFFFFFF above 0x1FFFFFFF"),
+        ("DLC 200", at - 1, bytes([200]), "DLC 200 (a CAN DLC is 0..15)"),
+        ("FD 10 valid bytes", fd_at, bytes([10]),
+         "CAN FD object with 10 valid bytes (not a CAN FD length)"),
+    )
+    bad = os.path.join(work, "field.blf")
+    for label, offset, patch, want in cases:
+        b = bytearray(data)
+        b[offset:offset + len(patch)] = patch
+        with open(bad, "wb") as fh:
+            fh.write(bytes(b))
+        r = sideslip(exe, "log", bad)
+        if r.returncode != 3 or want not in r.stderr or "byte offset" not in r.stderr:
+            print("BLF with %s: rc %d, stderr %s" % (label, r.returncode, r.stderr))
+            ok = False
+        else:
+            print("BLF with %s: refused (%s)" % (label, r.stderr.strip()))
+    return ok
 
 
 if __name__ == "__main__":

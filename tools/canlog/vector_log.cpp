@@ -387,6 +387,27 @@ class BlfReader {
     LogFrame f;
     f.timed.timestamp_us = start_us_ + static_cast<std::int64_t>(ts_us);
     hal::CanFrame& fr = f.timed.frame;
+    // An ID the frame cannot have, or a DLC outside the 4-bit field, is a corrupt object: named
+    // with its offset, not masked (a standard 0x923 read as 0x123, a DLC of 200 as 8).
+    const auto set_id = [&](std::uint32_t id) {
+      fr.extended = (id & 0x80000000U) != 0;
+      const std::uint32_t raw = id & 0x7FFFFFFFU;
+      if (raw > (fr.extended ? hal::kCanExtendedIdMask : 0x7FFU)) {
+        fail(file_pos,
+             fmt::format("{} CAN ID 0x{:X} above 0x{:X}", fr.extended ? "extended" : "standard",
+                         raw, fr.extended ? hal::kCanExtendedIdMask : 0x7FFU));
+      }
+      fr.id = raw;
+    };
+    const auto check_dlc = [&](unsigned dlc) {
+      if (dlc > 15) fail(file_pos, fmt::format("DLC {} (a CAN DLC is 0..15)", dlc));
+    };
+    // CAN FD carries 0..8, 12, 16, 20, 24, 32, 48 or 64 bytes: 10 valid bytes is no FD frame.
+    const auto check_fd_len = [&](std::uint8_t len) {
+      if (fr.fd && len != fd_dlc_to_len(len_to_fd_dlc(len))) {
+        fail(file_pos, fmt::format("CAN FD object with {} valid bytes (not a CAN FD length)", len));
+      }
+    };
     if (type == kCanMessage || type == kCanMessage2) {
       need(16);
       const std::uint16_t channel = u16(b);
@@ -395,8 +416,8 @@ class BlfReader {
       const std::uint32_t id = u32(b + 4);
       f.interface_name = interface_for_channel(channel);
       f.direction = (msg_flags & 0x1U) != 0 ? Direction::tx : Direction::rx;
-      fr.extended = (id & 0x80000000U) != 0;
-      fr.id = id & (fr.extended ? hal::kCanExtendedIdMask : 0x7FFU);
+      set_id(id);
+      check_dlc(dlc);
       fr.remote = (msg_flags & 0x80U) != 0;
       fr.len = static_cast<std::uint8_t>(std::min<unsigned>(dlc, 8));
       if (!fr.remote) std::memcpy(fr.data, b + 8, fr.len);
@@ -412,8 +433,8 @@ class BlfReader {
       if (valid > 64) fail(file_pos, fmt::format("CAN FD object with {} valid bytes", valid));
       f.interface_name = interface_for_channel(channel);
       f.direction = (msg_flags & 0x1U) != 0 ? Direction::tx : Direction::rx;
-      fr.extended = (id & 0x80000000U) != 0;
-      fr.id = id & (fr.extended ? hal::kCanExtendedIdMask : 0x7FFU);
+      set_id(id);
+      check_dlc(dlc);
       fr.fd = (fd_flags & 0x1U) != 0;
       fr.remote = !fr.fd && (msg_flags & 0x80U) != 0;
       fr.fd_flags = static_cast<std::uint8_t>(((fd_flags & 0x2U) != 0 ? hal::kCanFdFlagBrs : 0U) |
@@ -421,6 +442,7 @@ class BlfReader {
       if (!fr.fd) fr.fd_flags = 0;
       const std::uint8_t len = fr.fd ? std::min(valid, fd_dlc_to_len(dlc))
                                      : static_cast<std::uint8_t>(std::min<unsigned>(valid, 8));
+      check_fd_len(len);
       fr.len = len;
       if (!fr.remote) std::memcpy(fr.data, b + 20, len);
     } else {  // kCanFdMessage64
@@ -435,8 +457,8 @@ class BlfReader {
       need(40U + valid);
       f.interface_name = interface_for_channel(channel);
       f.direction = direction != 0 ? Direction::tx : Direction::rx;
-      fr.extended = (id & 0x80000000U) != 0;
-      fr.id = id & (fr.extended ? hal::kCanExtendedIdMask : 0x7FFU);
+      set_id(id);
+      check_dlc(dlc);
       fr.fd = (fd_flags & 0x1000U) != 0;
       fr.remote = !fr.fd && (fd_flags & 0x10U) != 0;
       if (fr.fd) {
@@ -446,6 +468,7 @@ class BlfReader {
       }
       const std::uint8_t len = fr.fd ? std::min(valid, fd_dlc_to_len(dlc))
                                      : static_cast<std::uint8_t>(std::min<unsigned>(valid, 8));
+      check_fd_len(len);
       fr.len = len;
       if (!fr.remote) std::memcpy(fr.data, b + 40, len);
     }
@@ -651,7 +674,15 @@ bool AscScanner::line(std::string_view s, LogFrameView* out) {
     return true;
   }
   std::uint64_t channel = 0;
-  if (!parse_u64(w[1], 10, &channel)) return false;  // other events ("Start of measurement", ...)
+  if (!parse_u64(w[1], 10, &channel)) {
+    // "<t> 1x 123 Rx d ..." (or -1, or a channel past 2^64) starts like a frame: an error, not
+    // a frame dropped without a word.
+    if (w.has(5) && looks_like_id(w[2]) && (is(w[3], "Rx") || is(w[3], "Tx")) &&
+        (is(w[4], "d") || is(w[4], "r"))) {
+      fail(fmt::format("expected a channel number, got '{}'", w[1]));
+    }
+    return false;  // other events ("Start of measurement", ...)
+  }
   if (is(w[2], "ErrorFrame")) {
     ++skipped_count_;
     return false;
@@ -974,7 +1005,10 @@ ReadResult read_log(const std::string& path, LogFormat* format_out) {
   return read_candump(std::string_view(bytes), path);
 }
 void write_asc(std::ostream& out, const std::vector<LogFrame>& frames) {
-  const std::int64_t t0 = frames.empty() ? 0 : frames.front().timed.timestamp_us;
+  // Measurement start is the earliest frame, not the first: a log whose clock stepped back
+  // (candump's times are the host's) gave negative times written as "0.-04000".
+  std::int64_t t0 = frames.empty() ? 0 : frames.front().timed.timestamp_us;
+  for (const LogFrame& f : frames) t0 = std::min(t0, f.timed.timestamp_us);
   const std::string date = asc_date(t0);
   out << "date " << date << "\nbase hex  timestamps absolute\ninternal events logged\n"
       << "// version 9.0.0\nBegin Triggerblock " << date << "\n   0.000000 Start of measurement\n";

@@ -13,7 +13,8 @@
 // interface "can<N-1>"), ids and bytes hex (or decimal under `base dec`); trailing fields
 // (Length = ..., BitCount, message duration, CRC, ...) are ignored. A line that starts like a
 // CAN frame but does not parse is an error naming file:line -- a bad time ("abc", "nan", "-5.0")
-// before "<channel> <id> <Rx|Tx> d|r", or a direction other than Rx/Tx before "d"/"r" (TxRq,
+// before "<channel> <id> <Rx|Tx> d|r", a channel that is not a decimal number ("1x", "-1", one
+// past 2^64) before "<id> <Rx|Tx> d|r", or a direction other than Rx/Tx before "d"/"r" (TxRq,
 // a transmit request, is an event and passed over), included.
 //
 // BLF (python-can's reader is the reference for the layout): "LOGG" file header (144 bytes,

@@ -117,7 +117,8 @@ expect_estimate_refused("blend (sigma power count)"
 expect_estimate_refused("blend (log window)" "option --window: the ECU application is built with window 5"
                         ${_log} --estimator blend --tyre-mu 1 --window 3)
 expect_estimate_refused("blend (log transmit lag)" "option --transmit-lag: the blend runs at lag 0 only"
-                        ${_log} --estimator blend --tyre-mu 1 --transmit-lag 1)
+                        ${_log} --estimator blend --tyre-mu 1 --transmit-lag 1
+                        --output-log "${WORK}/tx.log")
 expect_estimate_refused("nonlinear (log)" "option --estimator: nonlinear runs from --dataset only \\(the ECU application runs fgls or blend\\)"
                         ${_log} --estimator nonlinear --tyre-mu 1)
 # The monitor's friction gate (--road-mu): range named; refused with the blend (its own gate),
@@ -288,3 +289,30 @@ if(rc EQUAL 0 OR EXISTS "${WORK}/out.csv"
    OR NOT err MATCHES "a_folder:0: a folder, not a CAN log \\(candump, ASC or BLF\\)")
   message(FATAL_ERROR "estimate --log FOLDER: rc=${rc} err=${err}")
 endif()
+# Window options nothing reads are refused, naming them (kf and batch gave the same CSV with any
+# --lag, --window or --prior-mode; the saturating smoothers ignored --prior-mode).
+foreach(case
+    "kf;--lag;3;option --lag: kf is a causal filter \\(no lag"
+    "kf;--window;7;option --window: kf is a causal filter \\(no window"
+    "kf;--prior-mode;marginal;option --prior-mode: kf is a causal filter"
+    "batch;--lag;2;option --lag: batch solves the whole drive \\(no lag"
+    "nonlinear;--prior-mode;marginal;option --prior-mode: for fgls only \\(the nonlinear")
+  list(GET case 0 _est)
+  list(GET case 1 _opt)
+  list(GET case 2 _val)
+  list(GET case 3 _want)
+  set(_mu)
+  if(_est STREQUAL "nonlinear")
+    set(_mu --tyre-mu 1)
+  endif()
+  expect_estimate_refused("${_est} ${_opt}" "${_want}" ${_ds} --estimator ${_est} ${_opt} ${_val}
+                          ${_mu})
+endforeach()
+# --transmit-lag shapes only the frames --output-log writes: alone it is refused, and past the
+# window its error names it (it named --lag).
+expect_estimate_refused("--transmit-lag without --output-log" "--transmit-lag requires --output-log"
+                        --log "${WORK}/foreign.log" --dbc "${_vehicles}/../dbc/sideslip.dbc"
+                        --transmit-lag 1)
+expect_estimate_refused("--transmit-lag 5" "option --transmit-lag: 5 must be below the window length 5"
+                        --log "${WORK}/foreign.log" --dbc "${_vehicles}/../dbc/sideslip.dbc"
+                        --transmit-lag 5 --output-log "${WORK}/tx.log")

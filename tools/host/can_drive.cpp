@@ -257,8 +257,13 @@ std::size_t checked_lag(const EcuRunOptions& o, std::size_t transmit_lag) {
     return lag;
   }
   const std::size_t lag = o.lag.value_or(o.window - 1);
-  if (lag >= o.window || transmit_lag >= o.window) {
-    throw InputError(fmt::format("option --lag: must be below the window length {}", o.window));
+  if (lag >= o.window) {
+    throw InputError(
+        fmt::format("option --lag: {} must be below the window length {}", lag, o.window));
+  }
+  if (transmit_lag >= o.window) {
+    throw InputError(fmt::format("option --transmit-lag: {} must be below the window length {}",
+                                 transmit_lag, o.window));
   }
   return lag;
 }

@@ -39,7 +39,9 @@ struct EstimateArgs {
   std::string vehicle;
   std::string estimator = "fgls";
   std::size_t window = 5;
+  bool window_given = false;  // --window on the command line (5 is also fgls's default)
   std::string prior_mode = "paper";
+  bool prior_mode_given = false;
   std::optional<std::size_t> lag;
   bool use_float = false;
   std::optional<double> offset_walk;
@@ -115,6 +117,36 @@ host::RunOptions blend_run(const EstimateArgs& a, const RunVehicles& vehicles) {
   set_common_options(a, &opt);
   host::check_run_options(opt);
   return host::with_file_settings(vehicles.saturating, opt);
+}
+
+// The window options where nothing reads them are refused, naming them: kf and batch have no
+// window and no lag (the CSV was the same with any), and the prior mode is the fixed-lag
+// smoother's (the saturating smoother's window has its own prior). With --log the ECU's fgls
+// runs under kf and batch too, and its prior mode shapes the frames --output-log writes.
+void check_window_options_used(const EstimateArgs& a) {
+  if (a.estimator == "kf" || a.estimator == "batch") {
+    const char* what =
+        a.estimator == "kf" ? "kf is a causal filter" : "batch solves the whole drive";
+    if (a.window_given) {
+      throw host::InputError(fmt::format(
+          "option --window: {} (no window; --window is for fgls, nonlinear, adaptive and blend)",
+          what));
+    }
+    if (a.lag) {
+      throw host::InputError(fmt::format(
+          "option --lag: {} (no lag; --lag is for fgls, nonlinear, adaptive and blend)", what));
+    }
+    if (a.prior_mode_given && a.log.empty()) {
+      throw host::InputError(
+          fmt::format("option --prior-mode: {} (no window prior; --prior-mode is for fgls)", what));
+    }
+  }
+  if (a.prior_mode_given &&
+      (a.estimator == "nonlinear" || a.estimator == "adaptive" || a.estimator == "blend")) {
+    throw host::InputError(fmt::format(
+        "option --prior-mode: for fgls only (the {} estimator's window prior is its own)",
+        a.estimator));
+  }
 }
 
 // --log: the firmware application run offline over a candump log. Its estimator is fgls (the
@@ -287,6 +319,7 @@ void run(const EstimateArgs& a) {
       a.estimator == "nonlinear" || a.estimator == "adaptive" || a.estimator == "blend",
       a.estimator == "adaptive", "--estimator nonlinear, adaptive or blend",
       "--estimator adaptive");
+  check_window_options_used(a);
   const RunVehicles vehicles = load_run_vehicles(a.vehicle, a.noise);
   if (!a.log.empty()) {
     run_log(a, vehicles);
@@ -348,21 +381,29 @@ void register_estimate_command(CLI::App& app) {
   cmd->add_option("--truth", args->truth, "with --log: text drive the log came from (beta_true)")
       ->needs(log)
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--output-log", args->output_log, "with --log: write the transmitted frames")
-      ->needs(log);
+  CLI::Option* output_log =
+      cmd->add_option("--output-log", args->output_log, "with --log: write the transmitted frames")
+          ->needs(log);
+  // The CSV is the same at every transmit lag: without --output-log the option does nothing.
   cmd->add_option("--transmit-lag", args->transmit_lag,
-                  "with --log: lag of the transmitted estimate (default 0, as sideslip-ecu)")
+                  "with --output-log: lag of the transmitted estimate (default 0, as "
+                  "sideslip-ecu)")
       ->check(host::decimal_count())
-      ->needs(log);
+      ->needs(log)
+      ->needs(output_log);
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--estimator", args->estimator,
                   "fgls | kf | batch | nonlinear (saturating tyres) | adaptive (saturating tyres "
                   "+ online stiffness) | blend (kf and nonlinear averaged, lag 0)")
       ->check(CLI::IsMember({"fgls", "kf", "batch", "nonlinear", "adaptive", "blend"}));
-  cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)")
-      ->check(host::decimal_count());
-  cmd->add_option("--prior-mode", args->prior_mode, "paper | marginal")
-      ->check(CLI::IsMember({"paper", "marginal"}));
+  CLI::Option* window =
+      cmd->add_option("--window", args->window,
+                      "window length M (fgls 1..20; nonlinear, adaptive, blend: their own range; "
+                      "not kf or batch)")
+          ->check(host::decimal_count());
+  CLI::Option* prior_mode = cmd->add_option("--prior-mode", args->prior_mode,
+                                            "paper | marginal (fgls, and the ECU's with --log)")
+                                ->check(CLI::IsMember({"paper", "marginal"}));
   cmd->add_option("--lag", args->lag, "report each sample at this lag (default M-1)")
       ->check(host::decimal_count());
   cmd->add_flag("--float", args->use_float, "run the float build of the estimator");
@@ -413,7 +454,9 @@ void register_estimate_command(CLI::App& app) {
       "also write the beta / yaw-rate RMSE as JSON (needs beta_true; docs/cli-json.md)");
   add_noise_overrides(cmd, &args->noise);
   add_saturating_options(cmd, &args->saturating);
-  cmd->callback([args, dataset, log]() {
+  cmd->callback([args, dataset, log, window, prior_mode]() {
+    args->window_given = window->count() != 0;
+    args->prior_mode_given = prior_mode->count() != 0;
     if (dataset->count() == 0 && log->count() == 0) {
       throw CLI::RequiredError("--dataset or --log");
     }

@@ -516,3 +516,16 @@ TEST(CandumpEquality, IgnoresBytesBeyondLenAndRemoteData) {
 }
 
 }  // namespace
+
+namespace {
+// A folder opens for reading on Linux: named as one, not a length_error from its "size".
+TEST(CandumpFile, AFolderIsNamedAsOne) {
+  const std::string folder = ::testing::TempDir();
+  try {
+    (void)sideslip::canlog::read_candump_file(folder, {});
+    FAIL() << "a folder was read as a log";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), folder + ":0: a folder, not a CAN log (candump, ASC or BLF)");
+  }
+}
+}  // namespace

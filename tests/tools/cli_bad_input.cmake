@@ -46,6 +46,7 @@ endfunction()
 get_filename_component(_vehicles "${VEHICLE}" DIRECTORY)
 set(_ds --dataset "${WORK}/ds")
 set(_log --log "${WORK}/never_read.log" --dbc "${_vehicles}/../dbc/sideslip.dbc")
+file(WRITE "${WORK}/never_read.log" "")  # exists (--log is checked so), but is refused unread
 # --no-monitor exists for fgls and kf only; elsewhere it is refused, naming the option.
 file(WRITE "${WORK}/ds/yawRate.txt" "0.1\n0.1\n0.1\n")
 expect_estimate_refused("--no-monitor with batch" "option --no-monitor: only with --estimator fgls"
@@ -279,16 +280,20 @@ if(NOT rc EQUAL 3 OR EXISTS "${WORK}/out.csv"
    OR NOT err MATCHES "foreign.log:0: 2 CAN frames but no estimator step .*0 accepted, 2 ignored id")
   message(FATAL_ERROR "estimate on a log of unmapped frames: rc=${rc} err=${err}")
 endif()
-# A folder given as the log is named as one (it read as 'basic_string::_M_create').
+# A folder or a missing file given as the log is a bad option (exit 2), as for `sideslip log`
+# (a folder read as 'basic_string::_M_create', a missing log exited 3).
 file(MAKE_DIRECTORY "${WORK}/a_folder")
-execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/a_folder"
-                        --dbc "${_vehicles}/../dbc/sideslip.dbc" --vehicle "${VEHICLE}"
-                        --output "${WORK}/out.csv"
-                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-if(rc EQUAL 0 OR EXISTS "${WORK}/out.csv"
-   OR NOT err MATCHES "a_folder:0: a folder, not a CAN log \\(candump, ASC or BLF\\)")
-  message(FATAL_ERROR "estimate --log FOLDER: rc=${rc} err=${err}")
-endif()
+foreach(case "a_folder;File is actually a directory" "no_such.log;File does not exist")
+  list(GET case 0 _name)
+  list(GET case 1 _want)
+  execute_process(COMMAND "${SIDESLIP}" estimate --log "${WORK}/${_name}"
+                          --dbc "${_vehicles}/../dbc/sideslip.dbc" --vehicle "${VEHICLE}"
+                          --output "${WORK}/out.csv"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR EXISTS "${WORK}/out.csv" OR NOT err MATCHES "--log: ${_want}")
+    message(FATAL_ERROR "estimate --log ${_name}: rc=${rc} err=${err}")
+  endif()
+endforeach()
 # Window options nothing reads are refused, naming them (kf and batch gave the same CSV with any
 # --lag, --window or --prior-mode; the saturating smoothers ignored --prior-mode).
 foreach(case

@@ -233,6 +233,20 @@ expect_refused("--emit-car-layout onto --inputs",
                run("dbc", os.path.join(src, "vehicles", "can", "vw_mqb.dbc"), "--inputs",
                    vw_map, "--emit-car-layout", vw_map), 2, "is also the input")
 check(digest(vw_map) == vw_before, "the input map changed")
+# --layout-name '' is refused, not read as "not given" (it fell back to the map's name).
+layout = os.path.join(work, "layout.hpp")
+expect_refused("--layout-name ''",
+               run("dbc", os.path.join(src, "vehicles", "can", "vw_mqb.dbc"), "--inputs",
+                   vw_map, "--emit-car-layout", layout, "--layout-name", ""), 2,
+               "option --layout-name: '' must be letters")
+check(not os.path.exists(layout), "a refused --layout-name wrote the header")
+# convert --interface that no candump line can carry: a bad option (exit 2), not an exit 3 at
+# the first frame.
+r = run("convert", "--dataset", drive, "--dbc", DBC, "--vehicle", SEDAN, "--interface", "can 0",
+        "--output", os.path.join(work, "iface.log"))
+expect_refused("convert --interface 'can 0'", r, 2,
+               "--interface: 'can 0' is not an interface name")
+check(not os.path.exists(os.path.join(work, "iface.log")), "a refused convert wrote its log")
 # convert: a negative speed (noise at standstill) is sent as 0 km/h, not refused; with --inputs
 # the time checks hold as well.
 slow_start = edited_drive("reverse", "vx.txt", lambda v: ["-0.01"] + v[1:])

@@ -1,4 +1,5 @@
 // sideslip convert: a Stanford-layout text drive -> a candump log via the DBC.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -103,7 +104,19 @@ void register_convert_command(CLI::App& app) {
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML (steering ratio, sample period)")
       ->required();
   cmd->add_option("--output", args->output, "candump log to write")->required();
-  cmd->add_option("--interface", args->options.interface_name, "interface name in the log");
+  // Checked here, as the writer would refuse it at the first frame (exit 3, not naming the
+  // option).
+  cmd->add_option("--interface", args->options.interface_name,
+                  "interface name in the log (printable ASCII, no spaces)")
+      ->check(
+          [](const std::string& name) {
+            const bool ok = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+              return c >= 0x21 && c <= 0x7E;
+            });
+            return ok ? std::string{}
+                      : "'" + name + "' is not an interface name (printable ASCII, no spaces)";
+          },
+          "INTERFACE");
   cmd->callback([args]() { run(*args); });
 }
 

@@ -42,18 +42,19 @@ void register_dbc_command(CLI::App& app) {
       ->needs("--inputs")
       ->excludes("--json")
       ->excludes("--dump");
-  cmd->add_option("--layout-name", *name,
-                  "kLayoutName of the emitted header (default: the map's file name without "
-                  ".toml)")
-      ->needs("--emit-car-layout");
+  CLI::Option* name_opt =
+      cmd->add_option("--layout-name", *name,
+                      "kLayoutName of the emitted header (default: the map's file name without "
+                      ".toml)")
+          ->needs("--emit-car-layout");
   inputs_opt->needs("--emit-car-layout");
-  cmd->callback([file, json, dump, inputs, emit, name]() {
+  cmd->callback([file, json, dump, inputs, emit, name, name_opt]() {
     if (!emit->empty()) {
       host::refuse_output_clashes({{"--emit-car-layout", *emit}},
                                   {{"DBC", *file}, {"--inputs", *inputs}});
       const host::InputMap map = host::load_input_map(*inputs, *file);
       const std::string layout_name =
-          name->empty() ? std::filesystem::path(*inputs).stem().string() : *name;
+          name_opt->count() == 0 ? std::filesystem::path(*inputs).stem().string() : *name;
       // kLayoutName is a C++ string literal in the header.
       if (layout_name.empty() ||
           layout_name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"

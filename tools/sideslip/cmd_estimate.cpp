@@ -370,6 +370,7 @@ void register_estimate_command(CLI::App& app) {
       cmd->add_option(
              "--log", args->log,
              "CAN log: candump, Vector ASC or BLF, chosen by content (runs the ECU application)")
+          ->check(CLI::ExistingFile)  // as `sideslip log`: a missing log is a bad option, exit 2
           ->excludes(dataset);
   dataset->excludes(log);
   cmd->add_option("--dbc", args->dbc,

@@ -297,6 +297,72 @@ TEST(InputMap, TranscodingMarksValuesBeyondTheEcuLayoutUnusable) {
   }
 }
 
+// Signals that share bits (in the DBC, or one signal named twice) and a value signal with factor
+// 0 are refused, naming the map's table line and the DBC: they decoded without a word.
+TEST(InputMap, OverlappingSignalsAndAZeroFactorAreRefused) {
+  const auto dir = std::filesystem::temp_directory_path() / "sideslip_map_overlap";
+  std::filesystem::create_directories(dir);
+  const std::string dbc = (dir / "car.dbc").string();
+  const std::string path = (dir / "m.toml").string();
+  write_text_file(dbc,
+                  "VERSION \"\"\nBO_ 544 ESP12: 8 ESC\n"
+                  " SG_ YAW_RATE : 0|16@1- (0.01,0) [-327|327] \"deg/s\" X\n"
+                  " SG_ LAT_ACCEL : 8|16@1- (0.01,0) [-327|327] \"m/s^2\" X\n"
+                  " SG_ LAT_ZERO : 32|16@1- (0,0) [-327|327] \"m/s^2\" X\n"
+                  " SG_ LAT_OK : 32|16@1- (0.01,0) [-327|327] \"m/s^2\" X\n"
+                  " SG_ STAT : 48|2@1+ (1,0) [0|3] \"\" X\n"
+                  " SG_ MOTO : 55|4@0+ (1,0) [0|15] \"\" X\n"
+                  "BO_ 688 SAS11: 8 SAS\n SG_ ANGLE : 0|16@1- (0.001,0) [-32|32] \"rad\" X\n"
+                  " SG_ SPEED : 16|16@1+ (0.01,0) [0|655] \"m/s\" X\n"
+                  " SG_ SPEED2 : 32|16@1+ (0.01,0) [0|655] \"m/s\" X\n");
+  const auto write = [&](const std::string& lateral, const std::string& speed) {
+    write_text_file(path,
+                    "[yaw_rate]\nmessage = \"ESP12\"\nsignal = \"YAW_RATE\"\n"
+                    "[lateral_accel]\nmessage = \"ESP12\"\n" +
+                        lateral +
+                        "\n[steering_angle]\nmessage = \"SAS11\"\nsignal = \"ANGLE\"\n"
+                        "position = \"road_wheel\"\n[speed]\nmessage = \"SAS11\"\n" +
+                        speed + "\n");
+  };
+  const auto error_of = [&]() -> std::string {
+    try {
+      (void)load_input_map(path, dbc);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string ok_speed = "signals = [\"SPEED\", \"SPEED2\"]";
+  // a_y overlapping the yaw rate's bits 0..15 (bits 8..23): refused across the two tables.
+  write("signal = \"LAT_ACCEL\"", ok_speed);
+  EXPECT_NE(error_of().find("m.toml:4: [lateral_accel]: signals 'LAT_ACCEL' and 'YAW_RATE' share "
+                            "bits of message 'ESP12' with [yaw_rate]"),
+            std::string::npos)
+      << error_of();
+  write("signal = \"LAT_OK\"\nvalid_signal = \"STAT\"", ok_speed);
+  EXPECT_EQ(error_of(), "accepted");
+  // Motorola: start bit 55 (the MSB) and 4 bits down are bits 55..52, clear of STAT's 48..49.
+  write("signal = \"LAT_OK\"\nvalid_signal = \"MOTO\"", ok_speed);
+  EXPECT_EQ(error_of(), "accepted");
+  // Within one table: the value and its qualifier.
+  write("signal = \"LAT_OK\"\nvalid_signal = \"LAT_ZERO\"", ok_speed);
+  EXPECT_NE(error_of().find("m.toml:4: [lateral_accel]: signals 'LAT_OK' and 'LAT_ZERO' share "
+                            "bits of message 'ESP12' (DBC "),
+            std::string::npos)
+      << error_of();
+  write("signal = \"LAT_OK\"", "signals = [\"SPEED\", \"SPEED\"]");
+  EXPECT_NE(error_of().find("m.toml:11: [speed]: signals 'SPEED' and 'SPEED' share bits"),
+            std::string::npos)
+      << error_of();
+  write("signal = \"LAT_ZERO\"", ok_speed);
+  EXPECT_NE(
+      error_of().find("m.toml:4: [lateral_accel]: signal 'ESP12.LAT_ZERO' has factor 0 in the "
+                      "DBC: it carries no value"),
+      std::string::npos)
+      << error_of();
+  std::filesystem::remove_all(dir);
+}
+
 TEST(InputMap, UnitsAreCaseInsensitiveAndMustFitTheQuantity) {
   const auto dir = std::filesystem::temp_directory_path() / "sideslip_map_units";
   std::filesystem::create_directories(dir);

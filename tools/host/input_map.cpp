@@ -225,6 +225,20 @@ class Resolver {
   const dbc::Database& db_;
 };
 
+// True if two signals of one message have a bit in common (Intel or Motorola, up to 64 bytes).
+bool share_bits(const MappedSignal& a, const MappedSignal& b) {
+  std::array<std::uint8_t, 64> bits_a{};
+  std::array<std::uint8_t, 64> bits_b{};
+  (void)hal::codec_detail::insert_raw_chunked(bits_a.data(), bits_a.size(), a.descriptor.layout,
+                                              ~std::uint64_t{0});
+  (void)hal::codec_detail::insert_raw_chunked(bits_b.data(), bits_b.size(), b.descriptor.layout,
+                                              ~std::uint64_t{0});
+  for (std::size_t k = 0; k < bits_a.size(); ++k) {
+    if ((bits_a[k] & bits_b[k]) != 0) return true;
+  }
+  return false;
+}
+
 InputBinding resolve(const Resolver& r, const toml::table& t, MappedInput input) {
   const InputSpec& spec = kInputs[static_cast<std::size_t>(input)];
   const std::string table = spec.table;
@@ -306,6 +320,30 @@ InputBinding resolve(const Resolver& r, const toml::table& t, MappedInput input)
     b.valid_value = r.raw_key_value(t, table, "valid_value", 0, *b.valid);
   } else if (const toml::node* vn = t.get("valid_value")) {
     r.fail(*vn, fmt::format("[{}]: 'valid_value' needs 'valid_signal'", table));
+  }
+  // The value, sign and qualifier signals must be distinct bits of the message: a DBC in which
+  // they overlap (or a map naming one signal twice) decodes each from the other's bits.
+  {
+    std::vector<const MappedSignal*> used;
+    for (const MappedSignal& v : b.values) used.push_back(&v);
+    if (b.sign) used.push_back(&*b.sign);
+    if (b.valid) used.push_back(&*b.valid);
+    for (std::size_t i = 0; i < used.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        if (share_bits(*used[i], *used[j])) {
+          r.fail(t, fmt::format("[{}]: signals '{}' and '{}' share bits of message '{}'", table,
+                                used[j]->name, used[i]->name, m.name));
+        }
+      }
+    }
+  }
+  // A factor of 0 (or not a number) carries no value: every frame would read as the offset.
+  for (const MappedSignal& v : b.values) {
+    const double factor = v.descriptor.factor;
+    if (!(std::isfinite(factor) && factor != 0.0)) {
+      r.fail(t, fmt::format("[{}]: signal '{}.{}' has factor {} in the DBC: it carries no value",
+                            table, m.name, v.name, factor));
+    }
   }
   if (input == MappedInput::kSteeringAngle) {
     const std::string pos = r.string_key(t, table, "position", true);
@@ -601,6 +639,29 @@ InputMap load_input_map(const std::string& map_path, const std::string& dbc_path
           fmt::format("{}:0: missing table [{}] (DBC {})", map_path, kInputs[i].table, dbc_path));
     }
     map.bindings[i] = resolve(r, *t, static_cast<MappedInput>(i));
+    // Two inputs in one message: a value signal may share no bit with the other's signals (a
+    // qualifier both inputs read, one status signal for yaw rate and a_y, is fine).
+    const InputBinding& bi = map.bindings[i];
+    for (std::size_t j = 0; j < i; ++j) {
+      const InputBinding& bj = map.bindings[j];
+      if (bj.message_id != bi.message_id || bj.extended != bi.extended) continue;
+      const auto clash = [&](const InputBinding& x, const InputBinding& y) -> std::string {
+        for (const MappedSignal& v : x.values) {
+          for (const MappedSignal& w : y.values) {
+            if (share_bits(v, w)) return v.name + "' and '" + w.name;
+          }
+          if (y.sign && share_bits(v, *y.sign)) return v.name + "' and '" + y.sign->name;
+          if (y.valid && share_bits(v, *y.valid)) return v.name + "' and '" + y.valid->name;
+        }
+        return {};
+      };
+      std::string pair = clash(bi, bj);
+      if (pair.empty()) pair = clash(bj, bi);
+      if (!pair.empty()) {
+        r.fail(*t, fmt::format("[{}]: signals '{}' share bits of message '{}' with [{}]",
+                               kInputs[i].table, pair, bi.message_name, kInputs[j].table));
+      }
+    }
   }
   if (const toml::table* e2e = root["e2e"].as_table()) {
     for (const auto& [k, node] : *e2e) {

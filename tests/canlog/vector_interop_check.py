@@ -132,7 +132,48 @@ def main(exe, work):
     print("broken BLF files: %d rejected with a byte offset, %d read cleanly, none crashed" %
           (errors, clean))
     ok = field_corruptions(exe, work) and ok
+    ok = error_frames(exe, work) and ok
     return 0 if ok else 1
+
+
+def error_frames(exe, work):
+    """Error frames are counted alike in every format (candump flags them, ASC writes an
+    ErrorFrame event, BLF a CAN_ERROR_EXT object), and `log --to asc` writes them as ASC's
+    ErrorFrame events, which python-can reads back as error frames (they were dropped, while
+    the candump summary said 0)."""
+    msgs = [can.Message(timestamp=1700000000.0 + 0.01 * i, arbitration_id=0x120 + i,
+                        is_extended_id=False, data=bytes([i]), channel=0) for i in range(3)]
+    msgs.insert(1, can.Message(timestamp=1700000000.005, is_error_frame=True,
+                               arbitration_id=0x80, channel=0))
+    paths = {"blf": os.path.join(work, "err.blf"), "asc": os.path.join(work, "err.asc")}
+    with can.BLFWriter(paths["blf"]) as w:
+        for m in msgs:
+            w.on_message_received(m)
+    with can.ASCWriter(paths["asc"]) as w:
+        for m in msgs:
+            w.on_message_received(m)
+    ok = True
+    candump = os.path.join(work, "err.candump")
+    with open(candump, "w") as f:
+        f.write("(1700000000.000000) can0 120#00\n(1700000000.005000) can0 20000080#0000000000000000\n"
+                "(1700000000.010000) can0 121#01\n(1700000000.020000) can0 122#02\n")
+    paths["candump"] = candump
+    for label, path in sorted(paths.items()):
+        r = sideslip(exe, "log", path)
+        if r.returncode != 0 or "3 frames, 1 error frames" not in r.stdout:
+            print("%s with one error frame: rc %d, %s %s" % (label, r.returncode, r.stdout,
+                                                            r.stderr))
+            ok = False
+    ours = os.path.join(work, "err_written.asc")
+    r = sideslip(exe, "log", candump, "--to", "asc", "-o", ours)
+    back = list(can.ASCReader(ours)) if r.returncode == 0 else []
+    if [m.is_error_frame for m in back] != [False, True, False, False]:
+        print("log --to asc with an error frame: rc %d %s, python-can read %s" %
+              (r.returncode, r.stderr, back))
+        ok = False
+    else:
+        print("error frames: counted in candump, ASC and BLF; written to ASC and read back")
+    return ok
 
 
 def field_corruptions(exe, work):

@@ -196,6 +196,10 @@ constexpr std::uint32_t kCanMessage = 1;
 constexpr std::uint32_t kCanMessage2 = 86;
 constexpr std::uint32_t kCanFdMessage = 100;
 constexpr std::uint32_t kCanFdMessage64 = 101;
+// Error events (CAN_ERROR, CAN_ERROR_EXT, CAN_FD_ERROR_64): counted, as ASC's ErrorFrame lines.
+constexpr std::uint32_t kCanError = 2;
+constexpr std::uint32_t kCanErrorExt = 73;
+constexpr std::uint32_t kCanFdError64 = 104;
 constexpr std::uint32_t kMaxContainer = 64U << 20U;  // uncompressed bytes per container
 
 std::uint16_t u16(const unsigned char* p) {
@@ -357,6 +361,10 @@ class BlfReader {
               std::size_t inner_pos) {
     const std::uint16_t header_version = u16(o + 6);
     const std::uint32_t type = u32(o + 12);
+    if (type == kCanError || type == kCanErrorExt || type == kCanFdError64) {
+      ++result_.skipped_count;
+      return;
+    }
     if (type != kCanMessage && type != kCanMessage2 && type != kCanFdMessage &&
         type != kCanFdMessage64) {
       return;
@@ -1014,9 +1022,14 @@ void write_asc(std::ostream& out, const std::vector<LogFrame>& frames) {
       << "// version 9.0.0\nBegin Triggerblock " << date << "\n   0.000000 Start of measurement\n";
   for (const LogFrame& f : frames) {
     const hal::CanFrame& fr = f.timed.frame;
-    if (fr.error) continue;  // not representable as data; candump error frames are dropped
     const std::int64_t dt = f.timed.timestamp_us - t0;
     const std::string t = fmt::format("{}.{:06d}", dt / 1000000, static_cast<int>(dt % 1000000));
+    if (fr.error) {
+      // ASC's own error event, as python-can's ASCWriter writes it (the class bits in the ID
+      // and the data have no place there); read back as an error frame, not as data.
+      out << fmt::format("{:>11} {}  ErrorFrame\n", t, channel_for_interface(f.interface_name));
+      continue;
+    }
     const std::string id = fr.extended ? fmt::format("{:X}x", fr.id) : fmt::format("{:X}", fr.id);
     const char* dir = f.direction == Direction::tx ? "Tx" : "Rx";
     const std::uint64_t ch = channel_for_interface(f.interface_name);

@@ -40,8 +40,13 @@ void run(const LogArgs& a) {
         fmt::format("{}:0: no CAN frames: not a candump, ASC or BLF log", a.input));
   }
   if (a.to.empty()) {
-    std::printf("%s: %s, %zu frames, %zu skipped (error frames)\n", a.input.c_str(),
-                canlog::log_format_name(format), r.frames.size(), r.skipped_count);
+    // Error frames counted alike whatever the format: candump keeps them as frames (flagged),
+    // the ASC and BLF readers pass their error events over and count them.
+    std::size_t kept_errors = 0;
+    for (const canlog::LogFrame& f : r.frames) kept_errors += f.timed.frame.error ? 1U : 0U;
+    std::printf("%s: %s, %zu frames, %zu error frames\n", a.input.c_str(),
+                canlog::log_format_name(format), r.frames.size() - kept_errors,
+                kept_errors + r.skipped_count);
     return;
   }
   // Written beside the target and renamed: a failed write (a full disk) keeps the old file.

@@ -22,11 +22,11 @@
 // python-can writes for timestamps before 1990), then "LOBJ" objects padded to 4 bytes;
 // LOG_CONTAINER (10) objects hold further objects, uncompressed or zlib (method 2), possibly split
 // across containers. Objects read: CAN_MESSAGE (1), CAN_MESSAGE2 (86), CAN_FD_MESSAGE (100),
-// CAN_FD_MESSAGE_64 (101); error objects (2, 73, 104) are counted; other types are passed over. Object header v1 or v2;
-// timestamps in 10 us (flag 1) or ns units. Any structure that is truncated or inconsistent
-// (bad signature, size smaller than its header or larger than the file, container larger than
-// 64 MiB uncompressed, zlib error, length fields beyond the object) is a LogParseError naming
-// the byte offset -- never a crash, never a loop without progress.
+// CAN_FD_MESSAGE_64 (101); error objects (2, 73, 104) are counted; other types are passed over.
+// Object header v1 or v2; timestamps in 10 us (flag 1) or ns units. Any structure that is truncated
+// or inconsistent (bad signature, size smaller than its header or larger than the file, container
+// larger than 64 MiB uncompressed, zlib error, length fields beyond the object) is a LogParseError
+// naming the byte offset -- never a crash, never a loop without progress.
 //
 // Writer: the ASC form python-can's ASCWriter writes (header with `base hex  timestamps
 // absolute`, times relative to the earliest frame, channel from the interface name's trailing

@@ -321,3 +321,74 @@ expect_estimate_refused("--transmit-lag without --output-log" "--transmit-lag re
 expect_estimate_refused("--transmit-lag 5" "option --transmit-lag: 5 must be below the window length 5"
                         --log "${WORK}/foreign.log" --dbc "${_vehicles}/../dbc/sideslip.dbc"
                         --transmit-lag 5 --output-log "${WORK}/tx.log")
+# Empty values and hexadecimal numbers are refused for every option (CLI11 took "" as "not
+# given": --speed-mps "" ran the default and --json "" wrote no JSON; strtod read 0x10 as 16).
+foreach(case
+    "simulate;--speed-mps;<empty>;--speed-mps: expected a number, got an empty value"
+    "simulate;--speed-mps;0x10;--speed-mps: expected a decimal number, got '0x10'"
+    "estimate;--json;<empty>;--json: expected a value, got an empty one"
+    "estimate;--model-sigma-base;0x1p-9;--model-sigma-base: expected a decimal number")
+  list(GET case 0 _cmd)
+  list(GET case 1 _opt)
+  list(GET case 2 _val)
+  list(GET case 3 _want)
+  if(_val STREQUAL "<empty>")
+    set(_val "")
+  endif()
+  file(REMOVE_RECURSE "${WORK}/num_out")
+  if(_cmd STREQUAL "simulate")
+    set(_args simulate --vehicle "${_sedan}" --manoeuvre step-steer --output "${WORK}/num_out")
+  else()
+    set(_args estimate ${_ds} --vehicle "${VEHICLE}" --output "${WORK}/num_out")
+  endif()
+  execute_process(COMMAND "${SIDESLIP}" ${_args} ${_opt} "${_val}"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/num_out")
+    message(FATAL_ERROR "${_cmd} ${_opt} '${_val}': rc=${rc} err=${err}")
+  endif()
+endforeach()
+# simulate writes no drive file over its vehicle file (a vehicle file named truth.csv in the
+# output folder was overwritten), and an --output that is not a folder is a bad option.
+file(MAKE_DIRECTORY "${WORK}/sim_into")
+file(COPY_FILE "${_sedan}" "${WORK}/sim_into/truth.csv")
+file(SHA256 "${WORK}/sim_into/truth.csv" _before)
+execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${WORK}/sim_into/truth.csv"
+                        --manoeuvre step-steer --output "${WORK}/sim_into"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+file(SHA256 "${WORK}/sim_into/truth.csv" _after)
+if(NOT rc EQUAL 2 OR NOT _before STREQUAL _after OR EXISTS "${WORK}/sim_into/t.txt"
+   OR NOT err MATCHES "option --output: .*truth.csv is also the input .*\\(--vehicle\\)")
+  message(FATAL_ERROR "simulate over its vehicle file: rc=${rc} err=${err}")
+endif()
+execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${_sedan}" --manoeuvre step-steer
+                        --output "${WORK}/sim_into/truth.csv"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "option --output: .*truth.csv exists and is not a folder")
+  message(FATAL_ERROR "simulate --output FILE: rc=${rc} err=${err}")
+endif()
+# Seeds are exact: a [simulation] seed past 2^53 (toml++ has no double for it: it ran seed 0) and
+# --seed 2^53 + 1 (read as a double it ran 2^53's drive) are refused; a table's range error
+# names the key's line.
+file(READ "${_sedan}" _sedan_text)
+string(REGEX REPLACE "\nseed = [0-9]+" "\nseed = 18014398509481984" _big "${_sedan_text}")
+file(WRITE "${WORK}/big_seed.toml" "${_big}")
+string(REGEX REPLACE "\nfront_b = [0-9.]+" "\nfront_b = 500" _fb "${_sedan_text}")
+file(WRITE "${WORK}/front_b.toml" "${_fb}")
+foreach(case
+    "${WORK}/big_seed.toml;-;big_seed.toml:[0-9]+: key 'simulation.seed' is an integer too large"
+    "${_sedan};--seed=9007199254740993;option --seed: 9007199254740993 is above 2\\^53"
+    "${WORK}/front_b.toml;-;front_b.toml:[0-9]+: key 'tyre.front_b' must be in \\[0.1, 100\\]")
+  list(GET case 0 _veh)
+  list(GET case 1 _extra)
+  list(GET case 2 _want)
+  if(_extra STREQUAL "-")
+    set(_extra)
+  endif()
+  file(REMOVE_RECURSE "${WORK}/seed_out")
+  execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${_veh}" --manoeuvre step-steer
+                          ${_extra} --output "${WORK}/seed_out"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/seed_out")
+    message(FATAL_ERROR "simulate ${_veh} ${_extra}: rc=${rc} err=${err}")
+  endif()
+endforeach()

@@ -238,7 +238,7 @@ layout = os.path.join(work, "layout.hpp")
 expect_refused("--layout-name ''",
                run("dbc", os.path.join(src, "vehicles", "can", "vw_mqb.dbc"), "--inputs",
                    vw_map, "--emit-car-layout", layout, "--layout-name", ""), 2,
-               "option --layout-name: '' must be letters")
+               "--layout-name: expected a value, got an empty one")
 check(not os.path.exists(layout), "a refused --layout-name wrote the header")
 # convert --interface that no candump line can carry: a bad option (exit 2), not an exit 3 at
 # the first frame.

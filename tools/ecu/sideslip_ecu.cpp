@@ -324,6 +324,7 @@ int main(int argc, char** argv) {
                  "no input frame for this long: keep stepping by the clock, inputs stale")
       ->check(sideslip::host::decimal_count())
       ->check(CLI::Range(1, 60000));
+  sideslip::host::check_numeric_options(cli);  // no empty values, no hexadecimal numbers
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

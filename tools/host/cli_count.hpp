@@ -26,4 +26,41 @@ inline CLI::Validator decimal_count() {
       std::string());  // no description: --help stays as it is
 }
 
+// For every numeric option (CLI11 type FLOAT, INT or UINT): a value that is empty or written in
+// hexadecimal is refused, naming what was given. CLI11 2.1 took "" as "not given" (--speed-mps ""
+// ran the default, --json "" wrote nothing) and read floats with strtod, so "0x10" was 16 and
+// "0x1p-1" 0.5, where drive files and counts refuse hexadecimal.
+inline CLI::Validator decimal_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text.empty()) return "expected a number, got an empty value";
+        if (text.find_first_of("xX") != std::string::npos) {
+          return "expected a decimal number, got '" + text + "'";
+        }
+        return std::string();
+      },
+      std::string());  // no description: --help stays as it is
+}
+
+// decimal_number() on every numeric option of app and its subcommands, at any depth, and on
+// every other option that takes a value a refusal of the empty one (--json "" wrote no JSON).
+inline void check_numeric_options(CLI::App& app) {
+  for (CLI::Option* o : app.get_options()) {
+    if (o->get_type_size() == 0) continue;  // a flag
+    const std::string type = o->get_type_name();
+    if (type == "FLOAT" || type == "INT" || type == "UINT") {
+      o->check(decimal_number());
+    } else {
+      o->check(CLI::Validator(
+          [](std::string& text) {
+            return text.empty() ? std::string("expected a value, got an empty one") : std::string();
+          },
+          std::string()));
+    }
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    check_numeric_options(*sub);
+  }
+}
+
 }  // namespace sideslip::host

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -59,7 +60,16 @@ void read_table(const toml::table& table, const std::string& section, const std:
       throw InputError(
           fmt::format("{}: key '{}' must be a number", where(label, node->source()), full));
     }
-    *spec.dest = node->value<double>().value_or(0.0);
+    // An integer past 2^53 has no exact double: toml++ gives none, and 0 was used (a seed of
+    // 2^54 ran seed 0's drive).
+    const std::optional<double> value = node->value<double>();
+    if (!value) {
+      throw InputError(
+          fmt::format("{}: key '{}' is an integer too large to read exactly (at "
+                      "most 2^53 = 9007199254740992)",
+                      where(label, node->source()), full));
+    }
+    *spec.dest = *value;
   }
 }
 
@@ -80,8 +90,14 @@ bool finite_in(double v, double lo, double hi) {
   return std::isfinite(v) && v >= lo && v <= hi;
 }
 
-void require(bool ok, const std::string& label, const std::string& key, const char* reason) {
-  if (!ok) throw InputError(fmt::format("{}: key '{}' {}", label, key, reason));
+// A range check of key ("table.key"), naming the key's line when the file holds it (the table's
+// defaults have none).
+void require(bool ok, const toml::table& root, const std::string& label, const std::string& key,
+             const char* reason) {
+  if (ok) return;
+  const toml::node* n = root.at_path(key).node();
+  throw InputError(fmt::format("{}: key '{}' {}", n != nullptr ? where(label, n->source()) : label,
+                               key, reason));
 }
 
 struct SensorKeyNames {
@@ -127,10 +143,10 @@ void read_simulator_tables(const toml::table& root, const std::string& label, Ve
     } axles[] = {{"front", &ty.front}, {"rear", &ty.rear}};
     for (const auto& ax : axles) {
       const std::string p = fmt::format("tyre.{}_", ax.axle);
-      require(finite_in(ax.a->b, 0.1, 100.0), label, p + "b", "must be in [0.1, 100] 1/rad");
-      require(finite_in(ax.a->c, 0.5, 3.0), label, p + "c", "must be in [0.5, 3]");
-      require(finite_in(ax.a->e, -10.0, 1.0), label, p + "e", "must be in [-10, 1]");
-      require(finite_in(ax.a->mu, 0.05, 3.0), label, p + "mu", "must be in [0.05, 3]");
+      require(finite_in(ax.a->b, 0.1, 100.0), root, label, p + "b", "must be in [0.1, 100] 1/rad");
+      require(finite_in(ax.a->c, 0.5, 3.0), root, label, p + "c", "must be in [0.5, 3]");
+      require(finite_in(ax.a->e, -10.0, 1.0), root, label, p + "e", "must be in [-10, 1]");
+      require(finite_in(ax.a->mu, 0.05, 3.0), root, label, p + "mu", "must be in [0.05, 3]");
     }
   }
   if (const toml::table* t = sub_table(root, "simulation", label, false)) {
@@ -142,18 +158,18 @@ void read_simulator_tables(const toml::table& root, const std::string& label, Ve
                 {"integration_step_s", &s.integration_step_s, false},
                 {"steering_rate_limit_radps", &s.steering_rate_limit_radps, false},
                 {"seed", &s.seed, false}});
-    require(finite_in(s.cog_height_m, 0.0, 3.0), label, "simulation.cog_height_m",
+    require(finite_in(s.cog_height_m, 0.0, 3.0), root, label, "simulation.cog_height_m",
             "must be in [0, 3] m");
-    require(finite_in(s.roll_gradient_radpmps2, 0.0, 0.05), label,
+    require(finite_in(s.roll_gradient_radpmps2, 0.0, 0.05), root, label,
             "simulation.roll_gradient_radpmps2", "must be in [0, 0.05] rad/(m/s^2)");
     const double ratio = v->estimator.sample_period_s / s.integration_step_s;
     require(
         finite_in(s.integration_step_s, 1e-5, 0.01) && std::fabs(ratio - std::round(ratio)) < 1e-9,
-        label, "simulation.integration_step_s",
+        root, label, "simulation.integration_step_s",
         "must be in [1e-5, 0.01] s and divide sample_period_s");
-    require(finite_in(s.steering_rate_limit_radps, 0.01, 100.0), label,
+    require(finite_in(s.steering_rate_limit_radps, 0.01, 100.0), root, label,
             "simulation.steering_rate_limit_radps", "must be in [0.01, 100] rad/s");
-    require(finite_in(s.seed, 0.0, 9007199254740992.0) && s.seed == std::floor(s.seed), label,
+    require(finite_in(s.seed, 0.0, 9007199254740992.0) && s.seed == std::floor(s.seed), root, label,
             "simulation.seed", "must be an integer in [0, 2^53]");
   }
   if (const toml::table* t = sub_table(root, "sensors", label, false)) {
@@ -175,11 +191,15 @@ void read_simulator_tables(const toml::table& root, const std::string& label, Ve
     for (std::size_t i = 0; i < specs.size(); ++i) {
       const SensorChannel* c = specs[i].channel;
       const std::string p = "sensors.";
-      require(finite_in(c->noise, 0.0, 1e3), label, p + names[i].noise, "must be in [0, 1e3]");
-      require(finite_in(c->bias, -1e3, 1e3), label, p + names[i].bias, "must be in [-1e3, 1e3]");
-      require(finite_in(c->quantum, 0.0, 1e3), label, p + names[i].quantum, "must be in [0, 1e3]");
-      require(finite_in(c->delay_s, 0.0, 1.0), label, p + names[i].delay, "must be in [0, 1] s");
-      require(finite_in(c->cycle_s, 1e-4, 1.0), label, p + names[i].cycle,
+      require(finite_in(c->noise, 0.0, 1e3), root, label, p + names[i].noise,
+              "must be in [0, 1e3]");
+      require(finite_in(c->bias, -1e3, 1e3), root, label, p + names[i].bias,
+              "must be in [-1e3, 1e3]");
+      require(finite_in(c->quantum, 0.0, 1e3), root, label, p + names[i].quantum,
+              "must be in [0, 1e3]");
+      require(finite_in(c->delay_s, 0.0, 1.0), root, label, p + names[i].delay,
+              "must be in [0, 1] s");
+      require(finite_in(c->cycle_s, 1e-4, 1.0), root, label, p + names[i].cycle,
               "must be in [1e-4, 1] s");
     }
   }
@@ -350,6 +370,12 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
                                    where(file_label, n->source())));
     }
     est.sample_period_s = n->value<double>().value_or(0.0);
+    // Checked here, before [simulation] divides it (a NaN blamed integration_step_s).
+    if (!(std::isfinite(est.sample_period_s) && est.sample_period_s > 0.0 &&
+          est.sample_period_s <= 1.0)) {
+      throw InputError(fmt::format("{}: key 'sample_period_s' must be in (0, 1] s",
+                                   where(file_label, n->source())));
+    }
   }
   const toml::table* veh = sub_table(root, "vehicle", file_label, true);
   read_table(*veh, "vehicle", file_label,

@@ -2,10 +2,13 @@
 // as a Stanford-layout folder plus truth.csv (docs/simulator.md).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <fmt/format.h>
@@ -31,7 +34,7 @@ struct SimulateArgs {
   std::optional<double> steer_ramp_radps;
   std::optional<double> duration_s;
   std::optional<double> lap_lateral_accel_mps2;
-  std::optional<double> seed;
+  std::optional<std::uint64_t> seed;
 };
 
 // The spec of the options given; a value that the manoeuvre would ignore, or that reads as
@@ -92,7 +95,25 @@ host::ManoeuvreSpec manoeuvre_spec(const SimulateArgs& a) {
   return spec;
 }
 
+// The folder and the files simulate writes there: refused before anything is written when the
+// folder is not one, or a file is the vehicle file (a vehicle file in the folder named t.txt or
+// truth.csv was overwritten by the drive).
+void check_output(const SimulateArgs& a) {
+  if (a.output.empty()) throw host::InputError("option --output: an empty path is no folder");
+  std::error_code ec;
+  if (std::filesystem::exists(a.output, ec) && !std::filesystem::is_directory(a.output, ec)) {
+    throw host::InputError(fmt::format("option --output: {} exists and is not a folder", a.output));
+  }
+  std::vector<host::NamedPath> outputs;
+  for (const char* name : {"t.txt", "vx.txt", "ayCG.txt", "yawRate.txt", "delta.txt",
+                           "beta_true.txt", "truth.csv", "can.log"}) {
+    outputs.emplace_back("--output", std::filesystem::path(a.output) / name);
+  }
+  host::refuse_output_clashes(outputs, {{"--vehicle", a.vehicle}});
+}
+
 void run(const SimulateArgs& a) {
+  check_output(a);
   host::VehicleFile vehicle = host::load_vehicle_file(a.vehicle);
   if (!vehicle.has_tyre) {
     throw host::InputError(
@@ -101,10 +122,15 @@ void run(const SimulateArgs& a) {
                     a.vehicle));
   }
   if (a.seed) {
-    if (!(*a.seed >= 0 && *a.seed <= 9007199254740992.0 && *a.seed == std::floor(*a.seed))) {
-      throw host::InputError(fmt::format("option --seed: {} is not an integer >= 0", *a.seed));
+    // Read as an integer (as a double, 9007199254740993 became ...992's drive); the vehicle
+    // file's seed is a double, exact up to 2^53.
+    if (*a.seed > (std::uint64_t{1} << 53U)) {
+      throw host::InputError(fmt::format(
+          "option --seed: {} is above 2^53 = 9007199254740992 (the largest seed a vehicle file "
+          "holds exactly)",
+          *a.seed));
     }
-    vehicle.simulation.seed = *a.seed;
+    vehicle.simulation.seed = static_cast<double>(*a.seed);
   }
   const host::SimulatedDrive d = host::simulate(vehicle, manoeuvre_spec(a));
   host::write_simulated_drive(a.output, d);
@@ -145,7 +171,7 @@ void register_simulate_command(CLI::App& app) {
                   "lap: |a_y| the speed profile allows (default 5.5 m/s^2)")
       ->check(CLI::Range(0.5, 15.0));  // NaN passes a Range: manoeuvre_spec checks it too
   cmd->add_option("--seed", args->seed, "override [simulation] seed")
-      ->check(host::decimal_count());  // a double: 0x10 and 1e3 would read as numbers
+      ->check(host::decimal_count());  // strtoull base 0 would read 0x10 as 16
   cmd->callback([args]() { run(*args); });
 }
 

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "host/cli_count.hpp"
 #include "host/errors.hpp"
 #include "sideslip/commands.hpp"
 
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   sideslip::cli::register_tune_command(app);
   sideslip::cli::register_zoo_command(app);
   sideslip::cli::register_report_command(app);
+  sideslip::host::check_numeric_options(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {  // a command's own exit code (sideslip dbc)

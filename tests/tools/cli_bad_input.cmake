@@ -392,3 +392,27 @@ foreach(case
     message(FATAL_ERROR "simulate ${_veh} ${_extra}: rc=${rc} err=${err}")
   endif()
 endforeach()
+# zoo: seeds are decimal digits ('-5' was 2^64 - 5), the range ends at its last seed (at 2^64 - 1
+# it wrapped to 0 and ran on), and the calibration's options are refused with --no-calibrate.
+execute_process(COMMAND "${SIDESLIP}" zoo --seeds -5 --output "${WORK}/zoo_bad"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "option --seeds: '-5' is not" OR EXISTS "${WORK}/zoo_bad")
+  message(FATAL_ERROR "zoo --seeds -5: rc=${rc} err=${err}")
+endif()
+execute_process(COMMAND "${SIDESLIP}" zoo --seeds 18446744073709551615 --no-calibrate
+                        --output "${WORK}/zoo_last" TIMEOUT 120
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+string(REGEX MATCHALL "\n  [0-9]+ " _seed_lines "${out}")
+list(LENGTH _seed_lines _n)
+if(NOT rc EQUAL 0 OR NOT _n EQUAL 1)
+  message(FATAL_ERROR "zoo --seeds 2^64-1: rc=${rc} (${_n} seeds run) err=${err}")
+endif()
+foreach(_opt "--fit-offsets" "--min-heldout-improvement=0.5" "--calibration-prior-sigma=0.5"
+        "--max-rear-stiffness-raise=2")
+  execute_process(COMMAND "${SIDESLIP}" zoo --seeds 1000 --no-calibrate ${_opt}
+                          --output "${WORK}/zoo_bad"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "which --no-calibrate skips" OR EXISTS "${WORK}/zoo_bad")
+    message(FATAL_ERROR "zoo --no-calibrate ${_opt}: rc=${rc} err=${err}")
+  endif()
+endforeach()

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "host/csv_output.hpp"
+#include "host/errors.hpp"
 #include "host/zoo.hpp"
 #include "sideslip/commands.hpp"
 
@@ -28,6 +29,7 @@ struct ZooArgs {
   bool fit_offsets = false;
   bool no_friction_gate = false;
   double min_heldout_improvement = 0.0;
+  bool min_heldout_improvement_given = false;
   std::optional<double> calibration_stiffness_sigma;
   std::optional<double> max_rear_stiffness_raise;
 };
@@ -51,6 +53,13 @@ host::SeedRange parse_seeds(const std::string& s) {
   }
   const std::size_t dash = s.find('-');
   try {
+    // Decimal digits only: stoull takes "-5" as 2^64 - 5 and passes over leading blanks.
+    const auto digits = [](const std::string& part) {
+      return !part.empty() && part.find_first_not_of("0123456789") == std::string::npos;
+    };
+    if (!digits(s.substr(0, dash)) || (dash != std::string::npos && !digits(s.substr(dash + 1)))) {
+      throw std::invalid_argument(s);
+    }
     std::size_t used = 0;
     const std::string a = s.substr(0, dash);
     const unsigned long long first = std::stoull(a, &used);
@@ -76,6 +85,14 @@ bool overlaps(host::SeedRange a, host::SeedRange b) {
 }
 
 void run(const ZooArgs& a) {
+  if (a.no_calibrate && (a.fit_offsets || a.min_heldout_improvement_given ||
+                         a.calibration_stiffness_sigma || a.max_rear_stiffness_raise)) {
+    // They shape the calibrated configurations only: with --no-calibrate the output was the
+    // same byte for byte.
+    throw host::InputError(
+        "options --fit-offsets / --min-heldout-improvement / --calibration-prior-sigma / "
+        "--max-rear-stiffness-raise: they set the calibration, which --no-calibrate skips");
+  }
   const host::SeedRange range = parse_seeds(a.seeds);
   // The held-out pools: a range overlapping any is reported, never chosen on.
   bool held_out = false;
@@ -104,12 +121,16 @@ void run(const ZooArgs& a) {
   }
   if (a.write_drives) opt.write_drives = out / "drives";
   std::vector<host::ZooDriveResult> rows;
-  for (std::uint64_t s = range.first; s <= range.last; ++s) {
+  // Stops at range.last without stepping past it (s <= last never failed at 2^64 - 1: the seed
+  // wrapped to 0 and the run went on into the held-out pools).
+  for (std::uint64_t s = range.first;; ++s) {
     rows.push_back(host::run_zoo_drive(s, opt));
+    const bool last_seed = s == range.last;
     const host::ZooDriveResult& r = rows.back();
     if (!r.scored) {
       std::printf("  %llu %-11s discarded (%s)\n", static_cast<unsigned long long>(s),
                   r.manoeuvre.c_str(), r.discard_reason.c_str());
+      if (last_seed) break;
       continue;
     }
     std::string line = fmt::format("  {} {:<11}", s, r.manoeuvre);
@@ -118,6 +139,7 @@ void run(const ZooArgs& a) {
     }
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
+    if (last_seed) break;
   }
   host::write_text_file(out / "drives.csv", host::format_zoo_csv(rows));
   const std::string summary = host::format_zoo_summary(rows);
@@ -146,9 +168,10 @@ void register_zoo_command(CLI::App& app) {
                 "ablation: the blend keeps its own gate)");
   cmd->add_flag("--fit-offsets", args->fit_offsets,
                 "calibrate with --fit-offsets (steering, yaw-rate, a_y offsets as nuisance)");
-  cmd->add_option("--min-heldout-improvement", args->min_heldout_improvement,
-                  "calibration: required relative decrease of the held-out output-error cost")
-      ->check(CLI::Range(0.0, 0.9));
+  CLI::Option* min_heldout =
+      cmd->add_option("--min-heldout-improvement", args->min_heldout_improvement,
+                      "calibration: required relative decrease of the held-out output-error cost")
+          ->check(CLI::Range(0.0, 0.9));
   cmd->add_option("--calibration-prior-sigma", args->calibration_stiffness_sigma,
                   "calibration: prior sigma of log C_f, log C_r (default 0.1, calibrate's)")
       ->check(CLI::Range(0.01, 1.0));
@@ -157,7 +180,10 @@ void register_zoo_command(CLI::App& app) {
                               "calibrate's)",
                               host::CalibrationLimits{}.max_rear_stiffness_raise))
       ->check(CLI::Range(1.0, host::CalibrationPrior{}.stiffness_max_ratio));
-  cmd->callback([args]() { run(*args); });
+  cmd->callback([args, min_heldout]() {
+    args->min_heldout_improvement_given = min_heldout->count() != 0;
+    run(*args);
+  });
 }
 
 }  // namespace sideslip::cli

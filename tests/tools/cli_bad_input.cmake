@@ -416,3 +416,28 @@ foreach(_opt "--fit-offsets" "--min-heldout-improvement=0.5" "--calibration-prio
     message(FATAL_ERROR "zoo --no-calibrate ${_opt}: rc=${rc} err=${err}")
   endif()
 endforeach()
+# tune fits only where an estimator fuses its model: a drive standing still (every speed 0) wrote
+# a "tuned" file of the start values, a one-row training drive a yaw-rate sigma of 4e-7; each
+# mode refuses the other's options (they did nothing).
+execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${_sedan}" --manoeuvre step-steer
+                        --output "${WORK}/standing" RESULT_VARIABLE rc OUTPUT_QUIET)
+file(STRINGS "${WORK}/standing/vx.txt" _vx)
+list(LENGTH _vx _n)
+string(REPEAT "0\n" ${_n} _zeros)
+file(WRITE "${WORK}/standing/vx.txt" "${_zeros}")
+foreach(case
+    "--dataset;${WORK}/standing;standing: rows \\[0, 400\\) holds 0 samples at or above \\[limits\\] min_speed_mps"
+    "--saturating=nonlinear;--train=${WORK}/standing;standing: the training drive holds 0 samples"
+    "--saturating=nonlinear;--train=${WORK}/one;one: the training drive holds 1 samples"
+    "--saturating=nonlinear;--dataset=${WORK}/standing;option --dataset: with --saturating"
+    "--dataset=${WORK}/standing;--train=${WORK}/one;option --train: only with --saturating")
+  list(GET case 0 _o1)
+  list(GET case 1 _o2)
+  list(GET case 2 _want)
+  execute_process(COMMAND "${SIDESLIP}" tune ${_o1} ${_o2} --vehicle "${_sedan}"
+                          --output "${WORK}/tuned.toml"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/tuned.toml")
+    message(FATAL_ERROR "tune ${_o1} ${_o2}: rc=${rc} err=${err}")
+  endif()
+endforeach()

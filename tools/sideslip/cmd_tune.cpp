@@ -84,6 +84,24 @@ double round6(double x) {
   return std::stod(fmt::format("{:.6g}", x));
 }
 
+// Rows [0, rows) of d at or above the speed below which no estimator fuses its model: a fit on
+// fewer than 100 of them has nothing to fit (a drive with every speed 0 or negative "tuned" to
+// the start values, a one-row drive to a yaw-rate sigma of 4e-7).
+void require_moving_rows(const host::Dataset& d, std::size_t rows, const host::VehicleFile& v,
+                         const std::string& dir, const char* what) {
+  const double min_speed = v.estimator.limits.min_speed_mps;
+  std::size_t moving = 0;
+  for (std::size_t k = 0; k < rows && k < d.size(); ++k) {
+    moving += d.speed_mps[k] >= min_speed ? 1U : 0U;
+  }
+  if (moving < 100) {
+    throw host::InputError(
+        fmt::format("{}: {} holds {} samples at or above [limits] min_speed_mps ({:g} m/s); tune "
+                    "fits on at least 100",
+                    dir, what, moving, min_speed));
+  }
+}
+
 void run_saturating(const TuneArgs& a) {
   if (a.train.empty()) throw host::InputError("option --train: at least one training drive");
   host::VehicleFile v = host::load_vehicle_file(a.vehicle);
@@ -94,6 +112,7 @@ void run_saturating(const TuneArgs& a) {
     if (!drives.back().has_beta_true()) {
       throw host::InputError(fmt::format("{}/beta_true.txt:0: tune needs the reference", dir));
     }
+    require_moving_rows(drives.back(), drives.back().size(), v, dir, "the training drive");
   }
   const bool adapt = a.saturating == "adaptive";
   // Start: the ESC cluster's sensor noise plus margin (demo sedan [sensors]).
@@ -196,6 +215,16 @@ void refuse_output_clashes(const TuneArgs& a) {
 }
 
 void run(const TuneArgs& a) {
+  // Each mode reads its own drives: the other's options did nothing (the file was the same).
+  if (!a.saturating.empty() && (!a.dataset.empty() || a.fit_rows)) {
+    throw host::InputError(
+        fmt::format("option {}: with --saturating, tune runs on the --train drives (whole)",
+                    !a.dataset.empty() ? "--dataset" : "--fit-rows"));
+  }
+  if (a.saturating.empty() && !a.train.empty()) {
+    throw host::InputError(
+        "option --train: only with --saturating (the noise tune fits --dataset)");
+  }
   refuse_output_clashes(a);
   if (!a.saturating.empty()) {
     run_saturating(a);
@@ -218,6 +247,7 @@ void run(const TuneArgs& a) {
                     "100 (a longer drive, or --fit-rows)",
                     a.dataset, d.size(), rows));
   }
+  require_moving_rows(d, rows, v, a.dataset, fmt::format("rows [0, {})", rows).c_str());
   for (auto* col : {&d.t_s, &d.speed_mps, &d.lateral_accel_mps2, &d.yaw_rate_radps,
                     &d.steering_angle_rad, &d.beta_true_rad}) {
     col->resize(rows);

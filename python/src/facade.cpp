@@ -357,6 +357,17 @@ CalibrateResult calibrate(const Vehicle& vehicle, const Inputs& in, const Calibr
   return guarded([&] {
     const host::Dataset d = to_dataset(in);
     host::check_time_steps(d.t_s, vehicle.sample_period_s(), "inputs.t_s");
+    // As sideslip calibrate: keep_stiffness leaves the noise fit only.
+    if (o.keep_stiffness && (o.fit_inertia || o.fit_offsets || o.max_rear_stiffness_raise)) {
+      throw InputError(
+          "calibrate: fit_inertia / fit_offsets / max_rear_stiffness_raise belong to the "
+          "stiffness fit, which keep_stiffness skips");
+    }
+    if (o.keep_stiffness && !o.fit_noise) {
+      throw InputError(
+          "calibrate: keep_stiffness leaves nothing to fit (add fit_noise; the vehicle would be "
+          "the start values)");
+    }
     host::CalibrationOptions co;
     co.fit_stiffness = !o.keep_stiffness;
     co.fit_inertia = o.fit_inertia;

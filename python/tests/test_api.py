@@ -353,6 +353,23 @@ def test_calibrate_refuses_what_the_cli_refuses(lane_change, tmp_path):
     assert isinstance(e.value, sideslip.InputError)
 
 
+def test_keep_stiffness_alone_is_refused_as_the_cli_refuses_it(gentle_lap, tmp_path):
+    # keep_stiffness leaves the noise fit only: alone (or with the stiffness fit's options) it
+    # returned the start values as "(noise calibrated)".
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(gentle_lap)
+    for kwargs, want in (({}, "keep_stiffness leaves nothing to fit"),
+                         ({"fit_noise": True, "fit_inertia": True}, "which keep_stiffness skips"),
+                         ({"fit_noise": True, "max_rear_stiffness_raise": 2.0},
+                          "which keep_stiffness skips")):
+        with pytest.raises(sideslip.InputError, match=want):
+            sideslip.calibrate(v, d, keep_stiffness=True, **kwargs)
+    out = tmp_path / "cal.toml"
+    r = run_cli("calibrate", "--dataset", gentle_lap, "--vehicle", VEHICLE, "--keep-stiffness",
+                "--output", out)
+    assert r.returncode == 2 and "nothing left to fit" in r.stderr and not out.exists()
+
+
 def test_calibrate_refuses_raising_the_rear_stiffness_as_the_cli(gentle_lap, tmp_path):
     # A start with C_r 25 % low: the gentle lap asks for a stiffer rear axle, which the default
     # limit (never raise) refuses and --max-rear-stiffness-raise 3 (no limit) writes.

@@ -441,3 +441,19 @@ foreach(case
     message(FATAL_ERROR "tune ${_o1} ${_o2}: rc=${rc} err=${err}")
   endif()
 endforeach()
+# calibrate --keep-stiffness leaves the noise fit only: alone it wrote the start values labelled
+# "(noise calibrated)", and the stiffness fit's options did nothing.
+foreach(case
+    "--keep-stiffness;option --keep-stiffness: nothing left to fit"
+    "--keep-stiffness --fit-noise --fit-inertia;they belong to the stiffness fit"
+    "--keep-stiffness --fit-noise --max-rear-stiffness-raise=2;they belong to the stiffness fit")
+  list(GET case 0 _opts)
+  list(GET case 1 _want)
+  separate_arguments(_opts)
+  execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/standing" --vehicle "${_sedan}"
+                          ${_opts} --output "${WORK}/cal.toml"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/cal.toml")
+    message(FATAL_ERROR "calibrate ${_opts}: rc=${rc} err=${err}")
+  endif()
+endforeach()

@@ -33,9 +33,22 @@ struct CalibrateArgs {
   bool fit_offsets = false;
   bool fit_inertia = false;
   double max_rear_stiffness_raise = host::CalibrationLimits{}.max_rear_stiffness_raise;
+  bool max_rear_stiffness_raise_given = false;
 };
 
 void run(const CalibrateArgs& a) {
+  // --keep-stiffness leaves the noise fit only: without it the "calibrated" file was the start
+  // values, and the stiffness fit's own options did nothing.
+  if (a.keep_stiffness && (a.fit_inertia || a.fit_offsets || a.max_rear_stiffness_raise_given)) {
+    throw host::InputError(
+        "options --fit-inertia / --fit-offsets / --max-rear-stiffness-raise: they belong to the "
+        "stiffness fit, which --keep-stiffness skips");
+  }
+  if (a.keep_stiffness && !a.fit_noise) {
+    throw host::InputError(
+        "option --keep-stiffness: nothing left to fit (add --fit-noise; the file would be the "
+        "start values)");
+  }
   // The start file is the prior's centre: a calibration written over it would lose it.
   std::vector<host::NamedPath> inputs = host::dataset_inputs("--dataset", a.dataset);
   inputs.emplace_back("--vehicle", a.vehicle);
@@ -116,12 +129,17 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_flag("--fit-inertia", args->fit_inertia,
                 "also fit the yaw inertia J_z (dynamic index J_z/(m lf lr) within [0.6, 1.5])");
   cmd->add_flag("--keep-stiffness", args->keep_stiffness, "do not fit Cf, Cr");
-  cmd->add_option("--max-rear-stiffness-raise", args->max_rear_stiffness_raise,
-                  fmt::format("refuse a fitted C_r above R x the start value (default {}; 3: no "
-                              "limit beyond the physical bound)",
-                              host::CalibrationLimits{}.max_rear_stiffness_raise))
-      ->check(CLI::Range(1.0, host::CalibrationPrior{}.stiffness_max_ratio));
-  cmd->callback([args]() { run(*args); });
+  CLI::Option* max_raise =
+      cmd->add_option(
+             "--max-rear-stiffness-raise", args->max_rear_stiffness_raise,
+             fmt::format("refuse a fitted C_r above R x the start value (default {}; 3: no "
+                         "limit beyond the physical bound)",
+                         host::CalibrationLimits{}.max_rear_stiffness_raise))
+          ->check(CLI::Range(1.0, host::CalibrationPrior{}.stiffness_max_ratio));
+  cmd->callback([args, max_raise]() {
+    args->max_rear_stiffness_raise_given = max_raise->count() != 0;
+    run(*args);
+  });
 }
 
 }  // namespace sideslip::cli

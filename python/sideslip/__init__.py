@@ -176,6 +176,14 @@ def _rows_frame(t: np.ndarray, rows: Mapping[str, np.ndarray]) -> pd.DataFrame:
 ArrayLike = Any
 
 
+def _count(name: str, value: Any) -> int:
+    """A count argument (window, lag, fit_rows, ...): an integer >= 0. int() took 2.7 as 2 and a
+    negative one reached the extension as a TypeError; named here as an InputError."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise InputError(f"{name}: expected a count (an integer >= 0), got {value!r}")
+    return int(value)
+
+
 def _channels(
     t: Any, speed: Any, yaw_rate: Any, lateral_accel: Any, steering: Any
 ) -> Tuple[np.ndarray, ...]:
@@ -257,11 +265,12 @@ def estimate(
     """
     ta, sp, yr, ay, st = _channels(t, speed, yaw_rate, lateral_accel, steering)
     rows = _native.estimate(
-        vehicle._native, ta, sp, st, ay, yr, estimator, int(window),
-        None if lag is None else int(lag), prior_mode, bool(use_float),
+        vehicle._native, ta, sp, st, ay, yr, estimator, _count("window", window),
+        None if lag is None else _count("lag", lag), prior_mode, bool(use_float),
         None if ay_offset_walk is None else float(ay_offset_walk),
         None if tyre_mu is None else float(tyre_mu),
-        None if gauss_newton_iterations is None else int(gauss_newton_iterations),
+        None if gauss_newton_iterations is None
+        else _count("gauss_newton_iterations", gauss_newton_iterations),
         None if road_mu is None else float(road_mu),
     )
     out = _rows_frame(ta, rows)
@@ -319,8 +328,9 @@ def _run_log(vehicle: Vehicle, path: str, dbc: str, inputs: Optional[Union[str, 
     # The format (candump, ASC, BLF) is chosen by content in C++ (canlog::read_log).
     return dict(_native.run_log(vehicle._native, path, dbc,
                                 None if inputs is None else os.fspath(inputs),
-                                estimator, int(window),
-                                None if lag is None else int(lag), prior_mode, bool(use_float)))
+                                estimator, _count("window", window),
+                                None if lag is None else _count("lag", lag), prior_mode,
+                                bool(use_float)))
 
 
 def read_log(
@@ -462,7 +472,8 @@ def calibrate(
     ta, sp, yr, ay, st = _channels(t, speed, yaw_rate, lateral_accel, steering)
     native, rows_used, report = _native.calibrate(
         vehicle._native, ta, sp, st, ay, yr, float(fit_fraction),
-        None if fit_rows is None else int(fit_rows), bool(fit_noise), bool(keep_stiffness),
+        None if fit_rows is None else _count("fit_rows", fit_rows), bool(fit_noise),
+        bool(keep_stiffness),
         bool(fit_offsets), bool(fit_inertia), float(validation_fraction), float(road_mu),
         None if max_rear_stiffness_raise is None else float(max_rear_stiffness_raise),
     )
@@ -480,7 +491,7 @@ class Smoother:
     """
 
     def __init__(self, vehicle: Vehicle, window: int = 5, prior_mode: str = "paper") -> None:
-        self._s = _native.Streaming(vehicle._native, int(window), prior_mode)
+        self._s = _native.Streaming(vehicle._native, _count("window", window), prior_mode)
 
     @property
     def window(self) -> int:
@@ -495,7 +506,7 @@ class Smoother:
 
     def at_lag(self, lag: int) -> Optional[Dict[str, Any]]:
         """Estimate of the sample ``lag`` steps back, or None if the window is shorter."""
-        r = self._s.at_lag(int(lag))
+        r = self._s.at_lag(_count("lag", lag))
         return None if r is None else _step_dict(r)
 
 

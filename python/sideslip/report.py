@@ -20,6 +20,7 @@ import html
 import json
 import math
 import os
+import re
 import sys
 from typing import Any, Dict, List, Optional
 
@@ -297,9 +298,48 @@ def _output_clash(a: argparse.Namespace) -> Optional[str]:
     return None
 
 
+def _count(text: str) -> int:
+    """A count option (--window, --lag): decimal digits, no leading zero, as the CLI's counts
+    (int() took "-1", which reached the extension as a TypeError traceback, and " 010")."""
+    if not re.fullmatch(r"[0-9]+", text) or (len(text) > 1 and text[0] == "0"):
+        raise argparse.ArgumentTypeError(
+            f"expected a count (decimal digits, no leading zero), got '{text}'")
+    return int(text)
+
+
+class _BadSummary(Exception):
+    """A fleet summary the report cannot be made from (exit 2, the message names it)."""
+
+
+def _fleet_records(path: str) -> List[Dict[str, Any]]:
+    """The fleet run's records, last per log, as fleet.load_done keeps them; but a missing or
+    empty summary, or a line that is not a record (other than a torn last line, which a run
+    cut off leaves), is an error naming the file and line, not a page of "0 logs"."""
+    if not os.path.isfile(path):
+        raise _BadSummary(f"{path}: no such file (the OUTPUT.jsonl of python3 -m sideslip.fleet)")
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().split("\n")
+    done: Dict[str, Dict[str, Any]] = {}
+    last = max((i for i, ln in enumerate(lines) if ln.strip()), default=-1)
+    for i, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError:
+            r = None
+        if not isinstance(r, dict) or not isinstance(r.get("log"), str):
+            if i == last and r is None:
+                continue  # a torn last line
+            raise _BadSummary(f"{path}:{i + 1}: not a fleet record (a JSON object with 'log')")
+        done[r["log"]] = r
+    if not done:
+        raise _BadSummary(f"{path}: holds no fleet record")
+    return list(done.values())
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     import sideslip
-    from . import fleet
 
     p = argparse.ArgumentParser(prog="python3 -m sideslip.report",
                                 description="Self-contained HTML report of a drive or a fleet")
@@ -313,8 +353,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     d.add_argument("--vehicle", required=True)
     d.add_argument("--estimator", default="fgls",
                    choices=["fgls", "kf", "batch", "nonlinear", "adaptive"])
-    d.add_argument("--window", type=int, default=5)
-    d.add_argument("--lag", type=int)
+    d.add_argument("--window", type=_count)
+    d.add_argument("--lag", type=_count)
     d.add_argument("--title")
     d.add_argument("--output", required=True)
     f = sub.add_parser("fleet", help="a fleet run's summary (python3 -m sideslip.fleet)")
@@ -322,6 +362,19 @@ def main(argv: Optional[List[str]] = None) -> int:
     f.add_argument("--title", default="sideslip fleet report")
     f.add_argument("--output", required=True)
     a = p.parse_args(argv)
+    if a.kind == "drive":
+        # Options the run would not use are refused, as the CLI's estimate refuses them (the
+        # page was the same with them).
+        if a.dataset and (a.dbc or a.truth):
+            p.error("--dbc / --truth: only with --log (a --dataset drive is its own reference)")
+        if a.estimator in ("kf", "batch") and (a.window is not None or a.lag is not None):
+            p.error(f"--window / --lag: {a.estimator} has no window and no lag")
+    folder = os.path.dirname(os.path.abspath(a.output))
+    if not os.path.isdir(folder):
+        print(f"error: option --output: the folder {folder} does not exist: nothing written",
+              file=sys.stderr)
+        return 2
+    window = 5 if a.kind != "drive" or a.window is None else a.window
     clash = _output_clash(a)
     if clash:
         print(f"error: option --output: {a.output} is also the input {clash}: nothing written",
@@ -332,21 +385,23 @@ def main(argv: Optional[List[str]] = None) -> int:
             v = sideslip.Vehicle.from_toml(a.vehicle)
             if a.dataset:
                 inputs = sideslip.load_dataset(a.dataset)
-                est = sideslip.estimate(v, inputs, estimator=a.estimator, window=a.window,
+                est = sideslip.estimate(v, inputs, estimator=a.estimator, window=window,
                                         lag=a.lag)
             else:
                 if not a.dbc:
                     p.error("--log needs --dbc")
                 est = sideslip.estimate_log(v, a.log, a.dbc, a.truth, estimator=a.estimator,
-                                            window=a.window, lag=a.lag)
+                                            window=window, lag=a.lag)
                 inputs = sideslip.read_log(a.log, a.dbc)
             write_drive_page(a.output, est, inputs, a.title or (a.dataset or a.log))
         else:
-            recs = list(fleet.load_done(a.summary).values())
-            write_fleet_page(a.output, recs, a.title)
-    except sideslip.InputError as e:
+            write_fleet_page(a.output, _fleet_records(a.summary), a.title)
+    except (sideslip.InputError, _BadSummary) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # an unreadable input, a full disk: named, exit 3 as the CLI's I/O
+        print(f"error: {e}", file=sys.stderr)
+        return 3
     print(f"report -> {a.output}")
     return 0
 

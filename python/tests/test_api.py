@@ -442,3 +442,14 @@ def test_help_is_useful():
     for word in ("Parameters", "estimator", "fgls", "beta_sigma_rad", "InputError", "lag"):
         assert word in doc
     assert sideslip.Smoother.step.__doc__ and sideslip.read_log.__doc__
+
+
+def test_a_count_argument_that_is_not_one_is_an_input_error(gentle_lap):
+    # A negative window reached the extension as a TypeError; 2.7 was taken as 2.
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(gentle_lap)
+    for kwargs in ({"window": -1}, {"window": 2.7}, {"lag": -1}, {"window": True}):
+        with pytest.raises(sideslip.InputError, match="expected a count"):
+            sideslip.estimate(v, d, **kwargs)
+    with pytest.raises(sideslip.InputError, match="fit_rows: expected a count"):
+        sideslip.calibrate(v, d, fit_rows=-5)

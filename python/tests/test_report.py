@@ -133,3 +133,36 @@ def test_fleet_page(tmp_path, lane_change):
     assert n == 1 and points == [12]
     text = page.read_text()
     assert text.count('<a href="p') == 12 and "can.log:41:12" in text
+
+
+def test_report_refuses_bad_options_and_summaries_naming_them(lane_change, tmp_path, capsys):
+    # Each was a traceback (exit 1), a page of "0 logs" (exit 0) or an option that did nothing.
+    page = tmp_path / "page.html"
+    drive = ["drive", "--vehicle", str(VEHICLE), "--dataset", str(lane_change)]
+    for extra in (["--window", "-1"], ["--lag", "010"], ["--estimator", "kf", "--lag", "2"],
+                  ["--estimator", "kf", "--window", "3"], ["--dbc", str(DBC)],
+                  ["--truth", str(lane_change)]):
+        with pytest.raises(SystemExit) as e:
+            report.main([*drive, *extra, "--output", str(page)])
+        assert e.value.code == 2, extra
+    err = capsys.readouterr().err
+    assert "expected a count (decimal digits, no leading zero), got '-1'" in err
+    assert "kf has no window and no lag" in err and "only with --log" in err
+    assert report.main([*drive, "--output", str(tmp_path / "no" / "page.html")]) == 2
+    assert "the folder" in capsys.readouterr().err
+    summaries = {"missing.jsonl": None, "empty.jsonl": "", "torn.jsonl": "{",
+                 "not_records.jsonl": '[1]\n{"log": "/x.log", "status": "ok"}\n'}
+    for name, text in summaries.items():
+        path = tmp_path / name
+        if text is not None:
+            path.write_text(text)
+        assert report.main(["fleet", "--summary", str(path), "--output", str(page)]) == 2, name
+    err = capsys.readouterr().err
+    assert "missing.jsonl: no such file" in err and "empty.jsonl: holds no fleet record" in err
+    assert "torn.jsonl: holds no fleet record" in err
+    assert "not_records.jsonl:1: not a fleet record" in err
+    assert not page.exists()
+    # A torn last line (a run cut off) is passed over, as the fleet run's own resume does.
+    good = tmp_path / "good.jsonl"
+    good.write_text('{"log": "/a.log", "status": "ok", "samples": 10, "beta_rmse_deg": 0.1}\n{"lo')
+    assert report.main(["fleet", "--summary", str(good), "--output", str(page)]) == 0

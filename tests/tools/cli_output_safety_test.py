@@ -100,8 +100,19 @@ check(r.returncode == 0 and open(out, encoding="utf-8").readline().startswith("t
 check(open(out + ".tmp", encoding="utf-8").read() == "mine\n", "the user's out.csv.tmp changed")
 os.makedirs(os.path.join(work, "a_dir"))
 expect_refused("--output DIR", run(*est, "--output", os.path.join(work, "a_dir")), 2,
-               "output is a directory")
+               "a_dir is a folder, not a file: nothing written")
 check(strays(work) == [], f"temporaries left: {strays(work)}")
+# An output in a folder that does not exist, or a folder: refused before the run, not after it
+# (calibrate fitted, then failed to rename; eval printed its table first).
+no_dir = os.path.join(work, "no_such_dir", "x.out")
+for label, args in (("calibrate", ["calibrate", "--dataset", drive, "--vehicle", SEDAN, "--output",
+                                   no_dir]),
+                    ("eval --json", ["eval", "--dataset", drive, "--vehicle", SEDAN, "--json",
+                                     no_dir]),
+                    ("tune", ["tune", "--dataset", drive, "--vehicle", SEDAN, "--output", no_dir])):
+    r = run(*args)
+    expect_refused(f"{label} into a missing folder", r, 2, "no_such_dir does not exist")
+    check(r.stdout == "", f"{label} into a missing folder printed before refusing: {r.stdout!r}")
 
 # A symlink stays a link, its target gets the CSV; /dev/stdout is written, not replaced.
 target = os.path.join(work, "target.csv")

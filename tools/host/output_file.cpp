@@ -146,10 +146,22 @@ void write_text_file(const fs::path& file, const std::string& text) {
 }
 
 void refuse_output_clashes(const std::vector<NamedPath>& outputs,
-                           const std::vector<NamedPath>& inputs) {
+                           const std::vector<NamedPath>& inputs, bool folders_exist) {
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const auto& [option, path] = outputs[i];
     if (path.empty()) continue;
+    // Where the file cannot be written at all: said now, not after the whole run (a calibrate
+    // into a missing folder fitted, then failed to rename).
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+      throw InputError(fmt::format("option {}: {} is a folder, not a file: nothing written", option,
+                                   path.string()));
+    }
+    const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    if (folders_exist && !fs::is_directory(folder, ec)) {
+      throw InputError(fmt::format("option {}: the folder {} does not exist: nothing written",
+                                   option, folder.string()));
+    }
     for (const auto& [in_option, in_path] : inputs) {
       if (!in_path.empty() && same_existing_file(path, in_path)) {
         throw InputError(fmt::format("option {}: {} is also the input {} ({}): nothing written",

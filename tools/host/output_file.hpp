@@ -27,8 +27,10 @@ using NamedPath = std::pair<std::string, std::filesystem::path>;
 // Refuses (InputError) an output that is one of the inputs (an existing file, compared with
 // std::filesystem::equivalent, so links and other spellings count) or the same path as another
 // output, before anything is written: "option --output: FILE is also --dataset's t.txt".
+// Also refused then: an output that is a folder, and (folders_exist) one in a folder that does
+// not exist; simulate's files are in the folder it creates.
 void refuse_output_clashes(const std::vector<NamedPath>& outputs,
-                           const std::vector<NamedPath>& inputs);
+                           const std::vector<NamedPath>& inputs, bool folders_exist = true);
 
 // The files of a drive folder that a run reads (the Stanford layout's column files), as
 // inputs for refuse_output_clashes: option --dataset, name "DIR/t.txt".

@@ -109,7 +109,7 @@ void check_output(const SimulateArgs& a) {
                            "beta_true.txt", "truth.csv", "can.log"}) {
     outputs.emplace_back("--output", std::filesystem::path(a.output) / name);
   }
-  host::refuse_output_clashes(outputs, {{"--vehicle", a.vehicle}});
+  host::refuse_output_clashes(outputs, {{"--vehicle", a.vehicle}}, false);
 }
 
 void run(const SimulateArgs& a) {

@@ -457,3 +457,16 @@ foreach(case
     message(FATAL_ERROR "calibrate ${_opts}: rc=${rc} err=${err}")
   endif()
 endforeach()
+# consistency: a refusal leaves no half table on stdout; --sigma-scale beside --fit-scale (which
+# chooses the factor) is refused (it did nothing).
+execute_process(COMMAND "${SIDESLIP}" consistency --dataset "${WORK}/standing" --vehicle "${_sedan}"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 2 OR NOT out STREQUAL "" OR NOT err MATCHES "nothing to score")
+  message(FATAL_ERROR "consistency on a standing drive: rc=${rc} out=${out} err=${err}")
+endif()
+execute_process(COMMAND "${SIDESLIP}" consistency ${_ds} --vehicle "${VEHICLE}" --sigma-scale 2
+                        --fit-scale
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "excludes")
+  message(FATAL_ERROR "consistency --sigma-scale --fit-scale: rc=${rc} err=${err}")
+endif()

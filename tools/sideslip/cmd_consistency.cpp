@@ -111,10 +111,12 @@ void run(const ConsistencyArgs& a) {
         fmt::format("{} lag {}", name, a.window - 1),
         saturating_run(vehicles.saturating, a.saturating, adapt, a.window - 1, a.window));
   }
-  std::printf("%-22s %6s | %-30s | %-30s | %-30s\n", "", "", "first half", "held-out second half",
-              "whole");
-  std::printf("%-22s %6s | %9s %9s %9s | %9s %9s %9s | %9s %9s %9s\n", "estimator", "scale",
-              "in1s_%", "in2s_%", "NEES", "in1s_%", "in2s_%", "NEES", "in1s_%", "in2s_%", "NEES");
+  // The table is printed once every run has been scored: a refusal leaves no half table.
+  std::string table = fmt::format("{:<22} {:>6} | {:<30} | {:<30} | {:<30}\n", "", "", "first half",
+                                  "held-out second half", "whole");
+  table += fmt::format("{:<22} {:>6} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}\n",
+                       "estimator", "scale", "in1s_%", "in2s_%", "NEES", "in1s_%", "in2s_%", "NEES",
+                       "in1s_%", "in2s_%", "NEES");
   std::string j = "{\n  \"estimators\": [\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const auto rows = host::run_estimator(vehicles.for_run(runs[i].second), data.samples<double>(),
@@ -136,24 +138,25 @@ void run(const ConsistencyArgs& a) {
       }
       scale = std::sqrt(first.nees);
     }
-    std::printf("%-22s %6.2f", runs[i].first.c_str(), scale);
+    table += fmt::format("{:<22} {:6.2f}", runs[i].first, scale);
     j += fmt::format("    {{\"name\": \"{}\", \"sigma_scale\": {:.10g}", runs[i].first, scale);
     for (const host::Span& sp : spans) {
       const Coverage c = coverage(rows, data.beta_true_rad, sp.begin, sp.end, scale);
       if (c.samples > 0) {
-        std::printf(" | %9.1f %9.1f %9.2f", c.within1, c.within2, c.nees);
+        table += fmt::format(" | {:9.1f} {:9.1f} {:9.2f}", c.within1, c.within2, c.nees);
       } else {
-        std::printf(" | %9s %9s %9s", "n/a", "n/a", "n/a");  // an empty half: no figure, not 0
+        table += fmt::format(" | {:>9} {:>9} {:>9}", "n/a", "n/a", "n/a");  // no figure, not 0
       }
       j += fmt::format(
           ", \"{}\": {{\"within_1sigma_pct\": {}, \"within_2sigma_pct\": {}, "
           "\"mean_nees\": {}}}",
           sp.name, json_number(c.within1, c), json_number(c.within2, c), json_number(c.nees, c));
     }
-    std::printf("\n");
+    table += "\n";
     j += i + 1 < runs.size() ? "},\n" : "}\n";
   }
   j += "  ]\n}\n";
+  std::fputs(table.c_str(), stdout);
   std::printf("(a consistent 1 sigma: 68.3 %% within 1 sigma, 95.4 %% within 2 sigma, NEES 1)\n");
   if (!a.json.empty()) host::write_text_file(a.json, j);
 }
@@ -169,9 +172,12 @@ void register_consistency_command(CLI::App& app) {
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file")->required();
   cmd->add_option("--window", args->window, "fixed-lag window length M (1..20)")
       ->check(host::decimal_count());
-  cmd->add_option("--sigma-scale", args->sigma_scale, "multiply every sigma by this factor");
+  CLI::Option* sigma_scale =
+      cmd->add_option("--sigma-scale", args->sigma_scale, "multiply every sigma by this factor");
+  // --fit-scale chooses the factor itself: a --sigma-scale beside it did nothing.
   cmd->add_flag("--fit-scale", args->fit_scale,
-                "fit the sigma scale on the first half (mean NEES = 1 there)");
+                "fit the sigma scale on the first half (mean NEES = 1 there)")
+      ->excludes(sigma_scale);
   cmd->add_option("--json", args->json, "also write the table as JSON");
   cmd->add_flag("--nonlinear", args->nonlinear,
                 "also the saturating-tyre Gauss-Newton smoother (lag 0 and M-1)");

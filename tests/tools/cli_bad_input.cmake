@@ -470,3 +470,16 @@ execute_process(COMMAND "${SIDESLIP}" consistency ${_ds} --vehicle "${VEHICLE}" 
 if(NOT rc EQUAL 2 OR NOT err MATCHES "excludes")
   message(FATAL_ERROR "consistency --sigma-scale --fit-scale: rc=${rc} err=${err}")
 endif()
+# A column file that is a folder is named as one (it read as "read error").
+file(REMOVE_RECURSE "${WORK}/folder_col")
+file(COPY "${WORK}/ds/" DESTINATION "${WORK}/folder_col")
+file(REMOVE "${WORK}/folder_col/vx.txt")
+file(MAKE_DIRECTORY "${WORK}/folder_col/vx.txt")
+expect_estimate_refused("vx.txt a folder" "folder_col/vx.txt:0: is a folder, not a column file"
+                        --dataset "${WORK}/folder_col")
+# --ay-offset-walk holds [ay_offset]'s range and names itself (1e7 ran; NaN was a
+# "configuration: 'offset_walk_mps2'" error).
+expect_estimate_refused("--ay-offset-walk 1e7" "option --ay-offset-walk: 10000000 is outside \\[1e-9, 10\\]"
+                        ${_ds} --ay-offset-walk 1e7)
+expect_estimate_refused("--ay-offset-walk nan" "option --ay-offset-walk: nan is outside"
+                        ${_ds} --ay-offset-walk nan)

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <system_error>
 
 #include <fmt/format.h>
 #include <fmt/std.h>
@@ -21,6 +22,10 @@ bool is_blank(const std::string& s) {
 }  // namespace
 
 std::vector<double> read_column_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {  // it opens, then reads as "read error"
+    throw InputError(fmt::format("{}:0: is a folder, not a column file", file.string()));
+  }
   std::ifstream in(file);
   if (!in) throw InputError(fmt::format("{}:0: cannot open file", file.string()));
   std::vector<double> values;

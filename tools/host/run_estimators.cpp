@@ -136,6 +136,15 @@ void check_run_options(const RunOptions& opt) {
         "option --no-monitor: only with --estimator fgls (--ay-offset included) or kf (the "
         "saturating smoother's monitor is in its settings; batch runs it after the solve)");
   }
+  // The vehicle file's [ay_offset] range: 1e7 ran (the core's own bound is 1e8), and a NaN was
+  // a "configuration: 'offset_walk_mps2'" error that did not name the option.
+  if (opt.offset_walk_mps2 && !(std::isfinite(*opt.offset_walk_mps2) &&
+                                *opt.offset_walk_mps2 >= 1e-9 && *opt.offset_walk_mps2 <= 10.0)) {
+    throw InputError(fmt::format(
+        "option --ay-offset-walk: {} is outside [1e-9, 10] m/s^2 (as [ay_offset] "
+        "offset_walk_mps2)",
+        *opt.offset_walk_mps2));
+  }
   if (opt.kind == EstimatorKind::kFixedLag) {
     if (opt.window < 1 || opt.window > kMaxWindow) {
       throw InputError(fmt::format("option --window: {} is outside 1..{}", opt.window, kMaxWindow));

@@ -483,3 +483,12 @@ expect_estimate_refused("--ay-offset-walk 1e7" "option --ay-offset-walk: 1000000
                         ${_ds} --ay-offset-walk 1e7)
 expect_estimate_refused("--ay-offset-walk nan" "option --ay-offset-walk: nan is outside"
                         ${_ds} --ay-offset-walk nan)
+# tune --saturating on a vehicle file without [tyre] names the file and the table (it suggested
+# --tyre-mu, which tune does not take).
+execute_process(COMMAND "${SIDESLIP}" tune --saturating nonlinear --vehicle "${VEHICLE}"
+                        --train "${WORK}/standing" --output "${WORK}/tuned.toml"
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR err MATCHES "--tyre-mu" OR EXISTS "${WORK}/tuned.toml"
+   OR NOT err MATCHES "ferrari_250lm.toml:0: missing table \\[tyre\\]: tune --saturating")
+  message(FATAL_ERROR "tune --saturating without [tyre]: rc=${rc} err=${err}")
+endif()

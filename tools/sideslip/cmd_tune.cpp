@@ -105,6 +105,13 @@ void require_moving_rows(const host::Dataset& d, std::size_t rows, const host::V
 void run_saturating(const TuneArgs& a) {
   if (a.train.empty()) throw host::InputError("option --train: at least one training drive");
   host::VehicleFile v = host::load_vehicle_file(a.vehicle);
+  if (!v.has_tyre) {
+    // Named here: the smoother's own message suggests --tyre-mu, which tune does not take.
+    throw host::InputError(fmt::format(
+        "{}:0: missing table [tyre]: tune --saturating needs the friction coefficient its "
+        "smoother saturates at (see vehicles/demo_sedan.toml)",
+        a.vehicle));
+  }
   std::vector<host::Dataset> drives;
   for (const std::string& dir : a.train) {
     drives.push_back(host::load_dataset(dir));

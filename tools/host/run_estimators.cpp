@@ -140,10 +140,10 @@ void check_run_options(const RunOptions& opt) {
   // a "configuration: 'offset_walk_mps2'" error that did not name the option.
   if (opt.offset_walk_mps2 && !(std::isfinite(*opt.offset_walk_mps2) &&
                                 *opt.offset_walk_mps2 >= 1e-9 && *opt.offset_walk_mps2 <= 10.0)) {
-    throw InputError(fmt::format(
-        "option --ay-offset-walk: {} is outside [1e-9, 10] m/s^2 (as [ay_offset] "
-        "offset_walk_mps2)",
-        *opt.offset_walk_mps2));
+    throw InputError(
+        fmt::format("option --ay-offset-walk: {} is outside [1e-9, 10] m/s^2 (as [ay_offset] "
+                    "offset_walk_mps2)",
+                    *opt.offset_walk_mps2));
   }
   if (opt.kind == EstimatorKind::kFixedLag) {
     if (opt.window < 1 || opt.window > kMaxWindow) {

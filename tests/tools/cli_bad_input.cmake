@@ -43,6 +43,15 @@ function(expect_estimate_refused label want)
     message(FATAL_ERROR "a refused ${label} left an output file")
   endif()
 endfunction()
+# `sideslip ARGN` is refused: exit 2, WANT (a regex) in its error, and ABSENT (what the run would
+# write) not there. (An empty argument cannot pass through ARGN: those cases run directly.)
+function(expect_refused label want absent)
+  file(REMOVE_RECURSE "${absent}")
+  execute_process(COMMAND "${SIDESLIP}" ${ARGN} RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "${want}" OR EXISTS "${absent}")
+    message(FATAL_ERROR "${label}: rc=${rc} err=${err}")
+  endif()
+endfunction()
 get_filename_component(_vehicles "${VEHICLE}" DIRECTORY)
 set(_ds --dataset "${WORK}/ds")
 set(_log --log "${WORK}/never_read.log" --dbc "${_vehicles}/../dbc/sideslip.dbc")
@@ -251,13 +260,9 @@ foreach(case
   list(GET case 1 _opt)
   list(GET case 2 _val)
   list(GET case 3 _want)
-  file(REMOVE_RECURSE "${WORK}/sim_bad")
-  execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${_sedan}" --manoeuvre ${_m}
-                          ${_opt}=${_val} --output "${WORK}/sim_bad"
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/sim_bad")
-    message(FATAL_ERROR "simulate --manoeuvre ${_m} ${_opt}=${_val}: rc=${rc} err=${err}")
-  endif()
+  expect_refused("simulate --manoeuvre ${_m} ${_opt}=${_val}" "${_want}" "${WORK}/sim_bad"
+                 simulate --vehicle "${_sedan}" --manoeuvre ${_m} ${_opt}=${_val} --output
+                 "${WORK}/sim_bad")
 endforeach()
 # tune on a drive too short for its default first half blames the drive, not --fit-rows.
 execute_process(COMMAND "${SIDESLIP}" tune --dataset "${WORK}/one" --vehicle "${VEHICLE}"
@@ -384,21 +389,13 @@ foreach(case
   if(_extra STREQUAL "-")
     set(_extra)
   endif()
-  file(REMOVE_RECURSE "${WORK}/seed_out")
-  execute_process(COMMAND "${SIDESLIP}" simulate --vehicle "${_veh}" --manoeuvre step-steer
-                          ${_extra} --output "${WORK}/seed_out"
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/seed_out")
-    message(FATAL_ERROR "simulate ${_veh} ${_extra}: rc=${rc} err=${err}")
-  endif()
+  expect_refused("simulate ${_veh} ${_extra}" "${_want}" "${WORK}/seed_out" simulate --vehicle
+                 "${_veh}" --manoeuvre step-steer ${_extra} --output "${WORK}/seed_out")
 endforeach()
 # zoo: seeds are decimal digits ('-5' was 2^64 - 5), the range ends at its last seed (at 2^64 - 1
 # it wrapped to 0 and ran on), and the calibration's options are refused with --no-calibrate.
-execute_process(COMMAND "${SIDESLIP}" zoo --seeds -5 --output "${WORK}/zoo_bad"
-                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "option --seeds: '-5' is not" OR EXISTS "${WORK}/zoo_bad")
-  message(FATAL_ERROR "zoo --seeds -5: rc=${rc} err=${err}")
-endif()
+expect_refused("zoo --seeds -5" "option --seeds: '-5' is not" "${WORK}/zoo_bad" zoo --seeds -5
+               --output "${WORK}/zoo_bad")
 execute_process(COMMAND "${SIDESLIP}" zoo --seeds 18446744073709551615 --no-calibrate
                         --output "${WORK}/zoo_last" TIMEOUT 120
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
@@ -409,12 +406,8 @@ if(NOT rc EQUAL 0 OR NOT _n EQUAL 1)
 endif()
 foreach(_opt "--fit-offsets" "--min-heldout-improvement=0.5" "--calibration-prior-sigma=0.5"
         "--max-rear-stiffness-raise=2")
-  execute_process(COMMAND "${SIDESLIP}" zoo --seeds 1000 --no-calibrate ${_opt}
-                          --output "${WORK}/zoo_bad"
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-  if(NOT rc EQUAL 2 OR NOT err MATCHES "which --no-calibrate skips" OR EXISTS "${WORK}/zoo_bad")
-    message(FATAL_ERROR "zoo --no-calibrate ${_opt}: rc=${rc} err=${err}")
-  endif()
+  expect_refused("zoo --no-calibrate ${_opt}" "which --no-calibrate skips" "${WORK}/zoo_bad" zoo
+                 --seeds 1000 --no-calibrate ${_opt} --output "${WORK}/zoo_bad")
 endforeach()
 # tune fits only where an estimator fuses its model: a drive standing still (every speed 0) wrote
 # a "tuned" file of the start values, a one-row training drive a yaw-rate sigma of 4e-7; each
@@ -434,12 +427,8 @@ foreach(case
   list(GET case 0 _o1)
   list(GET case 1 _o2)
   list(GET case 2 _want)
-  execute_process(COMMAND "${SIDESLIP}" tune ${_o1} ${_o2} --vehicle "${_sedan}"
-                          --output "${WORK}/tuned.toml"
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/tuned.toml")
-    message(FATAL_ERROR "tune ${_o1} ${_o2}: rc=${rc} err=${err}")
-  endif()
+  expect_refused("tune ${_o1} ${_o2}" "${_want}" "${WORK}/tuned.toml" tune ${_o1} ${_o2}
+                 --vehicle "${_sedan}" --output "${WORK}/tuned.toml")
 endforeach()
 # calibrate --keep-stiffness leaves the noise fit only: alone it wrote the start values labelled
 # "(noise calibrated)", and the stiffness fit's options did nothing.
@@ -450,12 +439,8 @@ foreach(case
   list(GET case 0 _opts)
   list(GET case 1 _want)
   separate_arguments(_opts)
-  execute_process(COMMAND "${SIDESLIP}" calibrate --dataset "${WORK}/standing" --vehicle "${_sedan}"
-                          ${_opts} --output "${WORK}/cal.toml"
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-  if(NOT rc EQUAL 2 OR NOT err MATCHES "${_want}" OR EXISTS "${WORK}/cal.toml")
-    message(FATAL_ERROR "calibrate ${_opts}: rc=${rc} err=${err}")
-  endif()
+  expect_refused("calibrate ${_opts}" "${_want}" "${WORK}/cal.toml" calibrate --dataset
+                 "${WORK}/standing" --vehicle "${_sedan}" ${_opts} --output "${WORK}/cal.toml")
 endforeach()
 # consistency: a refusal leaves no half table on stdout; --sigma-scale beside --fit-scale (which
 # chooses the factor) is refused (it did nothing).

@@ -62,35 +62,35 @@ add_test(NAME dbc.cli_json_valid
                  ${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc ${Python3_EXECUTABLE}
                  ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py)
 
+# sideslip-dbcgen ARGS (a ;-list) exits RC with ERR (a regex) on stderr, and writes no NO_FILE.
+function(dbcgen_refusal name rc args err)
+  cmake_parse_arguments(PARSE_ARGV 4 opt "" "NO_FILE" "")
+  set(no_file)
+  if(opt_NO_FILE)
+    set(no_file -DEXPECT_NO_FILE=${opt_NO_FILE})
+  endif()
+  add_test(NAME dbc.${name}
+           COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen> "-DARGS=${args}"
+                   -DEXPECT_RC=${rc} "-DEXPECT_ERR=${err}" ${no_file} -P ${_run})
+endfunction()
 # The generator refuses what it cannot generate, naming file:line:column.
-add_test(NAME dbc.dbcgen_rejects_multiplexing
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/multiplexed.dbc;${CMAKE_CURRENT_BINARY_DIR}/mux.hpp"
-                 -DEXPECT_RC=1
-                 "-DEXPECT_ERR=multiplexed.dbc:3:2: signal 'Selector': multiplexed signals are not supported"
-                 -P ${_run})
-add_test(NAME dbc.dbcgen_reports_parse_errors
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc;${CMAKE_CURRENT_BINARY_DIR}/x.hpp"
-                 -DEXPECT_RC=1 "-DEXPECT_ERR=signal_outside_message.dbc:4:2: signal 'Late'"
-                 -P ${_run})
+dbcgen_refusal(dbcgen_rejects_multiplexing 1
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/multiplexed.dbc;${CMAKE_CURRENT_BINARY_DIR}/mux.hpp"
+  "multiplexed.dbc:3:2: signal 'Selector': multiplexed signals are not supported")
+dbcgen_refusal(dbcgen_reports_parse_errors 1
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/signal_outside_message.dbc;${CMAKE_CURRENT_BINARY_DIR}/x.hpp"
+  "signal_outside_message.dbc:4:2: signal 'Late'")
 
 # Two messages with one struct name would be a header that does not compile; a namespace that
 # is not one likewise; the input given as the output would be overwritten (all: nothing written).
-add_test(NAME dbc.dbcgen_rejects_clashing_struct_names
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/duplicate_struct_name.dbc;${CMAKE_CURRENT_BINARY_DIR}/dup.hpp"
-                 -DEXPECT_RC=1
-                 "-DEXPECT_ERR=duplicate_struct_name.dbc:4:1: message 'Esp': its struct name Esp is also message 'ESP''s"
-                 -DEXPECT_NO_FILE=${CMAKE_CURRENT_BINARY_DIR}/dup.hpp
-                 -P ${_run})
-add_test(NAME dbc.dbcgen_rejects_bad_namespace
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc;${CMAKE_CURRENT_BINARY_DIR}/ns.hpp;--namespace;a b"
-                 -DEXPECT_RC=2
-                 "-DEXPECT_ERR=option --namespace: 'a b' is not a C\\+\\+ namespace"
-                 -DEXPECT_NO_FILE=${CMAKE_CURRENT_BINARY_DIR}/ns.hpp
-                 -P ${_run})
+dbcgen_refusal(dbcgen_rejects_clashing_struct_names 1
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/duplicate_struct_name.dbc;${CMAKE_CURRENT_BINARY_DIR}/dup.hpp"
+  "duplicate_struct_name.dbc:4:1: message 'Esp': its struct name Esp is also message 'ESP''s"
+  NO_FILE ${CMAKE_CURRENT_BINARY_DIR}/dup.hpp)
+dbcgen_refusal(dbcgen_rejects_bad_namespace 2
+  "${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc;${CMAKE_CURRENT_BINARY_DIR}/ns.hpp;--namespace;a b"
+  "option --namespace: 'a b' is not a C\\+\\+ namespace"
+  NO_FILE ${CMAKE_CURRENT_BINARY_DIR}/ns.hpp)
 add_test(NAME dbc.dbcgen_refuses_output_onto_input
          COMMAND ${CMAKE_COMMAND} -DDBCGEN=$<TARGET_FILE:sideslip-dbcgen>
                  -DSOURCE=${PROJECT_SOURCE_DIR}/dbc/sideslip.dbc
@@ -116,29 +116,17 @@ add_test(NAME dbc.corpus_canmatrix_dumps_reproduce
                  ${_corpus_dbcs})
 # The E2E constants are generated only for the layout hal/e2e.hpp reads; anything else is an
 # error naming the message or signal (file:line:column).
-add_test(NAME dbc.dbcgen_rejects_e2e_message_without_crc
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_without_crc.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e1.hpp"
-                 -DEXPECT_RC=1
-                 "-DEXPECT_ERR=e2e_without_crc.dbc:2:1: message 'Protected': E2EDataId 42 needs the E2E signal 'Protected_CRC'"
-                 -P ${_run})
+dbcgen_refusal(dbcgen_rejects_e2e_message_without_crc 1
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_without_crc.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e1.hpp"
+  "e2e_without_crc.dbc:2:1: message 'Protected': E2EDataId 42 needs the E2E signal 'Protected_CRC'")
 # The receiver's E2E policy comes from message attributes in hal::E2eConfig's ranges: a value
 # outside them, or none at all (no BA_ and no BA_DEF_DEF_), is an error naming the attribute.
-add_test(NAME dbc.dbcgen_rejects_e2e_policy_out_of_range
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_policy_out_of_range.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e3.hpp"
-                 -DEXPECT_RC=1
-                 "-DEXPECT_ERR=e2e_policy_out_of_range.dbc:2:1: message 'Protected': E2EMaxDeltaCounter must be an integer in 1..14"
-                 -P ${_run})
-add_test(NAME dbc.dbcgen_rejects_missing_e2e_policy
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_policy_missing.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e4.hpp"
-                 -DEXPECT_RC=1
-                 "-DEXPECT_ERR=e2e_policy_missing.dbc:2:1: message 'Protected': E2EMaxDeltaCounter must be an integer in 1..14"
-                 -P ${_run})
-add_test(NAME dbc.dbcgen_rejects_misplaced_e2e_crc
-         COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:sideslip-dbcgen>
-                 "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_crc_misplaced.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e2.hpp"
-                 -DEXPECT_RC=1
-                 "-DEXPECT_ERR=e2e_crc_misplaced.dbc:3:2: signal 'Protected_CRC': the E2E layer reads it as 8 unsigned bits at byte 0, bit 0"
-                 -P ${_run})
+dbcgen_refusal(dbcgen_rejects_e2e_policy_out_of_range 1
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_policy_out_of_range.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e3.hpp"
+  "e2e_policy_out_of_range.dbc:2:1: message 'Protected': E2EMaxDeltaCounter must be an integer in 1..14")
+dbcgen_refusal(dbcgen_rejects_missing_e2e_policy 1
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_policy_missing.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e4.hpp"
+  "e2e_policy_missing.dbc:2:1: message 'Protected': E2EMaxDeltaCounter must be an integer in 1..14")
+dbcgen_refusal(dbcgen_rejects_misplaced_e2e_crc 1
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_crc_misplaced.dbc;${CMAKE_CURRENT_BINARY_DIR}/e2e2.hpp"
+  "e2e_crc_misplaced.dbc:3:2: signal 'Protected_CRC': the E2E layer reads it as 8 unsigned bits at byte 0, bit 0")

@@ -382,6 +382,7 @@ file(WRITE "${WORK}/front_b.toml" "${_fb}")
 foreach(case
     "${WORK}/big_seed.toml;-;big_seed.toml:[0-9]+: key 'simulation.seed' is an integer too large"
     "${_sedan};--seed=9007199254740993;option --seed: 9007199254740993 is above 2\\^53"
+    "${_sedan};--seed=18446744073709551616;--seed: expected a count up to 2\\^64 - 1, got '18446744073709551616'"
     "${WORK}/front_b.toml;-;front_b.toml:[0-9]+: key 'tyre.front_b' must be in \\[0.1, 100\\]")
   list(GET case 0 _veh)
   list(GET case 1 _extra)

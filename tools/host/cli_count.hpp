@@ -21,6 +21,11 @@ inline CLI::Validator decimal_count() {
         if (text.size() > 1 && text[0] == '0') {
           return "expected a count (decimal digits, no leading zero), got '" + text + "'";
         }
+        // Past 2^64 - 1 strtoull saturates: the value used would not be the one given.
+        const std::string max = "18446744073709551615";
+        if (text.size() > max.size() || (text.size() == max.size() && text > max)) {
+          return "expected a count up to 2^64 - 1, got '" + text + "'";
+        }
         return std::string();
       },
       std::string());  // no description: --help stays as it is

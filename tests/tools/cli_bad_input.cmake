@@ -478,3 +478,8 @@ if(NOT rc EQUAL 2 OR err MATCHES "--tyre-mu" OR EXISTS "${WORK}/tuned.toml"
    OR NOT err MATCHES "ferrari_250lm.toml:0: missing table \\[tyre\\]: tune --saturating")
   message(FATAL_ERROR "tune --saturating without [tyre]: rc=${rc} err=${err}")
 endif()
+# calibrate --fit-rows and --fit-fraction exclude each other (the fraction beside the rows did
+# nothing).
+expect_refused("calibrate --fit-rows --fit-fraction" "excludes" "${WORK}/cal.toml" calibrate
+               --dataset "${WORK}/standing" --vehicle "${_sedan}" --fit-rows 400 --fit-fraction 0.3
+               --output "${WORK}/cal.toml")

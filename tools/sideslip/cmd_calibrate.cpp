@@ -112,10 +112,13 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_option("--vehicle", args->vehicle, "vehicle TOML file (start values)")->required();
   cmd->add_option("--output", args->output, "vehicle TOML file to write (only on success)")
       ->required();
-  cmd->add_option("--fit-fraction", args->fit_fraction,
-                  "use the first fraction of rows (default 0.5: rows [0, n/2))");
-  cmd->add_option("--fit-rows", args->fit_rows, "use rows [0, N) (overrides --fit-fraction)")
-      ->check(host::decimal_count());
+  CLI::Option* fit_fraction =
+      cmd->add_option("--fit-fraction", args->fit_fraction,
+                      "use the first fraction of rows (default 0.5: rows [0, n/2))");
+  // One or the other: a --fit-fraction beside --fit-rows did nothing.
+  cmd->add_option("--fit-rows", args->fit_rows, "use rows [0, N) (instead of --fit-fraction)")
+      ->check(host::decimal_count())
+      ->excludes(fit_fraction);
   cmd->add_option("--validation-fraction", args->validation_fraction,
                   "tail of the used rows held out for validation (default 0.25)")
       ->check(CLI::Range(0.05, 0.5));

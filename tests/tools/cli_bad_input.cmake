@@ -483,3 +483,17 @@ endif()
 expect_refused("calibrate --fit-rows --fit-fraction" "excludes" "${WORK}/cal.toml" calibrate
                --dataset "${WORK}/standing" --vehicle "${_sedan}" --fit-rows 400 --fit-fraction 0.3
                --output "${WORK}/cal.toml")
+# replay (SocketCAN builds): --speed in [0.001, 1e6] (1e-300 waited past the end of time and
+# overflowed the deadline; inf is --max), refused before the interface is opened; a missing log
+# is a bad argument (exit 2), as for `sideslip log`.
+execute_process(COMMAND "${SIDESLIP}" --help OUTPUT_VARIABLE _help ERROR_QUIET)
+if(_help MATCHES "\n  replay ")
+  foreach(_speed 1e-300 inf 0 nan)
+    expect_refused("replay --speed ${_speed}" "option --speed: .* is outside \\[0.001, 1e6\\]"
+                   "${WORK}/none" replay "${WORK}/foreign.log" --iface vcan0 --speed ${_speed})
+  endforeach()
+  expect_refused("replay of a missing log" "File does not exist" "${WORK}/none" replay
+                 "${WORK}/no_such.log" --iface vcan0)
+else()
+  message(STATUS "replay: not in this build (no SocketCAN): its checks not run")
+endif()

@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "canlog/candump.hpp"
 #include "canlog/vector_log.hpp"
 #include "host/errors.hpp"
@@ -37,7 +39,12 @@ void sleep_until_ns(std::int64_t t_ns) {
 }
 
 void run(const ReplayArgs& a) {
-  if (!(a.speed > 0.0)) throw host::InputError("option --speed: must be > 0");
+  // A bounded factor: 1e-300 waited past the end of time (and overflowed the deadline), inf
+  // is --max by another name.
+  if (!(a.speed >= 1e-3 && a.speed <= 1e6)) {
+    throw host::InputError(fmt::format(
+        "option --speed: {} is outside [0.001, 1e6] (as fast as possible: --max)", a.speed));
+  }
   // candump, Vector ASC or BLF, chosen by content.
   const canlog::ReadResult in = canlog::read_log(a.log);
   hal::socketcan::SocketCanConfig cfg;
@@ -89,7 +96,9 @@ void run(const ReplayArgs& a) {
 void register_replay_command(CLI::App& app) {
   auto args = std::make_shared<ReplayArgs>();
   CLI::App* cmd = app.add_subcommand("replay", "Send a candump log to a CAN interface");
-  cmd->add_option("log", args->log, "candump log")->required();
+  cmd->add_option("log", args->log, "CAN log: candump, Vector ASC or BLF")
+      ->required()
+      ->check(CLI::ExistingFile);  // as `sideslip log`: a missing log is a bad argument, exit 2
   cmd->add_option("--iface", args->iface, "CAN interface, e.g. vcan0")->required();
   CLI::Option* speed = cmd->add_option("--speed", args->speed, "replay N times faster (default 1)");
   cmd->add_flag("--max", args->max, "as fast as possible")->excludes(speed);

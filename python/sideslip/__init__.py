@@ -184,6 +184,24 @@ def _count(name: str, value: Any) -> int:
     return int(value)
 
 
+def _window_options(estimator: str, window: Optional[int], lag: Optional[int],
+                    prior_mode: Optional[str], log: bool) -> Tuple[int, Optional[int], str]:
+    """The window, lag and prior mode to run, with those the estimator has no use for refused as
+    the CLI refuses them (kf and batch gave the same numbers with any; the prior mode is
+    fgls's, with a log also the ECU's under kf and batch). None: the defaults 5 and "paper"."""
+    if estimator in ("kf", "batch"):
+        if window is not None or lag is not None:
+            raise InputError(f"window / lag: {estimator} has no window and no lag")
+        if prior_mode is not None and not log:
+            raise InputError(f"prior_mode: {estimator} has no window prior (fgls's)")
+    if prior_mode is not None and estimator in ("nonlinear", "adaptive", "blend"):
+        raise InputError(f"prior_mode: for fgls only (the {estimator} estimator's window prior "
+                         "is its own)")
+    return (5 if window is None else _count("window", window),
+            None if lag is None else _count("lag", lag),
+            "paper" if prior_mode is None else prior_mode)
+
+
 def _channels(
     t: Any, speed: Any, yaw_rate: Any, lateral_accel: Any, steering: Any
 ) -> Tuple[np.ndarray, ...]:
@@ -218,9 +236,9 @@ def estimate(
     steering: Optional[ArrayLike] = None,
     *,
     estimator: str = "fgls",
-    window: int = 5,
+    window: Optional[int] = None,
     lag: Optional[int] = None,
-    prior_mode: str = "paper",
+    prior_mode: Optional[str] = None,
     use_float: bool = False,
     ay_offset_walk: Optional[float] = None,
     tyre_mu: Optional[float] = None,
@@ -264,9 +282,9 @@ def estimate(
         invalid option or vehicle configuration (message as the CLI's).
     """
     ta, sp, yr, ay, st = _channels(t, speed, yaw_rate, lateral_accel, steering)
+    window, lag, prior_mode = _window_options(estimator, window, lag, prior_mode, log=False)
     rows = _native.estimate(
-        vehicle._native, ta, sp, st, ay, yr, estimator, _count("window", window),
-        None if lag is None else _count("lag", lag), prior_mode, bool(use_float),
+        vehicle._native, ta, sp, st, ay, yr, estimator, window, lag, prior_mode, bool(use_float),
         None if ay_offset_walk is None else float(ay_offset_walk),
         None if tyre_mu is None else float(tyre_mu),
         None if gauss_newton_iterations is None
@@ -323,14 +341,13 @@ steering_ratio = 16.0
 """
 
 def _run_log(vehicle: Vehicle, path: str, dbc: str, inputs: Optional[Union[str, os.PathLike]],
-             estimator: str, window: int, lag: Optional[int], prior_mode: str,
-             use_float: bool) -> Dict[str, Any]:
+             estimator: str, window: Optional[int], lag: Optional[int],
+             prior_mode: Optional[str], use_float: bool) -> Dict[str, Any]:
     # The format (candump, ASC, BLF) is chosen by content in C++ (canlog::read_log).
+    window, lag, prior_mode = _window_options(estimator, window, lag, prior_mode, log=True)
     return dict(_native.run_log(vehicle._native, path, dbc,
                                 None if inputs is None else os.fspath(inputs),
-                                estimator, _count("window", window),
-                                None if lag is None else _count("lag", lag), prior_mode,
-                                bool(use_float)))
+                                estimator, window, lag, prior_mode, bool(use_float)))
 
 
 def read_log(
@@ -340,9 +357,9 @@ def read_log(
     *,
     vehicle: Optional[Vehicle] = None,
     estimator: str = "fgls",
-    window: int = 5,
+    window: Optional[int] = None,
     lag: Optional[int] = None,
-    prior_mode: str = "paper",
+    prior_mode: Optional[str] = None,
     use_float: bool = False,
 ) -> pd.DataFrame:
     """Read a CAN log (candump ``-l``/``-L`` text, Vector ASC or BLF, chosen by content as
@@ -391,9 +408,9 @@ def estimate_log(
     *,
     inputs: Optional[Union[str, os.PathLike]] = None,
     estimator: str = "fgls",
-    window: int = 5,
+    window: Optional[int] = None,
     lag: Optional[int] = None,
-    prior_mode: str = "paper",
+    prior_mode: Optional[str] = None,
     use_float: bool = False,
 ) -> pd.DataFrame:
     """``sideslip estimate --log PATH --dbc DBC [--inputs MAP] [--truth DIR]`` as a DataFrame.

@@ -132,24 +132,46 @@ def process_log(log: str, vehicle_toml: str, vehicle_label: str, dbc: Optional[s
 
 
 def fingerprint(vehicle_toml: str, dbc: Optional[str], truth: Optional[str],
-                options: Dict[str, Any]) -> str:
+                options: Dict[str, Any], report_dir: Optional[str] = None) -> str:
+    """What a record was made with: the vehicle text, the DBC's and the input map's contents
+    (a path alone kept a result across an edited DBC), the truth, the options and the report
+    folder (a re-run asking for pages re-runs the logs that have none)."""
     h = hashlib.sha256()
     h.update(vehicle_toml.encode())
-    h.update(json.dumps([dbc, truth, options], sort_keys=True).encode())
+    for path in (dbc, options.get("inputs")):
+        if path and os.path.isfile(path):
+            with open(path, "rb") as f:
+                h.update(hashlib.sha256(f.read()).digest())
+    h.update(json.dumps([dbc, truth, options, report_dir], sort_keys=True).encode())
     return h.hexdigest()[:16]
+
+
+def source_stamp(log: str) -> str:
+    """Size and modification time of a log (of each file of a drive folder): a log replaced
+    since its record was written is run again (a re-run reported the old drive's figures)."""
+    files = ([os.path.join(log, f) for f in sorted(os.listdir(log))] if os.path.isdir(log)
+             else [log])
+    parts = []
+    for f in files:
+        st = os.stat(f)
+        parts.append(f"{os.path.basename(f)}:{st.st_size}:{st.st_mtime_ns}")
+    return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
 def load_done(jsonl: str) -> Dict[str, Dict[str, Any]]:
     """Last record per log of an earlier run (a torn last line is ignored)."""
     done: Dict[str, Dict[str, Any]] = {}
     if os.path.exists(jsonl):
-        with open(jsonl, encoding="utf-8") as f:
+        # A line that is not a record (a torn write, a foreign line, bytes that are not UTF-8)
+        # is passed over: its log is simply run again.
+        with open(jsonl, encoding="utf-8", errors="replace") as f:
             for line in f:
                 try:
                     r = json.loads(line)
                 except json.JSONDecodeError:
                     continue
-                done[r["log"]] = r
+                if isinstance(r, dict) and isinstance(r.get("log"), str):
+                    done[r["log"]] = r
     return done
 
 
@@ -202,14 +224,18 @@ def run(logs: List[str], vehicle_path: str, output: str, *, dbc: Optional[str] =
         vehicle_toml = f.read()
     if inputs_missing := [p for p in logs if not os.path.exists(p)]:
         raise SystemExit(f"--logs: {inputs_missing[0]}: no such file or folder")
-    fp = fingerprint(vehicle_toml, dbc, truth, options)
+    fp = fingerprint(vehicle_toml, dbc, truth, options, report_dir)
+    stamps = {log: source_stamp(log) for log in logs}
+    if report_dir:
+        os.makedirs(report_dir, exist_ok=True)  # index.html is written even if every log is done
     jsonl = output + ".jsonl"
     done = load_done(jsonl)
     results: Dict[str, Dict[str, Any]] = {}
     todo = []
     for log in logs:
         prev = done.get(log)
-        if prev and prev.get("status") == "ok" and prev.get("fingerprint") == fp:
+        if prev and prev.get("status") == "ok" and prev.get("fingerprint") == fp and \
+                prev.get("source_stamp") == stamps[log]:
             results[log] = prev
         else:
             todo.append(log)
@@ -239,6 +265,7 @@ def run(logs: List[str], vehicle_path: str, output: str, *, dbc: Optional[str] =
                     i = futures.index(fut)
                     r = {"log": todo[i], "status": "error", "error": f"{type(e).__name__}: {e}"}
                 r["fingerprint"] = fp
+                r["source_stamp"] = stamps[r["log"]]
                 results[r["log"]] = r
                 jf.write(json.dumps(r, sort_keys=True) + "\n")
                 jf.flush()
@@ -265,6 +292,39 @@ def run(logs: List[str], vehicle_path: str, output: str, *, dbc: Optional[str] =
     return ordered
 
 
+def _count(text: str) -> int:
+    """A count option: decimal digits, no leading zero (int() took "-1" and " 010")."""
+    if not text.isascii() or not text.isdigit() or (len(text) > 1 and text[0] == "0"):
+        raise argparse.ArgumentTypeError(
+            f"expected a count (decimal digits, no leading zero), got '{text}'")
+    return int(text)
+
+
+def _output_problem(a: argparse.Namespace, logs: List[str]) -> Optional[str]:
+    """Why --output (and OUTPUT.jsonl) cannot be written, else None: a folder, a missing
+    folder, or one of the run's inputs (the vehicle file, the DBC, a log, a drive's file: the
+    run replaced them), as the CLI refuses such outputs."""
+    out = a.output
+    if os.path.isdir(out):
+        return f"--output {out}: is a folder, not a file"
+    folder = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(folder):
+        return f"--output {out}: the folder {folder} does not exist"
+    if a.report_dir and os.path.exists(a.report_dir) and not os.path.isdir(a.report_dir):
+        return f"--report-dir {a.report_dir}: exists and is not a folder"
+    inputs = [a.vehicle, a.dbc, a.inputs]
+    for log in logs:
+        inputs += ([os.path.join(log, f) for f in os.listdir(log)] if os.path.isdir(log)
+                   else [log])
+    for target in (out, out + ".jsonl"):
+        if not os.path.exists(target):
+            continue
+        for path in inputs:
+            if path and os.path.exists(path) and os.path.samefile(path, target):
+                return f"--output {out}: {target} is also the input {path}: nothing written"
+    return None
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m sideslip.fleet", description=__doc__.split("\n")[0])
     p.add_argument("--logs", required=True, help="folder or glob of candump logs / text drives")
@@ -276,12 +336,12 @@ def main(argv: Optional[List[str]] = None) -> int:
                                    "holding one text drive per log stem")
     p.add_argument("--scheduler", help="existing Dask scheduler, e.g. tcp://HOST:8786 "
                                        "(default: a LocalCluster on 127.0.0.1)")
-    p.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
+    p.add_argument("--workers", type=_count, default=2, help="LocalCluster worker processes")
     p.add_argument("--estimator", default="fgls", choices=["fgls", "kf", "batch", "nonlinear",
                                                            "adaptive"])
-    p.add_argument("--window", type=int, default=5)
-    p.add_argument("--lag", type=int)
-    p.add_argument("--prior-mode", default="paper", choices=["paper", "marginal"])
+    p.add_argument("--window", type=_count, help="window length (default 5; not kf, batch)")
+    p.add_argument("--lag", type=_count)
+    p.add_argument("--prior-mode", choices=["paper", "marginal"], help="fgls's (default paper)")
     p.add_argument("--report-dir", help="also write an HTML page per log and index.html")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--task-delay-s", type=float, default=0.0, help=argparse.SUPPRESS)
@@ -289,9 +349,24 @@ def main(argv: Optional[List[str]] = None) -> int:
     a = p.parse_args(argv)
     if a.inputs and not a.dbc:
         p.error("--inputs needs --dbc (the car's DBC the map refers to)")
+    if a.workers == 0:
+        p.error("--workers: at least 1 (0 workers waited for ever)")
+    if a.estimator in ("kf", "batch") and (a.window is not None or a.lag is not None):
+        p.error(f"--window / --lag: {a.estimator} has no window and no lag")
     logs = discover(a.logs)
     if not logs:
         p.error(f"--logs {a.logs}: no logs found")
+    for opt, path in (("--vehicle", a.vehicle), ("--dbc", a.dbc), ("--inputs", a.inputs)):
+        if path and not os.path.isfile(path):
+            p.error(f"{opt} {path}: no such file")
+    import sideslip
+
+    try:  # checked once here, not once per log
+        sideslip.Vehicle.from_toml(a.vehicle)
+    except sideslip.InputError as e:
+        p.error(f"--vehicle: {e}")
+    if err := _output_problem(a, logs):
+        p.error(err)
     options = {"estimator": a.estimator, "window": a.window, "lag": a.lag,
                "prior_mode": a.prior_mode}
     if a.inputs:

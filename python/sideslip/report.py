@@ -374,7 +374,6 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f"error: option --output: the folder {folder} does not exist: nothing written",
               file=sys.stderr)
         return 2
-    window = 5 if a.kind != "drive" or a.window is None else a.window
     clash = _output_clash(a)
     if clash:
         print(f"error: option --output: {a.output} is also the input {clash}: nothing written",
@@ -385,13 +384,13 @@ def main(argv: Optional[List[str]] = None) -> int:
             v = sideslip.Vehicle.from_toml(a.vehicle)
             if a.dataset:
                 inputs = sideslip.load_dataset(a.dataset)
-                est = sideslip.estimate(v, inputs, estimator=a.estimator, window=window,
+                est = sideslip.estimate(v, inputs, estimator=a.estimator, window=a.window,
                                         lag=a.lag)
             else:
                 if not a.dbc:
                     p.error("--log needs --dbc")
                 est = sideslip.estimate_log(v, a.log, a.dbc, a.truth, estimator=a.estimator,
-                                            window=window, lag=a.lag)
+                                            window=a.window, lag=a.lag)
                 inputs = sideslip.read_log(a.log, a.dbc)
             write_drive_page(a.output, est, inputs, a.title or (a.dataset or a.log))
         else:

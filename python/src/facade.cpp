@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <exception>
+#include <filesystem>
+#include <string>
+#include <system_error>
 #include <utility>
 
 #include <fmt/format.h>
@@ -59,6 +62,24 @@ host::Dataset to_dataset(const Inputs& in) {
         "yaw_rate {}, beta_true {})",
         n, d.speed_mps.size(), d.steering_angle_rad.size(), d.lateral_accel_mps2.size(),
         d.yaw_rate_radps.size(), d.beta_true_rad.size()));
+  }
+  // As the CLI refuses t.txt with no value or a 'nan': an empty drive returned no rows, and a
+  // NaN or infinite sample was estimated through (speed NaN: status 0 at lag 4).
+  if (n == 0) throw InputError("inputs: no samples (the CLI's 't.txt:0: file holds no values')");
+  const std::pair<const char*, const std::vector<double>*> channels[] = {
+      {"t_s", &d.t_s},
+      {"speed_mps", &d.speed_mps},
+      {"steering_angle_rad", &d.steering_angle_rad},
+      {"lateral_accel_mps2", &d.lateral_accel_mps2},
+      {"yaw_rate_radps", &d.yaw_rate_radps},
+      {"beta_true_rad", &d.beta_true_rad}};
+  for (const auto& [name, values] : channels) {
+    for (std::size_t k = 0; k < values->size(); ++k) {
+      if (!std::isfinite((*values)[k])) {
+        throw InputError(
+            fmt::format("inputs.{}[{}]: {} is not a finite number", name, k, (*values)[k]));
+      }
+    }
   }
   return d;
 }
@@ -238,7 +259,20 @@ Inputs load_dataset(const std::string& dir) {
 }
 
 void write_dataset(const std::string& dir, const Inputs& in) {
-  guarded([&] { host::write_dataset(dir, to_dataset(in)); });
+  guarded([&] {
+    const host::Dataset d = to_dataset(in);
+    // A folder's beta_true.txt left beside a drive without one would pair its inputs with
+    // another drive's reference when read back.
+    std::error_code ec;
+    if (!d.has_beta_true() &&
+        std::filesystem::exists(std::filesystem::path(dir) / "beta_true.txt", ec)) {
+      throw InputError(fmt::format(
+          "{}/beta_true.txt: another drive's reference would stay beside these inputs (give "
+          "beta_true, or remove the file): nothing written",
+          dir));
+    }
+    host::write_dataset(dir, d);
+  });
 }
 
 Rows estimate(const Vehicle& v, const Inputs& in, const EstimateOptions& o) {
@@ -340,7 +374,18 @@ std::vector<long> match_log_rows(const LogRun& run, const Inputs& dataset) {
   return guarded([&] {
     std::vector<host::EcuRow> rows(run.inputs.t_s.size());
     for (std::size_t k = 0; k < rows.size(); ++k) rows[k].t_s = run.inputs.t_s[k];
-    return host::match_rows_to_dataset(rows, to_dataset(dataset));
+    const host::Dataset truth = to_dataset(dataset);
+    // The match walks both in time order: a shuffled reference matched 10 of 801 rows and left
+    // the rest as "no estimate" without a word.
+    for (std::size_t k = 1; k < truth.size(); ++k) {
+      if (!(truth.t_s[k] > truth.t_s[k - 1])) {
+        throw InputError(fmt::format(
+            "truth.t_s[{}]: {} s is not after the previous sample's {} s (the reference must be "
+            "in time order)",
+            k, truth.t_s[k], truth.t_s[k - 1]));
+      }
+    }
+    return host::match_rows_to_dataset(rows, truth);
   });
 }
 
@@ -367,6 +412,10 @@ CalibrateResult calibrate(const Vehicle& vehicle, const Inputs& in, const Calibr
       throw InputError(
           "calibrate: keep_stiffness leaves nothing to fit (add fit_noise; the vehicle would be "
           "the start values)");
+    }
+    // As --mu: NaN, inf or 100 switched the linear-range (saturation) check off.
+    if (!(std::isfinite(o.road_mu) && o.road_mu >= 0.1 && o.road_mu <= 2.0)) {
+      throw InputError(fmt::format("calibrate: road_mu {} is outside [0.1, 2]", o.road_mu));
     }
     host::CalibrationOptions co;
     co.fit_stiffness = !o.keep_stiffness;

@@ -281,7 +281,7 @@ def test_a_gap_in_the_times_is_refused_as_the_cli_refuses_it(lane_change):
         sideslip.calibrate(v, gapped, fit_fraction=1.0)
     t = d["t_s"].to_numpy().copy()
     t[301] = float("nan")  # a NaN step is off the period too
-    with pytest.raises(sideslip.InputError, match=r"^inputs\.t_s\[301\]: time step nan s"):
+    with pytest.raises(sideslip.InputError, match=r"^inputs\.t_s\[301\]: nan is not a finite number"):
         sideslip.estimate(v, d.assign(t_s=t))
     assert len(sideslip.estimate(v, d)) == len(d)  # the drive itself still runs
 
@@ -453,3 +453,44 @@ def test_a_count_argument_that_is_not_one_is_an_input_error(gentle_lap):
             sideslip.estimate(v, d, **kwargs)
     with pytest.raises(sideslip.InputError, match="fit_rows: expected a count"):
         sideslip.calibrate(v, d, fit_rows=-5)
+
+
+def test_nan_and_empty_inputs_options_without_effect_and_road_mu_are_refused(gentle_lap,
+                                                                             tmp_path):
+    # A NaN speed was estimated through (status 0 at lag 4) and moved calibrate's fit; an empty
+    # drive returned no rows; kf took any window; road_mu nan switched the saturation check off.
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(gentle_lap)
+    for col in ("speed_mps", "yaw_rate_radps", "lateral_accel_mps2", "steering_angle_rad"):
+        x = d.copy()
+        x.loc[300, col] = float("nan")
+        with pytest.raises(sideslip.InputError, match=rf"^inputs\.{col}\[300\]: nan is not a"):
+            sideslip.estimate(v, x)
+        with pytest.raises(sideslip.InputError, match=rf"^inputs\.{col}\[300\]"):
+            sideslip.calibrate(v, x)
+    with pytest.raises(sideslip.InputError, match="inputs: no samples"):
+        sideslip.estimate(v, [], [], [], [], [])
+    for kwargs in ({"window": 7}, {"lag": 2}, {"prior_mode": "marginal"}):
+        with pytest.raises(sideslip.InputError, match="kf has no"):
+            sideslip.estimate(v, d, estimator="kf", **kwargs)
+    with pytest.raises(sideslip.InputError, match="prior_mode: for fgls only"):
+        sideslip.estimate(v, d, estimator="nonlinear", prior_mode="marginal")
+    for mu in (float("nan"), float("inf"), 100.0, -1.0):
+        with pytest.raises(sideslip.InputError, match="road_mu .* is outside"):
+            sideslip.calibrate(v, d, road_mu=mu)
+    r = run_cli("calibrate", "--dataset", gentle_lap, "--vehicle", VEHICLE, "--mu", "nan",
+                "--output", tmp_path / "c.toml")
+    assert r.returncode == 2 and "option --mu: nan is outside" in r.stderr
+    # write_dataset: a drive without beta_true into a folder holding another drive's reference.
+    folder = tmp_path / "drive"
+    sideslip.write_dataset(str(folder), d)
+    with pytest.raises(sideslip.InputError, match="another drive's reference"):
+        sideslip.write_dataset(str(folder), d.drop(columns=["beta_true_rad"]))
+
+
+def test_estimate_log_refuses_a_truth_out_of_time_order(lane_change):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    truth = sideslip.load_dataset(lane_change)
+    with pytest.raises(sideslip.InputError, match=r"^truth\.t_s\[\d+\]: .* is not after"):
+        sideslip.estimate_log(v, lane_change / "can.log", DBC,
+                              truth.sample(frac=1, random_state=3).reset_index(drop=True))

@@ -178,3 +178,50 @@ def test_fleet_on_an_existing_scheduler(fleet_dir, tmp_path, client):
     # Ran on one of the fixture cluster's workers, not in a cluster of its own.
     assert rec["status"] == "ok" and int(rec["worker"].split(":")[-1]) in client.run(
         os.getpid).values()
+
+
+def test_fleet_refuses_what_it_cannot_run_before_it_starts(fleet_dir, tmp_path):
+    # Each was a hang (--workers 0), a traceback, or a run that replaced one of its own inputs.
+    log = str(fleet_dir / "drive0" / "can.log")
+    vehicle = tmp_path / "v.toml"
+    shutil.copy(VEHICLE, vehicle)
+    before = vehicle.read_bytes()
+    base = [sys.executable, "-m", "sideslip.fleet", "--logs", log, "--dbc", str(DBC),
+            "--no-progress"]
+    cases = (
+        (["--vehicle", str(vehicle), "--workers", "0", "--output", str(tmp_path / "a.csv")],
+         "--workers: at least 1"),
+        (["--vehicle", str(vehicle), "--window", "-1", "--output", str(tmp_path / "a.csv")],
+         "expected a count"),
+        (["--vehicle", str(vehicle), "--estimator", "kf", "--lag", "2", "--output",
+          str(tmp_path / "a.csv")], "kf has no window and no lag"),
+        (["--vehicle", str(tmp_path / "none.toml"), "--output", str(tmp_path / "a.csv")],
+         "none.toml: no such file"),
+        (["--vehicle", str(DBC), "--output", str(tmp_path / "a.csv")], "--vehicle: "),
+        (["--vehicle", str(vehicle), "--output", str(tmp_path / "no" / "a.csv")],
+         "does not exist"),
+        (["--vehicle", str(vehicle), "--output", str(tmp_path)], "is a folder"),
+        (["--vehicle", str(vehicle), "--output", str(vehicle)], "is also the input"),
+    )
+    for extra, want in cases:
+        r = subprocess.run(base + extra, capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and want in r.stderr, (extra, r.returncode, r.stderr[-300:])
+    assert vehicle.read_bytes() == before
+    assert not (tmp_path / "a.csv").exists() and not (tmp_path / "a.csv.jsonl").exists()
+
+
+def test_a_rerun_redoes_a_log_replaced_since_its_record(tmp_path, client):
+    # The fingerprint covered the vehicle and the options only: a log replaced by another drive
+    # kept its old figures.
+    logs = tmp_path / "logs"
+    simulate(logs / "a", "step-steer", seed=3)
+    out = tmp_path / "s.csv"
+    first = _run(logs, out, client)
+    shutil.rmtree(logs / "a")
+    simulate(logs / "a", "lane-change", seed=3)
+    second = _run(logs, out, client)
+    assert first[0]["status"] == second[0]["status"] == "ok"
+    assert second[0]["samples"] != first[0]["samples"]
+    # Unchanged, it is skipped (its record kept as it was).
+    third = _run(logs, out, client)
+    assert third[0]["elapsed_s"] == second[0]["elapsed_s"]

@@ -44,6 +44,10 @@ void run(const CalibrateArgs& a) {
         "options --fit-inertia / --fit-offsets / --max-rear-stiffness-raise: they belong to the "
         "stiffness fit, which --keep-stiffness skips");
   }
+  // CLI11's Range lets a NaN through, and a NaN switched the saturation check off.
+  if (!(std::isfinite(a.road_mu) && a.road_mu >= 0.1 && a.road_mu <= 2.0)) {
+    throw host::InputError(fmt::format("option --mu: {} is outside [0.1, 2]", a.road_mu));
+  }
   if (a.keep_stiffness && !a.fit_noise) {
     throw host::InputError(
         "option --keep-stiffness: nothing left to fit (add --fit-noise; the file would be the "

@@ -122,7 +122,11 @@ TEST(VehicleFile, TinyAndHugeValuesAreNamedWithLine) {
             "car.toml:12: key 'limits.max_speed_mps' must be finite and > min_speed_mps");
   std::string period = "sample_period_s = 2\n";
   period += kGoodVehicle;
-  EXPECT_EQ(error_of(period), "car.toml:1: key 'sample_period_s' must be in (0, 1] s");
+  EXPECT_EQ(error_of(period), "car.toml:1: key 'sample_period_s' must be in [0.001, 1] s");
+  // Below 1 ms the ECU's whole-microsecond cycle became 0 (rejected as if --lag were wrong).
+  std::string tiny = "sample_period_s = 1e-9\n";
+  tiny += kGoodVehicle;
+  EXPECT_EQ(error_of(tiny), "car.toml:1: key 'sample_period_s' must be in [0.001, 1] s");
 }
 
 TEST(VehicleFile, SyntaxErrorHasLineAndColumn) {

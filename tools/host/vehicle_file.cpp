@@ -370,10 +370,12 @@ VehicleFile parse_vehicle_toml(const std::string& text, const std::string& file_
                                    where(file_label, n->source())));
     }
     est.sample_period_s = n->value<double>().value_or(0.0);
-    // Checked here, before [simulation] divides it (a NaN blamed integration_step_s).
-    if (!(std::isfinite(est.sample_period_s) && est.sample_period_s > 0.0 &&
+    // Checked here, before [simulation] divides it (a NaN blamed integration_step_s). From
+    // 1 ms: the ECU's cycle is whole microseconds, and 1e-9 s became a cycle of 0, rejected as
+    // if --lag were wrong.
+    if (!(std::isfinite(est.sample_period_s) && est.sample_period_s >= 1e-3 &&
           est.sample_period_s <= 1.0)) {
-      throw InputError(fmt::format("{}: key 'sample_period_s' must be in (0, 1] s",
+      throw InputError(fmt::format("{}: key 'sample_period_s' must be in [0.001, 1] s",
                                    where(file_label, n->source())));
     }
   }

@@ -108,8 +108,17 @@ def process_log(log: str, vehicle_toml: str, vehicle_label: str, dbc: Optional[s
         if "beta_true_rad" in df:
             ref = df["beta_true_rad"].to_numpy()
         elif tdir is not None and os.path.isdir(log):
-            ref = sideslip.load_dataset(tdir)["beta_true_rad"].to_numpy()
-        if ref is not None and len(ref) == len(df):
+            # Paired by time, not by position: a reference of the same length but other times
+            # (another drive) was scored as this one's.
+            td = sideslip.load_dataset(tdir)
+            if "beta_true_rad" not in td:
+                raise sideslip.InputError(f"{tdir}/beta_true.txt:0: the --truth drive has none")
+            if len(td) != len(df) or not np.array_equal(td["t_s"].to_numpy(), t):
+                raise sideslip.InputError(
+                    f"{tdir}/t.txt: its {len(td)} times are not {log}'s {len(df)}: not this "
+                    "drive's reference")
+            ref = td["beta_true_rad"].to_numpy()
+        if ref is not None:
             e = df["beta_rad"].to_numpy() - ref
             rec["beta_rmse_deg"] = float(np.degrees(np.sqrt(np.mean(e * e))))
             rec["beta_in_2sigma"] = float(np.mean(np.abs(e) <= 2 * df["beta_sigma_rad"].to_numpy()))

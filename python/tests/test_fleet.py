@@ -225,3 +225,17 @@ def test_a_rerun_redoes_a_log_replaced_since_its_record(tmp_path, client):
     # Unchanged, it is skipped (its record kept as it was).
     third = _run(logs, out, client)
     assert third[0]["elapsed_s"] == second[0]["elapsed_s"]
+
+
+def test_a_text_drive_is_paired_with_its_truth_by_time(tmp_path, client):
+    # A --truth drive of the same length but other times (another drive) was scored by position.
+    logs, truth = tmp_path / "logs", tmp_path / "truth"
+    simulate(logs / "x", "step-steer", seed=4)
+    shutil.copytree(logs / "x", truth / "x")
+    (logs / "x" / "beta_true.txt").unlink()
+    (logs / "x" / "can.log").unlink()  # the text drive, not its CAN log
+    t = (truth / "x" / "t.txt").read_text().split()
+    (truth / "x" / "t.txt").write_text("".join(f"{float(v) + 3.0:.9e}\n" for v in t))
+    recs = fleet.run(fleet.discover(str(logs)), str(VEHICLE), str(tmp_path / "s.csv"),
+                     truth=str(truth), client=client, progress=False)
+    assert recs[0]["status"] == "error" and "not this drive's reference" in recs[0]["error"]

@@ -184,6 +184,13 @@ def _count(name: str, value: Any) -> int:
     return int(value)
 
 
+def _flag(name: str, value: Any) -> bool:
+    """A switch argument: True or False ("no" is truthy and ran the float build)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{name}: expected True or False, got {value!r}")
+    return bool(value)
+
+
 def _window_options(estimator: str, window: Optional[int], lag: Optional[int],
                     prior_mode: Optional[str], log: bool) -> Tuple[int, Optional[int], str]:
     """The window, lag and prior mode to run, with those the estimator has no use for refused as
@@ -207,6 +214,12 @@ def _channels(
 ) -> Tuple[np.ndarray, ...]:
     if isinstance(t, pd.DataFrame):
         df = t
+        given = [n for n, a in (("speed", speed), ("yaw_rate", yaw_rate),
+                                ("lateral_accel", lateral_accel), ("steering", steering))
+                 if a is not None]
+        if given:  # they were ignored beside the DataFrame's columns
+            raise InputError(f"inputs: {', '.join(given)} given beside a DataFrame (its columns "
+                             "are the inputs)")
         missing = [c for c in INPUT_COLUMNS if c not in df.columns]
         if missing:
             raise InputError(f"DataFrame: missing column(s) {', '.join(missing)}")
@@ -219,12 +232,26 @@ def _channels(
     for name, a in named.items():
         if a is None:
             raise InputError(f"inputs: '{name}' is required (or pass a DataFrame)")
-    arrays = tuple(np.ascontiguousarray(np.asarray(a, dtype=np.float64)) for a in named.values())
+    arrays = []
+    for name, a in named.items():
+        try:
+            raw = np.asarray(a)
+        except (TypeError, ValueError) as e:
+            raise InputError(f"inputs: '{name}' is not an array of numbers ({e})") from None
+        # Booleans became 0/1 rad, strings were parsed and complex numbers lost their imaginary
+        # part: numbers only (pandas' nullable Float64 is taken as float, its NA as NaN).
+        if raw.dtype.kind not in "iuf" and not (raw.dtype.kind == "O" and all(
+                isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
+                for x in raw.ravel())):
+            raise InputError(f"inputs: '{name}' holds {raw.dtype} values, not numbers")
+        if raw.ndim != 1:
+            raise InputError(f"inputs: '{name}' has shape {raw.shape}, expected a 1-D array")
+        arrays.append(np.ascontiguousarray(raw.astype(np.float64)))
     n = len(arrays[0])
     for name, a in zip(named, arrays):
-        if a.ndim != 1 or len(a) != n:
+        if len(a) != n:
             raise InputError(f"inputs: '{name}' has shape {a.shape}, expected ({n},)")
-    return arrays
+    return tuple(arrays)
 
 
 def estimate(
@@ -284,7 +311,8 @@ def estimate(
     ta, sp, yr, ay, st = _channels(t, speed, yaw_rate, lateral_accel, steering)
     window, lag, prior_mode = _window_options(estimator, window, lag, prior_mode, log=False)
     rows = _native.estimate(
-        vehicle._native, ta, sp, st, ay, yr, estimator, window, lag, prior_mode, bool(use_float),
+        vehicle._native, ta, sp, st, ay, yr, estimator, window, lag, prior_mode,
+        _flag("use_float", use_float),
         None if ay_offset_walk is None else float(ay_offset_walk),
         None if tyre_mu is None else float(tyre_mu),
         None if gauss_newton_iterations is None
@@ -347,7 +375,8 @@ def _run_log(vehicle: Vehicle, path: str, dbc: str, inputs: Optional[Union[str, 
     window, lag, prior_mode = _window_options(estimator, window, lag, prior_mode, log=True)
     return dict(_native.run_log(vehicle._native, path, dbc,
                                 None if inputs is None else os.fspath(inputs),
-                                estimator, window, lag, prior_mode, bool(use_float)))
+                                estimator, window, lag, prior_mode,
+                                _flag("use_float", use_float)))
 
 
 def read_log(

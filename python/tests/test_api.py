@@ -494,3 +494,23 @@ def test_estimate_log_refuses_a_truth_out_of_time_order(lane_change):
     with pytest.raises(sideslip.InputError, match=r"^truth\.t_s\[\d+\]: .* is not after"):
         sideslip.estimate_log(v, lane_change / "can.log", DBC,
                               truth.sample(frac=1, random_state=3).reset_index(drop=True))
+
+
+def test_inputs_that_are_not_numbers_are_refused(gentle_lap):
+    # Booleans ran as 0/1 rad, strings were parsed, a scalar ran as a one-row drive, arrays
+    # beside a DataFrame were ignored, use_float="no" ran the float build.
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    d = sideslip.load_dataset(gentle_lap)
+    cols = [d[c].to_numpy() for c in ("t_s", "speed_mps", "yaw_rate_radps",
+                                      "lateral_accel_mps2", "steering_angle_rad")]
+    t, s, r, a, st = cols
+    for args, want in (((t, s, r, a, st > 0), "'steering' holds bool values"),
+                       ((t, s, r, a, st.astype(str)), "'steering' holds <U"),
+                       ((t, s, r, a, st.astype(complex)), "'steering' holds complex128"),
+                       ((0.0, 1.0, 1.0, 1.0, 1.0), "'t' has shape \\(\\), expected a 1-D"),
+                       ((d, s), "speed given beside a DataFrame")):
+        with pytest.raises(sideslip.InputError, match=want):
+            sideslip.estimate(v, *args)
+    with pytest.raises(sideslip.InputError, match="use_float: expected True or False"):
+        sideslip.estimate(v, d, use_float="no")
+    assert len(sideslip.estimate(v, *cols)) == len(d)

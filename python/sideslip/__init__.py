@@ -456,7 +456,13 @@ def estimate_log(
         out = _rows_frame(r["t_s"], rows)
     else:
         tdf = truth if isinstance(truth, pd.DataFrame) else load_dataset(truth)
-        match = _native.match_log_rows(r["t_s"], np.asarray(tdf["t_s"], dtype=np.float64))
+        if "t_s" not in tdf:  # was a KeyError
+            raise InputError("truth: the DataFrame has no column t_s")
+        tt = np.asarray(tdf["t_s"], dtype=np.float64)
+        bad = np.flatnonzero(~np.isfinite(tt))
+        if bad.size:
+            raise InputError(f"truth.t_s[{bad[0]}]: {tt[bad[0]]} is not a finite number")
+        match = _native.match_log_rows(r["t_s"], tt)
         ok = match >= 0
         no_est = np.uint32(_STATUS_BITS["no_estimate"])
         if len(rows["beta_rad"]) == 0:
@@ -475,6 +481,7 @@ def estimate_log(
             out["beta_true_rad"] = np.asarray(tdf["beta_true_rad"], dtype=np.float64)
     out.attrs["counters"] = dict(r["counters"])
     out.attrs["frames"] = int(r["frames"])
+    out.attrs["format"] = str(r["format"])  # as read_log's (python.md: "attrs as in read_log")
     return out
 
 

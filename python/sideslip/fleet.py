@@ -381,9 +381,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     if a.inputs:
         options["inputs"] = os.path.abspath(a.inputs)  # part of the re-run fingerprint
     t0 = time.perf_counter()
-    recs = run(logs, a.vehicle, a.output, dbc=a.dbc, truth=a.truth, options=options,
-               scheduler=a.scheduler, workers=a.workers, report_dir=a.report_dir,
-               progress=not a.no_progress, task_delay_s=a.task_delay_s)
+    try:
+        recs = run(logs, a.vehicle, a.output, dbc=a.dbc, truth=a.truth, options=options,
+                   scheduler=a.scheduler, workers=a.workers, report_dir=a.report_dir,
+                   progress=not a.no_progress, task_delay_s=a.task_delay_s)
+    except OSError as e:  # an unreachable --scheduler, a full disk: named, not a traceback
+        where = f"--scheduler {a.scheduler}: " if a.scheduler else ""
+        print(f"error: {where}{e}", file=sys.stderr)
+        return 3
     bad = [r for r in recs if r["status"] != "ok"]
     samples = sum(int(r.get("samples") or 0) for r in recs)
     print(f"fleet: {len(recs)} logs ({len(bad)} failed), {samples} samples, "

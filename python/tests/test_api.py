@@ -514,3 +514,16 @@ def test_inputs_that_are_not_numbers_are_refused(gentle_lap):
     with pytest.raises(sideslip.InputError, match="use_float: expected True or False"):
         sideslip.estimate(v, d, use_float="no")
     assert len(sideslip.estimate(v, *cols)) == len(d)
+
+
+def test_estimate_log_truth_checks_and_attrs(lane_change):
+    v = sideslip.Vehicle.from_toml(VEHICLE)
+    truth = sideslip.load_dataset(lane_change)
+    log = lane_change / "can.log"
+    with pytest.raises(sideslip.InputError, match="truth: the DataFrame has no column t_s"):
+        sideslip.estimate_log(v, log, DBC, truth.drop(columns=["t_s"]))
+    bad = truth.copy()
+    bad.loc[5, "t_s"] = float("nan")
+    with pytest.raises(sideslip.InputError, match=r"^truth\.t_s\[5\]: nan is not a finite"):
+        sideslip.estimate_log(v, log, DBC, bad)
+    assert sideslip.estimate_log(v, log, DBC, truth).attrs["format"] == "candump"

@@ -55,7 +55,12 @@ def _truth_for(log: str, truth: Optional[str]) -> Optional[str]:
         return None
     if truth == "sibling":
         d = log if os.path.isdir(log) else os.path.dirname(log)
-        return d if os.path.exists(os.path.join(d, "beta_true.txt")) else None
+        if not os.path.exists(os.path.join(d, "beta_true.txt")):
+            return None
+        if not os.path.exists(os.path.join(d, "t.txt")):  # was "t.txt:0: cannot open file"
+            raise ValueError(f"{d}/beta_true.txt: the reference has no t.txt beside it (its "
+                             "times, as simulate writes them)")
+        return d
     stem = os.path.splitext(os.path.basename(log.rstrip("/")))[0]
     d = os.path.join(truth, stem)
     return d if os.path.isdir(d) else None
@@ -358,6 +363,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     a = p.parse_args(argv)
     if a.inputs and not a.dbc:
         p.error("--inputs needs --dbc (the car's DBC the map refers to)")
+    if a.truth and a.truth != "sibling" and not os.path.isdir(a.truth):
+        p.error(f"--truth {a.truth}: neither 'sibling' nor a folder")
     if a.workers == 0:
         p.error("--workers: at least 1 (0 workers waited for ever)")
     if a.estimator in ("kf", "batch") and (a.window is not None or a.lag is not None):

@@ -202,6 +202,8 @@ def test_fleet_refuses_what_it_cannot_run_before_it_starts(fleet_dir, tmp_path):
          "does not exist"),
         (["--vehicle", str(vehicle), "--output", str(tmp_path)], "is a folder"),
         (["--vehicle", str(vehicle), "--output", str(vehicle)], "is also the input"),
+        (["--vehicle", str(vehicle), "--truth", str(tmp_path / "nothing"), "--output",
+          str(tmp_path / "a.csv")], "neither 'sibling' nor a folder"),
     )
     for extra, want in cases:
         r = subprocess.run(base + extra, capture_output=True, text=True, timeout=60)

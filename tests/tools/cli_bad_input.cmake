@@ -497,3 +497,10 @@ if(_help MATCHES "\n  replay ")
 else()
   message(STATUS "replay: not in this build (no SocketCAN): its checks not run")
 endif()
+# --tyre-mu is a finite number in [tyre] mu's range (NaN passed CLI11's Range; "0.8abc" read as
+# "Value 0.8abc not in range").
+foreach(_mu nan 0.8abc 5)
+  expect_refused("--tyre-mu ${_mu}" "--tyre-mu: expected a number in \\[0.05, 3\\], got '${_mu}'"
+                 "${WORK}/out.csv" estimate ${_ds} --vehicle "${_sedan}" --estimator nonlinear
+                 --tyre-mu ${_mu} --output "${WORK}/out.csv")
+endforeach()

@@ -306,7 +306,7 @@ int main(int argc, char** argv) {
   cli.add_option("--tyre-mu", s.tyre_mu,
                  "with --estimator blend: the friction the saturating model believes (default "
                  "the vehicle file's [nonlinear] tyre_mu, else its [tyre] mu)")
-      ->check(CLI::Range(0.05, 1e12));  // as `sideslip estimate --tyre-mu`
+      ->check(sideslip::host::finite_range(0.05, 3.0));  // as `sideslip estimate --tyre-mu`
   cli.add_option("--gn-iterations", s.gauss_newton_iterations,
                  "with --estimator blend: Gauss-Newton iterations of its saturating smoother per "
                  "step, 1..8 (default the vehicle file's [nonlinear], else 3; the M4F blend image "

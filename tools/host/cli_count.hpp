@@ -4,6 +4,8 @@
 // before that conversion and names what was given.
 #pragma once
 
+#include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -42,9 +44,30 @@ inline CLI::Validator decimal_number() {
         if (text.find_first_of("xX") != std::string::npos) {
           return "expected a decimal number, got '" + text + "'";
         }
+        // The whole text a number ("0.8abc" was CLI11's "Value 0.8abc not in range").
+        char* end = nullptr;
+        (void)std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0') {
+          return "expected a decimal number, got '" + text + "'";
+        }
         return std::string();
       },
       std::string());  // no description: --help stays as it is
+}
+
+// A finite number in [lo, hi] (CLI11's Range lets NaN through).
+inline CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+          return "expected a number in [" + CLI::detail::to_string(lo) + ", " +
+                 CLI::detail::to_string(hi) + "], got '" + text + "'";
+        }
+        return std::string();
+      },
+      std::string());
 }
 
 // decimal_number() on every numeric option of app and its subcommands, at any depth, and on

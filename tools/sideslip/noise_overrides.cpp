@@ -29,7 +29,7 @@ void add_saturating_options(CLI::App* cmd, SaturatingOverrides* o) {
          "--tyre-mu", o->tyre_mu,
          "saturating tyres: peak force / static axle load, both axles (default: [nonlinear] "
          "tyre_mu, else [tyre] mu)")
-      ->check(CLI::Range(0.05, 1e12));
+      ->check(host::finite_range(0.05, 3.0));  // [tyre] mu's range; NaN passed a Range
   cmd->add_option("--gn-iterations", o->gauss_newton_iterations,
                   "saturating tyres: Gauss-Newton iterations per step (1..8)")
       ->check(host::decimal_count())

@@ -20,6 +20,7 @@ Bad input raises :class:`InputError` (a ``ValueError``) with the CLI's
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from typing import Any, Dict, Mapping, Optional, Tuple, Union
@@ -131,14 +132,30 @@ def _toml_value(key: str, v: Any) -> str:
         r = repr(x)
         return r if any(c in r for c in ".en") else r + ".0"
     if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        # JSON's escapes are TOML basic-string escapes: a newline or a control character in a
+        # name made TOML the user never wrote (and an error pointing into it).
+        return json.dumps(v, ensure_ascii=False)
     raise InputError(f"<dict>: key '{key}': unsupported value type {type(v).__name__}")
 
 
+def _toml_key(key: Any, where: str = "") -> str:
+    """A vehicle-file key as a bare TOML key: "mass kg" or "vehicle.mass_kg" was written into
+    the generated TOML as is (a syntax error at a line of it, or a dotted key)."""
+    if not isinstance(key, str) or not key or not all(c.isascii() and (c.isalnum() or c in "_-")
+                                                      for c in key):
+        raise InputError(f"<dict>: key {where}{key!r} is not a vehicle-file key (letters, digits, "
+                         "'_' and '-')")
+    return key
+
+
 def _dict_to_toml(d: Mapping[str, Any]) -> str:
+    if not isinstance(d, Mapping):
+        raise InputError(f"<dict>: expected a mapping of the vehicle file's keys, got "
+                         f"{type(d).__name__}")
     lines = []
     tables = []
     for k, v in d.items():
+        _toml_key(k)
         if isinstance(v, Mapping):
             tables.append((k, v))
         else:
@@ -146,6 +163,7 @@ def _dict_to_toml(d: Mapping[str, Any]) -> str:
     for name, table in tables:
         lines.append(f"[{name}]")
         for k, v in table.items():
+            _toml_key(k, f"in [{name}] ")
             if isinstance(v, Mapping):
                 raise InputError(f"<dict>: key '{name}.{k}': tables nest one level only")
             lines.append(f"{k} = {_toml_value(name + '.' + k, v)}")

@@ -527,3 +527,14 @@ def test_estimate_log_truth_checks_and_attrs(lane_change):
     with pytest.raises(sideslip.InputError, match=r"^truth\.t_s\[5\]: nan is not a finite"):
         sideslip.estimate_log(v, log, DBC, bad)
     assert sideslip.estimate_log(v, log, DBC, truth).attrs["format"] == "candump"
+
+
+def test_from_dict_keys_are_vehicle_file_keys():
+    # "mass kg" and dotted keys went into the generated TOML as written (errors pointing at
+    # lines the user never saw); a name with a newline round-trips.
+    d = sideslip.Vehicle.from_toml(VEHICLE).to_dict()
+    for bad in ({"mass kg": 1.0}, {1: 2.0}, {"vehicle": {"vehicle.mass_kg": 3.0}}, [1, 2]):
+        with pytest.raises(sideslip.InputError, match="vehicle-file key|expected a mapping"):
+            sideslip.Vehicle.from_dict(bad)
+    d["name"] = 'a "quoted"\nname'
+    assert sideslip.Vehicle.from_dict(d).name == 'a "quoted"\nname'

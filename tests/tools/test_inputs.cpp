@@ -129,6 +129,16 @@ TEST(VehicleFile, TinyAndHugeValuesAreNamedWithLine) {
   EXPECT_EQ(error_of(tiny), "car.toml:1: key 'sample_period_s' must be in [0.001, 1] s");
 }
 
+// A name with a quote, a backslash, a newline or a control character is written escaped: it
+// was written bare, and the file calibrate wrote did not parse.
+TEST(VehicleFile, NameRoundTripsThroughToToml) {
+  sideslip::host::VehicleFile v = sideslip::host::parse_vehicle_toml(kGoodVehicle, "car.toml");
+  v.name = "a \"quoted\" C:\\path\nsecond line\tand \x01";
+  const sideslip::host::VehicleFile back =
+      sideslip::host::parse_vehicle_toml(sideslip::host::to_toml(v), "out.toml");
+  EXPECT_EQ(back.name, v.name);
+}
+
 TEST(VehicleFile, SyntaxErrorHasLineAndColumn) {
   EXPECT_EQ(error_of("[vehicle]\nmass_kg = = 3\n").rfind("car.toml:2:", 0), 0U)
       << error_of("[vehicle]\nmass_kg = = 3\n");

@@ -464,11 +464,36 @@ VehicleFile load_vehicle_file(const std::filesystem::path& file) {
   return parse_vehicle_toml(ss.str(), file.string());
 }
 
+namespace {
+// A TOML basic string: a name with a quote, a backslash or a newline (all legal in a vehicle
+// file's name) was written bare, and the calibrated file did not parse.
+std::string toml_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7F) {
+      out += fmt::format("\\u{:04X}", static_cast<unsigned>(u));
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+}  // namespace
+
 std::string to_toml(const VehicleFile& v) {
   const auto& e = v.estimator;
   const auto& k = v.kalman;
   std::string s;
-  s += fmt::format("name = \"{}\"\nsample_period_s = {:.17g}\n\n", v.name, e.sample_period_s);
+  s += fmt::format("name = {}\nsample_period_s = {:.17g}\n\n", toml_string(v.name),
+                   e.sample_period_s);
   s += "[vehicle]\n";
   s += fmt::format("mass_kg = {:.17g}\n", e.vehicle.mass_kg);
   s += fmt::format("yaw_inertia_kgm2 = {:.17g}\n", e.vehicle.yaw_inertia_kgm2);

@@ -147,6 +147,7 @@ def test_report_refuses_bad_options_and_summaries_naming_them(lane_change, tmp_p
         assert e.value.code == 2, extra
     err = capsys.readouterr().err
     assert "expected a count (decimal digits, no leading zero), got '-1'" in err
+    assert "got '010'" in err
     assert "kf has no window and no lag" in err and "only with --log" in err
     assert report.main([*drive, "--output", str(tmp_path / "no" / "page.html")]) == 2
     assert "the folder" in capsys.readouterr().err

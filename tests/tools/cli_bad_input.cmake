@@ -332,7 +332,9 @@ foreach(case
     "simulate;--speed-mps;<empty>;--speed-mps: expected a number, got an empty value"
     "simulate;--speed-mps;0x10;--speed-mps: expected a decimal number, got '0x10'"
     "estimate;--json;<empty>;--json: expected a value, got an empty one"
-    "estimate;--model-sigma-base;0x1p-9;--model-sigma-base: expected a decimal number")
+    "estimate;--model-sigma-base;0x1p-9;--model-sigma-base: expected a decimal number"
+    "estimate;--ay-gain;0x1;--ay-gain: expected a decimal number, got '0x1'"
+    "estimate;--ay-gain;<empty>;--ay-gain: Value  not in range")
   list(GET case 0 _cmd)
   list(GET case 1 _opt)
   list(GET case 2 _val)

@@ -75,7 +75,10 @@ inline CLI::Validator finite_range(double lo, double hi) {
 inline void check_numeric_options(CLI::App& app) {
   for (CLI::Option* o : app.get_options()) {
     if (o->get_type_size() == 0) continue;  // a flag
-    const std::string type = o->get_type_name();
+    // "FLOAT", or "FLOAT:FLOAT in [0.5 - 2]" once a Range (which reads hex with strtold) adds
+    // its description: the type is the part before the first ':'.
+    const std::string full = o->get_type_name();
+    const std::string type = full.substr(0, full.find(':'));
     if (type == "FLOAT" || type == "INT" || type == "UINT") {
       o->check(decimal_number());
     } else {

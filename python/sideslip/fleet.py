@@ -28,6 +28,7 @@ from typing import Any, Dict, Iterable, List, Optional
 
 import numpy as np
 
+from ._args import count
 from ._files import write_text_atomically
 
 FIELDS = [
@@ -306,14 +307,6 @@ def run(logs: List[str], vehicle_path: str, output: str, *, dbc: Optional[str] =
     return ordered
 
 
-def _count(text: str) -> int:
-    """A count option: decimal digits, no leading zero (int() took "-1" and " 010")."""
-    if not text.isascii() or not text.isdigit() or (len(text) > 1 and text[0] == "0"):
-        raise argparse.ArgumentTypeError(
-            f"expected a count (decimal digits, no leading zero), got '{text}'")
-    return int(text)
-
-
 def _output_problem(a: argparse.Namespace, logs: List[str]) -> Optional[str]:
     """Why --output (and OUTPUT.jsonl) cannot be written, else None: a folder, a missing
     folder, or one of the run's inputs (the vehicle file, the DBC, a log, a drive's file: the
@@ -350,11 +343,11 @@ def main(argv: Optional[List[str]] = None) -> int:
                                    "holding one text drive per log stem")
     p.add_argument("--scheduler", help="existing Dask scheduler, e.g. tcp://HOST:8786 "
                                        "(default: a LocalCluster on 127.0.0.1)")
-    p.add_argument("--workers", type=_count, default=2, help="LocalCluster worker processes")
+    p.add_argument("--workers", type=count, default=2, help="LocalCluster worker processes")
     p.add_argument("--estimator", default="fgls", choices=["fgls", "kf", "batch", "nonlinear",
                                                            "adaptive"])
-    p.add_argument("--window", type=_count, help="window length (default 5; not kf, batch)")
-    p.add_argument("--lag", type=_count)
+    p.add_argument("--window", type=count, help="window length (default 5; not kf, batch)")
+    p.add_argument("--lag", type=count)
     p.add_argument("--prior-mode", choices=["paper", "marginal"], help="fgls's (default paper)")
     p.add_argument("--report-dir", help="also write an HTML page per log and index.html")
     p.add_argument("--no-progress", action="store_true")

@@ -20,13 +20,13 @@ import html
 import json
 import math
 import os
-import re
 import sys
 from typing import Any, Dict, List, Optional
 
 import numpy as np
 import pandas as pd
 
+from ._args import count
 from ._files import write_text_atomically
 
 _MAX_POINTS = 5000
@@ -298,15 +298,6 @@ def _output_clash(a: argparse.Namespace) -> Optional[str]:
     return None
 
 
-def _count(text: str) -> int:
-    """A count option (--window, --lag): decimal digits, no leading zero, as the CLI's counts
-    (int() took "-1", which reached the extension as a TypeError traceback, and " 010")."""
-    if not re.fullmatch(r"[0-9]+", text) or (len(text) > 1 and text[0] == "0"):
-        raise argparse.ArgumentTypeError(
-            f"expected a count (decimal digits, no leading zero), got '{text}'")
-    return int(text)
-
-
 class _BadSummary(Exception):
     """A fleet summary the report cannot be made from (exit 2, the message names it)."""
 
@@ -353,8 +344,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     d.add_argument("--vehicle", required=True)
     d.add_argument("--estimator", default="fgls",
                    choices=["fgls", "kf", "batch", "nonlinear", "adaptive"])
-    d.add_argument("--window", type=_count)
-    d.add_argument("--lag", type=_count)
+    d.add_argument("--window", type=count)
+    d.add_argument("--lag", type=count)
     d.add_argument("--title")
     d.add_argument("--output", required=True)
     f = sub.add_parser("fleet", help="a fleet run's summary (python3 -m sideslip.fleet)")
